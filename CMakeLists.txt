@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.16)
+# C is needed as well as CXX: PCL's VTK/MPI config fails without it.
+project(terramap VERSION 0.1.0 LANGUAGES C CXX)
+
+option(TERRAMAP_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TERRAMAP_BUILD_APPS "Build the terramap executable" ON)
+option(TERRAMAP_BUILD_BENCH "Build Google Benchmark kernels" ON)
+option(TERRAMAP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  message(STATUS "No build type given; scripts/build uses Release")
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
+if(TERRAMAP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 REQUIRED NO_MODULE)
+# Only the PCL components we use: keeps configure and link lean.
+find_package(PCL 1.13 REQUIRED COMPONENTS common io filters)
+find_package(CGAL REQUIRED)
+find_path(LIBSVM_INCLUDE_DIR svm.h PATH_SUFFIXES libsvm REQUIRED)
+find_library(LIBSVM_LIBRARY NAMES svm REQUIRED)
+
+# PCL's exported definitions and include dirs, applied per target (never globally).
+add_library(terramap_pcl INTERFACE)
+target_include_directories(terramap_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+target_link_libraries(terramap_pcl INTERFACE ${PCL_LIBRARIES})
+target_compile_definitions(terramap_pcl INTERFACE ${PCL_DEFINITIONS})
+
+add_subdirectory(lib)
+add_subdirectory(filters)
+add_subdirectory(features)
+if(TERRAMAP_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(TERRAMAP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TERRAMAP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

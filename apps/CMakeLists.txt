@@ -1,0 +1,3 @@
+add_executable(terramap main.cpp cli.cpp common.cpp cmd_ground.cpp cmd_ground_train.cpp cmd_ground_eval.cpp)
+target_link_libraries(terramap PRIVATE terramap_pipeline terramap_io)
+target_compile_definitions(terramap PRIVATE TERRAMAP_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/data")

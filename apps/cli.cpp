@@ -1,0 +1,181 @@
+#include "cli.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+
+#include "terramap/core/error.hpp"
+
+#ifndef TERRAMAP_DEFAULT_DATA_DIR
+#define TERRAMAP_DEFAULT_DATA_DIR "data"
+#endif
+
+namespace terramap::cli {
+
+Args::Args(std::string command, std::string synopsis, std::string description)
+    : command_(std::move(command)), synopsis_(std::move(synopsis)), description_(std::move(description)) {
+  flag("help", "print this help and exit");
+}
+
+void Args::option(const std::string& name, const std::string& metavar, const std::string& help,
+                  const std::string& def, bool repeat) {
+  opts_[name] = Opt{metavar, help, def, repeat, false};
+  order_.push_back(name);
+}
+
+void Args::flag(const std::string& name, const std::string& help) {
+  opts_[name] = Opt{"", help, "", false, true};
+  order_.push_back(name);
+}
+
+void Args::positional(const std::string& name, const std::string& help) { pos_.emplace_back(name, help); }
+
+bool Args::parse(int argc, char** argv) {
+  for (int i = 0; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a.size() > 2 && a.compare(0, 2, "--") == 0) {
+      std::string name = a.substr(2), value;
+      bool inline_value = false;
+      const auto eq = name.find('=');
+      if (eq != std::string::npos) {
+        value = name.substr(eq + 1);
+        name = name.substr(0, eq);
+        inline_value = true;
+      }
+      auto it = opts_.find(name);
+      if (it == opts_.end()) throw UsageError("unknown flag --" + name + " (see terramap " + command_ + " --help)");
+      if (name == "help") {
+        std::cout << help();
+        return false;
+      }
+      if (it->second.is_flag) {
+        if (inline_value) throw UsageError("--" + name + " takes no value");
+        values_[name].push_back("1");
+        continue;
+      }
+      if (!inline_value) {
+        if (i + 1 >= argc) throw UsageError("--" + name + " needs a value (" + it->second.metavar + ")");
+        value = argv[++i];
+      }
+      if (!it->second.repeat && values_.count(name))
+        throw UsageError("--" + name + " given twice");
+      values_[name].push_back(value);
+    } else if (a == "-h") {
+      std::cout << help();
+      return false;
+    } else if (a.size() > 1 && a[0] == '-' && !(std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.')) {
+      throw UsageError("unknown flag " + a + " (flags are --name; see terramap " + command_ + " --help)");
+    } else {
+      pos_values_.push_back(a);
+    }
+  }
+  if (pos_values_.size() != pos_.size()) {
+    std::string names;
+    for (auto& p : pos_) names += (names.empty() ? "" : " ") + p.first;
+    throw UsageError("expected " + std::to_string(pos_.size()) + " positional argument(s)" +
+                     (names.empty() ? "" : " (" + names + ")") + ", got " +
+                     std::to_string(pos_values_.size()));
+  }
+  return true;
+}
+
+bool Args::has(const std::string& name) const { return values_.count(name) > 0; }
+
+std::string Args::str(const std::string& name) const {
+  auto it = values_.find(name);
+  if (it != values_.end()) return it->second.back();
+  auto o = opts_.find(name);
+  return o == opts_.end() ? std::string() : o->second.def;
+}
+
+std::vector<std::string> Args::all(const std::string& name) const {
+  auto it = values_.find(name);
+  return it == values_.end() ? std::vector<std::string>{} : it->second;
+}
+
+double Args::num(const std::string& name) const {
+  const std::string s = str(name);
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || *end != '\0' || !std::isfinite(v))
+    throw UsageError("--" + name + " must be a number, got '" + s + "'");
+  return v;
+}
+
+int Args::integer(const std::string& name) const {
+  const std::string s = str(name);
+  char* end = nullptr;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (s.empty() || *end != '\0' || v < -2147483647L || v > 2147483647L)
+    throw UsageError("--" + name + " must be an integer, got '" + s + "'");
+  return int(v);
+}
+
+std::string Args::help() const {
+  std::ostringstream o;
+  o << "usage: terramap " << command_ << " " << synopsis_ << "\n\n" << description_ << "\n";
+  if (!pos_.empty()) {
+    o << "\narguments:\n";
+    for (auto& p : pos_) o << "  " << p.first << "\n      " << p.second << "\n";
+  }
+  o << "\noptions:\n";
+  for (const auto& n : order_) {
+    const Opt& op = opts_.at(n);
+    o << "  --" << n << (op.is_flag ? "" : " " + op.metavar) << "\n      " << op.help;
+    if (!op.def.empty()) o << " (default " << op.def << ")";
+    if (op.repeat) o << " [repeatable]";
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::vector<uint32_t> parseUintList(const std::string& flag, const std::string& s) {
+  std::vector<uint32_t> v;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const unsigned long x = std::strtoul(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || item[0] == '-' || x > 0xFFFFFFFFul)
+      throw UsageError("--" + flag + " takes comma-separated non-negative integers, got '" + s + "'");
+    v.push_back(uint32_t(x));
+  }
+  return v;
+}
+
+std::vector<double> parseDoubles(const std::string& flag, const std::string& s, size_t count) {
+  std::vector<double> v;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const double x = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(x))
+      throw UsageError("--" + flag + " takes " + std::to_string(count) + " comma-separated numbers, got '" + s + "'");
+    v.push_back(x);
+  }
+  if (v.size() != count)
+    throw UsageError("--" + flag + " takes " + std::to_string(count) + " comma-separated numbers, got '" + s + "'");
+  return v;
+}
+
+std::string dataDir() {
+  if (const char* e = std::getenv("TERRAMAP_DATA")) return e;
+  return TERRAMAP_DEFAULT_DATA_DIR;
+}
+
+void ParamsYaml::add(const std::string& key, double v) {
+  std::ostringstream o;
+  o.precision(10);
+  o << v;
+  add(key, o.str());
+}
+
+std::string ParamsYaml::text() const {
+  std::string s;
+  for (const auto& l : lines_) s += l + "\n";
+  return s;
+}
+
+}  // namespace terramap::cli

@@ -1,0 +1,143 @@
+// terramap ground-train: train a ground model (linear SVM on f1..f8) from labelled scans.
+#include <algorithm>
+#include <cstdio>
+#include <numeric>
+#include <random>
+#include <sstream>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "terramap/core/error.hpp"
+#include "terramap/core/timer.hpp"
+#include "terramap/io/io.hpp"
+#include "terramap/learning/metrics.hpp"
+#include "terramap/pipeline/ground.hpp"
+
+namespace terramap::app {
+
+int cmdGroundTrain(int argc, char** argv) {
+  cli::Args a("ground-train", "--scan S --labels L [--scan S --labels L ...] --output MODEL [options]",
+              "Trains a ground model: the column minima of every scan, their features f1..f8 and their\n"
+              "truth train a linear SVM (Zhou et al. 2012 sec. 5.4: C = 100). The model file stores the\n"
+              "features, their scaling, the SVM and every pipeline parameter. --labels, one per --scan\n"
+              "in the same order, is a .label file (class ids; with --ground-classes), field:NAME (a\n"
+              "field of the scan, e.g. field:classification), or an ISPRS ground-point .pcd.");
+  a.option("scan", "FILE", "training scan", "", true);
+  a.option("labels", "TRUTH", "truth of the scan before it", "", true);
+  addTruthOptions(a, "");
+  a.option("output", "MODEL", "model file to write");
+  a.option("name", "NAME", "model name stored in the file", "custom");
+  a.option("features", "LIST", "features to use", "f1,f2,f3,f4,f5,f6,f7,f8");
+  a.option("column-size", "M", "column edge (m)", "0.5");
+  a.option("voxel-size", "M", "voxel edge for f7/f8 (m)", "0.5");
+  a.option("pyramid-levels", "N", "f7 pyramid depth (voxels)", "4");
+  a.option("ray-model", "origin|vertical", "f8 rays from the sensor origin, or vertical (airborne)", "origin");
+  a.option("C", "C", "SVM cost", "100");
+  a.option("folds", "K", "k-fold cross-validation on the training columns (0 = skip)", "5");
+  a.option("max-samples", "N", "train on at most N column minima, drawn at random", "20000");
+  a.option("seed", "N", "random seed for sampling", "1");
+  addGroundOverrideOptions(a);  // pipeline settings stored in the model (defaults: GroundParams)
+  a.option("tune-height", "LIST", "choose ground-above from these values (m) by the mean F1 of the whole pipeline on the training scans");
+  if (!a.parse(argc, argv)) return 0;
+  const auto scans = a.all("scan"), labels = a.all("labels");
+  if (scans.empty()) throw cli::UsageError("at least one --scan is needed");
+  if (labels.size() != scans.size())
+    throw cli::UsageError(std::to_string(scans.size()) + " --scan but " + std::to_string(labels.size()) + " --labels: give one --labels per --scan");
+  if (!a.has("output")) throw cli::UsageError("--output is required");
+  const std::string out = a.str("output");
+
+  GroundModel model;
+  model.name = a.str("name");
+  GroundParams& P = model.params;
+  P.grid.cell_size = a.num("column-size");
+  P.features.voxel_size = a.num("voxel-size");
+  P.features.pyramid_levels = a.integer("pyramid-levels");
+  const std::string rm = a.str("ray-model");
+  if (rm != "origin" && rm != "vertical") throw cli::UsageError("--ray-model must be origin or vertical");
+  P.features.ray_model = rm == "origin" ? GroundFeatureParams::RayModel::kOrigin : GroundFeatureParams::RayModel::kVertical;
+  {
+    std::vector<std::string> names;
+    std::stringstream ss(a.str("features"));
+    std::string n;
+    while (std::getline(ss, n, ',')) names.push_back(n);
+    try { P.features.setEnabled(names); } catch (const Error& e) { throw cli::UsageError(e.what()); }
+  }
+  applyGroundOverrides(a, P);
+  SvmParams sp;
+  sp.C = a.num("C");
+  const int folds = a.integer("folds");
+  const int max_samples = a.integer("max-samples");
+  if (max_samples < 10) throw cli::UsageError("--max-samples must be >= 10");
+
+  Timer timer;
+  std::vector<Scan> loaded;
+  std::vector<std::vector<uint32_t>> truths;
+  GroundSamples S;
+  for (size_t k = 0; k < scans.size(); ++k) {
+    loaded.push_back(io::readScan(scans[k]));
+    truths.push_back(loadTruth(a, labels[k], scans[k], loaded.back().size()));
+    const size_t before = S.y.size();
+    appendGroundSamples(loaded.back(), truths.back(), P, S);
+    std::printf("  %s: %zu points, %zu labelled column minima\n", scans[k].c_str(), loaded.back().size(), S.y.size() - before);
+  }
+  if (S.y.empty()) throw Error("no labelled column minimum in the training scans");
+  // Uniform random subsample to at most max_samples rows.
+  if (S.y.size() > size_t(max_samples)) {
+    std::vector<size_t> idx(S.y.size());
+    std::iota(idx.begin(), idx.end(), size_t(0));
+    std::mt19937 rng(uint32_t(a.integer("seed")));
+    std::shuffle(idx.begin(), idx.end(), rng);
+    idx.resize(size_t(max_samples));
+    std::sort(idx.begin(), idx.end());
+    GroundSamples T;
+    T.dims = S.dims;
+    for (size_t i : idx) {
+      T.X.insert(T.X.end(), S.X.begin() + long(i * size_t(S.dims)), S.X.begin() + long((i + 1) * size_t(S.dims)));
+      T.y.push_back(S.y[i]);
+    }
+    S = std::move(T);
+  }
+  if (folds > 0) model.cv_accuracy = crossValidateSvm(S.X, S.y, S.dims, sp, folds);
+  const SvmTrainResult tr = model.svm.train(S.X, S.y, S.dims, sp);
+  std::string on;
+  for (const auto& s : scans) on += (on.empty() ? "" : " ") + s;
+  model.trained_on = on;
+
+  if (a.has("tune-height")) {
+    std::vector<double> cands;
+    std::stringstream ss(a.str("tune-height"));
+    std::string c;
+    while (std::getline(ss, c, ',')) cands.push_back(cli::parseDoubles("tune-height", c, 1)[0]);
+    double best = -1, best_v = P.ground_above;
+    for (double v : cands) {
+      GroundModel m = model;
+      m.params.ground_above = v;
+      try { m.params.validate(); } catch (const Error& e) { throw cli::UsageError(e.what()); }
+      double f1 = 0;
+      for (size_t k = 0; k < loaded.size(); ++k) f1 += binaryMetrics(runGround(loaded[k], m).labels, truths[k]).f1();
+      f1 /= double(loaded.size());
+      std::printf("  ground-above %.3f m: mean training F1 %.4f\n", v, f1);
+      if (f1 > best) { best = f1; best_v = v; }
+    }
+    P.ground_above = best_v;
+  }
+  io::writeTextFile(out, model.serialize());
+  cli::ParamsYaml y;
+  y.add("command", "ground-train");
+  y.add("output", out);
+  y.add("name", model.name);
+  y.add("trained_on", on);
+  y.add("C", sp.C);
+  y.add("folds", folds);
+  y.add("max_samples", max_samples);
+  describeGroundParams(P, y);
+  writeParamsYaml(out, y);
+  std::printf("ground-train: %zu samples (%zu ground, %zu non-ground), %zu support vectors, training accuracy %.4f, "
+              "%d-fold CV accuracy %s, ground_above %.3f m; %.1f ms (svm %.1f ms) -> %s\n",
+              tr.samples, tr.positives, tr.negatives, tr.support_vectors, tr.train_accuracy, folds,
+              folds > 0 ? std::to_string(model.cv_accuracy).c_str() : "skipped", P.ground_above, timer.ms(),
+              tr.train_ms, out.c_str());
+  return 0;
+}
+
+}  // namespace terramap::app

@@ -1,0 +1,6 @@
+#pragma once
+namespace terramap::app {
+int cmdGround(int argc, char** argv);
+int cmdGroundTrain(int argc, char** argv);
+int cmdGroundEval(int argc, char** argv);
+}  // namespace terramap::app

@@ -1,0 +1,116 @@
+#include "common.hpp"
+
+#include <filesystem>
+#include <sstream>
+
+#include "terramap/core/error.hpp"
+#include "terramap/io/io.hpp"
+#include "terramap/learning/metrics.hpp"
+
+namespace terramap::app {
+
+std::string lowerExt(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  for (auto& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+void addTruthOptions(cli::Args& a, const std::string& default_ignore) {
+  a.option("ground-classes", "IDS", "class ids that are ground, e.g. 1,3,10,23,31,33 (RELLIS) or 2 (ASPRS)");
+  a.option("ignore-classes", "IDS", "class ids left out of training and metrics", default_ignore);
+}
+
+std::vector<uint32_t> loadTruth(const cli::Args& a, const std::string& spec,
+                                const std::string& scan_path, size_t scan_size) {
+  const std::string ext = lowerExt(spec);
+  std::vector<uint32_t> classes;
+  if (spec.rfind("field:", 0) == 0) {
+    classes = io::readScanField(scan_path, spec.substr(6));
+  } else if (ext == ".label") {
+    classes = io::readLabelFile(spec, scan_size);
+    for (auto& c : classes) c = io::labelClass(c);
+  } else if (ext == ".pcd" || ext == ".ply") {
+    auto t = io::readGroundPointList(scan_path, spec);
+    if (t.size() != scan_size) throw FileError(spec, "ground list covers " + std::to_string(t.size()) + " points, scan has " + std::to_string(scan_size));
+    return t;
+  } else {
+    throw cli::UsageError("truth '" + spec + "' must be a .label file, field:NAME, or an ISPRS ground-point .pcd/.ply");
+  }
+  if (classes.size() != scan_size)
+    throw FileError(spec, std::to_string(classes.size()) + " labels, scan has " + std::to_string(scan_size) + " points");
+  if (!a.has("ground-classes")) throw cli::UsageError("--ground-classes is required with class-id truth ('" + spec + "')");
+  const auto ground = cli::parseUintList("ground-classes", a.str("ground-classes"));
+  const auto ignore = a.str("ignore-classes").empty() ? std::vector<uint32_t>{}
+                                                      : cli::parseUintList("ignore-classes", a.str("ignore-classes"));
+  return groundTruthFromClasses(classes, ground, ignore);
+}
+
+std::string resolveModelPath(const std::string& v) {
+  namespace fs = std::filesystem;
+  if (fs::exists(v) && fs::is_regular_file(v)) return v;
+  const fs::path shipped = fs::path(cli::dataDir()) / "models" / (v + ".model");
+  if (v.find('/') == std::string::npos && fs::exists(shipped)) return shipped.string();
+  throw FileError(v, "no such model file, and not a shipped model name (vehicle, airborne in " +
+                         (fs::path(cli::dataDir()) / "models").string() + ")");
+}
+
+GroundModel loadGroundModel(const std::string& v) {
+  const std::string path = resolveModelPath(v);
+  try {
+    return GroundModel::deserialize(io::readTextFile(path));
+  } catch (const FileError&) {
+    throw;
+  } catch (const Error& e) {
+    throw FileError(path, e.what());
+  }
+}
+
+namespace {
+std::string flagName(const char* key) {
+  std::string f = key;
+  for (auto& c : f) if (c == '_') c = '-';
+  return f;
+}
+}  // namespace
+
+void addGroundOverrideOptions(cli::Args& a) {
+  GroundParams p;
+  for (const auto& s : p.scalars()) a.option(flagName(s.key), "V", s.help);
+  a.option("sensor-origin", "X,Y,Z", "sensor position in the scan frame for the ray-tracing feature f8");
+}
+
+void applyGroundOverrides(const cli::Args& a, GroundParams& p) {
+  for (auto& s : p.scalars())
+    if (a.has(flagName(s.key))) *s.value = a.num(flagName(s.key));
+  if (a.has("sensor-origin")) {
+    auto o = cli::parseDoubles("sensor-origin", a.str("sensor-origin"), 3);
+    p.features.sensor_origin = Eigen::Vector3f(float(o[0]), float(o[1]), float(o[2]));
+  }
+  try {
+    p.validate();
+  } catch (const Error& e) {
+    throw cli::UsageError(e.what());
+  }
+}
+
+void describeGroundParams(const GroundParams& p, cli::ParamsYaml& y) {
+  y.add("column_size", p.grid.cell_size);
+  y.add("voxel_size", p.features.voxel_size);
+  y.add("pyramid_levels", p.features.pyramid_levels);
+  y.add("ray_model", p.features.ray_model == GroundFeatureParams::RayModel::kOrigin ? "origin" : "vertical");
+  std::ostringstream o;
+  o << "[" << p.features.sensor_origin.x() << ", " << p.features.sensor_origin.y() << ", "
+    << p.features.sensor_origin.z() << "]";
+  y.add("sensor_origin", o.str());
+  y.add("rays_to_all_points", p.features.rays_to_all_points ? "true" : "false");
+  std::string f;
+  for (const auto& n : p.features.enabledNames()) f += (f.empty() ? "" : ", ") + n;
+  y.add("features", "[" + f + "]");
+  for (const auto& kv : p.scalars()) y.add(kv.first, kv.second);
+}
+
+void writeParamsYaml(const std::string& output_path, const cli::ParamsYaml& y) {
+  io::writeTextFile(output_path + ".params.yaml", y.text());
+}
+
+}  // namespace terramap::app

@@ -1,0 +1,37 @@
+#pragma once
+// What several commands share: truth loading, model lookup, parameter flags and params.yaml.
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+#include "terramap/core/types.hpp"
+#include "terramap/pipeline/ground.hpp"
+
+namespace terramap::app {
+
+/// Declares --ground-classes and --ignore-classes.
+void addTruthOptions(cli::Args& a, const std::string& default_ignore);
+/// Truth per point (1 ground, 0 non-ground, 2 ignored) for `scan_path` from `spec`:
+///  - FILE.label: class ids (low 16 bits), mapped with --ground-classes / --ignore-classes;
+///  - field:NAME: the scan's own field NAME (e.g. field:classification, ASPRS 2 = ground);
+///  - FILE.pcd / FILE.ply: ISPRS layout, ground iff the exact xyz appears in FILE.
+std::vector<uint32_t> loadTruth(const cli::Args& a, const std::string& spec,
+                                const std::string& scan_path, size_t scan_size);
+
+/// Resolves --model: a shipped name (data/models/NAME.model) or a file path.
+std::string resolveModelPath(const std::string& name_or_file);
+GroundModel loadGroundModel(const std::string& name_or_file);
+
+/// Declares the ground-pipeline override flags (TIN thresholds, sensor origin).
+void addGroundOverrideOptions(cli::Args& a);
+/// Applies the given overrides onto params.
+void applyGroundOverrides(const cli::Args& a, GroundParams& p);
+/// Effective parameters as params.yaml lines.
+void describeGroundParams(const GroundParams& p, cli::ParamsYaml& y);
+
+/// `path` + ".params.yaml", written atomically.
+void writeParamsYaml(const std::string& output_path, const cli::ParamsYaml& y);
+
+std::string lowerExt(const std::string& path);
+
+}  // namespace terramap::app

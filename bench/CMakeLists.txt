@@ -1,0 +1,6 @@
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(bench_ground bench_ground.cpp)
+  target_link_libraries(bench_ground PRIVATE terramap_pipeline terramap_io benchmark::benchmark)
+  target_compile_definitions(bench_ground PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()

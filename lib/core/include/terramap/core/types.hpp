@@ -1,0 +1,46 @@
+#pragma once
+// Core data types, PCL-free. A Scan is an array of (x, y, z, intensity) points in input order,
+// local coordinates (an origin may have been subtracted; it is kept in `origin`).
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace terramap {
+
+/// One LIDAR return. Same memory layout as a KITTI .bin record (16 bytes).
+struct Point {
+  float x = 0.f, y = 0.f, z = 0.f, intensity = 0.f;
+};
+static_assert(sizeof(Point) == 16, "Point must match the KITTI record layout");
+
+/// A point cloud in input order. Coordinates are local: world = local + origin.
+struct Scan {
+  std::vector<Point> points;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< subtracted offset (m), e.g. UTM tile corner
+  bool has_intensity = false;
+  size_t size() const { return points.size(); }
+  bool empty() const { return points.empty(); }
+};
+
+/// Output label values (DESIGN.md): 1 ground, 0 non-ground, 2 not classified.
+enum Label : uint32_t { kNonGround = 0, kGround = 1, kUnclassified = 2 };
+
+/// True when a point cannot be classified: a NaN/inf coordinate or an exact (0,0,0) no-return.
+inline bool isInvalid(const Point& p) {
+  const bool finite = (p.x - p.x == 0.f) && (p.y - p.y == 0.f) && (p.z - p.z == 0.f);
+  return !finite || (p.x == 0.f && p.y == 0.f && p.z == 0.f);
+}
+
+/// Per-run status; "not run" until an algorithm ran (STYLE.md: Ceres Summary sentinels).
+enum class Status { kNotRun, kOk, kFailed };
+inline const char* toString(Status s) {
+  switch (s) {
+    case Status::kNotRun: return "not run";
+    case Status::kOk: return "ok";
+    case Status::kFailed: return "failed";
+  }
+  return "?";
+}
+
+}  // namespace terramap

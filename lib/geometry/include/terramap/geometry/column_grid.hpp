@@ -1,0 +1,64 @@
+#pragma once
+// Stage 1 of McDaniel et al. 2010 / Zhou et al. 2012 §5.2: square vertical columns, i = floor(x / s),
+// j = floor(y / s); only the lowest point of each occupied column may be ground.
+#include <cstdint>
+#include <vector>
+
+#include "terramap/core/types.hpp"
+
+namespace terramap {
+
+struct ColumnGridParams {
+  double cell_size = 0.5;       ///< column edge (m), paper value 0.5; valid (0.01, 100]
+  size_t max_cells = 1u << 26;  ///< dense-grid cap (cells); a larger extent is an error; >= 1
+  void validate() const;
+};
+
+/// Dense column grid over a scan's valid points (NaN and (0,0,0) no-returns are skipped).
+class ColumnGrid {
+ public:
+  /// Builds the grid. Throws terramap::Error if params are invalid or the extent needs more
+  /// than max_cells columns. An input with no valid point gives an empty grid (no columns).
+  void build(const Point* points, size_t n, const ColumnGridParams& params);
+  void build(const Scan& scan, const ColumnGridParams& params) {
+    build(scan.points.data(), scan.size(), params);
+  }
+
+  int nx() const { return nx_; }
+  int ny() const { return ny_; }
+  double cellSize() const { return cell_; }
+  /// Global column index of grid cell 0 (i0 = floor(xmin / s), j0 likewise).
+  int64_t i0() const { return i0_; }
+  int64_t j0() const { return j0_; }
+  /// Cell id (row-major, ix + iy * nx) of a position, or -1 outside the grid.
+  int64_t cellOf(float x, float y) const;
+  int cellX(float x) const;  ///< unclamped local column index along x
+  int cellY(float y) const;
+  /// Index (into the input points) of the lowest point of cell c, or -1 when empty.
+  int32_t minOf(int64_t cell) const { return cell_min_[static_cast<size_t>(cell)]; }
+  int32_t minAt(int ix, int iy) const {
+    return (ix < 0 || iy < 0 || ix >= nx_ || iy >= ny_) ? -1
+                                                       : cell_min_[size_t(ix) + size_t(iy) * nx_];
+  }
+  /// Point indices of every column minimum, in row-major cell order.
+  const std::vector<int32_t>& minima() const { return minima_; }
+  /// Cell id of each entry of minima().
+  const std::vector<int64_t>& minimaCells() const { return minima_cells_; }
+  size_t numColumns() const { return minima_.size(); }
+  /// Cell id of every input point (-1 for NaN / no-return points).
+  const std::vector<int32_t>& cellOfPoint() const { return cell_of_point_; }
+  size_t numValidPoints() const { return n_valid_; }
+
+ private:
+  int nx_ = 0, ny_ = 0;
+  int64_t i0_ = 0, j0_ = 0;
+  double cell_ = 0.5, inv_cell_ = 2.0;
+  size_t n_valid_ = 0;
+  std::vector<int32_t> cell_min_;
+  std::vector<int32_t> cell_of_point_;
+  std::vector<float> min_z_;
+  std::vector<int32_t> minima_;
+  std::vector<int64_t> minima_cells_;
+};
+
+}  // namespace terramap

@@ -1,0 +1,225 @@
+#include "terramap/geometry/ground_features.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "terramap/core/error.hpp"
+
+namespace terramap {
+
+const std::array<std::string, kNumGroundFeatures>& groundFeatureNames() {
+  static const std::array<std::string, kNumGroundFeatures> names{
+      {"f1", "f2", "f3", "f4", "f5", "f6", "f7", "f8"}};
+  return names;
+}
+
+void GroundFeatureParams::validate() const {
+  require(voxel_size > 0.01 && voxel_size <= 100.0, "voxel_size must be in (0.01, 100] m");
+  require(pyramid_levels >= 1 && pyramid_levels <= 50, "pyramid_levels must be in [1, 50]");
+  require(numEnabled() >= 1, "at least one ground feature must be enabled");
+  require(sensor_origin.allFinite(), "sensor_origin must be finite");
+}
+
+int GroundFeatureParams::numEnabled() const {
+  return int(std::count(enabled.begin(), enabled.end(), true));
+}
+
+void GroundFeatureParams::setEnabled(const std::vector<std::string>& names) {
+  enabled.fill(false);
+  const auto& all = groundFeatureNames();
+  for (const auto& n : names) {
+    auto it = std::find(all.begin(), all.end(), n);
+    if (it == all.end()) throw Error("unknown ground feature '" + n + "' (known: f1..f8)");
+    enabled[size_t(it - all.begin())] = true;
+  }
+}
+
+std::vector<std::string> GroundFeatureParams::enabledNames() const {
+  std::vector<std::string> v;
+  for (int k = 0; k < kNumGroundFeatures; ++k)
+    if (enabled[size_t(k)]) v.push_back(groundFeatureNames()[size_t(k)]);
+  return v;
+}
+
+namespace {
+
+// f8: 2D DDA over the column grid along the ray origin -> target (Amanatides & Woo). Every
+// occupied column the ray crosses with its whole in-column segment below the bottom of the
+// voxel holding that column's minimum gets one count. The target's own column is skipped.
+void traceRay(const ColumnGrid& grid, const Eigen::Vector3f& o, const Point& t,
+              const std::vector<float>& voxel_bottom, std::vector<float>& score) {
+  const float s = float(grid.cellSize());
+  // Grid-local coordinates in cells: cell (0,0) spans [0,1)^2. Float is ample: a scan spans
+  // at most a few thousand cells.
+  const float ox = o.x() / s - float(grid.i0()), oy = o.y() / s - float(grid.j0());
+  const float tx = t.x / s - float(grid.i0()), ty = t.y / s - float(grid.j0());
+  const float dx = tx - ox, dy = ty - oy, dz = t.z - o.z();
+  const int nx = grid.nx(), ny = grid.ny();
+  // Clip the segment to the grid box [0,nx] x [0,ny].
+  float t0 = 0.f, t1 = 1.f;
+  auto clip = [&](float p, float d, float lo, float hi) {
+    if (std::abs(d) < 1e-9f) return p >= lo && p <= hi;
+    float a = (lo - p) / d, b = (hi - p) / d;
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+    return t0 <= t1;
+  };
+  if (!clip(ox, dx, 0.f, float(nx)) || !clip(oy, dy, 0.f, float(ny))) return;
+  const int tix = int(std::floor(tx)), tiy = int(std::floor(ty));
+  int ix = std::min(std::max(int(std::floor(ox + t0 * dx)), 0), nx - 1);
+  int iy = std::min(std::max(int(std::floor(oy + t0 * dy)), 0), ny - 1);
+  const int stx = dx > 0 ? 1 : -1, sty = dy > 0 ? 1 : -1;
+  constexpr float inf = std::numeric_limits<float>::infinity();
+  const float tdx = std::abs(dx) > 1e-9f ? 1.f / std::abs(dx) : inf;
+  const float tdy = std::abs(dy) > 1e-9f ? 1.f / std::abs(dy) : inf;
+  float tmx = std::abs(dx) > 1e-9f ? ((dx > 0 ? float(ix + 1) - ox : float(ix) - ox) / dx) : inf;
+  float tmy = std::abs(dy) > 1e-9f ? ((dy > 0 ? float(iy + 1) - oy : float(iy) - oy) / dy) : inf;
+  float tin = t0;
+  const float oz = o.z();
+  const float* bottom = voxel_bottom.data();
+  float* sc = score.data();
+  while (!(ix == tix && iy == tiy)) {
+    const float tout = std::min(std::min(tmx, tmy), t1);
+    const float zmax = oz + std::max(tin * dz, tout * dz);  // top of the in-column segment
+    const size_t c = size_t(ix) + size_t(iy) * size_t(nx);
+    if (zmax < bottom[c]) sc[c] += 1.f;  // empty columns hold -inf
+    if (tout >= t1) break;
+    if (tmx < tmy) {
+      ix += stx;
+      tin = tmx;
+      tmx += tdx;
+      if (ix < 0 || ix >= nx) break;
+    } else {
+      iy += sty;
+      tin = tmy;
+      tmy += tdy;
+      if (iy < 0 || iy >= ny) break;
+    }
+  }
+}
+
+}  // namespace
+
+inline int64_t fastFloor(double v) {
+  const int64_t i = static_cast<int64_t>(v);
+  return i - (v < static_cast<double>(i));
+}
+
+void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
+                           const GroundFeatureParams& params, GroundFeatureMatrix& out,
+                           GroundFeatureWorkspace* workspace) {
+  params.validate();
+  const auto& minima = grid.minima();
+  const auto& cells = grid.minimaCells();
+  const size_t n = minima.size();
+  out.dims = params.numEnabled();
+  out.values.assign(n * size_t(out.dims), 0.f);
+  if (n == 0) return;
+  const auto& P = scan.points;
+  const int nx = grid.nx();
+  const auto& en = params.enabled;
+  const double vox = params.voxel_size;
+
+  GroundFeatureWorkspace local;
+  GroundFeatureWorkspace& ws = workspace ? *workspace : local;
+  const size_t ncell = size_t(grid.nx()) * size_t(grid.ny());
+  // Voxel indices of every column minimum, by cell (f7), and the bottom of its voxel (f8).
+  std::vector<float>& score = ws.score;
+  score.clear();
+  if (en[6]) {
+    // Empty cells get a z index far above everything: they never fall inside a pyramid.
+    ws.vox.assign(ncell, {0, 0, std::numeric_limits<int32_t>::max() / 2});
+    for (size_t r = 0; r < n; ++r) {
+      const Point& p = P[size_t(minima[r])];
+      ws.vox[size_t(cells[r])] = {int32_t(fastFloor(p.x / vox)), int32_t(fastFloor(p.y / vox)),
+                                  int32_t(fastFloor(p.z / vox))};
+    }
+  }
+  if (en[7] && params.ray_model == GroundFeatureParams::RayModel::kOrigin) {
+    std::vector<float>& bottom = ws.bottom;
+    bottom.assign(ncell, -std::numeric_limits<float>::infinity());
+    for (size_t r = 0; r < n; ++r)
+      bottom[size_t(cells[r])] = float(double(fastFloor(double(P[size_t(minima[r])].z) / vox)) * vox);
+    score.assign(ncell, 0.f);
+    if (params.rays_to_all_points) {
+      for (const Point& p : P)
+        if (!isInvalid(p)) traceRay(grid, params.sensor_origin, p, bottom, score);
+    } else {
+      for (size_t r = 0; r < n; ++r)
+        traceRay(grid, params.sensor_origin, P[size_t(minima[r])], bottom, score);
+    }
+  }
+
+  // f7 search radius in columns for a pyramid of `levels` voxels.
+  const int L = params.pyramid_levels;
+  const int R7 = int(std::ceil(L * vox / grid.cellSize()));
+
+  for (size_t r = 0; r < n; ++r) {
+    const Point& p = P[size_t(minima[r])];
+    const int ix = int(cells[r] % nx), iy = int(cells[r] / nx);
+    // Neighbourhood: the column itself and its occupied 8-neighbours.
+    float nz[9];
+    Eigen::Vector3d pts[9];
+    int N = 0, occ = 0;
+    float zmin_nb = std::numeric_limits<float>::infinity();
+    pts[N++] = Eigen::Vector3d(p.x, p.y, p.z);
+    nz[0] = p.z;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (!dx && !dy) continue;
+        const int32_t m = grid.minAt(ix + dx, iy + dy);
+        if (m < 0) continue;
+        const Point& q = P[size_t(m)];
+        ++occ;
+        zmin_nb = std::min(zmin_nb, q.z);
+        nz[N] = q.z;
+        pts[N++] = Eigen::Vector3d(q.x, q.y, q.z);
+      }
+    float f[kNumGroundFeatures] = {0, 0, 0, 0, 0, 0, 0, 0};
+    f[0] = float(occ);                                     // eq. (6)
+    f[1] = occ ? zmin_nb - p.z : 0.f;                      // eq. (7)
+    f[2] = p.z;                                            // eq. (8)
+    float zsum = 0.f;                                      // eq. (9), as the mean of the N values
+    for (int k = 0; k < N; ++k) zsum += nz[k];
+    f[3] = zsum / float(N);
+    if ((en[4] || en[5]) && N >= 3) {                      // eq. (10)-(12), PCA plane fit
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (int k = 0; k < N; ++k) mean += pts[k];
+      mean /= N;
+      Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+      for (int k = 0; k < N; ++k) {
+        const Eigen::Vector3d d = pts[k] - mean;
+        C.noalias() += d * d.transpose();
+      }
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+      es.computeDirect(C);
+      const Eigen::Vector3d nrm = es.eigenvectors().col(0);  // smallest eigenvalue
+      f[4] = float(std::abs(nrm.z()));                         // eq. (11), sign-free
+      f[5] = float(std::max(0.0, es.eigenvalues()(0)) / N);    // eq. (12)
+    }
+    if (en[6]) {  // f7: other candidates inside the downward pyramid of voxels under p
+      const auto pv = ws.vox[size_t(cells[r])];
+      int count = 0;
+      const int y0 = std::max(0, iy - R7), y1 = std::min(grid.ny() - 1, iy + R7);
+      const int x0 = std::max(0, ix - R7), x1 = std::min(nx - 1, ix + R7);
+      for (int yy = y0; yy <= y1; ++yy) {
+        const std::array<int32_t, 3>* row = ws.vox.data() + size_t(yy) * size_t(nx);
+        for (int xx = x0; xx <= x1; ++xx) {
+          const auto& qv = row[xx];
+          const int lvl = pv[2] - qv[2];  // the point itself has level 0, empty cells < 0
+          const int d = std::max(std::abs(qv[0] - pv[0]), std::abs(qv[1] - pv[1]));
+          count += (lvl >= 1) & (lvl <= L) & (d <= lvl);
+        }
+      }
+      f[6] = float(count);
+    }
+    if (en[7] && !score.empty()) f[7] = score[size_t(cells[r])];
+    float* row = out.values.data() + r * size_t(out.dims);
+    for (int k = 0, c = 0; k < kNumGroundFeatures; ++k)
+      if (en[size_t(k)]) row[c++] = f[k];
+  }
+}
+
+}  // namespace terramap

@@ -1,0 +1,80 @@
+#pragma once
+// Readers and writers of every point/label format terramap uses. The only library code that
+// touches files. Every failure throws terramap::FileError("<path>: <problem>").
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "terramap/core/types.hpp"
+
+namespace terramap::io {
+
+/// How readScan() chooses the local origin.
+struct ReadOptions {
+  /// Subtract (floor(min x), floor(min y), 0) when any |x| or |y| exceeds this (m); UTM-sized
+  /// coordinates then keep their precision in float32. <= 0: never subtract.
+  double origin_threshold = 1.0e4;
+};
+
+/// Reads a scan by extension: KITTI `.bin` (float32 x y z intensity, 16 bytes a point),
+/// `.pcd` (ascii / binary / binary_compressed; x y z required, intensity optional; float32 or
+/// float64 fields), `.ply` (ascii or binary; x y z required, intensity optional).
+/// Points stay in file order (NaN and (0,0,0) points are kept: they become "not classified").
+/// Throws on: unreadable file, unknown extension, size not a multiple of 16 (.bin), missing
+/// x/y/z, truncated data, zero points.
+Scan readScan(const std::string& path, const ReadOptions& opt = {});
+
+/// Reads a `.label` file (uint32 a point, SemanticKITTI / RELLIS layout). The raw values are
+/// returned; the class is the low 16 bits (see labelClass()). Throws if the size is not a
+/// multiple of 4. When expected_count > 0, throws if the count differs ("N labels, scan has M").
+std::vector<uint32_t> readLabelFile(const std::string& path, size_t expected_count = 0);
+
+/// Class id of a raw SemanticKITTI label (low 16 bits).
+inline uint32_t labelClass(uint32_t raw) { return raw & 0xFFFFu; }
+
+/// Values of one scalar field of a PCD or PLY file (e.g. "classification", "label"), in point
+/// order, converted to uint32. Throws if the field is absent (naming the fields present).
+std::vector<uint32_t> readScanField(const std::string& path, const std::string& field);
+
+/// ISPRS filter-test pair: 1 for every point of `all_path` whose exact float32 (x, y, z) appears
+/// in `ground_path`, 0 otherwise. Coordinates are compared as stored (before any origin shift).
+std::vector<uint32_t> readGroundPointList(const std::string& all_path,
+                                          const std::string& ground_path);
+
+/// Writes a `.label` file (uint32 a point, input order). Atomic: a temporary file is renamed.
+void writeLabelFile(const std::string& path, const std::vector<uint32_t>& labels);
+
+/// Writes a cloud with a uint32 `label` field, format by extension: `.pcd` (binary; fields
+/// x y z intensity label) or `.ply` (binary little endian; same properties). Coordinates are
+/// written local (the origin goes into the PCD VIEWPOINT-free header comment / PLY comment as
+/// "origin X Y Z"). labels may be empty (no label field then). Atomic.
+void writeLabeledCloud(const std::string& path, const Scan& scan,
+                       const std::vector<uint32_t>& labels);
+
+/// Writes a KITTI `.bin` (float32 x y z intensity). Atomic.
+void writeBin(const std::string& path, const Scan& scan);
+
+/// Writes text to a file atomically (temporary name in the same folder, then rename).
+void writeTextFile(const std::string& path, const std::string& text);
+
+/// Reads a whole text file; throws FileError when unreadable.
+std::string readTextFile(const std::string& path);
+
+/// A temporary file beside `path` that becomes `path` on commit(); removed if never committed.
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::string path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  const std::string& tmpPath() const { return tmp_; }
+  const std::string& path() const { return path_; }
+  /// Renames the temporary file onto `path`. Throws FileError on failure.
+  void commit();
+
+ private:
+  std::string path_, tmp_;
+  bool committed_ = false;
+};
+
+}  // namespace terramap::io

@@ -1,0 +1,38 @@
+#pragma once
+// Binary ground / non-ground metrics (ISPRS filter-test Type I / II errors included).
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace terramap {
+
+struct BinaryMetrics {
+  size_t tp = 0, fp = 0, tn = 0, fn = 0;
+  size_t ignored = 0;  ///< points left out (truth ignored, e.g. void)
+  size_t total() const { return tp + fp + tn + fn; }
+  double precision() const { return tp + fp ? double(tp) / double(tp + fp) : 0.0; }
+  double recall() const { return tp + fn ? double(tp) / double(tp + fn) : 0.0; }
+  double f1() const {
+    const double p = precision(), r = recall();
+    return p + r > 0 ? 2 * p * r / (p + r) : 0.0;
+  }
+  double accuracy() const { return total() ? double(tp + tn) / double(total()) : 0.0; }
+  /// Type I: ground rejected / all ground. Type II: non-ground accepted / all non-ground.
+  double typeI() const { return tp + fn ? double(fn) / double(tp + fn) : 0.0; }
+  double typeII() const { return tn + fp ? double(fp) / double(tn + fp) : 0.0; }
+  double totalError() const { return total() ? double(fn + fp) / double(total()) : 0.0; }
+};
+
+/// Truth values: 1 ground, 0 non-ground, anything else ignored. Predictions: 1 ground, any
+/// other value (0 non-ground, 2 not classified) counts as not ground. Throws terramap::Error
+/// when the sizes differ.
+BinaryMetrics binaryMetrics(const std::vector<uint32_t>& pred, const std::vector<uint32_t>& truth);
+
+/// Truth mapping for class-id labels: 1 if the class is in `ground`, 2 (ignored) if in
+/// `ignore`, else 0.
+std::vector<uint32_t> groundTruthFromClasses(const std::vector<uint32_t>& classes,
+                                             const std::vector<uint32_t>& ground,
+                                             const std::vector<uint32_t>& ignore);
+
+}  // namespace terramap

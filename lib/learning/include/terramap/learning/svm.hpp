@@ -1,0 +1,67 @@
+#pragma once
+// Binary SVM over libsvm (Chang & Lin), with feature standardisation stored in the model.
+// libsvm stays inside svm.cpp.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace terramap {
+
+struct SvmParams {
+  enum class Kernel { kLinear, kRbf };
+  Kernel kernel = Kernel::kLinear;  ///< Zhou et al. §5.4: linear for LIDAR ground
+  double C = 100.0;                 ///< soft-margin cost; paper 100 (by cross-validation); > 0
+  double gamma = 0.0;               ///< RBF width (1/feature units^2); 0 = 1/dims; >= 0
+  double eps = 1e-3;                ///< libsvm stopping tolerance; > 0
+  double cache_mb = 200.0;          ///< libsvm kernel cache (MB); > 0
+  void validate() const;
+};
+
+/// Per-feature z-score scaling, x' = (x - mean) / scale, fitted on the training rows.
+struct Standardizer {
+  std::vector<double> mean, scale;
+  void fit(const std::vector<float>& X, int dims);
+  int dims() const { return int(mean.size()); }
+};
+
+struct SvmTrainResult {
+  size_t samples = 0, positives = 0, negatives = 0, support_vectors = 0;
+  double train_accuracy = 0.0;  ///< on the training rows
+  double train_ms = 0.0;
+};
+
+/// A trained binary classifier. Labels are +1 (positive class) / -1.
+class SvmModel {
+ public:
+  /// Trains on `X` (row-major, `dims` values a row) and `y` (+1 / -1). Standardisation is
+  /// fitted here and kept. Throws terramap::Error on bad sizes, a single class, or bad params.
+  SvmTrainResult train(const std::vector<float>& X, const std::vector<int8_t>& y, int dims,
+                       const SvmParams& params);
+  /// Signed decision value of one raw (unscaled) row; > 0 means the positive class.
+  double decision(const float* row) const;
+  int dims() const { return scaler_.dims(); }
+  bool trained() const { return !sv_.empty() || !w_.empty(); }
+  const SvmParams& params() const { return params_; }
+  /// Linear kernel only: weights on standardised features and bias (decision = w.x' + b).
+  const std::vector<double>& linearWeights() const { return w_; }
+  double bias() const { return b_; }
+
+  /// Text serialisation (one block, versioned by the enclosing model file).
+  std::string serialize() const;
+  /// Parses serialize() output; throws terramap::Error with the problem.
+  static SvmModel deserialize(const std::string& text);
+
+ private:
+  SvmParams params_;
+  Standardizer scaler_;
+  std::vector<double> w_;             // linear: collapsed weights
+  double b_ = 0.0;                    // decision offset (-rho, sign-fixed)
+  std::vector<double> coef_;          // RBF: alpha_i y_i (sign-fixed)
+  std::vector<std::vector<float>> sv_;  // RBF: standardised support vectors
+};
+
+/// k-fold cross-validated accuracy of `params` on (X, y), folds split by a fixed seed.
+double crossValidateSvm(const std::vector<float>& X, const std::vector<int8_t>& y, int dims,
+                        const SvmParams& params, int folds);
+
+}  // namespace terramap

@@ -1,0 +1,280 @@
+// The only translation unit that includes libsvm.
+#include "terramap/learning/svm.hpp"
+
+#include <svm.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <memory>
+#include <numeric>
+#include <random>
+#include <sstream>
+
+#include "terramap/core/error.hpp"
+#include "terramap/core/timer.hpp"
+
+namespace terramap {
+
+void SvmParams::validate() const {
+  require(C > 0 && std::isfinite(C), "SVM C must be > 0");
+  require(gamma >= 0 && std::isfinite(gamma), "SVM gamma must be >= 0");
+  require(eps > 0, "SVM eps must be > 0");
+  require(cache_mb > 0, "SVM cache_mb must be > 0");
+}
+
+void Standardizer::fit(const std::vector<float>& X, int dims) {
+  const size_t n = X.size() / size_t(dims);
+  mean.assign(size_t(dims), 0.0);
+  scale.assign(size_t(dims), 1.0);
+  if (n == 0) return;
+  for (size_t r = 0; r < n; ++r)
+    for (int d = 0; d < dims; ++d) mean[size_t(d)] += X[r * size_t(dims) + size_t(d)];
+  for (auto& m : mean) m /= double(n);
+  std::vector<double> var(size_t(dims), 0.0);
+  for (size_t r = 0; r < n; ++r)
+    for (int d = 0; d < dims; ++d) {
+      const double e = X[r * size_t(dims) + size_t(d)] - mean[size_t(d)];
+      var[size_t(d)] += e * e;
+    }
+  for (int d = 0; d < dims; ++d) {
+    const double s = std::sqrt(var[size_t(d)] / double(n));
+    scale[size_t(d)] = s > 1e-12 ? s : 1.0;  // a constant feature stays unscaled
+  }
+}
+
+namespace {
+
+void quiet(const char*) {}
+
+struct Problem {
+  svm_problem prob{};
+  std::vector<double> y;
+  std::vector<svm_node> nodes;
+  std::vector<svm_node*> rows;
+};
+
+// Standardised dense rows in libsvm's sparse layout (index 1..dims, then -1).
+void makeProblem(const std::vector<float>& X, const std::vector<int8_t>& y, int dims,
+                 const Standardizer& sc, Problem& P) {
+  const size_t n = y.size();
+  P.y.resize(n);
+  P.nodes.resize(n * size_t(dims + 1));
+  P.rows.resize(n);
+  for (size_t r = 0; r < n; ++r) {
+    svm_node* row = &P.nodes[r * size_t(dims + 1)];
+    for (int d = 0; d < dims; ++d) {
+      row[d].index = d + 1;
+      row[d].value = (X[r * size_t(dims) + size_t(d)] - sc.mean[size_t(d)]) / sc.scale[size_t(d)];
+    }
+    row[dims].index = -1;
+    P.rows[r] = row;
+    P.y[r] = y[r] > 0 ? 1.0 : -1.0;
+  }
+  P.prob.l = int(n);
+  P.prob.y = P.y.data();
+  P.prob.x = P.rows.data();
+}
+
+svm_parameter toLibsvm(const SvmParams& p, int dims) {
+  svm_parameter s{};
+  s.svm_type = C_SVC;
+  s.kernel_type = p.kernel == SvmParams::Kernel::kLinear ? LINEAR : RBF;
+  s.gamma = p.gamma > 0 ? p.gamma : 1.0 / dims;
+  s.C = p.C;
+  s.eps = p.eps;
+  s.cache_size = p.cache_mb;
+  s.shrinking = 1;
+  s.probability = 0;
+  s.nr_weight = 0;
+  return s;
+}
+
+void checkInputs(const std::vector<float>& X, const std::vector<int8_t>& y, int dims) {
+  require(dims >= 1, "SVM needs at least one feature");
+  require(X.size() == y.size() * size_t(dims), "SVM rows and labels differ in count");
+  const size_t pos = size_t(std::count_if(y.begin(), y.end(), [](int8_t v) { return v > 0; }));
+  require(pos > 0 && pos < y.size(), "SVM training needs samples of both classes (got " +
+                                         std::to_string(pos) + " positive of " +
+                                         std::to_string(y.size()) + ")");
+  for (float v : X) require(std::isfinite(v), "SVM training rows contain NaN or infinity");
+}
+
+}  // namespace
+
+SvmTrainResult SvmModel::train(const std::vector<float>& X, const std::vector<int8_t>& y,
+                               int dims, const SvmParams& params) {
+  params.validate();
+  checkInputs(X, y, dims);
+  Timer timer;
+  svm_set_print_string_function(&quiet);
+  params_ = params;
+  scaler_.fit(X, dims);
+  Problem P;
+  makeProblem(X, y, dims, scaler_, P);
+  svm_parameter sp = toLibsvm(params, dims);
+  if (params_.gamma <= 0) params_.gamma = sp.gamma;
+  if (const char* err = svm_check_parameter(&P.prob, &sp)) throw Error(std::string("libsvm: ") + err);
+  svm_model* m = svm_train(&P.prob, &sp);
+  std::unique_ptr<svm_model, void (*)(svm_model*)> guard(m, [](svm_model* p) { svm_free_and_destroy_model(&p); });
+  // libsvm's decision is positive for label[0]; make it positive for +1.
+  const double sign = (m->label[0] == 1) ? 1.0 : -1.0;
+  b_ = -m->rho[0] * sign;
+  w_.clear();
+  coef_.clear();
+  sv_.clear();
+  if (params.kernel == SvmParams::Kernel::kLinear) {
+    w_.assign(size_t(dims), 0.0);
+    for (int i = 0; i < m->l; ++i)
+      for (const svm_node* nd = m->SV[i]; nd->index != -1; ++nd)
+        w_[size_t(nd->index - 1)] += sign * m->sv_coef[0][i] * nd->value;
+  } else {
+    for (int i = 0; i < m->l; ++i) {
+      std::vector<float> v(size_t(dims), 0.f);
+      for (const svm_node* nd = m->SV[i]; nd->index != -1; ++nd) v[size_t(nd->index - 1)] = float(nd->value);
+      sv_.push_back(std::move(v));
+      coef_.push_back(sign * m->sv_coef[0][i]);
+    }
+  }
+  SvmTrainResult r;
+  r.samples = y.size();
+  r.positives = size_t(std::count_if(y.begin(), y.end(), [](int8_t v) { return v > 0; }));
+  r.negatives = r.samples - r.positives;
+  r.support_vectors = size_t(m->l);
+  size_t correct = 0;
+  for (size_t k = 0; k < y.size(); ++k)
+    correct += ((decision(&X[k * size_t(dims)]) > 0) == (y[k] > 0));
+  r.train_accuracy = double(correct) / double(y.size());
+  r.train_ms = timer.ms();
+  return r;
+}
+
+double SvmModel::decision(const float* row) const {
+  const int d = dims();
+  if (!w_.empty()) {
+    double s = b_;
+    for (int k = 0; k < d; ++k) s += w_[size_t(k)] * ((row[k] - scaler_.mean[size_t(k)]) / scaler_.scale[size_t(k)]);
+    return s;
+  }
+  float x[64];
+  std::vector<float> big;
+  float* xs = x;
+  if (d > 64) { big.resize(size_t(d)); xs = big.data(); }
+  for (int k = 0; k < d; ++k) xs[k] = float((row[k] - scaler_.mean[size_t(k)]) / scaler_.scale[size_t(k)]);
+  double s = b_;
+  for (size_t i = 0; i < sv_.size(); ++i) {
+    double d2 = 0;
+    for (int k = 0; k < d; ++k) { const double e = double(xs[k]) - sv_[i][size_t(k)]; d2 += e * e; }
+    s += coef_[i] * std::exp(-params_.gamma * d2);
+  }
+  return s;
+}
+
+std::string SvmModel::serialize() const {
+  std::ostringstream o;
+  o << std::setprecision(17);
+  o << "svm_kernel " << (params_.kernel == SvmParams::Kernel::kLinear ? "linear" : "rbf") << "\n";
+  o << "svm_C " << params_.C << "\nsvm_gamma " << params_.gamma << "\nsvm_dims " << dims() << "\n";
+  o << "scale_mean";
+  for (double v : scaler_.mean) o << ' ' << v;
+  o << "\nscale_std";
+  for (double v : scaler_.scale) o << ' ' << v;
+  o << "\nsvm_bias " << b_ << "\n";
+  if (!w_.empty()) {
+    o << "svm_weights";
+    for (double v : w_) o << ' ' << v;
+    o << "\n";
+  } else {
+    o << "svm_support_vectors " << sv_.size() << "\n";
+    for (size_t i = 0; i < sv_.size(); ++i) {
+      o << coef_[i];
+      for (float v : sv_[i]) o << ' ' << v;
+      o << "\n";
+    }
+  }
+  return o.str();
+}
+
+SvmModel SvmModel::deserialize(const std::string& text) {
+  SvmModel m;
+  std::istringstream in(text);
+  std::string key;
+  int dims = -1;
+  bool have_bias = false;
+  auto readVec = [&](std::vector<double>& v, const std::string& what) {
+    require(dims > 0, what + " before svm_dims");
+    v.resize(size_t(dims));
+    for (auto& x : v) require(bool(in >> x), "bad " + what);
+  };
+  while (in >> key) {
+    if (key == "svm_kernel") {
+      std::string k;
+      in >> k;
+      require(k == "linear" || k == "rbf", "unknown svm_kernel '" + k + "'");
+      m.params_.kernel = k == "linear" ? SvmParams::Kernel::kLinear : SvmParams::Kernel::kRbf;
+    } else if (key == "svm_C") {
+      require(bool(in >> m.params_.C), "bad svm_C");
+    } else if (key == "svm_gamma") {
+      require(bool(in >> m.params_.gamma), "bad svm_gamma");
+    } else if (key == "svm_dims") {
+      require(bool(in >> dims) && dims > 0 && dims < 100000, "bad svm_dims");
+    } else if (key == "scale_mean") {
+      readVec(m.scaler_.mean, "scale_mean");
+    } else if (key == "scale_std") {
+      readVec(m.scaler_.scale, "scale_std");
+    } else if (key == "svm_bias") {
+      require(bool(in >> m.b_), "bad svm_bias");
+      have_bias = true;
+    } else if (key == "svm_weights") {
+      readVec(m.w_, "svm_weights");
+    } else if (key == "svm_support_vectors") {
+      size_t n = 0;
+      require(bool(in >> n) && dims > 0, "bad svm_support_vectors");
+      m.coef_.resize(n);
+      m.sv_.assign(n, std::vector<float>(size_t(dims)));
+      for (size_t i = 0; i < n; ++i) {
+        require(bool(in >> m.coef_[i]), "truncated support vectors");
+        for (auto& v : m.sv_[i]) require(bool(in >> v), "truncated support vectors");
+      }
+    } else {
+      throw Error("unknown SVM key '" + key + "'");
+    }
+  }
+  require(dims > 0 && have_bias && m.scaler_.mean.size() == size_t(dims) &&
+              m.scaler_.scale.size() == size_t(dims),
+          "incomplete SVM block (needs svm_dims, scale_mean, scale_std, svm_bias)");
+  require(!m.w_.empty() || !m.sv_.empty(), "SVM block has neither weights nor support vectors");
+  for (double s : m.scaler_.scale) require(s > 0 && std::isfinite(s), "bad scale_std value");
+  return m;
+}
+
+double crossValidateSvm(const std::vector<float>& X, const std::vector<int8_t>& y, int dims,
+                        const SvmParams& params, int folds) {
+  params.validate();
+  checkInputs(X, y, dims);
+  require(folds >= 2 && size_t(folds) <= y.size(), "cross-validation needs 2 <= folds <= samples");
+  std::vector<size_t> order(y.size());
+  std::iota(order.begin(), order.end(), size_t(0));
+  std::mt19937 rng(12345);
+  std::shuffle(order.begin(), order.end(), rng);
+  size_t correct = 0, total = 0;
+  for (int f = 0; f < folds; ++f) {
+    std::vector<float> Xtr, Xte;
+    std::vector<int8_t> ytr, yte;
+    for (size_t k = 0; k < order.size(); ++k) {
+      const size_t r = order[k];
+      auto& Xd = (int(k % size_t(folds)) == f) ? Xte : Xtr;
+      auto& yd = (int(k % size_t(folds)) == f) ? yte : ytr;
+      Xd.insert(Xd.end(), X.begin() + long(r * size_t(dims)), X.begin() + long((r + 1) * size_t(dims)));
+      yd.push_back(y[r]);
+    }
+    SvmModel m;
+    m.train(Xtr, ytr, dims, params);
+    for (size_t k = 0; k < yte.size(); ++k) correct += ((m.decision(&Xte[k * size_t(dims)]) > 0) == (yte[k] > 0));
+    total += yte.size();
+  }
+  return double(correct) / double(total);
+}
+
+}  // namespace terramap

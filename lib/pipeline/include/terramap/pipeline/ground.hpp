@@ -1,0 +1,142 @@
+#pragma once
+// The LIDAR ground pipeline (Zhou et al. 2012 §5 and §6.1): column minima -> f1..f8 -> linear
+// SVM -> ground seeds -> Delaunay TIN -> every point labelled by its height above the TIN.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "terramap/core/types.hpp"
+#include "terramap/geometry/column_grid.hpp"
+#include "terramap/geometry/ground_features.hpp"
+#include "terramap/geometry/tin.hpp"
+#include "terramap/learning/svm.hpp"
+
+namespace terramap {
+
+/// Every setting of the ground pipeline. A model file stores the values it was trained with.
+struct GroundParams {
+  ColumnGridParams grid;
+  GroundFeatureParams features;
+  /// A point at most this far above the TIN is ground (m); valid [0, 10].
+  double ground_above = 0.3;
+  /// A point at most this far below the TIN is ground (m); deeper points are non-ground
+  /// (low outliers); valid [0, 100].
+  double ground_below = 0.5;
+  /// Outside the TIN's convex hull a point is judged against its nearest TIN vertex when that
+  /// vertex is within this x-y distance (m), else it is "not classified" (2); valid [0, 1e4].
+  double hull_max_dist = 5.0;
+  /// SVM decision value above which a column minimum becomes a ground seed; any finite value.
+  double decision_threshold = 0.0;
+  /// Seed consistency check (a project addition, not in the paper): a seed is dropped when some
+  /// other seed within `seed_radius` (m) lies below it by more than
+  /// tan(seed_max_slope) * distance + seed_tolerance. Catches canopy and trunk minima that the
+  /// SVM accepted, which would otherwise lift the TIN. seed_radius 0 switches it off.
+  double seed_radius = 2.0;      ///< m, [0, 50]
+  double seed_max_slope = 30.0;  ///< degrees, [0, 89]
+  double seed_tolerance = 0.25;  ///< m, [0, 10]
+  /// Low-outlier check (a project addition): a seed more than low_outlier_depth below the
+  /// median of the column minima within low_outlier_radius is dropped. Radius 0 = off.
+  double low_outlier_radius = 0.0;  ///< m, [0, 50]
+  double low_outlier_depth = 1.0;   ///< m, > 0
+  /// Vertical-structure columns (a project addition): a column holding points between
+  /// structure_low and structure_high above the TIN (a trunk, bush or wall rising from the
+  /// ground) labels ground only up to structure_ground_above. Off when it is >= ground_above.
+  double structure_low = 0.3;           ///< m, [0, 10]
+  double structure_high = 2.0;          ///< m, > structure_low
+  double structure_ground_above = 0.05;  ///< m, >= 0
+  void validate() const;
+
+  /// The scalar settings by name (model-file key, CLI flag with '_' -> '-', params.yaml key):
+  /// one table, so file, flags and params.yaml cannot drift apart.
+  struct Scalar {
+    const char* key;
+    double* value;
+    const char* help;
+  };
+  std::vector<Scalar> scalars();
+  std::vector<std::pair<const char*, double>> scalars() const;
+};
+
+struct GroundResult {
+  Status status = Status::kNotRun;
+  std::string message;  ///< why status is kFailed
+  size_t points = 0, invalid = 0, columns = 0, seeds = 0, seeds_dropped = 0;
+  size_t ground = 0, non_ground = 0, unclassified = 0, outside_hull = 0;
+  double grid_ms = 0, features_ms = 0, classify_ms = 0, seed_ms = 0, tin_ms = 0, label_ms = 0, total_ms = 0;
+  std::vector<uint32_t> labels;  ///< per input point: 1 ground, 0 non-ground, 2 not classified
+  std::vector<float> height;     ///< per input point: height above the TIN (m), NaN if none
+};
+
+/// A trained ground classifier with the parameters it was trained under.
+struct GroundModel {
+  static constexpr int kFormatVersion = 1;
+  std::string name = "custom";
+  std::string trained_on;   ///< free text: which scans
+  double cv_accuracy = -1;  ///< k-fold CV accuracy on the training columns, -1 if not run
+  GroundParams params;
+  SvmModel svm;
+
+  std::string serialize() const;
+  /// Throws terramap::Error ("not a terramap ground model", "format version N, this build
+  /// reads 1", ...) on anything wrong.
+  static GroundModel deserialize(const std::string& text);
+};
+
+/// The pipeline as a stateful estimator: construct once, run() scan after scan; buffers are
+/// reused, so a sensor loop allocates nothing in steady state. Not thread-safe; one per thread.
+class GroundEstimator {
+ public:
+  /// Throws terramap::Error on invalid params or a model whose feature count does not match.
+  explicit GroundEstimator(GroundModel model);
+  /// Labels one scan. The result stays valid until the next run(). An empty or all-invalid
+  /// scan, or one without any ground seed, gives status kFailed with a message.
+  const GroundResult& run(const Scan& scan);
+  const GroundModel& model() const { return model_; }
+  /// TIN of the last run's seeds.
+  const Tin& tin() const { return tin_; }
+  Tin releaseTin() { return std::move(tin_); }
+
+ private:
+  GroundModel model_;
+  GroundResult result_;
+  ColumnGrid grid_;
+  GroundFeatureMatrix features_;
+  GroundFeatureWorkspace workspace_;
+  std::vector<float> seed_z_;
+  std::vector<Point> seeds_;
+  Tin tin_;
+  std::vector<int32_t> face_cache_;
+  std::vector<uint8_t> structure_;
+  std::vector<uint32_t> labels_buf_;
+  std::vector<float> height_buf_;
+};
+
+/// Runs the whole pipeline on one scan (a one-shot GroundEstimator). Throws terramap::Error on invalid params or a model
+/// whose feature count does not match; an empty or all-invalid scan gives status kFailed.
+/// When `tin_out` is given, the TIN of the seeds is left there.
+GroundResult runGround(const Scan& scan, const GroundModel& model, Tin* tin_out = nullptr);
+
+/// Training rows from one labelled scan: the features of every column minimum whose truth is
+/// 1 (ground, y = +1) or 0 (non-ground, y = -1); truth 2 is skipped.
+struct GroundSamples {
+  int dims = 0;
+  std::vector<float> X;
+  std::vector<int8_t> y;
+};
+void appendGroundSamples(const Scan& scan, const std::vector<uint32_t>& truth,
+                         const GroundParams& params, GroundSamples& out);
+
+/// Zhou et al. Table I: what the column-minimum filter keeps, against the truth.
+struct ColumnAnalysis {
+  size_t points = 0, columns = 0;
+  size_t only_ground = 0, only_non_ground = 0, both_ground_selected = 0, both_non_ground_selected = 0;
+  size_t no_truth = 0;  ///< columns whose points are all ignored
+  double accuracyBoth() const {
+    const size_t b = both_ground_selected + both_non_ground_selected;
+    return b ? double(both_ground_selected) / double(b) : 0.0;
+  }
+};
+ColumnAnalysis analyzeColumns(const Scan& scan, const std::vector<uint32_t>& truth,
+                              const ColumnGridParams& params);
+
+}  // namespace terramap

@@ -1,0 +1,378 @@
+#include "terramap/pipeline/ground.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "terramap/core/error.hpp"
+#include "terramap/core/timer.hpp"
+
+namespace terramap {
+
+void GroundParams::validate() const {
+  grid.validate();
+  features.validate();
+  require(ground_above >= 0 && ground_above <= 10, "ground_above must be in [0, 10] m");
+  require(ground_below >= 0 && ground_below <= 100, "ground_below must be in [0, 100] m");
+  require(hull_max_dist >= 0 && hull_max_dist <= 1e4, "hull_max_dist must be in [0, 1e4] m");
+  require(std::isfinite(decision_threshold), "decision_threshold must be finite");
+  require(seed_radius >= 0 && seed_radius <= 50, "seed_radius must be in [0, 50] m");
+  require(seed_max_slope >= 0 && seed_max_slope <= 89, "seed_max_slope must be in [0, 89] degrees");
+  require(seed_tolerance >= 0 && seed_tolerance <= 10, "seed_tolerance must be in [0, 10] m");
+  require(low_outlier_radius >= 0 && low_outlier_radius <= 50, "low_outlier_radius must be in [0, 50] m");
+  require(low_outlier_depth > 0, "low_outlier_depth must be > 0");
+  require(structure_low >= 0 && structure_low <= 10, "structure_low must be in [0, 10] m");
+  require(structure_high > structure_low, "structure_high must be above structure_low");
+  require(structure_ground_above >= 0, "structure_ground_above must be >= 0");
+}
+
+std::vector<GroundParams::Scalar> GroundParams::scalars() {
+  return {
+      {"ground_above", &ground_above, "points at most this far above the TIN are ground (m)"},
+      {"ground_below", &ground_below, "points at most this far below the TIN are ground (m)"},
+      {"hull_max_dist", &hull_max_dist, "outside the TIN hull, judge points against the nearest TIN vertex within this distance (m); farther: not classified"},
+      {"decision_threshold", &decision_threshold, "SVM decision value above which a column minimum is a ground seed"},
+      {"seed_radius", &seed_radius, "seed check radius (m), 0 = off"},
+      {"seed_max_slope", &seed_max_slope, "seed check: steepest ground slope (degrees)"},
+      {"seed_tolerance", &seed_tolerance, "seed check: allowed step (m)"},
+      {"low_outlier_radius", &low_outlier_radius, "low-outlier check radius (m), 0 = off"},
+      {"low_outlier_depth", &low_outlier_depth, "a seed this far below the median of the column minima around it is dropped (m)"},
+      {"structure_low", &structure_low, "vertical-structure columns: lowest structure height above the TIN (m)"},
+      {"structure_high", &structure_high, "vertical-structure columns: highest structure height above the TIN (m)"},
+      {"structure_ground_above", &structure_ground_above, "ground threshold in vertical-structure columns (m); >= ground_above = off"},
+  };
+}
+
+std::vector<std::pair<const char*, double>> GroundParams::scalars() const {
+  std::vector<std::pair<const char*, double>> v;
+  for (const auto& s : const_cast<GroundParams*>(this)->scalars()) v.emplace_back(s.key, *s.value);
+  return v;
+}
+
+namespace {
+
+// Drops seeds that stand above a nearby seed by more than the slope allows (see GroundParams).
+// seed_z holds, per grid cell, the seed's z or +inf; returns the number dropped.
+size_t filterSeeds(const Scan& scan, const ColumnGrid& grid, const GroundParams& P,
+                   std::vector<float>& seed_z) {
+  if (P.seed_radius <= 0) return 0;
+  const int R = int(std::ceil(P.seed_radius / grid.cellSize()));
+  const double slope = std::tan(P.seed_max_slope * M_PI / 180.0);
+  const double r2max = P.seed_radius * P.seed_radius;
+  const float tol = float(P.seed_tolerance);
+  const int nx = grid.nx(), ny = grid.ny();
+  std::vector<size_t> drop;
+  const auto& cells = grid.minimaCells();
+  for (size_t k = 0; k < cells.size(); ++k) {
+    const int64_t c = cells[k];
+    const float pz = seed_z[size_t(c)];
+    if (!(pz < std::numeric_limits<float>::infinity())) continue;
+    const Point& p = scan.points[size_t(grid.minOf(c))];
+    const int ix = int(c % nx), iy = int(c / nx);
+    bool bad = false;
+    for (int yy = std::max(0, iy - R); yy <= std::min(ny - 1, iy + R) && !bad; ++yy)
+      for (int xx = std::max(0, ix - R); xx <= std::min(nx - 1, ix + R); ++xx) {
+        const size_t q_cell = size_t(xx) + size_t(yy) * size_t(nx);
+        if (pz - seed_z[q_cell] <= tol) continue;  // cheap test first: not lower by more than tol
+        const Point& q = scan.points[size_t(grid.minOf(int64_t(q_cell)))];
+        const double ddx = double(p.x) - q.x, ddy = double(p.y) - q.y;
+        const double d2 = ddx * ddx + ddy * ddy;
+        if (d2 > r2max) continue;
+        if (double(pz) - q.z > slope * std::sqrt(d2) + P.seed_tolerance) { bad = true; break; }
+      }
+    if (bad) drop.push_back(size_t(c));
+  }
+  for (size_t c : drop) seed_z[c] = std::numeric_limits<float>::infinity();
+  return drop.size();
+}
+
+// Drops seeds that lie more than low_outlier_depth below the median of the column minima
+// around them (multipath and other low returns, which would pull the TIN down).
+size_t dropLowOutliers(const Scan& scan, const ColumnGrid& grid, const GroundParams& P,
+                       std::vector<float>& seed_z) {
+  if (P.low_outlier_radius <= 0) return 0;
+  const int R = int(std::ceil(P.low_outlier_radius / grid.cellSize()));
+  const int nx = grid.nx(), ny = grid.ny();
+  const float depth = float(P.low_outlier_depth);
+  std::vector<float> zs;
+  std::vector<size_t> drop;
+  const auto& cells = grid.minimaCells();
+  for (const int64_t c : cells) {
+    const float pz = seed_z[size_t(c)];
+    if (!(pz < std::numeric_limits<float>::infinity())) continue;
+    const int ix = int(c % nx), iy = int(c / nx);
+    zs.clear();
+    for (int yy = std::max(0, iy - R); yy <= std::min(ny - 1, iy + R); ++yy)
+      for (int xx = std::max(0, ix - R); xx <= std::min(nx - 1, ix + R); ++xx) {
+        const int32_t m = grid.minAt(xx, yy);
+        if (m >= 0 && !(xx == ix && yy == iy)) zs.push_back(scan.points[size_t(m)].z);
+      }
+    if (zs.size() < 3) continue;
+    auto mid = zs.begin() + long(zs.size() / 2);
+    std::nth_element(zs.begin(), mid, zs.end());
+    if (pz < *mid - depth) drop.push_back(size_t(c));
+  }
+  for (size_t c : drop) seed_z[c] = std::numeric_limits<float>::infinity();
+  return drop.size();
+}
+
+}  // namespace
+
+GroundEstimator::GroundEstimator(GroundModel model) : model_(std::move(model)) {
+  const GroundParams& P = model_.params;
+  P.validate();
+  require(model_.svm.trained(), "ground model holds no trained SVM");
+  require(model_.svm.dims() == P.features.numEnabled(),
+          "ground model SVM has " + std::to_string(model_.svm.dims()) + " features, parameters enable " +
+              std::to_string(P.features.numEnabled()));
+}
+
+const GroundResult& GroundEstimator::run(const Scan& scan) {
+  const GroundParams& P = model_.params;
+  GroundResult& r = result_;
+  labels_buf_.swap(r.labels);  // keep the per-point buffers across the reset
+  height_buf_.swap(r.height);
+  r = GroundResult{};
+  r.labels.swap(labels_buf_);
+  r.height.swap(height_buf_);
+  r.points = scan.size();
+  Timer total, t;
+  grid_.build(scan, P.grid);
+  r.grid_ms = t.lap();
+  r.invalid = scan.size() - grid_.numValidPoints();
+  r.columns = grid_.numColumns();
+  r.labels.assign(scan.size(), kUnclassified);
+  r.height.assign(scan.size(), std::numeric_limits<float>::quiet_NaN());
+  if (r.columns == 0) {
+    r.status = Status::kFailed;
+    r.message = scan.empty() ? "empty cloud" : "no valid point (all NaN or no-return)";
+    r.unclassified = scan.size();
+    return r;
+  }
+  computeGroundFeatures(scan, grid_, P.features, features_, &workspace_);
+  r.features_ms = t.lap();
+
+  const auto& minima = grid_.minima();
+  const auto& cells = grid_.minimaCells();
+  const size_t ncell = size_t(grid_.nx()) * size_t(grid_.ny());
+  seed_z_.assign(ncell, std::numeric_limits<float>::infinity());
+  for (size_t k = 0; k < features_.rows(); ++k)
+    if (model_.svm.decision(features_.row(k)) > P.decision_threshold)
+      seed_z_[size_t(cells[k])] = scan.points[size_t(minima[k])].z;
+  r.classify_ms = t.lap();
+  r.seeds_dropped = dropLowOutliers(scan, grid_, P, seed_z_);
+  r.seeds_dropped += filterSeeds(scan, grid_, P, seed_z_);
+  seeds_.clear();
+  for (size_t k = 0; k < minima.size(); ++k)
+    if (seed_z_[size_t(cells[k])] < std::numeric_limits<float>::infinity())
+      seeds_.push_back(scan.points[size_t(minima[k])]);
+  r.seeds = seeds_.size();
+  r.seed_ms = t.lap();
+
+  tin_.build(seeds_);
+  r.tin_ms = t.lap();
+  if (seeds_.empty()) {
+    r.status = Status::kFailed;
+    r.message = "no column minimum was classified as ground";
+    r.unclassified = scan.size();
+    return r;
+  }
+  // Height above the TIN of every point; the per-column face cache makes this locate-free
+  // for most points. Columns holding a vertical structure (a point between structure_low and
+  // structure_high above the TIN) are flagged on the way: their ground limit is
+  // structure_ground_above.
+  const auto& cell_of = grid_.cellOfPoint();
+  face_cache_.assign(ncell, -1);
+  const float hull_max = float(P.hull_max_dist);
+  const bool use_structure = P.structure_ground_above < P.ground_above;
+  structure_.assign(use_structure ? ncell : 0, 0);
+  const float s_lo = float(P.structure_low), s_hi = float(P.structure_high);
+  for (size_t k = 0; k < scan.size(); ++k) {
+    const int32_t c = cell_of[k];
+    if (c < 0) continue;
+    const Point& p = scan.points[k];
+    const TinHeight h = tin_.height(p.x, p.y, p.z, face_cache_[size_t(c)]);
+    if (!h.inside) {
+      ++r.outside_hull;
+      if (!(h.hull_dist <= hull_max)) continue;
+    }
+    r.height[k] = h.height;
+    if (use_structure && h.height >= s_lo && h.height <= s_hi) structure_[size_t(c)] = 1;
+  }
+  const float above = float(P.ground_above), below = float(P.ground_below);
+  const float s_above = float(P.structure_ground_above);
+  for (size_t k = 0; k < scan.size(); ++k) {
+    const float h = r.height[k];
+    if (!(h == h)) continue;  // NaN: not classified
+    const float lim = (use_structure && structure_[size_t(cell_of[k])]) ? s_above : above;
+    const bool g = h <= lim && h >= -below;
+    r.labels[k] = g ? kGround : kNonGround;
+    (g ? r.ground : r.non_ground)++;
+  }
+  r.unclassified = scan.size() - r.ground - r.non_ground;
+  r.label_ms = t.lap();
+  r.total_ms = total.ms();
+  r.status = Status::kOk;
+  return r;
+}
+
+GroundResult runGround(const Scan& scan, const GroundModel& model, Tin* tin_out) {
+  GroundEstimator est(model);
+  GroundResult r = est.run(scan);
+  if (tin_out) *tin_out = est.releaseTin();
+  return r;
+}
+
+void appendGroundSamples(const Scan& scan, const std::vector<uint32_t>& truth,
+                         const GroundParams& params, GroundSamples& out) {
+  params.validate();
+  require(truth.size() == scan.size(), std::to_string(truth.size()) + " labels, scan has " +
+                                           std::to_string(scan.size()) + " points");
+  ColumnGrid grid;
+  grid.build(scan, params.grid);
+  GroundFeatureMatrix F;
+  computeGroundFeatures(scan, grid, params.features, F);
+  require(out.dims == 0 || out.dims == F.dims, "feature count differs between scans");
+  out.dims = F.dims;
+  const auto& minima = grid.minima();
+  for (size_t k = 0; k < F.rows(); ++k) {
+    const uint32_t t = truth[size_t(minima[k])];
+    if (t > 1) continue;
+    out.X.insert(out.X.end(), F.row(k), F.row(k) + F.dims);
+    out.y.push_back(t == 1 ? 1 : -1);
+  }
+}
+
+ColumnAnalysis analyzeColumns(const Scan& scan, const std::vector<uint32_t>& truth,
+                              const ColumnGridParams& params) {
+  require(truth.size() == scan.size(), std::to_string(truth.size()) + " labels, scan has " +
+                                           std::to_string(scan.size()) + " points");
+  ColumnGrid grid;
+  grid.build(scan, params);
+  ColumnAnalysis a;
+  a.points = scan.size();
+  a.columns = grid.numColumns();
+  // Per cell: bit 0 = has a ground point, bit 1 = has a non-ground point.
+  std::vector<uint8_t> flags(size_t(grid.nx()) * size_t(grid.ny()), 0);
+  for (size_t k = 0; k < scan.size(); ++k) {
+    if (isInvalid(scan.points[k]) || truth[k] > 1) continue;
+    const int64_t c = grid.cellOf(scan.points[k].x, scan.points[k].y);
+    if (c >= 0) flags[size_t(c)] |= truth[k] == 1 ? 1 : 2;
+  }
+  const auto& cells = grid.minimaCells();
+  const auto& minima = grid.minima();
+  for (size_t k = 0; k < cells.size(); ++k) {
+    const uint8_t f = flags[size_t(cells[k])];
+    if (f == 0) ++a.no_truth;
+    else if (f == 1) ++a.only_ground;
+    else if (f == 2) ++a.only_non_ground;
+    else if (truth[size_t(minima[k])] == 1) ++a.both_ground_selected;
+    else ++a.both_non_ground_selected;
+  }
+  return a;
+}
+
+// ---- model file -------------------------------------------------------------------------
+
+std::string GroundModel::serialize() const {
+  std::ostringstream o;
+  o << std::setprecision(17);
+  const GroundParams& p = params;
+  o << "terramap-ground-model " << kFormatVersion << "\n";
+  o << "# features f1..f8: Zhou et al. 2012 eq. 6-12 (f7 pyramid filter, f8 ray tracing)\n";
+  o << "name " << name << "\n";
+  o << "trained_on " << (trained_on.empty() ? "-" : trained_on) << "\n";
+  o << "cv_accuracy " << cv_accuracy << "\n";
+  o << "column_size " << p.grid.cell_size << "\n";
+  o << "voxel_size " << p.features.voxel_size << "\n";
+  o << "pyramid_levels " << p.features.pyramid_levels << "\n";
+  o << "ray_model " << (p.features.ray_model == GroundFeatureParams::RayModel::kOrigin ? "origin" : "vertical") << "\n";
+  o << "sensor_origin " << p.features.sensor_origin.x() << ' ' << p.features.sensor_origin.y() << ' '
+    << p.features.sensor_origin.z() << "\n";
+  o << "rays_to_all_points " << (p.features.rays_to_all_points ? 1 : 0) << "\n";
+  o << "features";
+  for (const auto& n : p.features.enabledNames()) o << ' ' << n;
+  o << "\n";
+  for (const auto& kv : p.scalars()) o << kv.first << ' ' << kv.second << "\n";
+  o << "svm\n" << svm.serialize();
+  return o.str();
+}
+
+namespace {
+bool setScalar(GroundParams& p, const std::string& key, std::istream& in) {
+  for (auto& s : p.scalars())
+    if (key == s.key) {
+      if (!(in >> *s.value)) throw Error("ground model: bad value for '" + key + "'");
+      return true;
+    }
+  return false;
+}
+}  // namespace
+
+GroundModel GroundModel::deserialize(const std::string& text) {
+  std::istringstream in(text);
+  std::string magic;
+  int version = 0;
+  if (!(in >> magic) || magic != "terramap-ground-model")
+    throw Error("not a terramap ground model (first word should be 'terramap-ground-model')");
+  if (!(in >> version)) throw Error("ground model: missing format version");
+  if (version != kFormatVersion)
+    throw Error("ground model format version " + std::to_string(version) + ", this build reads " +
+                std::to_string(kFormatVersion));
+  GroundModel m;
+  GroundParams& p = m.params;
+  std::string line;
+  std::getline(in, line);
+  bool have_features = false;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    auto num = [&](auto& v) {
+      if (!(ls >> v)) throw Error("ground model: bad value for '" + key + "'");
+    };
+    if (key == "svm") {
+      std::string rest((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      m.svm = SvmModel::deserialize(rest);
+      break;
+    } else if (key == "name") num(m.name);
+    else if (key == "trained_on") { std::getline(ls >> std::ws, m.trained_on); }
+    else if (key == "cv_accuracy") num(m.cv_accuracy);
+    else if (key == "column_size") num(p.grid.cell_size);
+    else if (key == "voxel_size") num(p.features.voxel_size);
+    else if (key == "pyramid_levels") num(p.features.pyramid_levels);
+    else if (key == "ray_model") {
+      std::string v;
+      num(v);
+      if (v != "origin" && v != "vertical") throw Error("ground model: ray_model must be origin or vertical");
+      p.features.ray_model = v == "origin" ? GroundFeatureParams::RayModel::kOrigin
+                                           : GroundFeatureParams::RayModel::kVertical;
+    } else if (key == "sensor_origin") {
+      num(p.features.sensor_origin.x());
+      num(p.features.sensor_origin.y());
+      num(p.features.sensor_origin.z());
+    } else if (key == "rays_to_all_points") {
+      int v = 0;
+      num(v);
+      p.features.rays_to_all_points = v != 0;
+    } else if (key == "features") {
+      std::vector<std::string> names;
+      std::string n;
+      while (ls >> n) names.push_back(n);
+      p.features.setEnabled(names);
+      have_features = true;
+    } else if (!setScalar(p, key, ls)) {
+      throw Error("ground model: unknown key '" + key + "'");
+    }
+  }
+  if (!have_features) throw Error("ground model: no 'features' line");
+  if (!m.svm.trained()) throw Error("ground model: no 'svm' block");
+  p.validate();
+  if (m.svm.dims() != p.features.numEnabled())
+    throw Error("ground model: SVM has " + std::to_string(m.svm.dims()) + " features, 'features' names " +
+                std::to_string(p.features.numEnabled()));
+  return m;
+}
+
+}  // namespace terramap

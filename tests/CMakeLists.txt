@@ -1,0 +1,36 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Tests read the shared real data from ../shared/data beside the checkout when it is present.
+get_filename_component(TERRAMAP_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" ABSOLUTE)
+
+function(terramap_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main terramap_testing)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+add_library(terramap_testing INTERFACE)
+target_include_directories(terramap_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(terramap_testing INTERFACE
+  TERRAMAP_SHARED_DATA="${TERRAMAP_SHARED_DATA}"
+  TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  TERRAMAP_BINARY_DIR="${CMAKE_BINARY_DIR}")
+
+terramap_test(test_io io/test_io.cpp)
+target_link_libraries(test_io PRIVATE terramap_io)
+
+terramap_test(test_geometry geometry/test_column_grid.cpp geometry/test_ground_features.cpp geometry/test_tin.cpp)
+target_link_libraries(test_geometry PRIVATE terramap_geometry terramap_filters terramap_features)
+
+terramap_test(test_learning learning/test_svm.cpp learning/test_metrics.cpp)
+target_link_libraries(test_learning PRIVATE terramap_learning)
+
+terramap_test(test_pipeline pipeline/test_ground.cpp)
+target_link_libraries(test_pipeline PRIVATE terramap_pipeline terramap_io)
+
+# Runs the terramap executable as a user would (bad input, exit codes, no partial outputs).
+terramap_test(test_cli apps/test_cli.cpp)
+target_link_libraries(test_cli PRIVATE terramap_io)
+target_compile_definitions(test_cli PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
+add_dependencies(test_cli terramap)
