@@ -26,6 +26,14 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
+# x86-64-v2 (SSE4.2, every x86-64 CPU since about 2009) lets floor() and friends inline;
+# set TERRAMAP_ARCH to "" for the plain x86-64 baseline, or to "native".
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  set(TERRAMAP_ARCH "x86-64-v2" CACHE STRING "-march value for x86-64 builds (empty: compiler default)")
+  if(TERRAMAP_ARCH)
+    add_compile_options(-march=${TERRAMAP_ARCH})
+  endif()
+endif()
 if(TERRAMAP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

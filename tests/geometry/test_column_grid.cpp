@@ -214,6 +214,23 @@ TEST(ColumnGrid, ExtentAboveMaxCellsThrows) {
   EXPECT_THROW(g.build(huge, cells(0.5)), Error);
 }
 
+TEST(ColumnGrid, HugeCoordinatesThrowError) {
+  // Corrupt returns with float-max coordinates: the extent is far beyond max_cells, which must
+  // be reported as terramap::Error.
+  ColumnGrid g;
+  for (float big : {3.4e38f, 1e20f, -1e20f, -3.4e38f}) {
+    for (int axis = 0; axis < 2; ++axis) {
+      Point p{1.f, 1.f, 1.f, 0.f};
+      (axis ? p.y : p.x) = big;
+      const Scan s = makeScan({{1.f, 1.f, 1.f, 0.f}, p});
+      // BUG: column_grid.cpp fastFloor() casts x / cell beyond the int64 range (undefined
+      // behaviour); for a large negative coordinate i0 wraps, nx comes out negative, the
+      // max_cells check passes, and std::vector throws std::length_error instead.
+      EXPECT_THROW(g.build(s, cells(0.5)), Error) << "coordinate " << big << " on axis " << axis;
+    }
+  }
+}
+
 // ---- ColumnMinFilter vs pcl::GridMinimum --------------------------------------------------
 
 using CloudI = pcl::PointCloud<pcl::PointXYZI>;
@@ -275,10 +292,10 @@ CloudI::Ptr randomCloud(size_t n, uint32_t seed) {
     c->push_back(p);
   }
   // Invalid points: NaN and no-returns, which ColumnMinFilter skips.
-  for (size_t k : {size_t(3), size_t(100), size_t(4000)}) (*c)[k].x = std::numeric_limits<float>::quiet_NaN();
-  for (size_t k : {size_t(7), size_t(2500)}) {
-    (*c)[k].x = (*c)[k].y = (*c)[k].z = 0.f;
-  }
+  for (size_t k : {size_t(3), size_t(100), size_t(4000)})
+    if (k < n) (*c)[k].x = std::numeric_limits<float>::quiet_NaN();
+  for (size_t k : {size_t(7), size_t(2500)})
+    if (k < n) (*c)[k].x = (*c)[k].y = (*c)[k].z = 0.f;
   c->is_dense = false;
   return c;
 }

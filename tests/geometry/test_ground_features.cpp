@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -318,6 +320,49 @@ TEST(GroundFeatures, PyramidWithVoxelsLargerThanColumns) {
   EXPECT_EQ(compute({{0.1f, 0.1f, 4.5f, 0.f}, {4.9f, 0.1f, 0.5f, 0.f}}, p).rowOfPoint(0)[0], 1.f);
 }
 
+TEST(GroundFeatures, PyramidMatchesBruteForceOnRandomScenes) {
+  // Voxels no larger than columns (see PyramidWithVoxelsLargerThanColumns for the other case).
+  const std::vector<Point> pts = [] {
+    std::mt19937 rng(31);
+    std::uniform_real_distribution<float> xy(-5.f, 5.f), z(-0.3f, 0.3f), h(0.f, 3.f), u(0.f, 1.f);
+    std::vector<Point> v;
+    for (int k = 0; k < 4000; ++k) {
+      const float x = xy(rng), y = xy(rng);
+      // A valley with 50-degree sides (steeper than the pyramid's 45 degrees), some lifted points.
+      v.push_back({x, y, 1.2f * std::abs(x) + z(rng) + (u(rng) < 0.1f ? h(rng) : 0.f), 0.f});
+    }
+    return v;
+  }();
+  struct Case {
+    double cell, vox;
+    int levels;
+  };
+  for (const Case& k : {Case{0.5, 0.5, 4}, Case{0.5, 0.25, 4}, Case{1.0, 0.5, 3}, Case{0.5, 0.5, 1}}) {
+    GroundFeatureParams p = highSensor();
+    p.voxel_size = k.vox;
+    p.pyramid_levels = k.levels;
+    p.setEnabled({"f7"});
+    const Computed c = compute(pts, p, k.cell);
+    auto vox = [&](const Point& q) {
+      return std::array<int64_t, 3>{int64_t(std::floor(double(q.x) / k.vox)), int64_t(std::floor(double(q.y) / k.vox)),
+                                    int64_t(std::floor(double(q.z) / k.vox))};
+    };
+    size_t nonzero = 0;
+    for (size_t r = 0; r < c.m.rows(); ++r) {
+      const auto pv = vox(c.scan.points[size_t(c.grid.minima()[r])]);
+      int want = 0;
+      for (int32_t m : c.grid.minima()) {
+        const auto qv = vox(c.scan.points[size_t(m)]);
+        const int64_t lvl = pv[2] - qv[2], d = std::max(std::abs(qv[0] - pv[0]), std::abs(qv[1] - pv[1]));
+        want += lvl >= 1 && lvl <= k.levels && d <= lvl;
+      }
+      nonzero += want > 0;
+      ASSERT_EQ(c.m.row(r)[0], float(want)) << "cell " << k.cell << " voxel " << k.vox << " row " << r;
+    }
+    EXPECT_GT(nonzero, c.m.rows() / 4) << "cell " << k.cell << " voxel " << k.vox;
+  }
+}
+
 // ---- f8: ray tracing ----------------------------------------------------------------------
 
 GroundFeatureParams raySensor(float x, float y, float z) {
@@ -383,6 +428,68 @@ TEST(GroundFeatures, RayTracingToAllPoints) {
   EXPECT_EQ(f8Row(compute(pts, p), 7), (std::vector<float>{0, 0, 0, 1, 0, 0, 0}));
   p.rays_to_all_points = true;
   EXPECT_EQ(f8Row(compute(pts, p), 7), (std::vector<float>{0, 0, 0, 2, 0, 0, 0}));
+}
+
+/// Reference f8 by brute force: for every ray (sensor -> column minimum) and every occupied
+/// column other than the target's, the parameter interval of the segment inside that column
+/// (cell units, as the grid) and the highest z on it.
+std::vector<float> bruteForceF8(const Scan& scan, const ColumnGrid& g, const GroundFeatureParams& p) {
+  const double s = g.cellSize(), vox = p.voxel_size;
+  const Eigen::Vector3f& o = p.sensor_origin;
+  const double ox = double(o.x()) / s - double(g.i0()), oy = double(o.y()) / s - double(g.j0());
+  std::vector<float> score(size_t(g.nx()) * size_t(g.ny()), 0.f);
+  for (int32_t m : g.minima()) {
+    const Point& t = scan.points[size_t(m)];
+    const double dx = double(t.x) / s - double(g.i0()) - ox, dy = double(t.y) / s - double(g.j0()) - oy;
+    const double dz = double(t.z) - double(o.z());
+    const int64_t tc = g.cellOfPoint()[size_t(m)];
+    for (size_t r = 0; r < g.minima().size(); ++r) {
+      const int64_t c = g.minimaCells()[r];
+      if (c == tc) continue;
+      const int ix = int(c % g.nx()), iy = int(c / g.nx());
+      double t0 = 0, t1 = 1;
+      auto clip = [&](double p0, double d, double lo, double hi) {
+        if (d == 0) return p0 >= lo && p0 < hi;
+        double a = (lo - p0) / d, b = (hi - p0) / d;
+        if (a > b) std::swap(a, b);
+        t0 = std::max(t0, a);
+        t1 = std::min(t1, b);
+        return t0 < t1;
+      };
+      if (!clip(ox, dx, ix, ix + 1) || !clip(oy, dy, iy, iy + 1)) continue;
+      const double zmax = double(o.z()) + std::max(t0 * dz, t1 * dz);
+      const Point& q = scan.points[size_t(g.minima()[r])];
+      const double bottom = float(std::floor(double(q.z) / vox) * vox);
+      if (zmax < bottom) score[size_t(c)] += 1.f;
+    }
+  }
+  return score;
+}
+
+TEST(GroundFeatures, RayTracingMatchesBruteForceOnRandomScenes) {
+  for (uint32_t seed : {21u, 22u, 23u}) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> xy(-6.f, 6.f), z(-0.2f, 0.2f), h(1.5f, 4.f);
+    std::vector<Point> pts;
+    for (int k = 0; k < 3000; ++k) {
+      const float x = xy(rng), y = xy(rng);
+      // Ground 1.7 m below the sensor; a fifth of the columns lifted (canopy-like minima).
+      const bool lifted = std::sin(3.f * x) * std::cos(2.f * y) > 0.6f;
+      pts.push_back({x, y, -1.7f + z(rng) + (lifted ? h(rng) : 0.f), 0.f});
+    }
+    GroundFeatureParams p;
+    p.sensor_origin = Eigen::Vector3f(0.37f, -0.21f, 0.f);
+    p.setEnabled({"f8"});
+    const Computed c = compute(pts, p);
+    const std::vector<float> ref = bruteForceF8(c.scan, c.grid, p);
+    size_t nonzero = 0;
+    for (size_t r = 0; r < c.m.rows(); ++r) {
+      const float want = ref[size_t(c.grid.minimaCells()[r])];
+      nonzero += want > 0;
+      EXPECT_EQ(c.m.row(r)[0], want) << "seed " << seed << " column " << c.grid.minimaCells()[r];
+    }
+    EXPECT_GT(nonzero, 10u) << "seed " << seed;  // 18-23 columns with rays beneath
+  }
 }
 
 // ---- feature switching and the PCL-style estimator --------------------------------------

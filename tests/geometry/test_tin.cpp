@@ -92,6 +92,8 @@ TEST(Tin, FastPathEqualsLocateInRandomAndSortedOrder) {
       const int cell = std::clamp(int(p.x), 0, 19) + 20 * std::clamp(int(p.y), 0, 19);
       const TinHeight b = tin.height(p.x, p.y, p.z, slots[size_t(cell)]);
       const TinHeight c = tin.height(p.x, p.y, p.z, shared);
+      // The fast path evaluates the same plane as pa x + pb y + pc, the locate path as
+      // (D - A x - B y) / C: a handful of the 40000 heights differ in the last float bit.
       for (const TinHeight& f : {b, c}) {
         ASSERT_EQ(f.inside, a.inside) << "pass " << pass << " at " << p.x << " " << p.y;
         EXPECT_FLOAT_EQ(f.height, a.height) << "pass " << pass << " at " << p.x << " " << p.y;

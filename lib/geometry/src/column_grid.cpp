@@ -57,6 +57,12 @@ void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& param
   }
   n_valid_ = valid;
   if (n_valid_ == 0) return;
+  // Coordinates beyond +-1e12 m (or cells beyond int64) are not a scan: refuse them before
+  // any integer conversion.
+  constexpr float kMaxCoord = 1e12f;
+  if (!(xmin > -kMaxCoord && xmax < kMaxCoord && ymin > -kMaxCoord && ymax < kMaxCoord))
+    throw Error("scan coordinates exceed +-1e12 m (x " + std::to_string(xmin) + " .. " +
+                std::to_string(xmax) + ", y " + std::to_string(ymin) + " .. " + std::to_string(ymax) + ")");
   i0_ = fastFloor(double(xmin) * inv_cell_);
   j0_ = fastFloor(double(ymin) * inv_cell_);
   const int64_t nx = fastFloor(double(xmax) * inv_cell_) - i0_ + 1;

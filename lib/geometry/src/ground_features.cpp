@@ -154,7 +154,8 @@ void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
 
   // f7 search radius in columns for a pyramid of `levels` voxels.
   const int L = params.pyramid_levels;
-  const int R7 = int(std::ceil(L * vox / grid.cellSize()));
+  // A voxel L steps away in x-y can start up to (L + 1) voxels away, hence L + 1.
+  const int R7 = int(std::ceil((L + 1) * vox / grid.cellSize()));
 
   for (size_t r = 0; r < n; ++r) {
     const Point& p = P[size_t(minima[r])];

@@ -37,15 +37,6 @@ struct Tin::Impl {
   std::vector<Delaunay::Face_handle> handles;
   mutable Delaunay::Face_handle hint;
   int32_t last = -1;  // face id of the last successful walk
-
-  bool inside(const FaceData& f, double x, double y, double& z) const {
-    const double dx = x - f.ax, dy = y - f.ay;
-    const double l1 = f.m00 * dx + f.m01 * dy, l2 = f.m10 * dx + f.m11 * dy;
-    constexpr double eps = 1e-9;
-    if (l1 < -eps || l2 < -eps || l1 + l2 > 1 + eps) return false;
-    z = f.pa * x + f.pb * y + f.pc;
-    return true;
-  }
 };
 
 Tin::Tin() : impl_(std::make_unique<Impl>()) {}
@@ -120,7 +111,8 @@ TinHeight Tin::height(float x, float y, float z, int32_t& slot) const {
       constexpr double eps = -1e-9;
       if (l0 >= eps && l1 >= eps && l2 >= eps) {
         slot = I.last = f;
-        return TinHeight{float(double(z) - (d.pa * x + d.pb * y + d.pc)), true, 0.f};
+        return TinHeight{float(double(z) - (d.pa * x + d.pb * y + d.pc)), true, 0.f,
+                         float(std::sqrt(d.pa * d.pa + d.pb * d.pb))};
       }
       const int i = (l0 <= l1 && l0 <= l2) ? 0 : (l1 <= l2 ? 1 : 2);
       const int32_t nb = d.nb[i];
@@ -175,6 +167,7 @@ TinHeight Tin::height(float x, float y, float z) const {
       const double zq = (D - A * double(x) - B * double(y)) / C;
       h.height = float(double(z) - zq);
       h.inside = true;
+      h.gradient = float(std::hypot(A / C, B / C));
       return h;
     }
     impl_->hint = f;
@@ -184,6 +177,63 @@ TinHeight Tin::height(float x, float y, float z) const {
   h.height = float(double(z) - p.z());
   h.hull_dist = float(std::hypot(double(x) - p.x(), double(y) - p.y()));
   return h;
+}
+
+void TinDensifyParams::validate() const {
+  require(max_dist > 0 && std::isfinite(max_dist), "densify max_dist must be > 0");
+  require(max_angle > 0 && max_angle < 90, "densify max_angle must be in (0, 90) degrees");
+  require(max_iterations >= 1, "densify max_iterations must be >= 1");
+}
+
+std::vector<uint8_t> densifyTin(const std::vector<Point>& initial, const std::vector<Point>& cand,
+                                const TinDensifyParams& prm) {
+  prm.validate();
+  std::vector<uint8_t> accepted(cand.size(), 0);
+  Delaunay dt;
+  for (const Point& v : initial) dt.insert(P3(v.x, v.y, v.z));
+  if (dt.dimension() < 2) return accepted;
+  const double sin_max = std::sin(prm.max_angle * M_PI / 180.0);
+  std::vector<size_t> join;
+  for (int it = 0; it < prm.max_iterations; ++it) {
+    join.clear();
+    Delaunay::Face_handle hint;
+    for (size_t k = 0; k < cand.size(); ++k) {
+      if (accepted[k]) continue;
+      const Point& q = cand[k];
+      const P3 pq(q.x, q.y, q.z);
+      Delaunay::Locate_type lt;
+      int li;
+      const Delaunay::Face_handle f = dt.locate(pq, lt, li, hint);
+      if (dt.is_infinite(f)) continue;  // outside the hull: never a ground seed here
+      hint = f;
+      const P3& a = f->vertex(0)->point();
+      const P3& b = f->vertex(1)->point();
+      const P3& c = f->vertex(2)->point();
+      const double ux = b.x() - a.x(), uy = b.y() - a.y(), uz = b.z() - a.z();
+      const double vx = c.x() - a.x(), vy = c.y() - a.y(), vz = c.z() - a.z();
+      const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+      const double nn = std::sqrt(nx * nx + ny * ny + nz * nz);
+      if (nn <= 0) continue;
+      // Perpendicular distance to the facet plane.
+      const double d = std::abs((q.x - a.x()) * nx + (q.y - a.y()) * ny + (q.z - a.z()) * nz) / nn;
+      if (d > prm.max_dist) continue;
+      bool ok = true;
+      for (int i = 0; i < 3 && ok; ++i) {
+        const P3& v = f->vertex(i)->point();
+        const double ex = q.x - v.x(), ey = q.y - v.y(), ez = q.z - v.z();
+        const double len = std::sqrt(ex * ex + ey * ey + ez * ez);
+        ok = len <= 0 || d / len <= sin_max;  // sin of the facet-to-corner angle
+      }
+      if (ok) join.push_back(k);
+    }
+    if (join.empty()) break;
+    Delaunay::Face_handle ih;
+    for (size_t k : join) {
+      accepted[k] = 1;
+      ih = dt.insert(P3(cand[k].x, cand[k].y, cand[k].z), ih)->face();
+    }
+  }
+  return accepted;
 }
 
 }  // namespace terramap

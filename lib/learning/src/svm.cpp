@@ -231,6 +231,8 @@ SvmModel SvmModel::deserialize(const std::string& text) {
     } else if (key == "svm_support_vectors") {
       size_t n = 0;
       require(bool(in >> n) && dims > 0, "bad svm_support_vectors");
+      require(n <= 10000000 && n * size_t(dims) <= 100000000,
+              "svm_support_vectors " + std::to_string(n) + " is implausibly large");
       m.coef_.resize(n);
       m.sv_.assign(n, std::vector<float>(size_t(dims)));
       for (size_t i = 0; i < n; ++i) {

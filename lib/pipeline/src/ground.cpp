@@ -13,6 +13,7 @@ void GroundParams::validate() const {
   grid.validate();
   features.validate();
   require(ground_above >= 0 && ground_above <= 10, "ground_above must be in [0, 10] m");
+  require(ground_above_slope >= 0 && ground_above_slope <= 10, "ground_above_slope must be in [0, 10] m");
   require(ground_below >= 0 && ground_below <= 100, "ground_below must be in [0, 100] m");
   require(hull_max_dist >= 0 && hull_max_dist <= 1e4, "hull_max_dist must be in [0, 1e4] m");
   require(std::isfinite(decision_threshold), "decision_threshold must be finite");
@@ -21,6 +22,8 @@ void GroundParams::validate() const {
   require(seed_tolerance >= 0 && seed_tolerance <= 10, "seed_tolerance must be in [0, 10] m");
   require(low_outlier_radius >= 0 && low_outlier_radius <= 50, "low_outlier_radius must be in [0, 50] m");
   require(low_outlier_depth > 0, "low_outlier_depth must be > 0");
+  require(densify_cell == 0 || (densify_cell >= 1 && densify_cell <= 500), "densify_cell must be 0 or in [1, 500] m");
+  if (densify_cell > 0) TinDensifyParams{densify_max_dist, densify_max_angle, 30}.validate();
   require(structure_low >= 0 && structure_low <= 10, "structure_low must be in [0, 10] m");
   require(structure_high > structure_low, "structure_high must be above structure_low");
   require(structure_ground_above >= 0, "structure_ground_above must be >= 0");
@@ -29,6 +32,7 @@ void GroundParams::validate() const {
 std::vector<GroundParams::Scalar> GroundParams::scalars() {
   return {
       {"ground_above", &ground_above, "points at most this far above the TIN are ground (m)"},
+      {"ground_above_slope", &ground_above_slope, "extra ground_above per unit gradient of the TIN triangle under the point (m)"},
       {"ground_below", &ground_below, "points at most this far below the TIN are ground (m)"},
       {"hull_max_dist", &hull_max_dist, "outside the TIN hull, judge points against the nearest TIN vertex within this distance (m); farther: not classified"},
       {"decision_threshold", &decision_threshold, "SVM decision value above which a column minimum is a ground seed"},
@@ -37,6 +41,9 @@ std::vector<GroundParams::Scalar> GroundParams::scalars() {
       {"seed_tolerance", &seed_tolerance, "seed check: allowed step (m)"},
       {"low_outlier_radius", &low_outlier_radius, "low-outlier check radius (m), 0 = off"},
       {"low_outlier_depth", &low_outlier_depth, "a seed this far below the median of the column minima around it is dropped (m)"},
+      {"densify_cell", &densify_cell, "seed vetting by TIN densification: start cell (m), 0 = off"},
+      {"densify_max_dist", &densify_max_dist, "TIN densification: largest distance to the TIN (m)"},
+      {"densify_max_angle", &densify_max_angle, "TIN densification: largest angle to the facet corners (degrees)"},
       {"structure_low", &structure_low, "vertical-structure columns: lowest structure height above the TIN (m)"},
       {"structure_high", &structure_high, "vertical-structure columns: highest structure height above the TIN (m)"},
       {"structure_ground_above", &structure_ground_above, "ground threshold in vertical-structure columns (m); >= ground_above = off"},
@@ -166,6 +173,35 @@ const GroundResult& GroundEstimator::run(const Scan& scan) {
   for (size_t k = 0; k < minima.size(); ++k)
     if (seed_z_[size_t(cells[k])] < std::numeric_limits<float>::infinity())
       seeds_.push_back(scan.points[size_t(minima[k])]);
+  if (P.densify_cell > 0 && !seeds_.empty()) {
+    // Lowest seed of every densify_cell square starts the TIN; the rest must join it.
+    float x0 = seeds_[0].x, y0 = seeds_[0].y, x1 = x0, y1 = y0;
+    for (const Point& q : seeds_) {
+      x0 = std::min(x0, q.x); x1 = std::max(x1, q.x);
+      y0 = std::min(y0, q.y); y1 = std::max(y1, q.y);
+    }
+    const double cs = P.densify_cell;
+    const int cx = int((x1 - x0) / cs) + 1, cy = int((y1 - y0) / cs) + 1;
+    std::vector<int32_t> low(size_t(cx) * size_t(cy), -1);
+    for (size_t k = 0; k < seeds_.size(); ++k) {
+      const int ix = std::min(cx - 1, int((seeds_[k].x - x0) / cs));
+      const int iy = std::min(cy - 1, int((seeds_[k].y - y0) / cs));
+      int32_t& m = low[size_t(ix) + size_t(iy) * size_t(cx)];
+      if (m < 0 || seeds_[k].z < seeds_[size_t(m)].z) m = int32_t(k);
+    }
+    std::vector<uint8_t> is_initial(seeds_.size(), 0);
+    std::vector<Point> initial, cand;
+    for (int32_t m : low)
+      if (m >= 0) { is_initial[size_t(m)] = 1; initial.push_back(seeds_[size_t(m)]); }
+    for (size_t k = 0; k < seeds_.size(); ++k)
+      if (!is_initial[k]) cand.push_back(seeds_[k]);
+    const std::vector<uint8_t> ok =
+        densifyTin(initial, cand, TinDensifyParams{P.densify_max_dist, P.densify_max_angle, 30});
+    for (size_t k = 0; k < cand.size(); ++k)
+      if (ok[k]) initial.push_back(cand[k]);
+      else ++r.seeds_dropped;
+    seeds_.swap(initial);
+  }
   r.seeds = seeds_.size();
   r.seed_ms = t.lap();
 
@@ -187,6 +223,8 @@ const GroundResult& GroundEstimator::run(const Scan& scan) {
   const bool use_structure = P.structure_ground_above < P.ground_above;
   structure_.assign(use_structure ? ncell : 0, 0);
   const float s_lo = float(P.structure_low), s_hi = float(P.structure_high);
+  const bool slope_term = P.ground_above_slope > 0;
+  grad_.assign(slope_term ? scan.size() : 0, 0.f);
   for (size_t k = 0; k < scan.size(); ++k) {
     const int32_t c = cell_of[k];
     if (c < 0) continue;
@@ -197,6 +235,7 @@ const GroundResult& GroundEstimator::run(const Scan& scan) {
       if (!(h.hull_dist <= hull_max)) continue;
     }
     r.height[k] = h.height;
+    if (slope_term) grad_[k] = h.gradient;
     if (use_structure && h.height >= s_lo && h.height <= s_hi) structure_[size_t(c)] = 1;
   }
   const float above = float(P.ground_above), below = float(P.ground_below);
@@ -204,7 +243,8 @@ const GroundResult& GroundEstimator::run(const Scan& scan) {
   for (size_t k = 0; k < scan.size(); ++k) {
     const float h = r.height[k];
     if (!(h == h)) continue;  // NaN: not classified
-    const float lim = (use_structure && structure_[size_t(cell_of[k])]) ? s_above : above;
+    float lim = (use_structure && structure_[size_t(cell_of[k])]) ? s_above : above;
+    if (slope_term) lim += float(P.ground_above_slope) * grad_[k];
     const bool g = h <= lim && h >= -below;
     r.labels[k] = g ? kGround : kNonGround;
     (g ? r.ground : r.non_ground)++;
@@ -280,8 +320,12 @@ std::string GroundModel::serialize() const {
   const GroundParams& p = params;
   o << "terramap-ground-model " << kFormatVersion << "\n";
   o << "# features f1..f8: Zhou et al. 2012 eq. 6-12 (f7 pyramid filter, f8 ray tracing)\n";
-  o << "name " << name << "\n";
-  o << "trained_on " << (trained_on.empty() ? "-" : trained_on) << "\n";
+  auto oneLine = [](std::string v) {
+    for (auto& c : v) if (c == '\n' || c == '\r') c = ' ';
+    return v;
+  };
+  o << "name " << (name.empty() ? std::string("custom") : oneLine(name)) << "\n";
+  o << "trained_on " << (trained_on.empty() ? std::string("-") : oneLine(trained_on)) << "\n";
   o << "cv_accuracy " << cv_accuracy << "\n";
   o << "column_size " << p.grid.cell_size << "\n";
   o << "voxel_size " << p.features.voxel_size << "\n";
@@ -336,8 +380,14 @@ GroundModel GroundModel::deserialize(const std::string& text) {
       std::string rest((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
       m.svm = SvmModel::deserialize(rest);
       break;
-    } else if (key == "name") num(m.name);
-    else if (key == "trained_on") { std::getline(ls >> std::ws, m.trained_on); }
+    } else if (key == "name") {
+      std::getline(ls >> std::ws, m.name);
+      if (m.name.empty()) throw Error("ground model: empty name");
+    }
+    else if (key == "trained_on") {
+      std::getline(ls >> std::ws, m.trained_on);
+      if (m.trained_on == "-") m.trained_on.clear();
+    }
     else if (key == "cv_accuracy") num(m.cv_accuracy);
     else if (key == "column_size") num(p.grid.cell_size);
     else if (key == "voxel_size") num(p.features.voxel_size);

@@ -17,6 +17,7 @@ struct TinHeight {
   float height = 0.f;      ///< z - z_TIN(x, y) (m); inside the hull: eq. (15) on the enclosing triangle
   bool inside = false;     ///< the point lies inside the TIN's convex hull
   float hull_dist = 0.f;   ///< outside the hull: x-y distance to the nearest TIN vertex (m)
+  float gradient = 0.f;    ///< inside: |grad z| of the enclosing triangle (tan of its slope)
 };
 
 class Tin {
@@ -52,6 +53,21 @@ class Tin {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// Progressive TIN densification (Axelsson 2000), a terramap addition used to vet ground seeds
+/// of airborne scans: starting from a TIN of `initial` points, a candidate joins when it lies
+/// within max_dist of the facet under it (perpendicular distance) and every angle between the
+/// facet and the lines to its three corners is at most max_angle; repeated until no candidate
+/// joins or max_iterations.
+struct TinDensifyParams {
+  double max_dist = 1.0;       ///< m, > 0
+  double max_angle = 15.0;     ///< degrees, (0, 90)
+  int max_iterations = 30;     ///< >= 1
+  void validate() const;
+};
+/// Returns, per candidate, 1 when it joined the TIN.
+std::vector<uint8_t> densifyTin(const std::vector<Point>& initial,
+                                const std::vector<Point>& candidates, const TinDensifyParams& p);
 
 /// Eq. (16): three-way training label from the height above the TIN. T1 > T2.
 struct TinLabelParams {

@@ -19,6 +19,9 @@ struct GroundParams {
   GroundFeatureParams features;
   /// A point at most this far above the TIN is ground (m); valid [0, 10].
   double ground_above = 0.3;
+  /// Slope allowance (a terramap addition): the upper limit grows by this much per unit
+  /// gradient of the TIN triangle under the point (m; 0 = a flat limit); valid [0, 10].
+  double ground_above_slope = 0.0;
   /// A point at most this far below the TIN is ground (m); deeper points are non-ground
   /// (low outliers); valid [0, 100].
   double ground_below = 0.5;
@@ -38,6 +41,13 @@ struct GroundParams {
   /// median of the column minima within low_outlier_radius is dropped. Radius 0 = off.
   double low_outlier_radius = 0.0;  ///< m, [0, 50]
   double low_outlier_depth = 1.0;   ///< m, > 0
+  /// Seed vetting by progressive TIN densification (Axelsson 2000; a terramap addition for
+  /// airborne scans): the lowest seed of every densify_cell square starts a TIN, and the other
+  /// seeds join it only while they lie within densify_max_dist of it at angles of at most
+  /// densify_max_angle. densify_cell 0 = off.
+  double densify_cell = 0.0;        ///< m, 0 or [1, 500]
+  double densify_max_dist = 1.0;    ///< m, > 0
+  double densify_max_angle = 15.0;  ///< degrees, (0, 90)
   /// Vertical-structure columns (a project addition): a column holding points between
   /// structure_low and structure_high above the TIN (a trunk, bush or wall rising from the
   /// ground) labels ground only up to structure_ground_above. Off when it is >= ground_above.
@@ -107,6 +117,7 @@ class GroundEstimator {
   Tin tin_;
   std::vector<int32_t> face_cache_;
   std::vector<uint8_t> structure_;
+  std::vector<float> grad_;
   std::vector<uint32_t> labels_buf_;
   std::vector<float> height_buf_;
 };
