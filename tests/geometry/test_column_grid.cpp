@@ -223,7 +223,7 @@ TEST(ColumnGrid, HugeCoordinatesThrowError) {
       Point p{1.f, 1.f, 1.f, 0.f};
       (axis ? p.y : p.x) = big;
       const Scan s = makeScan({{1.f, 1.f, 1.f, 0.f}, p});
-      // BUG: column_grid.cpp fastFloor() casts x / cell beyond the int64 range (undefined
+      // Regression (fixed): column_grid.cpp fastFloor() casts x / cell beyond the int64 range (undefined
       // behaviour); for a large negative coordinate i0 wraps, nx comes out negative, the
       // max_cells check passes, and std::vector throws std::length_error instead.
       EXPECT_THROW(g.build(s, cells(0.5)), Error) << "coordinate " << big << " on axis " << axis;

@@ -314,7 +314,7 @@ TEST(GroundFeatures, PyramidWithVoxelsLargerThanColumns) {
   p.setEnabled({"f7"});
   // Control: q at x = 4.4 (voxel 4, column 8).
   EXPECT_EQ(compute({{0.1f, 0.1f, 4.5f, 0.f}, {4.4f, 0.1f, 0.5f, 0.f}}, p).rowOfPoint(0)[0], 1.f);
-  // BUG: ground_features.cpp searches only ceil(L * voxel / column) = 8 columns around p, but
+  // Regression (fixed): ground_features.cpp searches only ceil(L * voxel / column) = 8 columns around p, but
   // a voxel 4 steps away can reach column 9 when voxels are larger than columns; q is missed
   // and f7 comes out 0.
   EXPECT_EQ(compute({{0.1f, 0.1f, 4.5f, 0.f}, {4.9f, 0.1f, 0.5f, 0.f}}, p).rowOfPoint(0)[0], 1.f);

@@ -292,3 +292,58 @@ TEST(TinThreeWay, ValidateRejectsT1NotAboveT2) {
 
 }  // namespace
 }  // namespace terramap
+
+// ---- progressive TIN densification ---------------------------------------------------------
+
+namespace terramap {
+namespace {
+
+TEST(TinDensify, AcceptsPlanePointsRejectsBumps) {
+  // Initial TIN: the 4 corners of a 20 x 20 m plane z = 0.1 x. Candidates: plane points on a
+  // 1 m lattice (all must join) and points 3 m above it (none may join: 3 m > max_dist).
+  std::vector<Point> initial = {{0, 0, 0, 0}, {20, 0, 2, 0}, {0, 20, 0, 0}, {20, 20, 2, 0}};
+  std::vector<Point> cand;
+  std::vector<int> is_bump;
+  for (int i = 1; i < 20; ++i)
+    for (int j = 1; j < 20; ++j) {
+      const bool bump = (i % 5 == 0 && j % 5 == 0);
+      const float x = float(i) + 0.3f, y = float(j) + 0.2f;
+      cand.push_back({x, y, 0.1f * x + (bump ? 3.f : 0.f), 0});
+      is_bump.push_back(bump);
+    }
+  TinDensifyParams p;
+  p.max_dist = 1.0;
+  p.max_angle = 20.0;
+  const std::vector<uint8_t> ok = densifyTin(initial, cand, p);
+  ASSERT_EQ(ok.size(), cand.size());
+  for (size_t k = 0; k < cand.size(); ++k) EXPECT_EQ(int(ok[k]), is_bump[k] ? 0 : 1) << k;
+}
+
+TEST(TinDensify, AngleCriterionStopsASteepStep) {
+  // A point 0.5 m above the plane (within max_dist 1 m) but only 1 m from a corner: the angle
+  // to that corner is asin(0.5 / 1.118) = 26.6 degrees > 15, so it must not join.
+  std::vector<Point> initial = {{0, 0, 0, 0}, {10, 0, 0, 0}, {0, 10, 0, 0}, {10, 10, 0, 0}};
+  std::vector<Point> cand = {{1, 0.5f, 0.5f, 0}, {5, 5, 0.05f, 0}};
+  TinDensifyParams p;
+  p.max_dist = 1.0;
+  p.max_angle = 15.0;
+  const auto ok = densifyTin(initial, cand, p);
+  EXPECT_EQ(ok[0], 0);
+  EXPECT_EQ(ok[1], 1);
+  p.max_angle = 30.0;  // now the step is allowed
+  EXPECT_EQ(densifyTin(initial, cand, p)[0], 1);
+}
+
+TEST(TinDensify, InvalidParamsThrowAndDegenerateInitialAcceptsNothing) {
+  TinDensifyParams p;
+  p.max_angle = 95;
+  EXPECT_THROW(densifyTin({}, {}, p), Error);
+  p = TinDensifyParams{};
+  p.max_dist = 0;
+  EXPECT_THROW(densifyTin({}, {}, p), Error);
+  const auto ok = densifyTin({{0, 0, 0, 0}, {1, 1, 0, 0}}, {{0.5f, 0.5f, 0, 0}}, TinDensifyParams{});
+  EXPECT_EQ(ok[0], 0);  // two initial points make no triangle
+}
+
+}  // namespace
+}  // namespace terramap

@@ -242,7 +242,7 @@ TEST(Svm, DeserializeRejectsGarbageAndTruncation) {
 }
 
 TEST(Svm, DeserializeHugeSupportVectorCountIsAnError) {
-  // BUG: svm.cpp deserialize() resizes its vectors to a support-vector count read from the
+  // Regression (fixed): svm.cpp deserialize() resizes its vectors to a support-vector count read from the
   // file without a bound; a count beyond max_size() escapes as std::length_error instead of
   // terramap::Error (a smaller absurd count would try to allocate it).
   const std::string text =

@@ -225,7 +225,7 @@ TEST(GroundModelFile, RoundTripKeepsEverything) {
 TEST(GroundModelFile, RoundTripNameWithSpaces) {
   GroundModel m = oddModel();
   m.name = "vehicle v2 (kitti)";
-  // BUG: ground.cpp serialize() writes "name <name>" but deserialize() reads one word, so a
+  // Regression (fixed): ground.cpp serialize() writes "name <name>" but deserialize() reads one word, so a
   // model name with spaces (ground-train --name "a b") comes back as its first word.
   EXPECT_EQ(GroundModel::deserialize(m.serialize()).name, m.name);
 }
@@ -525,6 +525,151 @@ TEST(GroundRealData, VehicleModelOnRellis3d) {
   RecordProperty("f1", std::to_string(m.f1()));
   EXPECT_GE(m.f1(), 0.955) << "precision " << m.precision() << " recall " << m.recall();
   EXPECT_GT(m.total(), 50000u);
+}
+
+}  // namespace
+}  // namespace terramap
+
+// ---- seed checks and labelling rules --------------------------------------------------------
+
+namespace terramap {
+namespace {
+
+/// A flat 10 x 10 m ground patch at z = 0 (0.25 m lattice), seen from (0, 0, 1.7).
+Scan flatPatch() {
+  Scan s;
+  for (int i = 0; i < 40; ++i)
+    for (int j = 0; j < 40; ++j) s.points.push_back({-5.f + 0.25f * i + 0.1f, -5.f + 0.25f * j + 0.1f, 0.f, 0.f});
+  return s;
+}
+
+/// A model whose SVM marks every column minimum as ground (decision threshold far below),
+/// so the seed checks alone decide.
+GroundModel acceptAllModel() {
+  GroundModel m = syntheticModel();
+  m.params.decision_threshold = -1e9;
+  return m;
+}
+
+TEST(GroundSeedChecks, SlopeCheckDropsAFloatingSeed) {
+  Scan s = flatPatch();
+  // One column (x, y in [2.0, 2.5)) whose only point floats 2 m up: its minimum is a seed
+  // candidate 2 m above seeds 0.5 m away, far steeper than 30 degrees.
+  s.points.erase(std::remove_if(s.points.begin(), s.points.end(),
+                                [](const Point& p) { return p.x >= 2.f && p.x < 2.5f && p.y >= 2.f && p.y < 2.5f; }),
+                 s.points.end());
+  s.points.push_back({2.2f, 2.2f, 2.0f, 0.f});
+  GroundModel m = acceptAllModel();
+  m.params.structure_ground_above = 1e9;  // isolate the seed check
+  m.params.seed_radius = 2.0;
+  GroundEstimator on(m);
+  const GroundResult& r = on.run(s);
+  ASSERT_EQ(r.status, Status::kOk);
+  EXPECT_EQ(r.seeds_dropped, 1u);
+  EXPECT_EQ(r.labels.back(), uint32_t(kNonGround));
+  EXPECT_NEAR(r.height.back(), 2.0f, 1e-4f);
+  m.params.seed_radius = 0;  // off: the floating minimum becomes a seed and lifts the TIN
+  GroundEstimator off(m);
+  const GroundResult& r2 = off.run(s);
+  EXPECT_EQ(r2.seeds_dropped, 0u);
+  EXPECT_EQ(r2.labels.back(), uint32_t(kGround));
+}
+
+TEST(GroundSeedChecks, LowOutlierIsDropped) {
+  Scan s = flatPatch();
+  s.points.push_back({0.3f, 0.3f, -3.0f, 0.f});  // a multipath return 3 m below the ground
+  GroundModel m = acceptAllModel();
+  m.params.seed_radius = 0;
+  m.params.low_outlier_radius = 1.0;
+  m.params.low_outlier_depth = 1.0;
+  GroundEstimator est(m);
+  const GroundResult& r = est.run(s);
+  ASSERT_EQ(r.status, Status::kOk);
+  EXPECT_EQ(r.seeds_dropped, 1u);
+  EXPECT_EQ(r.labels.back(), uint32_t(kNonGround));  // 3 m below the TIN > ground_below 0.5 m
+  // Every ground point stays ground: the TIN was not pulled down.
+  for (size_t k = 0; k + 1 < s.size(); ++k) ASSERT_EQ(r.labels[k], uint32_t(kGround)) << k;
+}
+
+TEST(GroundLabelRules, VerticalStructureLowersTheLimit) {
+  Scan s = flatPatch();
+  // A trunk in the column [1.0, 1.5) x [1.0, 1.5): points from 0.1 m to 1.5 m. Its 0.1 m foot
+  // is ground under the flat limit (0.3 m) but not in a structure column (limit 0.05 m).
+  const size_t foot = s.size();
+  for (int k = 1; k <= 15; ++k) s.points.push_back({1.2f, 1.2f, 0.1f * float(k), 0.f});
+  // Grass 0.2 m high in an open column stays ground.
+  s.points.push_back({-2.2f, -2.2f, 0.2f, 0.f});
+  GroundModel m = acceptAllModel();
+  m.params.ground_above = 0.3;
+  m.params.structure_low = 0.3;
+  m.params.structure_high = 2.0;
+  m.params.structure_ground_above = 0.05;
+  GroundEstimator est(m);
+  const GroundResult& r = est.run(s);
+  ASSERT_EQ(r.status, Status::kOk);
+  EXPECT_NEAR(r.height[foot], 0.1f, 1e-4f);
+  EXPECT_EQ(r.labels[foot], uint32_t(kNonGround));
+  EXPECT_EQ(r.labels.back(), uint32_t(kGround));
+  m.params.structure_ground_above = 1e9;  // rule off
+  GroundEstimator off(m);
+  EXPECT_EQ(off.run(s).labels[foot], uint32_t(kGround));
+}
+
+TEST(GroundLabelRules, SlopeAllowanceRaisesTheLimitOnSlopes) {
+  // A 45-degree plane z = x; a point 0.4 m above it is non-ground with a flat 0.3 m limit and
+  // ground with 0.3 + 0.2 * 1 (gradient 1) = 0.5 m.
+  Scan s;
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j) {
+      const float x = 0.5f * i + 0.25f, y = 0.5f * j + 0.25f;
+      s.points.push_back({x, y, x, 0.f});
+    }
+  s.points.push_back({5.1f, 5.1f, 5.1f + 0.4f, 0.f});
+  GroundModel m = acceptAllModel();
+  m.params.seed_radius = 0;
+  m.params.structure_ground_above = 1e9;
+  m.params.ground_above = 0.3;
+  GroundEstimator flat(m);
+  EXPECT_EQ(flat.run(s).labels.back(), uint32_t(kNonGround));
+  m.params.ground_above_slope = 0.2;
+  GroundEstimator sloped(m);
+  EXPECT_EQ(sloped.run(s).labels.back(), uint32_t(kGround));
+}
+
+TEST(GroundSeedChecks, DensificationRejectsARoof) {
+  // Flat ground at z = 0 over 60 x 60 m (1 m lattice) with a 12 x 12 m roof 6 m up in the
+  // middle. With 1 m columns every roof column minimum is a candidate seed (the SVM accepts
+  // everything here); densification from the lowest seed of each 20 m square must reject the
+  // roof, so roof points end up non-ground.
+  Scan s;
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 60; ++j) {
+      const float x = float(i) + 0.5f, y = float(j) + 0.5f;
+      const bool roof = x > 24 && x < 36 && y > 24 && y < 36;
+      s.points.push_back({x, y, roof ? 6.f : 0.f, 0.f});
+    }
+  GroundModel m = acceptAllModel();
+  m.params.grid.cell_size = 1.0;
+  m.params.seed_radius = 0;
+  m.params.structure_ground_above = 1e9;
+  m.params.densify_cell = 20;
+  GroundEstimator est(m);
+  const GroundResult& r = est.run(s);
+  ASSERT_EQ(r.status, Status::kOk);
+  size_t roof_ground = 0, ground_ground = 0, roof = 0;
+  for (size_t k = 0; k < s.size(); ++k) {
+    const bool is_roof = s.points[k].z > 1.f;
+    roof += is_roof;
+    (is_roof ? roof_ground : ground_ground) += r.labels[k] == kGround;
+  }
+  EXPECT_EQ(roof_ground, 0u);
+  EXPECT_EQ(ground_ground, s.size() - roof);
+  m.params.densify_cell = 0;  // off: the roof seeds lift the TIN and stay "ground"
+  GroundEstimator off(m);
+  const GroundResult& r2 = off.run(s);
+  size_t roof_ground_off = 0;
+  for (size_t k = 0; k < s.size(); ++k) roof_ground_off += (s.points[k].z > 1.f && r2.labels[k] == kGround);
+  EXPECT_GT(roof_ground_off, 100u);
 }
 
 }  // namespace

@@ -156,6 +156,8 @@ void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
   const int L = params.pyramid_levels;
   // A voxel L steps away in x-y can start up to (L + 1) voxels away, hence L + 1.
   const int R7 = int(std::ceil((L + 1) * vox / grid.cellSize()));
+  // Voxels the size of the columns share their x-y grid (both floor(x / s)): a faster f7.
+  const bool aligned = vox == grid.cellSize();
 
   for (size_t r = 0; r < n; ++r) {
     const Point& p = P[size_t(minima[r])];
@@ -200,7 +202,22 @@ void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
       f[4] = float(std::abs(nrm.z()));                         // eq. (11), sign-free
       f[5] = float(std::max(0.0, es.eigenvalues()(0)) / N);    // eq. (12)
     }
-    if (en[6]) {  // f7: other candidates inside the downward pyramid of voxels under p
+    if (en[6] && aligned) {  // f7, voxels = columns: the x-y voxel distance is the column offset
+      const int pz = ws.vox[size_t(cells[r])][2];
+      int count = 0;
+      const int y0 = std::max(0, iy - L), y1 = std::min(grid.ny() - 1, iy + L);
+      const int x0 = std::max(0, ix - L), x1 = std::min(nx - 1, ix + L);
+      for (int yy = y0; yy <= y1; ++yy) {
+        const std::array<int32_t, 3>* row = ws.vox.data() + size_t(yy) * size_t(nx);
+        const int ady = std::abs(yy - iy);
+        for (int xx = x0; xx <= x1; ++xx) {
+          const int lvl = pz - row[xx][2];  // the point itself has level 0, empty cells < 0
+          const int lo = std::max(std::max(std::abs(xx - ix), ady), 1);
+          count += (lvl >= lo) & (lvl <= L);
+        }
+      }
+      f[6] = float(count);
+    } else if (en[6]) {  // f7: other candidates inside the downward pyramid of voxels under p
       const auto pv = ws.vox[size_t(cells[r])];
       int count = 0;
       const int y0 = std::max(0, iy - R7), y1 = std::min(grid.ny() - 1, iy + R7);

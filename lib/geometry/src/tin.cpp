@@ -1,9 +1,9 @@
-// The only translation unit that includes CGAL.
+// The only translation unit that includes CGAL. The triangulation is a plain 2D Delaunay
+// triangulation of the x-y positions; each vertex's info is its index, and z lives beside it.
 #include "terramap/geometry/tin.hpp"
 
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Projection_traits_xy_3.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
@@ -15,19 +15,53 @@ namespace terramap {
 
 namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Gt = CGAL::Projection_traits_xy_3<K>;
-using Vb = CGAL::Triangulation_vertex_base_with_info_2<uint32_t, Gt>;
-using Fb = CGAL::Triangulation_face_base_with_info_2<int32_t, Gt>;
+using Vb = CGAL::Triangulation_vertex_base_with_info_2<uint32_t, K>;
+using Fb = CGAL::Triangulation_face_base_with_info_2<int32_t, K>;
 using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
-using Delaunay = CGAL::Delaunay_triangulation_2<Gt, Tds>;
-using P3 = K::Point_3;
+using Delaunay = CGAL::Delaunay_triangulation_2<K, Tds>;
+using P2 = K::Point_2;
+
+struct Xyz {
+  double x, y, z;
+};
+
+// Inserts points[k] for k in order, each located from the previous one's face (input in grid
+// order is spatially coherent, which beats CGAL's Hilbert sort here). A duplicate x-y keeps the
+// first vertex.
+void insertAll(Delaunay& dt, const std::vector<Point>& pts, uint32_t first_index) {
+  Delaunay::Face_handle hint;
+  for (size_t k = 0; k < pts.size(); ++k) {
+    const size_t before = dt.number_of_vertices();
+    const auto vh = dt.insert(P2(pts[k].x, pts[k].y), hint);
+    if (dt.number_of_vertices() > before) vh->info() = first_index + uint32_t(k);
+    hint = vh->face();
+  }
+}
+
+// Plane of a triangle, eq. (13)-(15): n = (p2 - p1) x (p3 - p1) = (A, B, C), D = n . p1,
+// z = (D - A x - B y) / C. Returns (pa, pb, pc) with z = pa x + pb y + pc.
+void plane(const Xyz& a, const Xyz& b, const Xyz& c, double& pa, double& pb, double& pc) {
+  const double ux = b.x - a.x, uy = b.y - a.y, uz = b.z - a.z;
+  const double vx = c.x - a.x, vy = c.y - a.y, vz = c.z - a.z;
+  const double A = uy * vz - uz * vy, B = uz * vx - ux * vz, C = ux * vy - uy * vx;
+  const double D = A * a.x + B * a.y + C * a.z;
+  pa = -A / C;
+  pb = -B / C;
+  pc = D / C;
+}
+
 }  // namespace
 
-// Per finite face: barycentric map and plane, for a locate-free inside test and height.
+// Per finite face, relative to its first corner a: barycentric map and plane, for a
+// locate-free inside test and height. Float keeps the table small (cache-resident); offsets
+// from a keep it exact to ~1e-6 m over scan-sized coordinates.
 struct FaceData {
-  double ax, ay, m00, m01, m10, m11;  // (l1, l2) = M * (x - ax, y - ay)
-  double pa, pb, pc;                  // z = pa * x + pb * y + pc (eq. 13-15)
-  int32_t nb[3];                      // neighbour face ids (-1: infinite)
+  float ax, ay, az;            // corner a
+  float m00, m01, m10, m11;    // (l1, l2) = M * (x - ax, y - ay)
+  float pa, pb;                // z = az + pa * (x - ax) + pb * (y - ay)
+  int32_t nb[3];               // neighbour face ids (-1: infinite)
+  float height(float x, float y, float z) const { return z - (az + pa * (x - ax) + pb * (y - ay)); }
+  float gradient() const { return std::sqrt(pa * pa + pb * pb); }
 };
 
 struct Tin::Impl {
@@ -37,6 +71,11 @@ struct Tin::Impl {
   std::vector<Delaunay::Face_handle> handles;
   mutable Delaunay::Face_handle hint;
   int32_t last = -1;  // face id of the last successful walk
+
+  Xyz xyz(const Delaunay::Vertex_handle& v) const {
+    const Point& p = vertices[v->info()];
+    return {double(p.x), double(p.y), double(p.z)};
+  }
 };
 
 Tin::Tin() : impl_(std::make_unique<Impl>()) {}
@@ -52,78 +91,35 @@ void TinLabelParams::validate() const {
 
 void Tin::build(const std::vector<Point>& vertices) {
   impl_ = std::make_unique<Impl>();
-  // Vertices usually arrive in grid (row-major) order, already spatially coherent: insert them
-  // one by one, each located from the face of the previous one, which is cheaper than CGAL's
-  // Hilbert sort. Duplicate x-y positions keep the first vertex.
-  Delaunay::Face_handle hint;
-  for (size_t k = 0; k < vertices.size(); ++k) {
-    const Point& v = vertices[k];
-    const size_t before = impl_->dt.number_of_vertices();
-    const auto vh = impl_->dt.insert(P3(v.x, v.y, v.z), hint);
-    if (impl_->dt.number_of_vertices() > before) vh->info() = uint32_t(k);
-    hint = vh->face();
-  }
-  impl_->vertices = vertices;
-  impl_->hint = Delaunay::Face_handle();
-  Delaunay& dt = impl_->dt;
+  Impl& I = *impl_;
+  I.vertices = vertices;
+  insertAll(I.dt, vertices, 0);
+  Delaunay& dt = I.dt;
   if (dt.dimension() < 2) return;
   for (auto f = dt.all_faces_begin(); f != dt.all_faces_end(); ++f) f->info() = -1;
   int32_t id = 0;
   for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) f->info() = id++;
-  impl_->faces.resize(size_t(id));
-  impl_->handles.resize(size_t(id));
+  I.faces.resize(size_t(id));
+  I.handles.resize(size_t(id));
   for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
-    const P3& a = f->vertex(0)->point();
-    const P3& b = f->vertex(1)->point();
-    const P3& c = f->vertex(2)->point();
-    FaceData& d = impl_->faces[size_t(f->info())];
-    impl_->handles[size_t(f->info())] = f;
-    const double ux = b.x() - a.x(), uy = b.y() - a.y(), uz = b.z() - a.z();
-    const double vx = c.x() - a.x(), vy = c.y() - a.y(), vz = c.z() - a.z();
+    const Xyz a = I.xyz(f->vertex(0)), b = I.xyz(f->vertex(1)), c = I.xyz(f->vertex(2));
+    FaceData& d = I.faces[size_t(f->info())];
+    I.handles[size_t(f->info())] = f;
+    const double ux = b.x - a.x, uy = b.y - a.y, vx = c.x - a.x, vy = c.y - a.y;
     const double det = ux * vy - uy * vx;  // > 0: CGAL faces are counter-clockwise
-    d.ax = a.x();
-    d.ay = a.y();
-    d.m00 = vy / det;
-    d.m01 = -vx / det;
-    d.m10 = -uy / det;
-    d.m11 = ux / det;
-    // Eq. (13): n = (p2 - p1) x (p3 - p1) = (A, B, C); eq. (14) D = n . p1; eq. (15) solved for z.
-    const double A = uy * vz - uz * vy, B = uz * vx - ux * vz, C = det;
-    const double D = A * a.x() + B * a.y() + C * a.z();
-    d.pa = -A / C;
-    d.pb = -B / C;
-    d.pc = D / C;
+    d.ax = float(a.x);
+    d.ay = float(a.y);
+    d.az = float(a.z);
+    d.m00 = float(vy / det);
+    d.m01 = float(-vx / det);
+    d.m10 = float(-uy / det);
+    d.m11 = float(ux / det);
+    double pa, pb, pc;
+    plane(a, b, c, pa, pb, pc);
+    d.pa = float(pa);
+    d.pb = float(pb);
     for (int i = 0; i < 3; ++i) d.nb[i] = f->neighbor(i)->info();
   }
-}
-
-TinHeight Tin::height(float x, float y, float z, int32_t& slot) const {
-  Impl& I = *impl_;
-  if (!I.faces.empty()) {
-    // Visibility walk over the face table from the cached face (or the last one found):
-    // step across the edge the point lies most outside of, a few steps at most.
-    int32_t f = slot >= 0 ? slot : I.last;
-    if (f < 0) f = 0;
-    for (int step = 0; step < 24; ++step) {
-      const FaceData& d = I.faces[size_t(f)];
-      const double dx = double(x) - d.ax, dy = double(y) - d.ay;
-      const double l1 = d.m00 * dx + d.m01 * dy, l2 = d.m10 * dx + d.m11 * dy, l0 = 1.0 - l1 - l2;
-      constexpr double eps = -1e-9;
-      if (l0 >= eps && l1 >= eps && l2 >= eps) {
-        slot = I.last = f;
-        return TinHeight{float(double(z) - (d.pa * x + d.pb * y + d.pc)), true, 0.f,
-                         float(std::sqrt(d.pa * d.pa + d.pb * d.pb))};
-      }
-      const int i = (l0 <= l1 && l0 <= l2) ? 0 : (l1 <= l2 ? 1 : 2);
-      const int32_t nb = d.nb[i];
-      if (nb < 0) break;  // walked out of the hull
-      f = nb;
-    }
-    I.hint = I.handles[size_t(f)];
-  }
-  const TinHeight h = height(x, y, z);  // CGAL: exact location, or nearest vertex outside
-  if (h.inside && I.hint != Delaunay::Face_handle() && I.hint->info() >= 0) slot = I.last = I.hint->info();
-  return h;
 }
 
 size_t Tin::numVertices() const { return impl_->dt.number_of_vertices(); }
@@ -143,39 +139,58 @@ std::vector<std::array<uint32_t, 3>> Tin::triangles() const {
 
 TinHeight Tin::height(float x, float y, float z) const {
   TinHeight h;
-  const Delaunay& dt = impl_->dt;
+  const Impl& I = *impl_;
+  const Delaunay& dt = I.dt;
   if (dt.number_of_vertices() == 0) {
     h.height = std::numeric_limits<float>::quiet_NaN();
     h.hull_dist = std::numeric_limits<float>::infinity();
     return h;
   }
-  const P3 q(x, y, z);
+  const P2 q(x, y);
   if (dt.dimension() == 2) {
     Delaunay::Locate_type lt;
     int li;
-    Delaunay::Face_handle f = dt.locate(q, lt, li, impl_->hint);
+    const Delaunay::Face_handle f = dt.locate(q, lt, li, I.hint);
+    I.hint = f;
     if (!dt.is_infinite(f)) {
-      impl_->hint = f;
-      // Eq. (13)-(15): plane of the enclosing triangle, n = (p2 - p1) x (p3 - p1).
-      const P3& a = f->vertex(0)->point();
-      const P3& b = f->vertex(1)->point();
-      const P3& c = f->vertex(2)->point();
-      const double ux = b.x() - a.x(), uy = b.y() - a.y(), uz = b.z() - a.z();
-      const double vx = c.x() - a.x(), vy = c.y() - a.y(), vz = c.z() - a.z();
-      const double A = uy * vz - uz * vy, B = uz * vx - ux * vz, C = ux * vy - uy * vx;
-      const double D = A * a.x() + B * a.y() + C * a.z();
-      const double zq = (D - A * double(x) - B * double(y)) / C;
-      h.height = float(double(z) - zq);
+      const FaceData& d = I.faces[size_t(f->info())];
+      h.height = d.height(x, y, z);
       h.inside = true;
-      h.gradient = float(std::hypot(A / C, B / C));
+      h.gradient = d.gradient();
       return h;
     }
-    impl_->hint = f;
   }
-  const auto v = dt.nearest_vertex(q, impl_->hint);
-  const P3& p = v->point();
-  h.height = float(double(z) - p.z());
-  h.hull_dist = float(std::hypot(double(x) - p.x(), double(y) - p.y()));
+  const Xyz p = I.xyz(dt.nearest_vertex(q, I.hint));
+  h.height = float(double(z) - p.z);
+  h.hull_dist = float(std::hypot(double(x) - p.x, double(y) - p.y));
+  return h;
+}
+
+TinHeight Tin::height(float x, float y, float z, int32_t& slot) const {
+  Impl& I = *impl_;
+  if (!I.faces.empty()) {
+    // Visibility walk over the face table from the cached face (or the last one found):
+    // step across the edge the point lies most outside of, a few steps at most.
+    int32_t f = slot >= 0 ? slot : I.last;
+    if (f < 0) f = 0;
+    for (int step = 0; step < 24; ++step) {
+      const FaceData& d = I.faces[size_t(f)];
+      const float dx = x - d.ax, dy = y - d.ay;
+      const float l1 = d.m00 * dx + d.m01 * dy, l2 = d.m10 * dx + d.m11 * dy, l0 = 1.f - l1 - l2;
+      constexpr float eps = -1e-6f;
+      if (l0 >= eps && l1 >= eps && l2 >= eps) {
+        slot = I.last = f;
+        return TinHeight{d.height(x, y, z), true, 0.f, d.gradient()};
+      }
+      const int i = (l0 <= l1 && l0 <= l2) ? 0 : (l1 <= l2 ? 1 : 2);
+      const int32_t nb = d.nb[i];
+      if (nb < 0) break;  // walked out of the hull
+      f = nb;
+    }
+    I.hint = I.handles[size_t(f)];
+  }
+  const TinHeight h = height(x, y, z);  // CGAL: exact location, or nearest vertex outside
+  if (h.inside && I.hint != Delaunay::Face_handle() && I.hint->info() >= 0) slot = I.last = I.hint->info();
   return h;
 }
 
@@ -189,8 +204,16 @@ std::vector<uint8_t> densifyTin(const std::vector<Point>& initial, const std::ve
                                 const TinDensifyParams& prm) {
   prm.validate();
   std::vector<uint8_t> accepted(cand.size(), 0);
+  // All points in one array: info() indexes it (initial first, then candidates).
+  std::vector<Point> all(initial);
+  all.insert(all.end(), cand.begin(), cand.end());
+  const uint32_t c0 = uint32_t(initial.size());
+  auto xyz = [&](const Delaunay::Vertex_handle& v) {
+    const Point& p = all[v->info()];
+    return Xyz{double(p.x), double(p.y), double(p.z)};
+  };
   Delaunay dt;
-  for (const Point& v : initial) dt.insert(P3(v.x, v.y, v.z));
+  insertAll(dt, initial, 0);
   if (dt.dimension() < 2) return accepted;
   const double sin_max = std::sin(prm.max_angle * M_PI / 180.0);
   std::vector<size_t> join;
@@ -200,29 +223,33 @@ std::vector<uint8_t> densifyTin(const std::vector<Point>& initial, const std::ve
     for (size_t k = 0; k < cand.size(); ++k) {
       if (accepted[k]) continue;
       const Point& q = cand[k];
-      const P3 pq(q.x, q.y, q.z);
+      const P2 pq(q.x, q.y);
       Delaunay::Locate_type lt;
       int li;
       const Delaunay::Face_handle f = dt.locate(pq, lt, li, hint);
-      if (dt.is_infinite(f)) continue;  // outside the hull: never a ground seed here
       hint = f;
-      const P3& a = f->vertex(0)->point();
-      const P3& b = f->vertex(1)->point();
-      const P3& c = f->vertex(2)->point();
-      const double ux = b.x() - a.x(), uy = b.y() - a.y(), uz = b.z() - a.z();
-      const double vx = c.x() - a.x(), vy = c.y() - a.y(), vz = c.z() - a.z();
+      if (dt.is_infinite(f)) {
+        // Outside the hull: judged against the nearest vertex, so the TIN can grow outwards.
+        const Xyz v = xyz(dt.nearest_vertex(pq, f));
+        const double dz = std::abs(q.z - v.z);
+        const double len = std::sqrt((q.x - v.x) * (q.x - v.x) + (q.y - v.y) * (q.y - v.y) + dz * dz);
+        if (dz <= prm.max_dist && (len <= 0 || dz / len <= sin_max)) join.push_back(k);
+        continue;
+      }
+      const Xyz a = xyz(f->vertex(0)), b = xyz(f->vertex(1)), c = xyz(f->vertex(2));
+      const double ux = b.x - a.x, uy = b.y - a.y, uz = b.z - a.z;
+      const double vx = c.x - a.x, vy = c.y - a.y, vz = c.z - a.z;
       const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
       const double nn = std::sqrt(nx * nx + ny * ny + nz * nz);
       if (nn <= 0) continue;
       // Perpendicular distance to the facet plane.
-      const double d = std::abs((q.x - a.x()) * nx + (q.y - a.y()) * ny + (q.z - a.z()) * nz) / nn;
+      const double d = std::abs((q.x - a.x) * nx + (q.y - a.y) * ny + (q.z - a.z) * nz) / nn;
       if (d > prm.max_dist) continue;
       bool ok = true;
-      for (int i = 0; i < 3 && ok; ++i) {
-        const P3& v = f->vertex(i)->point();
-        const double ex = q.x - v.x(), ey = q.y - v.y(), ez = q.z - v.z();
+      for (const Xyz& v : {a, b, c}) {
+        const double ex = q.x - v.x, ey = q.y - v.y, ez = q.z - v.z;
         const double len = std::sqrt(ex * ex + ey * ey + ez * ez);
-        ok = len <= 0 || d / len <= sin_max;  // sin of the facet-to-corner angle
+        if (len > 0 && d / len > sin_max) { ok = false; break; }  // sin of the facet-to-corner angle
       }
       if (ok) join.push_back(k);
     }
@@ -230,7 +257,10 @@ std::vector<uint8_t> densifyTin(const std::vector<Point>& initial, const std::ve
     Delaunay::Face_handle ih;
     for (size_t k : join) {
       accepted[k] = 1;
-      ih = dt.insert(P3(cand[k].x, cand[k].y, cand[k].z), ih)->face();
+      const size_t before = dt.number_of_vertices();
+      const auto vh = dt.insert(P2(cand[k].x, cand[k].y), ih);
+      if (dt.number_of_vertices() > before) vh->info() = c0 + uint32_t(k);
+      ih = vh->face();
     }
   }
   return accepted;
