@@ -45,17 +45,16 @@ void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& param
 
   float xmin = std::numeric_limits<float>::infinity(), ymin = xmin;
   float xmax = -xmin, ymax = -xmin;
-  // Bounds: NaN compares false and drops out; (0,0,0) no-returns may widen the box, which
-  // changes no column index (those are global, floor(x / s)).
+  size_t valid = 0;
   for (size_t k = 0; k < n; ++k) {
     const Point& p = pts[k];
-    xmin = p.x < xmin ? p.x : xmin;
-    xmax = p.x > xmax ? p.x : xmax;
-    ymin = p.y < ymin ? p.y : ymin;
-    ymax = p.y > ymax ? p.y : ymax;
+    if (isInvalid(p)) continue;
+    ++valid;
+    xmin = std::min(xmin, p.x);
+    xmax = std::max(xmax, p.x);
+    ymin = std::min(ymin, p.y);
+    ymax = std::max(ymax, p.y);
   }
-  size_t valid = 0;
-  for (size_t k = 0; k < n; ++k) valid += !isInvalid(pts[k]);
   n_valid_ = valid;
   if (n_valid_ == 0) return;
   // Coordinates beyond +-1e12 m (or cells beyond int64) are not a scan: refuse them before

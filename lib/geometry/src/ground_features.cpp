@@ -159,6 +159,14 @@ void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
   // Voxels the size of the columns share their x-y grid (both floor(x / s)): a faster f7.
   const bool aligned = vox == grid.cellSize();
 
+  // Column minima by cell, contiguous (w = 1 occupied, 0 empty): neighbour reads stay in cache.
+  ws.minxyz.assign(ncell, {0.f, 0.f, 0.f, 0.f});
+  for (size_t r = 0; r < n; ++r) {
+    const Point& p = P[size_t(minima[r])];
+    ws.minxyz[size_t(cells[r])] = {p.x, p.y, p.z, 1.f};
+  }
+  const int ny = grid.ny();
+
   for (size_t r = 0; r < n; ++r) {
     const Point& p = P[size_t(minima[r])];
     const int ix = int(cells[r] % nx), iy = int(cells[r] / nx);
@@ -169,16 +177,14 @@ void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
     float zmin_nb = std::numeric_limits<float>::infinity();
     pts[N++] = Eigen::Vector3d(p.x, p.y, p.z);
     nz[0] = p.z;
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        if (!dx && !dy) continue;
-        const int32_t m = grid.minAt(ix + dx, iy + dy);
-        if (m < 0) continue;
-        const Point& q = P[size_t(m)];
+    for (int yy = std::max(0, iy - 1); yy <= std::min(ny - 1, iy + 1); ++yy)
+      for (int xx = std::max(0, ix - 1); xx <= std::min(nx - 1, ix + 1); ++xx) {
+        const auto& q = ws.minxyz[size_t(xx) + size_t(yy) * size_t(nx)];
+        if (q[3] == 0.f || (xx == ix && yy == iy)) continue;
         ++occ;
-        zmin_nb = std::min(zmin_nb, q.z);
-        nz[N] = q.z;
-        pts[N++] = Eigen::Vector3d(q.x, q.y, q.z);
+        zmin_nb = std::min(zmin_nb, q[2]);
+        nz[N] = q[2];
+        pts[N++] = Eigen::Vector3d(q[0], q[1], q[2]);
       }
     float f[kNumGroundFeatures] = {0, 0, 0, 0, 0, 0, 0, 0};
     f[0] = float(occ);                                     // eq. (6)

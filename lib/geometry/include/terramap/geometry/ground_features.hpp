@@ -52,6 +52,7 @@ struct GroundFeatureMatrix {
 struct GroundFeatureWorkspace {
   std::vector<std::array<int32_t, 3>> vox;  // voxel index of each cell's minimum
   std::vector<float> bottom, score;          // f8: voxel bottom and ray count per cell
+  std::vector<std::array<float, 4>> minxyz;  // each cell's minimum (x, y, z, occupied)
 };
 
 /// Computes f1..f8 for every column minimum of `grid` (built over `scan`).
