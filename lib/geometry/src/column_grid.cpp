@@ -11,8 +11,12 @@ namespace terramap {
 namespace {
 // floor() without a libm call (the hot loops below run once per point).
 inline int64_t fastFloor(double v) {
+#ifdef __SSE4_1__
+  return static_cast<int64_t>(std::floor(v));  // one roundsd
+#else
   const int64_t i = static_cast<int64_t>(v);
   return i - (v < static_cast<double>(i));
+#endif
 }
 }  // namespace
 
@@ -45,10 +49,13 @@ void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& param
 
   float xmin = std::numeric_limits<float>::infinity(), ymin = xmin;
   float xmax = -xmin, ymax = -xmin;
+  // Pass 1: validity (kept in cell_of_point_: 0 valid, -1 not) and the x-y bounds.
   size_t valid = 0;
+  int32_t* cell_of = cell_of_point_.data();
   for (size_t k = 0; k < n; ++k) {
     const Point& p = pts[k];
     if (isInvalid(p)) continue;
+    cell_of[k] = 0;
     ++valid;
     xmin = std::min(xmin, p.x);
     xmax = std::max(xmax, p.x);
@@ -81,12 +88,11 @@ void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& param
   const double inv = inv_cell_;
   const int64_t i0 = i0_, j0 = j0_;
   const int nxi = nx_, nyi = ny_;
-  int32_t* cell_of = cell_of_point_.data();
   int32_t* cmin = cell_min_.data();
   float* mz = min_z_.data();
   for (size_t k = 0; k < n; ++k) {
+    if (cell_of[k] < 0) continue;
     const Point& p = pts[k];
-    if (isInvalid(p)) continue;
     // Clamped against float rounding at the far edge.
     const int ix = std::min(std::max(int(fastFloor(double(p.x) * inv) - i0), 0), nxi - 1);
     const int iy = std::min(std::max(int(fastFloor(double(p.y) * inv) - j0), 0), nyi - 1);

@@ -47,8 +47,16 @@ namespace {
 // f8: 2D DDA over the column grid along the ray origin -> target (Amanatides & Woo). Every
 // occupied column the ray crosses with its whole in-column segment below the bottom of the
 // voxel holding that column's minimum gets one count. The target's own column is skipped.
+constexpr int kRayBlock = 8;  // f8: cells per side of the coarse blocks rays skip over
+
+// f8: 2D DDA over the column grid along the ray origin -> target (Amanatides & Woo). Every
+// occupied column the ray crosses with its whole in-column segment below the bottom of the
+// voxel holding that column's minimum gets one count; the target's own column is skipped.
+// The walk is two-level: kRayBlock^2 blocks whose highest voxel bottom lies below the ray are
+// crossed in one step (most of a ray's length, over open ground).
 void traceRay(const ColumnGrid& grid, const Eigen::Vector3f& o, const Point& t,
-              const std::vector<float>& voxel_bottom, std::vector<float>& score) {
+              const std::vector<float>& voxel_bottom, const std::vector<float>& block_max,
+              std::vector<float>& score) {
   const float s = float(grid.cellSize());
   // Grid-local coordinates in cells: cell (0,0) spans [0,1)^2. Float is ample: a scan spans
   // at most a few thousand cells.
@@ -68,34 +76,66 @@ void traceRay(const ColumnGrid& grid, const Eigen::Vector3f& o, const Point& t,
   };
   if (!clip(ox, dx, 0.f, float(nx)) || !clip(oy, dy, 0.f, float(ny))) return;
   const int tix = int(std::floor(tx)), tiy = int(std::floor(ty));
-  int ix = std::min(std::max(int(std::floor(ox + t0 * dx)), 0), nx - 1);
-  int iy = std::min(std::max(int(std::floor(oy + t0 * dy)), 0), ny - 1);
   const int stx = dx > 0 ? 1 : -1, sty = dy > 0 ? 1 : -1;
   constexpr float inf = std::numeric_limits<float>::infinity();
-  const float tdx = std::abs(dx) > 1e-9f ? 1.f / std::abs(dx) : inf;
-  const float tdy = std::abs(dy) > 1e-9f ? 1.f / std::abs(dy) : inf;
-  float tmx = std::abs(dx) > 1e-9f ? ((dx > 0 ? float(ix + 1) - ox : float(ix) - ox) / dx) : inf;
-  float tmy = std::abs(dy) > 1e-9f ? ((dy > 0 ? float(iy + 1) - oy : float(iy) - oy) / dy) : inf;
-  float tin = t0;
+  const bool movex = std::abs(dx) > 1e-9f, movey = std::abs(dy) > 1e-9f;
   const float oz = o.z();
   const float* bottom = voxel_bottom.data();
   float* sc = score.data();
-  while (!(ix == tix && iy == tiy)) {
-    const float tout = std::min(std::min(tmx, tmy), t1);
-    const float zmax = oz + std::max(tin * dz, tout * dz);  // top of the in-column segment
-    const size_t c = size_t(ix) + size_t(iy) * size_t(nx);
-    if (zmax < bottom[c]) sc[c] += 1.f;  // empty columns hold -inf
-    if (tout >= t1) break;
-    if (tmx < tmy) {
-      ix += stx;
-      tin = tmx;
-      tmx += tdx;
-      if (ix < 0 || ix >= nx) break;
+  const int B = kRayBlock, nbx = (nx + B - 1) / B, nby = (ny + B - 1) / B;
+  // Coarse walk over blocks.
+  int bx = std::min(std::max(int(std::floor((ox + t0 * dx) / float(B))), 0), nbx - 1);
+  int by = std::min(std::max(int(std::floor((oy + t0 * dy) / float(B))), 0), nby - 1);
+  float bmx = movex ? (float((bx + (dx > 0)) * B) - ox) / dx : inf;
+  float bmy = movey ? (float((by + (dy > 0)) * B) - oy) / dy : inf;
+  const float bdx = movex ? float(B) / std::abs(dx) : inf, bdy = movey ? float(B) / std::abs(dy) : inf;
+  float btin = t0;
+  while (true) {
+    const float btout = std::min(std::min(bmx, bmy), t1);
+    const float zmin = oz + std::min(btin * dz, btout * dz);
+    if (zmin < block_max[size_t(bx) + size_t(by) * size_t(nbx)]) {
+      // Fine walk over the cells of this block, parameters [btin, btout].
+      const int cx0 = bx * B, cx1 = std::min(nx, cx0 + B) - 1;
+      const int cy0 = by * B, cy1 = std::min(ny, cy0 + B) - 1;
+      const float tm = btin;  // entry point, clamped into the block below
+      int ix = std::min(std::max(int(std::floor(ox + tm * dx)), cx0), cx1);
+      int iy = std::min(std::max(int(std::floor(oy + tm * dy)), cy0), cy1);
+      float tmx = movex ? (float(ix + (dx > 0)) - ox) / dx : inf;
+      float tmy = movey ? (float(iy + (dy > 0)) - oy) / dy : inf;
+      const float tdx = movex ? 1.f / std::abs(dx) : inf, tdy = movey ? 1.f / std::abs(dy) : inf;
+      float tin = btin;
+      while (true) {
+        const float tout = std::min(std::min(tmx, tmy), btout);
+        if (!(ix == tix && iy == tiy)) {
+          const float zmax = oz + std::max(tin * dz, tout * dz);  // top of the in-column segment
+          const size_t c = size_t(ix) + size_t(iy) * size_t(nx);
+          if (zmax < bottom[c]) sc[c] += 1.f;  // empty columns hold -inf
+        }
+        if (tout >= btout) break;
+        if (tmx < tmy) {
+          ix += stx;
+          tin = tmx;
+          tmx += tdx;
+          if (ix < cx0 || ix > cx1) break;
+        } else {
+          iy += sty;
+          tin = tmy;
+          tmy += tdy;
+          if (iy < cy0 || iy > cy1) break;
+        }
+      }
+    }
+    if (btout >= t1) break;
+    if (bmx < bmy) {
+      bx += stx;
+      btin = bmx;
+      bmx += bdx;
+      if (bx < 0 || bx >= nbx) break;
     } else {
-      iy += sty;
-      tin = tmy;
-      tmy += tdy;
-      if (iy < 0 || iy >= ny) break;
+      by += sty;
+      btin = bmy;
+      bmy += bdy;
+      if (by < 0 || by >= nby) break;
     }
   }
 }
@@ -143,12 +183,20 @@ void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
     for (size_t r = 0; r < n; ++r)
       bottom[size_t(cells[r])] = float(double(fastFloor(double(P[size_t(minima[r])].z) / vox)) * vox);
     score.assign(ncell, 0.f);
+    // Highest voxel bottom of every kRayBlock^2 block of columns.
+    const int B = kRayBlock, nbx = (nx + B - 1) / B, nby = (grid.ny() + B - 1) / B;
+    ws.block_max.assign(size_t(nbx) * size_t(nby), -std::numeric_limits<float>::infinity());
+    for (size_t r = 0; r < n; ++r) {
+      const int cx = int(cells[r] % nx), cy = int(cells[r] / nx);
+      float& m = ws.block_max[size_t(cx / B) + size_t(cy / B) * size_t(nbx)];
+      m = std::max(m, bottom[size_t(cells[r])]);
+    }
     if (params.rays_to_all_points) {
       for (const Point& p : P)
-        if (!isInvalid(p)) traceRay(grid, params.sensor_origin, p, bottom, score);
+        if (!isInvalid(p)) traceRay(grid, params.sensor_origin, p, bottom, ws.block_max, score);
     } else {
       for (size_t r = 0; r < n; ++r)
-        traceRay(grid, params.sensor_origin, P[size_t(minima[r])], bottom, score);
+        traceRay(grid, params.sensor_origin, P[size_t(minima[r])], bottom, ws.block_max, score);
     }
   }
 

@@ -194,6 +194,55 @@ TinHeight Tin::height(float x, float y, float z, int32_t& slot) const {
   return h;
 }
 
+size_t Tin::heights(const Point* pts, const int32_t* slot_of, size_t n, int32_t* cache,
+                    float hull_max_dist, float* height, float* gradient) const {
+  const Impl& I = *impl_;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const FaceData* faces = I.faces.data();
+  const bool have_faces = !I.faces.empty();
+  size_t outside = 0;
+  int32_t last = I.last >= 0 ? I.last : 0;
+  for (size_t k = 0; k < n; ++k) {
+    const int32_t s = slot_of[k];
+    if (gradient) gradient[k] = 0.f;
+    if (s < 0) {
+      height[k] = nan;
+      continue;
+    }
+    const Point& p = pts[k];
+    // Inline visibility walk from the column's cached face (see height(x, y, z, slot)).
+    bool found = false;
+    if (have_faces) {
+      int32_t f = cache[s] >= 0 ? cache[s] : last;
+      for (int step = 0; step < 24; ++step) {
+        const FaceData& d = faces[size_t(f)];
+        const float dx = p.x - d.ax, dy = p.y - d.ay;
+        const float l1 = d.m00 * dx + d.m01 * dy, l2 = d.m10 * dx + d.m11 * dy, l0 = 1.f - l1 - l2;
+        constexpr float eps = -1e-6f;
+        if (l0 >= eps && l1 >= eps && l2 >= eps) {
+          cache[s] = last = f;
+          height[k] = p.z - (d.az + d.pa * dx + d.pb * dy);
+          if (gradient) gradient[k] = d.gradient();
+          found = true;
+          break;
+        }
+        const int i = (l0 <= l1 && l0 <= l2) ? 0 : (l1 <= l2 ? 1 : 2);
+        if (d.nb[i] < 0) break;  // walked out of the hull
+        f = d.nb[i];
+      }
+      if (!found) I.hint = I.handles[size_t(f)];
+    }
+    if (found) continue;
+    const TinHeight h = this->height(p.x, p.y, p.z);  // CGAL: exact location or nearest vertex
+    if (h.inside && I.hint != Delaunay::Face_handle() && I.hint->info() >= 0) cache[s] = last = I.hint->info();
+    outside += !h.inside;
+    height[k] = (h.inside || h.hull_dist <= hull_max_dist) ? h.height : nan;
+    if (gradient) gradient[k] = h.gradient;
+  }
+  impl_->last = last;
+  return outside;
+}
+
 void TinDensifyParams::validate() const {
   require(max_dist > 0 && std::isfinite(max_dist), "densify max_dist must be > 0");
   require(max_angle > 0 && max_angle < 90, "densify max_angle must be in (0, 90) degrees");

@@ -213,9 +213,9 @@ const GroundResult& GroundEstimator::run(const Scan& scan) {
     r.unclassified = scan.size();
     return r;
   }
-  // Height above the TIN of every point; the per-column face cache makes this locate-free
-  // for most points. Columns holding a vertical structure (a point between structure_low and
-  // structure_high above the TIN) are flagged on the way: their ground limit is
+  // Height above the TIN of every point (eq. 13-15); the per-column face cache makes this
+  // locate-free for most points. Then columns holding a vertical structure (a point between
+  // structure_low and structure_high above the TIN) are flagged: their ground limit is
   // structure_ground_above.
   const auto& cell_of = grid_.cellOfPoint();
   face_cache_.assign(ncell, -1);
@@ -225,19 +225,13 @@ const GroundResult& GroundEstimator::run(const Scan& scan) {
   const float s_lo = float(P.structure_low), s_hi = float(P.structure_high);
   const bool slope_term = P.ground_above_slope > 0;
   grad_.assign(slope_term ? scan.size() : 0, 0.f);
-  for (size_t k = 0; k < scan.size(); ++k) {
-    const int32_t c = cell_of[k];
-    if (c < 0) continue;
-    const Point& p = scan.points[k];
-    const TinHeight h = tin_.height(p.x, p.y, p.z, face_cache_[size_t(c)]);
-    if (!h.inside) {
-      ++r.outside_hull;
-      if (!(h.hull_dist <= hull_max)) continue;
+  r.outside_hull = tin_.heights(scan.points.data(), cell_of.data(), scan.size(), face_cache_.data(),
+                                hull_max, r.height.data(), slope_term ? grad_.data() : nullptr);
+  if (use_structure)
+    for (size_t k = 0; k < scan.size(); ++k) {
+      const float h = r.height[k];
+      if (h >= s_lo && h <= s_hi) structure_[size_t(cell_of[k])] = 1;  // NaN compares false
     }
-    r.height[k] = h.height;
-    if (slope_term) grad_[k] = h.gradient;
-    if (use_structure && h.height >= s_lo && h.height <= s_hi) structure_[size_t(c)] = 1;
-  }
   const float above = float(P.ground_above), below = float(P.ground_below);
   const float s_above = float(P.structure_ground_above);
   for (size_t k = 0; k < scan.size(); ++k) {

@@ -52,6 +52,7 @@ struct GroundFeatureMatrix {
 struct GroundFeatureWorkspace {
   std::vector<std::array<int32_t, 3>> vox;  // voxel index of each cell's minimum
   std::vector<float> bottom, score;          // f8: voxel bottom and ray count per cell
+  std::vector<float> block_max;              // f8: highest voxel bottom per block of cells
   std::vector<std::array<float, 4>> minxyz;  // each cell's minimum (x, y, z, occupied)
 };
 

@@ -45,6 +45,14 @@ class Tin {
   /// point location. This is the fast path for labelling whole scans.
   TinHeight height(float x, float y, float z, int32_t& slot) const;
 
+  /// Batch form of the cached height(), for labelling whole scans: for every k with
+  /// slot_of[k] >= 0, height[k] (and gradient[k] when not null) of points[k], using
+  /// cache[slot_of[k]] as its face cache. Points outside the hull farther than hull_max_dist
+  /// from every vertex, and points with slot_of[k] < 0, get NaN. Returns how many were outside
+  /// the hull.
+  size_t heights(const Point* points, const int32_t* slot_of, size_t n, int32_t* cache,
+                 float hull_max_dist, float* height, float* gradient) const;
+
   /// Triangles as vertex triples (indices into vertices()), for writing a mesh.
   std::vector<std::array<uint32_t, 3>> triangles() const;
   const std::vector<Point>& vertices() const;
