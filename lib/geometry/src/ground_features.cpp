@@ -165,38 +165,42 @@ void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
   GroundFeatureWorkspace local;
   GroundFeatureWorkspace& ws = workspace ? *workspace : local;
   const size_t ncell = size_t(grid.nx()) * size_t(grid.ny());
+  // The column minima, gathered once (the only random reads of the scan), then by cell:
+  // contiguous (w = 1 occupied, 0 empty), so neighbour reads stay in cache.
+  std::vector<Point>& mins = ws.mins;
+  mins.resize(n);
+  for (size_t r = 0; r < n; ++r) mins[r] = P[size_t(minima[r])];
+  ws.minxyz.assign(ncell, {0.f, 0.f, 0.f, 0.f});
+  for (size_t r = 0; r < n; ++r) ws.minxyz[size_t(cells[r])] = {mins[r].x, mins[r].y, mins[r].z, 1.f};
   // Voxel indices of every column minimum, by cell (f7), and the bottom of its voxel (f8).
   std::vector<float>& score = ws.score;
   score.clear();
   if (en[6]) {
     // Empty cells get a z index far above everything: they never fall inside a pyramid.
     ws.vox.assign(ncell, {0, 0, std::numeric_limits<int32_t>::max() / 2});
-    for (size_t r = 0; r < n; ++r) {
-      const Point& p = P[size_t(minima[r])];
-      ws.vox[size_t(cells[r])] = {int32_t(fastFloor(p.x / vox)), int32_t(fastFloor(p.y / vox)),
-                                  int32_t(fastFloor(p.z / vox))};
-    }
+    for (size_t r = 0; r < n; ++r)
+      ws.vox[size_t(cells[r])] = {int32_t(fastFloor(mins[r].x / vox)), int32_t(fastFloor(mins[r].y / vox)),
+                                  int32_t(fastFloor(mins[r].z / vox))};
   }
   if (en[7] && params.ray_model == GroundFeatureParams::RayModel::kOrigin) {
     std::vector<float>& bottom = ws.bottom;
     bottom.assign(ncell, -std::numeric_limits<float>::infinity());
-    for (size_t r = 0; r < n; ++r)
-      bottom[size_t(cells[r])] = float(double(fastFloor(double(P[size_t(minima[r])].z) / vox)) * vox);
-    score.assign(ncell, 0.f);
     // Highest voxel bottom of every kRayBlock^2 block of columns.
     const int B = kRayBlock, nbx = (nx + B - 1) / B, nby = (grid.ny() + B - 1) / B;
     ws.block_max.assign(size_t(nbx) * size_t(nby), -std::numeric_limits<float>::infinity());
     for (size_t r = 0; r < n; ++r) {
+      const float b = float(double(fastFloor(double(mins[r].z) / vox)) * vox);
+      bottom[size_t(cells[r])] = b;
       const int cx = int(cells[r] % nx), cy = int(cells[r] / nx);
       float& m = ws.block_max[size_t(cx / B) + size_t(cy / B) * size_t(nbx)];
-      m = std::max(m, bottom[size_t(cells[r])]);
+      m = std::max(m, b);
     }
+    score.assign(ncell, 0.f);
     if (params.rays_to_all_points) {
       for (const Point& p : P)
         if (!isInvalid(p)) traceRay(grid, params.sensor_origin, p, bottom, ws.block_max, score);
     } else {
-      for (size_t r = 0; r < n; ++r)
-        traceRay(grid, params.sensor_origin, P[size_t(minima[r])], bottom, ws.block_max, score);
+      for (size_t r = 0; r < n; ++r) traceRay(grid, params.sensor_origin, mins[r], bottom, ws.block_max, score);
     }
   }
 
@@ -206,17 +210,10 @@ void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
   const int R7 = int(std::ceil((L + 1) * vox / grid.cellSize()));
   // Voxels the size of the columns share their x-y grid (both floor(x / s)): a faster f7.
   const bool aligned = vox == grid.cellSize();
-
-  // Column minima by cell, contiguous (w = 1 occupied, 0 empty): neighbour reads stay in cache.
-  ws.minxyz.assign(ncell, {0.f, 0.f, 0.f, 0.f});
-  for (size_t r = 0; r < n; ++r) {
-    const Point& p = P[size_t(minima[r])];
-    ws.minxyz[size_t(cells[r])] = {p.x, p.y, p.z, 1.f};
-  }
   const int ny = grid.ny();
 
   for (size_t r = 0; r < n; ++r) {
-    const Point& p = P[size_t(minima[r])];
+    const Point& p = mins[r];
     const int ix = int(cells[r] % nx), iy = int(cells[r] / nx);
     // Neighbourhood: the column itself and its occupied 8-neighbours.
     float nz[9];

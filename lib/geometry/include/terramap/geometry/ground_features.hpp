@@ -54,6 +54,7 @@ struct GroundFeatureWorkspace {
   std::vector<float> bottom, score;          // f8: voxel bottom and ray count per cell
   std::vector<float> block_max;              // f8: highest voxel bottom per block of cells
   std::vector<std::array<float, 4>> minxyz;  // each cell's minimum (x, y, z, occupied)
+  std::vector<Point> mins;                   // the column minima, in minima() order
 };
 
 /// Computes f1..f8 for every column minimum of `grid` (built over `scan`).
