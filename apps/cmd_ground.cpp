@@ -41,6 +41,7 @@ int cmdGround(int argc, char** argv) {
   Tin tin;
   GroundResult r = runGround(scan, model, a.has("tin") ? &tin : nullptr);
   if (r.status != Status::kOk) throw FileError(in, r.message);
+  t.lap();
   if (ext == ".label") io::writeLabelFile(out, r.labels);
   else io::writeLabeledCloud(out, scan, r.labels);
   if (a.has("tin")) io::writeMeshPly(a.str("tin"), tin.vertices(), tin.triangles(), scan.origin);

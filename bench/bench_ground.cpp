@@ -75,8 +75,9 @@ void BM_GroundFeatures(benchmark::State& state) {
   terramap::ColumnGrid g;
   g.build(f.scan, f.model.params.grid);
   terramap::GroundFeatureMatrix F;
+  terramap::GroundFeatureWorkspace ws;  // reused, as GroundEstimator does
   for (auto _ : state) {
-    terramap::computeGroundFeatures(f.scan, g, f.model.params.features, F);
+    terramap::computeGroundFeatures(f.scan, g, f.model.params.features, F, &ws);
     benchmark::DoNotOptimize(F.values.data());
   }
 }
