@@ -19,6 +19,7 @@ int cmdGround(int argc, char** argv) {
               "TIN (Zhou et al. 2012 sec. 5 and 6.1). OUT by extension: .label (uint32 a point), .pcd\n"
               "or .ply (x y z intensity label). Labels: 1 ground, 0 non-ground, 2 not classified (NaN,\n"
               "(0,0,0) no-return, or outside the TIN hull by more than --hull-max-dist).\n"
+              "Every pipeline setting below overrides the model's stored value.\n"
               "Writes OUT.params.yaml with the effective parameters.");
   a.positional("INPUT", "scan file (.bin, .pcd, .ply)");
   a.option("output", "OUT", "output labels (.label, .pcd or .ply)");

@@ -34,3 +34,8 @@ terramap_test(test_cli apps/test_cli.cpp)
 target_link_libraries(test_cli PRIVATE terramap_io)
 target_compile_definitions(test_cli PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
 add_dependencies(test_cli terramap)
+
+terramap_test(test_camera geometry/test_camera.cpp io/test_calibration.cpp)
+find_package(OpenCV REQUIRED COMPONENTS core calib3d)
+target_link_libraries(test_camera PRIVATE terramap_io terramap_geometry ${OpenCV_LIBS})
+target_include_directories(test_camera SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -1,0 +1,49 @@
+#pragma once
+// Camera calibration files: KITTI object calib, RELLIS-3D calibration files, and terramap's own
+// YAML format. Every failure throws terramap::FileError("<path>: <problem>").
+//
+// terramap calibration YAML (version 1):
+//
+//   terramap_calibration: 1
+//   image: {width: 1920, height: 1200}
+//   intrinsics: {fx: 2813.6, fy: 2808.3, cx: 969.3, cy: 624.0, skew: 0}   # skew optional (0)
+//   distortion: {k1: -0.134313, k2: -0.025905, p1: 0.002181, p2: 0.00084, k3: 0}
+//   T_cam_lidar:            # maps LIDAR points into the camera frame: M_C = R M_L + t
+//     rotation: [r00, r01, r02, r10, r11, r12, r20, r21, r22]   # row major, or instead
+//     # quaternion: {w: ..., x: ..., y: ..., z: ...}             # normalised on reading
+//     translation: [tx, ty, tz]
+//   projection: [12 numbers]  # optional, row major 3x4 KITTI P (CameraModel::P); when present
+//                             # it alone maps LIDAR points to pixels
+//
+// Required: terramap_calibration (must be 1), image, intrinsics fx fy cx cy, T_cam_lidar with
+// translation and exactly one of rotation / quaternion. Optional: skew, the distortion block and
+// each of its coefficients (0), projection. Unknown keys are rejected (they are usually typos).
+// Rotations must be orthonormal within 1e-6.
+#include <string>
+
+#include "terramap/geometry/camera.hpp"
+
+namespace terramap::io {
+
+/// Reads a KITTI object calibration .txt (lines "KEY: numbers"; uses P2 (12), R0_rect (9) and
+/// Tr_velo_to_cam (12)). Returns a model with P = P2 * [R0_rect 0; 0 1] * [Tr_velo_to_cam; 0 0 0 1]
+/// and the given image size; fx fy cx cy are copied from P2 for information.
+CameraModel readKittiCalib(const std::string& path, int width, int height);
+
+/// Reads terramap's YAML calibration (format above). The result is validated.
+CameraModel readCalibrationYaml(const std::string& path);
+
+/// Writes terramap's YAML calibration (rotation as 9 numbers; every double in the shortest of
+/// 15-17 significant digits that reads back exactly, so reading it gives the same model bit for
+/// bit). Validates first (FileError naming the path). Atomic (io::writeTextFile).
+void writeCalibrationYaml(const std::string& path, const CameraModel& camera);
+
+/// Builds a model from the RELLIS-3D files: camera_info.txt ("fx fy cx cy") and transforms.yaml
+/// (key os1_cloud_node-pylon_camera_node: q {w x y z}, t {x y z}: the camera-to-LIDAR pose, i.e.
+/// the camera's pose in the LIDAR frame). The pose is INVERTED so that the model maps LIDAR
+/// points into the camera: R_cam_lidar = R^T, t_cam_lidar = -R^T t.
+CameraModel calibrationFromRellis(const std::string& camera_info_path,
+                                  const std::string& transforms_yaml_path, int width, int height,
+                                  double k1, double k2, double p1, double p2, double k3);
+
+}  // namespace terramap::io

@@ -1,0 +1,357 @@
+// Camera calibration readers and writers. See calibration.hpp for the YAML format.
+#include "terramap/io/calibration.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Geometry>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <initializer_list>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "terramap/core/error.hpp"
+#include "terramap/io/io.hpp"
+
+namespace terramap::io {
+
+namespace {
+
+/// A problem inside a file being parsed; rethrown as FileError(path, what).
+struct ParseError {
+  std::string what;
+};
+
+std::string oneLine(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r') c = ' ';
+  return s;
+}
+
+bool parseDouble(const std::string& tok, double& v) {
+  if (tok.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  v = std::strtod(tok.c_str(), &end);
+  return end == tok.c_str() + tok.size() && errno != ERANGE;
+}
+
+/// The shortest of %.15g, %.16g, %.17g that reads back as exactly v.
+std::string fmt(double v) {
+  char buf[40];
+  for (int prec = 15; prec <= 17; ++prec) {
+    std::snprintf(buf, sizeof(buf), "%.*g", prec, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+// ---- KITTI ---------------------------------------------------------------------------------
+
+std::vector<double> kittiKey(const std::map<std::string, std::vector<std::string>>& keys,
+                             const std::string& key, size_t n) {
+  const auto it = keys.find(key);
+  if (it == keys.end()) throw ParseError{"missing key " + key};
+  if (it->second.size() != n)
+    throw ParseError{key + ": expected " + std::to_string(n) + " numbers, got " +
+                     std::to_string(it->second.size())};
+  std::vector<double> v(n);
+  for (size_t i = 0; i < n; ++i)
+    if (!parseDouble(it->second[i], v[i]) || !std::isfinite(v[i]))
+      throw ParseError{key + ": bad number '" + it->second[i] + "'"};
+  return v;
+}
+
+// ---- YAML helpers --------------------------------------------------------------------------
+
+void checkKeys(const YAML::Node& node, const std::string& ctx,
+               std::initializer_list<const char*> allowed) {
+  for (const auto& kv : node) {
+    const std::string k = kv.first.as<std::string>();
+    bool ok = false;
+    for (const char* a : allowed) ok = ok || k == a;
+    if (!ok) throw ParseError{"unknown key " + (ctx.empty() ? k : ctx + "." + k)};
+  }
+}
+
+YAML::Node mapKey(const YAML::Node& node, const std::string& key, const std::string& ctx) {
+  const std::string name = ctx.empty() ? key : ctx + "." + key;
+  const YAML::Node n = node[key];
+  if (!n) throw ParseError{"missing key " + name};
+  if (!n.IsMap()) throw ParseError{name + ": expected a map"};
+  return n;
+}
+
+double scalarValue(const YAML::Node& n, const std::string& name) {
+  if (!n.IsScalar()) throw ParseError{name + ": expected a number"};
+  double v = 0;
+  const std::string s = n.Scalar();
+  // yaml-cpp's own conversion (accepts .inf/.nan, rejected later by validate()).
+  if (!YAML::convert<double>::decode(n, v)) throw ParseError{name + ": bad number '" + s + "'"};
+  return v;
+}
+
+double number(const YAML::Node& node, const std::string& key, const std::string& ctx,
+              bool required, double dflt = 0.0) {
+  const std::string name = ctx + "." + key;
+  const YAML::Node n = node[key];
+  if (!n) {
+    if (required) throw ParseError{"missing key " + name};
+    return dflt;
+  }
+  return scalarValue(n, name);
+}
+
+std::vector<double> numbers(const YAML::Node& n, size_t count, const std::string& name) {
+  if (!n.IsSequence() || n.size() != count)
+    throw ParseError{name + ": expected a list of " + std::to_string(count) + " numbers"};
+  std::vector<double> v(count);
+  for (size_t i = 0; i < count; ++i) v[i] = scalarValue(n[i], name + "[" + std::to_string(i) + "]");
+  return v;
+}
+
+int positiveInt(const YAML::Node& node, const std::string& key, const std::string& ctx) {
+  const std::string name = ctx + "." + key;
+  const YAML::Node n = node[key];
+  if (!n) throw ParseError{"missing key " + name};
+  int v = 0;
+  if (!n.IsScalar() || !YAML::convert<int>::decode(n, v) || v <= 0)
+    throw ParseError{name + ": expected a positive integer"};
+  return v;
+}
+
+Eigen::Matrix3d quaternionRotation(double w, double x, double y, double z, const std::string& name) {
+  Eigen::Quaterniond q(w, x, y, z);
+  const double norm = q.norm();
+  if (!std::isfinite(norm) || std::abs(norm - 1.0) > 1e-3)
+    throw ParseError{name + ": quaternion norm " + fmt(norm) + " is not 1"};
+  return q.normalized().toRotationMatrix();
+}
+
+void validated(const CameraModel& cam) {
+  try {
+    cam.validate();
+  } catch (const Error& e) {
+    throw ParseError{e.what()};
+  }
+}
+
+CameraModel parseCalibrationYaml(const YAML::Node& root) {
+  if (!root.IsMap()) throw ParseError{"not a terramap calibration (expected a YAML map)"};
+  const YAML::Node ver = root["terramap_calibration"];
+  if (!ver) throw ParseError{"missing key terramap_calibration (not a terramap calibration file)"};
+  if (!ver.IsScalar() || ver.Scalar() != "1")
+    throw ParseError{"unsupported terramap_calibration version '" +
+                     (ver.IsScalar() ? ver.Scalar() : std::string("?")) + "' (expected 1)"};
+  checkKeys(root, "",
+            {"terramap_calibration", "image", "intrinsics", "distortion", "T_cam_lidar",
+             "projection"});
+  CameraModel cam;
+  const YAML::Node image = mapKey(root, "image", "");
+  checkKeys(image, "image", {"width", "height"});
+  cam.width = positiveInt(image, "width", "image");
+  cam.height = positiveInt(image, "height", "image");
+
+  const YAML::Node in = mapKey(root, "intrinsics", "");
+  checkKeys(in, "intrinsics", {"fx", "fy", "cx", "cy", "skew"});
+  cam.fx = number(in, "fx", "intrinsics", true);
+  cam.fy = number(in, "fy", "intrinsics", true);
+  cam.cx = number(in, "cx", "intrinsics", true);
+  cam.cy = number(in, "cy", "intrinsics", true);
+  cam.skew = number(in, "skew", "intrinsics", false);
+
+  if (root["distortion"]) {
+    const YAML::Node d = mapKey(root, "distortion", "");
+    checkKeys(d, "distortion", {"k1", "k2", "p1", "p2", "k3"});
+    cam.k1 = number(d, "k1", "distortion", false);
+    cam.k2 = number(d, "k2", "distortion", false);
+    cam.p1 = number(d, "p1", "distortion", false);
+    cam.p2 = number(d, "p2", "distortion", false);
+    cam.k3 = number(d, "k3", "distortion", false);
+  }
+
+  const YAML::Node T = mapKey(root, "T_cam_lidar", "");
+  checkKeys(T, "T_cam_lidar", {"rotation", "quaternion", "translation"});
+  const bool has_r = static_cast<bool>(T["rotation"]), has_q = static_cast<bool>(T["quaternion"]);
+  if (has_r == has_q)
+    throw ParseError{has_r ? "T_cam_lidar: give rotation or quaternion, not both"
+                           : "missing key T_cam_lidar.rotation (or T_cam_lidar.quaternion)"};
+  if (has_r) {
+    const std::vector<double> r = numbers(T["rotation"], 9, "T_cam_lidar.rotation");
+    for (int i = 0; i < 9; ++i) cam.R_cam_lidar(i / 3, i % 3) = r[i];
+    const double ortho =
+        (cam.R_cam_lidar.transpose() * cam.R_cam_lidar - Eigen::Matrix3d::Identity())
+            .cwiseAbs()
+            .maxCoeff();
+    if (!(ortho <= 1e-6) || !(std::abs(cam.R_cam_lidar.determinant() - 1.0) <= 1e-6))
+      throw ParseError{"T_cam_lidar.rotation is not a rotation (not orthonormal within 1e-6)"};
+  } else {
+    const YAML::Node q = mapKey(T, "quaternion", "T_cam_lidar");
+    checkKeys(q, "T_cam_lidar.quaternion", {"w", "x", "y", "z"});
+    const std::string c = "T_cam_lidar.quaternion";
+    cam.R_cam_lidar = quaternionRotation(number(q, "w", c, true), number(q, "x", c, true),
+                                         number(q, "y", c, true), number(q, "z", c, true), c);
+  }
+  if (!T["translation"]) throw ParseError{"missing key T_cam_lidar.translation"};
+  const std::vector<double> t = numbers(T["translation"], 3, "T_cam_lidar.translation");
+  cam.t_cam_lidar = Eigen::Vector3d(t[0], t[1], t[2]);
+
+  if (root["projection"]) {
+    const std::vector<double> p = numbers(root["projection"], 12, "projection");
+    Eigen::Matrix<double, 3, 4> P;
+    for (int i = 0; i < 12; ++i) P(i / 4, i % 4) = p[i];
+    cam.P = P;
+  }
+  validated(cam);
+  return cam;
+}
+
+YAML::Node loadYaml(const std::string& path) {
+  const std::string text = readTextFile(path);
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw FileError(path, "YAML: " + oneLine(e.what()));
+  }
+}
+
+}  // namespace
+
+CameraModel readKittiCalib(const std::string& path, int width, int height) {
+  const std::string text = readTextFile(path);
+  try {
+    std::map<std::string, std::vector<std::string>> keys;
+    std::istringstream lines(text);
+    std::string line;
+    while (std::getline(lines, line)) {
+      const size_t colon = line.find(':');
+      if (colon == std::string::npos) continue;  // blank or foreign line
+      std::istringstream toks(line.substr(colon + 1));
+      std::vector<std::string> v;
+      std::string tok;
+      while (toks >> tok) v.push_back(tok);
+      std::string key = line.substr(0, colon);
+      while (!key.empty() && std::isspace(static_cast<unsigned char>(key.back()))) key.pop_back();
+      keys[key] = std::move(v);
+    }
+    const std::vector<double> p2 = kittiKey(keys, "P2", 12);
+    const std::vector<double> r0 = kittiKey(keys, "R0_rect", 9);
+    const std::vector<double> tr = kittiKey(keys, "Tr_velo_to_cam", 12);
+    Eigen::Matrix<double, 3, 4> P2;
+    Eigen::Matrix4d R0 = Eigen::Matrix4d::Identity(), Tr = Eigen::Matrix4d::Identity();
+    for (int i = 0; i < 12; ++i) P2(i / 4, i % 4) = p2[i];
+    for (int i = 0; i < 9; ++i) R0(i / 3, i % 3) = r0[i];
+    for (int i = 0; i < 12; ++i) Tr(i / 4, i % 4) = tr[i];
+    CameraModel cam;
+    cam.width = width;
+    cam.height = height;
+    cam.fx = P2(0, 0);
+    cam.fy = P2(1, 1);
+    cam.cx = P2(0, 2);
+    cam.cy = P2(1, 2);
+    cam.P = P2 * R0 * Tr;
+    validated(cam);
+    return cam;
+  } catch (const ParseError& e) {
+    throw FileError(path, e.what);
+  }
+}
+
+CameraModel readCalibrationYaml(const std::string& path) {
+  const YAML::Node root = loadYaml(path);
+  try {
+    return parseCalibrationYaml(root);
+  } catch (const ParseError& e) {
+    throw FileError(path, e.what);
+  } catch (const YAML::Exception& e) {
+    throw FileError(path, "YAML: " + oneLine(e.what()));
+  }
+}
+
+void writeCalibrationYaml(const std::string& path, const CameraModel& c) {
+  try {
+    c.validate();
+  } catch (const Error& e) {
+    throw FileError(path, e.what());
+  }
+  std::ostringstream o;
+  o << "terramap_calibration: 1\n";
+  o << "image: {width: " << c.width << ", height: " << c.height << "}\n";
+  o << "intrinsics: {fx: " << fmt(c.fx) << ", fy: " << fmt(c.fy) << ", cx: " << fmt(c.cx)
+    << ", cy: " << fmt(c.cy) << ", skew: " << fmt(c.skew) << "}\n";
+  o << "distortion: {k1: " << fmt(c.k1) << ", k2: " << fmt(c.k2) << ", p1: " << fmt(c.p1)
+    << ", p2: " << fmt(c.p2) << ", k3: " << fmt(c.k3) << "}\n";
+  o << "T_cam_lidar:  # maps LIDAR points into the camera frame: M_C = R M_L + t\n";
+  o << "  rotation: [";
+  for (int i = 0; i < 9; ++i) o << (i ? ", " : "") << fmt(c.R_cam_lidar(i / 3, i % 3));
+  o << "]\n  translation: [" << fmt(c.t_cam_lidar.x()) << ", " << fmt(c.t_cam_lidar.y()) << ", "
+    << fmt(c.t_cam_lidar.z()) << "]\n";
+  if (c.P) {
+    o << "projection: [";
+    for (int i = 0; i < 12; ++i) o << (i ? ", " : "") << fmt((*c.P)(i / 4, i % 4));
+    o << "]\n";
+  }
+  writeTextFile(path, o.str());
+}
+
+CameraModel calibrationFromRellis(const std::string& camera_info_path,
+                                  const std::string& transforms_yaml_path, int width, int height,
+                                  double k1, double k2, double p1, double p2, double k3) {
+  CameraModel cam;
+  {
+    std::istringstream in(readTextFile(camera_info_path));
+    std::vector<double> v;
+    std::string tok;
+    while (in >> tok) {
+      double d = 0;
+      if (!parseDouble(tok, d))
+        throw FileError(camera_info_path, "bad number '" + tok + "' (expected fx fy cx cy)");
+      v.push_back(d);
+    }
+    if (v.size() != 4)
+      throw FileError(camera_info_path,
+                      "expected 4 numbers (fx fy cx cy), got " + std::to_string(v.size()));
+    cam.fx = v[0];
+    cam.fy = v[1];
+    cam.cx = v[2];
+    cam.cy = v[3];
+  }
+  cam.width = width;
+  cam.height = height;
+  cam.k1 = k1;
+  cam.k2 = k2;
+  cam.p1 = p1;
+  cam.p2 = p2;
+  cam.k3 = k3;
+  const YAML::Node root = loadYaml(transforms_yaml_path);
+  try {
+    const std::string key = "os1_cloud_node-pylon_camera_node";
+    if (!root.IsMap()) throw ParseError{"expected a YAML map"};
+    const YAML::Node pose = mapKey(root, key, "");
+    const YAML::Node q = mapKey(pose, "q", key);
+    const YAML::Node t = mapKey(pose, "t", key);
+    const std::string qc = key + ".q", tc = key + ".t";
+    // Camera pose in the LIDAR frame: M_L = R M_C + t.
+    const Eigen::Matrix3d R = quaternionRotation(number(q, "w", qc, true), number(q, "x", qc, true),
+                                                 number(q, "y", qc, true), number(q, "z", qc, true),
+                                                 qc);
+    const Eigen::Vector3d tl(number(t, "x", tc, true), number(t, "y", tc, true),
+                             number(t, "z", tc, true));
+    // Inverted: M_C = R^T M_L - R^T t.
+    cam.R_cam_lidar = R.transpose();
+    cam.t_cam_lidar = -(R.transpose() * tl);
+    validated(cam);
+  } catch (const ParseError& e) {
+    throw FileError(transforms_yaml_path, e.what);
+  } catch (const YAML::Exception& e) {
+    throw FileError(transforms_yaml_path, "YAML: " + oneLine(e.what()));
+  }
+  return cam;
+}
+
+}  // namespace terramap::io
