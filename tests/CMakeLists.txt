@@ -39,3 +39,12 @@ terramap_test(test_camera geometry/test_camera.cpp io/test_calibration.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 target_link_libraries(test_camera PRIVATE terramap_io terramap_geometry ${OpenCV_LIBS})
 target_include_directories(test_camera SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# lib/vision tests: one executable per file present.
+foreach(vt visual_features training_set)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vision/test_${vt}.cpp)
+    terramap_test(test_${vt} vision/test_${vt}.cpp)
+    find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+    target_link_libraries(test_${vt} PRIVATE terramap_vision terramap_io terramap_pipeline ${OpenCV_LIBS})
+  endif()
+endforeach()

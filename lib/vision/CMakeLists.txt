@@ -1,0 +1,7 @@
+# lib/vision: dense visual features, training pixels from LIDAR labels (Zhou et al. §6).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+file(GLOB TERRAMAP_VISION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(terramap_vision ${TERRAMAP_VISION_SOURCES})
+target_include_directories(terramap_vision PUBLIC include)
+target_include_directories(terramap_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(terramap_vision PUBLIC terramap_geometry ${OpenCV_LIBS})

@@ -1,0 +1,127 @@
+// Training-set generation, Zhou et al. 2012 §6.1 (eq. 16 labels projected into the image with an
+// occlusion test). See training_set.hpp.
+#include "terramap/vision/training_set.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+
+#include <opencv2/imgproc.hpp>
+
+#include "terramap/core/error.hpp"
+#include "terramap/core/timer.hpp"
+
+namespace terramap {
+
+void TrainingSetParams::validate() const {
+  tin.validate();
+  require(occlusion_radius >= 0 && occlusion_radius <= 20,
+          "training set: occlusion_radius must be in [0, 20] px, got " +
+              std::to_string(occlusion_radius));
+  require(std::isfinite(occlusion_depth_margin) && occlusion_depth_margin >= 0,
+          "training set: occlusion_depth_margin must be >= 0 m, got " +
+              std::to_string(occlusion_depth_margin));
+}
+
+TrainingSetResult makeTrainingSet(const Scan& scan, const std::vector<float>& height_above_tin,
+                                  const CameraModel& camera, const TrainingSetParams& params) {
+  params.validate();
+  require(height_above_tin.size() == scan.size(),
+          "training set: " + std::to_string(height_above_tin.size()) + " heights, scan has " +
+              std::to_string(scan.size()) + " points");
+  Timer timer;
+  TrainingSetResult out;
+  const ProjectionResult proj = projectScan(scan, camera);  // validates the camera
+  out.in_view = proj.size();
+  if (proj.size() == 0) {
+    out.status = Status::kFailed;
+    out.message = "no LIDAR point in view";
+    out.ms = timer.ms();
+    return out;
+  }
+
+  const int W = camera.width, H = camera.height;
+  // Pixel centres are at integer coordinates: round, and clamp the last half pixel at the
+  // right / bottom border (projectScan keeps u in [0, W)).
+  std::vector<int> pu(proj.size()), pv(proj.size());
+  for (size_t k = 0; k < proj.size(); ++k) {
+    pu[k] = std::clamp(static_cast<int>(std::lround(proj.pixel[k].x())), 0, W - 1);
+    pv[k] = std::clamp(static_cast<int>(std::lround(proj.pixel[k].y())), 0, H - 1);
+  }
+
+  // Depth buffer: minimum depth per pixel over every in-view point.
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  cv::Mat zbuf(H, W, CV_32F, cv::Scalar(kInf));
+  for (size_t k = 0; k < proj.size(); ++k) {
+    float& z = zbuf.at<float>(pv[k], pu[k]);
+    z = std::min(z, proj.depth[k]);
+  }
+  // Minimum over the (2r+1)^2 neighbourhood: erosion by a square is exactly that; pixels
+  // outside the image count as +inf (no point there).
+  const int r = params.occlusion_radius;
+  cv::Mat zmin;
+  if (r > 0) {
+    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1));
+    cv::erode(zbuf, zmin, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(kInf));
+  } else {
+    zmin = zbuf;
+  }
+
+  const float margin = static_cast<float>(params.occlusion_depth_margin);
+  out.pixels.reserve(proj.size());
+  for (size_t k = 0; k < proj.size(); ++k) {
+    const int32_t idx = proj.point_index[k];
+    const float h = height_above_tin[static_cast<size_t>(idx)];
+    if (std::isnan(h)) {
+      ++out.no_height;
+      continue;
+    }
+    const int label = tinThreeWay(h, params.tin);
+    if (label == 0) {
+      ++out.uncertain;
+      continue;
+    }
+    const float d = proj.depth[k];
+    if (d > zmin.at<float>(pv[k], pu[k]) + margin) {
+      ++out.occluded;
+      continue;
+    }
+    (label > 0 ? out.ground : out.non_ground)++;
+    out.pixels.push_back(TrainingPixel{pu[k], pv[k], static_cast<int8_t>(label), d, idx});
+  }
+  out.status = Status::kOk;
+  out.ms = timer.ms();
+  return out;
+}
+
+cv::Mat drawTrainingOverlay(const cv::Mat& bgr, const std::vector<TrainingPixel>& pixels,
+                            int radius) {
+  require(!bgr.empty(), "training overlay: empty image");
+  require(bgr.type() == CV_8UC3 || bgr.type() == CV_8UC1,
+          "training overlay: image must be 8-bit BGR or grey (CV_8UC3 / CV_8UC1)");
+  require(radius >= 0, "training overlay: radius must be >= 0, got " + std::to_string(radius));
+  cv::Mat out;
+  if (bgr.type() == CV_8UC1)
+    cv::cvtColor(bgr, out, cv::COLOR_GRAY2BGR);
+  else
+    out = bgr.clone();
+  // Farthest first, so the nearest point's colour ends on top (stable: ties keep input order).
+  std::vector<size_t> order(pixels.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return pixels[a].depth > pixels[b].depth; });
+  const cv::Scalar green(0, 255, 0), red(0, 0, 255);
+  const cv::Rect bounds(0, 0, out.cols, out.rows);
+  for (size_t i : order) {
+    const TrainingPixel& p = pixels[i];
+    if (p.label == 0) continue;
+    const cv::Rect box = cv::Rect(p.u - radius, p.v - radius, 2 * radius + 1, 2 * radius + 1) & bounds;
+    if (box.empty()) continue;
+    out(box).setTo(p.label > 0 ? green : red);
+  }
+  return out;
+}
+
+}  // namespace terramap
