@@ -10,12 +10,13 @@ namespace terramap {
 
 namespace {
 // floor() without a libm call (the hot loops below run once per point).
-inline int64_t fastFloor(double v) {
+// Column index floor(x * (1/s)) in float, as pcl::GridMinimum computes it.
+inline int64_t fastFloor(float v) {
 #ifdef __SSE4_1__
-  return static_cast<int64_t>(std::floor(v));  // one roundsd
+  return static_cast<int64_t>(std::floor(v));  // one roundss
 #else
   const int64_t i = static_cast<int64_t>(v);
-  return i - (v < static_cast<double>(i));
+  return i - (v < static_cast<float>(i));
 #endif
 }
 }  // namespace
@@ -26,8 +27,8 @@ void ColumnGridParams::validate() const {
   require(max_cells >= 1, "column max_cells must be >= 1");
 }
 
-int ColumnGrid::cellX(float x) const { return static_cast<int>(fastFloor(double(x) * inv_cell_) - i0_); }
-int ColumnGrid::cellY(float y) const { return static_cast<int>(fastFloor(double(y) * inv_cell_) - j0_); }
+int ColumnGrid::cellX(float x) const { return static_cast<int>(fastFloor(x * inv_cell_) - i0_); }
+int ColumnGrid::cellY(float y) const { return static_cast<int>(fastFloor(y * inv_cell_) - j0_); }
 
 int64_t ColumnGrid::cellOf(float x, float y) const {
   const int ix = cellX(x), iy = cellY(y);
@@ -39,7 +40,7 @@ void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& param
   params.validate();
   require(n < size_t(std::numeric_limits<int32_t>::max()), "scan too large for the column grid");
   cell_ = params.cell_size;
-  inv_cell_ = 1.0 / cell_;
+  inv_cell_ = float(1.0 / cell_);
   nx_ = ny_ = 0;
   n_valid_ = 0;
   cell_min_.clear();
@@ -70,10 +71,10 @@ void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& param
   if (!(xmin > -kMaxCoord && xmax < kMaxCoord && ymin > -kMaxCoord && ymax < kMaxCoord))
     throw Error("scan coordinates exceed +-1e12 m (x " + std::to_string(xmin) + " .. " +
                 std::to_string(xmax) + ", y " + std::to_string(ymin) + " .. " + std::to_string(ymax) + ")");
-  i0_ = fastFloor(double(xmin) * inv_cell_);
-  j0_ = fastFloor(double(ymin) * inv_cell_);
-  const int64_t nx = fastFloor(double(xmax) * inv_cell_) - i0_ + 1;
-  const int64_t ny = fastFloor(double(ymax) * inv_cell_) - j0_ + 1;
+  i0_ = fastFloor(xmin * inv_cell_);
+  j0_ = fastFloor(ymin * inv_cell_);
+  const int64_t nx = fastFloor(xmax * inv_cell_) - i0_ + 1;
+  const int64_t ny = fastFloor(ymax * inv_cell_) - j0_ + 1;
   if (double(nx) * double(ny) > double(std::min<size_t>(params.max_cells, size_t(std::numeric_limits<int32_t>::max()))))
     throw Error("scan extent " + std::to_string(xmax - xmin) + " x " + std::to_string(ymax - ymin) +
                 " m needs " + std::to_string(nx * ny) + " columns of " + std::to_string(cell_) +
@@ -85,7 +86,7 @@ void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& param
   // The running minimum z per cell lives in its own array: reading it back from the points
   // would be a cache miss per point.
   min_z_.assign(cell_min_.size(), std::numeric_limits<float>::infinity());
-  const double inv = inv_cell_;
+  const float inv = inv_cell_;
   const int64_t i0 = i0_, j0 = j0_;
   const int nxi = nx_, nyi = ny_;
   int32_t* cmin = cell_min_.data();
@@ -94,8 +95,8 @@ void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& param
     if (cell_of[k] < 0) continue;
     const Point& p = pts[k];
     // Clamped against float rounding at the far edge.
-    const int ix = std::min(std::max(int(fastFloor(double(p.x) * inv) - i0), 0), nxi - 1);
-    const int iy = std::min(std::max(int(fastFloor(double(p.y) * inv) - j0), 0), nyi - 1);
+    const int ix = std::min(std::max(int(fastFloor(p.x * inv) - i0), 0), nxi - 1);
+    const int iy = std::min(std::max(int(fastFloor(p.y * inv) - j0), 0), nyi - 1);
     const int32_t c = ix + iy * nxi;
     cell_of[k] = c;
     if (p.z < mz[c]) {

@@ -47,7 +47,7 @@ namespace {
 // f8: 2D DDA over the column grid along the ray origin -> target (Amanatides & Woo). Every
 // occupied column the ray crosses with its whole in-column segment below the bottom of the
 // voxel holding that column's minimum gets one count. The target's own column is skipped.
-constexpr int kRayBlock = 8;  // f8: cells per side of the coarse blocks rays skip over
+constexpr int kRayBlock = 4;  // f8: cells per side of the coarse blocks rays skip over
 
 // f8: 2D DDA over the column grid along the ray origin -> target (Amanatides & Woo). Every
 // occupied column the ray crosses with its whole in-column segment below the bottom of the

@@ -52,7 +52,8 @@ class ColumnGrid {
  private:
   int nx_ = 0, ny_ = 0;
   int64_t i0_ = 0, j0_ = 0;
-  double cell_ = 0.5, inv_cell_ = 2.0;
+  double cell_ = 0.5;
+  float inv_cell_ = 2.f;
   size_t n_valid_ = 0;
   std::vector<int32_t> cell_min_;
   std::vector<int32_t> cell_of_point_;
