@@ -674,3 +674,46 @@ TEST(GroundSeedChecks, DensificationRejectsARoof) {
 
 }  // namespace
 }  // namespace terramap
+
+namespace terramap {
+namespace {
+
+TEST(GroundLabelRules, OutsideTheHullUsesTheNearestVertexWithinHullMaxDist) {
+  // A flat seeded patch (x, y in [0.1, 4.85], z = 0) and two probes 4 m up in their own
+  // columns, which the slope check drops as seeds, so they lie outside the TIN's hull: one 1 m
+  // beyond the patch edge (within hull_max_dist = 2 m: judged against its nearest vertex,
+  // height 4 m, non-ground) and one 3.5 m beyond (not classified).
+  Scan s;
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j) s.points.push_back({0.25f * i + 0.1f, 0.25f * j + 0.1f, 0.f, 0.f});
+  s.points.push_back({5.85f, 2.6f, 4.0f, 0.f});
+  s.points.push_back({8.35f, 2.6f, 4.0f, 0.f});
+  GroundModel m = acceptAllModel();
+  m.params.seed_radius = 5.0;
+  m.params.structure_ground_above = 1e9;
+  m.params.hull_max_dist = 2.0;
+  GroundEstimator est(m);
+  const GroundResult& r = est.run(s);
+  ASSERT_EQ(r.status, Status::kOk);
+  EXPECT_EQ(r.seeds_dropped, 2u);
+  // The probes, and patch points beyond the hull of the columns' first (lowest) points.
+  EXPECT_GE(r.outside_hull, 2u);
+  for (size_t k = 0; k + 2 < s.size(); ++k) {
+    ASSERT_EQ(r.labels[k], uint32_t(kGround)) << k;  // patch points: height 0 wherever judged
+    ASSERT_NEAR(r.height[k], 0.f, 1e-6f) << k;
+  }
+  const size_t near = s.size() - 2, far = s.size() - 1;
+  EXPECT_NEAR(r.height[near], 4.0f, 1e-5f);
+  EXPECT_EQ(r.labels[near], uint32_t(kNonGround));
+  EXPECT_TRUE(std::isnan(r.height[far]));
+  EXPECT_EQ(r.labels[far], uint32_t(kUnclassified));
+  // A larger hull_max_dist reaches the far probe too.
+  m.params.hull_max_dist = 4.0;
+  GroundEstimator wide(m);
+  const GroundResult& r2 = wide.run(s);
+  EXPECT_NEAR(r2.height[far], 4.0f, 1e-5f);
+  EXPECT_EQ(r2.labels[far], uint32_t(kNonGround));
+}
+
+}  // namespace
+}  // namespace terramap

@@ -195,7 +195,8 @@ TinHeight Tin::height(float x, float y, float z, int32_t& slot) const {
 }
 
 size_t Tin::heights(const Point* pts, const int32_t* slot_of, size_t n, int32_t* cache,
-                    float hull_max_dist, float* height, float* gradient) const {
+                    float hull_max_dist, float* height, float* gradient,
+                    std::vector<uint32_t>* outside_points) const {
   const Impl& I = *impl_;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const FaceData* faces = I.faces.data();
@@ -233,6 +234,24 @@ size_t Tin::heights(const Point* pts, const int32_t* slot_of, size_t n, int32_t*
       if (!found) I.hint = I.handles[size_t(f)];
     }
     if (found) continue;
+    if (outside_points && I.dt.dimension() == 2) {
+      // Exact location; a point outside the hull is left to the caller.
+      Delaunay::Locate_type lt;
+      int li;
+      const Delaunay::Face_handle f = I.dt.locate(P2(p.x, p.y), lt, li, I.hint);
+      I.hint = f;
+      if (I.dt.is_infinite(f)) {
+        ++outside;
+        height[k] = nan;
+        outside_points->push_back(uint32_t(k));
+        continue;
+      }
+      const FaceData& d = faces[size_t(f->info())];
+      cache[s] = last = f->info();
+      height[k] = d.height(p.x, p.y, p.z);
+      if (gradient) gradient[k] = d.gradient();
+      continue;
+    }
     const TinHeight h = this->height(p.x, p.y, p.z);  // CGAL: exact location or nearest vertex
     if (h.inside && I.hint != Delaunay::Face_handle() && I.hint->info() >= 0) cache[s] = last = I.hint->info();
     outside += !h.inside;

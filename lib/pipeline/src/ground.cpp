@@ -225,8 +225,44 @@ const GroundResult& GroundEstimator::run(const Scan& scan) {
   const float s_lo = float(P.structure_low), s_hi = float(P.structure_high);
   const bool slope_term = P.ground_above_slope > 0;
   grad_.assign(slope_term ? scan.size() : 0, 0.f);
+  outside_.clear();
   r.outside_hull = tin_.heights(scan.points.data(), cell_of.data(), scan.size(), face_cache_.data(),
-                                hull_max, r.height.data(), slope_term ? grad_.data() : nullptr);
+                                hull_max, r.height.data(), slope_term ? grad_.data() : nullptr, &outside_);
+  // Outside the hull: height against the nearest TIN vertex within hull_max_dist, found by a
+  // ring search over the seed columns (every TIN vertex is its column's minimum).
+  if (!outside_.empty()) {
+    seed_cell_.assign(ncell, 0);
+    for (const Point& q : seeds_) {
+      const int64_t c = grid_.cellOf(q.x, q.y);
+      if (c >= 0) seed_cell_[size_t(c)] = 1;
+    }
+    const double cs = grid_.cellSize(), max2 = double(hull_max) * double(hull_max);
+    const int nx = grid_.nx(), ny = grid_.ny();
+    const int rings = int(std::ceil(double(hull_max) / cs)) + 1;
+    for (const uint32_t k : outside_) {
+      const Point& p = scan.points[k];
+      const int32_t c = cell_of[k];
+      const int cx = c % nx, cy = c / nx;
+      double best = max2;
+      int32_t best_point = -1;
+      auto visit = [&](int xx, int yy) {
+        if (xx < 0 || yy < 0 || xx >= nx || yy >= ny) return;
+        const size_t q_cell = size_t(xx) + size_t(yy) * size_t(nx);
+        if (!seed_cell_[q_cell]) return;
+        const int32_t m = grid_.minOf(int64_t(q_cell));
+        const Point& q = scan.points[size_t(m)];
+        const double dx = double(p.x) - q.x, dy = double(p.y) - q.y, d2 = dx * dx + dy * dy;
+        if (d2 < best || (d2 == best && best_point < 0)) { best = d2; best_point = m; }
+      };
+      for (int ring = 0; ring <= rings; ++ring) {
+        if (ring >= 1 && double(ring - 1) * cs * double(ring - 1) * cs > best) break;  // lower bound
+        if (ring == 0) { visit(cx, cy); continue; }
+        for (int xx = cx - ring; xx <= cx + ring; ++xx) { visit(xx, cy - ring); visit(xx, cy + ring); }
+        for (int yy = cy - ring + 1; yy <= cy + ring - 1; ++yy) { visit(cx - ring, yy); visit(cx + ring, yy); }
+      }
+      if (best_point >= 0) r.height[k] = p.z - scan.points[size_t(best_point)].z;
+    }
+  }
   if (use_structure)
     for (size_t k = 0; k < scan.size(); ++k) {
       const float h = r.height[k];

@@ -49,9 +49,12 @@ class Tin {
   /// slot_of[k] >= 0, height[k] (and gradient[k] when not null) of points[k], using
   /// cache[slot_of[k]] as its face cache. Points outside the hull farther than hull_max_dist
   /// from every vertex, and points with slot_of[k] < 0, get NaN. Returns how many were outside
-  /// the hull.
+  /// the hull. When `outside_points` is given, points outside the hull are not judged here:
+  /// they get NaN and their indices are appended to it (for a caller with a faster
+  /// nearest-vertex search, e.g. over its column grid).
   size_t heights(const Point* points, const int32_t* slot_of, size_t n, int32_t* cache,
-                 float hull_max_dist, float* height, float* gradient) const;
+                 float hull_max_dist, float* height, float* gradient,
+                 std::vector<uint32_t>* outside_points = nullptr) const;
 
   /// Triangles as vertex triples (indices into vertices()), for writing a mesh.
   std::vector<std::array<uint32_t, 3>> triangles() const;

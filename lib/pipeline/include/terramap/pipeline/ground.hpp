@@ -118,6 +118,8 @@ class GroundEstimator {
   std::vector<int32_t> face_cache_;
   std::vector<uint8_t> structure_;
   std::vector<float> grad_;
+  std::vector<uint32_t> outside_;
+  std::vector<uint8_t> seed_cell_;
   std::vector<uint32_t> labels_buf_;
   std::vector<float> height_buf_;
 };
