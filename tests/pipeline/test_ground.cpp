@@ -679,13 +679,11 @@ namespace terramap {
 namespace {
 
 TEST(GroundLabelRules, OutsideTheHullUsesTheNearestVertexWithinHullMaxDist) {
-  // A flat seeded patch (x, y in [0.1, 4.85], z = 0) and two probes 4 m up in their own
+  // A flat seeded patch (x, y in [-4.9, 4.85], z = 0) and two probes 4 m up in their own
   // columns, which the slope check drops as seeds, so they lie outside the TIN's hull: one 1 m
   // beyond the patch edge (within hull_max_dist = 2 m: judged against its nearest vertex,
   // height 4 m, non-ground) and one 3.5 m beyond (not classified).
-  Scan s;
-  for (int i = 0; i < 20; ++i)
-    for (int j = 0; j < 20; ++j) s.points.push_back({0.25f * i + 0.1f, 0.25f * j + 0.1f, 0.f, 0.f});
+  Scan s = flatPatch();  // x, y in [-4.9, 4.85], z = 0
   s.points.push_back({5.85f, 2.6f, 4.0f, 0.f});
   s.points.push_back({8.35f, 2.6f, 4.0f, 0.f});
   GroundModel m = acceptAllModel();

@@ -78,6 +78,25 @@ struct Tin::Impl {
   }
 };
 
+namespace {
+// Visibility walk over the face table from face `f`: step across the edge the point lies most
+// outside of, 24 steps at most. Returns the face holding (x, y), or -1 with `f` left at the
+// last face visited (walked out of the hull, or too far).
+inline int32_t walk(const std::vector<FaceData>& faces, float x, float y, int32_t& f) {
+  for (int step = 0; step < 24; ++step) {
+    const FaceData& d = faces[size_t(f)];
+    const float dx = x - d.ax, dy = y - d.ay;
+    const float l1 = d.m00 * dx + d.m01 * dy, l2 = d.m10 * dx + d.m11 * dy, l0 = 1.f - l1 - l2;
+    constexpr float eps = -1e-6f;
+    if (l0 >= eps && l1 >= eps && l2 >= eps) return f;
+    const int i = (l0 <= l1 && l0 <= l2) ? 0 : (l1 <= l2 ? 1 : 2);
+    if (d.nb[i] < 0) return -1;  // walked out of the hull
+    f = d.nb[i];
+  }
+  return -1;
+}
+}  // namespace
+
 Tin::Tin() : impl_(std::make_unique<Impl>()) {}
 Tin::~Tin() = default;
 Tin::Tin(Tin&&) noexcept = default;
@@ -169,23 +188,11 @@ TinHeight Tin::height(float x, float y, float z) const {
 TinHeight Tin::height(float x, float y, float z, int32_t& slot) const {
   Impl& I = *impl_;
   if (!I.faces.empty()) {
-    // Visibility walk over the face table from the cached face (or the last one found):
-    // step across the edge the point lies most outside of, a few steps at most.
-    int32_t f = slot >= 0 ? slot : I.last;
-    if (f < 0) f = 0;
-    for (int step = 0; step < 24; ++step) {
+    int32_t f = slot >= 0 ? slot : std::max(I.last, 0);
+    if (walk(I.faces, x, y, f) >= 0) {
       const FaceData& d = I.faces[size_t(f)];
-      const float dx = x - d.ax, dy = y - d.ay;
-      const float l1 = d.m00 * dx + d.m01 * dy, l2 = d.m10 * dx + d.m11 * dy, l0 = 1.f - l1 - l2;
-      constexpr float eps = -1e-6f;
-      if (l0 >= eps && l1 >= eps && l2 >= eps) {
-        slot = I.last = f;
-        return TinHeight{d.height(x, y, z), true, 0.f, d.gradient()};
-      }
-      const int i = (l0 <= l1 && l0 <= l2) ? 0 : (l1 <= l2 ? 1 : 2);
-      const int32_t nb = d.nb[i];
-      if (nb < 0) break;  // walked out of the hull
-      f = nb;
+      slot = I.last = f;
+      return TinHeight{d.height(x, y, z), true, 0.f, d.gradient()};
     }
     I.hint = I.handles[size_t(f)];
   }
@@ -211,27 +218,19 @@ size_t Tin::heights(const Point* pts, const int32_t* slot_of, size_t n, int32_t*
       continue;
     }
     const Point& p = pts[k];
-    // Inline visibility walk from the column's cached face (see height(x, y, z, slot)).
+    // Walk from the column's cached face (see height(x, y, z, slot)).
     bool found = false;
     if (have_faces) {
       int32_t f = cache[s] >= 0 ? cache[s] : last;
-      for (int step = 0; step < 24; ++step) {
+      if (walk(I.faces, p.x, p.y, f) >= 0) {
         const FaceData& d = faces[size_t(f)];
-        const float dx = p.x - d.ax, dy = p.y - d.ay;
-        const float l1 = d.m00 * dx + d.m01 * dy, l2 = d.m10 * dx + d.m11 * dy, l0 = 1.f - l1 - l2;
-        constexpr float eps = -1e-6f;
-        if (l0 >= eps && l1 >= eps && l2 >= eps) {
-          cache[s] = last = f;
-          height[k] = p.z - (d.az + d.pa * dx + d.pb * dy);
-          if (gradient) gradient[k] = d.gradient();
-          found = true;
-          break;
-        }
-        const int i = (l0 <= l1 && l0 <= l2) ? 0 : (l1 <= l2 ? 1 : 2);
-        if (d.nb[i] < 0) break;  // walked out of the hull
-        f = d.nb[i];
+        cache[s] = last = f;
+        height[k] = d.height(p.x, p.y, p.z);
+        if (gradient) gradient[k] = d.gradient();
+        found = true;
+      } else {
+        I.hint = I.handles[size_t(f)];
       }
-      if (!found) I.hint = I.handles[size_t(f)];
     }
     if (found) continue;
     if (outside_points && I.dt.dimension() == 2) {
