@@ -20,6 +20,9 @@ const Command kCommands[] = {
     {"ground", terramap::app::cmdGround, "label every point of a LIDAR scan ground / non-ground"},
     {"ground-train", terramap::app::cmdGroundTrain, "train a ground model from labelled scans"},
     {"ground-eval", terramap::app::cmdGroundEval, "score ground labels against truth (precision, recall, Type I/II, Table I)"},
+    {"selfsup", terramap::app::cmdSelfSup, "LIDAR labels train a camera classifier; classify every pixel"},
+    {"visual-classify", terramap::app::cmdVisualClassify, "apply a visual model to an image (ground mask)"},
+    {"visual-eval", terramap::app::cmdVisualEval, "score a ground mask against pixel labels; ROC curves"},
 };
 
 void usage(std::FILE* f) {

@@ -23,7 +23,7 @@ target_link_libraries(test_io PRIVATE terramap_io)
 terramap_test(test_geometry geometry/test_column_grid.cpp geometry/test_ground_features.cpp geometry/test_tin.cpp)
 target_link_libraries(test_geometry PRIVATE terramap_geometry terramap_filters terramap_features)
 
-terramap_test(test_learning learning/test_svm.cpp learning/test_metrics.cpp)
+terramap_test(test_learning learning/test_svm.cpp learning/test_metrics.cpp learning/test_fuzzy_svm.cpp)
 target_link_libraries(test_learning PRIVATE terramap_learning)
 
 terramap_test(test_pipeline pipeline/test_ground.cpp)
@@ -41,7 +41,7 @@ target_link_libraries(test_camera PRIVATE terramap_io terramap_geometry ${OpenCV
 target_include_directories(test_camera SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # lib/vision tests: one executable per file present.
-foreach(vt visual_features training_set)
+foreach(vt visual_features training_set visual_classifier)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vision/test_${vt}.cpp)
     terramap_test(test_${vt} vision/test_${vt}.cpp)
     find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)

@@ -1,4 +1,6 @@
 find_package(yaml-cpp REQUIRED)
-add_library(terramap_io src/io.cpp src/pcl_io.cpp src/mesh.cpp src/calibration.cpp)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+add_library(terramap_io src/io.cpp src/pcl_io.cpp src/mesh.cpp src/calibration.cpp src/image.cpp)
 target_include_directories(terramap_io PUBLIC include)
-target_link_libraries(terramap_io PUBLIC terramap_core terramap_geometry PRIVATE terramap_pcl yaml-cpp)
+target_include_directories(terramap_io SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(terramap_io PUBLIC terramap_core terramap_geometry ${OpenCV_LIBS} PRIVATE terramap_pcl yaml-cpp)

@@ -1,3 +1,3 @@
-add_library(terramap_pipeline src/ground.cpp)
+add_library(terramap_pipeline src/ground.cpp src/selfsup.cpp)
 target_include_directories(terramap_pipeline PUBLIC include)
-target_link_libraries(terramap_pipeline PUBLIC terramap_geometry terramap_learning)
+target_link_libraries(terramap_pipeline PUBLIC terramap_geometry terramap_learning terramap_vision)

@@ -4,4 +4,4 @@ file(GLOB TERRAMAP_VISION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 add_library(terramap_vision ${TERRAMAP_VISION_SOURCES})
 target_include_directories(terramap_vision PUBLIC include)
 target_include_directories(terramap_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(terramap_vision PUBLIC terramap_geometry ${OpenCV_LIBS})
+target_link_libraries(terramap_vision PUBLIC terramap_geometry terramap_learning ${OpenCV_LIBS})

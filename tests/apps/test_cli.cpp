@@ -17,6 +17,8 @@
 #include <vector>
 
 #include "terramap/core/types.hpp"
+#include "terramap/io/calibration.hpp"
+#include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
 #include "test_util.hpp"
 
@@ -381,6 +383,147 @@ TEST(Cli, TrainThenGroundThenEval) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(contains(r.out, "precision")) << r.out;
   EXPECT_FALSE(contains(r.out, "column analysis")) << r.out;
+}
+
+// ---- camera commands: selfsup, visual-classify, visual-eval ------------------------------
+
+/// A flat plane 1.73 m below the sensor ahead of it (x 2..20 m, y -8..8 m): all ground.
+void writePlaneScan(const std::string& path) {
+  Scan s;
+  for (float x = 2.f; x < 20.f; x += 0.2f)
+    for (float y = -8.f; y < 8.f; y += 0.2f) s.points.push_back({x, y, -1.73f, 0.5f});
+  io::writeBin(path, s);
+}
+
+/// 320 x 240 pinhole camera at the LIDAR, looking along +x (forward) unless `up`: then along
+/// +z, away from every point of the plane.
+void writeCalib(const std::string& path, bool up = false) {
+  CameraModel c;
+  c.width = 320;
+  c.height = 240;
+  c.fx = c.fy = 300;
+  c.cx = 160;
+  c.cy = 120;
+  if (!up) c.R_cam_lidar << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+  io::writeCalibrationYaml(path, c);
+}
+
+void writeImage(const std::string& path, int w, int h) {
+  cv::Mat img(h, w, CV_8UC3);
+  cv::randu(img, cv::Scalar::all(0), cv::Scalar::all(255));
+  io::writeImage(path, img);
+}
+
+/// Failure of selfsup: exit 1, one line naming `names`, containing `what`, no output folder.
+void expectSelfsupFails(const TempDir& dir, const std::string& args, const std::string& names,
+                        const std::string& what) {
+  const CliRun r = run(dir, "selfsup " + args + " --output-dir out");
+  EXPECT_EQ(r.code, 1) << r.err;
+  expectOneLine(r);
+  EXPECT_TRUE(contains(r.err, names)) << r.err;
+  EXPECT_TRUE(contains(r.err, what)) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out")) << "output folder left behind";
+  expectNoTmpLeftovers(dir);
+}
+
+TEST(CliSelfsup, BadInputs) {
+  TempDir dir("cli_selfsup_bad");
+  writePlaneScan(dir / "plane.bin");
+  writeCalib(dir / "fwd.yaml");
+  writeCalib(dir / "up.yaml", true);
+  writeImage(dir / "img.png", 320, 240);
+  writeImage(dir / "small.png", 300, 200);
+  writeRaw(dir / "broken.yaml", "terramap_calibration: 1\nimage: {width: [\n");
+  writeRaw(dir / "broken.txt", "P2: 1 2 3\nnonsense\n");
+  writeRaw(dir / "trunc.png", slurp(dir / "img.png").substr(0, 100));
+  // Image size differs from the calibration's.
+  expectSelfsupFails(dir, "--scan plane.bin --image small.png --calib fwd.yaml", "small.png", "320x240");
+  // Unreadable calibrations (terramap YAML and KITTI text).
+  expectSelfsupFails(dir, "--scan plane.bin --image img.png --calib broken.yaml", "broken.yaml", "broken.yaml");
+  expectSelfsupFails(dir, "--scan plane.bin --image img.png --calib broken.txt", "broken.txt", "broken.txt");
+  expectSelfsupFails(dir, "--scan plane.bin --image img.png --calib missing.yaml", "missing.yaml", "missing.yaml");
+  // Unreadable image.
+  expectSelfsupFails(dir, "--scan plane.bin --image trunc.png --calib fwd.yaml", "trunc.png", "not a readable image");
+  // No LIDAR point in view.
+  expectSelfsupFails(dir, "--scan plane.bin --image img.png --calib up.yaml", "plane.bin", "no LIDAR point in view");
+  // A flat plane gives only ground training pixels.
+  expectSelfsupFails(dir, "--scan plane.bin --image img.png --calib fwd.yaml", "plane.bin", "too few training pixels");
+  // Usage errors exit 2.
+  const CliRun u = run(dir, "selfsup --scan plane.bin --image img.png --calib fwd.yaml");
+  EXPECT_EQ(u.code, 2);
+  EXPECT_TRUE(contains(u.err, "--output-dir"));
+  const CliRun sel = run(dir, "selfsup --scan plane.bin --image img.png --calib fwd.yaml --output-dir o --select 16");
+  EXPECT_EQ(sel.code, 2) << sel.err;
+  EXPECT_FALSE(fs::exists(dir / "o"));
+}
+
+TEST(CliVisual, BadInputs) {
+  TempDir dir("cli_visual_bad");
+  writeImage(dir / "img.png", 64, 48);
+  writeRaw(dir / "bad.model", "terramap-visual-model 1\nfeatures R G\n");
+  CliRun r = run(dir, "visual-classify --model bad.model --image img.png --output m.png");
+  EXPECT_EQ(r.code, 1);
+  expectOneLine(r);
+  EXPECT_TRUE(contains(r.err, "bad.model")) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "m.png"));
+  r = run(dir, "visual-classify --model bad.model --image img.png --output m.jpg");
+  EXPECT_EQ(r.code, 2);
+  cv::Mat a(48, 64, CV_8UC1, cv::Scalar(255)), b(40, 64, CV_8UC1, cv::Scalar(0));
+  io::writeImage(dir / "a.png", a);
+  io::writeImage(dir / "b.png", b);
+  r = run(dir, "visual-eval --mask a.png --truth b.png");
+  EXPECT_EQ(r.code, 1);
+  expectOneLine(r);
+  EXPECT_TRUE(contains(r.err, "b.png") && contains(r.err, "64x40")) << r.err;
+  r = run(dir, "visual-eval --mask img.png --truth a.png");  // colour mask
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(contains(r.err, "img.png")) << r.err;
+  // A mask against itself: accuracy 1.
+  r = run(dir, "visual-eval --mask a.png --truth a.png");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "accuracy 1.0000")) << r.out;
+  r = run(dir, "visual-eval --mask a.png --truth a.png --roc x");
+  EXPECT_EQ(r.code, 2);
+}
+
+/// Value after `key` in a line of `text` ("accuracy 0.9355 ..."), NaN when absent.
+double metric(const std::string& text, const std::string& key) {
+  const size_t at = text.find(key + " ");
+  return at == std::string::npos ? std::nan("") : std::atof(text.c_str() + at + key.size() + 1);
+}
+
+TEST(CliSelfsup, Rellis000104EndToEnd) {
+  TERRAMAP_REQUIRE_SHARED(scan, "rellis3d_000104/000104.bin");
+  TERRAMAP_REQUIRE_SHARED(image, "rellis3d_000104/frame000104-1581624663_149.jpg");
+  TERRAMAP_REQUIRE_SHARED(truth, "rellis3d_000104/frame000104-1581624663_149.png");
+  TempDir dir("cli_selfsup_rellis");
+  const std::string calib = TERRAMAP_SOURCE_DIR "/data/calib/rellis3d_000104.yaml";
+  CliRun r = run(dir, "selfsup --scan '" + scan + "' --image '" + image + "' --calib '" + calib + "' --output-dir out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"mask.png", "mask_raw.png", "training.png", "training.csv", "visual.model", "summary.json"})
+    EXPECT_TRUE(fs::exists(dir.path() / "out" / f)) << f;
+  const cv::Mat mask = io::readGrayImage(dir / "out/mask.png");
+  EXPECT_EQ(mask.cols, 1920);
+  EXPECT_EQ(mask.rows, 1200);
+  const std::string classes = " --ground-classes 1,3,10,23,31,33 --ignore-classes 0,7";
+  r = run(dir, "visual-eval --mask out/mask.png --truth '" + truth + "'" + classes);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::printf("%s", r.out.c_str());
+  EXPECT_GE(metric(r.out, "accuracy"), 0.93) << r.out;
+  // visual-classify with the written model reproduces the mask.
+  r = run(dir, "visual-classify --model out/visual.model --image '" + image + "' --output again.png");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(slurp(dir / "again.png"), slurp(dir / "out/mask.png"));
+  // ROC curves of the selected / all / remaining-feature classifiers.
+  r = run(dir, "visual-eval --mask out/mask_raw.png --truth '" + truth + "'" + classes + " --image '" + image +
+                   "' --training out/training.csv --model out/visual.model --roc roc --roc-pixels 20000");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::printf("%s", r.out.c_str());
+  const std::string csv = slurp(dir / "roc.csv");
+  for (const char* c : {"selected,", "all,", "remaining,"}) EXPECT_TRUE(contains(csv, c)) << c;
+  EXPECT_TRUE(fs::exists(dir / "roc.png"));
+  for (const char* c : {"ROC selected", "ROC all", "ROC remaining"}) EXPECT_TRUE(contains(r.out, c)) << r.out;
+  expectNoTmpLeftovers(dir);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <vector>
 
 #include "terramap/core/error.hpp"
@@ -114,6 +115,58 @@ TEST(GroundTruthFromClasses, Mapping) {
   EXPECT_EQ(m.tp, 1u);
   EXPECT_EQ(m.fp, 1u);
   EXPECT_EQ(m.fn, 1u);
+}
+
+}  // namespace
+}  // namespace terramap
+
+namespace terramap {
+namespace {
+
+TEST(Roc, AreaAndEnds) {
+  const std::vector<float> s = {0.9f, 0.8f, 0.7f, 0.6f, 0.5f, 0.4f};
+  const RocCurve perfect = rocCurve(s, {1, 1, 1, -1, -1, -1});
+  EXPECT_DOUBLE_EQ(perfect.auc, 1.0);
+  EXPECT_EQ(perfect.positives, 3u);
+  EXPECT_EQ(perfect.negatives, 3u);
+  ASSERT_GE(perfect.points.size(), 2u);
+  EXPECT_EQ(perfect.points.front().fpr, 0.0);
+  EXPECT_EQ(perfect.points.front().tpr, 0.0);
+  EXPECT_EQ(perfect.points.back().fpr, 1.0);
+  EXPECT_EQ(perfect.points.back().tpr, 1.0);
+  EXPECT_DOUBLE_EQ(rocCurve(s, {-1, -1, -1, 1, 1, 1}).auc, 0.0);
+  // One swap among 3 x 3 pairs: AUC 8/9.
+  EXPECT_NEAR(rocCurve(s, {1, 1, -1, 1, -1, -1}).auc, 8.0 / 9.0, 1e-12);
+  // All scores tied: the diagonal.
+  EXPECT_NEAR(rocCurve(std::vector<float>(6, 0.f), {1, -1, 1, -1, 1, -1}).auc, 0.5, 1e-12);
+  // Thresholds fall between distinct scores.
+  EXPECT_NEAR(perfect.points[3].threshold, 0.65, 1e-6);
+  EXPECT_NEAR(perfect.points[3].tpr, 1.0, 1e-12);
+  EXPECT_NEAR(perfect.points[3].fpr, 0.0, 1e-12);
+  // Thinning keeps the ends and the area.
+  std::vector<float> many(1000);
+  std::vector<int8_t> lab(1000);
+  for (size_t i = 0; i < many.size(); ++i) {
+    many[i] = float(i);
+    lab[i] = (i % 3 == 0) ? 1 : -1;
+  }
+  const RocCurve thin = rocCurve(many, lab, 50), full = rocCurve(many, lab, 5000);
+  EXPECT_EQ(thin.points.size(), 50u);
+  EXPECT_DOUBLE_EQ(thin.auc, full.auc);
+  EXPECT_EQ(thin.points.back().fpr, 1.0);
+  EXPECT_THROW(rocCurve({0.f}, {1, 1}), Error);
+  EXPECT_THROW(rocCurve({0.f, 1.f}, {1, 1}), Error);
+  EXPECT_THROW(rocCurve({std::nanf(""), 1.f}, {1, -1}), Error);
+}
+
+TEST(BinaryMetrics, IoU) {
+  BinaryMetrics m;
+  m.tp = 6;
+  m.fp = 2;
+  m.fn = 2;
+  m.tn = 10;
+  EXPECT_DOUBLE_EQ(m.iou(), 0.6);
+  EXPECT_DOUBLE_EQ(BinaryMetrics{}.iou(), 0.0);
 }
 
 }  // namespace

@@ -288,3 +288,31 @@ TEST(Standardizer, MeanAndPopulationStd) {
 
 }  // namespace
 }  // namespace terramap
+
+namespace terramap {
+namespace {
+
+TEST(Svm, LibsvmPredictionMatchesOwnDecision) {
+  const Data train = xorData(300, 21), test = xorData(500, 22);
+  for (const auto kernel : {SvmParams::Kernel::kRbf, SvmParams::Kernel::kLinear}) {
+    SvmParams p;
+    p.kernel = kernel;
+    p.C = 10;
+    p.gamma = 0.5;
+    SvmModel m;
+    m.train(train.X, train.y, 2, p);
+    std::vector<double> lib(test.size());
+    m.decisionsLibsvm(test.X.data(), test.size(), lib.data());
+    for (size_t k = 0; k < test.size(); ++k)
+      EXPECT_NEAR(lib[k], m.decision(&test.X[2 * k]), 1e-9) << "row " << k;
+    if (kernel == SvmParams::Kernel::kRbf) {
+      EXPECT_GT(m.supportVectors().size(), 0u);
+      EXPECT_EQ(m.supportVectors().size(), m.coefficients().size());
+      EXPECT_EQ(m.standardizer().dims(), 2);
+    }
+  }
+  EXPECT_THROW(SvmModel().decisionsLibsvm(test.X.data(), 1, nullptr), Error);
+}
+
+}  // namespace
+}  // namespace terramap

@@ -138,6 +138,37 @@ TEST(TrainingSet, ThresholdsFollowEq16) {
   EXPECT_EQ(r.non_ground, 1u);
 }
 
+TEST(TrainingSet, PurityDropsMixedNeighbourhoods) {
+  // Row of ground points at v = 50 (u = 60..90, 1 px apart), one ground point at (150, 50)
+  // surrounded by four uncertain points (a bush), one non-ground point among them.
+  Case c;
+  for (int k = 0; k <= 30; ++k) c.add((float(k) - 40.f) / 20.f, 0.f, 5.f, 0.f);  // u = 60 + k
+  c.add(1.f, 0.f, 2.f, 0.f);                                                   // (150, 50) ground
+  for (float dx : {-0.02f, 0.02f}) for (float dy : {-0.02f, 0.02f}) c.add(1.f + dx, dy, 2.f, 0.5f);
+  c.add(1.f, 0.04f, 2.f, 2.f);                                                 // (150, 52) non-ground
+  TrainingSetParams p;
+  p.occlusion_radius = 0;
+  p.purity_radius = 3;
+  p.min_purity = 0.5;
+  const TrainingSetResult r = makeTrainingSet(c.scan, c.height, syntheticCamera(), p);
+  ASSERT_EQ(r.status, Status::kOk);
+  EXPECT_EQ(r.ground, 31u);   // the row survives (its ends see 4 of 4 neighbours ground)
+  EXPECT_EQ(r.impure, 2u);    // the bush's ground point (1 of 6) and non-ground point (1 of 6)
+  EXPECT_EQ(r.non_ground, 0u);
+  EXPECT_EQ(r.in_view, r.no_height + r.uncertain + r.occluded + r.impure + r.ground + r.non_ground);
+  for (const TrainingPixel& px : r.pixels) EXPECT_EQ(px.v, 50);
+  p.purity_radius = 0;  // off: both kept
+  const TrainingSetResult off = makeTrainingSet(c.scan, c.height, syntheticCamera(), p);
+  EXPECT_EQ(off.ground, 32u);
+  EXPECT_EQ(off.non_ground, 1u);
+  EXPECT_EQ(off.impure, 0u);
+  p.purity_radius = 201;
+  EXPECT_THROW(p.validate(), Error);
+  p.purity_radius = 3;
+  p.min_purity = 1.5;
+  EXPECT_THROW(p.validate(), Error);
+}
+
 TEST(TrainingSet, BorderPixelIsClamped) {
   Case c;
   c.add(4.985f, 2.485f, 5.f, 0.f);  // (199.7, 99.7): inside, rounds to 200 / 100 -> clamped
@@ -272,7 +303,7 @@ TEST(TrainingSetReal, Rellis000104AgreesWithPixelLabels) {
   const TrainingSetParams params;
   const TrainingSetResult r = makeTrainingSet(scan, g.height, cam, params);
   ASSERT_EQ(r.status, Status::kOk) << r.message;
-  EXPECT_EQ(r.in_view, r.no_height + r.uncertain + r.occluded + r.ground + r.non_ground);
+  EXPECT_EQ(r.in_view, r.no_height + r.uncertain + r.occluded + r.impure + r.ground + r.non_ground);
   EXPECT_EQ(r.pixels.size(), r.ground + r.non_ground);
   EXPECT_GT(r.ground, 0u);
   EXPECT_GT(r.non_ground, 0u);

@@ -171,6 +171,54 @@ double SvmModel::decision(const float* row) const {
   return s;
 }
 
+void SvmModel::decisionsLibsvm(const float* rows, size_t n, double* out) const {
+  require(trained(), "decisionsLibsvm: model is not trained");
+  const int d = dims();
+  svm_model m{};
+  m.param = toLibsvm(params_, d);
+  m.param.gamma = params_.gamma > 0 ? params_.gamma : 1.0 / d;
+  m.nr_class = 2;
+  // Linear models keep only collapsed weights: one pseudo support vector w with coefficient 1
+  // gives the same decision (w.x' + b) through libsvm's linear kernel.
+  const bool linear = !w_.empty();
+  const size_t l = linear ? 1 : sv_.size();
+  std::vector<svm_node> nodes(l * size_t(d + 1));
+  std::vector<svm_node*> sv(l);
+  std::vector<double> coef = linear ? std::vector<double>{1.0} : coef_;
+  for (size_t i = 0; i < l; ++i) {
+    svm_node* row = &nodes[i * size_t(d + 1)];
+    for (int k = 0; k < d; ++k) {
+      row[k].index = k + 1;
+      row[k].value = linear ? w_[size_t(k)] : double(sv_[i][size_t(k)]);
+    }
+    row[d].index = -1;
+    sv[i] = row;
+  }
+  double* coef_rows[1] = {coef.data()};
+  double rho = -b_;
+  int label[2] = {1, -1};
+  int nsv[2] = {int(l), 0};
+  m.l = int(l);
+  m.SV = sv.data();
+  m.sv_coef = coef_rows;
+  m.rho = &rho;
+  m.label = label;
+  m.nSV = nsv;
+  std::vector<svm_node> x(size_t(d + 1));
+  x[size_t(d)].index = -1;
+  for (size_t r = 0; r < n; ++r) {
+    for (int k = 0; k < d; ++k) {
+      x[size_t(k)].index = k + 1;
+      const float z = float((rows[r * size_t(d) + size_t(k)] - scaler_.mean[size_t(k)]) /
+                            scaler_.scale[size_t(k)]);
+      x[size_t(k)].value = linear ? double(rows[r * size_t(d) + size_t(k)] - scaler_.mean[size_t(k)]) / scaler_.scale[size_t(k)] : double(z);
+    }
+    double dec = 0;
+    svm_predict_values(&m, x.data(), &dec);
+    out[r] = dec;
+  }
+}
+
 std::string SvmModel::serialize() const {
   std::ostringstream o;
   o << std::setprecision(17);

@@ -23,6 +23,10 @@ void TrainingSetParams::validate() const {
   require(std::isfinite(occlusion_depth_margin) && occlusion_depth_margin >= 0,
           "training set: occlusion_depth_margin must be >= 0 m, got " +
               std::to_string(occlusion_depth_margin));
+  require(purity_radius >= 0 && purity_radius <= 200,
+          "training set: purity_radius must be in [0, 200] px, got " + std::to_string(purity_radius));
+  require(min_purity >= 0 && min_purity <= 1,
+          "training set: min_purity must be in [0, 1], got " + std::to_string(min_purity));
 }
 
 TrainingSetResult makeTrainingSet(const Scan& scan, const std::vector<float>& height_above_tin,
@@ -69,16 +73,47 @@ TrainingSetResult makeTrainingSet(const Scan& scan, const std::vector<float>& he
     zmin = zbuf;
   }
 
+  // Eq. (16) label of every in-view point (2 = no height).
+  std::vector<int8_t> lab(proj.size());
+  for (size_t k = 0; k < proj.size(); ++k) {
+    const float h = height_above_tin[static_cast<size_t>(proj.point_index[k])];
+    lab[k] = std::isnan(h) ? int8_t(2) : int8_t(tinThreeWay(h, params.tin));
+  }
+  // Purity: integral images of the counts of all, ground and non-ground points per pixel.
+  const int pr = params.purity_radius;
+  // (W + 1) x (H + 1) summed-area tables, row-major.
+  std::vector<int> i_all, i_g, i_n;
+  const size_t W1 = size_t(W) + 1;
+  if (pr > 0) {
+    i_all.assign(W1 * size_t(H + 1), 0);
+    i_g = i_all;
+    i_n = i_all;
+    for (size_t k = 0; k < proj.size(); ++k) {
+      const size_t at = size_t(pv[k] + 1) * W1 + size_t(pu[k] + 1);
+      ++i_all[at];
+      if (lab[k] == 1) ++i_g[at];
+      if (lab[k] == -1) ++i_n[at];
+    }
+    for (std::vector<int>* t : {&i_all, &i_g, &i_n})
+      for (size_t y = 1; y <= size_t(H); ++y)
+        for (size_t x = 1; x <= size_t(W); ++x)
+          (*t)[y * W1 + x] += (*t)[(y - 1) * W1 + x] + (*t)[y * W1 + x - 1] - (*t)[(y - 1) * W1 + x - 1];
+  }
+  auto boxSum = [&](const std::vector<int>& ii, int u, int v) {
+    const size_t x0 = size_t(std::max(0, u - pr)), x1 = size_t(std::min(W, u + pr + 1));
+    const size_t y0 = size_t(std::max(0, v - pr)), y1 = size_t(std::min(H, v + pr + 1));
+    return ii[y1 * W1 + x1] - ii[y0 * W1 + x1] - ii[y1 * W1 + x0] + ii[y0 * W1 + x0];
+  };
+
   const float margin = static_cast<float>(params.occlusion_depth_margin);
   out.pixels.reserve(proj.size());
   for (size_t k = 0; k < proj.size(); ++k) {
     const int32_t idx = proj.point_index[k];
-    const float h = height_above_tin[static_cast<size_t>(idx)];
-    if (std::isnan(h)) {
+    if (lab[k] == 2) {
       ++out.no_height;
       continue;
     }
-    const int label = tinThreeWay(h, params.tin);
+    const int label = lab[k];
     if (label == 0) {
       ++out.uncertain;
       continue;
@@ -87,6 +122,14 @@ TrainingSetResult makeTrainingSet(const Scan& scan, const std::vector<float>& he
     if (d > zmin.at<float>(pv[k], pu[k]) + margin) {
       ++out.occluded;
       continue;
+    }
+    if (pr > 0) {
+      const int all = boxSum(i_all, pu[k], pv[k]);
+      const int same = boxSum(label > 0 ? i_g : i_n, pu[k], pv[k]);
+      if (double(same) < params.min_purity * double(all)) {
+        ++out.impure;
+        continue;
+      }
     }
     (label > 0 ? out.ground : out.non_ground)++;
     out.pixels.push_back(TrainingPixel{pu[k], pv[k], static_cast<int8_t>(label), d, idx});

@@ -2,6 +2,7 @@
 #include "terramap/vision/visual_features.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include <opencv2/imgproc.hpp>  // cv::integral
 
@@ -30,6 +31,23 @@ void VisualFeatureParams::validate() const {
             "haar_sizes[" + std::to_string(i) + "] = " + std::to_string(n) +
                 ": must be odd and in [3, 63]");
   }
+  require(smoothing >= 1 && smoothing <= 255 && smoothing % 2 == 1,
+          "visual feature smoothing = " + std::to_string(smoothing) + ": must be odd and in [1, 255]");
+}
+
+VisualFeatureParams scaledVisualFeatureParams(int width) {
+  require(width > 0, "scaledVisualFeatureParams: width must be > 0");
+  auto odd = [](double v, int lo) {
+    int n = int(std::lround(v));
+    if (n % 2 == 0) n += (v >= n ? 1 : -1);
+    return std::max(n, lo);
+  };
+  VisualFeatureParams p;
+  const double s = width / 640.0;
+  const int base[3] = {3, 7, 11};
+  for (int i = 0; i < 3; ++i) p.haar_sizes[size_t(i)] = std::min(odd(base[i] * s, 3), 63);
+  p.smoothing = std::min(odd(width / 64.0, 1), 255);
+  return p;
 }
 
 VisualFeatureMask allVisualFeatures() {
@@ -106,6 +124,15 @@ void computeVisualFeatures(const cv::Mat& bgr8, const VisualFeatureParams& param
   require(bgr8.type() == CV_8UC3, "visual features: image type must be CV_8UC3 (8-bit BGR), got " +
                                       cv::typeToString(bgr8.type()));
   params.validate();
+  if (params.smoothing > 1) {
+    cv::Mat smoothed;
+    cv::blur(bgr8, smoothed, cv::Size(params.smoothing, params.smoothing), cv::Point(-1, -1),
+             cv::BORDER_REPLICATE);
+    VisualFeatureParams unsmoothed = params;
+    unsmoothed.smoothing = 1;
+    computeVisualFeatures(smoothed, unsmoothed, enabled, out);
+    return;
+  }
 
   const int rows = bgr8.rows, cols = bgr8.cols;
   out.resize(kNumVisualFeatures);

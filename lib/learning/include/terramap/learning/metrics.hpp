@@ -22,7 +22,27 @@ struct BinaryMetrics {
   double typeI() const { return tp + fn ? double(fn) / double(tp + fn) : 0.0; }
   double typeII() const { return tn + fp ? double(fp) / double(tn + fp) : 0.0; }
   double totalError() const { return total() ? double(fn + fp) / double(total()) : 0.0; }
+  /// Intersection over union of the ground class: tp / (tp + fp + fn).
+  double iou() const { return tp + fp + fn ? double(tp) / double(tp + fp + fn) : 0.0; }
 };
+
+/// One operating point of a ROC curve: predicting positive when score > threshold.
+struct RocPoint {
+  double threshold = 0, fpr = 0, tpr = 0;
+};
+
+struct RocCurve {
+  std::vector<RocPoint> points;  ///< from (0, 0) (threshold +inf) to (1, 1) (threshold -inf)
+  double auc = 0;                ///< area under the curve (trapezoids over every distinct score)
+  size_t positives = 0, negatives = 0;
+};
+
+/// ROC of scores (higher = more positive) against labels (> 0 positive, else negative). The
+/// area is exact (every distinct score is a step; ties make a diagonal segment); `points` keeps
+/// at most max_points of the steps, evenly spread, plus both ends. Throws terramap::Error when
+/// the sizes differ, a score is NaN, or either class is absent.
+RocCurve rocCurve(const std::vector<float>& scores, const std::vector<int8_t>& labels,
+                  size_t max_points = 200);
 
 /// Truth values: 1 ground, 0 non-ground, anything else ignored. Predictions: 1 ground, any
 /// other value (0 non-ground, 2 not classified) counts as not ground. Throws terramap::Error

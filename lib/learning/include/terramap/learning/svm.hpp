@@ -45,6 +45,17 @@ class SvmModel {
   /// Linear kernel only: weights on standardised features and bias (decision = w.x' + b).
   const std::vector<double>& linearWeights() const { return w_; }
   double bias() const { return b_; }
+  /// The stored standardisation (x' = (x - mean) / scale).
+  const Standardizer& standardizer() const { return scaler_; }
+  /// RBF kernel only: standardised support vectors and their coefficients alpha_i y_i
+  /// (decision = bias + sum_i coef_i exp(-gamma |x' - sv_i|^2)).
+  const std::vector<std::vector<float>>& supportVectors() const { return sv_; }
+  const std::vector<double>& coefficients() const { return coef_; }
+
+  /// Decision values of n raw rows (row-major, dims() floats a row) computed by libsvm's own
+  /// svm_predict_values on the stored model: the reference that faster evaluators are measured
+  /// against. Equal to decision() up to rounding.
+  void decisionsLibsvm(const float* rows, size_t n, double* out) const;
 
   /// Text serialisation (one block, versioned by the enclosing model file).
   std::string serialize() const;

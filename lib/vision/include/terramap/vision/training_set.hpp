@@ -24,6 +24,14 @@ struct TrainingSetParams {
   int occlusion_radius = 2;
   /// m, >= 0 (finite).
   double occlusion_depth_margin = 0.5;
+  /// Label purity test (beyond the paper): a labelled point is kept only when at least
+  /// min_purity of ALL in-view points projecting within purity_radius pixels (Chebyshev) carry
+  /// its label (uncertain, no-height and occluded points count against it). Ground seen by
+  /// the LIDAR through gaps in a bush (which the camera sees as bush) is surrounded by the
+  /// bush's uncertain returns and is dropped; ground in open terrain, where whole scan rings
+  /// are ground, is kept. purity_radius in px, [0, 200] (0 = off); min_purity in [0, 1].
+  int purity_radius = 0;
+  double min_purity = 0.0;
   /// Throws terramap::Error on an invalid value.
   void validate() const;
 };
@@ -43,10 +51,11 @@ struct TrainingSetResult {
   /// In scan order. Several points may share a pixel: all of them are kept (each one passed
   /// the occlusion test, so their depths lie within the margin of the nearest one there).
   std::vector<TrainingPixel> pixels;
-  /// in_view = no_height + uncertain + occluded + ground + non_ground. A point is counted
-  /// under the first of these that applies: no_height (NaN height above the TIN), uncertain
-  /// (eq. 16 gives 0), occluded, otherwise ground / non_ground (kept).
+  /// in_view = no_height + uncertain + occluded + impure + ground + non_ground. A point is
+  /// counted under the first of these that applies: no_height (NaN height above the TIN),
+  /// uncertain (eq. 16 gives 0), occluded, impure, otherwise ground / non_ground (kept).
   size_t in_view = 0, occluded = 0, uncertain = 0, no_height = 0, ground = 0, non_ground = 0;
+  size_t impure = 0;  ///< dropped by the purity test (counted in neither ground nor non_ground)
   double ms = 0;
 };
 

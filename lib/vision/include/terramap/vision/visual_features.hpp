@@ -58,10 +58,21 @@ int visualFeatureIndex(const std::string& name);
 struct VisualFeatureParams {
   /// Haar window sizes (pixels), scale 0, 1, 2. Each odd, >= 3, <= 63.
   std::array<int, 3> haar_sizes{{3, 7, 11}};
+  /// Box pre-filter of the image before every feature (pixels, odd, [1, 255]; 1 = none, the
+  /// paper's per-pixel features). At high resolution a pixel is a tiny patch of texture: a
+  /// box of a few pixels turns the colour features into local means (beyond the paper).
+  int smoothing = 1;
 
-  /// Throws terramap::Error (one line) unless every size is odd and in [3, 63].
+  /// Throws terramap::Error (one line) unless every size is odd and in [3, 63] and smoothing
+  /// is odd and in [1, 255].
   void validate() const;
 };
+
+/// Parameters for an image `width` pixels wide, scaled from the paper's sizes at a 640-pixel
+/// reference: Haar windows 3, 7, 11 times width / 640 and a box pre-filter of width / 64
+/// (each rounded to the nearest odd number, at least 3 resp. 1). 640 gives {3, 7, 11} and 11;
+/// 1920 (RELLIS) {9, 21, 33} and 31; 1242 (KITTI) {5, 13, 21} and 19.
+VisualFeatureParams scaledVisualFeatureParams(int width);
 
 /// Which features to compute, indexed as visualFeatureNames().
 using VisualFeatureMask = std::array<bool, kNumVisualFeatures>;

@@ -1,0 +1,161 @@
+// terramap selfsup --scan S --image I --calib C --output-dir D: LIDAR labels train a camera
+// classifier that then labels every pixel (Zhou et al. 2012 §6).
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "terramap/core/error.hpp"
+#include "terramap/core/timer.hpp"
+#include "terramap/io/image.hpp"
+#include "terramap/io/io.hpp"
+#include "terramap/pipeline/selfsup.hpp"
+#include "vision_common.hpp"
+
+namespace terramap::app {
+
+namespace {
+
+std::string trainingCsv(const std::vector<TrainingPixel>& px) {
+  std::ostringstream o;
+  o << "u,v,label,depth,point\n";
+  for (const auto& p : px) o << p.u << ',' << p.v << ',' << int(p.label) << ',' << p.depth << ',' << p.point << "\n";
+  return o.str();
+}
+
+std::string summaryJson(const cli::Args& a, const cv::Mat& img, const SelfSupResult& r) {
+  Json j;
+  j.beginObject();
+  j.kv("command", "selfsup").kv("scan", a.str("scan")).kv("image", a.str("image")).kv("calib", a.str("calib"));
+  j.key("image_size").beginArray().value(img.cols).value(img.rows).endArray();
+  j.key("ground").beginObject()
+      .kv("points", r.ground.points).kv("ground", r.ground.ground).kv("non_ground", r.ground.non_ground)
+      .kv("unclassified", r.ground.unclassified).kv("ms", r.ground.total_ms).endObject();
+  j.key("training").beginObject()
+      .kv("in_view", r.training.in_view).kv("no_height", r.training.no_height)
+      .kv("uncertain", r.training.uncertain).kv("occluded", r.training.occluded)
+      .kv("ground", r.training.ground).kv("non_ground", r.training.non_ground).kv("ms", r.training.ms).endObject();
+  j.key("selection").beginObject();
+  j.key("selected").beginArray();
+  for (int f : r.visual.selection.selected) j.value(visualFeatureNames()[size_t(f)]);
+  j.endArray();
+  j.key("round_error").beginArray();
+  for (double e : r.visual.selection.round_error) j.value(e);
+  j.endArray();
+  j.key("alpha").beginArray();
+  for (double e : r.visual.selection.alpha) j.value(e);
+  j.endArray();
+  j.kv("samples", r.visual.selection.samples).kv("ms", r.visual.selection_ms).endObject();
+  j.key("svm").beginObject().kv("kernel", "rbf").kv("C", r.visual.C).kv("gamma", r.visual.gamma)
+      .kv("cv_accuracy", r.visual.cv_accuracy).kv("train_samples", r.visual.train_samples)
+      .kv("support_vectors", r.visual.support_vectors).kv("train_accuracy", r.visual.train_accuracy);
+  j.key("cv").beginArray();
+  for (const CvCell& c : r.visual.cv) j.beginObject().kv("C", c.C).kv("gamma", c.gamma).kv("accuracy", c.accuracy).endObject();
+  j.endArray().endObject();
+  j.key("mask").beginObject().kv("pixels", r.dense.pixels).kv("ground", r.dense.ground)
+      .kv("exact_pixels", r.dense.exact_pixels).kv("raw_ground", r.refine.ground_before)
+      .kv("refined", r.used.refine_mask).kv("regions", r.refine.regions).kv("holes_filled", r.refine.holes_filled).endObject();
+  j.key("params").beginObject()
+      .kv("t1", r.used.training.tin.t1).kv("t2", r.used.training.tin.t2)
+      .kv("occlusion_radius", r.used.training.occlusion_radius).kv("purity_radius", r.used.training.purity_radius)
+      .kv("min_purity", r.used.training.min_purity).kv("smoothing", r.used.visual.features.smoothing);
+  j.key("haar_sizes").beginArray();
+  for (int h : r.used.visual.features.haar_sizes) j.value(h);
+  j.endArray();
+  j.kv("decision_smoothing", r.used.refine.decision_smoothing).kv("max_hole_fraction", r.used.refine.max_hole_fraction)
+      .kv("select", r.used.visual.selection.select).endObject();
+  j.key("timings_ms").beginObject()
+      .kv("ground", r.ground.total_ms).kv("training_set", r.training.ms)
+      .kv("features", r.visual.features_ms).kv("selection", r.visual.selection_ms).kv("cv", r.visual.cv_ms)
+      .kv("svm_train", r.visual.train_ms).kv("table", r.table_ms).kv("classify", r.dense.total_ms)
+      .kv("refine", r.refine.ms)
+      .kv("total", r.total_ms).endObject();
+  j.endObject();
+  return j.text();
+}
+
+}  // namespace
+
+int cmdSelfSup(int argc, char** argv) {
+  cli::Args a("selfsup", "--scan S --image I --calib C --output-dir D [options]",
+              "Self-supervised visual ground classification (Zhou et al. 2012 sec. 6): ground estimation\n"
+              "on the scan, eq. (16) labels from the TIN projected into the image (training pixels),\n"
+              "AdaBoost + fuzzy SVM selecting visual features (Algorithm 1), an RBF SVM with C and gamma\n"
+              "by cross-validation, then every pixel classified. Writes into D: mask.png (8-bit, 255\n"
+              "ground, 0 non-ground), training.png (training pixels over the image: green ground, red\n"
+              "non-ground), training.csv, visual.model and summary.json. Nothing is written on failure.\n"
+              "Calibration: terramap .yaml (its image size must match the image) or KITTI object .txt.");
+  a.option("scan", "S", "LIDAR scan (.bin, .pcd, .ply)");
+  a.option("image", "I", "camera image taken with the scan");
+  a.option("calib", "C", "calibration (.yaml terramap, .txt KITTI object)");
+  a.option("output-dir", "D", "output folder (created when absent)");
+  a.option("model", "NAME|FILE", "ground model for the LIDAR step", "vehicle");
+  a.option("select", "N", "features to select, 1..15 (paper 5)", "5");
+  a.option("occlusion-radius", "PX", "occlusion test neighbourhood (pixels)", "2");
+  a.option("max-train", "N", "pixels the final SVM is trained on (stratified subset)", "3000");
+  a.option("t1", "M", "eq. (16) T1: points this far above the TIN are non-ground training pixels", "0.3");
+  a.option("t2", "M", "eq. (16) T2: points at most this far above the TIN are ground training pixels", "0.01");
+  a.option("min-purity", "F", "label purity test: share of nearby projected points with the same label, 0..1 (0 = off)", "0.5");
+  a.flag("exact", "classify every pixel exactly (slow) instead of through the interpolation table");
+  a.flag("no-refine", "write the classifier's plain mask (no largest-region / hole-filling refinement)");
+  if (!a.parse(argc, argv)) return 0;
+  for (const char* f : {"scan", "image", "calib", "output-dir"})
+    if (!a.has(f)) throw cli::UsageError(std::string("--") + f + " is required");
+  SelfSupParams p;
+  p.visual.selection.select = a.integer("select");
+  p.training.occlusion_radius = a.integer("occlusion-radius");
+  p.visual.max_train_samples = size_t(std::max(0, a.integer("max-train")));
+  if (a.has("exact")) p.dense.mode = DenseClassifierParams::Mode::kExact;
+  p.training.tin.t1 = a.num("t1");
+  p.training.tin.t2 = a.num("t2");
+  p.training.min_purity = a.num("min-purity");
+  p.refine_mask = !a.has("no-refine");
+  try {
+    p.validate();
+  } catch (const Error& e) {
+    throw cli::UsageError(e.what());
+  }
+  const std::string dir = a.str("output-dir");
+  if (std::filesystem::exists(dir) && !std::filesystem::is_directory(dir))
+    throw FileError(dir, "exists and is not a folder");
+
+  Timer t;
+  const GroundModel gm = loadGroundModel(a.str("model"));
+  const cv::Mat img = io::readColorImage(a.str("image"));
+  const CameraModel cam = loadCamera(a.str("calib"), img, a.str("image"));
+  const Scan scan = io::readScan(a.str("scan"));
+  if (scan.empty()) throw FileError(a.str("scan"), "scan has no points");
+  const double read_ms = t.lap();
+  SelfSupResult r = runSelfSupervised(scan, gm, cam, img, p);
+  if (r.status != Status::kOk) throw FileError(a.str("scan"), r.message);
+  const double run_ms = t.lap();
+
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path d(dir);
+  const int radius = std::max(1, img.cols / 640);
+  writeAll({
+      {(d / "mask.png").string(), [&](const std::string& f) { io::writeImage(f, r.mask); }},
+      {(d / "mask_raw.png").string(), [&](const std::string& f) { io::writeImage(f, r.mask_raw); }},
+      {(d / "training.png").string(),
+       [&](const std::string& f) { io::writeImage(f, drawTrainingOverlay(img, r.training.pixels, radius)); }},
+      {(d / "training.csv").string(), [&](const std::string& f) { io::writeTextFile(f, trainingCsv(r.training.pixels)); }},
+      {(d / "visual.model").string(), [&](const std::string& f) { io::writeTextFile(f, r.model.serialize()); }},
+      {(d / "summary.json").string(), [&](const std::string& f) { io::writeTextFile(f, summaryJson(a, img, r)); }},
+  });
+  std::string sel;
+  for (int f : r.model.selected) sel += (sel.empty() ? "" : ",") + visualFeatureNames()[size_t(f)];
+  std::printf(
+      "selfsup: %zu training pixels (%zu ground, %zu non-ground); features %s; RBF C %g gamma %g "
+      "(cv %.4f, %zu SVs); mask %dx%d, %.1f %% ground (raw %.1f %%), %zu exact; %.0f ms (ground %.1f, training %.1f, "
+      "selection %.0f, cv %.0f, svm %.0f, table %.0f, classify %.1f, refine %.1f); read %.0f ms, write %.0f ms\n",
+      r.training.pixels.size(), r.training.ground, r.training.non_ground, sel.c_str(), r.visual.C, r.visual.gamma,
+      r.visual.cv_accuracy, r.visual.support_vectors, img.cols, img.rows,
+      100.0 * double(cv::countNonZero(r.mask)) / double(std::max<size_t>(1, r.dense.pixels)),
+      100.0 * double(r.dense.ground) / double(std::max<size_t>(1, r.dense.pixels)), r.dense.exact_pixels,
+      run_ms, r.ground.total_ms, r.training.ms, r.visual.selection_ms, r.visual.cv_ms, r.visual.train_ms,
+      r.table_ms, r.dense.total_ms, r.refine.ms, read_ms, t.lap());
+  return 0;
+}
+
+}  // namespace terramap::app

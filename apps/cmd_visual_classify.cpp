@@ -1,0 +1,60 @@
+// terramap visual-classify --model M --image I --output MASK.png: apply a visual model.
+#include <cstdio>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "terramap/core/error.hpp"
+#include "terramap/core/timer.hpp"
+#include "terramap/io/image.hpp"
+#include "terramap/vision/dense_classifier.hpp"
+#include "terramap/vision/mask_refine.hpp"
+#include "vision_common.hpp"
+
+namespace terramap::app {
+
+int cmdVisualClassify(int argc, char** argv) {
+  cli::Args a("visual-classify", "--model M --image I --output MASK.png [options]",
+              "Classifies every pixel of an image with a visual model written by 'terramap selfsup'\n"
+              "(its visual.model). MASK.png: 8-bit, image size, 255 ground, 0 non-ground.\n"
+              "By default the decision function is read from an interpolation table built from the\n"
+              "model, with pixels near the decision boundary evaluated exactly; --exact evaluates\n"
+              "every pixel exactly. The mask is then refined as selfsup does (decision box of about\n"
+              "width/32 pixels, largest connected ground region, holes filled; Zhou et al. sec. 7.1.1),\n"
+              "so the model on its own image reproduces selfsup's mask.png; --no-refine gives the plain\n"
+              "per-pixel mask (selfsup's mask_raw.png).");
+  a.option("model", "M", "visual model (visual.model)");
+  a.option("image", "I", "image to classify (any size)");
+  a.option("output", "MASK.png", "output mask");
+  a.flag("exact", "evaluate the SVM exactly at every pixel (slow)");
+  a.flag("no-refine", "write the plain per-pixel mask");
+  if (!a.parse(argc, argv)) return 0;
+  for (const char* f : {"model", "image", "output"})
+    if (!a.has(f)) throw cli::UsageError(std::string("--") + f + " is required");
+  const std::string out = a.str("output");
+  if (lowerExt(out) != ".png") throw cli::UsageError("--output must end in .png, got '" + out + "'");
+  Timer t;
+  const VisualModel model = loadVisualModel(a.str("model"));
+  const cv::Mat img = io::readColorImage(a.str("image"));
+  const double read_ms = t.lap();
+  DenseClassifierParams p;
+  if (a.has("exact")) p.mode = DenseClassifierParams::Mode::kExact;
+  DenseClassifier dense(model, p);
+  const double table_ms = t.lap();
+  cv::Mat mask, decision;
+  const DenseResult r = dense.classify(img, mask, &decision);
+  MaskRefineResult rr;
+  if (!a.has("no-refine")) {
+    MaskRefineParams rp;
+    rp.decision_smoothing = scaledDecisionSmoothing(img.cols);
+    rr = refineGroundMask(decision, rp, mask);
+  }
+  io::writeImage(out, mask);
+  std::printf("visual-classify: %dx%d, %.1f %% ground (per pixel %.1f %%), %zu exact pixels; classify %.1f ms "
+              "(features %.1f, predict %.1f), refine %.1f ms, table %.0f ms, read %.0f ms\n",
+              img.cols, img.rows, 100.0 * double(cv::countNonZero(mask)) / double(r.pixels),
+              100.0 * double(r.ground) / double(r.pixels), r.exact_pixels, r.total_ms, r.features_ms,
+              r.predict_ms, rr.ms, table_ms, read_ms);
+  return 0;
+}
+
+}  // namespace terramap::app

@@ -1,0 +1,224 @@
+// terramap visual-eval --mask M --truth T: pixel metrics of a ground mask; ROC curves of the
+// selected / all / remaining-feature classifiers (Zhou et al. 2012 Fig. 14).
+#include <cstdio>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <opencv2/imgproc.hpp>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "terramap/core/error.hpp"
+#include "terramap/core/timer.hpp"
+#include "terramap/io/image.hpp"
+#include "terramap/io/io.hpp"
+#include "terramap/learning/metrics.hpp"
+#include "terramap/vision/dense_classifier.hpp"
+#include "vision_common.hpp"
+
+namespace terramap::app {
+
+namespace {
+
+/// Truth per pixel: 1 ground, 0 non-ground, 2 ignored.
+cv::Mat truthMask(const cv::Mat& truth, const cli::Args& a) {
+  cv::Mat t(truth.size(), CV_8UC1);
+  const bool classes = a.has("ground-classes");
+  std::set<uint32_t> ground, ignore;
+  if (classes)
+    for (uint32_t c : cli::parseUintList("ground-classes", a.str("ground-classes"))) ground.insert(c);
+  if (!a.str("ignore-classes").empty())
+    for (uint32_t c : cli::parseUintList("ignore-classes", a.str("ignore-classes"))) ignore.insert(c);
+  for (int y = 0; y < truth.rows; ++y)
+    for (int x = 0; x < truth.cols; ++x) {
+      const uint32_t v = truth.at<uint8_t>(y, x);
+      uint8_t o;
+      if (ignore.count(v)) o = 2;
+      else if (classes) o = ground.count(v) ? 1 : 0;
+      else o = v > 127 ? 1 : 0;
+      t.at<uint8_t>(y, x) = o;
+    }
+  return t;
+}
+
+std::vector<TrainingPixel> readTrainingCsv(const std::string& path, const cv::Size& size) {
+  std::istringstream in(io::readTextFile(path));
+  std::string line;
+  std::vector<TrainingPixel> px;
+  size_t n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (n == 1 && line.rfind("u,", 0) == 0) continue;
+    if (line.empty()) continue;
+    std::istringstream ls(line);
+    TrainingPixel p;
+    int label = 0;
+    char c1 = 0, c2 = 0;
+    if (!(ls >> p.u >> c1 >> p.v >> c2 >> label) || c1 != ',' || c2 != ',' || (label != 1 && label != -1))
+      throw FileError(path, "line " + std::to_string(n) + ": expected 'u,v,label,...' with label 1 or -1");
+    if (p.u < 0 || p.v < 0 || p.u >= size.width || p.v >= size.height)
+      throw FileError(path, "line " + std::to_string(n) + ": pixel (" + std::to_string(p.u) + ", " +
+                                std::to_string(p.v) + ") is outside the " + std::to_string(size.width) + "x" +
+                                std::to_string(size.height) + " image");
+    p.label = int8_t(label);
+    px.push_back(p);
+  }
+  if (px.empty()) throw FileError(path, "no training pixels");
+  return px;
+}
+
+cv::Mat drawRoc(const std::vector<std::pair<std::string, RocCurve>>& curves) {
+  const int W = 640, H = 640, m = 60;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  const cv::Scalar colours[] = {{0, 0, 220}, {200, 100, 0}, {0, 150, 0}};
+  auto P = [&](double fpr, double tpr) {
+    return cv::Point(m + int(fpr * (W - 2 * m) + 0.5), H - m - int(tpr * (H - 2 * m) + 0.5));
+  };
+  for (int k = 0; k <= 10; ++k) {
+    const double v = k / 10.0;
+    cv::line(img, P(v, 0), P(v, 1), cv::Scalar(225, 225, 225), 1);
+    cv::line(img, P(0, v), P(1, v), cv::Scalar(225, 225, 225), 1);
+    char b[8];
+    std::snprintf(b, sizeof b, "%.1f", v);
+    cv::putText(img, b, P(v, 0) + cv::Point(-12, 20), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(img, b, P(0, v) + cv::Point(-35, 5), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  cv::rectangle(img, P(0, 1), P(1, 0), cv::Scalar(0, 0, 0), 1);
+  cv::line(img, P(0, 0), P(1, 1), cv::Scalar(160, 160, 160), 1, cv::LINE_AA);
+  cv::putText(img, "false positive rate", cv::Point(W / 2 - 70, H - 15), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::putText(img, "true positive rate", cv::Point(5, 30), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  for (size_t c = 0; c < curves.size(); ++c) {
+    const auto& pts = curves[c].second.points;
+    for (size_t i = 1; i < pts.size(); ++i)
+      cv::line(img, P(pts[i - 1].fpr, pts[i - 1].tpr), P(pts[i].fpr, pts[i].tpr), colours[c % 3], 2, cv::LINE_AA);
+    char b[96];
+    std::snprintf(b, sizeof b, "%s (AUC %.3f)", curves[c].first.c_str(), curves[c].second.auc);
+    cv::putText(img, b, P(0.45, 0.25 - 0.07 * double(c)), cv::FONT_HERSHEY_SIMPLEX, 0.5, colours[c % 3], 1, cv::LINE_AA);
+  }
+  return img;
+}
+
+}  // namespace
+
+int cmdVisualEval(int argc, char** argv) {
+  cli::Args a("visual-eval", "--mask M --truth T [options] [--image I --training CSV --model M --roc PREFIX]",
+              "Scores a ground mask (255 ground) against pixel truth: a label image with --ground-classes\n"
+              "(e.g. RELLIS 1,3,10,23,31,33 with --ignore-classes 0,7), or a mask (> 127 ground).\n"
+              "Prints pixel accuracy, precision, recall, F1 and IoU of the ground class.\n"
+              "With --image, --training (training.csv of selfsup), --model (its visual.model) and --roc,\n"
+              "also trains the paper's Fig. 14 comparison classifiers on the same training pixels (the\n"
+              "selected features, all 15, the remaining ones), evaluates each exactly on a regular\n"
+              "sample of the truth pixels, and writes PREFIX.csv (classifier,threshold,fpr,tpr) and\n"
+              "PREFIX.png.");
+  a.option("mask", "M", "predicted mask (8-bit, 255 ground)");
+  a.option("truth", "T", "truth image (8-bit)");
+  a.option("ground-classes", "IDS", "truth values that are ground (default: truth is a mask, > 127 ground)");
+  a.option("ignore-classes", "IDS", "truth values left out", "");
+  a.option("image", "I", "the image (for the ROC classifiers)");
+  a.option("training", "CSV", "training pixels (training.csv of selfsup)");
+  a.option("model", "M", "the selfsup visual.model (its selected features)");
+  a.option("roc", "PREFIX", "write PREFIX.csv and PREFIX.png");
+  a.option("roc-pixels", "N", "truth pixels sampled for the ROC curves", "100000");
+  if (!a.parse(argc, argv)) return 0;
+  if (!a.has("mask") || !a.has("truth")) throw cli::UsageError("--mask and --truth are required");
+  const bool roc = a.has("roc");
+  if (roc && !(a.has("image") && a.has("training") && a.has("model")))
+    throw cli::UsageError("--roc needs --image, --training and --model");
+  const cv::Mat mask = io::readGrayImage(a.str("mask"));
+  const cv::Mat truth_raw = io::readGrayImage(a.str("truth"));
+  if (mask.size() != truth_raw.size())
+    throw FileError(a.str("truth"), "truth is " + std::to_string(truth_raw.cols) + "x" + std::to_string(truth_raw.rows) +
+                                        ", the mask is " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows));
+  const cv::Mat truth = truthMask(truth_raw, a);
+  BinaryMetrics m;
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x) {
+      const uint8_t t = truth.at<uint8_t>(y, x);
+      const bool p = mask.at<uint8_t>(y, x) > 127;
+      if (t == 2) { ++m.ignored; continue; }
+      if (t == 1) (p ? m.tp : m.fn)++;
+      else (p ? m.fp : m.tn)++;
+    }
+  std::printf("pixels %zu, evaluated %zu, ignored %zu\n", size_t(mask.total()), m.total(), m.ignored);
+  std::printf("TP %zu  FP %zu  TN %zu  FN %zu\n", m.tp, m.fp, m.tn, m.fn);
+  std::printf("accuracy %.4f  precision %.4f  recall %.4f  F1 %.4f  IoU %.4f\n", m.accuracy(), m.precision(),
+              m.recall(), m.f1(), m.iou());
+  if (!roc) return 0;
+
+  const cv::Mat img = io::readColorImage(a.str("image"));
+  if (img.size() != mask.size())
+    throw FileError(a.str("image"), "image is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
+                                        ", the mask is " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows));
+  const std::vector<TrainingPixel> px = readTrainingCsv(a.str("training"), img.size());
+  const VisualModel sel_model = loadVisualModel(a.str("model"));
+  const int n_roc = a.integer("roc-pixels");
+  if (n_roc < 100) throw cli::UsageError("--roc-pixels must be >= 100");
+
+  // Regular sample of the evaluated truth pixels.
+  const size_t evaluated = m.total();
+  const size_t step = std::max<size_t>(1, evaluated / size_t(n_roc));
+  std::vector<cv::Point> sample;
+  std::vector<int8_t> labels;
+  size_t k = 0;
+  for (int y = 0; y < truth.rows; ++y)
+    for (int x = 0; x < truth.cols; ++x) {
+      const uint8_t t = truth.at<uint8_t>(y, x);
+      if (t == 2) continue;
+      if (k++ % step == 0) {
+        sample.push_back({x, y});
+        labels.push_back(t == 1 ? 1 : -1);
+      }
+    }
+  std::vector<cv::Mat> maps;
+  computeVisualFeatures(img, sel_model.features, maps);
+  std::vector<int> all(kNumVisualFeatures), rest;
+  for (int f = 0; f < kNumVisualFeatures; ++f) {
+    all[size_t(f)] = f;
+    if (std::find(sel_model.selected.begin(), sel_model.selected.end(), f) == sel_model.selected.end()) rest.push_back(f);
+  }
+  VisualTrainParams tp;
+  tp.features = sel_model.features;
+  std::vector<std::pair<std::string, RocCurve>> curves;
+  std::string csv = "classifier,threshold,fpr,tpr\n";
+  const std::pair<const char*, const std::vector<int>*> sets[] = {
+      {"selected", &sel_model.selected}, {"all", &all}, {"remaining", &rest}};
+  for (const auto& s : sets) {
+    if (s.second->empty()) continue;
+    Timer t;
+    VisualModel vm;
+    const VisualModel* use = &sel_model;
+    VisualTrainResult tr;
+    if (std::string(s.first) != "selected") {
+      tr = trainVisualModelOn(img, px, tp, *s.second, vm);
+      if (tr.status != Status::kOk) throw FileError(a.str("training"), tr.message);
+      use = &vm;
+    }
+    std::vector<float> scores(sample.size()), row(use->selected.size());
+    size_t correct = 0;
+    for (size_t i = 0; i < sample.size(); ++i) {
+      for (size_t d = 0; d < use->selected.size(); ++d)
+        row[d] = maps[size_t(use->selected[d])].at<float>(sample[i].y, sample[i].x);
+      scores[i] = float(use->svm.decision(row.data()));
+      correct += (scores[i] > 0) == (labels[i] > 0);
+    }
+    RocCurve c = rocCurve(scores, labels);
+    std::string names;
+    for (int f : use->selected) names += (names.empty() ? "" : ",") + visualFeatureNames()[size_t(f)];
+    std::printf("ROC %-9s (%zu features: %s): AUC %.4f, accuracy at 0 %.4f on %zu sampled pixels, %zu SVs; %.0f ms\n",
+                s.first, use->selected.size(), names.c_str(), c.auc, double(correct) / double(sample.size()),
+                sample.size(), use->svm.supportVectors().size(), t.ms());
+    for (const RocPoint& p : c.points) {
+      char b[128];
+      std::snprintf(b, sizeof b, "%s,%.6g,%.6f,%.6f\n", s.first, p.threshold, p.fpr, p.tpr);
+      csv += b;
+    }
+    curves.emplace_back(s.first, std::move(c));
+  }
+  const std::string prefix = a.str("roc");
+  writeAll({{prefix + ".csv", [&](const std::string& f) { io::writeTextFile(f, csv); }},
+            {prefix + ".png", [&](const std::string& f) { io::writeImage(f, drawRoc(curves)); }}});
+  return 0;
+}
+
+}  // namespace terramap::app

@@ -1,0 +1,137 @@
+#include "vision_common.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "common.hpp"
+#include "terramap/core/error.hpp"
+#include "terramap/io/calibration.hpp"
+#include "terramap/io/io.hpp"
+
+namespace terramap::app {
+
+CameraModel loadCamera(const std::string& calib_path, const cv::Mat& image,
+                       const std::string& image_path) {
+  const std::string ext = lowerExt(calib_path);
+  CameraModel cam;
+  if (ext == ".yaml" || ext == ".yml") cam = io::readCalibrationYaml(calib_path);
+  else if (ext == ".txt") cam = io::readKittiCalib(calib_path, image.cols, image.rows);
+  else throw FileError(calib_path, "unknown calibration type (expected .yaml, .yml or KITTI .txt)");
+  if (cam.width != image.cols || cam.height != image.rows)
+    throw FileError(image_path, "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                                    ", the calibration " + calib_path + " says " + std::to_string(cam.width) +
+                                    "x" + std::to_string(cam.height));
+  return cam;
+}
+
+VisualModel loadVisualModel(const std::string& path) {
+  try {
+    return VisualModel::deserialize(io::readTextFile(path));
+  } catch (const FileError&) {
+    throw;
+  } catch (const Error& e) {
+    throw FileError(path, e.what());
+  }
+}
+
+void Json::sep() {
+  if (after_key_) {
+    after_key_ = false;
+    return;
+  }
+  if (!first_.back()) o_ << ",";
+  if (first_.size() > 1) o_ << "\n" << std::string(2 * (first_.size() - 1), ' ');
+  first_.back() = false;
+}
+
+Json& Json::key(const std::string& k) {
+  sep();
+  str(k);
+  o_ << ": ";
+  after_key_ = true;
+  return *this;
+}
+
+Json& Json::value(const std::string& s) {
+  if (after_key_) after_key_ = false; else sep();
+  str(s);
+  return *this;
+}
+
+void Json::str(const std::string& s) {
+  o_ << '"';
+  for (char c : s) {
+    if (c == '"' || c == '\\') o_ << '\\' << c;
+    else if (c == '\n') o_ << "\\n";
+    else if (static_cast<unsigned char>(c) < 0x20) o_ << ' ';
+    else o_ << c;
+  }
+  o_ << '"';
+}
+
+Json& Json::value(double v) {
+  if (after_key_) after_key_ = false; else sep();
+  if (!std::isfinite(v)) {
+    o_ << "null";
+  } else {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.10g", v);
+    o_ << buf;
+  }
+  return *this;
+}
+
+Json& Json::value(size_t v) {
+  if (after_key_) after_key_ = false; else sep();
+  o_ << v;
+  return *this;
+}
+
+Json& Json::value(bool v) {
+  if (after_key_) after_key_ = false; else sep();
+  o_ << (v ? "true" : "false");
+  return *this;
+}
+
+Json& Json::beginObject() {
+  if (after_key_) after_key_ = false; else if (first_.size() > 1 || !first_.back()) sep();
+  o_ << "{";
+  first_.push_back(true);
+  return *this;
+}
+
+Json& Json::endObject() {
+  first_.pop_back();
+  o_ << "\n" << std::string(2 * (first_.size() - 1), ' ') << "}";
+  return *this;
+}
+
+Json& Json::beginArray() {
+  if (after_key_) after_key_ = false; else sep();
+  o_ << "[";
+  first_.push_back(true);
+  return *this;
+}
+
+Json& Json::endArray() {
+  first_.pop_back();
+  o_ << "]";
+  return *this;
+}
+
+void writeAll(const std::vector<std::pair<std::string, std::function<void(const std::string&)>>>& files) {
+  std::vector<std::string> done;
+  try {
+    for (const auto& f : files) {
+      f.second(f.first);
+      done.push_back(f.first);
+    }
+  } catch (...) {
+    std::error_code ec;
+    for (const auto& p : done) std::filesystem::remove(p, ec);
+    throw;
+  }
+}
+
+}  // namespace terramap::app

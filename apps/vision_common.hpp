@@ -1,0 +1,54 @@
+#pragma once
+// What the camera commands share: calibration lookup by file type, the visual model file,
+// a small JSON writer and all-or-nothing output sets.
+#include <functional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "terramap/geometry/camera.hpp"
+#include "terramap/vision/visual_classifier.hpp"
+
+namespace terramap::app {
+
+/// Reads a calibration: .yaml/.yml terramap format, .txt KITTI object calib (the image gives
+/// the size). Checks that the image size equals the calibration's; errors name the file.
+CameraModel loadCamera(const std::string& calib_path, const cv::Mat& image,
+                       const std::string& image_path);
+
+/// Reads a visual.model file; errors name the file.
+VisualModel loadVisualModel(const std::string& path);
+
+/// Minimal JSON object writer (keys in insertion order, nesting by begin/end).
+class Json {
+ public:
+  Json& key(const std::string& k);
+  Json& value(const std::string& s);
+  Json& value(const char* s) { return value(std::string(s)); }
+  Json& value(double v);
+  Json& value(size_t v);
+  Json& value(int v) { return value(double(v)); }
+  Json& value(bool v);
+  Json& beginObject();
+  Json& endObject();
+  Json& beginArray();
+  Json& endArray();
+  template <class T> Json& kv(const std::string& k, const T& v) { return key(k).value(v); }
+  std::string text() const { return o_.str() + "\n"; }
+
+ private:
+  void sep();
+  void str(const std::string& s);
+  std::ostringstream o_;
+  std::vector<bool> first_{true};
+  bool after_key_ = false;
+};
+
+/// Writes several output files all-or-nothing: each writer is run in order (each writes one file
+/// atomically); when one throws, the files already written by this set are removed and the
+/// error is rethrown.
+void writeAll(const std::vector<std::pair<std::string, std::function<void(const std::string&)>>>& files);
+
+}  // namespace terramap::app

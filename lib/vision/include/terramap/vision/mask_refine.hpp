@@ -1,0 +1,45 @@
+#pragma once
+// Ground-mask refinement by the morphological operation of Zhou et al. 2012 §7.1.1 (Fig. 10):
+// the drivable ground is assumed simply connected in the image, so the largest connected ground
+// region is kept as ground, the holes inside it (non-ground regions it encloses) are filled, and
+// every other region becomes non-ground. The paper uses it to judge a classification; here it
+// can also clean the final mask. Beyond the paper: the decision values may first be averaged
+// over a box (spatial smoothing of the classifier's confidence), and holes larger than
+// max_hole_fraction of the image are kept as obstacles (the paper notes that filling erodes
+// small obstacles).
+#include <cstddef>
+
+#include <opencv2/core.hpp>
+
+#include "terramap/core/types.hpp"
+
+namespace terramap {
+
+struct MaskRefineParams {
+  /// Box filter of the decision values before thresholding (pixels, odd, [1, 1023]; 1 = none).
+  int decision_smoothing = 1;
+  /// Keep only the largest 4-connected ground region (paper §7.1.1).
+  bool largest_region = true;
+  /// Fill enclosed non-ground holes up to this fraction of the image area ([0, 1]; 1 = every
+  /// hole, as the paper; 0 = none).
+  double max_hole_fraction = 1.0;
+  void validate() const;
+};
+
+/// Odd box of about width / 32 pixels (61 for 1920, 39 for 1242, 21 for 640).
+int scaledDecisionSmoothing(int width);
+
+struct MaskRefineResult {
+  Status status = Status::kNotRun;
+  size_t ground_before = 0, ground_after = 0;  ///< ground pixels of the plain and refined masks
+  size_t regions = 0;        ///< ground regions before keeping the largest
+  size_t holes_filled = 0;   ///< holes filled
+  double ms = 0;
+};
+
+/// Refines the decision map (CV_32F, > 0 ground) into `mask` (CV_8UC1, 255 ground, 0 not).
+/// Throws terramap::Error on an empty / non-CV_32F decision map or invalid params.
+MaskRefineResult refineGroundMask(const cv::Mat& decision, const MaskRefineParams& params,
+                                  cv::Mat& mask);
+
+}  // namespace terramap

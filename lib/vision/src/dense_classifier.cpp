@@ -1,0 +1,426 @@
+#include "terramap/vision/dense_classifier.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "terramap/core/error.hpp"
+#include "terramap/core/timer.hpp"
+
+namespace terramap {
+
+namespace {
+constexpr int kMaxDims = kNumVisualFeatures;
+constexpr size_t kBlock = 32;  // support vectors per vectorised block
+
+/// e^x for x in [-87, 0], |relative error| < 2e-7: 2^x = 2^n 2^r, n = round(x log2 e),
+/// r in [-1/2, 1/2], 2^r by its degree-6 Taylor series. Branch-free, so loops over it vectorise.
+inline float fastExp(float x) {
+  x = std::max(x, -87.0f);
+  const float t = x * 1.44269504089f;
+  const float n = std::floor(t + 0.5f);
+  const float r = (t - n) * 0.693147180560f;  // e^r, r in [-0.35, 0.35]
+  float p = 1.0f / 720.0f;
+  p = p * r + 1.0f / 120.0f;
+  p = p * r + 1.0f / 24.0f;
+  p = p * r + 1.0f / 6.0f;
+  p = p * r + 0.5f;
+  p = p * r + 1.0f;
+  p = p * r + 1.0f;
+  const int32_t bits = (int32_t(n) + 127) << 23;
+  float scale;
+  std::memcpy(&scale, &bits, sizeof scale);
+  return p * scale;
+}
+}  // namespace
+
+void DenseClassifierParams::validate() const {
+  require(cells_per_dim >= 2 && cells_per_dim <= 64, "dense classifier: cells_per_dim must be in [2, 64]");
+  require(max_table_entries >= 8 && max_table_entries <= 100000000,
+          "dense classifier: max_table_entries must be in [8, 1e8]");
+  require(pad >= 0 && std::isfinite(pad), "dense classifier: pad must be >= 0");
+  require(margin_scale >= 0 && std::isfinite(margin_scale), "dense classifier: margin_scale must be >= 0");
+}
+
+DenseClassifier::DenseClassifier(const VisualModel& model, const DenseClassifierParams& params)
+    : model_(model), params_(params) {
+  params.validate();
+  require(model.svm.trained(), "dense classifier: the model is not trained");
+  dims_ = model.svm.dims();
+  require(dims_ == int(model.selected.size()) && dims_ >= 1 && dims_ <= kMaxDims,
+          "dense classifier: model features and SVM dimensions differ");
+  enabled_ = visualFeatureMask(model.selected);
+  {
+    // Float support vectors, dimension-major, padded to whole blocks (zero coefficients).
+    const Standardizer& sc = model.svm.standardizer();
+    a_.resize(size_t(dims_));
+    b_.resize(size_t(dims_));
+    for (size_t d = 0; d < size_t(dims_); ++d) {
+      a_[d] = float(1.0 / sc.scale[d]);
+      b_[d] = float(-sc.mean[d] / sc.scale[d]);
+    }
+    const auto& sv = model.svm.supportVectors();
+    nsv_pad_ = (sv.size() + kBlock - 1) / kBlock * kBlock;
+    svT_.assign(size_t(dims_) * nsv_pad_, 0.f);
+    coefF_.assign(nsv_pad_, 0.f);
+    for (size_t i = 0; i < sv.size(); ++i) {
+      coefF_[i] = float(model.svm.coefficients()[i]);
+      for (size_t d = 0; d < size_t(dims_); ++d) svT_[d * nsv_pad_ + i] = sv[i][d];
+    }
+    gammaF_ = float(model.svm.params().gamma);
+    biasF_ = float(model.svm.bias());
+  }
+  if (params.mode == DenseClassifierParams::Mode::kExact) return;
+  require(model.svm.params().kernel == SvmParams::Kernel::kRbf && !model.svm.supportVectors().empty(),
+          "dense classifier: the fast mode needs an RBF model");
+  Timer timer;
+  const auto& sv = model.svm.supportVectors();
+  const auto& coef = model.svm.coefficients();
+  const Standardizer& sc = model.svm.standardizer();
+  const double gamma = model.svm.params().gamma;
+  const size_t D = size_t(dims_), nsv = sv.size();
+
+  // Cells: as many as asked, but at most max_table_entries vertices.
+  cells_ = params.cells_per_dim;
+  while (cells_ > 2 && std::pow(double(cells_ + 1), double(D)) > double(params.max_table_entries)) --cells_;
+  if (std::pow(double(cells_ + 1), double(D)) > double(params.max_table_entries)) {
+    cells_ = 0;  // too many dimensions for a table: every pixel exact
+    build_ms_ = timer.ms();
+    return;
+  }
+  const size_t K = size_t(cells_ + 1);
+  // Per-dimension vertex positions (standardised units): half uniform over [min - pad,
+  // max + pad] of the support vectors, half at their quantiles, so cells are finer where the
+  // support vectors (and so the decision function's detail) are dense.
+  edges_.assign(D * K, 0.f);
+  inv_width_.assign(D * size_t(cells_), 0.f);
+  lut_.assign(D * kLut, 0);
+  lut_lo_.resize(D);
+  lut_scale_.resize(D);
+  stride_.resize(D);
+  std::vector<float> col(nsv);
+  for (size_t d = 0; d < D; ++d) {
+    for (size_t i = 0; i < nsv; ++i) col[i] = sv[i][d];
+    std::sort(col.begin(), col.end());
+    const double lo = col.front() - params.pad, hi = std::max(double(col.back()) + params.pad, lo + 1e-3);
+    float* e = &edges_[d * K];
+    for (size_t k = 0; k < K; ++k) {
+      const double q = double(k) / double(cells_);
+      const double uni = lo + q * (hi - lo);
+      const double qua = k == 0 ? lo : k == K - 1 ? hi : col[std::min(nsv - 1, size_t(q * double(nsv)))];
+      e[k] = float(0.5 * (uni + qua));
+    }
+    for (size_t k = 1; k < K; ++k) e[k] = std::max(e[k], e[k - 1] + float(1e-4 * (hi - lo)));
+    for (size_t k = 0; k + 1 < K; ++k) inv_width_[d * size_t(cells_) + k] = 1.f / (e[k + 1] - e[k]);
+    // Cell lookup: kLut bins over [e_0, e_cells]; each bin holds the cell of its lower end.
+    lut_lo_[d] = e[0];
+    lut_scale_[d] = float(double(kLut) / (double(e[K - 1]) - e[0]));
+    size_t c = 0;
+    for (size_t b = 0; b < kLut; ++b) {
+      const double x = e[0] + double(b) / lut_scale_[d];
+      while (c + 2 < K && x >= e[c + 1]) ++c;
+      lut_[d * kLut + b] = uint8_t(c);
+    }
+    stride_[d] = d == 0 ? 1 : stride_[d - 1] * K;
+  }
+  table_.assign(stride_[D - 1] * K, 0.f);
+
+  // E[d][i * K + k] = exp(-gamma (g_d(k) - sv_i,d)^2): the kernel factorises over dimensions.
+  std::vector<std::vector<double>> E(D, std::vector<double>(nsv * K));
+  for (size_t d = 0; d < D; ++d)
+    for (size_t i = 0; i < nsv; ++i)
+      for (size_t k = 0; k < K; ++k) {
+        const double e = double(edges_[d * K + k]) - sv[i][d];
+        E[d][i * K + k] = std::exp(-gamma * e * e);
+      }
+  // Table = bias + sum_i coef_i prod_d E[d][i][k_d], one dimension at a time, dropping terms
+  // below tol (their total stays below nsv * tol).
+  double cmax = 0;
+  for (double c : coef) cmax = std::max(cmax, std::abs(c));
+  const double tol = 1e-9 * std::max(cmax, 1e-12);
+  struct Term { uint32_t i; double p; };
+  std::vector<std::vector<Term>> level(D + 1);
+  level[0].reserve(nsv);
+  for (size_t i = 0; i < nsv; ++i) level[0].push_back({uint32_t(i), coef[i]});
+  for (size_t d = 1; d <= D; ++d) level[d].reserve(nsv);
+  const double bias = model.svm.bias();
+  // Iterative odometer over vertices of dimensions D-1 .. 1; the innermost (d = 0) is a loop.
+  std::vector<size_t> k(D, 0);
+  auto expand = [&](size_t d) {  // level[D - d] from level[D - d - 1] at k[d]
+    const auto& in = level[D - 1 - d];
+    auto& out = level[D - d];
+    out.clear();
+    const double* e = E[d].data();
+    for (const Term& t : in) {
+      const double q = t.p * e[size_t(t.i) * K + k[d]];
+      if (std::abs(q) > tol) out.push_back({t.i, q});
+    }
+  };
+  // Dimensions are expanded from D-1 (outermost) down to 1; level[D-1-d] holds the terms after
+  // dimensions D-1..d+1.
+  for (size_t d = D - 1; d >= 1; --d) expand(d);
+  while (true) {
+    size_t base = 0;
+    for (size_t d = 1; d < D; ++d) base += k[d] * stride_[d];
+    const auto& in = level[D - 1];
+    const double* e0 = E[0].data();
+    for (size_t k0 = 0; k0 < K; ++k0) {
+      double s = bias;
+      for (const Term& t : in) s += t.p * e0[size_t(t.i) * K + k0];
+      table_[base + k0] = float(s);
+    }
+    // Next vertex of dimensions 1..D-1.
+    size_t d = 1;
+    while (d < D && ++k[d] == K) { k[d] = 0; ++d; }
+    if (d >= D) break;
+    for (size_t e = d; e >= 1; --e) expand(e);
+  }
+
+  // Measured interpolation error at probe points: every support vector and two jittered copies.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jit(-0.5, 0.5);
+  std::vector<float> raw(D), t(D);
+  std::vector<double> errors;
+  const size_t step = std::max<size_t>(1, nsv / 3000);
+  for (size_t i = 0; i < nsv; i += step)
+    for (int rep = 0; rep < 3; ++rep) {
+      bool inside = true;
+      for (size_t d = 0; d < D; ++d) {
+        const double z = sv[i][d] + (rep == 0 ? 0.0 : jit(rng) * 0.25);
+        raw[d] = float(z * sc.scale[d] + sc.mean[d]);
+        t[d] = raw[d] * a_[d] + b_[d];
+        inside = inside && t[d] >= edges_[d * K] && t[d] <= edges_[d * K + K - 1];
+      }
+      if (!inside) continue;
+      const double err = std::abs(interpolate(t.data()) - exact(raw.data()));
+      max_error_ = std::max(max_error_, err);
+      errors.push_back(err);
+    }
+  if (!errors.empty()) {
+    std::sort(errors.begin(), errors.end());
+    p99_error_ = errors[std::min(errors.size() - 1, size_t(0.99 * double(errors.size())))];
+  }
+  margin_ = params.margin_scale * max_error_;
+  build_ms_ = timer.ms();
+}
+
+double DenseClassifier::exact(const float* raw) const { return model_.svm.decision(raw); }
+
+float DenseClassifier::exactFloat(const float* z) const {
+  const size_t D = size_t(dims_);
+  float acc[kBlock] = {};
+  for (size_t i0 = 0; i0 < nsv_pad_; i0 += kBlock) {
+    float d2[kBlock] = {};
+    for (size_t d = 0; d < D; ++d) {
+      const float* s = &svT_[d * nsv_pad_ + i0];
+      const float zd = z[d];
+      for (size_t k = 0; k < kBlock; ++k) {
+        const float e = zd - s[k];
+        d2[k] += e * e;
+      }
+    }
+    const float* c = &coefF_[i0];
+    for (size_t k = 0; k < kBlock; ++k) acc[k] += c[k] * fastExp(-gammaF_ * d2[k]);
+  }
+  float sum = biasF_;
+  for (size_t k = 0; k < kBlock; ++k) sum += acc[k];
+  return sum;
+}
+
+double DenseClassifier::interpolate(const float* z) const {
+  const int D = dims_;
+  const size_t K = size_t(cells_ + 1);
+  float f[kMaxDims] = {};
+  int p[kMaxDims] = {};
+  size_t idx = 0;
+  for (int d = 0; d < D; ++d) {
+    const size_t sd = size_t(d);
+    const float* e = &edges_[sd * K];
+    int b = int((z[d] - lut_lo_[sd]) * lut_scale_[sd]);
+    b = std::min(std::max(b, 0), int(kLut) - 1);
+    int c = lut_[sd * kLut + size_t(b)];
+    while (c + 1 < cells_ && z[d] >= e[c + 1]) ++c;
+    f[d] = std::min(std::max((z[d] - e[c]) * inv_width_[sd * size_t(cells_) + size_t(c)], 0.f), 1.f);
+    idx += size_t(c) * stride_[sd];
+    // insertion into p, ordered by decreasing f
+    int j = d;
+    while (j > 0 && f[p[j - 1]] < f[d]) { p[j] = p[j - 1]; --j; }
+    p[j] = d;
+  }
+  const float* T = table_.data();
+  double v = (1.0 - f[p[0]]) * T[idx];
+  for (int k = 0; k < D; ++k) {
+    idx += stride_[size_t(p[k])];
+    const float w = f[p[k]] - (k + 1 < D ? f[p[k + 1]] : 0.f);
+    v += double(w) * T[idx];
+  }
+  return v;
+}
+
+template <int D>
+size_t DenseClassifier::predictTable(const std::vector<cv::Mat>& maps, cv::Mat& decision) const {
+  // The table path with the dimension count fixed at compile time (loops unrolled, inlined).
+  const size_t K = size_t(cells_ + 1), C = size_t(cells_);
+  const float* T = table_.data();
+  const float margin = float(margin_);
+  const bool clamp = !params_.outside_exact;
+  size_t exact_count = 0;
+  const float* rows[D];
+  float lo[D], hi[D], a[D], b[D], lut_lo[D], lut_scale[D];
+  const float* edge[D];
+  const float* invw[D];
+  const uint8_t* lut[D];
+  size_t stride[D];
+  for (int d = 0; d < D; ++d) {
+    const size_t sd = size_t(d);
+    edge[d] = &edges_[sd * K];
+    lo[d] = edge[d][0];
+    hi[d] = edge[d][K - 1];
+    a[d] = a_[sd];
+    b[d] = b_[sd];
+    lut_lo[d] = lut_lo_[sd];
+    lut_scale[d] = lut_scale_[sd];
+    invw[d] = &inv_width_[sd * C];
+    lut[d] = &lut_[sd * kLut];
+    stride[d] = stride_[sd];
+  }
+  for (int y = 0; y < decision.rows; ++y) {
+    for (int d = 0; d < D; ++d) rows[d] = maps[size_t(d)].ptr<float>(y);
+    float* out = decision.ptr<float>(y);
+    for (int x = 0; x < decision.cols; ++x) {
+      float z[D], f[D];
+      int p[D];
+      bool inside = true;
+      size_t idx = 0;
+      for (int d = 0; d < D; ++d) {
+        z[d] = rows[d][x] * a[d] + b[d];
+        inside &= (z[d] >= lo[d]) & (z[d] <= hi[d]);
+        if (clamp) z[d] = std::min(std::max(z[d], lo[d]), hi[d]);
+      }
+      if (!inside && !clamp) {
+        out[x] = exactFloat(z);
+        ++exact_count;
+        continue;
+      }
+      // Kuhn simplex: dimensions by decreasing fraction. Keys pack the fraction (24 bits) and
+      // the dimension (4 bits) into one int, sorted by a branch-free exchange network.
+      int key[D];
+      for (int d = 0; d < D; ++d) {
+        int bin = int((z[d] - lut_lo[d]) * lut_scale[d]);
+        bin = std::min(std::max(bin, 0), int(kLut) - 1);
+        int c = lut[d][bin];
+        c += (c + 1 < cells_) & (z[d] >= edge[d][c + 1]);
+        f[d] = std::min(std::max((z[d] - edge[d][c]) * invw[d][c], 0.f), 1.f);
+        idx += size_t(c) * stride[d];
+        key[d] = (int(f[d] * 16777215.f) << 4) | d;
+      }
+      for (int i = 0; i < D; ++i)
+        for (int j = D - 1; j > i; --j) {
+          const int hi_k = std::max(key[j - 1], key[j]), lo_k = std::min(key[j - 1], key[j]);
+          key[j - 1] = hi_k;
+          key[j] = lo_k;
+        }
+      for (int k = 0; k < D; ++k) p[k] = key[k] & 15;
+      float v = (1.f - f[p[0]]) * T[idx];
+      for (int k = 0; k < D; ++k) {
+        idx += stride[p[k]];
+        v += (f[p[k]] - (k + 1 < D ? f[p[k + 1]] : 0.f)) * T[idx];
+      }
+      if (std::abs(v) <= margin && margin > 0.f) {
+        v = exactFloat(z);
+        ++exact_count;
+      }
+      out[x] = v;
+    }
+  }
+  return exact_count;
+}
+
+size_t DenseClassifier::predictMaps(const std::vector<cv::Mat>& maps, cv::Mat& decision) const {
+  const int D = dims_;
+  require(int(maps.size()) == D, "dense classifier: wrong number of feature maps");
+  const cv::Size size = maps[0].size();
+  for (const cv::Mat& m : maps)
+    require(m.type() == CV_32F && m.size() == size, "dense classifier: feature maps differ in size or type");
+  decision.create(size, CV_32F);
+  const bool fast = params_.mode == DenseClassifierParams::Mode::kFast;
+  const bool table = fast && cells_ > 0;
+  if (table) {
+    switch (D) {
+      case 1: return predictTable<1>(maps, decision);
+      case 2: return predictTable<2>(maps, decision);
+      case 3: return predictTable<3>(maps, decision);
+      case 4: return predictTable<4>(maps, decision);
+      case 5: return predictTable<5>(maps, decision);
+      case 6: return predictTable<6>(maps, decision);
+      default: break;  // the general loop below
+    }
+  }
+  const size_t K = size_t(cells_ + 1);
+  size_t exact_count = 0;
+  const float* rows[kMaxDims];
+  float raw[kMaxDims], t[kMaxDims];
+  for (int y = 0; y < size.height; ++y) {
+    for (int d = 0; d < D; ++d) rows[d] = maps[size_t(d)].ptr<float>(y);
+    float* out = decision.ptr<float>(y);
+    for (int x = 0; x < size.width; ++x) {
+      for (int d = 0; d < D; ++d) raw[d] = rows[d][x];
+      if (table) {
+        bool inside = true;
+        for (int d = 0; d < D; ++d) {
+          t[d] = raw[d] * a_[size_t(d)] + b_[size_t(d)];
+          inside &= (t[d] >= edges_[size_t(d) * K]) & (t[d] <= edges_[size_t(d) * K + K - 1]);
+        }
+        if (!inside && !params_.outside_exact) {
+          for (int d = 0; d < D; ++d)
+            t[d] = std::min(std::max(t[d], edges_[size_t(d) * K]), edges_[size_t(d) * K + K - 1]);
+          inside = true;
+        }
+        if (inside) {
+          const double v = interpolate(t);
+          if (std::abs(v) > margin_) {
+            out[x] = float(v);
+            continue;
+          }
+        }
+      }
+      if (fast) {
+        for (int d = 0; d < D; ++d) t[d] = raw[d] * a_[size_t(d)] + b_[size_t(d)];
+        out[x] = exactFloat(t);
+      } else {
+        out[x] = float(exact(raw));
+      }
+      ++exact_count;
+    }
+  }
+  return exact_count;
+}
+
+DenseResult DenseClassifier::classify(const cv::Mat& bgr8, cv::Mat& mask, cv::Mat* decision) {
+  require(!bgr8.empty() && bgr8.type() == CV_8UC3, "dense classifier needs a non-empty BGR 8-bit image");
+  Timer total, lap;
+  DenseResult r;
+  computeVisualFeatures(bgr8, model_.features, enabled_, maps_);
+  selected_.resize(model_.selected.size());
+  for (size_t k = 0; k < model_.selected.size(); ++k) selected_[k] = maps_[size_t(model_.selected[k])];
+  r.features_ms = lap.lap();
+  cv::Mat& dec = decision ? *decision : decision_;
+  r.exact_pixels = predictMaps(selected_, dec);
+  mask.create(bgr8.size(), CV_8UC1);
+  for (int y = 0; y < dec.rows; ++y) {
+    const float* s = dec.ptr<float>(y);
+    uint8_t* m = mask.ptr<uint8_t>(y);
+    for (int x = 0; x < dec.cols; ++x) {
+      m[x] = s[x] > 0.f ? 255 : 0;
+      r.ground += s[x] > 0.f;
+    }
+  }
+  r.predict_ms = lap.lap();
+  r.pixels = size_t(bgr8.total());
+  r.status = Status::kOk;
+  r.total_ms = total.ms();
+  return r;
+}
+
+}  // namespace terramap

@@ -1,0 +1,230 @@
+#include "terramap/vision/visual_classifier.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "terramap/core/error.hpp"
+#include "terramap/core/timer.hpp"
+
+namespace terramap {
+
+namespace {
+constexpr int kVisualModelVersion = 1;
+}
+
+void VisualTrainParams::validate() const {
+  features.validate();
+  selection.validate();
+  require(selection.select <= kNumVisualFeatures, "visual training: select must be <= 15");
+  require(!C_grid.empty() && !gamma_grid.empty(), "visual training: empty C or gamma grid");
+  for (double c : C_grid) require(c > 0 && std::isfinite(c), "visual training: C values must be > 0");
+  for (double g : gamma_grid)
+    require(g > 0 && std::isfinite(g), "visual training: gamma values must be > 0");
+  require(cv_folds >= 2 && cv_folds <= 20, "visual training: cv_folds must be in [2, 20]");
+  require(cv_max_samples >= 50, "visual training: cv_max_samples must be >= 50");
+  require(max_train_samples >= 50, "visual training: max_train_samples must be >= 50");
+  require(min_class_pixels >= 5, "visual training: min_class_pixels must be >= 5");
+  require(cv_tolerance >= 0 && cv_tolerance <= 0.1, "visual training: cv_tolerance must be in [0, 0.1]");
+}
+
+void sampleVisualFeatures(const std::vector<cv::Mat>& maps, const std::vector<TrainingPixel>& pixels,
+                          std::vector<float>& X, std::vector<int8_t>& y) {
+  require(maps.size() == size_t(kNumVisualFeatures), "sampleVisualFeatures needs all 15 maps");
+  for (const cv::Mat& m : maps) require(!m.empty() && m.type() == CV_32F, "sampleVisualFeatures: a map is missing");
+  X.resize(pixels.size() * size_t(kNumVisualFeatures));
+  y.resize(pixels.size());
+  for (size_t k = 0; k < pixels.size(); ++k) {
+    const TrainingPixel& p = pixels[k];
+    require(p.u >= 0 && p.v >= 0 && p.u < maps[0].cols && p.v < maps[0].rows,
+            "training pixel (" + std::to_string(p.u) + ", " + std::to_string(p.v) +
+                ") is outside the image");
+    for (int f = 0; f < kNumVisualFeatures; ++f)
+      X[k * size_t(kNumVisualFeatures) + size_t(f)] = maps[size_t(f)].at<float>(p.v, p.u);
+    y[k] = p.label > 0 ? 1 : -1;
+  }
+}
+
+namespace {
+
+void gather(const std::vector<float>& X, const std::vector<int8_t>& y, int dims,
+            const std::vector<size_t>& rows, const std::vector<int>& cols, std::vector<float>& Xo,
+            std::vector<int8_t>& yo) {
+  Xo.clear();
+  yo.clear();
+  Xo.reserve(rows.size() * cols.size());
+  for (size_t r : rows) {
+    for (int c : cols) Xo.push_back(X[r * size_t(dims) + size_t(c)]);
+    yo.push_back(y[r]);
+  }
+}
+
+}  // namespace
+
+namespace {
+
+VisualTrainResult train(const cv::Mat& bgr8, const std::vector<TrainingPixel>& pixels,
+                        const VisualTrainParams& params, const std::vector<int>* given,
+                        VisualModel& model) {
+  params.validate();
+  require(!bgr8.empty() && bgr8.type() == CV_8UC3, "visual training needs a BGR 8-bit image");
+  Timer total, lap;
+  VisualTrainResult r;
+  for (const TrainingPixel& p : pixels) (p.label > 0 ? r.ground_pixels : r.non_ground_pixels)++;
+  if (r.ground_pixels < params.min_class_pixels || r.non_ground_pixels < params.min_class_pixels) {
+    r.status = Status::kFailed;
+    r.message = "too few training pixels: " + std::to_string(r.ground_pixels) + " ground, " +
+                std::to_string(r.non_ground_pixels) + " non-ground (each class needs at least " +
+                std::to_string(params.min_class_pixels) + ")";
+    r.total_ms = total.ms();
+    return r;
+  }
+  std::vector<cv::Mat> maps;
+  computeVisualFeatures(bgr8, params.features, maps);
+  std::vector<float> X;
+  std::vector<int8_t> y;
+  sampleVisualFeatures(maps, pixels, X, y);
+  r.features_ms = lap.lap();
+
+  // Algorithm 1: AdaBoost + fuzzy SVM picks the features (unless they are given).
+  std::vector<int> sel;
+  if (given) {
+    sel = *given;
+    visualFeatureMask(sel);  // range check
+    std::vector<int> sorted = sel;
+    std::sort(sorted.begin(), sorted.end());
+    require(!sel.empty() && std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end(),
+            "visual training: the feature list is empty or repeats a feature");
+  } else {
+    r.selection = selectFeaturesAdaBoost(X, y, kNumVisualFeatures, params.selection);
+    sel = r.selection.selected;
+  }
+  r.selection_ms = lap.lap();
+
+  // C and gamma by k-fold cross-validation on a stratified subset.
+  std::vector<float> Xs;
+  std::vector<int8_t> ys;
+  gather(X, y, kNumVisualFeatures, stratifiedSubset(y, params.cv_max_samples, params.seed + 1), sel, Xs, ys);
+  SvmParams best;
+  best.kernel = SvmParams::Kernel::kRbf;
+  r.cv_accuracy = -1;
+  for (double C : params.C_grid)
+    for (double g : params.gamma_grid) {
+      SvmParams p;
+      p.kernel = SvmParams::Kernel::kRbf;
+      p.C = C;
+      p.gamma = g;
+      const double acc = crossValidateSvm(Xs, ys, int(sel.size()), p, params.cv_folds);
+      r.cv.push_back({C, g, acc});
+      r.cv_accuracy = std::max(r.cv_accuracy, acc);
+    }
+  {
+    const CvCell* pick = nullptr;
+    for (const CvCell& c : r.cv) {
+      if (c.accuracy < r.cv_accuracy - params.cv_tolerance - 1e-12) continue;
+      if (!pick || c.gamma < pick->gamma || (c.gamma == pick->gamma && c.C < pick->C)) pick = &c;
+    }
+    best.C = pick->C;
+    best.gamma = pick->gamma;
+    r.cv_accuracy = pick->accuracy;
+  }
+  r.C = best.C;
+  r.gamma = best.gamma;
+  r.cv_ms = lap.lap();
+
+  // The final RBF SVM.
+  gather(X, y, kNumVisualFeatures, stratifiedSubset(y, params.max_train_samples, params.seed + 2), sel, Xs, ys);
+  VisualModel m;
+  m.features = params.features;
+  m.selected = sel;
+  const SvmTrainResult t = m.svm.train(Xs, ys, int(sel.size()), best);
+  r.train_samples = t.samples;
+  r.support_vectors = t.support_vectors;
+  r.train_accuracy = t.train_accuracy;
+  r.train_ms = lap.lap();
+  model = std::move(m);
+  r.status = Status::kOk;
+  r.total_ms = total.ms();
+  return r;
+}
+
+}  // namespace
+
+VisualTrainResult trainVisualModel(const cv::Mat& bgr8, const std::vector<TrainingPixel>& pixels,
+                                   const VisualTrainParams& params, VisualModel& model) {
+  return train(bgr8, pixels, params, nullptr, model);
+}
+
+VisualTrainResult trainVisualModelOn(const cv::Mat& bgr8, const std::vector<TrainingPixel>& pixels,
+                                     const VisualTrainParams& params, const std::vector<int>& features,
+                                     VisualModel& model) {
+  return train(bgr8, pixels, params, &features, model);
+}
+
+std::string VisualModel::serialize() const {
+  std::ostringstream o;
+  o << std::setprecision(17);
+  o << "terramap-visual-model " << kVisualModelVersion << "\n";
+  o << "# Zhou et al. 2012 §6.2: features chosen by AdaBoost + fuzzy SVM, RBF SVM on them\n";
+  o << "haar_sizes " << features.haar_sizes[0] << ' ' << features.haar_sizes[1] << ' '
+    << features.haar_sizes[2] << "\n";
+  o << "smoothing " << features.smoothing << "\n";
+  o << "features";
+  for (int i : selected) o << ' ' << visualFeatureNames()[size_t(i)];
+  o << "\nsvm\n" << svm.serialize();
+  return o.str();
+}
+
+VisualModel VisualModel::deserialize(const std::string& text) {
+  std::istringstream in(text);
+  std::string magic;
+  int version = 0;
+  if (!(in >> magic) || magic != "terramap-visual-model")
+    throw Error("not a terramap visual model (first word should be 'terramap-visual-model')");
+  if (!(in >> version)) throw Error("visual model: missing format version");
+  if (version != kVisualModelVersion)
+    throw Error("visual model format version " + std::to_string(version) + ", this build reads " +
+                std::to_string(kVisualModelVersion));
+  VisualModel m;
+  std::string line;
+  std::getline(in, line);
+  bool have_features = false;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    if (key == "svm") {
+      std::string rest((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      m.svm = SvmModel::deserialize(rest);
+      break;
+    } else if (key == "haar_sizes") {
+      for (int& s : m.features.haar_sizes)
+        if (!(ls >> s)) throw Error("visual model: bad haar_sizes");
+      m.features.validate();
+    } else if (key == "smoothing") {
+      if (!(ls >> m.features.smoothing)) throw Error("visual model: bad smoothing");
+      m.features.validate();
+    } else if (key == "features") {
+      std::string n;
+      while (ls >> n) {
+        const int idx = visualFeatureIndex(n);
+        if (std::find(m.selected.begin(), m.selected.end(), idx) != m.selected.end())
+          throw Error("visual model: feature '" + n + "' listed twice");
+        m.selected.push_back(idx);
+      }
+      have_features = true;
+    } else {
+      throw Error("visual model: unknown key '" + key + "'");
+    }
+  }
+  if (!have_features || m.selected.empty()) throw Error("visual model: no 'features' line");
+  if (!m.svm.trained()) throw Error("visual model: no 'svm' block");
+  if (m.svm.dims() != int(m.selected.size()))
+    throw Error("visual model: SVM has " + std::to_string(m.svm.dims()) + " features, 'features' names " +
+                std::to_string(m.selected.size()));
+  return m;
+}
+
+}  // namespace terramap

@@ -1,0 +1,265 @@
+// Tests of the visual classifier (Algorithm 1 + RBF SVM), its model file, dense prediction
+// (table vs exact vs libsvm) and the §7.1.1 mask refinement, on synthetic images.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <set>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include "terramap/core/error.hpp"
+#include "terramap/vision/dense_classifier.hpp"
+#include "terramap/vision/mask_refine.hpp"
+#include "terramap/vision/visual_classifier.hpp"
+
+namespace terramap {
+namespace {
+
+/// 160 x 120: rows >= 60 smooth green "ground" (slight noise), rows < 60 a coarse grey/brown
+/// speckle "non-ground" (strong texture).
+cv::Mat twoRegionImage(uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> n(0.f, 1.f);
+  cv::Mat img(120, 160, CV_8UC3);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      cv::Vec3b& p = img.at<cv::Vec3b>(y, x);
+      if (y >= 60) {
+        p = cv::Vec3b(cv::saturate_cast<uchar>(40 + 6 * n(rng)), cv::saturate_cast<uchar>(150 + 8 * n(rng)),
+                      cv::saturate_cast<uchar>(60 + 6 * n(rng)));
+      } else {
+        const bool dark = ((x / 2) + (y / 2) * 7 + int(3 * n(rng))) % 3 == 0;
+        const float g = dark ? 60.f : 170.f;
+        p = cv::Vec3b(cv::saturate_cast<uchar>(g - 20 + 10 * n(rng)), cv::saturate_cast<uchar>(g + 10 * n(rng)),
+                      cv::saturate_cast<uchar>(g + 15 + 10 * n(rng)));
+      }
+    }
+  return img;
+}
+
+std::vector<TrainingPixel> samplePixels(size_t per_class, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> u(0, 159), top(0, 55), bottom(64, 119);
+  std::vector<TrainingPixel> px;
+  for (size_t k = 0; k < per_class; ++k) {
+    px.push_back({u(rng), bottom(rng), 1, 5.f, int32_t(px.size())});
+    px.push_back({u(rng), top(rng), -1, 9.f, int32_t(px.size())});
+  }
+  return px;
+}
+
+double maskAccuracy(const cv::Mat& mask) {
+  size_t ok = 0;
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x) ok += (mask.at<uint8_t>(y, x) == 255) == (y >= 60);
+  return double(ok) / double(mask.total());
+}
+
+struct Trained {
+  VisualModel model;
+  VisualTrainResult result;
+};
+
+const Trained& trained() {
+  static const Trained t = [] {
+    Trained r;
+    VisualTrainParams p;
+    r.result = trainVisualModel(twoRegionImage(1), samplePixels(200, 2), p, r.model);
+    return r;
+  }();
+  return t;
+}
+
+TEST(VisualClassifier, TrainsSelectsAndClassifies) {
+  const Trained& t = trained();
+  ASSERT_EQ(t.result.status, Status::kOk) << t.result.message;
+  EXPECT_EQ(t.result.ground_pixels, 200u);
+  EXPECT_EQ(t.result.non_ground_pixels, 200u);
+  ASSERT_EQ(t.model.selected.size(), 5u);
+  EXPECT_EQ(std::set<int>(t.model.selected.begin(), t.model.selected.end()).size(), 5u);
+  EXPECT_EQ(t.result.selection.selected, t.model.selected);
+  EXPECT_EQ(t.result.cv.size(), 9u);
+  EXPECT_GT(t.result.cv_accuracy, 0.9);
+  EXPECT_GT(t.result.support_vectors, 0u);
+  EXPECT_EQ(t.model.svm.dims(), 5);
+  // Held-out image of the same kind.
+  DenseClassifier dense(t.model);
+  cv::Mat mask;
+  const DenseResult r = dense.classify(twoRegionImage(3), mask);
+  EXPECT_EQ(r.status, Status::kOk);
+  EXPECT_EQ(r.pixels, 160u * 120u);
+  EXPECT_EQ(mask.type(), CV_8UC1);
+  EXPECT_GT(maskAccuracy(mask), 0.9);
+}
+
+TEST(VisualClassifier, GivenFeaturesAndTooFewPixels) {
+  VisualTrainParams p;
+  VisualModel m;
+  const VisualTrainResult r = trainVisualModelOn(twoRegionImage(1), samplePixels(100, 4), p, {0, 1, 2}, m);
+  ASSERT_EQ(r.status, Status::kOk);
+  EXPECT_EQ(m.selected, (std::vector<int>{0, 1, 2}));
+  EXPECT_TRUE(r.selection.selected.empty());
+  EXPECT_THROW(trainVisualModelOn(twoRegionImage(1), samplePixels(100, 4), p, {0, 0}, m), Error);
+  EXPECT_THROW(trainVisualModelOn(twoRegionImage(1), samplePixels(100, 4), p, {15}, m), Error);
+
+  std::vector<TrainingPixel> px = samplePixels(100, 4);
+  std::vector<TrainingPixel> mostly_ground;
+  size_t neg = 0;
+  for (const auto& q : px)
+    if (q.label > 0 || neg < 10) {
+      mostly_ground.push_back(q);
+      neg += q.label < 0;
+    }
+  ASSERT_LT(neg, p.min_class_pixels);
+  const VisualTrainResult few = trainVisualModel(twoRegionImage(1), mostly_ground, p, m);
+  EXPECT_EQ(few.status, Status::kFailed);
+  EXPECT_NE(few.message.find("too few training pixels"), std::string::npos) << few.message;
+  EXPECT_THROW(trainVisualModel(cv::Mat(10, 10, CV_8UC1), px, p, m), Error);
+  px[0].u = 500;
+  EXPECT_THROW(trainVisualModel(twoRegionImage(1), px, p, m), Error);
+}
+
+TEST(VisualModelFile, RoundTripAndRejects) {
+  const Trained& t = trained();
+  const std::string text = t.model.serialize();
+  const VisualModel back = VisualModel::deserialize(text);
+  EXPECT_EQ(back.selected, t.model.selected);
+  EXPECT_EQ(back.features.haar_sizes, t.model.features.haar_sizes);
+  EXPECT_EQ(back.features.smoothing, t.model.features.smoothing);
+  const float row[5] = {0.2f, 0.5f, 0.3f, 0.01f, -0.02f};
+  EXPECT_NEAR(back.svm.decision(row), t.model.svm.decision(row), 1e-9);
+  EXPECT_THROW(VisualModel::deserialize("terramap-ground-model 1\n"), Error);
+  EXPECT_THROW(VisualModel::deserialize("terramap-visual-model 2\n"), Error);
+  EXPECT_THROW(VisualModel::deserialize("terramap-visual-model 1\nfeatures R G\nbogus 1\n"), Error);
+  EXPECT_THROW(VisualModel::deserialize("terramap-visual-model 1\nfeatures R R\n"), Error);
+  EXPECT_THROW(VisualModel::deserialize("terramap-visual-model 1\nfeatures R nope\n"), Error);
+  EXPECT_THROW(VisualModel::deserialize("terramap-visual-model 1\nsmoothing 4\n"), Error);
+  EXPECT_THROW(VisualModel::deserialize("terramap-visual-model 1\nfeatures R G\n"), Error);  // no svm
+  // SVM of 5 dims under a 2-feature line.
+  std::string wrong = text;
+  const size_t at = wrong.find("\nfeatures ") + 1;
+  wrong.replace(at, wrong.find('\n', at) - at, "features R G");
+  EXPECT_THROW(VisualModel::deserialize(wrong), Error);
+  // Truncated support vectors.
+  EXPECT_THROW(VisualModel::deserialize(text.substr(0, text.size() - 40)), Error);
+}
+
+TEST(DenseClassifier, TableAgreesWithExactAndLibsvm) {
+  const Trained& t = trained();
+  const cv::Mat img = twoRegionImage(5);
+  DenseClassifierParams ep;
+  ep.mode = DenseClassifierParams::Mode::kExact;
+  DenseClassifier exact(t.model, ep), fast(t.model);
+  EXPECT_GT(fast.tableEntries(), 0u);
+  EXPECT_EQ(fast.cellsPerDim(), 12);
+  cv::Mat me, mf, de, df;
+  const DenseResult re = exact.classify(img, me, &de);
+  const DenseResult rf = fast.classify(img, mf, &df);
+  EXPECT_EQ(re.exact_pixels, img.total());
+  EXPECT_EQ(rf.exact_pixels, 0u);
+  EXPECT_GE(double(cv::countNonZero(me == mf)) / double(img.total()), 0.97);
+  // Exact decisions are libsvm's.
+  std::vector<cv::Mat> maps;
+  computeVisualFeatures(img, t.model.features, maps);
+  std::vector<float> rows;
+  std::vector<cv::Point> at;
+  for (int y = 0; y < img.rows; y += 13)
+    for (int x = 0; x < img.cols; x += 17) {
+      at.push_back({x, y});
+      for (int f : t.model.selected) rows.push_back(maps[size_t(f)].at<float>(y, x));
+    }
+  std::vector<double> lib(at.size());
+  t.model.svm.decisionsLibsvm(rows.data(), at.size(), lib.data());
+  for (size_t k = 0; k < at.size(); ++k) EXPECT_NEAR(de.at<float>(at[k]), lib[k], 1e-4 * std::max(1.0, std::abs(lib[k])));
+  // Re-evaluating every pixel through the float path (huge margin) matches the exact values.
+  DenseClassifierParams all;
+  all.margin_scale = 1e9;
+  all.outside_exact = true;
+  DenseClassifier band(t.model, all);
+  cv::Mat mb, db;
+  const DenseResult rb = band.classify(img, mb, &db);
+  EXPECT_EQ(rb.exact_pixels, img.total());
+  double worst = 0;
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x)
+      worst = std::max(worst, double(std::abs(db.at<float>(y, x) - de.at<float>(y, x))));
+  EXPECT_LT(worst, 1e-3);
+  // Buffers reused, same result on a second call.
+  cv::Mat mf2;
+  fast.classify(img, mf2);
+  EXPECT_EQ(cv::countNonZero(mf2 != mf), 0);
+  EXPECT_THROW(fast.classify(cv::Mat(), mf), Error);
+  EXPECT_THROW(fast.classify(cv::Mat(10, 10, CV_8UC1), mf), Error);
+  DenseClassifierParams bad;
+  bad.cells_per_dim = 1;
+  EXPECT_THROW(DenseClassifier(t.model, bad), Error);
+  EXPECT_THROW(DenseClassifier(VisualModel{}), Error);
+}
+
+TEST(MaskRefine, LargestRegionAndHoles) {
+  // Decision: ground (+1) in a big block with a 4x4 hole, a small separate ground blob, and a
+  // non-ground notch at the border (not a hole).
+  cv::Mat d(40, 60, CV_32F, cv::Scalar(-1.f));
+  d(cv::Rect(0, 20, 60, 20)).setTo(1.f);
+  d(cv::Rect(20, 28, 4, 4)).setTo(-1.f);   // hole, 16 px
+  d(cv::Rect(50, 2, 3, 3)).setTo(1.f);     // blob, 9 px
+  d(cv::Rect(0, 30, 5, 10)).setTo(-1.f);   // touches the border
+  MaskRefineParams p;
+  cv::Mat m;
+  const MaskRefineResult r = refineGroundMask(d, p, m);
+  EXPECT_EQ(r.status, Status::kOk);
+  EXPECT_EQ(r.regions, 2u);
+  EXPECT_EQ(r.holes_filled, 1u);
+  EXPECT_EQ(r.ground_before, size_t(60 * 20 - 16 - 50 + 9));
+  EXPECT_EQ(r.ground_after, size_t(60 * 20 - 50));
+  EXPECT_EQ(m.at<uint8_t>(29, 21), 255);  // hole filled
+  EXPECT_EQ(m.at<uint8_t>(3, 51), 0);     // blob removed
+  EXPECT_EQ(m.at<uint8_t>(35, 2), 0);     // border notch kept
+  p.max_hole_fraction = 15.0 / (40 * 60);  // the 16-pixel hole is too big now
+  refineGroundMask(d, p, m);
+  EXPECT_EQ(m.at<uint8_t>(29, 21), 0);
+  p.max_hole_fraction = 1;
+  p.largest_region = false;
+  refineGroundMask(d, p, m);
+  EXPECT_EQ(m.at<uint8_t>(3, 51), 255);
+  // Smoothing: an isolated one-pixel "ground" speck in non-ground vanishes.
+  cv::Mat s(21, 21, CV_32F, cv::Scalar(-1.f));
+  s.at<float>(10, 10) = 3.f;
+  p.decision_smoothing = 5;
+  refineGroundMask(s, p, m);
+  EXPECT_EQ(cv::countNonZero(m), 0);
+  p.decision_smoothing = 4;
+  EXPECT_THROW(refineGroundMask(s, p, m), Error);
+  p.decision_smoothing = 1;
+  EXPECT_THROW(refineGroundMask(cv::Mat(5, 5, CV_8UC1), p, m), Error);
+  EXPECT_EQ(scaledDecisionSmoothing(1920), 61);
+  EXPECT_EQ(scaledDecisionSmoothing(640), 21);
+}
+
+TEST(VisualFeatureScaling, SizesAndSmoothing) {
+  const VisualFeatureParams a = scaledVisualFeatureParams(640), b = scaledVisualFeatureParams(1920),
+                            c = scaledVisualFeatureParams(1242);
+  EXPECT_EQ(a.haar_sizes, (std::array<int, 3>{3, 7, 11}));
+  EXPECT_EQ(a.smoothing, 11);
+  EXPECT_EQ(b.haar_sizes, (std::array<int, 3>{9, 21, 33}));
+  EXPECT_EQ(b.smoothing, 31);
+  EXPECT_EQ(c.haar_sizes, (std::array<int, 3>{5, 13, 21}));
+  EXPECT_EQ(c.smoothing, 19);
+  // smoothing = the features of the box-filtered image.
+  const cv::Mat img = twoRegionImage(9);
+  VisualFeatureParams p;
+  p.smoothing = 5;
+  std::vector<cv::Mat> s, ref;
+  computeVisualFeatures(img, p, s);
+  cv::Mat blurred;
+  cv::blur(img, blurred, cv::Size(5, 5), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+  computeVisualFeatures(blurred, VisualFeatureParams{}, ref);
+  for (int f = 0; f < kNumVisualFeatures; ++f) EXPECT_EQ(cv::norm(s[size_t(f)], ref[size_t(f)], cv::NORM_INF), 0.0) << f;
+  p.smoothing = 4;
+  EXPECT_THROW(p.validate(), Error);
+}
+
+}  // namespace
+}  // namespace terramap
