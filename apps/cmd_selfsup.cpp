@@ -55,11 +55,18 @@ std::string summaryJson(const cli::Args& a, const cv::Mat& img, const SelfSupRes
   j.endArray().endObject();
   j.key("mask").beginObject().kv("pixels", r.dense.pixels).kv("ground", r.dense.ground)
       .kv("exact_pixels", r.dense.exact_pixels).kv("raw_ground", r.refine.ground_before)
-      .kv("refined", r.used.refine_mask).kv("regions", r.refine.regions).kv("holes_filled", r.refine.holes_filled).endObject();
+      .kv("refined", r.used.refine_mask).kv("regions", r.refine.regions).kv("regions_kept", r.refine.regions_kept)
+      .kv("holes_filled", r.refine.holes_filled).kv("above_horizon", r.refine.above_horizon);
+  if (r.have_horizon) {
+    j.key("horizon").beginArray().value(r.horizon.x()).value(r.horizon.y()).value(r.horizon.z()).endArray();
+  }
+  j.endObject();
   j.key("params").beginObject()
       .kv("t1", r.used.training.tin.t1).kv("t2", r.used.training.tin.t2)
       .kv("occlusion_radius", r.used.training.occlusion_radius).kv("purity_radius", r.used.training.purity_radius)
-      .kv("min_purity", r.used.training.min_purity).kv("smoothing", r.used.visual.features.smoothing);
+      .kv("min_purity", r.used.training.min_purity).kv("smoothing", r.used.visual.features.smoothing)
+      .kv("horizon_margin", r.used.horizon_margin).kv("min_support", r.used.refine.min_support)
+      .kv("cv_tolerance", r.used.visual.cv_tolerance);
   j.key("haar_sizes").beginArray();
   for (int h : r.used.visual.features.haar_sizes) j.value(h);
   j.endArray();
@@ -99,6 +106,7 @@ int cmdSelfSup(int argc, char** argv) {
   a.option("min-purity", "F", "label purity test: share of nearby projected points with the same label, 0..1 (0 = off)", "0.5");
   a.flag("exact", "classify every pixel exactly (slow) instead of through the interpolation table");
   a.flag("no-refine", "write the classifier's plain mask (no largest-region / hole-filling refinement)");
+  a.option("horizon-margin", "F", "refinement: no ground above the ground plane's horizon by more than F x image height (negative = off)", "0.03");
   if (!a.parse(argc, argv)) return 0;
   for (const char* f : {"scan", "image", "calib", "output-dir"})
     if (!a.has(f)) throw cli::UsageError(std::string("--") + f + " is required");
@@ -111,6 +119,7 @@ int cmdSelfSup(int argc, char** argv) {
   p.training.tin.t2 = a.num("t2");
   p.training.min_purity = a.num("min-purity");
   p.refine_mask = !a.has("no-refine");
+  p.horizon_margin = a.num("horizon-margin");
   try {
     p.validate();
   } catch (const Error& e) {

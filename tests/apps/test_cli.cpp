@@ -492,6 +492,25 @@ double metric(const std::string& text, const std::string& key) {
   return at == std::string::npos ? std::nan("") : std::atof(text.c_str() + at + key.size() + 1);
 }
 
+TEST(CliSelfsup, KittiObjectFramesRun) {
+  TERRAMAP_REQUIRE_SHARED(base, "kitti_object");
+  TempDir dir("cli_selfsup_kitti");
+  for (const std::string f : {"000000", "000001", "000002"}) {
+    const CliRun r = run(dir, "selfsup --scan '" + base + "/velodyne/" + f + ".bin' --image '" + base + "/image_2/" + f +
+                                  ".png' --calib '" + base + "/calib/" + f + ".txt' --output-dir " + f);
+    ASSERT_EQ(r.code, 0) << f << ": " << r.err;
+    std::printf("kitti %s: %s", f.c_str(), r.out.c_str());
+    const cv::Mat img = io::readColorImage(base + "/image_2/" + f + ".png");
+    const cv::Mat mask = io::readGrayImage(dir / (f + "/mask.png"));
+    EXPECT_EQ(mask.size(), img.size());
+    const double ground = double(cv::countNonZero(mask)) / double(mask.total());
+    EXPECT_GT(ground, 0.05) << f;
+    EXPECT_LT(ground, 0.8) << f;
+    // The top rows of a road scene are never ground (horizon constraint).
+    EXPECT_EQ(cv::countNonZero(mask.rowRange(0, mask.rows / 10)), 0) << f;
+  }
+}
+
 TEST(CliSelfsup, Rellis000104EndToEnd) {
   TERRAMAP_REQUIRE_SHARED(scan, "rellis3d_000104/000104.bin");
   TERRAMAP_REQUIRE_SHARED(image, "rellis3d_000104/frame000104-1581624663_149.jpg");
@@ -510,10 +529,15 @@ TEST(CliSelfsup, Rellis000104EndToEnd) {
   ASSERT_EQ(r.code, 0) << r.err;
   std::printf("%s", r.out.c_str());
   EXPECT_GE(metric(r.out, "accuracy"), 0.93) << r.out;
-  // visual-classify with the written model reproduces the mask.
-  r = run(dir, "visual-classify --model out/visual.model --image '" + image + "' --output again.png");
+  // visual-classify with the written model reproduces the per-pixel mask; refined, it is close
+  // to selfsup's mask (which also used the LIDAR: horizon, supported regions).
+  r = run(dir, "visual-classify --model out/visual.model --image '" + image + "' --output again.png --no-refine");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(slurp(dir / "again.png"), slurp(dir / "out/mask.png"));
+  EXPECT_EQ(slurp(dir / "again.png"), slurp(dir / "out/mask_raw.png"));
+  r = run(dir, "visual-classify --model out/visual.model --image '" + image + "' --output refined.png");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const cv::Mat refined = io::readGrayImage(dir / "refined.png");
+  EXPECT_GT(double(cv::countNonZero(refined == mask)) / double(mask.total()), 0.95);
   // ROC curves of the selected / all / remaining-feature classifiers.
   r = run(dir, "visual-eval --mask out/mask_raw.png --truth '" + truth + "'" + classes + " --image '" + image +
                    "' --training out/training.csv --model out/visual.model --roc roc --roc-pixels 20000");

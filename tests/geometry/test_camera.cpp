@@ -213,5 +213,42 @@ TEST(Camera, ProjectScanKeepsValidInImagePointsInOrder) {
   EXPECT_THROW(projectScan(s, c), Error);
 }
 
+TEST(Camera, HorizonIsWhereFarPlanePointsProject) {
+  // Far points on a plane (normal n, through the camera's neighbourhood) project onto the
+  // horizon: |a u + b v + c| shrinks like 1 / distance.
+  for (bool kitti : {false, true}) {
+    CameraModel c = distortedCamera();
+    c.k1 = c.k2 = c.k3 = c.p1 = c.p2 = 0;  // the horizon ignores distortion
+    c.R_cam_lidar << 0, -1, 0, 0, 0, -1, 1, 0, 0;  // x forward, z up
+    c.R_cam_lidar = Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()).toRotationMatrix() * c.R_cam_lidar;
+    if (kitti) {
+      Eigen::Matrix<double, 3, 4> Rt;
+      Rt << c.R_cam_lidar, c.t_cam_lidar;
+      Eigen::Matrix3d A;
+      A << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1;
+      c.P = A * Rt;
+    }
+    const Eigen::Vector3d n = Eigen::Vector3d(0.05, -0.03, 1.0).normalized();
+    Eigen::Vector3d line;
+    ASSERT_TRUE(horizonLine(c, n, line));
+    EXPECT_NEAR(line.head<2>().norm(), 1.0, 1e-12);
+    const Eigen::Vector3d u1 = n.cross(Eigen::Vector3d::UnitY()).normalized();  // in the plane
+    double last = 1e300;
+    for (double dist : {20.0, 200.0, 2000.0, 2e5}) {
+      const Eigen::Vector3d p = Eigen::Vector3d(0, 0, -1.7) + dist * (u1.x() > 0 ? u1 : -u1) +
+                                0.3 * dist * n.cross(u1).normalized();
+      Eigen::Vector2d px;
+      double depth = 0;
+      ASSERT_TRUE(c.project(p, px, depth));
+      const double off = std::abs(line.x() * px.x() + line.y() * px.y() + line.z());
+      EXPECT_LT(off, last);
+      last = off;
+    }
+    EXPECT_LT(last, 0.05);
+    Eigen::Vector3d none;
+    EXPECT_FALSE(horizonLine(c, Eigen::Vector3d::Zero(), none));
+  }
+}
+
 }  // namespace
 }  // namespace terramap

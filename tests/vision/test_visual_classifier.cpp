@@ -234,6 +234,31 @@ TEST(MaskRefine, LargestRegionAndHoles) {
   EXPECT_THROW(refineGroundMask(s, p, m), Error);
   p.decision_smoothing = 1;
   EXPECT_THROW(refineGroundMask(cv::Mat(5, 5, CV_8UC1), p, m), Error);
+  // Supported regions: the blob is kept when it holds enough support pixels.
+  p = MaskRefineParams{};
+  p.min_support = 2;
+  std::vector<cv::Point> support = {{51, 3}, {51, 4}, {30, 25}};
+  MaskRefineResult sr = refineGroundMask(d, p, m, support);
+  EXPECT_EQ(sr.regions_kept, 2u);
+  EXPECT_EQ(m.at<uint8_t>(3, 51), 255);
+  support.pop_back();
+  support.pop_back();  // one support pixel: not enough
+  sr = refineGroundMask(d, p, m, support);
+  EXPECT_EQ(sr.regions_kept, 1u);
+  EXPECT_EQ(m.at<uint8_t>(3, 51), 0);
+  // Horizon: v > 10 is the ground side (0 u + 1 v - 10 > 0); with margin 2, rows < 8 go.
+  p = MaskRefineParams{};
+  p.largest_region = false;
+  p.use_horizon = true;
+  p.horizon = {0, 1, -10};
+  p.horizon_margin = 2;
+  const cv::Mat all_ground(20, 20, CV_32F, cv::Scalar(1.f));
+  sr = refineGroundMask(all_ground, p, m);
+  EXPECT_EQ(sr.above_horizon, 8u * 20u);
+  EXPECT_EQ(m.at<uint8_t>(7, 5), 0);
+  EXPECT_EQ(m.at<uint8_t>(8, 5), 255);
+  p.horizon = {0, 0, 1};
+  EXPECT_THROW(p.validate(), Error);
   EXPECT_EQ(scaledDecisionSmoothing(1920), 61);
   EXPECT_EQ(scaledDecisionSmoothing(640), 21);
 }

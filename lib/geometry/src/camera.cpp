@@ -62,6 +62,26 @@ bool CameraModel::project(const Eigen::Vector3d& p_lidar, Eigen::Vector2d& pixel
   return true;
 }
 
+bool horizonLine(const CameraModel& camera, const Eigen::Vector3d& normal, Eigen::Vector3d& line) {
+  if (!(normal.norm() > 0) || !normal.allFinite()) return false;
+  Eigen::Matrix3d M;
+  if (camera.P) {
+    M = camera.P->leftCols<3>();
+  } else {
+    Eigen::Matrix3d A;
+    A << camera.fx, camera.skew, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1;
+    M = A * camera.R_cam_lidar;
+  }
+  if (std::abs(M.determinant()) < 1e-12) return false;
+  // A direction d of the plane (n . d = 0) images to the vanishing point M d; the line l
+  // through all of them satisfies l^T M d = 0 for every such d, so M^T l is parallel to n.
+  const Eigen::Vector3d l = M.transpose().inverse() * normal;
+  const double ab = l.head<2>().norm();
+  if (!(ab > 1e-12 * l.norm()) || !l.allFinite()) return false;
+  line = l / ab;
+  return true;
+}
+
 Eigen::Vector3d tiltStagePoint(double d, double sigma, double theta) {
   // Eq. (1): M_L = [sin s, cos s cos t, cos s sin t]^T d.
   const double cs = std::cos(sigma);

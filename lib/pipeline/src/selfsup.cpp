@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Eigenvalues>
+
 #include "terramap/core/error.hpp"
 #include "terramap/core/timer.hpp"
 
@@ -12,6 +14,7 @@ SelfSupParams::SelfSupParams() {
   training.tin.t1 = 0.3;
   training.purity_radius = 4;
   training.min_purity = 0.5;
+  refine.min_support = 20;
 }
 
 void SelfSupParams::validate() const {
@@ -19,7 +22,43 @@ void SelfSupParams::validate() const {
   visual.validate();
   dense.validate();
   refine.validate();
+  require(horizon_margin <= 1 && std::isfinite(horizon_margin), "selfsup: horizon_margin must be <= 1 (negative = off)");
 }
+
+namespace {
+
+/// Least-squares plane through the 3D points of the ground training pixels, its horizon in the
+/// image oriented so that the ground pixels lie on the positive side.
+bool groundHorizon(const Scan& scan, const std::vector<TrainingPixel>& px, const CameraModel& cam,
+                   Eigen::Vector3d& line) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  size_t n = 0;
+  for (const TrainingPixel& p : px)
+    if (p.label > 0) {
+      const Point& q = scan.points[size_t(p.point)];
+      mean += Eigen::Vector3d(q.x, q.y, q.z);
+      ++n;
+    }
+  if (n < 3) return false;
+  mean /= double(n);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const TrainingPixel& p : px)
+    if (p.label > 0) {
+      const Point& q = scan.points[size_t(p.point)];
+      const Eigen::Vector3d e = Eigen::Vector3d(q.x, q.y, q.z) - mean;
+      cov += e * e.transpose();
+    }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  const Eigen::Vector3d normal = es.eigenvectors().col(0);  // smallest eigenvalue
+  if (!horizonLine(cam, normal, line)) return false;
+  double side = 0;
+  for (const TrainingPixel& p : px)
+    if (p.label > 0) side += line.x() * p.u + line.y() * p.v + line.z();
+  if (side < 0) line = -line;
+  return true;
+}
+
+}  // namespace
 
 SelfSupParams scaledSelfSupParams(SelfSupParams p, int width) {
   if (!p.scale_to_image) return p;
@@ -61,8 +100,22 @@ SelfSupResult runSelfSupervised(const Scan& scan, const GroundModel& ground_mode
   DenseClassifier dense(r.model, used.dense);
   r.table_ms = t.ms();
   r.dense = dense.classify(bgr8, r.mask_raw, &r.decision);
-  if (used.refine_mask) r.refine = refineGroundMask(r.decision, used.refine, r.mask);
-  else r.mask = r.mask_raw;
+  if (used.refine_mask) {
+    MaskRefineParams rp = used.refine;
+    if (used.horizon_margin >= 0 && groundHorizon(scan, r.training.pixels, camera, r.horizon)) {
+      r.have_horizon = true;
+      rp.use_horizon = true;
+      rp.horizon = {r.horizon.x(), r.horizon.y(), r.horizon.z()};
+      rp.horizon_margin = used.horizon_margin * bgr8.rows;
+    }
+    std::vector<cv::Point> support;
+    for (const TrainingPixel& p : r.training.pixels)
+      if (p.label > 0) support.emplace_back(p.u, p.v);
+    r.refine = refineGroundMask(r.decision, rp, r.mask, support);
+    r.used.refine = rp;
+  } else {
+    r.mask = r.mask_raw;
+  }
   r.status = Status::kOk;
   r.total_ms = total.ms();
   return r;

@@ -16,6 +16,11 @@ void MaskRefineParams::validate() const {
           "mask refinement: decision_smoothing must be odd and in [1, 1023]");
   require(max_hole_fraction >= 0 && max_hole_fraction <= 1,
           "mask refinement: max_hole_fraction must be in [0, 1]");
+  require(horizon_margin >= 0 && std::isfinite(horizon_margin), "mask refinement: horizon_margin must be >= 0");
+  if (use_horizon)
+    require(std::isfinite(horizon[0]) && std::isfinite(horizon[1]) && std::isfinite(horizon[2]) &&
+                std::hypot(horizon[0], horizon[1]) > 0,
+            "mask refinement: the horizon line is not finite");
 }
 
 int scaledDecisionSmoothing(int width) {
@@ -26,7 +31,7 @@ int scaledDecisionSmoothing(int width) {
 }
 
 MaskRefineResult refineGroundMask(const cv::Mat& decision, const MaskRefineParams& params,
-                                  cv::Mat& mask) {
+                                  cv::Mat& mask, const std::vector<cv::Point>& support) {
   params.validate();
   require(!decision.empty() && decision.type() == CV_32F, "mask refinement needs a CV_32F decision map");
   Timer timer;
@@ -39,6 +44,18 @@ MaskRefineResult refineGroundMask(const cv::Mat& decision, const MaskRefineParam
     smooth = decision;
   cv::Mat ground = smooth > 0.f;  // 255 / 0
   r.ground_before = size_t(cv::countNonZero(ground));
+  if (params.use_horizon) {
+    const double n = std::hypot(params.horizon[0], params.horizon[1]);
+    const double a = params.horizon[0] / n, b = params.horizon[1] / n, c = params.horizon[2] / n;
+    for (int y = 0; y < ground.rows; ++y) {
+      uint8_t* g = ground.ptr<uint8_t>(y);
+      for (int x = 0; x < ground.cols; ++x)
+        if (g[x] && a * x + b * y + c < -params.horizon_margin) {
+          g[x] = 0;
+          ++r.above_horizon;
+        }
+    }
+  }
   if (params.largest_region && r.ground_before > 0) {
     cv::Mat labels, stats, centroids;
     const int n = cv::connectedComponentsWithStats(ground, labels, stats, centroids, 4, CV_32S);
@@ -46,7 +63,21 @@ MaskRefineResult refineGroundMask(const cv::Mat& decision, const MaskRefineParam
     int best = 1;
     for (int i = 2; i < n; ++i)
       if (stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = i;
-    ground = labels == best;
+    std::vector<uint8_t> keep(size_t(n), 0);
+    if (n > 1) keep[size_t(best)] = 1;
+    if (params.min_support > 0) {
+      std::vector<size_t> hits(size_t(n), 0);
+      for (const cv::Point& p : support)
+        if (p.x >= 0 && p.y >= 0 && p.x < labels.cols && p.y < labels.rows) ++hits[size_t(labels.at<int>(p))];
+      for (int i = 1; i < n; ++i)
+        if (hits[size_t(i)] >= params.min_support) keep[size_t(i)] = 1;
+    }
+    for (int i = 1; i < n; ++i) r.regions_kept += keep[size_t(i)];
+    for (int y = 0; y < labels.rows; ++y) {
+      const int* l = labels.ptr<int>(y);
+      uint8_t* g = ground.ptr<uint8_t>(y);
+      for (int x = 0; x < labels.cols; ++x) g[x] = keep[size_t(l[x])] ? 255 : 0;
+    }
     // Holes: non-ground regions that do not touch the image border.
     cv::Mat other = ground == 0, hl, hstats, hc;
     const int m = cv::connectedComponentsWithStats(other, hl, hstats, hc, 4, CV_32S);

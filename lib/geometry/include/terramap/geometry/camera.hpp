@@ -45,6 +45,13 @@ struct CameraModel {
 /// pitch theta (radians): M_L = [sin(sigma), cos(sigma) cos(theta), cos(sigma) sin(theta)]^T d.
 Eigen::Vector3d tiltStagePoint(double d, double sigma, double theta);
 
+/// The horizon of the planes with normal `normal` (LIDAR frame) in the image: the image of their
+/// line at infinity, l = M^-T n, with M the left 3x3 of P (KITTI) or A R_cam_lidar; lens
+/// distortion is ignored. `line` = (a, b, c) scaled so that a u + b v + c is the signed distance
+/// in pixels from the horizon. Returns false when there is no finite horizon (the plane is
+/// parallel to the image plane) or on a zero normal.
+bool horizonLine(const CameraModel& camera, const Eigen::Vector3d& normal, Eigen::Vector3d& line);
+
 /// The points of a scan that fall in the image, in scan order.
 struct ProjectionResult {
   std::vector<int32_t> point_index;     ///< index into Scan::points

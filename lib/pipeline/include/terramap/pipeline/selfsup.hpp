@@ -27,7 +27,13 @@ struct SelfSupParams {
   DenseClassifierParams dense;
   MaskRefineParams refine;
   /// Refine the mask (paper §7.1.1 morphology, see mask_refine.hpp); mask_raw keeps the plain one.
+  /// Defaults: besides the largest ground region, every region holding at least 20 LIDAR ground
+  /// training pixels is kept (refine.min_support).
   bool refine_mask = true;
+  /// Horizon constraint: a plane is fitted (least squares) to the 3D points of the ground
+  /// training pixels; no pixel more than horizon_margin x image height above its horizon is
+  /// ground. Negative = off. [0, 1] otherwise.
+  double horizon_margin = 0.03;
   /// Scale the pixel sizes to the image width (640-pixel reference): visual.features by
   /// scaledVisualFeatureParams, training.purity_radius = width / 160, refine.decision_smoothing
   /// by scaledDecisionSmoothing. false: the values set here are used as they are.
@@ -47,6 +53,8 @@ struct SelfSupResult {
   DenseResult dense;
   VisualModel model;
   MaskRefineResult refine;
+  bool have_horizon = false;
+  Eigen::Vector3d horizon = Eigen::Vector3d::Zero();  ///< a u + b v + c > 0 on the ground side
   SelfSupParams used;  ///< the parameters after scaling to the image
   cv::Mat mask;      ///< CV_8UC1, image size: 255 ground, 0 non-ground (refined when asked)
   cv::Mat mask_raw;  ///< the classifier's own per-pixel mask (decision > 0)

@@ -7,7 +7,9 @@
 // over a box (spatial smoothing of the classifier's confidence), and holes larger than
 // max_hole_fraction of the image are kept as obstacles (the paper notes that filling erodes
 // small obstacles).
+#include <array>
 #include <cstddef>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -23,6 +25,15 @@ struct MaskRefineParams {
   /// Fill enclosed non-ground holes up to this fraction of the image area ([0, 1]; 1 = every
   /// hole, as the paper; 0 = none).
   double max_hole_fraction = 1.0;
+  /// Also keep every other ground region holding at least min_support of the `support` pixels
+  /// (LIDAR ground training pixels: the scan confirms the region is ground); 0 = the largest only.
+  size_t min_support = 0;
+  /// Horizon constraint (beyond the paper): with use_horizon, pixels farther than
+  /// horizon_margin px on the far side of the ground plane's horizon (horizonLine, oriented so
+  /// that a u + b v + c > 0 on the ground side) are non-ground before the regions are formed.
+  bool use_horizon = false;
+  std::array<double, 3> horizon{{0, 0, 0}};
+  double horizon_margin = 0;  ///< px, >= 0
   void validate() const;
 };
 
@@ -34,12 +45,15 @@ struct MaskRefineResult {
   size_t ground_before = 0, ground_after = 0;  ///< ground pixels of the plain and refined masks
   size_t regions = 0;        ///< ground regions before keeping the largest
   size_t holes_filled = 0;   ///< holes filled
+  size_t regions_kept = 0;   ///< ground regions kept (the largest plus supported ones)
+  size_t above_horizon = 0;  ///< pixels made non-ground by the horizon constraint
   double ms = 0;
 };
 
 /// Refines the decision map (CV_32F, > 0 ground) into `mask` (CV_8UC1, 255 ground, 0 not).
-/// Throws terramap::Error on an empty / non-CV_32F decision map or invalid params.
+/// `support`: ground training pixels (for min_support; may be empty). Throws terramap::Error
+/// on an empty / non-CV_32F decision map or invalid params.
 MaskRefineResult refineGroundMask(const cv::Mat& decision, const MaskRefineParams& params,
-                                  cv::Mat& mask);
+                                  cv::Mat& mask, const std::vector<cv::Point>& support = {});
 
 }  // namespace terramap
