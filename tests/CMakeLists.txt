@@ -17,8 +17,9 @@ target_compile_definitions(terramap_testing INTERFACE
   TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   TERRAMAP_BINARY_DIR="${CMAKE_BINARY_DIR}")
 
-terramap_test(test_io io/test_io.cpp)
-target_link_libraries(test_io PRIVATE terramap_io)
+terramap_test(test_io io/test_io.cpp io/test_image.cpp)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+target_link_libraries(test_io PRIVATE terramap_io opencv_imgcodecs)
 
 terramap_test(test_geometry geometry/test_column_grid.cpp geometry/test_ground_features.cpp geometry/test_tin.cpp)
 target_link_libraries(test_geometry PRIVATE terramap_geometry terramap_filters terramap_features)

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "terramap/core/error.hpp"
+#include "terramap/core/text_format.hpp"
 #include "terramap/core/timer.hpp"
 
 namespace terramap {
@@ -385,18 +386,10 @@ bool setScalar(GroundParams& p, const std::string& key, std::istream& in) {
 
 GroundModel GroundModel::deserialize(const std::string& text) {
   std::istringstream in(text);
-  std::string magic;
-  int version = 0;
-  if (!(in >> magic) || magic != "terramap-ground-model")
-    throw Error("not a terramap ground model (first word should be 'terramap-ground-model')");
-  if (!(in >> version)) throw Error("ground model: missing format version");
-  if (version != kFormatVersion)
-    throw Error("ground model format version " + std::to_string(version) + ", this build reads " +
-                std::to_string(kFormatVersion));
+  readVersionLine(in, "terramap-ground-model", kFormatVersion, "ground model");
   GroundModel m;
   GroundParams& p = m.params;
   std::string line;
-  std::getline(in, line);
   bool have_features = false;
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;

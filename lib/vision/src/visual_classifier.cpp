@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "terramap/core/error.hpp"
+#include "terramap/core/text_format.hpp"
 #include "terramap/core/timer.hpp"
 
 namespace terramap {
@@ -178,17 +179,9 @@ std::string VisualModel::serialize() const {
 
 VisualModel VisualModel::deserialize(const std::string& text) {
   std::istringstream in(text);
-  std::string magic;
-  int version = 0;
-  if (!(in >> magic) || magic != "terramap-visual-model")
-    throw Error("not a terramap visual model (first word should be 'terramap-visual-model')");
-  if (!(in >> version)) throw Error("visual model: missing format version");
-  if (version != kVisualModelVersion)
-    throw Error("visual model format version " + std::to_string(version) + ", this build reads " +
-                std::to_string(kVisualModelVersion));
+  readVersionLine(in, "terramap-visual-model", kVisualModelVersion, "visual model");
   VisualModel m;
   std::string line;
-  std::getline(in, line);
   bool have_features = false;
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
