@@ -82,6 +82,43 @@ std::string summaryJson(const cli::Args& a, const cv::Mat& img, const SelfSupRes
   return j.text();
 }
 
+cli::ParamsYaml paramsYaml(const cli::Args& a, const SelfSupResult& r) {
+  const SelfSupParams& u = r.used;
+  cli::ParamsYaml y;
+  y.add("command", "selfsup");
+  y.add("scan", a.str("scan"));
+  y.add("image", a.str("image"));
+  y.add("calib", a.str("calib"));
+  y.add("ground_model", resolveModelPath(a.str("model")));
+  y.add("t1", u.training.tin.t1);
+  y.add("t2", u.training.tin.t2);
+  y.add("occlusion_radius", u.training.occlusion_radius);
+  y.add("occlusion_depth_margin", u.training.occlusion_depth_margin);
+  y.add("purity_radius", u.training.purity_radius);
+  y.add("min_purity", u.training.min_purity);
+  y.add("haar_sizes", "[" + std::to_string(u.visual.features.haar_sizes[0]) + ", " +
+                          std::to_string(u.visual.features.haar_sizes[1]) + ", " +
+                          std::to_string(u.visual.features.haar_sizes[2]) + "]");
+  y.add("smoothing", u.visual.features.smoothing);
+  y.add("select", u.visual.selection.select);
+  y.add("weak_C", u.visual.selection.weak.C);
+  y.add("weak_gamma", u.visual.selection.weak.gamma);
+  y.add("boost_samples", double(u.visual.selection.max_samples));
+  y.add("cv_folds", u.visual.cv_folds);
+  y.add("cv_tolerance", u.visual.cv_tolerance);
+  y.add("max_train_samples", double(u.visual.max_train_samples));
+  y.add("dense_mode", u.dense.mode == DenseClassifierParams::Mode::kExact ? "exact" : "table");
+  y.add("cells_per_dim", u.dense.cells_per_dim);
+  y.add("refine", u.refine_mask ? "true" : "false");
+  y.add("decision_smoothing", u.refine.decision_smoothing);
+  y.add("min_support", double(u.refine.min_support));
+  y.add("max_hole_fraction", u.refine.max_hole_fraction);
+  y.add("horizon_margin", u.horizon_margin);
+  y.add("C", r.visual.C);
+  y.add("gamma", r.visual.gamma);
+  return y;
+}
+
 }  // namespace
 
 int cmdSelfSup(int argc, char** argv) {
@@ -91,7 +128,8 @@ int cmdSelfSup(int argc, char** argv) {
               "AdaBoost + fuzzy SVM selecting visual features (Algorithm 1), an RBF SVM with C and gamma\n"
               "by cross-validation, then every pixel classified. Writes into D: mask.png (8-bit, 255\n"
               "ground, 0 non-ground), training.png (training pixels over the image: green ground, red\n"
-              "non-ground), training.csv, visual.model and summary.json. Nothing is written on failure.\n"
+              "non-ground), training.csv, visual.model, summary.json and params.yaml (effective values).\n"
+              "Nothing is written on failure.\n"
               "Calibration: terramap .yaml (its image size must match the image) or KITTI object .txt.");
   a.option("scan", "S", "LIDAR scan (.bin, .pcd, .ply)");
   a.option("image", "I", "camera image taken with the scan");
@@ -151,6 +189,7 @@ int cmdSelfSup(int argc, char** argv) {
       {(d / "training.csv").string(), [&](const std::string& f) { io::writeTextFile(f, trainingCsv(r.training.pixels)); }},
       {(d / "visual.model").string(), [&](const std::string& f) { io::writeTextFile(f, r.model.serialize()); }},
       {(d / "summary.json").string(), [&](const std::string& f) { io::writeTextFile(f, summaryJson(a, img, r)); }},
+      {(d / "params.yaml").string(), [&](const std::string& f) { io::writeTextFile(f, paramsYaml(a, r).text()); }},
   });
   std::string sel;
   for (int f : r.model.selected) sel += (sel.empty() ? "" : ",") + visualFeatureNames()[size_t(f)];

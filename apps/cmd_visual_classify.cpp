@@ -6,6 +6,7 @@
 #include "terramap/core/error.hpp"
 #include "terramap/core/timer.hpp"
 #include "terramap/io/image.hpp"
+#include "terramap/io/io.hpp"
 #include "terramap/vision/dense_classifier.hpp"
 #include "terramap/vision/mask_refine.hpp"
 #include "vision_common.hpp"
@@ -48,7 +49,17 @@ int cmdVisualClassify(int argc, char** argv) {
     rp.decision_smoothing = scaledDecisionSmoothing(img.cols);
     rr = refineGroundMask(decision, rp, mask);
   }
-  io::writeImage(out, mask);
+  cli::ParamsYaml y;
+  y.add("command", "visual-classify");
+  y.add("model", a.str("model"));
+  y.add("image", a.str("image"));
+  y.add("output", out);
+  y.add("dense_mode", a.has("exact") ? "exact" : "table");
+  y.add("cells_per_dim", dense.cellsPerDim());
+  y.add("refine", a.has("no-refine") ? "false" : "true");
+  if (!a.has("no-refine")) y.add("decision_smoothing", scaledDecisionSmoothing(img.cols));
+  writeAll({{out, [&](const std::string& f) { io::writeImage(f, mask); }},
+            {out + ".params.yaml", [&](const std::string& f) { io::writeTextFile(f, y.text()); }}});
   std::printf("visual-classify: %dx%d, %.1f %% ground (per pixel %.1f %%), %zu exact pixels; classify %.1f ms "
               "(features %.1f, predict %.1f), refine %.1f ms, table %.0f ms, read %.0f ms\n",
               img.cols, img.rows, 100.0 * double(cv::countNonZero(mask)) / double(r.pixels),

@@ -216,8 +216,19 @@ int cmdVisualEval(int argc, char** argv) {
     curves.emplace_back(s.first, std::move(c));
   }
   const std::string prefix = a.str("roc");
+  cli::ParamsYaml y;
+  y.add("command", "visual-eval");
+  y.add("mask", a.str("mask"));
+  y.add("truth", a.str("truth"));
+  y.add("ground_classes", a.has("ground-classes") ? a.str("ground-classes") : std::string("mask > 127"));
+  y.add("ignore_classes", a.str("ignore-classes"));
+  y.add("image", a.str("image"));
+  y.add("training", a.str("training"));
+  y.add("model", a.str("model"));
+  y.add("roc_pixels", double(sample.size()));
   writeAll({{prefix + ".csv", [&](const std::string& f) { io::writeTextFile(f, csv); }},
-            {prefix + ".png", [&](const std::string& f) { io::writeImage(f, drawRoc(curves)); }}});
+            {prefix + ".png", [&](const std::string& f) { io::writeImage(f, drawRoc(curves)); }},
+            {prefix + ".params.yaml", [&](const std::string& f) { io::writeTextFile(f, y.text()); }}});
   return 0;
 }
 

@@ -519,7 +519,7 @@ TEST(CliSelfsup, Rellis000104EndToEnd) {
   const std::string calib = TERRAMAP_SOURCE_DIR "/data/calib/rellis3d_000104.yaml";
   CliRun r = run(dir, "selfsup --scan '" + scan + "' --image '" + image + "' --calib '" + calib + "' --output-dir out");
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* f : {"mask.png", "mask_raw.png", "training.png", "training.csv", "visual.model", "summary.json"})
+  for (const char* f : {"mask.png", "mask_raw.png", "training.png", "training.csv", "visual.model", "summary.json", "params.yaml"})
     EXPECT_TRUE(fs::exists(dir.path() / "out" / f)) << f;
   const cv::Mat mask = io::readGrayImage(dir / "out/mask.png");
   EXPECT_EQ(mask.cols, 1920);
@@ -546,6 +546,9 @@ TEST(CliSelfsup, Rellis000104EndToEnd) {
   const std::string csv = slurp(dir / "roc.csv");
   for (const char* c : {"selected,", "all,", "remaining,"}) EXPECT_TRUE(contains(csv, c)) << c;
   EXPECT_TRUE(fs::exists(dir / "roc.png"));
+  EXPECT_TRUE(contains(slurp(dir / "roc.params.yaml"), "command: visual-eval"));
+  EXPECT_TRUE(contains(slurp(dir / "refined.png.params.yaml"), "command: visual-classify"));
+  EXPECT_TRUE(contains(slurp(dir / "out/params.yaml"), "t1: 0.3"));
   for (const char* c : {"ROC selected", "ROC all", "ROC remaining"}) EXPECT_TRUE(contains(r.out, c)) << r.out;
   expectNoTmpLeftovers(dir);
 }
