@@ -290,7 +290,6 @@ size_t DenseClassifier::predictTable(const std::vector<cv::Mat>& maps, cv::Mat& 
     float* out = decision.ptr<float>(y);
     for (int x = 0; x < decision.cols; ++x) {
       float z[D], f[D];
-      int p[D];
       bool inside = true;
       size_t idx = 0;
       for (int d = 0; d < D; ++d) {
@@ -321,11 +320,15 @@ size_t DenseClassifier::predictTable(const std::vector<cv::Mat>& maps, cv::Mat& 
           key[j - 1] = hi_k;
           key[j] = lo_k;
         }
-      for (int k = 0; k < D; ++k) p[k] = key[k] & 15;
-      float v = (1.f - f[p[0]]) * T[idx];
+      // Sorted fractions straight from the keys (no dependent loads), then the D + 1 vertices.
+      constexpr float kInvKey = 1.f / 16777215.f;
+      float fs[D + 1];
+      for (int k = 0; k < D; ++k) fs[k] = float(key[k] >> 4) * kInvKey;
+      fs[D] = 0.f;
+      float v = (1.f - fs[0]) * T[idx];
       for (int k = 0; k < D; ++k) {
-        idx += stride[p[k]];
-        v += (f[p[k]] - (k + 1 < D ? f[p[k + 1]] : 0.f)) * T[idx];
+        idx += stride[key[k] & 15];
+        v += (fs[k] - fs[k + 1]) * T[idx];
       }
       if (std::abs(v) <= margin && margin > 0.f) {
         v = exactFloat(z);
