@@ -6,4 +6,5 @@ int cmdGroundEval(int argc, char** argv);
 int cmdSelfSup(int argc, char** argv);
 int cmdVisualClassify(int argc, char** argv);
 int cmdVisualEval(int argc, char** argv);
+int cmdSimulate(int argc, char** argv);
 }  // namespace terramap::app

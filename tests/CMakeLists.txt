@@ -49,3 +49,6 @@ foreach(vt visual_features training_set visual_classifier)
     target_link_libraries(test_${vt} PRIVATE terramap_vision terramap_io terramap_pipeline ${OpenCV_LIBS})
   endif()
 endforeach()
+
+terramap_test(test_sim sim/test_forest.cpp)
+target_link_libraries(test_sim PRIVATE terramap_sim terramap_io)

@@ -553,5 +553,51 @@ TEST(CliSelfsup, Rellis000104EndToEnd) {
   expectNoTmpLeftovers(dir);
 }
 
+// ---- simulate -----------------------------------------------------------------------------
+
+TEST(CliSimulate, ForestLayoutDeterminismAndBadInput) {
+  TempDir dir("cli_simulate");
+  CliRun r = run(dir, "simulate forest --frames 2 --seed 4 --output-dir a");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"velodyne/000000.bin", "velodyne/000001.bin", "labels/000001.label", "image_2/000001.png",
+                        "gt_2/000001.png", "calib.yaml", "poses.txt", "params.yaml"})
+    EXPECT_TRUE(fs::exists(dir.path() / "a" / f)) << f;
+  EXPECT_EQ(lineCount(slurp(dir / "a/poses.txt")), 2u);
+  // The written files read back through the project's readers.
+  const Scan s = io::readScan(dir / "a/velodyne/000001.bin");
+  EXPECT_EQ(io::readLabelFile(dir / "a/labels/000001.label", s.size()).size(), s.size());
+  const CameraModel cam = io::readCalibrationYaml(dir / "a/calib.yaml");
+  EXPECT_EQ(io::readGrayImage(dir / "a/gt_2/000001.png").size(), cv::Size(cam.width, cam.height));
+  // Same seed, same bytes.
+  r = run(dir, "simulate forest --frames 2 --seed 4 --output-dir b");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const auto& e : fs::recursive_directory_iterator(dir.path() / "a")) {
+    if (!e.is_regular_file() || e.path().filename() == "params.yaml") continue;
+    const fs::path rel = fs::relative(e.path(), dir.path() / "a");
+    EXPECT_EQ(slurp(e.path().string()), slurp((dir.path() / "b" / rel).string())) << rel;
+  }
+  // Bad input.
+  for (const char* frames : {"0", "-3", "x"}) {
+    r = run(dir, std::string("simulate forest --frames ") + frames + " --output-dir c");
+    EXPECT_EQ(r.code, 2) << frames;
+    expectOneLine(r);
+    EXPECT_FALSE(fs::exists(dir / "c"));
+  }
+  r = run(dir, "simulate forest --frames 1 --output-dir a");  // exists, not empty
+  EXPECT_EQ(r.code, 1);
+  expectOneLine(r);
+  EXPECT_TRUE(contains(r.err, "a: exists and is not empty")) << r.err;
+  r = run(dir, "simulate forest --frames 1 --seed 9 --output-dir a --force");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(lineCount(slurp(dir / "a/poses.txt")), 1u);
+  EXPECT_FALSE(fs::exists(dir / "a/velodyne/000001.bin"));  // replaced, not merged
+  r = run(dir, "simulate street --frames 1 --output-dir s");
+  EXPECT_EQ(r.code, 2);
+  r = run(dir, "simulate forest --frames 1 --output-dir t --lidar laser");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_FALSE(fs::exists(dir / "t"));
+  expectNoTmpLeftovers(dir);
+}
+
 }  // namespace
 }  // namespace terramap

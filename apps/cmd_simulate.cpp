@@ -1,0 +1,139 @@
+// terramap simulate forest --frames N --seed S --output-dir D: synthetic recordings with exact
+// ground truth, in the layouts of the real data sets.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "terramap/core/error.hpp"
+#include "terramap/core/timer.hpp"
+#include "terramap/io/calibration.hpp"
+#include "terramap/io/image.hpp"
+#include "terramap/io/io.hpp"
+#include "terramap/sim/forest.hpp"
+
+namespace terramap::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string frameName(int k) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%06d", k);
+  return b;
+}
+
+/// KITTI odometry pose line: the 3x4 [R | t] of T_world_lidar, row major.
+std::string poseLine(const Eigen::Isometry3d& T) {
+  std::ostringstream o;
+  o << std::setprecision(9);
+  const Eigen::Matrix<double, 3, 4> M = T.matrix().topRows<3>();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) o << (r + c ? " " : "") << M(r, c);
+  o << "\n";
+  return o.str();
+}
+
+int simulateForest(const cli::Args& a, int frames, const std::string& dir) {
+  sim::ForestParams p;
+  p.seed = unsigned(a.integer("seed"));
+  const std::string lidar = a.str("lidar");
+  if (lidar == "tilting") p.lidar = sim::ForestParams::Lidar::kTilting2D;
+  else if (lidar != "spinning") throw cli::UsageError("--lidar must be spinning or tilting, got '" + lidar + "'");
+  try {
+    p.validate();
+  } catch (const Error& e) {
+    throw cli::UsageError(e.what());
+  }
+  Timer t;
+  const sim::ForestSimulator simulator(p, frames);
+  const double build_ms = t.lap();
+  // Everything goes into a temporary folder beside D, renamed onto D at the end: no partial
+  // output is left behind.
+  const fs::path out(dir);
+  const fs::path tmp = out.string() + ".tmp." + std::to_string(::getpid());
+  fs::remove_all(tmp);
+  try {
+    for (const char* sub : {"velodyne", "labels", "image_2", "gt_2"}) fs::create_directories(tmp / sub);
+    io::writeCalibrationYaml((tmp / "calib.yaml").string(), simulator.camera());
+    std::string poses;
+    size_t points = 0;
+    for (int k = 0; k < frames; ++k) {
+      const sim::ForestFrame f = simulator.frame(k);
+      const std::string n = frameName(k);
+      io::writeBin((tmp / "velodyne" / (n + ".bin")).string(), f.scan);
+      io::writeLabelFile((tmp / "labels" / (n + ".label")).string(), f.labels);
+      io::writeImage((tmp / "image_2" / (n + ".png")).string(), f.image);
+      io::writeImage((tmp / "gt_2" / (n + ".png")).string(), f.truth);
+      poses += poseLine(f.T_world_lidar);
+      points += f.scan.size();
+    }
+    io::writeTextFile((tmp / "poses.txt").string(), poses);
+    cli::ParamsYaml y;
+    y.add("command", "simulate forest");
+    y.add("frames", frames);
+    y.add("seed", double(p.seed));
+    y.add("lidar", lidar);
+    y.add("image", std::to_string(p.image_width) + "x" + std::to_string(p.image_height));
+    y.add("speed", p.speed);
+    y.add("frame_period", p.frame_period);
+    y.add("max_slope_deg", p.max_slope_deg);
+    y.add("classes", "{0: unknown/no return, 1: soil, 2: grass, 3: trunk, 4: canopy, 5: bush, 6: log, 7: sky}");
+    y.add("drivable", "[1, 2]");
+    io::writeTextFile((tmp / "params.yaml").string(), y.text());
+    if (fs::exists(out)) fs::remove_all(out);
+    fs::rename(tmp, out);
+    std::printf("simulate forest: %d frames, %zu points, %dx%d images -> %s; %.0f ms (world %.0f ms)\n", frames, points,
+                p.image_width, p.image_height, dir.c_str(), t.ms() + build_ms, build_ms);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int cmdSimulate(int argc, char** argv) {
+  cli::Args a("simulate", "forest --frames N --seed S --output-dir D [options]",
+              "Writes a synthetic recording with exact ground truth in the layout of the real sets.\n"
+              "forest: a robot traverse through procedural forest (slopes up to 15 degrees, trees, bushes,\n"
+              "logs, soil and grass, changing light), one frame a second at 1 m/s: D/velodyne/NNNNNN.bin,\n"
+              "D/labels/NNNNNN.label and D/gt_2/NNNNNN.png (ids 0 unknown/no return, 1 soil, 2 grass,\n"
+              "3 trunk, 4 canopy, 5 bush, 6 log, 7 sky; drivable = 1, 2), D/image_2/NNNNNN.png, D/calib.yaml\n"
+              "(terramap calibration), D/poses.txt (KITTI: T_world_lidar, 12 numbers a line), D/params.yaml.\n"
+              "The same seed gives the same bytes. An existing non-empty D needs --force (it is replaced).\n"
+              "(street and rgbd scenes: not implemented yet.)");
+  a.positional("SCENE", "forest");
+  a.option("frames", "N", "frames to write (>= 1)");
+  a.option("seed", "S", "random seed", "1");
+  a.option("output-dir", "D", "output folder");
+  a.option("lidar", "spinning|tilting", "64-beam spinning scanner, or the paper's tilting 2D scanner (eq. 1)", "spinning");
+  a.flag("force", "replace an existing non-empty output folder");
+  if (!a.parse(argc, argv)) return 0;
+  if (a.positionals().size() != 1) throw cli::UsageError("give one scene: forest");
+  const std::string scene = a.positionals()[0];
+  if (!a.has("frames")) throw cli::UsageError("--frames is required");
+  if (!a.has("output-dir")) throw cli::UsageError("--output-dir is required");
+  const int frames = a.integer("frames");
+  if (frames < 1) throw cli::UsageError("--frames must be >= 1, got " + std::to_string(frames));
+  if (a.integer("seed") < 0) throw cli::UsageError("--seed must be >= 0");
+  const std::string dir = a.str("output-dir");
+  if (fs::exists(dir)) {
+    if (!fs::is_directory(dir)) throw FileError(dir, "exists and is not a folder");
+    if (!fs::is_empty(dir) && !a.has("force"))
+      throw FileError(dir, "exists and is not empty (use --force to replace it)");
+  }
+  if (scene == "forest") return simulateForest(a, frames, dir);
+  if (scene == "street" || scene == "rgbd")
+    throw cli::UsageError("scene '" + scene + "' is not implemented yet (forest is)");
+  throw cli::UsageError("unknown scene '" + scene + "' (forest)");
+}
+
+}  // namespace terramap::app
