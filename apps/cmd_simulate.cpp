@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iomanip>
 #include <sstream>
 
@@ -14,7 +15,9 @@
 #include "terramap/io/calibration.hpp"
 #include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
+#include "terramap/io/trajectory.hpp"
 #include "terramap/sim/forest.hpp"
+#include "terramap/sim/rgbd.hpp"
 
 namespace terramap::app {
 
@@ -39,6 +42,63 @@ std::string poseLine(const Eigen::Isometry3d& T) {
   return o.str();
 }
 
+/// Runs `write` on a temporary folder beside `dir`, then renames it onto `dir` (replacing it):
+/// no partial output is left behind on failure.
+void writeFolder(const std::string& dir, const std::function<void(const fs::path&)>& write) {
+  const fs::path out(dir);
+  const fs::path tmp = out.string() + ".tmp." + std::to_string(::getpid());
+  fs::remove_all(tmp);
+  try {
+    fs::create_directories(tmp);
+    write(tmp);
+    if (fs::exists(out)) fs::remove_all(out);
+    fs::rename(tmp, out);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+}
+
+int simulateRgbd(const cli::Args& a, int frames, const std::string& dir) {
+  sim::RgbdParams p;
+  p.seed = unsigned(a.integer("seed"));
+  Timer t;
+  const sim::RgbdSimulator simulator(p, frames);
+  writeFolder(dir, [&](const fs::path& tmp) {
+    for (const char* sub : {"rgb", "depth", "terrain"}) fs::create_directories(tmp / sub);
+    std::string rgb = "# color images\n# file: 'terramap simulate rgbd'\n# timestamp filename\n";
+    std::string depth = "# depth maps\n# file: 'terramap simulate rgbd'\n# timestamp filename\n";
+    std::vector<io::StampedPose> poses;
+    for (int k = 0; k < frames; ++k) {
+      const sim::RgbdFrame f = simulator.frame(k);
+      char stamp[32];
+      std::snprintf(stamp, sizeof stamp, "%.6f", f.stamp);
+      io::writeImage((tmp / "rgb" / (std::string(stamp) + ".png")).string(), f.rgb);
+      io::writeImage((tmp / "depth" / (std::string(stamp) + ".png")).string(), f.depth);
+      io::writeImage((tmp / "terrain" / (std::string(stamp) + ".png")).string(), f.terrain);
+      rgb += std::string(stamp) + " rgb/" + stamp + ".png\n";
+      depth += std::string(stamp) + " depth/" + stamp + ".png\n";
+      poses.push_back({f.stamp, f.T_world_cam});
+    }
+    io::writeTextFile((tmp / "rgb.txt").string(), rgb);
+    io::writeTextFile((tmp / "depth.txt").string(), depth);
+    io::writeTumTrajectory((tmp / "groundtruth.txt").string(), poses);
+    cli::ParamsYaml y;
+    y.add("command", "simulate rgbd");
+    y.add("frames", frames);
+    y.add("seed", double(p.seed));
+    y.add("rate_hz", p.rate);
+    y.add("speed", p.speed);
+    y.add("intrinsics", "{fx: 525, fy: 525, cx: 319.5, cy: 239.5, width: 640, height: 480}");
+    y.add("depth_factor", sim::RgbdSimulator::kDepthFactor);
+    y.add("terrain_classes", "{0: background, 1: sidewalk, 2: road}");
+    io::writeTextFile((tmp / "params.yaml").string(), y.text());
+  });
+  std::printf("simulate rgbd: %d frames, 640x480 RGB-D -> %s; %.0f ms\n", frames, dir.c_str(), t.ms());
+  return 0;
+}
+
 int simulateForest(const cli::Args& a, int frames, const std::string& dir) {
   sim::ForestParams p;
   p.seed = unsigned(a.integer("seed"));
@@ -53,16 +113,11 @@ int simulateForest(const cli::Args& a, int frames, const std::string& dir) {
   Timer t;
   const sim::ForestSimulator simulator(p, frames);
   const double build_ms = t.lap();
-  // Everything goes into a temporary folder beside D, renamed onto D at the end: no partial
-  // output is left behind.
-  const fs::path out(dir);
-  const fs::path tmp = out.string() + ".tmp." + std::to_string(::getpid());
-  fs::remove_all(tmp);
-  try {
+  std::size_t points = 0;
+  writeFolder(dir, [&](const fs::path& tmp) {
     for (const char* sub : {"velodyne", "labels", "image_2", "gt_2"}) fs::create_directories(tmp / sub);
     io::writeCalibrationYaml((tmp / "calib.yaml").string(), simulator.camera());
     std::string poses;
-    size_t points = 0;
     for (int k = 0; k < frames; ++k) {
       const sim::ForestFrame f = simulator.frame(k);
       const std::string n = frameName(k);
@@ -86,15 +141,9 @@ int simulateForest(const cli::Args& a, int frames, const std::string& dir) {
     y.add("classes", "{0: unknown/no return, 1: soil, 2: grass, 3: trunk, 4: canopy, 5: bush, 6: log, 7: sky}");
     y.add("drivable", "[1, 2]");
     io::writeTextFile((tmp / "params.yaml").string(), y.text());
-    if (fs::exists(out)) fs::remove_all(out);
-    fs::rename(tmp, out);
-    std::printf("simulate forest: %d frames, %zu points, %dx%d images -> %s; %.0f ms (world %.0f ms)\n", frames, points,
-                p.image_width, p.image_height, dir.c_str(), t.ms() + build_ms, build_ms);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(tmp, ec);
-    throw;
-  }
+  });
+  std::printf("simulate forest: %d frames, %zu points, %dx%d images -> %s; %.0f ms (world %.0f ms)\n", frames, points,
+              p.image_width, p.image_height, dir.c_str(), t.ms() + build_ms, build_ms);
   return 0;
 }
 
@@ -109,8 +158,12 @@ int cmdSimulate(int argc, char** argv) {
               "3 trunk, 4 canopy, 5 bush, 6 log, 7 sky; drivable = 1, 2), D/image_2/NNNNNN.png, D/calib.yaml\n"
               "(terramap calibration), D/poses.txt (KITTI: T_world_lidar, 12 numbers a line), D/params.yaml.\n"
               "The same seed gives the same bytes. An existing non-empty D needs --force (it is replaced).\n"
-              "(street and rgbd scenes: not implemented yet.)");
-  a.positional("SCENE", "forest");
+              "rgbd: a Kinect-like RGB-D camera (640x480, fx = fy = 525) driven along a street (road, raised\n"
+              "sidewalks, walls, parked cars, bins, poles) at 1 m/s, 30 Hz, in the TUM RGB-D layout: D/rgb/,\n"
+              "D/depth/ (16-bit PNG, metres x 5000, 0 = hole), D/rgb.txt, D/depth.txt, D/groundtruth.txt\n"
+              "(timestamp tx ty tz qx qy qz qw), D/terrain/ (0 background, 1 sidewalk, 2 road), D/params.yaml.\n"
+              "(street scene: not implemented yet.)");
+  a.positional("SCENE", "forest or rgbd");
   a.option("frames", "N", "frames to write (>= 1)");
   a.option("seed", "S", "random seed", "1");
   a.option("output-dir", "D", "output folder");
@@ -131,9 +184,9 @@ int cmdSimulate(int argc, char** argv) {
       throw FileError(dir, "exists and is not empty (use --force to replace it)");
   }
   if (scene == "forest") return simulateForest(a, frames, dir);
-  if (scene == "street" || scene == "rgbd")
-    throw cli::UsageError("scene '" + scene + "' is not implemented yet (forest is)");
-  throw cli::UsageError("unknown scene '" + scene + "' (forest)");
+  if (scene == "rgbd") return simulateRgbd(a, frames, dir);
+  if (scene == "street") throw cli::UsageError("scene 'street' is not implemented yet (forest and rgbd are)");
+  throw cli::UsageError("unknown scene '" + scene + "' (forest, rgbd)");
 }
 
 }  // namespace terramap::app

@@ -17,7 +17,7 @@ target_compile_definitions(terramap_testing INTERFACE
   TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   TERRAMAP_BINARY_DIR="${CMAKE_BINARY_DIR}")
 
-terramap_test(test_io io/test_io.cpp io/test_image.cpp)
+terramap_test(test_io io/test_io.cpp io/test_image.cpp io/test_trajectory.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 target_link_libraries(test_io PRIVATE terramap_io opencv_imgcodecs)
 

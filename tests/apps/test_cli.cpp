@@ -20,6 +20,7 @@
 #include "terramap/io/calibration.hpp"
 #include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
+#include "terramap/io/trajectory.hpp"
 #include "test_util.hpp"
 
 namespace terramap {
@@ -596,6 +597,52 @@ TEST(CliSimulate, ForestLayoutDeterminismAndBadInput) {
   r = run(dir, "simulate forest --frames 1 --output-dir t --lidar laser");
   EXPECT_EQ(r.code, 2);
   EXPECT_FALSE(fs::exists(dir / "t"));
+  expectNoTmpLeftovers(dir);
+}
+
+TEST(CliSimulate, RgbdTumLayout) {
+  TempDir dir("cli_simulate_rgbd");
+  CliRun r = run(dir, "simulate rgbd --frames 4 --seed 2 --output-dir a");
+  ASSERT_EQ(r.code, 0) << r.err;
+  // groundtruth.txt through the project's TUM reader; rgb.txt / depth.txt name existing files.
+  const auto poses = io::readTumTrajectory(dir / "a/groundtruth.txt");
+  ASSERT_EQ(poses.size(), 4u);
+  EXPECT_NEAR(poses[1].stamp - poses[0].stamp, 1.0 / 30.0, 1e-5);
+  EXPECT_NEAR((poses[3].T_world_cam.translation() - poses[0].T_world_cam.translation()).x(), 0.1, 1e-6);
+  for (const char* list : {"rgb.txt", "depth.txt"}) {
+    std::istringstream in(slurp(dir / (std::string("a/") + list)));
+    std::string line;
+    size_t n = 0;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      std::istringstream ls(line);
+      double stamp = 0;
+      std::string file;
+      ASSERT_TRUE(bool(ls >> stamp >> file)) << line;
+      EXPECT_NEAR(stamp, poses[n].stamp, 1e-6);
+      EXPECT_TRUE(fs::exists(dir.path() / "a" / file)) << file;
+      if (std::string(list) == "depth.txt") {
+        const cv::Mat d = io::readDepthImage((dir.path() / "a" / file).string());
+        EXPECT_EQ(d.size(), cv::Size(640, 480));
+        EXPECT_GT(cv::countNonZero(d), 640 * 480 / 4);
+      }
+      ++n;
+    }
+    EXPECT_EQ(n, 4u) << list;
+  }
+  EXPECT_EQ(io::readGrayImage(dir / "a/terrain/" + std::string("1000.033333.png")).size(), cv::Size(640, 480));
+  r = run(dir, "simulate rgbd --frames 4 --seed 2 --output-dir b");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const auto& e : fs::recursive_directory_iterator(dir.path() / "a")) {
+    if (!e.is_regular_file()) continue;
+    const fs::path rel = fs::relative(e.path(), dir.path() / "a");
+    EXPECT_EQ(slurp(e.path().string()), slurp((dir.path() / "b" / rel).string())) << rel;
+  }
+  r = run(dir, "simulate rgbd --frames 0 --output-dir c");
+  EXPECT_EQ(r.code, 2);
+  r = run(dir, "simulate rgbd --frames 1 --output-dir a");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(contains(r.err, "--force")) << r.err;
   expectNoTmpLeftovers(dir);
 }
 

@@ -66,6 +66,22 @@ TEST(Image, PngRoundTrips) {
   EXPECT_EQ(cv::norm(io::readColorImage(dir / "roi.png"), roi, cv::NORM_INF), 0.0);
 }
 
+TEST(Image, Depth16RoundTrip) {
+  TempDir dir("image_depth");
+  cv::Mat d(31, 47, CV_16UC1);
+  cv::randu(d, 0, 65536);
+  io::writeImage(dir / "d.png", d);
+  EXPECT_EQ(cv::norm(io::readDepthImage(dir / "d.png"), d, cv::NORM_INF), 0.0);
+  // OpenCV reads the same values (byte order).
+  EXPECT_EQ(cv::norm(cv::imread(dir / "d.png", cv::IMREAD_UNCHANGED), d, cv::NORM_INF), 0.0);
+  expectFileError([&] { io::readDepthImage(TERRAMAP_SOURCE_DIR "/data/images/rellis3d_000104_labels.png"); },
+                  TERRAMAP_SOURCE_DIR "/data/images/rellis3d_000104_labels.png", "16-bit");
+  const std::string png = bytesOf(dir / "d.png");
+  put(dir / "t.png", png.substr(0, png.size() / 2));
+  expectFileError([&] { io::readDepthImage(dir / "t.png"); }, dir / "t.png", "depth image");
+  expectFileError([&] { io::readColorImage(dir / "d.png"); }, dir / "d.png", "16-bit");
+}
+
 TEST(Image, JpegMatchesOpenCv) {
   const std::string jpg = TERRAMAP_SOURCE_DIR "/data/images/rellis3d_000104.jpg";
   const cv::Mat ours = io::readColorImage(jpg), theirs = cv::imread(jpg, cv::IMREAD_COLOR);

@@ -105,3 +105,48 @@ TEST(ForestSim, SlopeBoundAndScanners) {
 
 }  // namespace
 }  // namespace terramap
+
+#include "terramap/sim/rgbd.hpp"
+
+namespace terramap {
+namespace {
+
+TEST(RgbdSim, DeterministicDepthMatchesGeometry) {
+  sim::RgbdParams p;
+  p.seed = 3;
+  const sim::RgbdSimulator a(p, 3), b(p, 3);
+  const sim::RgbdFrame f = a.frame(2), g = b.frame(2);
+  EXPECT_EQ(cv::norm(f.rgb, g.rgb, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(f.depth, g.depth, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::countNonZero(f.terrain != g.terrain), 0);
+  EXPECT_EQ(f.rgb.size(), cv::Size(640, 480));
+  EXPECT_EQ(f.depth.type(), CV_16UC1);
+  EXPECT_NEAR(f.stamp - a.frame(1).stamp, 1.0 / 30.0, 1e-9);
+  // Road pixels: the measured depth is the camera z of the ray's hit on the plane z = 0, within
+  // the noise model; holes are 0.
+  const Eigen::Matrix3d R = f.T_world_cam.linear();
+  const Eigen::Vector3d o = f.T_world_cam.translation();
+  size_t road = 0, checked = 0, holes = 0;
+  for (int v = 240; v < 480; v += 7)
+    for (int u = 0; u < 640; u += 11) {
+      if (f.terrain.at<uint8_t>(v, u) != 2) continue;
+      ++road;
+      const uint16_t raw = f.depth.at<uint16_t>(v, u);
+      if (raw == 0) { ++holes; continue; }
+      const Eigen::Vector3d d = R * Eigen::Vector3d((u - 319.5) / 525.0, (v - 239.5) / 525.0, 1.0);
+      const double t = -o.z() / d.z();  // d's camera z is 1, so t is the camera depth
+      const double sigma = 0.0012 + 0.0019 * (t - 0.4) * (t - 0.4);
+      EXPECT_NEAR(raw / sim::RgbdSimulator::kDepthFactor, t, 5 * sigma + 1e-3) << u << "," << v;
+      ++checked;
+    }
+  EXPECT_GT(road, 300u);
+  EXPECT_GT(checked, road / 2);
+  std::set<int> ids;
+  for (int v = 0; v < 480; v += 4)
+    for (int u = 0; u < 640; u += 4) ids.insert(f.terrain.at<uint8_t>(v, u));
+  EXPECT_EQ(ids, (std::set<int>{0, 1, 2}));
+  EXPECT_THROW(sim::RgbdSimulator(p, 0), Error);
+}
+
+}  // namespace
+}  // namespace terramap

@@ -145,11 +145,118 @@ cv::Mat readGrayImage(const std::string& path) {
   return m;
 }
 
+namespace {
+
+struct PngBuffer {
+  std::vector<unsigned char> bytes;
+};
+
+void pngWriteBytes(png_structp png, png_bytep data, png_size_t n) {
+  auto* b = static_cast<PngBuffer*>(png_get_io_ptr(png));
+  b->bytes.insert(b->bytes.end(), data, data + n);
+}
+void pngFlush(png_structp) {}
+/// libpng errors: keep the message (the error pointer is a std::string) and jump back to the
+/// setjmp of the caller, as libpng intends (no C++ exception crosses the C library).
+void pngError(png_structp png, png_const_charp msg) {
+  auto* m = static_cast<std::string*>(png_get_error_ptr(png));
+  if (m) *m = msg ? msg : "libpng error";
+  png_longjmp(png, 1);
+}
+void pngWarning(png_structp, png_const_charp) {}
+
+struct PngReader {
+  const std::vector<unsigned char>* bytes;
+  size_t at = 0;
+};
+void pngReadBytes(png_structp png, png_bytep out, png_size_t n) {
+  auto* r = static_cast<PngReader*>(png_get_io_ptr(png));
+  if (r->at + n > r->bytes->size()) png_error(png, "truncated PNG data");  // longjmps
+  std::memcpy(out, r->bytes->data() + r->at, n);
+  r->at += n;
+}
+
+/// 16-bit grey PNG through libpng's full API (big-endian samples swapped to the host order).
+bool encodePng16(const cv::Mat& image, std::vector<unsigned char>& out, std::string& err) {
+  PngBuffer buf;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &err, pngError, pngWarning);
+  if (!png) return false;
+  png_infop info = png_create_info_struct(png);
+  if (!info || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    return false;
+  }
+  png_set_write_fn(png, &buf, pngWriteBytes, pngFlush);
+  png_set_IHDR(png, info, png_uint_32(image.cols), png_uint_32(image.rows), 16, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_compression_level(png, 3);
+  png_write_info(png, info);
+  png_set_swap(png);
+  for (int y = 0; y < image.rows; ++y) png_write_row(png, const_cast<png_bytep>(image.ptr<unsigned char>(y)));
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  out.swap(buf.bytes);
+  return true;
+}
+
+bool decodePng16(const std::vector<unsigned char>& bytes, cv::Mat& m, std::string& err) {
+  PngReader rd{&bytes, 0};
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &err, pngError, pngWarning);
+  if (!png) return false;
+  png_infop info = png_create_info_struct(png);
+  if (!info || setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  png_set_read_fn(png, &rd, pngReadBytes);
+  png_read_info(png, info);
+  if (png_get_bit_depth(png, info) != 16 || png_get_color_type(png, info) != PNG_COLOR_TYPE_GRAY) {
+    err = "expected a 16-bit single-channel PNG";
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  png_set_swap(png);
+  m.create(int(png_get_image_height(png, info)), int(png_get_image_width(png, info)), CV_16UC1);
+  for (int y = 0; y < m.rows; ++y) png_read_row(png, m.ptr<unsigned char>(y), nullptr);
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return true;
+}
+
+void writeBytesAtomically(const std::string& path, const unsigned char* data, size_t size) {
+  AtomicFile out(path);
+  {
+    std::ofstream f(out.tmpPath(), std::ios::binary);
+    if (!f) throw FileError(path, "cannot open for writing");
+    f.write(reinterpret_cast<const char*>(data), std::streamsize(size));
+    if (!f) throw FileError(path, "write failed");
+  }
+  out.commit();
+}
+
+}  // namespace
+
+cv::Mat readDepthImage(const std::string& path) {
+  const std::vector<unsigned char> bytes = slurp(path);
+  if (!isPng(bytes)) throw FileError(path, "not a PNG depth image");
+  cv::Mat m;
+  std::string err;
+  if (!decodePng16(bytes, m, err)) throw FileError(path, "not a readable depth image (" + err + ")");
+  return m;
+}
+
 void writeImage(const std::string& path, const cv::Mat& image) {
   if (image.empty()) throw FileError(path, "refusing to write an empty image");
   std::string ext = std::filesystem::path(path).extension().string();
   for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
   if (ext != ".png") throw FileError(path, "images are written as PNG: the name must end in .png");
+  if (image.type() == CV_16UC1) {
+    std::vector<unsigned char> bytes;
+    std::string err;
+    if (!encodePng16(image, bytes, err)) throw FileError(path, "cannot encode PNG: " + err);
+    writeBytesAtomically(path, bytes.data(), bytes.size());
+    return;
+  }
   if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4))
     throw FileError(path, "only 8-bit grey, BGR or BGRA images are written");
   png_image img;
@@ -165,14 +272,7 @@ void writeImage(const std::string& path, const cv::Mat& image) {
   std::vector<unsigned char> bytes(size);
   if (!png_image_write_to_memory(&img, bytes.data(), &size, 0, image.data, stride, nullptr))
     throw FileError(path, std::string("cannot encode PNG: ") + img.message);
-  AtomicFile out(path);
-  {
-    std::ofstream f(out.tmpPath(), std::ios::binary);
-    if (!f) throw FileError(path, "cannot open for writing");
-    f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(size));
-    if (!f) throw FileError(path, "write failed");
-  }
-  out.commit();
+  writeBytesAtomically(path, bytes.data(), size);
 }
 
 }  // namespace terramap::io
