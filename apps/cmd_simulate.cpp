@@ -18,6 +18,7 @@
 #include "terramap/io/trajectory.hpp"
 #include "terramap/sim/forest.hpp"
 #include "terramap/sim/rgbd.hpp"
+#include "terramap/sim/street.hpp"
 
 namespace terramap::app {
 
@@ -99,6 +100,42 @@ int simulateRgbd(const cli::Args& a, int frames, const std::string& dir) {
   return 0;
 }
 
+int simulateStreet(const cli::Args& a, int frames, const std::string& dir) {
+  sim::StreetParams p;
+  p.seed = unsigned(a.integer("seed"));
+  Timer t;
+  const sim::StreetSimulator simulator(p, frames);
+  size_t objects = 0;
+  writeFolder(dir, [&](const fs::path& tmp) {
+    fs::create_directories(tmp / "frames");
+    io::writeImage((tmp / "terrain_gt.png").string(), simulator.terrainTruth());
+    std::string list = "# frame id class x y width height visible_pixels (box of the object's 3D bounding box; "
+                       "class person or vehicle)\n";
+    for (int k = 0; k < frames; ++k) {
+      const sim::StreetFrame f = simulator.frame(k);
+      io::writeImage((tmp / "frames" / (frameName(k) + ".png")).string(), f.image);
+      for (const sim::StreetObject& o : f.objects) {
+        char b[160];
+        std::snprintf(b, sizeof b, "%d %d %s %d %d %d %d %d\n", k, o.id, o.cls == 0 ? "person" : "vehicle", o.box.x, o.box.y,
+                      o.box.width, o.box.height, o.visible_pixels);
+        list += b;
+        ++objects;
+      }
+    }
+    io::writeTextFile((tmp / "objects.txt").string(), list);
+    cli::ParamsYaml y;
+    y.add("command", "simulate street");
+    y.add("frames", frames);
+    y.add("seed", double(p.seed));
+    y.add("fps", p.fps);
+    y.add("image", std::to_string(simulator.width()) + "x" + std::to_string(simulator.height()));
+    y.add("terrain_classes", "{0: background, 1: sidewalk, 2: road}");
+    io::writeTextFile((tmp / "params.yaml").string(), y.text());
+  });
+  std::printf("simulate street: %d frames, %zu object boxes -> %s; %.0f ms\n", frames, objects, dir.c_str(), t.ms());
+  return 0;
+}
+
 int simulateForest(const cli::Args& a, int frames, const std::string& dir) {
   sim::ForestParams p;
   p.seed = unsigned(a.integer("seed"));
@@ -150,7 +187,7 @@ int simulateForest(const cli::Args& a, int frames, const std::string& dir) {
 }  // namespace
 
 int cmdSimulate(int argc, char** argv) {
-  cli::Args a("simulate", "forest --frames N --seed S --output-dir D [options]",
+  cli::Args a("simulate", "forest|street|rgbd --frames N --seed S --output-dir D [options]",
               "Writes a synthetic recording with exact ground truth in the layout of the real sets.\n"
               "forest: a robot traverse through procedural forest (slopes up to 15 degrees, trees, bushes,\n"
               "logs, soil and grass, changing light), one frame a second at 1 m/s: D/velodyne/NNNNNN.bin,\n"
@@ -162,8 +199,11 @@ int cmdSimulate(int argc, char** argv) {
               "sidewalks, walls, parked cars, bins, poles) at 1 m/s, 30 Hz, in the TUM RGB-D layout: D/rgb/,\n"
               "D/depth/ (16-bit PNG, metres x 5000, 0 = hole), D/rgb.txt, D/depth.txt, D/groundtruth.txt\n"
               "(timestamp tx ty tz qx qy qz qw), D/terrain/ (0 background, 1 sidewalk, 2 road), D/params.yaml.\n"
-              "(street scene: not implemented yet.)");
-  a.positional("SCENE", "forest or rgbd");
+              "street: a still camera (768x576, 10 fps) over a road with sidewalks, grass, trees and a wall;\n"
+              "pedestrians walk along the sidewalks and some cross, vehicles drive their lanes; shadows,\n"
+              "occlusion, image noise: D/frames/NNNNNN.png, D/terrain_gt.png (0 background, 1 sidewalk,\n"
+              "2 road), D/objects.txt (per frame: id, class, box, visible pixels), D/params.yaml.");
+  a.positional("SCENE", "forest, street or rgbd");
   a.option("frames", "N", "frames to write (>= 1)");
   a.option("seed", "S", "random seed", "1");
   a.option("output-dir", "D", "output folder");
@@ -185,8 +225,8 @@ int cmdSimulate(int argc, char** argv) {
   }
   if (scene == "forest") return simulateForest(a, frames, dir);
   if (scene == "rgbd") return simulateRgbd(a, frames, dir);
-  if (scene == "street") throw cli::UsageError("scene 'street' is not implemented yet (forest and rgbd are)");
-  throw cli::UsageError("unknown scene '" + scene + "' (forest, rgbd)");
+  if (scene == "street") return simulateStreet(a, frames, dir);
+  throw cli::UsageError("unknown scene '" + scene + "' (forest, street, rgbd)");
 }
 
 }  // namespace terramap::app

@@ -23,7 +23,7 @@ const Command kCommands[] = {
     {"selfsup", terramap::app::cmdSelfSup, "LIDAR labels train a camera classifier; classify every pixel"},
     {"visual-classify", terramap::app::cmdVisualClassify, "apply a visual model to an image (ground mask)"},
     {"visual-eval", terramap::app::cmdVisualEval, "score a ground mask against pixel labels; ROC curves"},
-    {"simulate", terramap::app::cmdSimulate, "write a synthetic recording with exact truth (forest)"},
+    {"simulate", terramap::app::cmdSimulate, "write a synthetic recording with exact truth (forest, street, rgbd)"},
 };
 
 void usage(std::FILE* f) {

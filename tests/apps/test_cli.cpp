@@ -592,7 +592,7 @@ TEST(CliSimulate, ForestLayoutDeterminismAndBadInput) {
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(lineCount(slurp(dir / "a/poses.txt")), 1u);
   EXPECT_FALSE(fs::exists(dir / "a/velodyne/000001.bin"));  // replaced, not merged
-  r = run(dir, "simulate street --frames 1 --output-dir s");
+  r = run(dir, "simulate alley --frames 1 --output-dir s");
   EXPECT_EQ(r.code, 2);
   r = run(dir, "simulate forest --frames 1 --output-dir t --lidar laser");
   EXPECT_EQ(r.code, 2);
@@ -643,6 +643,36 @@ TEST(CliSimulate, RgbdTumLayout) {
   r = run(dir, "simulate rgbd --frames 1 --output-dir a");
   EXPECT_EQ(r.code, 1);
   EXPECT_TRUE(contains(r.err, "--force")) << r.err;
+  expectNoTmpLeftovers(dir);
+}
+
+TEST(CliSimulate, StreetLayout) {
+  TempDir dir("cli_simulate_street");
+  CliRun r = run(dir, "simulate street --frames 3 --seed 5 --output-dir a");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(io::readColorImage(dir / "a/frames/000002.png").size(), cv::Size(768, 576));
+  EXPECT_EQ(io::readGrayImage(dir / "a/terrain_gt.png").size(), cv::Size(768, 576));
+  std::istringstream in(slurp(dir / "a/objects.txt"));
+  std::string line;
+  size_t n = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    int frame = -1, id = 0, x = 0, y = 0, w = 0, h = 0, vis = 0;
+    std::string cls;
+    ASSERT_TRUE(bool(ls >> frame >> id >> cls >> x >> y >> w >> h >> vis)) << line;
+    EXPECT_TRUE(frame >= 0 && frame < 3);
+    EXPECT_TRUE(cls == "person" || cls == "vehicle") << cls;
+    EXPECT_GT(w * h, 0);
+    ++n;
+  }
+  EXPECT_GT(n, 10u);
+  r = run(dir, "simulate street --frames 3 --seed 5 --output-dir b");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(slurp(dir / "a/objects.txt"), slurp(dir / "b/objects.txt"));
+  EXPECT_EQ(slurp(dir / "a/frames/000001.png"), slurp(dir / "b/frames/000001.png"));
+  r = run(dir, "simulate street --frames -1 --output-dir c");
+  EXPECT_EQ(r.code, 2);
   expectNoTmpLeftovers(dir);
 }
 

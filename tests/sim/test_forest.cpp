@@ -150,3 +150,45 @@ TEST(RgbdSim, DeterministicDepthMatchesGeometry) {
 
 }  // namespace
 }  // namespace terramap
+
+#include "terramap/sim/street.hpp"
+
+namespace terramap {
+namespace {
+
+TEST(StreetSim, DeterministicBoxesOnTheirTerrain) {
+  sim::StreetParams p;
+  p.seed = 4;
+  const sim::StreetSimulator a(p, 12), b(p, 12);
+  const cv::Mat terrain = a.terrainTruth();
+  std::set<int> ids;
+  for (int v = 0; v < terrain.rows; v += 3)
+    for (int u = 0; u < terrain.cols; u += 3) ids.insert(terrain.at<uint8_t>(v, u));
+  EXPECT_EQ(ids, (std::set<int>{0, 1, 2}));
+  const sim::StreetFrame f = a.frame(11), g = b.frame(11);
+  EXPECT_EQ(cv::norm(f.image, g.image, cv::NORM_INF), 0.0);
+  ASSERT_EQ(f.objects.size(), g.objects.size());
+  size_t people = 0, vehicles = 0, people_ok = 0, vehicles_ok = 0;
+  for (int k = 0; k < 12; k += 3) {
+    for (const sim::StreetObject& o : a.frame(k).objects) {
+      ASSERT_GT(o.box.area(), 0);
+      EXPECT_TRUE((o.box & cv::Rect(0, 0, a.width(), a.height())) == o.box);
+      EXPECT_LE(o.visible_pixels, o.box.area());
+      EXPECT_GT(o.visible_pixels, 0);
+      if (o.box.y + o.box.height >= a.height() - 1 || o.box.x == 0 || o.box.x + o.box.width >= a.width()) continue;  // cut
+      // The box's bottom centre lies near the object's foot: sidewalk or road for people, road for vehicles.
+      const int t = terrain.at<uint8_t>(o.box.y + o.box.height - 2, o.box.x + o.box.width / 2);
+      if (o.cls == 0) { ++people; people_ok += t == 1 || t == 2; }
+      else { ++vehicles; vehicles_ok += t == 2; }
+    }
+  }
+  ASSERT_GT(people, 10u);
+  EXPECT_GE(double(people_ok) / double(people), 0.9);
+  if (vehicles > 0) {
+    EXPECT_GE(double(vehicles_ok) / double(vehicles), 0.8);
+  }
+  EXPECT_THROW(sim::StreetSimulator(p, 0), Error);
+}
+
+}  // namespace
+}  // namespace terramap

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "terramap/core/error.hpp"
+#include "raycast.hpp"
 
 namespace terramap::sim {
 
@@ -18,15 +19,7 @@ constexpr double kGrid = 0.1;       // terrain sample spacing (m)
 constexpr double kCell = 4.0;       // object grid cell (m)
 constexpr double kLidarHeight = 1.6;
 
-/// Integer hash -> [0, 1): deterministic value noise.
-inline double hash01(int64_t x, int64_t y, uint32_t seed) {
-  uint64_t h = uint64_t(x) * 0x9E3779B97F4A7C15ULL ^ (uint64_t(y) + 0x632BE59BD9B4E019ULL) * 0xC2B2AE3D27D4EB4FULL;
-  h ^= seed * 0x165667B19E3779F9ULL;
-  h ^= h >> 31;
-  h *= 0xBF58476D1CE4E5B9ULL;
-  h ^= h >> 29;
-  return double(h >> 11) * (1.0 / 9007199254740992.0);
-}
+using detail::hash01;
 
 /// Smooth value noise in [0, 1] at scale `s` (m).
 inline double noise2(double x, double y, double s, uint32_t seed) {
@@ -167,19 +160,7 @@ struct ForestSimulator::World {
   }
 
   void trunk(const Trunk& c, const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit& hit) const {
-    const double ox = o.x() - c.x, oy = o.y() - c.y;
-    const double a = d.x() * d.x() + d.y() * d.y();
-    if (a < 1e-12) return;
-    const double b = ox * d.x() + oy * d.y(), cc = ox * ox + oy * oy - c.radius * c.radius;
-    const double disc = b * b - a * cc;
-    if (disc < 0) return;
-    const double t = (-b - std::sqrt(disc)) / a;
-    if (t <= 1e-6 || t >= hit.t) return;
-    const double z = o.z() + t * d.z();
-    if (z < c.z0 || z > c.z1) return;
-    hit.t = t;
-    hit.label = kTrunk;
-    hit.n = Eigen::Vector3d(ox + t * d.x(), oy + t * d.y(), 0).normalized();
+    if (detail::rayCylinder(o, d, c.x, c.y, c.radius, c.z0, c.z1, hit.t, hit.t, hit.n)) hit.label = kTrunk;
   }
 
   /// The nearest surface along a unit ray, up to tmax.

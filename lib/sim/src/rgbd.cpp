@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "terramap/core/error.hpp"
+#include "raycast.hpp"
 
 namespace terramap::sim {
 
@@ -26,38 +27,11 @@ struct Pole {
   double x, y, r, h;
 };
 
-/// Ray / axis-aligned box (slabs); updates t and the normal when nearer.
 bool hitBox(const Box& b, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double& t, Eigen::Vector3d& n) {
-  double t0 = 1e-6, t1 = t;
-  int axis = -1;
-  double sign = 0;
-  for (int a = 0; a < 3; ++a) {
-    if (std::abs(d[a]) < 1e-12) {
-      if (o[a] < b.lo[a] || o[a] > b.hi[a]) return false;
-      continue;
-    }
-    double ta = (b.lo[a] - o[a]) / d[a], tb = (b.hi[a] - o[a]) / d[a];
-    double s = -1;
-    if (ta > tb) { std::swap(ta, tb); s = 1; }
-    if (ta > t0) { t0 = ta; axis = a; sign = s; }
-    t1 = std::min(t1, tb);
-    if (t0 > t1) return false;
-  }
-  if (axis < 0 || t0 >= t) return false;
-  t = t0;
-  n = Eigen::Vector3d::Zero();
-  n[axis] = sign;
-  return true;
+  return detail::rayBox(o, d, b.lo, b.hi, t, t, n);
 }
 
-inline double hash01(int64_t x, int64_t y, uint32_t seed) {
-  uint64_t h = uint64_t(x) * 0x9E3779B97F4A7C15ULL ^ (uint64_t(y) + 0x632BE59BD9B4E019ULL) * 0xC2B2AE3D27D4EB4FULL;
-  h ^= seed * 0x165667B19E3779F9ULL;
-  h ^= h >> 31;
-  h *= 0xBF58476D1CE4E5B9ULL;
-  h ^= h >> 29;
-  return double(h >> 11) * (1.0 / 9007199254740992.0);
-}
+using detail::hash01;
 
 }  // namespace
 
@@ -124,19 +98,10 @@ struct RgbdSimulator::World {
       }
     }
     for (const Pole& c : poles) {
-      const double ox = o.x() - c.x, oy = o.y() - c.y;
-      const double a = d.x() * d.x() + d.y() * d.y();
-      if (a < 1e-12) continue;
-      const double bb = ox * d.x() + oy * d.y(), cc = ox * ox + oy * oy - c.r * c.r;
-      const double disc = bb * bb - a * cc;
-      if (disc < 0) continue;
-      const double t = (-bb - std::sqrt(disc)) / a;
-      const double z = o.z() + t * d.z();
-      if (t <= 1e-6 || t >= h.t || z < 0.15 || z > c.h) continue;
-      h.t = t;
-      h.n = Eigen::Vector3d(ox + t * d.x(), oy + t * d.y(), 0).normalized();
-      h.colour = Eigen::Vector3d(0.25, 0.27, 0.3);
-      h.terrain = 0;
+      if (detail::rayCylinder(o, d, c.x, c.y, c.r, 0.15, c.h, h.t, h.t, h.n)) {
+        h.colour = Eigen::Vector3d(0.25, 0.27, 0.3);
+        h.terrain = 0;
+      }
     }
     return h;
   }
