@@ -427,7 +427,7 @@ ForestFrame ForestSimulator::frame(int k) const {
     uint8_t* gt = f.truth.ptr<uint8_t>(v);
     for (int u = 0; u < c.width; ++u) {
       const Eigen::Vector3d d = Rwc * w.pixel_dirs[size_t(v) * size_t(c.width) + size_t(u)];
-      const World::Hit h = w.cast(oc, d, 300.0);
+      const World::Hit h = w.cast(oc, d, 2.0 * w.p.max_range);  // farther: sky
       gt[u] = h.label;
       Eigen::Vector3d rgb;
       if (h.label == kSky) {
