@@ -228,109 +228,111 @@ float DenseClassifier::exactFloat(const float* z) const {
   return sum;
 }
 
-double DenseClassifier::interpolate(const float* z) const {
-  const int D = dims_;
-  const size_t K = size_t(cells_ + 1);
-  float f[kMaxDims] = {};
-  int p[kMaxDims] = {};
-  size_t idx = 0;
-  for (int d = 0; d < D; ++d) {
+/// The table's per-dimension data, gathered once per call (the hot loop reads no member).
+struct DenseClassifier::TableView {
+  int dims = 0, cells = 0;
+  const float* T = nullptr;
+  float lo[kMaxDims], hi[kMaxDims], a[kMaxDims], b[kMaxDims], lut_lo[kMaxDims], lut_scale[kMaxDims];
+  const float* edge[kMaxDims];
+  const float* invw[kMaxDims];
+  const uint8_t* lut[kMaxDims];
+  size_t stride[kMaxDims];
+};
+
+DenseClassifier::TableView DenseClassifier::tableView() const {
+  TableView v;
+  v.dims = dims_;
+  v.cells = cells_;
+  v.T = table_.data();
+  const size_t K = size_t(cells_ + 1), C = size_t(cells_);
+  for (int d = 0; d < dims_; ++d) {
     const size_t sd = size_t(d);
-    const float* e = &edges_[sd * K];
-    int b = int((z[d] - lut_lo_[sd]) * lut_scale_[sd]);
-    b = std::min(std::max(b, 0), int(kLut) - 1);
-    int c = lut_[sd * kLut + size_t(b)];
-    while (c + 1 < cells_ && z[d] >= e[c + 1]) ++c;
-    f[d] = std::min(std::max((z[d] - e[c]) * inv_width_[sd * size_t(cells_) + size_t(c)], 0.f), 1.f);
-    idx += size_t(c) * stride_[sd];
-    // insertion into p, ordered by decreasing f
-    int j = d;
-    while (j > 0 && f[p[j - 1]] < f[d]) { p[j] = p[j - 1]; --j; }
-    p[j] = d;
-  }
-  const float* T = table_.data();
-  double v = (1.0 - f[p[0]]) * T[idx];
-  for (int k = 0; k < D; ++k) {
-    idx += stride_[size_t(p[k])];
-    const float w = f[p[k]] - (k + 1 < D ? f[p[k + 1]] : 0.f);
-    v += double(w) * T[idx];
+    v.edge[d] = &edges_[sd * K];
+    v.lo[d] = v.edge[d][0];
+    v.hi[d] = v.edge[d][K - 1];
+    v.a[d] = a_[sd];
+    v.b[d] = b_[sd];
+    v.lut_lo[d] = lut_lo_[sd];
+    v.lut_scale[d] = lut_scale_[sd];
+    v.invw[d] = &inv_width_[sd * C];
+    v.lut[d] = &lut_[sd * kLut];
+    v.stride[d] = stride_[sd];
   }
   return v;
 }
 
-template <int D>
+namespace {
+
+/// Kuhn-simplex interpolation of the table at standardised z (inside the grid). N > 0 fixes the
+/// dimension count at compile time (loops unrolled); N = 0 reads it from the view.
+template <int N, class View>
+inline float interpolateTable(const View& t, const float* z) {
+  constexpr int M = N > 0 ? N : kMaxDims;
+  const int D = N > 0 ? N : t.dims;
+  float f[M];
+  size_t idx = 0;
+  // Dimensions by decreasing fraction: keys pack the fraction (24 bits) and the dimension
+  // (4 bits) into one int, sorted by a branch-free exchange network.
+  int key[M];
+  for (int d = 0; d < D; ++d) {
+    int bin = int((z[d] - t.lut_lo[d]) * t.lut_scale[d]);
+    bin = std::min(std::max(bin, 0), int(DenseClassifier::kLut) - 1);
+    int c = t.lut[d][bin];
+    c += (c + 1 < t.cells) & (z[d] >= t.edge[d][c + 1]);
+    f[d] = std::min(std::max((z[d] - t.edge[d][c]) * t.invw[d][c], 0.f), 1.f);
+    idx += size_t(c) * t.stride[d];
+    key[d] = (int(f[d] * 16777215.f) << 4) | d;
+  }
+  for (int i = 0; i < D; ++i)
+    for (int j = D - 1; j > i; --j) {
+      const int hi_k = std::max(key[j - 1], key[j]), lo_k = std::min(key[j - 1], key[j]);
+      key[j - 1] = hi_k;
+      key[j] = lo_k;
+    }
+  // Sorted fractions straight from the keys (no dependent loads), then the D + 1 vertices.
+  constexpr float kInvKey = 1.f / 16777215.f;
+  float fs[M + 1];
+  for (int k = 0; k < D; ++k) fs[k] = float(key[k] >> 4) * kInvKey;
+  fs[D] = 0.f;
+  float v = (1.f - fs[0]) * t.T[idx];
+  for (int k = 0; k < D; ++k) {
+    idx += t.stride[key[k] & 15];
+    v += (fs[k] - fs[k + 1]) * t.T[idx];
+  }
+  return v;
+}
+
+}  // namespace
+
+double DenseClassifier::interpolate(const float* z) const { return interpolateTable<0>(tableView(), z); }
+
+template <int N>
 size_t DenseClassifier::predictTable(const std::vector<cv::Mat>& maps, cv::Mat& decision) const {
-  // The table path with the dimension count fixed at compile time (loops unrolled, inlined).
-  const size_t K = size_t(cells_ + 1), C = size_t(cells_);
-  const float* T = table_.data();
+  constexpr int M = N > 0 ? N : kMaxDims;
+  const int D = N > 0 ? N : dims_;
+  const TableView t = tableView();
   const float margin = float(margin_);
   const bool clamp = !params_.outside_exact;
   size_t exact_count = 0;
-  const float* rows[D];
-  float lo[D], hi[D], a[D], b[D], lut_lo[D], lut_scale[D];
-  const float* edge[D];
-  const float* invw[D];
-  const uint8_t* lut[D];
-  size_t stride[D];
-  for (int d = 0; d < D; ++d) {
-    const size_t sd = size_t(d);
-    edge[d] = &edges_[sd * K];
-    lo[d] = edge[d][0];
-    hi[d] = edge[d][K - 1];
-    a[d] = a_[sd];
-    b[d] = b_[sd];
-    lut_lo[d] = lut_lo_[sd];
-    lut_scale[d] = lut_scale_[sd];
-    invw[d] = &inv_width_[sd * C];
-    lut[d] = &lut_[sd * kLut];
-    stride[d] = stride_[sd];
-  }
+  const float* rows[M];
   for (int y = 0; y < decision.rows; ++y) {
     for (int d = 0; d < D; ++d) rows[d] = maps[size_t(d)].ptr<float>(y);
     float* out = decision.ptr<float>(y);
     for (int x = 0; x < decision.cols; ++x) {
-      float z[D], f[D];
+      float z[M];
       bool inside = true;
-      size_t idx = 0;
       for (int d = 0; d < D; ++d) {
-        z[d] = rows[d][x] * a[d] + b[d];
-        inside &= (z[d] >= lo[d]) & (z[d] <= hi[d]);
-        if (clamp) z[d] = std::min(std::max(z[d], lo[d]), hi[d]);
+        z[d] = rows[d][x] * t.a[d] + t.b[d];
+        inside &= (z[d] >= t.lo[d]) & (z[d] <= t.hi[d]);
+        if (clamp) z[d] = std::min(std::max(z[d], t.lo[d]), t.hi[d]);
       }
       if (!inside && !clamp) {
         out[x] = exactFloat(z);
         ++exact_count;
         continue;
       }
-      // Kuhn simplex: dimensions by decreasing fraction. Keys pack the fraction (24 bits) and
-      // the dimension (4 bits) into one int, sorted by a branch-free exchange network.
-      int key[D];
-      for (int d = 0; d < D; ++d) {
-        int bin = int((z[d] - lut_lo[d]) * lut_scale[d]);
-        bin = std::min(std::max(bin, 0), int(kLut) - 1);
-        int c = lut[d][bin];
-        c += (c + 1 < cells_) & (z[d] >= edge[d][c + 1]);
-        f[d] = std::min(std::max((z[d] - edge[d][c]) * invw[d][c], 0.f), 1.f);
-        idx += size_t(c) * stride[d];
-        key[d] = (int(f[d] * 16777215.f) << 4) | d;
-      }
-      for (int i = 0; i < D; ++i)
-        for (int j = D - 1; j > i; --j) {
-          const int hi_k = std::max(key[j - 1], key[j]), lo_k = std::min(key[j - 1], key[j]);
-          key[j - 1] = hi_k;
-          key[j] = lo_k;
-        }
-      // Sorted fractions straight from the keys (no dependent loads), then the D + 1 vertices.
-      constexpr float kInvKey = 1.f / 16777215.f;
-      float fs[D + 1];
-      for (int k = 0; k < D; ++k) fs[k] = float(key[k] >> 4) * kInvKey;
-      fs[D] = 0.f;
-      float v = (1.f - fs[0]) * T[idx];
-      for (int k = 0; k < D; ++k) {
-        idx += stride[key[k] & 15];
-        v += (fs[k] - fs[k + 1]) * T[idx];
-      }
-      if (std::abs(v) <= margin && margin > 0.f) {
+      float v = interpolateTable<N>(t, z);
+      if (margin > 0.f && std::abs(v) <= margin) {
         v = exactFloat(z);
         ++exact_count;
       }
@@ -357,47 +359,26 @@ size_t DenseClassifier::predictMaps(const std::vector<cv::Mat>& maps, cv::Mat& d
       case 4: return predictTable<4>(maps, decision);
       case 5: return predictTable<5>(maps, decision);
       case 6: return predictTable<6>(maps, decision);
-      default: break;  // the general loop below
+      default: return predictTable<0>(maps, decision);
     }
   }
-  const size_t K = size_t(cells_ + 1);
-  size_t exact_count = 0;
+  // Exact evaluation of every pixel (exact mode, or a model too wide for a table).
   const float* rows[kMaxDims];
-  float raw[kMaxDims], t[kMaxDims];
+  float raw[kMaxDims], z[kMaxDims];
   for (int y = 0; y < size.height; ++y) {
     for (int d = 0; d < D; ++d) rows[d] = maps[size_t(d)].ptr<float>(y);
     float* out = decision.ptr<float>(y);
     for (int x = 0; x < size.width; ++x) {
       for (int d = 0; d < D; ++d) raw[d] = rows[d][x];
-      if (table) {
-        bool inside = true;
-        for (int d = 0; d < D; ++d) {
-          t[d] = raw[d] * a_[size_t(d)] + b_[size_t(d)];
-          inside &= (t[d] >= edges_[size_t(d) * K]) & (t[d] <= edges_[size_t(d) * K + K - 1]);
-        }
-        if (!inside && !params_.outside_exact) {
-          for (int d = 0; d < D; ++d)
-            t[d] = std::min(std::max(t[d], edges_[size_t(d) * K]), edges_[size_t(d) * K + K - 1]);
-          inside = true;
-        }
-        if (inside) {
-          const double v = interpolate(t);
-          if (std::abs(v) > margin_) {
-            out[x] = float(v);
-            continue;
-          }
-        }
-      }
       if (fast) {
-        for (int d = 0; d < D; ++d) t[d] = raw[d] * a_[size_t(d)] + b_[size_t(d)];
-        out[x] = exactFloat(t);
+        for (int d = 0; d < D; ++d) z[d] = raw[d] * a_[size_t(d)] + b_[size_t(d)];
+        out[x] = exactFloat(z);
       } else {
         out[x] = float(exact(raw));
       }
-      ++exact_count;
     }
   }
-  return exact_count;
+  return size_t(size.area());
 }
 
 DenseResult DenseClassifier::classify(const cv::Mat& bgr8, cv::Mat& mask, cv::Mat* decision) {

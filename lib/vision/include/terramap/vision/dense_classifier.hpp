@@ -75,12 +75,16 @@ class DenseClassifier {
   double p99TableError() const { return p99_error_; }
   double buildMs() const { return build_ms_; }
 
+ public:
+  static constexpr size_t kLut = 4096;  ///< cell-lookup bins per dimension
+
  private:
-  static constexpr size_t kLut = 4096;
+  struct TableView;
+  TableView tableView() const;
   double interpolate(const float* z) const;  // z: standardised features, inside the grid
   double exact(const float* raw) const;
   float exactFloat(const float* z) const;  // z standardised; float, vectorised exp
-  template <int D>
+  template <int N>
   size_t predictTable(const std::vector<cv::Mat>& maps, cv::Mat& decision) const;
 
   VisualModel model_;
