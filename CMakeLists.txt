@@ -6,6 +6,7 @@ option(TERRAMAP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TERRAMAP_BUILD_APPS "Build the terramap executable" ON)
 option(TERRAMAP_BUILD_BENCH "Build Google Benchmark kernels" ON)
 option(TERRAMAP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(TERRAMAP_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; ASan + UBSan on the whole build)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -41,16 +42,17 @@ endif()
 
 find_package(Eigen3 REQUIRED NO_MODULE)
 # Only the PCL components we use: keeps configure and link lean.
-find_package(PCL 1.13 REQUIRED COMPONENTS common io filters)
+set(TERRAMAP_PCL_COMPONENTS common io filters)
+find_package(PCL 1.13 REQUIRED COMPONENTS ${TERRAMAP_PCL_COMPONENTS})
 find_package(CGAL REQUIRED)
-find_path(LIBSVM_INCLUDE_DIR svm.h PATH_SUFFIXES libsvm REQUIRED)
-find_library(LIBSVM_LIBRARY NAMES svm REQUIRED)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+find_package(libsvm REQUIRED)  # cmake/Findlibsvm.cmake: libsvm::libsvm, LIBSVM_INCLUDE_DIR
 
-# PCL's exported definitions and include dirs, applied per target (never globally).
+# PCL through its own imported targets (pcl_common, ...: they carry PCL's include dirs and
+# definitions), applied per target (never globally); exported as terramap::pcl.
 add_library(terramap_pcl INTERFACE)
-target_include_directories(terramap_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
-target_link_libraries(terramap_pcl INTERFACE ${PCL_LIBRARIES})
-target_compile_definitions(terramap_pcl INTERFACE ${PCL_DEFINITIONS})
+list(TRANSFORM TERRAMAP_PCL_COMPONENTS PREPEND pcl_ OUTPUT_VARIABLE TERRAMAP_PCL_TARGETS)
+target_link_libraries(terramap_pcl INTERFACE ${TERRAMAP_PCL_TARGETS})
 
 add_subdirectory(lib)
 add_subdirectory(filters)
@@ -65,3 +67,9 @@ endif()
 if(TERRAMAP_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+# Last: tests/fuzz instruments every target defined above (see scripts/fuzz).
+if(TERRAMAP_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
+# Install rules, the CMake package find_package(terramap) and the Debian package (CPack).
+include(cmake/terramapInstall.cmake)

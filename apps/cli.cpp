@@ -2,10 +2,12 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 
 #include "terramap/core/error.hpp"
+#include "terramap/core/parse.hpp"
 
 #ifndef TERRAMAP_DEFAULT_DATA_DIR
 #define TERRAMAP_DEFAULT_DATA_DIR "data"
@@ -46,6 +48,7 @@ bool Args::parse(int argc, char** argv) {
       auto it = opts_.find(name);
       if (it == opts_.end()) throw UsageError("unknown flag --" + name + " (see terramap " + command_ + " --help)");
       if (name == "help") {
+        if (inline_value) throw UsageError("--help takes no value");
         std::cout << help();
         return false;
       }
@@ -96,18 +99,16 @@ std::vector<std::string> Args::all(const std::string& name) const {
 
 double Args::num(const std::string& name) const {
   const std::string s = str(name);
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || *end != '\0' || !std::isfinite(v))
-    throw UsageError("--" + name + " must be a number, got '" + s + "'");
+  double v = 0;
+  if (!parseDouble(s, v))
+    throw UsageError("--" + name + " must be a decimal number, got '" + s + "'");
   return v;
 }
 
 int Args::integer(const std::string& name) const {
   const std::string s = str(name);
-  char* end = nullptr;
-  const long v = std::strtol(s.c_str(), &end, 10);
-  if (s.empty() || *end != '\0' || v < -2147483647L || v > 2147483647L)
+  int64_t v = 0;
+  if (!parseInt64(s, v, -2147483647LL, 2147483647LL))
     throw UsageError("--" + name + " must be an integer, got '" + s + "'");
   return int(v);
 }
@@ -130,28 +131,47 @@ std::string Args::help() const {
   return o.str();
 }
 
+std::vector<std::string> splitCommas(const std::string& s) {
+  std::vector<std::string> items;
+  size_t start = 0;
+  while (true) {
+    const size_t c = s.find(',', start);
+    items.push_back(s.substr(start, c == std::string::npos ? std::string::npos : c - start));
+    if (c == std::string::npos) break;
+    start = c + 1;
+  }
+  return items;  // "a,b," -> {a, b, ""}: empty items are the caller's error
+}
+
 std::vector<uint32_t> parseUintList(const std::string& flag, const std::string& s) {
   std::vector<uint32_t> v;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const unsigned long x = std::strtoul(item.c_str(), &end, 10);
-    if (item.empty() || *end != '\0' || item[0] == '-' || x > 0xFFFFFFFFul)
+  if (s.empty()) throw UsageError("--" + flag + " needs at least one id, got ''");
+  for (const std::string& item : splitCommas(s)) {
+    uint64_t x = 0;
+    if (!parseUint64(item, x, 0xFFFFFFFFull) || item[0] == '+')
       throw UsageError("--" + flag + " takes comma-separated non-negative integers, got '" + s + "'");
     v.push_back(uint32_t(x));
   }
   return v;
 }
 
+std::vector<double> parseDoubleList(const std::string& flag, const std::string& s) {
+  std::vector<double> v;
+  if (s.empty()) throw UsageError("--" + flag + " needs at least one number, got ''");
+  for (const std::string& item : splitCommas(s)) {
+    double x = 0;
+    if (!parseDouble(item, x))
+      throw UsageError("--" + flag + " takes comma-separated decimal numbers, got '" + s + "'");
+    v.push_back(x);
+  }
+  return v;
+}
+
 std::vector<double> parseDoubles(const std::string& flag, const std::string& s, size_t count) {
   std::vector<double> v;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    const double x = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(x))
+  for (const std::string& item : splitCommas(s)) {
+    double x = 0;
+    if (!parseDouble(item, x))
       throw UsageError("--" + flag + " takes " + std::to_string(count) + " comma-separated numbers, got '" + s + "'");
     v.push_back(x);
   }
@@ -160,8 +180,23 @@ std::vector<double> parseDoubles(const std::string& flag, const std::string& s, 
   return v;
 }
 
+#ifndef TERRAMAP_EXE_TO_DATA_DIR
+#define TERRAMAP_EXE_TO_DATA_DIR "../share/terramap"
+#endif
+
 std::string dataDir() {
-  if (const char* e = std::getenv("TERRAMAP_DATA")) return e;
+  // 1. $TERRAMAP_DATA (set and not empty), whether or not it exists (resolveModelPath() says so).
+  if (const char* e = std::getenv("TERRAMAP_DATA"); e && *e) return e;
+  // 2. Installed: <prefix>/bin/terramap -> <prefix>/share/terramap, found from the executable's
+  //    own location, so a moved or packaged install needs no source checkout.
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec && !exe.empty()) {
+    const fs::path installed = (exe.parent_path() / TERRAMAP_EXE_TO_DATA_DIR).lexically_normal();
+    if (fs::is_directory(installed, ec)) return installed.string();
+  }
+  // 3. A build-tree binary: the source tree's data/ (compiled in).
   return TERRAMAP_DEFAULT_DATA_DIR;
 }
 

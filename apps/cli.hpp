@@ -37,6 +37,18 @@ class Args {
   const std::vector<std::string>& positionals() const { return pos_values_; }
   std::string help() const;
 
+  // Introspection (the pipeline runner checks stage keys against a command's flags).
+  bool knows(const std::string& name) const { return opts_.count(name) > 0; }
+  bool isFlag(const std::string& name) const { auto it = opts_.find(name); return it != opts_.end() && it->second.is_flag; }
+  bool isRepeatable(const std::string& name) const { auto it = opts_.find(name); return it != opts_.end() && it->second.repeat; }
+  const std::vector<std::string>& names() const { return order_; }
+  std::vector<std::string> positionalNames() const {
+    std::vector<std::string> v;
+    for (const auto& p : pos_) v.push_back(p.first);
+    return v;
+  }
+  const std::string& command() const { return command_; }
+
  private:
   struct Opt {
     std::string metavar, help, def;
@@ -52,6 +64,10 @@ class Args {
 
 /// "1,3,10" -> {1,3,10}; throws UsageError naming the flag.
 std::vector<uint32_t> parseUintList(const std::string& flag, const std::string& s);
+/// "a,b,c" -> items, empty items kept ("a,," -> a, "", "").
+std::vector<std::string> splitCommas(const std::string& s);
+/// "0.1,0.2" -> doubles (at least one; strict decimal numbers, no empty items).
+std::vector<double> parseDoubleList(const std::string& flag, const std::string& s);
 /// "x,y,z" -> three doubles.
 std::vector<double> parseDoubles(const std::string& flag, const std::string& s, size_t count);
 

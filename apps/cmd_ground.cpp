@@ -2,6 +2,10 @@
 #include <cstdio>
 #include <iostream>
 
+#include <filesystem>
+
+#include "batch.hpp"
+#include "batch_args.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "terramap/core/error.hpp"
@@ -12,7 +16,7 @@
 
 namespace terramap::app {
 
-int cmdGround(int argc, char** argv) {
+cli::Args groundArgs() {
   cli::Args a("ground", "INPUT --output OUT [options]",
               "Labels every point of a LIDAR scan (KITTI .bin, .pcd, .ply): column minima, features\n"
               "f1..f8, linear SVM ground seeds, Delaunay TIN, then each point by its height above the\n"
@@ -21,39 +25,98 @@ int cmdGround(int argc, char** argv) {
               "(0,0,0) no-return, or outside the TIN hull by more than --hull-max-dist).\n"
               "Every pipeline setting below overrides the model's stored value.\n"
               "Writes OUT.params.yaml with the effective parameters.");
-  a.positional("INPUT", "scan file (.bin, .pcd, .ply)");
-  a.option("output", "OUT", "output labels (.label, .pcd or .ply)");
+  a.positional("INPUT", "scan file (.bin, .pcd, .ply), or a folder of them (batch: OUT and MESH must then hold {stem})");
+  a.option("output", "OUT", "output labels (.label, .pcd or .ply); in batch mode a name with {stem}, e.g. out/{stem}.label");
   a.option("model", "NAME|FILE", "ground model: shipped name (vehicle, airborne) or a model file", "vehicle");
   a.option("tin", "MESH.ply", "also write the TIN of the ground seeds as a PLY mesh");
   addGroundOverrideOptions(a);
+  addBatchOptions(a);
+  return a;
+}
+
+namespace {
+
+/// `terramap ground FOLDER --output 'OUT/{stem}.label' [--jobs N] [--shard K/N]`: every scan of
+/// the folder, each in a worker process through the single-scan path.
+int groundBatch(const cli::Args& a, const std::string& folder) {
+  const std::string out = a.str("output");
+  if (out.find("{stem}") == std::string::npos)
+    throw cli::UsageError("INPUT is a folder: --output must hold {stem}, e.g. 'out/{stem}.label', got '" + out + "'");
+  if (a.has("tin") && a.str("tin").find("{stem}") == std::string::npos)
+    throw cli::UsageError("INPUT is a folder: --tin must hold {stem}, got '" + a.str("tin") + "'");
+  BatchOptions bo = batchOptions(a);
+  const std::string out_dir = std::filesystem::path(expandStem(out, "x")).parent_path().string();
+  const std::filesystem::path base = out_dir.empty() ? std::filesystem::path(".") : std::filesystem::path(out_dir);
+  bo.state_dir = (base / ".batch").string();
+  bo.log_dir = (base / "logs").string();
+  bo.label = "ground";
+  const std::vector<std::string> words = argsWithout(a, {"jobs", "shard", "no-resume"});
+  std::vector<BatchItem> items;
+  for (const std::string& f : filesIn(folder, {".bin", ".pcd", ".ply"})) {
+    const std::string stem = std::filesystem::path(f).stem().string();
+    std::vector<std::string> w{f};
+    for (const std::string& x : words) w.push_back(expandStem(x, stem));
+    std::string fp = "ground";
+    for (const auto& x : w) fp += '\0' + x;
+    items.push_back({stem, fingerprintOf(fp), [w] { return runWords(cmdGround, w); }});
+  }
+  const BatchSummary s = runBatch(items, bo);
+  std::printf("ground: batch of %zu scans in %s: %zu run (%zu ok, %zu failed), %zu already done, shard %d/%d; %.0f ms\n",
+              s.selected, folder.c_str(), s.ok + s.failed, s.ok, s.failed, s.skipped, bo.shard_k, bo.shard_n, s.ms);
+  for (const std::string& f : s.failures) std::fprintf(stderr, "terramap ground: %s\n", f.c_str());
+  return s.failed ? 1 : 0;
+}
+
+}  // namespace
+
+int cmdGround(int argc, char** argv) {
+  cli::Args a = groundArgs();
   if (!a.parse(argc, argv)) return 0;
   if (!a.has("output")) throw cli::UsageError("--output is required");
   const std::string in = a.positionals()[0], out = a.str("output");
+  std::error_code dir_ec;
+  if (std::filesystem::is_directory(in, dir_ec)) return groundBatch(a, in);
+  for (const char* b : {"jobs", "shard", "no-resume"})
+    if (a.has(b)) throw cli::UsageError(std::string("--") + b + " needs a folder as INPUT (batch mode)");
   const std::string ext = lowerExt(out);
   if (ext != ".label" && ext != ".pcd" && ext != ".ply")
     throw cli::UsageError("--output must end in .label, .pcd or .ply, got '" + out + "'");
 
   Timer t;
-  GroundModel model = loadGroundModel(a.str("model"));
+  const std::string model_path = resolveModelPath(a.str("model"));
+  GroundModel model = loadGroundModel(model_path);
   applyGroundOverrides(a, model.params);
+  // Every output is staged before anything is read: names are checked up front, and the outputs
+  // change together or not at all.
+  io::OutputSet outs;
+  outs.protect(in);
+  outs.protect(model_path);
+  outs.stage(out);
+  if (a.has("tin")) outs.stage(a.str("tin"));
+  outs.stage(paramsYamlPath(out));
   const double model_ms = t.lap();
   const Scan scan = io::readScan(in);
   const double read_ms = t.lap();
   Tin tin;
-  GroundResult r = runGround(scan, model, a.has("tin") ? &tin : nullptr);
+  GroundResult r = blameFile(in, [&] { return runGround(scan, model, a.has("tin") ? &tin : nullptr); });
   if (r.status != Status::kOk) throw FileError(in, r.message);
   t.lap();
-  if (ext == ".label") io::writeLabelFile(out, r.labels);
-  else io::writeLabeledCloud(out, scan, r.labels);
-  if (a.has("tin")) io::writeMeshPly(a.str("tin"), tin.vertices(), tin.triangles(), scan.origin);
+  outs.write(out, [&](const std::string& f) {
+    if (ext == ".label") io::writeLabelFile(f, r.labels);
+    else io::writeLabeledCloud(f, scan, r.labels);
+  });
+  if (a.has("tin"))
+    outs.write(a.str("tin"), [&](const std::string& f) { io::writeMeshPly(f, tin.vertices(), tin.triangles(), scan.origin); });
   cli::ParamsYaml y;
   y.add("command", "ground");
   y.add("input", in);
   y.add("output", out);
-  y.add("model", resolveModelPath(a.str("model")));
+  if (a.has("tin")) y.add("tin", a.str("tin"));
+  y.add("model", model_path);
   y.add("model_name", model.name);
   describeGroundParams(model.params, y);
-  writeParamsYaml(out, y);
+  outs.write(paramsYamlPath(out), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
+  outs.commit();
   const double write_ms = t.lap();
   std::printf(
       "ground: %zu points (%zu not classified, %zu outside the TIN hull), %zu columns, %zu seeds -> %zu ground, %zu non-ground; "

@@ -10,7 +10,7 @@
 
 namespace terramap::app {
 
-int cmdGroundEval(int argc, char** argv) {
+cli::Args groundEvalArgs() {
   cli::Args a("ground-eval", "--pred P --truth T [--scan S] [options]",
               "Scores predicted ground labels (a .label file, or a .pcd/.ply with a label field, as\n"
               "written by 'terramap ground'; 1 = ground, anything else = not ground) against truth:\n"
@@ -22,8 +22,16 @@ int cmdGroundEval(int argc, char** argv) {
   a.option("scan", "S", "the scan (needed for field:NAME, ISPRS truth and the column analysis)");
   a.option("column-size", "M", "column edge for the column analysis (m)", "0.5");
   addTruthOptions(a, "0");
+  return a;
+}
+
+int cmdGroundEval(int argc, char** argv) {
+  cli::Args a = groundEvalArgs();
   if (!a.parse(argc, argv)) return 0;
   if (!a.has("pred") || !a.has("truth")) throw cli::UsageError("--pred and --truth are required");
+  ColumnGridParams cp;
+  cp.cell_size = a.num("column-size");
+  try { cp.validate(); } catch (const Error& e) { throw cli::UsageError(e.what()); }
   const std::string pred_path = a.str("pred"), truth_spec = a.str("truth");
   const std::string pext = lowerExt(pred_path);
   std::vector<uint32_t> pred = pext == ".label" ? io::readLabelFile(pred_path) : io::readScanField(pred_path, "label");
@@ -38,6 +46,8 @@ int cmdGroundEval(int argc, char** argv) {
   }
   const std::vector<uint32_t> truth = loadTruth(a, truth_spec, have_scan ? a.str("scan") : "", pred.size());
   const BinaryMetrics m = binaryMetrics(pred, truth);
+  if (m.total() == 0)
+    throw FileError(truth_spec, "no point is left to evaluate (every point is ignored)");
   size_t unclassified = 0;
   for (size_t k = 0; k < pred.size(); ++k) unclassified += (pred[k] == kUnclassified && truth[k] <= 1);
   std::printf("points %zu, evaluated %zu, ignored %zu, predicted not classified among evaluated %zu\n",
@@ -46,9 +56,6 @@ int cmdGroundEval(int argc, char** argv) {
   std::printf("precision %.4f  recall %.4f  F1 %.4f  accuracy %.4f\n", m.precision(), m.recall(), m.f1(), m.accuracy());
   std::printf("Type I %.2f %%  Type II %.2f %%  total error %.2f %%\n", 100 * m.typeI(), 100 * m.typeII(), 100 * m.totalError());
   if (have_scan) {
-    ColumnGridParams cp;
-    cp.cell_size = a.num("column-size");
-    try { cp.validate(); } catch (const Error& e) { throw cli::UsageError(e.what()); }
     const ColumnAnalysis c = analyzeColumns(scan, truth, cp);
     std::printf("column analysis (Zhou et al. Table I), %.2f m columns:\n", cp.cell_size);
     std::printf("  points %zu  columns %zu  only-ground %zu  only-non-ground %zu  both/ground-selected %zu  "

@@ -15,7 +15,7 @@
 
 namespace terramap::app {
 
-int cmdGroundTrain(int argc, char** argv) {
+cli::Args groundTrainArgs() {
   cli::Args a("ground-train", "--scan S --labels L [--scan S --labels L ...] --output MODEL [options]",
               "Trains a ground model: the column minima of every scan, their features f1..f8 and their\n"
               "truth train a linear SVM (Zhou et al. 2012 sec. 5.4: C = 100). The model file stores the\n"
@@ -28,9 +28,6 @@ int cmdGroundTrain(int argc, char** argv) {
   a.option("output", "MODEL", "model file to write");
   a.option("name", "NAME", "model name stored in the file", "custom");
   a.option("features", "LIST", "features to use", "f1,f2,f3,f4,f5,f6,f7,f8");
-  a.option("column-size", "M", "column edge (m)", "0.5");
-  a.option("voxel-size", "M", "voxel edge for f7/f8 (m)", "0.5");
-  a.option("pyramid-levels", "N", "f7 pyramid depth (voxels)", "4");
   a.option("ray-model", "origin|vertical", "f8 rays from the sensor origin, or vertical (airborne)", "origin");
   a.option("C", "C", "SVM cost", "100");
   a.option("folds", "K", "k-fold cross-validation on the training columns (0 = skip)", "5");
@@ -38,6 +35,11 @@ int cmdGroundTrain(int argc, char** argv) {
   a.option("seed", "N", "random seed for sampling", "1");
   addGroundOverrideOptions(a);  // pipeline settings stored in the model (defaults: GroundParams)
   a.option("tune-height", "LIST", "choose ground-above from these values (m) by the mean F1 of the whole pipeline on the training scans");
+  return a;
+}
+
+int cmdGroundTrain(int argc, char** argv) {
+  cli::Args a = groundTrainArgs();
   if (!a.parse(argc, argv)) return 0;
   const auto scans = a.all("scan"), labels = a.all("labels");
   if (scans.empty()) throw cli::UsageError("at least one --scan is needed");
@@ -49,25 +51,37 @@ int cmdGroundTrain(int argc, char** argv) {
   GroundModel model;
   model.name = a.str("name");
   GroundParams& P = model.params;
-  P.grid.cell_size = a.num("column-size");
-  P.features.voxel_size = a.num("voxel-size");
-  P.features.pyramid_levels = a.integer("pyramid-levels");
   const std::string rm = a.str("ray-model");
   if (rm != "origin" && rm != "vertical") throw cli::UsageError("--ray-model must be origin or vertical");
   P.features.ray_model = rm == "origin" ? GroundFeatureParams::RayModel::kOrigin : GroundFeatureParams::RayModel::kVertical;
   {
-    std::vector<std::string> names;
-    std::stringstream ss(a.str("features"));
-    std::string n;
-    while (std::getline(ss, n, ',')) names.push_back(n);
+    const std::vector<std::string> names = cli::splitCommas(a.str("features"));
+    for (const auto& n : names)
+      if (n.empty()) throw cli::UsageError("--features has an empty item: '" + a.str("features") + "'");
     try { P.features.setEnabled(names); } catch (const Error& e) { throw cli::UsageError(e.what()); }
   }
   applyGroundOverrides(a, P);
   SvmParams sp;
   sp.C = a.num("C");
+  try { sp.validate(); } catch (const Error& e) { throw cli::UsageError(e.what()); }
+  if (!(sp.C > 0)) throw cli::UsageError("--C must be > 0, got " + a.str("C"));
   const int folds = a.integer("folds");
+  if (folds != 0 && folds < 2) throw cli::UsageError("--folds must be 0 (skip) or >= 2, got " + a.str("folds"));
   const int max_samples = a.integer("max-samples");
   if (max_samples < 10) throw cli::UsageError("--max-samples must be >= 10");
+  if (a.integer("seed") < 0) throw cli::UsageError("--seed must be >= 0");
+  std::vector<double> tune;
+  if (a.has("tune-height")) tune = cli::parseDoubleList("tune-height", a.str("tune-height"));
+  for (double v : tune) {
+    GroundParams q = P;
+    q.ground_above = v;
+    try { q.validate(); } catch (const Error& e) { throw cli::UsageError("--tune-height " + a.str("tune-height") + ": " + e.what()); }
+  }
+  io::OutputSet outs;
+  for (const auto& s : scans) outs.protect(s);
+  for (const auto& l : labels) if (l.rfind("field:", 0) != 0) outs.protect(l);
+  outs.stage(out);
+  outs.stage(paramsYamlPath(out));
 
   Timer timer;
   std::vector<Scan> loaded;
@@ -77,7 +91,7 @@ int cmdGroundTrain(int argc, char** argv) {
     loaded.push_back(io::readScan(scans[k]));
     truths.push_back(loadTruth(a, labels[k], scans[k], loaded.back().size()));
     const size_t before = S.y.size();
-    appendGroundSamples(loaded.back(), truths.back(), P, S);
+    blameFile(scans[k], [&] { appendGroundSamples(loaded.back(), truths.back(), P, S); });
     std::printf("  %s: %zu points, %zu labelled column minima\n", scans[k].c_str(), loaded.back().size(), S.y.size() - before);
   }
   if (S.y.empty()) throw Error("no labelled column minimum in the training scans");
@@ -103,25 +117,26 @@ int cmdGroundTrain(int argc, char** argv) {
   for (const auto& s : scans) on += (on.empty() ? "" : " ") + s;
   model.trained_on = on;
 
-  if (a.has("tune-height")) {
-    std::vector<double> cands;
-    std::stringstream ss(a.str("tune-height"));
-    std::string c;
-    while (std::getline(ss, c, ',')) cands.push_back(cli::parseDoubles("tune-height", c, 1)[0]);
+  if (!tune.empty()) {
     double best = -1, best_v = P.ground_above;
-    for (double v : cands) {
+    for (double v : tune) {
       GroundModel m = model;
       m.params.ground_above = v;
       try { m.params.validate(); } catch (const Error& e) { throw cli::UsageError(e.what()); }
       double f1 = 0;
-      for (size_t k = 0; k < loaded.size(); ++k) f1 += binaryMetrics(runGround(loaded[k], m).labels, truths[k]).f1();
+      for (size_t k = 0; k < loaded.size(); ++k) {
+        throwIfInterrupted();
+        const GroundResult g = blameFile(scans[k], [&] { return runGround(loaded[k], m); });
+        if (g.status != Status::kOk) throw FileError(scans[k], g.message);
+        f1 += binaryMetrics(g.labels, truths[k]).f1();
+      }
       f1 /= double(loaded.size());
       std::printf("  ground-above %.3f m: mean training F1 %.4f\n", v, f1);
       if (f1 > best) { best = f1; best_v = v; }
     }
     P.ground_above = best_v;
   }
-  io::writeTextFile(out, model.serialize());
+  outs.write(out, [&](const std::string& f) { io::writeTextFile(f, model.serialize()); });
   cli::ParamsYaml y;
   y.add("command", "ground-train");
   y.add("output", out);
@@ -131,7 +146,8 @@ int cmdGroundTrain(int argc, char** argv) {
   y.add("folds", folds);
   y.add("max_samples", max_samples);
   describeGroundParams(P, y);
-  writeParamsYaml(out, y);
+  outs.write(paramsYamlPath(out), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
+  outs.commit();
   std::printf("ground-train: %zu samples (%zu ground, %zu non-ground), %zu support vectors, training accuracy %.4f, "
               "%d-fold CV accuracy %s, ground_above %.3f m; %.1f ms (svm %.1f ms) -> %s\n",
               tr.samples, tr.positives, tr.negatives, tr.support_vectors, tr.train_accuracy, folds,

@@ -121,7 +121,7 @@ cli::ParamsYaml paramsYaml(const cli::Args& a, const SelfSupResult& r) {
 
 }  // namespace
 
-int cmdSelfSup(int argc, char** argv) {
+cli::Args selfSupArgs() {
   cli::Args a("selfsup", "--scan S --image I --calib C --output-dir D [options]",
               "Self-supervised visual ground classification (Zhou et al. 2012 sec. 6): ground estimation\n"
               "on the scan, eq. (16) labels from the TIN projected into the image (training pixels),\n"
@@ -145,6 +145,11 @@ int cmdSelfSup(int argc, char** argv) {
   a.flag("exact", "classify every pixel exactly (slow) instead of through the interpolation table");
   a.flag("no-refine", "write the classifier's plain mask (no largest-region / hole-filling refinement)");
   a.option("horizon-margin", "F", "refinement: no ground above the ground plane's horizon by more than F x image height (negative = off)", "0.03");
+  return a;
+}
+
+int cmdSelfSup(int argc, char** argv) {
+  cli::Args a = selfSupArgs();
   if (!a.parse(argc, argv)) return 0;
   for (const char* f : {"scan", "image", "calib", "output-dir"})
     if (!a.has(f)) throw cli::UsageError(std::string("--") + f + " is required");
@@ -164,33 +169,39 @@ int cmdSelfSup(int argc, char** argv) {
     throw cli::UsageError(e.what());
   }
   const std::string dir = a.str("output-dir");
-  if (std::filesystem::exists(dir) && !std::filesystem::is_directory(dir))
-    throw FileError(dir, "exists and is not a folder");
+  if (dir.empty()) throw cli::UsageError("--output-dir is empty");
+  const std::string model_path = resolveModelPath(a.str("model"));
+  // Every output is staged up front (names checked, inputs protected); they appear together, and
+  // a failed run leaves the folder as it was (a folder it created is removed again).
+  io::OutputSet outs;
+  for (const char* f : {"scan", "image", "calib"}) outs.protect(a.str(f));
+  outs.protect(model_path);
+  const std::filesystem::path d(dir);
+  const char* names[] = {"mask.png", "mask_raw.png", "training.png", "training.csv", "visual.model", "summary.json", "params.yaml"};
+  for (const char* n : names) outs.stage((d / n).string());
+  auto target = [&](const char* n) { return (d / n).string(); };
 
   Timer t;
-  const GroundModel gm = loadGroundModel(a.str("model"));
+  const GroundModel gm = loadGroundModel(model_path);
   const cv::Mat img = io::readColorImage(a.str("image"));
   const CameraModel cam = loadCamera(a.str("calib"), img, a.str("image"));
   const Scan scan = io::readScan(a.str("scan"));
   if (scan.empty()) throw FileError(a.str("scan"), "scan has no points");
   const double read_ms = t.lap();
-  SelfSupResult r = runSelfSupervised(scan, gm, cam, img, p);
+  SelfSupResult r = blameFile(a.str("scan"), [&] { return runSelfSupervised(scan, gm, cam, img, p); });
   if (r.status != Status::kOk) throw FileError(a.str("scan"), r.message);
   const double run_ms = t.lap();
 
-  std::filesystem::create_directories(dir);
-  const std::filesystem::path d(dir);
   const int radius = std::max(1, img.cols / 640);
-  writeAll({
-      {(d / "mask.png").string(), [&](const std::string& f) { io::writeImage(f, r.mask); }},
-      {(d / "mask_raw.png").string(), [&](const std::string& f) { io::writeImage(f, r.mask_raw); }},
-      {(d / "training.png").string(),
-       [&](const std::string& f) { io::writeImage(f, drawTrainingOverlay(img, r.training.pixels, radius)); }},
-      {(d / "training.csv").string(), [&](const std::string& f) { io::writeTextFile(f, trainingCsv(r.training.pixels)); }},
-      {(d / "visual.model").string(), [&](const std::string& f) { io::writeTextFile(f, r.model.serialize()); }},
-      {(d / "summary.json").string(), [&](const std::string& f) { io::writeTextFile(f, summaryJson(a, img, r)); }},
-      {(d / "params.yaml").string(), [&](const std::string& f) { io::writeTextFile(f, paramsYaml(a, r).text()); }},
-  });
+  outs.write(target("mask.png"), [&](const std::string& f) { io::writeImage(f, r.mask); });
+  outs.write(target("mask_raw.png"), [&](const std::string& f) { io::writeImage(f, r.mask_raw); });
+  outs.write(target("training.png"),
+             [&](const std::string& f) { io::writeImage(f, drawTrainingOverlay(img, r.training.pixels, radius)); });
+  outs.write(target("training.csv"), [&](const std::string& f) { io::writeTextFile(f, trainingCsv(r.training.pixels)); });
+  outs.write(target("visual.model"), [&](const std::string& f) { io::writeTextFile(f, r.model.serialize()); });
+  outs.write(target("summary.json"), [&](const std::string& f) { io::writeTextFile(f, summaryJson(a, img, r)); });
+  outs.write(target("params.yaml"), [&](const std::string& f) { io::writeTextFile(f, paramsYaml(a, r).text()); });
+  outs.commit();
   std::string sel;
   for (int f : r.model.selected) sel += (sel.empty() ? "" : ",") + visualFeatureNames()[size_t(f)];
   std::printf(

@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "terramap/core/error.hpp"
+#include "terramap/core/interrupt.hpp"
 #include "terramap/core/timer.hpp"
 #include "terramap/io/calibration.hpp"
 #include "terramap/io/image.hpp"
@@ -43,22 +44,14 @@ std::string poseLine(const Eigen::Isometry3d& T) {
   return o.str();
 }
 
-/// Runs `write` on a temporary folder beside `dir`, then renames it onto `dir` (replacing it):
-/// no partial output is left behind on failure.
+/// Fills a temporary folder beside `dir`, then puts it in place of `dir` (io::OutputSet): no
+/// partial output is left behind on failure or on SIGINT / SIGTERM, and an old `dir` stays as it
+/// was until the new one is complete.
 void writeFolder(const std::string& dir, const std::function<void(const fs::path&)>& write) {
-  const fs::path out(dir);
-  const fs::path tmp = out.string() + ".tmp." + std::to_string(::getpid());
-  fs::remove_all(tmp);
-  try {
-    fs::create_directories(tmp);
-    write(tmp);
-    if (fs::exists(out)) fs::remove_all(out);
-    fs::rename(tmp, out);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(tmp, ec);
-    throw;
-  }
+  io::OutputSet outs;
+  const fs::path tmp = outs.stageFolder(dir);
+  write(tmp);
+  outs.commit();
 }
 
 int simulateRgbd(const cli::Args& a, int frames, const std::string& dir) {
@@ -72,6 +65,7 @@ int simulateRgbd(const cli::Args& a, int frames, const std::string& dir) {
     std::string depth = "# depth maps\n# file: 'terramap simulate rgbd'\n# timestamp filename\n";
     std::vector<io::StampedPose> poses;
     for (int k = 0; k < frames; ++k) {
+      throwIfInterrupted();
       const sim::RgbdFrame f = simulator.frame(k);
       char stamp[32];
       std::snprintf(stamp, sizeof stamp, "%.6f", f.stamp);
@@ -112,6 +106,7 @@ int simulateStreet(const cli::Args& a, int frames, const std::string& dir) {
     std::string list = "# frame id class x y width height visible_pixels (box of the object's 3D bounding box; "
                        "class person or vehicle)\n";
     for (int k = 0; k < frames; ++k) {
+      throwIfInterrupted();
       const sim::StreetFrame f = simulator.frame(k);
       io::writeImage((tmp / "frames" / (frameName(k) + ".png")).string(), f.image);
       for (const sim::StreetObject& o : f.objects) {
@@ -156,6 +151,7 @@ int simulateForest(const cli::Args& a, int frames, const std::string& dir) {
     io::writeCalibrationYaml((tmp / "calib.yaml").string(), simulator.camera());
     std::string poses;
     for (int k = 0; k < frames; ++k) {
+      throwIfInterrupted();
       const sim::ForestFrame f = simulator.frame(k);
       const std::string n = frameName(k);
       io::writeBin((tmp / "velodyne" / (n + ".bin")).string(), f.scan);
@@ -186,7 +182,7 @@ int simulateForest(const cli::Args& a, int frames, const std::string& dir) {
 
 }  // namespace
 
-int cmdSimulate(int argc, char** argv) {
+cli::Args simulateArgs() {
   cli::Args a("simulate", "forest|street|rgbd --frames N --seed S --output-dir D [options]",
               "Writes a synthetic recording with exact ground truth in the layout of the real sets.\n"
               "forest: a robot traverse through procedural forest (slopes up to 15 degrees, trees, bushes,\n"
@@ -209,19 +205,30 @@ int cmdSimulate(int argc, char** argv) {
   a.option("output-dir", "D", "output folder");
   a.option("lidar", "spinning|tilting", "64-beam spinning scanner, or the paper's tilting 2D scanner (eq. 1)", "spinning");
   a.flag("force", "replace an existing non-empty output folder");
+  return a;
+}
+
+int cmdSimulate(int argc, char** argv) {
+  cli::Args a = simulateArgs();
   if (!a.parse(argc, argv)) return 0;
   if (a.positionals().size() != 1) throw cli::UsageError("give one scene: forest");
   const std::string scene = a.positionals()[0];
   if (!a.has("frames")) throw cli::UsageError("--frames is required");
   if (!a.has("output-dir")) throw cli::UsageError("--output-dir is required");
   const int frames = a.integer("frames");
-  if (frames < 1) throw cli::UsageError("--frames must be >= 1, got " + std::to_string(frames));
+  constexpr int kMaxFrames = 100000;
+  if (frames < 1 || frames > kMaxFrames)
+    throw cli::UsageError("--frames must be in 1.." + std::to_string(kMaxFrames) + ", got " + std::to_string(frames));
   if (a.integer("seed") < 0) throw cli::UsageError("--seed must be >= 0");
-  const std::string dir = a.str("output-dir");
-  if (fs::exists(dir)) {
-    if (!fs::is_directory(dir)) throw FileError(dir, "exists and is not a folder");
-    if (!fs::is_empty(dir) && !a.has("force"))
-      throw FileError(dir, "exists and is not empty (use --force to replace it)");
+  const std::string dir_arg = a.str("output-dir");
+  if (dir_arg.empty()) throw cli::UsageError("--output-dir is empty");
+  const std::string dir = io::normalizeFolder(dir_arg);  // "out/" is "out", "." the current folder
+  std::error_code ec;
+  const fs::file_status st = fs::status(dir, ec);
+  if (fs::exists(st)) {
+    if (!fs::is_directory(st)) throw FileError(dir_arg, "exists and is not a folder");
+    if (!fs::is_empty(dir, ec) && !a.has("force"))
+      throw FileError(dir_arg, "exists and is not empty (use --force to replace it)");
   }
   if (scene == "forest") return simulateForest(a, frames, dir);
   if (scene == "rgbd") return simulateRgbd(a, frames, dir);

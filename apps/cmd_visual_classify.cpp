@@ -13,7 +13,7 @@
 
 namespace terramap::app {
 
-int cmdVisualClassify(int argc, char** argv) {
+cli::Args visualClassifyArgs() {
   cli::Args a("visual-classify", "--model M --image I --output MASK.png [options]",
               "Classifies every pixel of an image with a visual model written by 'terramap selfsup'\n"
               "(its visual.model). MASK.png: 8-bit, image size, 255 ground, 0 non-ground.\n"
@@ -28,11 +28,21 @@ int cmdVisualClassify(int argc, char** argv) {
   a.option("output", "MASK.png", "output mask");
   a.flag("exact", "evaluate the SVM exactly at every pixel (slow)");
   a.flag("no-refine", "write the plain per-pixel mask");
+  return a;
+}
+
+int cmdVisualClassify(int argc, char** argv) {
+  cli::Args a = visualClassifyArgs();
   if (!a.parse(argc, argv)) return 0;
   for (const char* f : {"model", "image", "output"})
     if (!a.has(f)) throw cli::UsageError(std::string("--") + f + " is required");
   const std::string out = a.str("output");
   if (lowerExt(out) != ".png") throw cli::UsageError("--output must end in .png, got '" + out + "'");
+  io::OutputSet outs;
+  outs.protect(a.str("model"));
+  outs.protect(a.str("image"));
+  outs.stage(out);
+  outs.stage(paramsYamlPath(out));
   Timer t;
   const VisualModel model = loadVisualModel(a.str("model"));
   const cv::Mat img = io::readColorImage(a.str("image"));
@@ -58,8 +68,9 @@ int cmdVisualClassify(int argc, char** argv) {
   y.add("cells_per_dim", dense.cellsPerDim());
   y.add("refine", a.has("no-refine") ? "false" : "true");
   if (!a.has("no-refine")) y.add("decision_smoothing", scaledDecisionSmoothing(img.cols));
-  writeAll({{out, [&](const std::string& f) { io::writeImage(f, mask); }},
-            {out + ".params.yaml", [&](const std::string& f) { io::writeTextFile(f, y.text()); }}});
+  outs.write(out, [&](const std::string& f) { io::writeImage(f, mask); });
+  outs.write(paramsYamlPath(out), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
+  outs.commit();
   std::printf("visual-classify: %dx%d, %.1f %% ground (per pixel %.1f %%), %zu exact pixels; classify %.1f ms "
               "(features %.1f, predict %.1f), refine %.1f ms, table %.0f ms, read %.0f ms\n",
               img.cols, img.rows, 100.0 * double(cv::countNonZero(mask)) / double(r.pixels),

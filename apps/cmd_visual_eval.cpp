@@ -101,7 +101,7 @@ cv::Mat drawRoc(const std::vector<std::pair<std::string, RocCurve>>& curves) {
 
 }  // namespace
 
-int cmdVisualEval(int argc, char** argv) {
+cli::Args visualEvalArgs() {
   cli::Args a("visual-eval", "--mask M --truth T [options] [--image I --training CSV --model M --roc PREFIX]",
               "Scores a ground mask (255 ground) against pixel truth: a label image with --ground-classes\n"
               "(e.g. RELLIS 1,3,10,23,31,33 with --ignore-classes 0,7), or a mask (> 127 ground).\n"
@@ -120,11 +120,25 @@ int cmdVisualEval(int argc, char** argv) {
   a.option("model", "M", "the selfsup visual.model (its selected features)");
   a.option("roc", "PREFIX", "write PREFIX.csv and PREFIX.png");
   a.option("roc-pixels", "N", "truth pixels sampled for the ROC curves", "100000");
+  return a;
+}
+
+int cmdVisualEval(int argc, char** argv) {
+  cli::Args a = visualEvalArgs();
   if (!a.parse(argc, argv)) return 0;
   if (!a.has("mask") || !a.has("truth")) throw cli::UsageError("--mask and --truth are required");
   const bool roc = a.has("roc");
   if (roc && !(a.has("image") && a.has("training") && a.has("model")))
     throw cli::UsageError("--roc needs --image, --training and --model");
+  const int n_roc = a.integer("roc-pixels");
+  if (n_roc < 100) throw cli::UsageError("--roc-pixels must be >= 100, got " + a.str("roc-pixels"));
+  io::OutputSet outs;
+  const std::string prefix = a.str("roc");
+  if (roc) {
+    if (prefix.empty()) throw cli::UsageError("--roc is empty");
+    for (const char* f : {"mask", "truth", "image", "training", "model"}) outs.protect(a.str(f));
+    for (const char* e : {".csv", ".png", ".params.yaml"}) outs.stage(prefix + e);
+  }
   const cv::Mat mask = io::readGrayImage(a.str("mask"));
   const cv::Mat truth_raw = io::readGrayImage(a.str("truth"));
   if (mask.size() != truth_raw.size())
@@ -141,6 +155,9 @@ int cmdVisualEval(int argc, char** argv) {
       else (p ? m.fp : m.tn)++;
     }
   std::printf("pixels %zu, evaluated %zu, ignored %zu\n", size_t(mask.total()), m.total(), m.ignored);
+  if (m.total() == 0)
+    throw FileError(a.str("truth"), "every pixel is ignored (--ignore-classes " + a.str("ignore-classes") +
+                                        "): nothing to evaluate");
   std::printf("TP %zu  FP %zu  TN %zu  FN %zu\n", m.tp, m.fp, m.tn, m.fn);
   std::printf("accuracy %.4f  precision %.4f  recall %.4f  F1 %.4f  IoU %.4f\n", m.accuracy(), m.precision(),
               m.recall(), m.f1(), m.iou());
@@ -152,8 +169,6 @@ int cmdVisualEval(int argc, char** argv) {
                                         ", the mask is " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows));
   const std::vector<TrainingPixel> px = readTrainingCsv(a.str("training"), img.size());
   const VisualModel sel_model = loadVisualModel(a.str("model"));
-  const int n_roc = a.integer("roc-pixels");
-  if (n_roc < 100) throw cli::UsageError("--roc-pixels must be >= 100");
 
   // Regular sample of the evaluated truth pixels.
   const size_t evaluated = m.total();
@@ -215,7 +230,6 @@ int cmdVisualEval(int argc, char** argv) {
     }
     curves.emplace_back(s.first, std::move(c));
   }
-  const std::string prefix = a.str("roc");
   cli::ParamsYaml y;
   y.add("command", "visual-eval");
   y.add("mask", a.str("mask"));
@@ -226,9 +240,10 @@ int cmdVisualEval(int argc, char** argv) {
   y.add("training", a.str("training"));
   y.add("model", a.str("model"));
   y.add("roc_pixels", double(sample.size()));
-  writeAll({{prefix + ".csv", [&](const std::string& f) { io::writeTextFile(f, csv); }},
-            {prefix + ".png", [&](const std::string& f) { io::writeImage(f, drawRoc(curves)); }},
-            {prefix + ".params.yaml", [&](const std::string& f) { io::writeTextFile(f, y.text()); }}});
+  outs.write(prefix + ".csv", [&](const std::string& f) { io::writeTextFile(f, csv); });
+  outs.write(prefix + ".png", [&](const std::string& f) { io::writeImage(f, drawRoc(curves)); });
+  outs.write(prefix + ".params.yaml", [&](const std::string& f) { io::writeTextFile(f, y.text()); });
+  outs.commit();
   return 0;
 }
 

@@ -1,4 +1,8 @@
 #pragma once
+// Every command: its run function, and its flag declarations (the key table `terramap run`
+// pipeline stages share with the command line).
+#include "cli.hpp"
+
 namespace terramap::app {
 int cmdGround(int argc, char** argv);
 int cmdGroundTrain(int argc, char** argv);
@@ -7,4 +11,16 @@ int cmdSelfSup(int argc, char** argv);
 int cmdVisualClassify(int argc, char** argv);
 int cmdVisualEval(int argc, char** argv);
 int cmdSimulate(int argc, char** argv);
+int cmdView(int argc, char** argv);
+int cmdRun(int argc, char** argv);
+int cmdReport(int argc, char** argv);
+
+cli::Args groundArgs();
+cli::Args groundEvalArgs();
+cli::Args groundTrainArgs();
+cli::Args selfSupArgs();
+cli::Args simulateArgs();
+cli::Args visualClassifyArgs();
+cli::Args visualEvalArgs();
+cli::Args runArgs();
 }  // namespace terramap::app

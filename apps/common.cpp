@@ -1,5 +1,6 @@
 #include "common.hpp"
 
+#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
@@ -47,11 +48,23 @@ std::vector<uint32_t> loadTruth(const cli::Args& a, const std::string& spec,
 
 std::string resolveModelPath(const std::string& v) {
   namespace fs = std::filesystem;
+  if (v.empty()) throw cli::UsageError("--model is empty");
   if (fs::exists(v) && fs::is_regular_file(v)) return v;
+  if (v.find('/') != std::string::npos || fs::exists(v)) io::readTextFile(v);  // names what is wrong
   const fs::path shipped = fs::path(cli::dataDir()) / "models" / (v + ".model");
   if (v.find('/') == std::string::npos && fs::exists(shipped)) return shipped.string();
+  // No such file: name the data folder when it is the thing missing (a wrong TERRAMAP_DATA, an
+  // incomplete install), so the error points at the cause rather than at the model name.
+  const std::string data = cli::dataDir();
+  std::error_code ec;
+  if (v.find('/') == std::string::npos && !fs::is_directory(data, ec)) {
+    const char* env = std::getenv("TERRAMAP_DATA");
+    throw FileError(data, std::string("no such data folder") +
+                              (env && *env ? " (TERRAMAP_DATA)" : " (the installed share/terramap)") +
+                              ", needed for the shipped model '" + v + "' (no model file of that name either)");
+  }
   throw FileError(v, "no such model file, and not a shipped model name (vehicle, airborne in " +
-                         (fs::path(cli::dataDir()) / "models").string() + ")");
+                         (fs::path(data) / "models").string() + ")");
 }
 
 GroundModel loadGroundModel(const std::string& v) {
@@ -75,11 +88,17 @@ std::string flagName(const char* key) {
 
 void addGroundOverrideOptions(cli::Args& a) {
   GroundParams p;
+  a.option("column-size", "M", "column edge (m; the model's features were computed with its own value)");
+  a.option("voxel-size", "M", "voxel edge for f7/f8 (m)");
+  a.option("pyramid-levels", "N", "f7 pyramid depth (voxels)");
   for (const auto& s : p.scalars()) a.option(flagName(s.key), "V", s.help);
   a.option("sensor-origin", "X,Y,Z", "sensor position in the scan frame for the ray-tracing feature f8");
 }
 
 void applyGroundOverrides(const cli::Args& a, GroundParams& p) {
+  if (a.has("column-size")) p.grid.cell_size = a.num("column-size");
+  if (a.has("voxel-size")) p.features.voxel_size = a.num("voxel-size");
+  if (a.has("pyramid-levels")) p.features.pyramid_levels = a.integer("pyramid-levels");
   for (auto& s : p.scalars())
     if (a.has(flagName(s.key))) *s.value = a.num(flagName(s.key));
   if (a.has("sensor-origin")) {
@@ -109,8 +128,6 @@ void describeGroundParams(const GroundParams& p, cli::ParamsYaml& y) {
   for (const auto& kv : p.scalars()) y.add(kv.first, kv.second);
 }
 
-void writeParamsYaml(const std::string& output_path, const cli::ParamsYaml& y) {
-  io::writeTextFile(output_path + ".params.yaml", y.text());
-}
+std::string paramsYamlPath(const std::string& output_path) { return output_path + ".params.yaml"; }
 
 }  // namespace terramap::app

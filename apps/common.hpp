@@ -4,6 +4,8 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "terramap/core/error.hpp"
+#include "terramap/core/interrupt.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/pipeline/ground.hpp"
 
@@ -29,8 +31,23 @@ void applyGroundOverrides(const cli::Args& a, GroundParams& p);
 /// Effective parameters as params.yaml lines.
 void describeGroundParams(const GroundParams& p, cli::ParamsYaml& y);
 
-/// `path` + ".params.yaml", written atomically.
-void writeParamsYaml(const std::string& output_path, const cli::ParamsYaml& y);
+/// `path` + ".params.yaml" (stage it in the command's io::OutputSet).
+std::string paramsYamlPath(const std::string& output_path);
+
+/// Runs f(); a terramap::Error that names no file becomes FileError(path, message), so errors
+/// of an algorithm run on a file's content name that file.
+template <class F>
+auto blameFile(const std::string& path, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const FileError&) {
+    throw;
+  } catch (const Interrupted&) {
+    throw;
+  } catch (const Error& e) {
+    throw FileError(path, e.what());
+  }
+}
 
 std::string lowerExt(const std::string& path);
 

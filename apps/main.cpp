@@ -1,12 +1,15 @@
 // terramap: one executable, one file a command.
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
+#include <new>
 #include <string>
 
 #include "cli.hpp"
 #include "commands.hpp"
 #include "terramap/core/error.hpp"
+#include "terramap/core/interrupt.hpp"
 
 namespace {
 
@@ -23,7 +26,10 @@ const Command kCommands[] = {
     {"selfsup", terramap::app::cmdSelfSup, "LIDAR labels train a camera classifier; classify every pixel"},
     {"visual-classify", terramap::app::cmdVisualClassify, "apply a visual model to an image (ground mask)"},
     {"visual-eval", terramap::app::cmdVisualEval, "score a ground mask against pixel labels; ROC curves"},
+    {"run", terramap::app::cmdRun, "run a pipeline file: stages over a set of items (batch, --jobs, --shard, resume)"},
     {"simulate", terramap::app::cmdSimulate, "write a synthetic recording with exact truth (forest, street, rgbd)"},
+    {"view", terramap::app::cmdView, "show clouds, TIN meshes, trajectories in a PCL viewer (or --screenshot a PNG)"},
+    {"report", terramap::app::cmdReport, "one self-contained HTML page (plots, tables, pictures) from a run folder's outputs"},
 };
 
 void usage(std::FILE* f) {
@@ -44,16 +50,37 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (cmd == "--version") {
-    std::printf("terramap 0.1.0\n");
+    // The data folder in use (shipped models, calibrations): $TERRAMAP_DATA, the installed
+    // share/terramap beside bin/, or the source tree's data/ (see cli::dataDir()).
+    const std::string data = terramap::cli::dataDir();
+    std::error_code ec;
+    const bool present = std::filesystem::is_directory(data, ec);
+    std::printf("terramap %s\ndata: %s%s\n", TERRAMAP_VERSION, data.c_str(), present ? "" : " (missing)");
     return 0;
   }
   for (const auto& c : kCommands) {
     if (cmd != c.name) continue;
+    // SIGINT / SIGTERM / SIGHUP: the command stops at its next checkpoint and unwinds, which
+    // removes every temporary; outputs are left as they were.
+    terramap::installInterruptHandlers();
     try {
       return c.run(argc - 2, argv + 2);
     } catch (const terramap::cli::UsageError& e) {
       std::fprintf(stderr, "terramap %s: %s\n", c.name, e.what());
       return 2;
+    } catch (const terramap::Interrupted& e) {
+      std::fprintf(stderr, "terramap %s: %s\n", c.name, e.what());
+      return 128 + e.signal();
+    } catch (const std::bad_alloc&) {
+      std::fprintf(stderr, "terramap %s: out of memory (an input declares more data than this machine can hold)\n", c.name);
+      return 1;
+    } catch (const std::filesystem::filesystem_error& e) {
+      // Library text like "filesystem error: cannot create directories: Permission denied [a/b]"
+      // becomes "a/b: cannot create directories: Permission denied".
+      std::string what = e.code().message();
+      std::fprintf(stderr, "terramap %s: %s: %s\n", c.name,
+                   e.path1().empty() ? "(file system)" : e.path1().string().c_str(), what.c_str());
+      return 1;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "terramap %s: %s\n", c.name, e.what());
       return 1;

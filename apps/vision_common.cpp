@@ -120,18 +120,4 @@ Json& Json::endArray() {
   return *this;
 }
 
-void writeAll(const std::vector<std::pair<std::string, std::function<void(const std::string&)>>>& files) {
-  std::vector<std::string> done;
-  try {
-    for (const auto& f : files) {
-      f.second(f.first);
-      done.push_back(f.first);
-    }
-  } catch (...) {
-    std::error_code ec;
-    for (const auto& p : done) std::filesystem::remove(p, ec);
-    throw;
-  }
-}
-
 }  // namespace terramap::app

@@ -1,6 +1,6 @@
 #pragma once
 // What the camera commands share: calibration lookup by file type, the visual model file,
-// a small JSON writer and all-or-nothing output sets.
+// a small JSON writer.
 #include <functional>
 #include <sstream>
 #include <string>
@@ -45,10 +45,5 @@ class Json {
   std::vector<bool> first_{true};
   bool after_key_ = false;
 };
-
-/// Writes several output files all-or-nothing: each writer is run in order (each writes one file
-/// atomically); when one throws, the files already written by this set are removed and the
-/// error is rethrown.
-void writeAll(const std::vector<std::pair<std::string, std::function<void(const std::string&)>>>& files);
 
 }  // namespace terramap::app

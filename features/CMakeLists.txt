@@ -1,3 +1,3 @@
 add_library(terramap_features src/ground_feature_estimation.cpp)
-target_include_directories(terramap_features PUBLIC include)
+target_include_directories(terramap_features PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(terramap_features PUBLIC terramap_geometry terramap_pcl)

@@ -17,9 +17,10 @@ target_compile_definitions(terramap_testing INTERFACE
   TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   TERRAMAP_BINARY_DIR="${CMAKE_BINARY_DIR}")
 
-terramap_test(test_io io/test_io.cpp io/test_image.cpp io/test_trajectory.cpp)
+terramap_test(test_io io/test_io.cpp io/test_cloud_reader.cpp io/test_image.cpp io/test_trajectory.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-target_link_libraries(test_io PRIVATE terramap_io opencv_imgcodecs)
+# PCL only to compare the reader with pcl::PCDReader / PLYReader (io/test_cloud_reader.cpp).
+target_link_libraries(test_io PRIVATE terramap_io opencv_imgcodecs terramap_pcl)
 
 terramap_test(test_geometry geometry/test_column_grid.cpp geometry/test_ground_features.cpp geometry/test_tin.cpp)
 target_link_libraries(test_geometry PRIVATE terramap_geometry terramap_filters terramap_features)
@@ -35,6 +36,10 @@ terramap_test(test_cli apps/test_cli.cpp)
 target_link_libraries(test_cli PRIVATE terramap_io)
 target_compile_definitions(test_cli PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
 add_dependencies(test_cli terramap)
+# The data folder of an installed / build-tree executable, --version, a missing TERRAMAP_DATA.
+terramap_test(test_cli_install apps/test_cli_install.cpp)
+target_compile_definitions(test_cli_install PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
+add_dependencies(test_cli_install terramap)
 
 terramap_test(test_camera geometry/test_camera.cpp io/test_calibration.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
@@ -52,3 +57,36 @@ endforeach()
 
 terramap_test(test_sim sim/test_forest.cpp)
 target_link_libraries(test_sim PRIVATE terramap_sim terramap_io)
+
+# io::OutputSet / AtomicFile (all-or-nothing outputs) and the strict number parser.
+terramap_test(test_output_set io/test_output_set.cpp)
+target_link_libraries(test_output_set PRIVATE terramap_io)
+
+# The libFuzzer harnesses of tests/fuzz without libFuzzer: replays tests/fuzz/seeds and
+# tests/fuzz/regress (scripts/fuzz builds the fuzzing binaries with clang). Each harness's
+# LLVMFuzzerTestOneInput is renamed terramap_fuzz_<name> so that they link together.
+file(GLOB TERRAMAP_FUZZ_HARNESS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
+terramap_test(test_fuzz_regress fuzz/regress_main.cpp ${TERRAMAP_FUZZ_HARNESS_SOURCES})
+foreach(src IN LISTS TERRAMAP_FUZZ_HARNESS_SOURCES)
+  get_filename_component(name ${src} NAME_WE)
+  string(REGEX REPLACE "^fuzz_" "terramap_fuzz_" entry ${name})
+  set_source_files_properties(${src} PROPERTIES COMPILE_DEFINITIONS "LLVMFuzzerTestOneInput=${entry}")
+endforeach()
+target_link_libraries(test_fuzz_regress PRIVATE terramap_io terramap_pipeline terramap_vision)
+
+# terramap report: JSON / CSV parsers, HTML escaping, AUC, SVG plots, the page, the command, and
+# the page in headless chromium (skipped when chromium is absent).
+terramap_test(test_report report/test_report.cpp)
+target_link_libraries(test_report PRIVATE terramap_report terramap_io)
+target_compile_definitions(test_report PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
+add_dependencies(test_report terramap)
+
+# terramap view: the PCL-free scene code, the PLY mesh reader, and the command (screenshots
+# rendered off screen under xvfb-run; skipped when xvfb-run is missing).
+terramap_test(test_view viewer/test_view.cpp)
+target_link_libraries(test_view PRIVATE terramap_viewer_scene terramap_io)
+target_compile_definitions(test_view PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
+add_dependencies(test_view terramap)
+if(TARGET terramap_viewer)
+  add_dependencies(test_view terramap_viewer)
+endif()

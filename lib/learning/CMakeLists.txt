@@ -1,4 +1,4 @@
 add_library(terramap_learning src/svm.cpp src/metrics.cpp src/fuzzy_svm.cpp src/feature_selection.cpp)
-target_include_directories(terramap_learning PUBLIC include)
+target_include_directories(terramap_learning PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_include_directories(terramap_learning SYSTEM PRIVATE ${LIBSVM_INCLUDE_DIR})
-target_link_libraries(terramap_learning PUBLIC terramap_core PRIVATE ${LIBSVM_LIBRARY})
+target_link_libraries(terramap_learning PUBLIC terramap_core PRIVATE libsvm::libsvm)

@@ -1,7 +1,10 @@
 // Runs the terramap executable as a user would: exit codes, one-line errors naming the file,
 // no partial outputs, and a small train / label / evaluate round on synthetic scans.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <random>
 #include <sstream>
 #include <string>
@@ -62,6 +66,24 @@ CliRun run(const TempDir& dir, const std::string& args) {
   return r;
 }
 
+/// Runs `script` with sh in `dir` (for ulimit / trap / background runs).
+CliRun runShell(const TempDir& dir, const std::string& script) {
+  const std::string out = dir / "sh.stdout", err = dir / "sh.stderr";
+  const std::string cmd = "cd '" + dir.path().string() + "' && ( " + script + " ) > '" + out + "' 2> '" + err +
+                          "' < /dev/null";
+  const int st = std::system(cmd.c_str());
+  CliRun r;
+  r.code = (st != -1 && WIFEXITED(st)) ? WEXITSTATUS(st) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  fs::remove(out);
+  fs::remove(err);
+  return r;
+}
+
+const std::string kExe = TERRAMAP_EXE;
+
+
 size_t lineCount(const std::string& s) { return size_t(std::count(s.begin(), s.end(), '\n')); }
 
 /// The error output is exactly one line.
@@ -70,10 +92,13 @@ void expectOneLine(const CliRun& r) {
   EXPECT_TRUE(!r.err.empty() && r.err.back() == '\n') << "stderr:\n" << r.err;
 }
 
-/// No temporary file of an atomic write is left in dir.
+/// No temporary file of an atomic write is left in dir (or below it).
 void expectNoTmpLeftovers(const TempDir& dir) {
-  for (const auto& e : fs::directory_iterator(dir.path()))
-    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "leftover " << e.path();
+  for (const auto& e : fs::recursive_directory_iterator(dir.path())) {
+    const std::string n = e.path().filename().string();
+    EXPECT_EQ(n.find(".tmp."), std::string::npos) << "leftover " << e.path();
+    EXPECT_NE(n.rfind(".terramap-", 0), 0u) << "leftover " << e.path();
+  }
 }
 
 /// Nothing named OUT or OUT.* exists.
@@ -552,6 +577,22 @@ TEST(CliSelfsup, Rellis000104EndToEnd) {
   EXPECT_TRUE(contains(slurp(dir / "out/params.yaml"), "t1: 0.3"));
   for (const char* c : {"ROC selected", "ROC all", "ROC remaining"}) EXPECT_TRUE(contains(r.out, c)) << r.out;
   expectNoTmpLeftovers(dir);
+  // A rerun that fails part way (the disk "fills" after 1 MB: the masks fit, the training
+  // overlay does not) changes none of the previous outputs: they change together or not at all.
+  std::map<std::string, std::string> before;
+  for (const auto& e : fs::directory_iterator(dir.path() / "out")) before[e.path().filename().string()] = slurp(e.path().string());
+  r = runShell(dir, "trap '' XFSZ; ulimit -f 1024; '" TERRAMAP_EXE "' selfsup --scan '" + scan + "' --image '" + image +
+                        "' --calib '" + calib + "' --output-dir out --select 4");
+  EXPECT_EQ(r.code, 1) << r.err;
+  expectOneLine(r);
+  EXPECT_TRUE(contains(r.err, "out/")) << r.err;
+  size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir.path() / "out")) {
+    ++files;
+    EXPECT_EQ(slurp(e.path().string()), before[e.path().filename().string()]) << e.path();
+  }
+  EXPECT_EQ(files, before.size());
+  expectNoTmpLeftovers(dir);
 }
 
 // ---- simulate -----------------------------------------------------------------------------
@@ -674,6 +715,355 @@ TEST(CliSimulate, StreetLayout) {
   r = run(dir, "simulate street --frames -1 --output-dir c");
   EXPECT_EQ(r.code, 2);
   expectNoTmpLeftovers(dir);
+}
+
+
+// ---- reliability (issue 13): no lost user data, no partial output, strict flags ------------
+
+
+TEST(CliReliability, OutputEqualToInputIsRefused) {
+  TempDir dir("cli_rel_same");
+  writeSynthetic(dir, "s", 3);
+  Scan s = io::readScan(dir / "s.bin");
+  io::writeLabeledCloud(dir / "s.pcd", s, {});
+  const std::string before = slurp(dir / "s.pcd");
+  fs::create_symlink("s.pcd", dir.path() / "link.pcd");
+  for (const std::string out : {"s.pcd", "./s.pcd", "link.pcd"}) {
+    const CliRun r = run(dir, groundArgs("s.pcd", out));
+    EXPECT_EQ(r.code, 1) << out << ": " << r.err;
+    expectOneLine(r);
+    EXPECT_TRUE(contains(r.err, "is the input")) << r.err;
+    EXPECT_EQ(slurp(dir / "s.pcd"), before) << out;
+    EXPECT_FALSE(fs::exists(dir / (out + ".params.yaml")));
+  }
+  // The model is an input too, and ground-train's output may not be its scan.
+  CliRun r = run(dir, groundArgs("s.bin", "m.label", dir / "s.pcd") );
+  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(slurp(dir / "s.pcd"), before);
+  const std::string bin = slurp(dir / "s.bin");
+  r = run(dir, "ground-train --scan s.bin --labels s.label --ground-classes 1 --output s.bin");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_TRUE(contains(r.err, "s.bin: is the input")) << r.err;
+  EXPECT_EQ(slurp(dir / "s.bin"), bin);
+  writeImage(dir / "i.png", 64, 48);
+  const std::string img = slurp(dir / "i.png");
+  writeRaw(dir / "v.model", "terramap-visual-model 1\n");
+  r = run(dir, "visual-classify --model v.model --image i.png --output i.png");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_TRUE(contains(r.err, "i.png: is the input")) << r.err;
+  EXPECT_EQ(slurp(dir / "i.png"), img);
+  expectNoTmpLeftovers(dir);
+}
+
+TEST(CliReliability, SimulateOutputFolderForms) {
+  TempDir dir("cli_rel_simdir");
+  fs::create_directories(dir.path() / "results");
+  writeRaw(dir / "results/old.txt", "old");
+  writeRaw(dir / "keep.txt", "user data");
+  // A trailing slash names the same folder: replaced with --force, its parent untouched.
+  CliRun r = run(dir, "simulate forest --frames 1 --output-dir results/ --force");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "results/poses.txt"));
+  EXPECT_FALSE(fs::exists(dir / "results/old.txt"));
+  EXPECT_EQ(slurp(dir / "keep.txt"), "user data");
+  // A new folder with a trailing slash, without --force.
+  r = run(dir, "simulate forest --frames 1 --output-dir new/");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "new/poses.txt"));
+  // "." and the folder's parent are refused, and nothing is deleted.
+  r = run(dir, "simulate forest --frames 1 --output-dir . --force");
+  EXPECT_EQ(r.code, 1) << r.err;
+  expectOneLine(r);
+  EXPECT_TRUE(contains(r.err, "current folder")) << r.err;
+  r = run(dir, "simulate forest --frames 1 --output-dir .. --force");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_EQ(slurp(dir / "keep.txt"), "user data");
+  EXPECT_TRUE(fs::exists(dir / "results/poses.txt"));
+  // Empty name: a usage error, not a bare filesystem error.
+  r = run(dir, "simulate forest --frames 1 --output-dir ''");
+  EXPECT_EQ(r.code, 2) << r.err;
+  expectOneLine(r);
+  // A parent that is a file: one line naming it.
+  r = run(dir, "simulate forest --frames 1 --output-dir keep.txt/sub");
+  EXPECT_EQ(r.code, 1) << r.err;
+  expectOneLine(r);
+  EXPECT_TRUE(contains(r.err, "keep.txt")) << r.err;
+  EXPECT_FALSE(contains(r.err, "filesystem error")) << r.err;
+  // Too many frames is a usage error before anything is allocated.
+  r = run(dir, "simulate forest --frames 5000000 --output-dir big");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "big"));
+  expectNoTmpLeftovers(dir);
+}
+
+TEST(CliReliability, FailedRunKeepsPreviousOutputs) {
+  TempDir dir("cli_rel_keep");
+  writeSynthetic(dir, "s", 5);
+  ASSERT_EQ(run(dir, groundArgs("s.bin", "o.label") + " --tin t.ply").code, 0);
+  const std::string label = slurp(dir / "o.label"), tin = slurp(dir / "t.ply"),
+                    yaml = slurp(dir / "o.label.params.yaml");
+  // Writes fail (file size limit; SIGXFSZ ignored so write() reports EFBIG): exit 1, one line,
+  // every old output as it was, no temporary left.
+  CliRun r = runShell(dir, "trap '' XFSZ; ulimit -f 1; '" + kExe + "' " + groundArgs("s.bin", "o.label") +
+                               " --tin t.ply --ground-above 0.2");
+  EXPECT_EQ(r.code, 1) << r.err;
+  expectOneLine(r);
+  EXPECT_TRUE(contains(r.err, "o.label") || contains(r.err, "t.ply")) << r.err;
+  EXPECT_EQ(slurp(dir / "o.label"), label);
+  EXPECT_EQ(slurp(dir / "t.ply"), tin);
+  EXPECT_EQ(slurp(dir / "o.label.params.yaml"), yaml);
+  // An output that cannot be written at all (the TIN name is a folder; the params.yaml name is
+  // a folder): refused before anything is written.
+  fs::create_directories(dir.path() / "tdir.ply");
+  r = run(dir, groundArgs("s.bin", "p.label") + " --tin tdir.ply");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_TRUE(contains(r.err, "tdir.ply")) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "p.label"));
+  fs::create_directories(dir.path() / "q.label.params.yaml");
+  r = run(dir, groundArgs("s.bin", "q.label"));
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "q.label"));
+  r = run(dir, "ground-train --scan s.bin --labels s.label --ground-classes 1 --folds 0 --output q.label");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_FALSE(fs::is_regular_file(dir / "q.label"));
+  // Missing folders of an output are created, and removed again when the run fails.
+  r = run(dir, groundArgs("missing.bin", "deep/er/o.label"));
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "deep"));
+  expectNoTmpLeftovers(dir);
+}
+
+TEST(CliReliability, LongOutputNames) {
+  TempDir dir("cli_rel_long");
+  writeSynthetic(dir, "s", 6);
+  // 240 characters: OUT.params.yaml is 252, legal; temporaries must not push past NAME_MAX.
+  const std::string n240 = std::string(240 - 6, 'a') + ".label";
+  CliRun r = run(dir, groundArgs("s.bin", n240));
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir / n240));
+  EXPECT_TRUE(fs::exists(dir / (n240 + ".params.yaml")));
+  // 250: its params.yaml name (262) cannot exist; refused up front, nothing written.
+  const std::string n250 = std::string(250 - 6, 'b') + ".label";
+  r = run(dir, groundArgs("s.bin", n250));
+  EXPECT_EQ(r.code, 1) << r.err;
+  expectOneLine(r);
+  EXPECT_TRUE(contains(r.err, "more than the file system allows")) << r.err;
+  EXPECT_FALSE(fs::exists(dir / n250));
+  expectNoTmpLeftovers(dir);
+}
+
+TEST(CliReliability, SignalCleansUpAndStaleTemporariesAreSwept) {
+  TempDir dir("cli_rel_signal");
+  // SIGTERM while simulate writes: exit 128 + 15, no output folder, no temporary folder.
+  CliRun r = runShell(dir, "'" + kExe + "' simulate forest --frames 60 --output-dir sim & P=$!; "
+                      "for i in $(seq 1 100); do ls -a | grep -q '^\\.terramap-' && break; sleep 0.1; done; "
+                      "sleep 0.5; kill -TERM $P; wait $P");
+  EXPECT_EQ(r.code, 143) << r.err;
+  EXPECT_TRUE(contains(r.err, "interrupted by SIGTERM")) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "sim"));
+  expectNoTmpLeftovers(dir);
+  // A temporary of a process that is gone (say, killed with SIGKILL) is removed by the next
+  // run that writes into the same folder; one of a live process is kept.
+  int dead = 4194000;
+  while (dead > 1000 && ::kill(dead, 0) == 0) --dead;
+  const fs::path stale = dir.path() / (".terramap-" + std::to_string(dead) + "-0123abcd.d");
+  const fs::path live = dir.path() / (".terramap-" + std::to_string(::getpid()) + "-0123abcd.tmp");
+  fs::create_directories(stale / "velodyne");
+  writeRaw((stale / "velodyne/x.bin").string(), "x");
+  writeRaw(live.string(), "x");
+  writeSynthetic(dir, "s", 7);
+  r = run(dir, groundArgs("s.bin", "o.label"));
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(live));
+  fs::remove(live);
+}
+
+TEST(CliReliability, StrictFlags) {
+  TempDir dir("cli_rel_flags");
+  writeSynthetic(dir, "s", 8);
+  const std::string g = groundArgs("s.bin", "o.label");
+  for (const std::string bad :
+       {g + " --help=1", g + " --sensor-origin 1,2,3,", g + " --ground-above 0x10", g + " --ground-above ' 0.5'",
+        g + " --ground-above 1e-400", g + " --ground-above 1e400", g + " --ground-above inf",
+        g + " --column-size -1",
+        std::string("ground-train --scan s.bin --labels s.label --ground-classes 1 --output m.model --C -1"),
+        std::string("ground-train --scan s.bin --labels s.label --ground-classes 1 --output m.model --folds 1"),
+        std::string("ground-train --scan s.bin --labels s.label --ground-classes 1, --output m.model"),
+        std::string("ground-train --scan s.bin --labels s.label --ground-classes '' --output m.model"),
+        std::string("ground-train --scan s.bin --labels s.label --ground-classes 1 --output m.model --tune-height 0.2,"),
+        std::string("ground-eval --pred s.label --truth s.label --ground-classes 1 --column-size -1"),
+        std::string("ground-eval --pred s.label --truth s.label --ground-classes ''"),
+        std::string("selfsup --scan s.bin --image i.png --calib c.yaml --output-dir o --t2 -1"),
+        std::string("visual-eval --mask a.png --truth a.png --roc-pixels 5")}) {
+    const CliRun r = run(dir, bad);
+    EXPECT_EQ(r.code, 2) << bad << "\n" << r.err;
+    expectOneLine(r);
+  }
+  EXPECT_FALSE(fs::exists(dir / "o.label"));
+  EXPECT_FALSE(fs::exists(dir / "m.model"));
+  // The README's ground flags exist, and land in params.yaml.
+  CliRun r = run(dir, g + " --column-size 0.6 --voxel-size 0.6 --pyramid-levels 3");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string y = slurp(dir / "o.label.params.yaml");
+  EXPECT_TRUE(contains(y, "column_size: 0.6")) << y;
+  EXPECT_TRUE(contains(y, "pyramid_levels: 3")) << y;
+  // visual-eval with every pixel ignored fails instead of printing zeros.
+  cv::Mat a(8, 8, CV_8UC1, cv::Scalar(3));
+  io::writeImage(dir / "a.png", a);
+  r = run(dir, "visual-eval --mask a.png --truth a.png --ground-classes 1 --ignore-classes 3");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_TRUE(contains(r.err, "a.png")) << r.err;
+}
+
+TEST(CliReliability, HugeZNamesTheScan) {
+  TempDir dir("cli_rel_z");
+  Scan s = synthetic(9).scan;
+  s.points[10].z = -5e18f;
+  io::writeBin(dir / "z.bin", s);
+  const CliRun r = run(dir, groundArgs("z.bin", "o.label"));
+  EXPECT_EQ(r.code, 1) << r.err;
+  expectOneLine(r);
+  EXPECT_TRUE(contains(r.err, "z.bin: scan coordinates exceed")) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "o.label"));
+}
+
+TEST(CliReliability, ImageArgumentThatIsNotAFile) {
+  TempDir dir("cli_rel_notfile");
+  writeSynthetic(dir, "s", 10);
+  fs::create_directories(dir.path() / "folder.png");
+  ASSERT_EQ(::mkfifo((dir / "fifo.png").c_str(), 0600), 0);
+  writeCalib(dir / "c.yaml");
+  for (const std::string img : {"folder.png", "fifo.png"}) {
+    const CliRun r = run(dir, "selfsup --scan s.bin --image " + img + " --calib c.yaml --output-dir o");
+    EXPECT_EQ(r.code, 1) << r.err;
+    expectOneLine(r);
+    EXPECT_TRUE(contains(r.err, img)) << r.err;
+    EXPECT_FALSE(contains(r.err, "no such file")) << r.err;
+    EXPECT_TRUE(contains(r.err, img == "folder.png" ? "is a folder" : "FIFO")) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "o"));
+  }
+}
+
+
+// ---- pipelines and batches (issue 12) ------------------------------------------------------
+
+TEST(CliRun, PipelineErrorsNameTheLine) {
+  TempDir dir("cli_run_bad");
+  writeSynthetic(dir, "s", 11);
+  auto expectLine = [&](const std::string& name, const std::string& yaml, int line, const std::string& what) {
+    writeRaw(dir / name, yaml);
+    const CliRun r = run(dir, "run " + name + " --output-dir out_" + name);
+    EXPECT_EQ(r.code, 1) << name << ": " << r.err;
+    expectOneLine(r);
+    EXPECT_TRUE(contains(r.err, name + ": line " + std::to_string(line) + ":")) << r.err;
+    EXPECT_TRUE(contains(r.err, what)) << r.err;
+    EXPECT_FALSE(fs::exists(dir / ("out_" + name))) << "nothing may run or be written";
+  };
+  const std::string head = "terramap_pipeline: 1\nitems:\n  scan: s.bin\nstages:\n";
+  expectLine("stage.yaml", head + "  - grond:\n      input: \"{scan}\"\n", 5, "unknown stage 'grond'");
+  expectLine("key.yaml", head + "  - ground:\n      input: \"{scan}\"\n      ground_abov: 0.3\n", 7,
+             "stage ground has no key 'ground_abov'");
+  expectLine("runkey.yaml", head + "  - ground:\n      input: \"{scan}\"\n      jobs: 2\n", 7, "has no key 'jobs'");
+  expectLine("missing.yaml", "terramap_pipeline: 1\nitems:\n  scan: nowhere/*.bin\nstages:\n  - ground:\n      input: x\n", 3,
+             "matches no file");
+  expectLine("var.yaml",
+             "terramap_pipeline: 1\nitems:\n  scan: s.bin\nvars:\n  image: img/{stem}.png\nstages:\n"
+             "  - ground:\n      input: \"{scan}\"\n      output: o.label\n",
+             5, "does not exist");
+  expectLine("undef.yaml", head + "  - ground:\n      input: \"{scna}\"\n", 6, "{scna} is not defined");
+  expectLine("dup.yaml", head + "  - ground:\n      input: \"{scan}\"\n      input: x\n", 7, "given twice");
+  expectLine("switch.yaml", head + "  - selfsup:\n      exact: maybe\n", 6, "true or false");
+  expectLine("version.yaml", "terramap_pipeline: 2\nitems:\n  scan: s.bin\nstages:\n  - ground: {}\n", 1, "version 1");
+  // A stage that fails at run time: exit 1, the item named, its log kept, no marker.
+  writeRaw(dir / "fails.yaml", head + "  - ground:\n      input: \"{scan}\"\n      output: o.txt\n");
+  const CliRun r = run(dir, "run fails.yaml --output-dir of");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(contains(r.err, "s: terramap ground: --output must end in")) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "of/logs/s.log"));
+  EXPECT_FALSE(fs::exists(dir / "of/.batch/s.done"));
+}
+
+TEST(CliRun, BatchResumesAndShardsUnionToTheWholeRun) {
+  TempDir dir("cli_run_batch");
+  fs::create_directories(dir.path() / "scans");
+  for (uint32_t k = 0; k < 5; ++k) {
+    const Synthetic s = synthetic(20 + k);
+    io::writeBin(dir / ("scans/s" + std::to_string(k) + ".bin"), s.scan);
+  }
+  writeRaw(dir / "p.yaml", "terramap_pipeline: 1\nitems:\n  scan: scans/*.bin\noutput_dir: whole\nstages:\n"
+                           "  - ground:\n      input: \"{scan}\"\n      output: \"{stem}.label\"\n"
+                           "      model: " + kVehicleModel + "\n      tin: \"{stem}_tin.ply\"\n");
+  CliRun r = run(dir, "run p.yaml --jobs 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "5 run (5 ok, 0 failed)")) << r.out;
+  EXPECT_TRUE(contains(slurp(dir / "whole/run.yaml"), "ground:")) << "effective configuration beside the outputs";
+  // Resume: a finished item is not redone; a removed marker makes it run again.
+  fs::remove(dir.path() / "whole/.batch/s3.done");
+  r = run(dir, "run p.yaml");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "1 run (1 ok, 0 failed), 4 already done")) << r.out;
+  // Shards 1/3, 2/3, 3/3 into one folder: byte for byte the whole run.
+  for (const char* k : {"1/3", "2/3", "3/3"}) {
+    r = run(dir, std::string("run p.yaml --output-dir sharded --shard ") + k);
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir.path() / "whole")) {
+    if (!e.is_regular_file() || e.path().filename() == "run.yaml") continue;
+    ++files;
+    EXPECT_EQ(slurp(e.path().string()), slurp((dir.path() / "sharded" / e.path().filename()).string())) << e.path();
+  }
+  EXPECT_EQ(files, 15u);  // label, params.yaml and TIN of 5 scans
+  // The per-item command: ground over a folder, with {stem} in the output names.
+  r = run(dir, "ground scans --output 'per/{stem}.label' --model '" + kVehicleModel + "' --tin 'per/{stem}_tin.ply' --jobs 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (int k = 0; k < 5; ++k)
+    EXPECT_EQ(slurp(dir / ("per/s" + std::to_string(k) + ".label")), slurp(dir / ("whole/s" + std::to_string(k) + ".label")));
+  r = run(dir, "ground scans --output 'per/x.label'");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_TRUE(contains(r.err, "{stem}")) << r.err;
+  for (const char* bad : {"--shard 0/3", "--shard 4/3", "--shard 1/0", "--shard 1-3", "--jobs 0"}) {
+    r = run(dir, std::string("run p.yaml ") + bad);
+    EXPECT_EQ(r.code, 2) << bad << r.err;
+  }
+  expectNoTmpLeftovers(dir);
+}
+
+TEST(CliRun, InterruptedBatchResumes) {
+  TempDir dir("cli_run_interrupt");
+  fs::create_directories(dir.path() / "scans");
+  for (uint32_t k = 0; k < 8; ++k) io::writeBin(dir / ("scans/s" + std::to_string(k) + ".bin"), synthetic(40 + k).scan);
+  writeRaw(dir / "p.yaml", "terramap_pipeline: 1\nitems:\n  scan: scans\noutput_dir: o\nstages:\n"
+                           "  - ground:\n      input: \"{scan}\"\n      output: \"{stem}.label\"\n      model: " +
+                               kVehicleModel + "\n");
+  // SIGTERM once the first item has finished: exit 143, finished items kept, no temporaries.
+  CliRun r = runShell(dir, "'" + kExe + "' run p.yaml & P=$!; "
+                      "for i in $(seq 1 200); do ls o/.batch 2>/dev/null | grep -q done && break; sleep 0.05; done; "
+                      "kill -TERM $P; wait $P");
+  EXPECT_EQ(r.code, 143) << r.err;
+  size_t done = 0;
+  for (const auto& e : fs::directory_iterator(dir.path() / "o/.batch")) done += e.path().extension() == ".done";
+  EXPECT_GE(done, 1u);
+  expectNoTmpLeftovers(dir);
+  // The next run does the rest only.
+  r = run(dir, "run p.yaml");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, std::to_string(done) + " already done")) << r.out;
+  for (int k = 0; k < 8; ++k) EXPECT_TRUE(fs::exists(dir / ("o/s" + std::to_string(k) + ".label"))) << k;
+}
+
+TEST(CliRun, ShippedPipelinesCheckOut) {
+  // The examples in data/pipelines parse and expand (--dry-run) wherever their data is present.
+  TempDir dir("cli_run_shipped");
+  CliRun r = run(dir, "run '" TERRAMAP_SOURCE_DIR "/data/pipelines/rellis_ground_selfsup.yaml' --dry-run");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "terramap selfsup")) << r.out;
+  EXPECT_TRUE(contains(r.out, "--ground-classes=1,3,10,23,31,33")) << r.out;
+  TERRAMAP_REQUIRE_SHARED(kitti, "kitti_odometry_00/velodyne/000000.bin");
+  r = run(dir, "run '" TERRAMAP_SOURCE_DIR "/data/pipelines/kitti_ground_batch.yaml' --dry-run");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(lineCount(r.out), 9u) << r.out;
 }
 
 }  // namespace

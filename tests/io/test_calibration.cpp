@@ -163,7 +163,7 @@ TEST(Calibration, YamlMalformedFilesGiveOneLineErrors) {
   check(replaced("fx: 500, ", ""), "missing key intrinsics.fx");
   check(replaced("fx: 500", "fx: abc"), "intrinsics.fx: bad number 'abc'");
   check(replaced("fx: 500", "fx: 0"), "focal lengths");
-  check(replaced("fx: 500", "fx: .nan"), "finite");
+  check(replaced("fx: 500", "fx: .nan"), "intrinsics.fx: bad number '.nan'");
   check(replaced("fx: 500", "fx: [1, 2]"), "intrinsics.fx: expected a number");
   check(replaced("k1: 0.1", "kk1: 0.1"), "unknown key distortion.kk1");
   check(replaced("distortion:", "distorsion:"), "unknown key distorsion");
@@ -319,6 +319,214 @@ TEST(Calibration, Rellis000104ProjectsAbout8748Points) {
             << " points project into the 1920x1200 image (data README: 8748)\n";
   EXPECT_GE(r.size(), 8000u);
   EXPECT_LE(r.size(), 9500u);
+}
+
+// ---- hostile calibrations (issue 13) --------------------------------------------------------
+
+/// Expects `fn` to throw one line "<path>: ...needle...".
+template <typename Fn>
+void expectFileErr(Fn fn, const std::string& path, const std::string& needle) {
+  try {
+    fn();
+    ADD_FAILURE() << path << ": no error, expected '" << needle << "'";
+  } catch (const FileError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(e.path(), path);
+    EXPECT_EQ(msg.rfind(path + ": ", 0), 0u) << msg;
+    EXPECT_NE(msg.find(needle), std::string::npos) << msg << "\n expected: " << needle;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+  }
+}
+
+std::string replacedIn(std::string s, const std::string& from, const std::string& to) {
+  const size_t at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? s : s.replace(at, from.size(), to);
+}
+
+TEST(CalibrationHostile, YamlDuplicateKeysNameTheKeyAndTheFile) {
+  // yaml-cpp keeps both entries and node[key] returns one: was silently accepted.
+  TempDir dir("calib_dup");
+  const std::string good = kGood;
+  const auto check = [&](const std::string& name, const std::string& text, const std::string& needle) {
+    writeRaw(dir / name, text);
+    expectYamlError(dir / name, needle);
+  };
+  check("flow.yaml", replacedIn(good, "cy: 240}", "cy: 240, fx: 5}"), "duplicate key intrinsics.fx");
+  check("block.yaml", good + "intrinsics: {fx: 50, fy: 50, cx: 320, cy: 240}\n", "duplicate key intrinsics");
+  check("nested.yaml",
+        replacedIn(good, "  translation: [0.1, 0.2, 0.3]\n", "  translation: [0.1, 0.2, 0.3]\n  translation: [9, 9, 9]\n"),
+        "duplicate key T_cam_lidar.translation");
+  check("version.yaml", good + "terramap_calibration: 1\n", "duplicate key terramap_calibration");
+  // RELLIS transforms.yaml goes through the same reader.
+  writeRaw(dir / "info.txt", "100 100 50 50\n");
+  writeRaw(dir / "tf.yaml",
+           "os1_cloud_node-pylon_camera_node: {q: {w: 1, x: 0, y: 0, z: 0, w: 0.5}, t: {x: 0, y: 0, z: 0}}\n");
+  expectFileErr([&] { calibrationFromRellis(dir / "info.txt", dir / "tf.yaml", 100, 100, 0, 0, 0, 0, 0); },
+                dir / "tf.yaml", "duplicate key os1_cloud_node-pylon_camera_node.q.w");
+}
+
+TEST(CalibrationHostile, YamlNumbersAreStrictAndTheFileEndsWithANewline) {
+  TempDir dir("calib_strict");
+  const std::string good = kGood;
+  int n = 0;
+  const auto check = [&](const std::string& text, const std::string& needle) {
+    const std::string path = dir / ("bad" + std::to_string(n++) + ".yaml");
+    writeRaw(path, text);
+    expectYamlError(path, needle);
+  };
+  check(replacedIn(good, "fx: 500", "fx: 0x1F4"), "intrinsics.fx: bad number '0x1F4'");
+  check(replacedIn(good, "fx: 500", "fx: .inf"), "intrinsics.fx: bad number '.inf'");
+  check(replacedIn(good, "fx: 500", "fx: 1e400"), "intrinsics.fx: bad number '1e400'");
+  check(replacedIn(good, "[0.1, 0.2, 0.3]", "[0.1, 0.2, 1e-400]"), "T_cam_lidar.translation[2]: bad number '1e-400'");
+  check(replacedIn(good, "width: 640", "width: 0x280"), "image.width: expected a positive integer");
+  check(replacedIn(good, "width: 640", "width: 99999999999"), "image.width: expected a positive integer");
+  check(replacedIn(good, "height: 480", "height: 0"), "image.height: expected a positive integer");
+  // Cut inside the last number: "cy: 24" of "cy: 240" would be read as 24.
+  const std::string block =
+      "terramap_calibration: 1\nimage: {width: 640, height: 480}\nT_cam_lidar:\n"
+      "  rotation: [0, -1, 0, 0, 0, -1, 1, 0, 0]\n  translation: [0.1, 0.2, 0.3]\n"
+      "intrinsics:\n  fx: 500\n  fy: 501\n  cx: 320\n  cy: 240\n";
+  writeRaw(dir / "block.yaml", block);
+  EXPECT_EQ(readCalibrationYaml(dir / "block.yaml").cy, 240);
+  check(block.substr(0, block.size() - 2), "does not end with a newline");
+}
+
+TEST(CalibrationHostile, YamlSingularProjectionReflectionAndPrincipalPoint) {
+  // Was: accepted, then "<scan>: no LIDAR point in view" (zero projection) or "too few
+  // training pixels" (singular projection, principal point outside), blaming the scan.
+  TempDir dir("calib_singular");
+  const std::string good = kGood;
+  int n = 0;
+  const auto check = [&](const std::string& text, const std::string& needle) {
+    const std::string path = dir / ("bad" + std::to_string(n++) + ".yaml");
+    writeRaw(path, text);
+    expectYamlError(path, needle);
+  };
+  check(good + "projection: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]\n", "projection: its left 3x3 is singular");
+  check(good + "projection: [500, 0, 320, 0, 0, 500, 240, 0, 0, 0, 0, 1]\n", "projection: its left 3x3 is singular");
+  check(replacedIn(good, "cx: 320", "cx: 5000"), "principal point (cx, cy) = (5000, 240) is outside the 640x480 image");
+  check(replacedIn(good, "cy: 240", "cy: -1"), "principal point");
+  check(replacedIn(good, "[0, -1, 0, 0, 0, -1, 1, 0, 0]", "[0, -1, 0, 0, 0, -1, -1, 0, 0]"),
+        "T_cam_lidar.rotation is not a rotation (a reflection: determinant -1)");
+  // A proper projection still reads.
+  writeRaw(dir / "ok.yaml", good + "projection: [500, 0, 320, 0, 0, 500, 240, 0, 0, 0, 1, 0]\n");
+  EXPECT_TRUE(readCalibrationYaml(dir / "ok.yaml").P.has_value());
+}
+
+TEST(CalibrationHostile, CameraValidateRefusesSingularPAndPrincipalPointOutside) {
+  CameraModel c = sampleModel();
+  EXPECT_NO_THROW(c.validate());
+  const auto msg = [](const CameraModel& m) {
+    try {
+      m.validate();
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CameraModel pp = c;
+  pp.cx = 1920.5;
+  EXPECT_NE(msg(pp).find("principal point"), std::string::npos) << msg(pp);
+  EXPECT_NE(msg(pp).find("1920x1200"), std::string::npos) << msg(pp);
+  pp = c;
+  pp.cy = -0.5;
+  EXPECT_NE(msg(pp).find("principal point"), std::string::npos) << msg(pp);
+  pp = c;
+  pp.cx = 1920;  // on the border: accepted
+  pp.cy = 0;
+  EXPECT_NO_THROW(pp.validate());
+  CameraModel k = c;
+  Eigen::Matrix<double, 3, 4> P = Eigen::Matrix<double, 3, 4>::Zero();
+  k.P = P;
+  EXPECT_NE(msg(k).find("singular"), std::string::npos) << msg(k);
+  P << 707, 0, 604, 45, 0, 707, 180, 0, 0, 0, 0, 1;  // no depth row
+  k.P = P;
+  EXPECT_NE(msg(k).find("singular"), std::string::npos) << msg(k);
+  P << 707, 0, 604, 45, 0, 707, 180, 0, 0, 0, 1, 0.005;
+  k.P = P;
+  EXPECT_NO_THROW(k.validate());
+}
+
+const std::string kP2 = "P2: 7.070493e+02 0 6.040814e+02 4.575831e+01 0 7.070493e+02 1.805066e+02 -3.454157e-01 0 0 1 4.981016e-03\n";
+const std::string kR0 = "R0_rect: 9.999128e-01 1.009263e-02 -8.511932e-03 -1.012729e-02 9.999406e-01 -4.037671e-03 8.470675e-03 4.123522e-03 9.999556e-01\n";
+const std::string kTr = "Tr_velo_to_cam: 6.927964e-03 -9.999722e-01 -2.757829e-03 -2.457729e-02 -1.162982e-03 2.749836e-03 -9.999955e-01 -6.127237e-02 9.999753e-01 6.931141e-03 -1.143899e-03 -3.321029e-01\n";
+
+TEST(CalibrationHostile, KittiCalibrationsAreValidated) {
+  // Was: a reflection R0_rect, a singular P2 or a zero Tr_velo_to_cam read without complaint, then
+  // "<scan>: no LIDAR point in view" or a silently wrong mask.
+  TempDir dir("calib_kitti_hostile");
+  const auto check = [&](const std::string& name, const std::string& text, const std::string& needle,
+                         int w = 1224, int h = 370) {
+    writeRaw(dir / name, text);
+    expectFileErr([&] { readKittiCalib(dir / name, w, h); }, dir / name, needle);
+  };
+  writeRaw(dir / "ok.txt", kP2 + kR0 + kTr);
+  const CameraModel ok = readKittiCalib(dir / "ok.txt", 1224, 370);
+  EXPECT_DOUBLE_EQ(ok.cx, 604.0814);
+  const std::string r0_reflect =
+      "R0_rect: 9.999128e-01 1.009263e-02 -8.511932e-03 -1.012729e-02 9.999406e-01 -4.037671e-03 -8.470675e-03 "
+      "-4.123522e-03 -9.999556e-01\n";
+  check("reflection.txt", kP2 + r0_reflect + kTr, "R0_rect is not a rotation (a reflection");
+  check("r0_scaled.txt", kP2 + "R0_rect: 2 0 0 0 2 0 0 0 2\n" + kTr, "R0_rect is not a rotation (not orthonormal");
+  check("singular_p2.txt",
+        "P2: 7.070493e+02 0 6.040814e+02 4.575831e+01 0 7.070493e+02 1.805066e+02 -3.454157e-01 0 0 0 0\n" + kR0 + kTr,
+        "P2: its left 3x3 is singular");
+  check("zero_tr.txt", kP2 + kR0 + "Tr_velo_to_cam: 0 0 0 0 0 0 0 0 0 0 0 0\n", "Tr_velo_to_cam (its left 3x3) is not a rotation");
+  check("zero.txt", "P2: 0 0 0 0 0 0 0 0 0 0 0 0\nR0_rect: 0 0 0 0 0 0 0 0 0\nTr_velo_to_cam: 0 0 0 0 0 0 0 0 0 0 0 0\n",
+        "P2: the focal lengths");
+  check("negative_f.txt", replacedIn(kP2, "P2: 7.070493e+02", "P2: -7.070493e+02") + kR0 + kTr, "P2: the focal lengths");
+  check("duplicate.txt", kP2 + kR0 + kTr + "P2: 1 0 0 0 0 1 0 0 0 0 1 0\n", "duplicate key P2");
+  check("hex.txt", replacedIn(kP2, "7.070493e+02", "0x1.61p9") + kR0 + kTr, "P2: bad number '0x1.61p9'");
+  check("inf.txt", kP2 + kR0 + replacedIn(kTr, "-3.321029e-01", "inf"), "Tr_velo_to_cam: bad number 'inf'");
+  check("overflow.txt", kP2 + kR0 + replacedIn(kTr, "-3.321029e-01", "1e999"), "Tr_velo_to_cam: bad number '1e999'");
+  // Cut inside the last number: "-3.32" would be read for "-3.321029e-01".
+  const std::string whole = kP2 + kR0 + kTr;
+  check("truncated.txt", whole.substr(0, whole.size() - 8), "does not end with a newline");
+  // The KITTI calibration with an image of another size: refused, naming the calibration and the size.
+  check("ok.txt", kP2 + kR0 + kTr, "principal point (cx, cy) = (604.081, 180.507) is outside the 2x2 image", 2, 2);
+}
+
+TEST(CalibrationHostile, RealKittiCalibrationsStillRead) {
+  for (const char* f : {"000000", "000001", "000002"}) {
+    TERRAMAP_REQUIRE_SHARED(calib, std::string("kitti_object/calib/") + f + ".txt");
+    EXPECT_NO_THROW(readKittiCalib(calib, 1242, 375)) << calib;
+    expectFileErr([&] { readKittiCalib(calib, 2, 2); }, calib, "outside the 2x2 image");
+  }
+}
+
+bool cleanLine(const std::string& m) {
+  for (unsigned char c : m)
+    if (c < 0x20 || c == 0x7f) return false;
+  return !m.empty();
+}
+
+TEST(CalibrationHostile, ControlBytesInKeysStayOneCleanLine) {
+  TempDir dir("calib_ctrl");
+  writeRaw(dir / "k.txt", kP2 + kR0 + kTr + "Tr\x1fv\r\x04: 1\nTr\x1fv\r\x04: 2\n");
+  try {
+    readKittiCalib(dir / "k.txt", 1242, 375);
+    ADD_FAILURE() << "no error";
+  } catch (const FileError& e) {
+    EXPECT_TRUE(cleanLine(e.what())) << e.what();
+    EXPECT_NE(std::string(e.what()).find("duplicate key Tr\\x1fv"), std::string::npos) << e.what();
+  }
+  writeRaw(dir / "y.yaml", std::string(kGood) + "p\x01ojection: [1]\n");
+  try {
+    readCalibrationYaml(dir / "y.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const FileError& e) {
+    EXPECT_TRUE(cleanLine(e.what())) << e.what();
+    EXPECT_NE(std::string(e.what()).find("unknown key p\\x01ojection"), std::string::npos) << e.what();
+  }
+  writeRaw(dir / "n.txt", kP2 + replacedIn(kR0, "9.999556e-01", "9.9\x02") + kTr);
+  try {
+    readKittiCalib(dir / "n.txt", 1242, 375);
+    ADD_FAILURE() << "no error";
+  } catch (const FileError& e) {
+    EXPECT_TRUE(cleanLine(e.what())) << e.what();
+    EXPECT_NE(std::string(e.what()).find("R0_rect: bad number '9.9\\x02'"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

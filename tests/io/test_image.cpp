@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <fstream>
@@ -115,6 +118,135 @@ TEST(Image, BadInputs) {
   expectFileError([&] { io::writeImage(dir / "f.png", cv::Mat(4, 4, CV_32F)); }, dir / "f.png", "8-bit");
   EXPECT_FALSE(std::filesystem::exists(dir / "x.jpg"));
   EXPECT_FALSE(std::filesystem::exists(dir / "e.png"));
+}
+
+// ---- hostile inputs (issue 13) --------------------------------------------------------------
+
+uint32_t crc32(const std::string& bytes) {
+  uint32_t c = 0xFFFFFFFFu;
+  for (unsigned char b : bytes) {
+    c ^= b;
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+
+std::string be32(uint32_t v) {
+  return std::string{char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
+}
+
+std::string pngChunk(const std::string& type, const std::string& data) {
+  return be32(uint32_t(data.size())) + type + data + be32(crc32(type + data));
+}
+
+/// A PNG whose IHDR (valid CRC) declares width x height and whose IDAT holds a few bytes only.
+std::string pngHeaderBomb(uint32_t width, uint32_t height, int bit_depth = 8, int colour_type = 2) {
+  const std::string sig = "\x89PNG\r\n\x1a\n";
+  const std::string ihdr = be32(width) + be32(height) + std::string{char(bit_depth), char(colour_type), 0, 0, 0};
+  // zlib stream of a few zero bytes (stored block): far too little data for the image.
+  const std::string idat("\x78\x01\x01\x04\x00\xfb\xff\x00\x00\x00\x00\x00\x04\x00\x01", 15);
+  return sig + pngChunk("IHDR", ihdr) + pngChunk("IDAT", idat) + pngChunk("IEND", "");
+}
+
+/// A real 16 x 16 JPEG whose frame header (SOF0) is patched to say width x height.
+std::string jpegHeaderBomb(uint16_t width, uint16_t height) {
+  cv::Mat img(16, 16, CV_8UC3);
+  cv::randu(img, cv::Scalar::all(0), cv::Scalar::all(256));
+  std::vector<unsigned char> buf;
+  EXPECT_TRUE(cv::imencode(".jpg", img, buf));
+  std::string s(buf.begin(), buf.end());
+  const size_t sof = s.find("\xff\xc0");
+  EXPECT_NE(sof, std::string::npos);
+  // FFC0, length (2), precision (1), height (2), width (2).
+  s[sof + 5] = char(height >> 8);
+  s[sof + 6] = char(height & 0xff);
+  s[sof + 7] = char(width >> 8);
+  s[sof + 8] = char(width & 0xff);
+  return s;
+}
+
+TEST(ImageHostile, PngHeaderBombIsRefusedBeforeAllocating) {
+  // Was: a bare "OpenCV ... Failed to allocate 3000000000000 bytes" (not a FileError).
+  TempDir dir("image_png_bomb");
+  put(dir / "bomb.png", pngHeaderBomb(1000000, 1000000));
+  expectFileError([&] { io::readColorImage(dir / "bomb.png"); }, dir / "bomb.png",
+                  "image is 1000000 x 1000000 (1000000 Mpx), more than the limit of 100 Mpx");
+  expectFileError([&] { io::readGrayImage(dir / "bomb.png"); }, dir / "bomb.png", "more than the limit of 100 Mpx");
+  // 16-bit depth PNG, full libpng API.
+  put(dir / "bomb16.png", pngHeaderBomb(1000000, 1000000, 16, 0));
+  expectFileError([&] { io::readDepthImage(dir / "bomb16.png"); }, dir / "bomb16.png",
+                  "image is 1000000 x 1000000 (1000000 Mpx), more than the limit of 100 Mpx");
+  // Just above the default limit: 10001 x 10000.
+  put(dir / "over.png", pngHeaderBomb(10001, 10000));
+  expectFileError([&] { io::readColorImage(dir / "over.png"); }, dir / "over.png",
+                  "image is 10001 x 10000 (100.01 Mpx), more than the limit of 100 Mpx");
+}
+
+TEST(ImageHostile, PngBeyondLibpngsOwnLimitsIsAFileError) {
+  // 2 Mpx, within the pixel limit, but wider than libpng's user limit (1e6): a FileError, no
+  // abort, for both the simplified (8-bit) and the full (16-bit) libpng path.
+  TempDir dir("image_png_wide");
+  put(dir / "wide.png", pngHeaderBomb(2000000, 1));
+  expectFileError([&] { io::readColorImage(dir / "wide.png"); }, dir / "wide.png", "image is 2000000 x 1");
+  put(dir / "tall16.png", pngHeaderBomb(1, 2000000, 16, 0));
+  expectFileError([&] { io::readDepthImage(dir / "tall16.png"); }, dir / "tall16.png", "image is 1 x 2000000");
+  // A small declared size with missing pixel data: libpng's own error, as a FileError.
+  put(dir / "short.png", pngHeaderBomb(64, 64));
+  expectFileError([&] { io::readColorImage(dir / "short.png"); }, dir / "short.png", "PNG");
+  put(dir / "short16.png", pngHeaderBomb(64, 64, 16, 0));
+  expectFileError([&] { io::readDepthImage(dir / "short16.png"); }, dir / "short16.png", "depth image");
+}
+
+TEST(ImageHostile, JpegHeaderBombIsRefusedBeforeDecoding) {
+  // Was: 65 s and 12.6 GB of memory before "truncated". Now refused on the header.
+  TempDir dir("image_jpeg_bomb");
+  put(dir / "bomb.jpg", jpegHeaderBomb(65500, 65500));
+  expectFileError([&] { io::readColorImage(dir / "bomb.jpg"); }, dir / "bomb.jpg",
+                  "image is 65500 x 65500 (4290 Mpx), more than the limit of 100 Mpx");
+  expectFileError([&] { io::readGrayImage(dir / "bomb.jpg"); }, dir / "bomb.jpg", "more than the limit");
+}
+
+TEST(ImageHostile, PixelLimitIsAParameter) {
+  TempDir dir("image_limit");
+  cv::Mat img(10, 20, CV_8UC3, cv::Scalar(1, 2, 3));
+  io::writeImage(dir / "a.png", img);
+  put(dir / "a.jpg", [&] {
+    std::vector<unsigned char> buf;
+    cv::imencode(".jpg", img, buf);
+    return std::string(buf.begin(), buf.end());
+  }());
+  cv::Mat d(10, 20, CV_16UC1, cv::Scalar(7));
+  io::writeImage(dir / "d.png", d);
+  io::ImageReadOptions exact;
+  exact.max_pixels = 200;  // 20 x 10: exactly at the limit
+  EXPECT_EQ(io::readColorImage(dir / "a.png", exact).size(), cv::Size(20, 10));
+  EXPECT_EQ(io::readColorImage(dir / "a.jpg", exact).size(), cv::Size(20, 10));
+  EXPECT_EQ(io::readDepthImage(dir / "d.png", exact).size(), cv::Size(20, 10));
+  io::ImageReadOptions small;
+  small.max_pixels = 199;
+  for (const char* f : {"a.png", "a.jpg"})
+    expectFileError([&] { io::readColorImage(dir / f, small); }, dir / f,
+                    "image is 20 x 10 (0.0002 Mpx), more than the limit of 0.000199 Mpx");
+  expectFileError([&] { io::readDepthImage(dir / "d.png", small); }, dir / "d.png", "more than the limit");
+  io::ImageReadOptions zero;
+  zero.max_pixels = 0;
+  EXPECT_THROW(zero.validate(), Error);
+  expectFileError([&] { io::readColorImage(dir / "a.png", zero); }, dir / "a.png", "max_pixels");
+  EXPECT_EQ(io::ImageReadOptions{}.max_pixels, 100'000'000u);
+}
+
+TEST(ImageHostile, FolderAndFifoSayWhatTheyAre) {
+  // Was: "no such file" for both.
+  TempDir dir("image_not_file");
+  std::filesystem::create_directories(dir / "folder.png");
+  expectFileError([&] { io::readColorImage(dir / "folder.png"); }, dir / "folder.png", "is a folder, not a file");
+  expectFileError([&] { io::readGrayImage(dir / "folder.png"); }, dir / "folder.png", "is a folder, not a file");
+  expectFileError([&] { io::readDepthImage(dir / "folder.png"); }, dir / "folder.png", "is a folder, not a file");
+  ASSERT_EQ(::mkfifo((dir / "pipe.png").c_str(), 0600), 0);
+  // Not opened (that would block): refused on its type.
+  expectFileError([&] { io::readColorImage(dir / "pipe.png"); }, dir / "pipe.png", "is a FIFO (named pipe)");
+  expectFileError([&] { io::readDepthImage(dir / "pipe.png"); }, dir / "pipe.png", "is a FIFO (named pipe)");
+  expectFileError([&] { io::readColorImage(dir / "none.png"); }, dir / "none.png", "no such file");
 }
 
 }  // namespace

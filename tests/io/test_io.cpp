@@ -568,7 +568,7 @@ TEST(IoErrors, MissingFile) {
   fileErrorOf(f, [&] { readGroundPointList(f, f); });
   const std::string d = dir / "subdir.pcd";
   fs::create_directories(d);
-  EXPECT_EQ(fileErrorOf(d, [&] { readScan(d); }), d + ": cannot open: not a regular file");
+  EXPECT_EQ(fileErrorOf(d, [&] { readScan(d); }), d + ": is a folder, not a file");
 }
 
 // ---- atomic writes ----------------------------------------------------------------------------
@@ -582,7 +582,9 @@ TEST(IoAtomic, NothingLeftWithoutCommit) {
     tmp = f.tmpPath();
     EXPECT_EQ(f.path(), p);
     EXPECT_EQ(fs::path(tmp).parent_path(), fs::path(p).parent_path());
-    EXPECT_EQ(tmp.rfind(p + ".tmp.", 0), 0u) << tmp;
+    // A short name of terramap's own naming, whatever the length of the target's name.
+    EXPECT_EQ(fs::path(tmp).filename().string().rfind(".terramap-", 0), 0u) << tmp;
+    EXPECT_LE(fs::path(tmp).filename().string().size(), 32u) << tmp;
     writeRaw(tmp, "half written");
     EXPECT_TRUE(fs::exists(tmp));
   }

@@ -251,6 +251,119 @@ TEST(Svm, DeserializeHugeSupportVectorCountIsAnError) {
   EXPECT_THROW(SvmModel::deserialize(text), Error);
 }
 
+/// The one-line message of the terramap::Error `fn` throws ("" and a failure when none).
+template <typename Fn>
+std::string svmError(Fn fn) {
+  try {
+    fn();
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    return msg;
+  }
+  ADD_FAILURE() << "no terramap::Error thrown";
+  return {};
+}
+
+std::string replaceValue(const std::string& text, const std::string& key, const std::string& value) {
+  const size_t at = text.find(key + " ");
+  EXPECT_NE(at, std::string::npos) << key;
+  const size_t b = at + key.size() + 1, e = text.find('\n', b);
+  return text.substr(0, b) + value + text.substr(e);
+}
+
+TEST(SvmHostile, TruncatedBlockNeedsItsFinalNewline) {
+  // Was: a block cut inside its last weight (-0.77 of -0.77115678...) read with the changed value.
+  const Data d = separable(100, 4, true);
+  SvmModel lin;
+  lin.train(d.X, d.y, 2, SvmParams{});
+  const std::string good = lin.serialize();
+  ASSERT_EQ(good.back(), '\n');
+  ASSERT_NO_THROW(SvmModel::deserialize(good));
+  for (size_t cut : {size_t(1), size_t(3), size_t(8)}) {
+    const std::string msg = svmError([&] { SvmModel::deserialize(good.substr(0, good.size() - cut)); });
+    EXPECT_NE(msg.find("does not end with a newline"), std::string::npos) << msg;
+  }
+  SvmParams rp;
+  rp.kernel = SvmParams::Kernel::kRbf;
+  SvmModel rbf;
+  rbf.train(d.X, d.y, 2, rp);
+  const std::string good_rbf = rbf.serialize();
+  ASSERT_NO_THROW(SvmModel::deserialize(good_rbf));
+  EXPECT_NE(svmError([&] { SvmModel::deserialize(good_rbf.substr(0, good_rbf.size() - 4)); }).find("newline"),
+            std::string::npos);
+  // Cut after a whole line inside the support vectors: the count says more.
+  const size_t cut = good_rbf.rfind('\n', good_rbf.size() - 2) + 1;
+  EXPECT_NE(svmError([&] { SvmModel::deserialize(good_rbf.substr(0, cut)); }).find("truncated support vectors"),
+            std::string::npos);
+}
+
+TEST(SvmHostile, DuplicateUnknownAndMalformedKeysNameTheKey) {
+  const Data d = separable(100, 4, true);
+  SvmModel lin;
+  lin.train(d.X, d.y, 2, SvmParams{});
+  const std::string good = lin.serialize();
+  const auto expectMsg = [](const std::string& text, const std::string& needle) {
+    const std::string msg = svmError([&] { SvmModel::deserialize(text); });
+    EXPECT_NE(msg.find(needle), std::string::npos) << msg << "\n expected: " << needle << "\n input:\n" << text;
+  };
+  expectMsg(good + "svm_C 5\n", "duplicate key 'svm_C'");               // was: the second value silently won
+  expectMsg(good + "scale_std 1 1\n", "duplicate key 'scale_std'");
+  expectMsg(replaceValue(good, "svm_C", "0x64"), "bad svm_C value '0x64'");  // hex
+  expectMsg(replaceValue(good, "svm_C", "inf"), "bad svm_C value 'inf'");
+  expectMsg(replaceValue(good, "svm_C", "100abc"), "bad svm_C value '100abc'");  // was: read as 100
+  expectMsg(replaceValue(good, "svm_bias", "1e999"), "bad svm_bias value '1e999'");
+  expectMsg(replaceValue(good, "svm_bias", "nan"), "bad svm_bias value 'nan'");
+  expectMsg(replaceValue(good, "svm_C", "1 2"), "svm_C needs exactly one value");
+  expectMsg(replaceValue(good, "svm_dims", "2.0"), "bad svm_dims '2.0'");
+  expectMsg(replaceValue(good, "scale_mean", "1 2 3"), "scale_mean has 3 values, svm_dims is 2");
+  expectMsg(replaceValue(good, "svm_weights", "1"), "svm_weights has 1 values, svm_dims is 2");
+  expectMsg(replaceValue(good, "svm_weights", "1 nan"), "bad svm_weights value 'nan'");
+  expectMsg(good + "svm_wieghts 1 2\n", "unknown key 'svm_wieghts'");
+}
+
+TEST(SvmHostile, ModelValuesAreValidatedOnLoad) {
+  // Was: svm_gamma -1 (or 0, or svm_C 0) loaded and used.
+  const Data d = xorData(200, 13);
+  SvmParams rp;
+  rp.kernel = SvmParams::Kernel::kRbf;
+  SvmModel rbf;
+  rbf.train(d.X, d.y, 2, rp);
+  const std::string good = rbf.serialize();
+  const auto expectMsg = [](const std::string& text, const std::string& needle) {
+    const std::string msg = svmError([&] { SvmModel::deserialize(text); });
+    EXPECT_NE(msg.find(needle), std::string::npos) << msg << "\n expected: " << needle;
+  };
+  expectMsg(replaceValue(good, "svm_gamma", "-1"), "svm_gamma must be > 0");
+  expectMsg(replaceValue(good, "svm_gamma", "0"), "svm_gamma must be > 0");
+  expectMsg(replaceValue(good, "svm_C", "0"), "svm_C must be > 0");
+  expectMsg(replaceValue(good, "svm_C", "-3"), "svm_C must be > 0");
+  expectMsg(replaceValue(good, "scale_std", "1 -1"), "scale_std values must be > 0");
+  expectMsg(replaceValue(good, "svm_kernel", "linear"), "a linear model needs svm_weights");
+  expectMsg(replaceValue(good, "svm_support_vectors", "0"), "svm_support_vectors 0");
+  // A support vector row with a value missing, or a bad number in it.
+  const size_t row = good.find('\n', good.find("svm_support_vectors")) + 1;
+  const size_t row_end = good.find('\n', row);
+  const std::string first = good.substr(row, row_end - row);
+  expectMsg(good.substr(0, row) + first.substr(0, first.rfind(' ')) + good.substr(row_end), "support vector 1 has 2 values");
+  expectMsg(good.substr(0, row) + first.substr(0, first.rfind(' ')) + " 1e40" + good.substr(row_end),
+            "support vector value out of float range");
+  expectMsg(good.substr(0, row) + first.substr(0, first.rfind(' ')) + " 0x1" + good.substr(row_end),
+            "bad support vector value '0x1'");
+  // Every key is needed.
+  for (const char* key : {"svm_kernel ", "svm_C ", "svm_gamma ", "svm_bias "}) {
+    const size_t at = good.find(key);
+    const std::string cut = good.substr(0, at) + good.substr(good.find('\n', at) + 1);
+    expectMsg(cut, "incomplete block");
+  }
+}
+
+TEST(SvmHostile, ControlBytesInKeysStayOneCleanLine) {
+  const std::string msg = svmError([] { SvmModel::deserialize("svm_\x01kernel rbf\n"); });
+  for (unsigned char c : msg) EXPECT_FALSE(c < 0x20 || c == 0x7f) << msg;
+  EXPECT_NE(msg.find("unknown key 'svm_\\x01kernel'"), std::string::npos) << msg;
+}
+
 TEST(Svm, CrossValidation) {
   const Data d = separable(300, 21, true);
   const double acc = crossValidateSvm(d.X, d.y, 2, SvmParams{}, 5);

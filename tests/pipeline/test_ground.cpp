@@ -283,6 +283,85 @@ TEST(GroundModelFile, DeserializeRejects) {
   errorOf([&] { GroundModel::deserialize(good.substr(0, good.size() - 30)); });
 }
 
+// ---- hostile model files (issue 13) ------------------------------------------------------
+
+TEST(GroundModelHostile, TruncatedModelNeedsItsFinalNewline) {
+  // Was: data/models/vehicle.model cut inside its last weight (-0.77115678000000543) loaded with
+  // the weight -0.77.
+  const std::string text = io::readTextFile(TERRAMAP_SOURCE_DIR "/data/models/vehicle.model");
+  ASSERT_EQ(text.back(), '\n');
+  const size_t at = text.rfind("-0.77115678");
+  ASSERT_NE(at, std::string::npos);
+  for (const std::string& cut : {text.substr(0, at + 5), text.substr(0, text.size() - 1), text.substr(0, at + 1)}) {
+    const std::string msg = errorOf([&] { GroundModel::deserialize(cut); });
+    EXPECT_NE(msg.find("does not end with a newline"), std::string::npos) << msg;
+  }
+  // A cut right after a line end of the svm block: the block is incomplete.
+  const std::string msg = errorOf([&] { GroundModel::deserialize(text.substr(0, text.find("svm_bias"))); });
+  EXPECT_NE(msg.find("SVM"), std::string::npos) << msg;
+}
+
+TEST(GroundModelHostile, ShippedModelsAndWrittenModelsLoad) {
+  for (const char* f : {"vehicle", "airborne"}) {
+    const std::string path = std::string(TERRAMAP_SOURCE_DIR "/data/models/") + f + ".model";
+    const GroundModel m = GroundModel::deserialize(io::readTextFile(path));
+    EXPECT_EQ(m.name, f);
+    EXPECT_NO_THROW(GroundEstimator{m});
+    // What serialize() writes ends with a newline and reads back to the same text.
+    const std::string again = m.serialize();
+    EXPECT_EQ(again.back(), '\n');
+    EXPECT_EQ(GroundModel::deserialize(again).serialize(), again);
+  }
+}
+
+TEST(GroundModelHostile, DuplicateKeysAreAnError) {
+  // Was: the last of two lines silently won.
+  const std::string good = oddModel().serialize();
+  const auto expectMsg = [](const std::string& text, const std::string& needle) {
+    const std::string msg = errorOf([&] { GroundModel::deserialize(text); });
+    EXPECT_NE(msg.find(needle), std::string::npos) << msg << "\n expected: " << needle;
+  };
+  expectMsg(replaceLine(good, "ground_above ", "ground_above 0.2\nground_above 0.3"), "duplicate key 'ground_above'");
+  expectMsg(replaceLine(good, "name ", "name a\nname b"), "duplicate key 'name'");
+  expectMsg(replaceLine(good, "features ", "features f1 f2 f3 f5 f7\nfeatures f1 f2 f3 f5 f7"), "duplicate key 'features'");
+  expectMsg(replaceLine(good, "column_size ", "column_size 0.4\ncolumn_size 0.8"), "duplicate key 'column_size'");
+  expectMsg(replaceLine(good, "svm_C ", "svm_C 100\nsvm_C 1"), "duplicate key 'svm_C'");
+  expectMsg(replaceLine(good, "features ", "features f1 f2 f3 f5 f5 f7"), "feature 'f5' listed twice");
+}
+
+TEST(GroundModelHostile, NumbersAreStrictAndValuesValidated) {
+  const std::string good = oddModel().serialize();
+  const auto expectMsg = [](const std::string& text, const std::string& needle) {
+    const std::string msg = errorOf([&] { GroundModel::deserialize(text); });
+    EXPECT_NE(msg.find(needle), std::string::npos) << msg << "\n expected: " << needle;
+  };
+  // Each was read by operator>> as a (different) number.
+  expectMsg(replaceLine(good, "ground_above ", "ground_above 0.3abc"), "bad value for 'ground_above': '0.3abc'");
+  expectMsg(replaceLine(good, "ground_above ", "ground_above 0x1"), "bad value for 'ground_above': '0x1'");
+  expectMsg(replaceLine(good, "seed_radius ", "seed_radius inf"), "bad value for 'seed_radius': 'inf'");
+  expectMsg(replaceLine(good, "hull_max_dist ", "hull_max_dist 1e999"), "bad value for 'hull_max_dist': '1e999'");
+  expectMsg(replaceLine(good, "decision_threshold ", "decision_threshold nan"), "bad value for 'decision_threshold'");
+  expectMsg(replaceLine(good, "pyramid_levels ", "pyramid_levels 4.5"), "pyramid_levels must be an integer");
+  expectMsg(replaceLine(good, "pyramid_levels ", "pyramid_levels 0"), "pyramid_levels must be an integer in [1, 50]");
+  expectMsg(replaceLine(good, "ground_above ", "ground_above 0.3 0.4"), "'ground_above' needs 1 value, got 2");
+  expectMsg(replaceLine(good, "sensor_origin ", "sensor_origin 1 2 3 4"), "'sensor_origin' needs 3 values, got 4");
+  expectMsg(replaceLine(good, "rays_to_all_points ", "rays_to_all_points 2"), "rays_to_all_points must be 0 or 1");
+  expectMsg(replaceLine(good, "cv_accuracy ", "cv_accuracy 7"), "cv_accuracy must be in [0, 1]");
+  expectMsg(replaceLine(good, "voxel_size ", "voxel_size -1"), "voxel_size");
+  expectMsg(replaceLine(good, "svm_gamma ", "svm_gamma -1"), "svm_gamma must be > 0");
+  expectMsg(replaceLine(good, "svm_C ", "svm_C 0"), "svm_C must be > 0");
+  expectMsg(replaceLine(good, "svm\n", "svm extra"), "'svm' needs 0 values");
+  // cv_accuracy -1 means "not run": accepted.
+  EXPECT_EQ(GroundModel::deserialize(replaceLine(good, "cv_accuracy ", "cv_accuracy -1")).cv_accuracy, -1);
+}
+
+TEST(GroundModelHostile, ControlBytesInKeysStayOneCleanLine) {
+  const std::string good = oddModel().serialize();
+  const std::string msg = errorOf([&] { GroundModel::deserialize(replaceLine(good, "name ", "name x\ng\x02round_above 1")); });
+  for (unsigned char c : msg) EXPECT_FALSE(c < 0x20 || c == 0x7f) << msg;
+  EXPECT_NE(msg.find("unknown key 'g\\x02round_above'"), std::string::npos) << msg;
+}
+
 TEST(GroundParams, Validate) {
   EXPECT_NO_THROW(GroundParams{}.validate());
   for (auto mut : std::vector<void (*)(GroundParams&)>{

@@ -10,6 +10,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "terramap/core/error.hpp"
+#include "terramap/io/io.hpp"
+#include "terramap/pipeline/selfsup.hpp"
 #include "terramap/vision/dense_classifier.hpp"
 #include "terramap/vision/mask_refine.hpp"
 #include "terramap/vision/visual_classifier.hpp"
@@ -284,6 +286,103 @@ TEST(VisualFeatureScaling, SizesAndSmoothing) {
   for (int f = 0; f < kNumVisualFeatures; ++f) EXPECT_EQ(cv::norm(s[size_t(f)], ref[size_t(f)], cv::NORM_INF), 0.0) << f;
   p.smoothing = 4;
   EXPECT_THROW(p.validate(), Error);
+}
+
+// ---- hostile model files and calibrations (issue 13) ----------------------------------------
+
+std::string visualError(const std::string& text) {
+  try {
+    VisualModel::deserialize(text);
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    return msg;
+  }
+  ADD_FAILURE() << "accepted:\n" << text;
+  return {};
+}
+
+std::string withLine(const std::string& text, const std::string& prefix, const std::string& line) {
+  const size_t at = text.find("\n" + prefix);
+  EXPECT_NE(at, std::string::npos) << prefix;
+  const size_t end = text.find('\n', at + 1);
+  return text.substr(0, at + 1) + line + text.substr(end);
+}
+
+TEST(VisualModelHostile, TruncatedModelNeedsItsFinalNewline) {
+  // Was: a visual.model cut inside its last number loaded with the changed value.
+  const std::string text = trained().model.serialize();
+  ASSERT_EQ(text.back(), '\n');
+  for (size_t cut : {size_t(1), size_t(3), size_t(6)})
+    EXPECT_NE(visualError(text.substr(0, text.size() - cut)).find("does not end with a newline"), std::string::npos);
+  // What serialize() writes loads back.
+  EXPECT_EQ(VisualModel::deserialize(text).serialize(), text);
+}
+
+TEST(VisualModelHostile, ValuesAreValidatedOnLoad) {
+  // Was: svm_gamma -1 loaded and used (the mask jumped from 25 % to 59 % ground).
+  const std::string good = trained().model.serialize();
+  const auto expectMsg = [](const std::string& text, const std::string& needle) {
+    const std::string msg = visualError(text);
+    EXPECT_NE(msg.find(needle), std::string::npos) << msg << "\n expected: " << needle;
+  };
+  expectMsg(withLine(good, "svm_gamma ", "svm_gamma -1"), "svm_gamma must be > 0");
+  expectMsg(withLine(good, "svm_gamma ", "svm_gamma 0"), "svm_gamma must be > 0");
+  expectMsg(withLine(good, "svm_C ", "svm_C 0"), "svm_C must be > 0");
+  expectMsg(withLine(good, "svm_C ", "svm_C 0x10"), "bad svm_C value '0x10'");
+  expectMsg(withLine(good, "svm_bias ", "svm_bias inf"), "bad svm_bias value 'inf'");
+  expectMsg(withLine(good, "scale_std ", "scale_std 1 1 1 1 0"), "scale_std values must be > 0");
+  expectMsg(withLine(good, "scale_mean ", "scale_mean 1 1 1 1 nan"), "bad scale_mean value 'nan'");
+  expectMsg(withLine(good, "scale_mean ", "scale_mean 1 1 1 1"), "scale_mean has 4 values, svm_dims is 5");
+  expectMsg(withLine(good, "smoothing ", "smoothing 0x3"), "bad value for 'smoothing': '0x3'");
+  expectMsg(withLine(good, "smoothing ", "smoothing 3.5"), "bad value for 'smoothing': '3.5'");  // was read as 3
+  expectMsg(withLine(good, "smoothing ", "smoothing 4"), "smoothing");
+  expectMsg(withLine(good, "haar_sizes ", "haar_sizes 3 7"), "'haar_sizes' needs 3 values, got 2");
+  expectMsg(withLine(good, "haar_sizes ", "haar_sizes 3 7 99"), "visual model:");
+  expectMsg(withLine(good, "features ", "features R G B nope haar_v3"), "unknown visual feature 'nope'");
+  expectMsg(withLine(good, "svm_kernel ", "svm_kernel linear"), "svm_weights");
+  // Duplicate keys (was: the last one silently won).
+  expectMsg(withLine(good, "smoothing ", "smoothing 1\nsmoothing 3"), "duplicate key 'smoothing'");
+  expectMsg(withLine(good, "svm_gamma ", "svm_gamma 1\nsvm_gamma 0.1"), "duplicate key 'svm_gamma'");
+  expectMsg(withLine(good, "features ", "features R\nfeatures G"), "duplicate key 'features'");
+}
+
+TEST(VisualModelHostile, ControlBytesInKeysStayOneCleanLine) {
+  const std::string good = trained().model.serialize();
+  const std::string msg = visualError(withLine(good, "smoothing ", "smoothing 1\nsm\x03oothing 3"));
+  for (unsigned char c : msg) EXPECT_FALSE(c < 0x20 || c == 0x7f) << msg;
+  EXPECT_NE(msg.find("unknown key 'sm\\x03oothing'"), std::string::npos) << msg;
+}
+
+TEST(SelfSupHostile, CalibrationOfAnotherImageSizeIsNamedNotTheScan) {
+  // Was: a 2x2 image with KITTI's calibration gave "no LIDAR point in view" (blaming the scan).
+  const GroundModel gm = GroundModel::deserialize(io::readTextFile(TERRAMAP_SOURCE_DIR "/data/models/vehicle.model"));
+  Scan scan;
+  for (float x = 2.f; x < 20.f; x += 0.5f)
+    for (float y = -5.f; y < 5.f; y += 0.5f) scan.points.push_back({x, y, -1.7f, 0.f});
+  CameraModel cam;
+  cam.width = cam.height = 2;  // readKittiCalib takes the size from the image
+  cam.fx = cam.fy = 707.0493;
+  cam.cx = 604.0814;
+  cam.cy = 180.5066;
+  Eigen::Matrix<double, 3, 4> P;
+  P << 707.0493, 0, 604.0814, 45.75831, 0, 707.0493, 180.5066, -0.3454157, 0, 0, 1, 0.004981016;
+  Eigen::Matrix<double, 3, 4> Rt;
+  Rt << 0, -1, 0, 0, 0, 0, -1, 0, 1, 0, 0, 0;  // LIDAR x forward -> camera z
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.topRows<3>() = Rt;
+  cam.P = P * T;
+  const cv::Mat img(2, 2, CV_8UC3, cv::Scalar(10, 20, 30));
+  try {
+    runSelfSupervised(scan, gm, cam, img, SelfSupParams{});
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("calibration"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("2x2"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("principal point (604.081, 180.507)"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find("no LIDAR point"), std::string::npos) << msg;
+  }
 }
 
 }  // namespace

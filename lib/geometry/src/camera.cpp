@@ -3,6 +3,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "terramap/core/error.hpp"
@@ -12,6 +13,12 @@ namespace terramap {
 namespace {
 
 bool finite(double v) { return std::isfinite(v); }
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
 
 }  // namespace
 
@@ -30,7 +37,18 @@ void CameraModel::validate() const {
                              std::to_string(ortho) + ")");
   require(std::abs(R_cam_lidar.determinant() - 1.0) <= 1e-6,
           "camera: R_cam_lidar is a reflection (determinant -1)");
-  if (P) require(P->allFinite(), "camera: projection matrix P must be finite");
+  require(cx >= 0 && cx <= width && cy >= 0 && cy <= height,
+          "camera: the principal point (cx, cy) = (" + num(cx) + ", " + num(cy) + ") is outside the " +
+              std::to_string(width) + "x" + std::to_string(height) +
+              " image (a calibration for another image size?)");
+  if (P) {
+    require(P->allFinite(), "camera: projection matrix P must be finite");
+    // A singular left 3x3 maps every point onto one image line or point (or none in front).
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(P->leftCols<3>());
+    const Eigen::Vector3d sv = svd.singularValues();
+    require(sv(0) > 0 && sv(2) > 1e-9 * sv(0),
+            "camera: the left 3x3 of the projection matrix P is singular (not a camera)");
+  }
 }
 
 bool CameraModel::project(const Eigen::Vector3d& p_lidar, Eigen::Vector2d& pixel,

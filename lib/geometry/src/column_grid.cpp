@@ -49,7 +49,7 @@ void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& param
   minima_cells_.clear();
 
   float xmin = std::numeric_limits<float>::infinity(), ymin = xmin;
-  float xmax = -xmin, ymax = -xmin;
+  float xmax = -xmin, ymax = -xmin, zmin = xmin, zmax = -xmin;
   // Pass 1: validity (kept in cell_of_point_: 0 valid, -1 not) and the x-y bounds.
   size_t valid = 0;
   int32_t* cell_of = cell_of_point_.data();
@@ -62,15 +62,19 @@ void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& param
     xmax = std::max(xmax, p.x);
     ymin = std::min(ymin, p.y);
     ymax = std::max(ymax, p.y);
+    zmin = std::min(zmin, p.z);
+    zmax = std::max(zmax, p.z);
   }
   n_valid_ = valid;
   if (n_valid_ == 0) return;
   // Coordinates beyond +-1e12 m (or cells beyond int64) are not a scan: refuse them before
-  // any integer conversion.
+  // any integer conversion. z too: the features floor z into voxel indices.
   constexpr float kMaxCoord = 1e12f;
-  if (!(xmin > -kMaxCoord && xmax < kMaxCoord && ymin > -kMaxCoord && ymax < kMaxCoord))
+  if (!(xmin > -kMaxCoord && xmax < kMaxCoord && ymin > -kMaxCoord && ymax < kMaxCoord &&
+        zmin > -kMaxCoord && zmax < kMaxCoord))
     throw Error("scan coordinates exceed +-1e12 m (x " + std::to_string(xmin) + " .. " +
-                std::to_string(xmax) + ", y " + std::to_string(ymin) + " .. " + std::to_string(ymax) + ")");
+                std::to_string(xmax) + ", y " + std::to_string(ymin) + " .. " + std::to_string(ymax) +
+                ", z " + std::to_string(zmin) + " .. " + std::to_string(zmax) + ")");
   i0_ = fastFloor(xmin * inv_cell_);
   j0_ = fastFloor(ymin * inv_cell_);
   const int64_t nx = fastFloor(xmax * inv_cell_) - i0_ + 1;

@@ -11,11 +11,14 @@
 #include <cstdlib>
 #include <initializer_list>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
+#include "terramap/core/parse.hpp"
 #include "terramap/io/io.hpp"
 
 namespace terramap::io {
@@ -27,18 +30,14 @@ struct ParseError {
   std::string what;
 };
 
-std::string oneLine(std::string s) {
-  for (char& c : s)
-    if (c == '\n' || c == '\r') c = ' ';
-  return s;
-}
+/// Messages quote the file's own text (keys, tokens): control bytes become \xNN.
+std::string oneLine(const std::string& s) { return cleanText(s); }
 
-bool parseDouble(const std::string& tok, double& v) {
-  if (tok.empty()) return false;
-  errno = 0;
-  char* end = nullptr;
-  v = std::strtod(tok.c_str(), &end);
-  return end == tok.c_str() + tok.size() && errno != ERANGE;
+/// Text files are written with a final newline: a file cut inside its last number ("-0.33" of
+/// "-0.3321029") would otherwise be read with a changed value.
+void requireFinalNewline(const std::string& text) {
+  if (!text.empty() && text.back() != '\n')
+    throw ParseError{"the file does not end with a newline (truncated?)"};
 }
 
 /// The shortest of %.15g, %.16g, %.17g that reads back as exactly v.
@@ -62,12 +61,52 @@ std::vector<double> kittiKey(const std::map<std::string, std::vector<std::string
                      std::to_string(it->second.size())};
   std::vector<double> v(n);
   for (size_t i = 0; i < n; ++i)
-    if (!parseDouble(it->second[i], v[i]) || !std::isfinite(v[i]))
-      throw ParseError{key + ": bad number '" + it->second[i] + "'"};
+    if (!parseDouble(it->second[i], v[i]))
+      throw ParseError{key + ": bad number " + describeBadNumber(it->second[i])};
   return v;
 }
 
+/// A proper rotation: orthonormal within `tol` and determinant +1 (a reflection is refused).
+void checkRotation(const Eigen::Matrix3d& R, double tol, const std::string& name) {
+  const double ortho = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  const double det = R.determinant();
+  const auto g6 = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.6g", v);
+    return std::string(b);
+  };
+  if (ortho <= tol && det < 0)
+    throw ParseError{name + " is not a rotation (a reflection: determinant " + g6(det) + ")"};
+  if (!(ortho <= tol) || !(std::abs(det - 1.0) <= tol))
+    throw ParseError{name + " is not a rotation (not orthonormal within " + g6(tol) + ": |R^T R - I| = " +
+                     g6(ortho) + ", determinant " + g6(det) + ")"};
+}
+
+/// A 3x3 whose smallest singular value is not negligible against the largest.
+bool nonSingular(const Eigen::Matrix3d& M) {
+  if (!M.allFinite()) return false;
+  const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues();
+  return sv(0) > 0 && sv(2) > 1e-9 * sv(0);
+}
+
 // ---- YAML helpers --------------------------------------------------------------------------
+
+/// yaml-cpp keeps both entries of a duplicated key and node[key] silently returns one of them:
+/// refused everywhere in the document ("duplicate key intrinsics.fx").
+void checkDuplicateKeys(const YAML::Node& n, const std::string& ctx, int depth = 0) {
+  if (depth > 64) throw ParseError{"YAML nested more than 64 levels deep"};
+  if (n.IsMap()) {
+    std::set<std::string> seen;
+    for (const auto& kv : n) {
+      const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
+      const std::string name = ctx.empty() ? k : ctx + "." + k;
+      if (kv.first.IsScalar() && !seen.insert(k).second) throw ParseError{"duplicate key " + name};
+      checkDuplicateKeys(kv.second, name, depth + 1);
+    }
+  } else if (n.IsSequence()) {
+    for (size_t i = 0; i < n.size(); ++i) checkDuplicateKeys(n[i], ctx + "[" + std::to_string(i) + "]", depth + 1);
+  }
+}
 
 void checkKeys(const YAML::Node& node, const std::string& ctx,
                std::initializer_list<const char*> allowed) {
@@ -91,8 +130,8 @@ double scalarValue(const YAML::Node& n, const std::string& name) {
   if (!n.IsScalar()) throw ParseError{name + ": expected a number"};
   double v = 0;
   const std::string s = n.Scalar();
-  // yaml-cpp's own conversion (accepts .inf/.nan, rejected later by validate()).
-  if (!YAML::convert<double>::decode(n, v)) throw ParseError{name + ": bad number '" + s + "'"};
+  // terramap's strict parser: decimal only, no hex, no .inf / .nan, no overflow.
+  if (!parseDouble(s, v)) throw ParseError{name + ": bad number " + describeBadNumber(s)};
   return v;
 }
 
@@ -119,10 +158,10 @@ int positiveInt(const YAML::Node& node, const std::string& key, const std::strin
   const std::string name = ctx + "." + key;
   const YAML::Node n = node[key];
   if (!n) throw ParseError{"missing key " + name};
-  int v = 0;
-  if (!n.IsScalar() || !YAML::convert<int>::decode(n, v) || v <= 0)
-    throw ParseError{name + ": expected a positive integer"};
-  return v;
+  int64_t v = 0;
+  if (!n.IsScalar() || !parseInt64(n.Scalar(), v, 1, 1000000))
+    throw ParseError{name + ": expected a positive integer (at most 1000000)"};
+  return int(v);
 }
 
 Eigen::Matrix3d quaternionRotation(double w, double x, double y, double z, const std::string& name) {
@@ -184,12 +223,7 @@ CameraModel parseCalibrationYaml(const YAML::Node& root) {
   if (has_r) {
     const std::vector<double> r = numbers(T["rotation"], 9, "T_cam_lidar.rotation");
     for (int i = 0; i < 9; ++i) cam.R_cam_lidar(i / 3, i % 3) = r[i];
-    const double ortho =
-        (cam.R_cam_lidar.transpose() * cam.R_cam_lidar - Eigen::Matrix3d::Identity())
-            .cwiseAbs()
-            .maxCoeff();
-    if (!(ortho <= 1e-6) || !(std::abs(cam.R_cam_lidar.determinant() - 1.0) <= 1e-6))
-      throw ParseError{"T_cam_lidar.rotation is not a rotation (not orthonormal within 1e-6)"};
+    checkRotation(cam.R_cam_lidar, 1e-6, "T_cam_lidar.rotation");
   } else {
     const YAML::Node q = mapKey(T, "quaternion", "T_cam_lidar");
     checkKeys(q, "T_cam_lidar.quaternion", {"w", "x", "y", "z"});
@@ -205,19 +239,29 @@ CameraModel parseCalibrationYaml(const YAML::Node& root) {
     const std::vector<double> p = numbers(root["projection"], 12, "projection");
     Eigen::Matrix<double, 3, 4> P;
     for (int i = 0; i < 12; ++i) P(i / 4, i % 4) = p[i];
+    if (!nonSingular(P.leftCols<3>()))
+      throw ParseError{"projection: its left 3x3 is singular (not a camera projection)"};
     cam.P = P;
   }
   validated(cam);
   return cam;
 }
 
-YAML::Node loadYaml(const std::string& path) {
+/// Parses `path` as YAML; duplicate keys anywhere are an error. `final_newline`: the text must
+/// end with a newline (terramap's own files always do).
+YAML::Node loadYaml(const std::string& path, bool final_newline = false) {
   const std::string text = readTextFile(path);
+  YAML::Node root;
   try {
-    return YAML::Load(text);
+    if (final_newline) requireFinalNewline(text);
+    root = YAML::Load(text);
+    checkDuplicateKeys(root, "");
+  } catch (const ParseError& e) {
+    throw FileError(path, oneLine(e.what));
   } catch (const YAML::Exception& e) {
     throw FileError(path, "YAML: " + oneLine(e.what()));
   }
+  return root;
 }
 
 }  // namespace
@@ -225,6 +269,7 @@ YAML::Node loadYaml(const std::string& path) {
 CameraModel readKittiCalib(const std::string& path, int width, int height) {
   const std::string text = readTextFile(path);
   try {
+    requireFinalNewline(text);
     std::map<std::string, std::vector<std::string>> keys;
     std::istringstream lines(text);
     std::string line;
@@ -237,6 +282,7 @@ CameraModel readKittiCalib(const std::string& path, int width, int height) {
       while (toks >> tok) v.push_back(tok);
       std::string key = line.substr(0, colon);
       while (!key.empty() && std::isspace(static_cast<unsigned char>(key.back()))) key.pop_back();
+      if (keys.count(key)) throw ParseError{"duplicate key " + key};
       keys[key] = std::move(v);
     }
     const std::vector<double> p2 = kittiKey(keys, "P2", 12);
@@ -247,6 +293,14 @@ CameraModel readKittiCalib(const std::string& path, int width, int height) {
     for (int i = 0; i < 12; ++i) P2(i / 4, i % 4) = p2[i];
     for (int i = 0; i < 9; ++i) R0(i / 3, i % 3) = r0[i];
     for (int i = 0; i < 12; ++i) Tr(i / 4, i % 4) = tr[i];
+    if (!(P2(0, 0) > 0) || !(P2(1, 1) > 0))
+      throw ParseError{"P2: the focal lengths P2[0][0] = " + fmt(P2(0, 0)) + " and P2[1][1] = " + fmt(P2(1, 1)) +
+                       " must be positive"};
+    if (!nonSingular(P2.leftCols<3>()))
+      throw ParseError{"P2: its left 3x3 is singular (not a camera projection)"};
+    // KITTI prints 7 significant digits: its rotations are orthonormal to about 1e-7.
+    checkRotation(R0.topLeftCorner<3, 3>(), 1e-5, "R0_rect");
+    checkRotation(Tr.topLeftCorner<3, 3>(), 1e-5, "Tr_velo_to_cam (its left 3x3)");
     CameraModel cam;
     cam.width = width;
     cam.height = height;
@@ -258,16 +312,16 @@ CameraModel readKittiCalib(const std::string& path, int width, int height) {
     validated(cam);
     return cam;
   } catch (const ParseError& e) {
-    throw FileError(path, e.what);
+    throw FileError(path, oneLine(e.what));
   }
 }
 
 CameraModel readCalibrationYaml(const std::string& path) {
-  const YAML::Node root = loadYaml(path);
+  const YAML::Node root = loadYaml(path, true);
   try {
     return parseCalibrationYaml(root);
   } catch (const ParseError& e) {
-    throw FileError(path, e.what);
+    throw FileError(path, oneLine(e.what));
   } catch (const YAML::Exception& e) {
     throw FileError(path, "YAML: " + oneLine(e.what()));
   }
@@ -310,7 +364,7 @@ CameraModel calibrationFromRellis(const std::string& camera_info_path,
     while (in >> tok) {
       double d = 0;
       if (!parseDouble(tok, d))
-        throw FileError(camera_info_path, "bad number '" + tok + "' (expected fx fy cx cy)");
+        throw FileError(camera_info_path, "bad number " + oneLine(describeBadNumber(tok)) + " (expected fx fy cx cy)");
       v.push_back(d);
     }
     if (v.size() != 4)
@@ -347,7 +401,7 @@ CameraModel calibrationFromRellis(const std::string& camera_info_path,
     cam.t_cam_lidar = -(R.transpose() * tl);
     validated(cam);
   } catch (const ParseError& e) {
-    throw FileError(transforms_yaml_path, e.what);
+    throw FileError(transforms_yaml_path, oneLine(e.what));
   } catch (const YAML::Exception& e) {
     throw FileError(transforms_yaml_path, "YAML: " + oneLine(e.what()));
   }

@@ -24,14 +24,52 @@ namespace terramap::io {
 
 namespace {
 
-std::vector<unsigned char> slurp(const std::string& path) {
+/// Why `path` cannot be read as a file ("" when it is a regular file). Folders, FIFOs, sockets
+/// and devices are named as such and never opened (opening a FIFO would block). The same words
+/// as io::detail::checkReadable (io.cpp).
+std::string notRegularFile(const std::string& path) {
+  namespace fs = std::filesystem;
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) throw FileError(path, "no such file");
+  const fs::file_status st = fs::status(path, ec);
+  if (st.type() == fs::file_type::not_found) return "cannot open: no such file";
+  if (ec) return "cannot open: " + ec.message();
+  switch (st.type()) {
+    case fs::file_type::regular: return "";
+    case fs::file_type::directory: return "is a folder, not a file";
+    case fs::file_type::fifo: return "is a FIFO (named pipe), not a regular file";
+    case fs::file_type::socket: return "is a socket, not a regular file";
+    case fs::file_type::block:
+    case fs::file_type::character: return "is a device, not a regular file";
+    default: return "cannot open: not a regular file";
+  }
+}
+
+std::vector<unsigned char> slurp(const std::string& path) {
+  const std::string why = notRegularFile(path);
+  if (!why.empty()) throw FileError(path, why);
   std::ifstream f(path, std::ios::binary);
   if (!f) throw FileError(path, "cannot open for reading");
   std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   if (bytes.empty()) throw FileError(path, "empty file");
   return bytes;
+}
+
+/// "4290", "100.01", "0.0002": megapixels for messages.
+std::string mpx(double pixels) {
+  const double m = pixels / 1e6;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, m >= 1000 ? "%.0f" : "%.6g", m);
+  return buf;
+}
+
+/// The pixel limit, checked on the header's size before anything is allocated.
+void checkPixels(const std::string& path, uint64_t width, uint64_t height, const ImageReadOptions& options) {
+  if (width == 0 || height == 0)
+    throw FileError(path, "image is " + std::to_string(width) + " x " + std::to_string(height) + " (empty)");
+  const double n = double(width) * double(height);
+  if (n > double(options.max_pixels))
+    throw FileError(path, "image is " + std::to_string(width) + " x " + std::to_string(height) + " (" + mpx(n) +
+                              " Mpx), more than the limit of " + mpx(double(options.max_pixels)) + " Mpx");
 }
 
 bool isPng(const std::vector<unsigned char>& b) {
@@ -41,9 +79,28 @@ bool isPng(const std::vector<unsigned char>& b) {
 
 bool isJpeg(const std::vector<unsigned char>& b) { return b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF; }
 
+/// libpng refuses wider or taller images itself (PNG_USER_WIDTH_MAX / PNG_USER_HEIGHT_MAX).
+constexpr uint32_t kPngMaxSide = 1000000;
+
+/// The size in a PNG's IHDR chunk (it must be the first chunk), checked against the limits
+/// before libpng sees the file. A file without a complete IHDR is left to libpng to refuse.
+void checkPngHeader(const std::string& path, const std::vector<unsigned char>& b, const ImageReadOptions& options) {
+  if (b.size() < 24 || std::memcmp(b.data() + 12, "IHDR", 4) != 0) return;
+  const auto be32 = [&](size_t at) {
+    return (uint32_t(b[at]) << 24) | (uint32_t(b[at + 1]) << 16) | (uint32_t(b[at + 2]) << 8) | uint32_t(b[at + 3]);
+  };
+  const uint32_t w = be32(16), h = be32(20);
+  checkPixels(path, w, h, options);
+  if (w > kPngMaxSide || h > kPngMaxSide)
+    throw FileError(path, "image is " + std::to_string(w) + " x " + std::to_string(h) +
+                              ": PNG images wider or taller than " + std::to_string(kPngMaxSide) +
+                              " pixels are not read");
+}
+
 /// PNG in its own channel layout: 1 (grey), 3 (BGR) or 4 (BGRA) 8-bit channels. 16-bit files are
 /// refused (no silent loss of precision).
-cv::Mat decodePng(const std::string& path, const std::vector<unsigned char>& bytes) {
+cv::Mat decodePng(const std::string& path, const std::vector<unsigned char>& bytes, const ImageReadOptions& options) {
+  checkPngHeader(path, bytes, options);
   png_image img;
   std::memset(&img, 0, sizeof img);
   img.version = PNG_IMAGE_VERSION;
@@ -52,6 +109,12 @@ cv::Mat decodePng(const std::string& path, const std::vector<unsigned char>& byt
   if (img.format & PNG_FORMAT_FLAG_LINEAR) {
     png_image_free(&img);
     throw FileError(path, "16-bit PNG images are not supported (8-bit expected)");
+  }
+  try {
+    checkPixels(path, img.width, img.height, options);  // the same IHDR: belt and braces
+  } catch (...) {
+    png_image_free(&img);
+    throw;
   }
   const bool colour = (img.format & PNG_FORMAT_FLAG_COLOR) != 0;
   const bool alpha = (img.format & PNG_FORMAT_FLAG_ALPHA) != 0;
@@ -93,7 +156,7 @@ void jpegQuiet(j_common_ptr cinfo, int level) {
 }
 
 /// JPEG as BGR (colour) or grey. A truncated file (libjpeg warns and pads with grey) is an error.
-cv::Mat decodeJpeg(const std::string& path, const std::vector<unsigned char>& bytes) {
+cv::Mat decodeJpeg(const std::string& path, const std::vector<unsigned char>& bytes, const ImageReadOptions& options) {
   jpeg_decompress_struct cinfo;
   JpegError err;
   cinfo.err = jpeg_std_error(&err.mgr);
@@ -107,6 +170,12 @@ cv::Mat decodeJpeg(const std::string& path, const std::vector<unsigned char>& by
   jpeg_create_decompress(&cinfo);
   jpeg_mem_src(&cinfo, bytes.data(), static_cast<unsigned long>(bytes.size()));
   jpeg_read_header(&cinfo, TRUE);
+  // The size is known from the frame header now; nothing is allocated for the pixels yet.
+  if (double(cinfo.image_width) * double(cinfo.image_height) > double(options.max_pixels)) {
+    const JDIMENSION w = cinfo.image_width, h = cinfo.image_height;
+    jpeg_destroy_decompress(&cinfo);
+    checkPixels(path, w, h, options);  // throws
+  }
   const bool grey = cinfo.jpeg_color_space == JCS_GRAYSCALE;
   cinfo.out_color_space = grey ? JCS_GRAYSCALE : JCS_EXT_BGR;
   jpeg_start_decompress(&cinfo);
@@ -122,24 +191,31 @@ cv::Mat decodeJpeg(const std::string& path, const std::vector<unsigned char>& by
   return m;
 }
 
-cv::Mat decode(const std::string& path) {
+cv::Mat decode(const std::string& path, const ImageReadOptions& options) {
+  try {
+    options.validate();
+  } catch (const Error& e) {
+    throw FileError(path, e.what());
+  }
   const std::vector<unsigned char> bytes = slurp(path);
-  if (isPng(bytes)) return decodePng(path, bytes);
-  if (isJpeg(bytes)) return decodeJpeg(path, bytes);
+  if (isPng(bytes)) return decodePng(path, bytes, options);
+  if (isJpeg(bytes)) return decodeJpeg(path, bytes, options);
   throw FileError(path, "not a readable image (only PNG and JPEG files are read)");
 }
 
 }  // namespace
 
-cv::Mat readColorImage(const std::string& path) {
-  cv::Mat m = decode(path);
+void ImageReadOptions::validate() const { require(max_pixels >= 1, "image reading: max_pixels must be >= 1"); }
+
+cv::Mat readColorImage(const std::string& path, const ImageReadOptions& options) {
+  cv::Mat m = decode(path, options);
   if (m.channels() == 1) cv::cvtColor(m, m, cv::COLOR_GRAY2BGR);
   else if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2BGR);
   return m;
 }
 
-cv::Mat readGrayImage(const std::string& path) {
-  cv::Mat m = decode(path);
+cv::Mat readGrayImage(const std::string& path, const ImageReadOptions& options) {
+  cv::Mat m = decode(path, options);
   if (m.type() != CV_8UC1)
     throw FileError(path, "expected a single-channel 8-bit image, got " + std::to_string(m.channels()) + " channels");
   return m;
@@ -199,7 +275,7 @@ bool encodePng16(const cv::Mat& image, std::vector<unsigned char>& out, std::str
   return true;
 }
 
-bool decodePng16(const std::vector<unsigned char>& bytes, cv::Mat& m, std::string& err) {
+bool decodePng16(const std::vector<unsigned char>& bytes, cv::Mat& m, std::string& err, const ImageReadOptions& options) {
   PngReader rd{&bytes, 0};
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &err, pngError, pngWarning);
   if (!png) return false;
@@ -209,7 +285,16 @@ bool decodePng16(const std::vector<unsigned char>& bytes, cv::Mat& m, std::strin
     return false;
   }
   png_set_read_fn(png, &rd, pngReadBytes);
+  // libpng's own limits (its errors longjmp back above, they never abort): the pixel limit
+  // is checked on the IHDR before this; here no side may exceed it either.
+  const png_uint_32 side = png_uint_32(std::min<uint64_t>(options.max_pixels, kPngMaxSide));
+  png_set_user_limits(png, side, side);
   png_read_info(png, info);
+  if (double(png_get_image_width(png, info)) * double(png_get_image_height(png, info)) > double(options.max_pixels)) {
+    err = "more than the pixel limit";
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
   if (png_get_bit_depth(png, info) != 16 || png_get_color_type(png, info) != PNG_COLOR_TYPE_GRAY) {
     err = "expected a 16-bit single-channel PNG";
     png_destroy_read_struct(&png, &info, nullptr);
@@ -236,12 +321,18 @@ void writeBytesAtomically(const std::string& path, const unsigned char* data, si
 
 }  // namespace
 
-cv::Mat readDepthImage(const std::string& path) {
+cv::Mat readDepthImage(const std::string& path, const ImageReadOptions& options) {
+  try {
+    options.validate();
+  } catch (const Error& e) {
+    throw FileError(path, e.what());
+  }
   const std::vector<unsigned char> bytes = slurp(path);
   if (!isPng(bytes)) throw FileError(path, "not a PNG depth image");
+  checkPngHeader(path, bytes, options);
   cv::Mat m;
   std::string err;
-  if (!decodePng16(bytes, m, err)) throw FileError(path, "not a readable depth image (" + err + ")");
+  if (!decodePng16(bytes, m, err, options)) throw FileError(path, "not a readable depth image (" + err + ")");
   return m;
 }
 

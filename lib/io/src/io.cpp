@@ -1,5 +1,5 @@
 // File formats without PCL: KITTI .bin, .label, text files, atomic writes, the PCD / PLY writers,
-// and the readScan() dispatch. PCD / PLY reading lives in pcl_io.cpp.
+// and the readScan() dispatch. PCD / PLY reading lives in cloud_io.cpp.
 #include "terramap/io/io.hpp"
 
 #include <unistd.h>
@@ -16,7 +16,7 @@
 #include <limits>
 #include <unordered_set>
 
-#include "pcl_io.hpp"
+#include "cloud_io.hpp"
 #include "terramap/core/error.hpp"
 
 #if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
@@ -34,7 +34,15 @@ uint64_t checkReadable(const std::string& path) {
   const fs::file_status st = fs::status(path, ec);
   if (st.type() == fs::file_type::not_found) throw FileError(path, "cannot open: no such file");
   if (ec) throw FileError(path, "cannot open: " + ec.message());
-  if (!fs::is_regular_file(st)) throw FileError(path, "cannot open: not a regular file");
+  switch (st.type()) {
+    case fs::file_type::regular: break;
+    case fs::file_type::directory: throw FileError(path, "is a folder, not a file");
+    case fs::file_type::fifo: throw FileError(path, "is a FIFO (named pipe), not a regular file");
+    case fs::file_type::socket: throw FileError(path, "is a socket, not a regular file");
+    case fs::file_type::character:
+    case fs::file_type::block: throw FileError(path, "is a device, not a regular file");
+    default: throw FileError(path, "cannot open: not a regular file");
+  }
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw FileError(path, std::string("cannot open: ") + std::strerror(errno));
   std::fclose(f);
@@ -245,25 +253,6 @@ bool finite3(const float* p) {
 }
 
 }  // namespace
-
-// ---------------------------------------------------------------------------------------------
-// AtomicFile
-
-AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
-  static std::atomic<unsigned> counter{0};
-  tmp_ = path_ + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-}
-
-AtomicFile::~AtomicFile() {
-  if (!committed_) std::remove(tmp_.c_str());
-}
-
-void AtomicFile::commit() {
-  if (committed_) return;
-  if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
-    throw FileError(path_, "cannot rename " + tmp_ + " onto it: " + std::strerror(errno));
-  committed_ = true;
-}
 
 // ---------------------------------------------------------------------------------------------
 // Reading

@@ -10,9 +10,13 @@
 #include <memory>
 #include <numeric>
 #include <random>
+#include <set>
 #include <sstream>
+#include <string_view>
 
+#include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
+#include "terramap/core/parse.hpp"
 #include "terramap/core/timer.hpp"
 
 namespace terramap {
@@ -244,58 +248,135 @@ std::string SvmModel::serialize() const {
   return o.str();
 }
 
+namespace {
+
+/// The whitespace-separated tokens of one line.
+std::vector<std::string_view> tokens(std::string_view line) {
+  std::vector<std::string_view> t;
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+    const size_t b = i;
+    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
+    if (i > b) t.push_back(line.substr(b, i - b));
+  }
+  return t;
+}
+
+double svmNumber(std::string_view tok, const std::string& what) {
+  double v = 0;
+  if (!parseDouble(tok, v)) throw Error("SVM: bad " + what + " value " + describeBadNumber(tok));
+  return v;
+}
+
+}  // namespace
+
 SvmModel SvmModel::deserialize(const std::string& text) {
+  // Messages quote the file's own text (keys, tokens): control bytes become \xNN (one line).
+  try {
+    return deserializeUnchecked(text);
+  } catch (const Error& e) {
+    throw Error(cleanText(e.what()));
+  }
+}
+
+SvmModel SvmModel::deserializeUnchecked(const std::string& text) {
+  // A block cut inside its last number ("-0.77" of "-0.77115678") would be read with a changed
+  // value: the block, as serialize() writes it, ends with a newline.
+  if (!text.empty() && text.back() != '\n') throw Error("SVM: the block does not end with a newline (truncated?)");
   SvmModel m;
-  std::istringstream in(text);
-  std::string key;
-  int dims = -1;
-  bool have_bias = false;
-  auto readVec = [&](std::vector<double>& v, const std::string& what) {
-    require(dims > 0, what + " before svm_dims");
-    v.resize(size_t(dims));
-    for (auto& x : v) require(bool(in >> x), "bad " + what);
+  std::set<std::string> seen;
+  int64_t dims = -1;
+  bool have_bias = false, have_C = false, have_gamma = false, have_kernel = false, have_sv = false;
+  const std::string_view all(text);
+  size_t pos = 0;
+  auto nextLine = [&](std::string_view& line) {
+    if (pos >= all.size()) return false;
+    const size_t end = all.find('\n', pos);
+    line = all.substr(pos, end - pos);  // end != npos: the text ends with '\n'
+    pos = end + 1;
+    return true;
   };
-  while (in >> key) {
+  auto readVec = [&](const std::vector<std::string_view>& t, std::vector<double>& v, const std::string& what) {
+    require(dims > 0, "SVM: " + what + " before svm_dims");
+    require(t.size() == size_t(dims) + 1, "SVM: " + what + " has " + std::to_string(t.size() - 1) +
+                                              " values, svm_dims is " + std::to_string(dims));
+    v.resize(size_t(dims));
+    for (size_t k = 0; k < v.size(); ++k) v[k] = svmNumber(t[k + 1], what);
+  };
+  auto one = [&](const std::vector<std::string_view>& t, const std::string& key) {
+    require(t.size() == 2, "SVM: " + key + " needs exactly one value");
+    return t[1];
+  };
+  std::string_view line;
+  while (nextLine(line)) {
+    const std::vector<std::string_view> t = tokens(line);
+    if (t.empty() || t[0][0] == '#') continue;
+    const std::string key(t[0]);
+    if (!seen.insert(key).second) throw Error("SVM: duplicate key '" + key + "'");
     if (key == "svm_kernel") {
-      std::string k;
-      in >> k;
-      require(k == "linear" || k == "rbf", "unknown svm_kernel '" + k + "'");
+      const std::string k(one(t, key));
+      require(k == "linear" || k == "rbf", "SVM: unknown svm_kernel '" + k.substr(0, 40) + "'");
       m.params_.kernel = k == "linear" ? SvmParams::Kernel::kLinear : SvmParams::Kernel::kRbf;
+      have_kernel = true;
     } else if (key == "svm_C") {
-      require(bool(in >> m.params_.C), "bad svm_C");
+      m.params_.C = svmNumber(one(t, key), "svm_C");
+      have_C = true;
     } else if (key == "svm_gamma") {
-      require(bool(in >> m.params_.gamma), "bad svm_gamma");
+      m.params_.gamma = svmNumber(one(t, key), "svm_gamma");
+      have_gamma = true;
     } else if (key == "svm_dims") {
-      require(bool(in >> dims) && dims > 0 && dims < 100000, "bad svm_dims");
+      const std::string_view d = one(t, key);
+      require(parseInt64(d, dims, 1, 100000), "SVM: bad svm_dims " + describeBadNumber(d) + " (1 to 100000)");
     } else if (key == "scale_mean") {
-      readVec(m.scaler_.mean, "scale_mean");
+      readVec(t, m.scaler_.mean, "scale_mean");
     } else if (key == "scale_std") {
-      readVec(m.scaler_.scale, "scale_std");
+      readVec(t, m.scaler_.scale, "scale_std");
     } else if (key == "svm_bias") {
-      require(bool(in >> m.b_), "bad svm_bias");
+      m.b_ = svmNumber(one(t, key), "svm_bias");
       have_bias = true;
     } else if (key == "svm_weights") {
-      readVec(m.w_, "svm_weights");
+      readVec(t, m.w_, "svm_weights");
     } else if (key == "svm_support_vectors") {
-      size_t n = 0;
-      require(bool(in >> n) && dims > 0, "bad svm_support_vectors");
-      require(n <= 10000000 && n * size_t(dims) <= 100000000,
-              "svm_support_vectors " + std::to_string(n) + " is implausibly large");
-      m.coef_.resize(n);
-      m.sv_.assign(n, std::vector<float>(size_t(dims)));
+      require(dims > 0, "SVM: svm_support_vectors before svm_dims");
+      uint64_t n = 0;
+      const std::string_view count = one(t, key);
+      require(parseUint64(count, n), "SVM: bad svm_support_vectors count " + describeBadNumber(count));
+      require(n >= 1 && n <= 10000000 && n * uint64_t(dims) <= 100000000,
+              "SVM: svm_support_vectors " + std::to_string(n) + " is not in [1, 1e7] (or too many values)");
+      m.coef_.resize(size_t(n));
+      m.sv_.assign(size_t(n), std::vector<float>(size_t(dims)));
       for (size_t i = 0; i < n; ++i) {
-        require(bool(in >> m.coef_[i]), "truncated support vectors");
-        for (auto& v : m.sv_[i]) require(bool(in >> v), "truncated support vectors");
+        std::string_view row;
+        require(nextLine(row), "SVM: truncated support vectors (" + std::to_string(i) + " of " + std::to_string(n) + ")");
+        const std::vector<std::string_view> r = tokens(row);
+        require(r.size() == size_t(dims) + 1, "SVM: support vector " + std::to_string(i + 1) + " has " +
+                                                  std::to_string(r.size()) + " values, expected " +
+                                                  std::to_string(dims + 1) + " (coefficient and svm_dims values)");
+        m.coef_[i] = svmNumber(r[0], "support vector coefficient");
+        for (size_t k = 0; k < size_t(dims); ++k) {
+          const double v = svmNumber(r[k + 1], "support vector");
+          require(std::fabs(v) <= double(std::numeric_limits<float>::max()), "SVM: support vector value out of float range");
+          m.sv_[i][k] = float(v);
+        }
       }
+      have_sv = true;
     } else {
-      throw Error("unknown SVM key '" + key + "'");
+      throw Error("SVM: unknown key '" + key.substr(0, 40) + "'");
     }
   }
-  require(dims > 0 && have_bias && m.scaler_.mean.size() == size_t(dims) &&
+  require(have_kernel && have_C && have_gamma && dims > 0 && have_bias && m.scaler_.mean.size() == size_t(dims) &&
               m.scaler_.scale.size() == size_t(dims),
-          "incomplete SVM block (needs svm_dims, scale_mean, scale_std, svm_bias)");
-  require(!m.w_.empty() || !m.sv_.empty(), "SVM block has neither weights nor support vectors");
-  for (double s : m.scaler_.scale) require(s > 0 && std::isfinite(s), "bad scale_std value");
+          "SVM: incomplete block (needs svm_kernel, svm_C, svm_gamma, svm_dims, scale_mean, scale_std, svm_bias)");
+  require(!m.w_.empty() || have_sv, "SVM: the block has neither weights nor support vectors");
+  if (m.params_.kernel == SvmParams::Kernel::kLinear)
+    require(!m.w_.empty() && !have_sv, "SVM: a linear model needs svm_weights (and no support vectors)");
+  else
+    require(have_sv && m.w_.empty(), "SVM: an rbf model needs svm_support_vectors (and no svm_weights)");
+  // Every value as train() leaves it: C > 0, gamma > 0 (train() sets 0 to 1/dims), std > 0.
+  require(m.params_.C > 0, "SVM: svm_C must be > 0");
+  require(m.params_.gamma > 0, "SVM: svm_gamma must be > 0");
+  for (double sd : m.scaler_.scale) require(sd > 0, "SVM: scale_std values must be > 0");
   return m;
 }
 

@@ -2,9 +2,13 @@
 
 #include <cmath>
 #include <iomanip>
+#include <set>
 #include <sstream>
+#include <type_traits>
 
+#include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
+#include "terramap/core/parse.hpp"
 #include "terramap/core/text_format.hpp"
 #include "terramap/core/timer.hpp"
 
@@ -374,74 +378,133 @@ std::string GroundModel::serialize() const {
 }
 
 namespace {
-bool setScalar(GroundParams& p, const std::string& key, std::istream& in) {
-  for (auto& s : p.scalars())
-    if (key == s.key) {
-      if (!(in >> *s.value)) throw Error("ground model: bad value for '" + key + "'");
-      return true;
-    }
-  return false;
+
+/// The whitespace-separated tokens of one line.
+std::vector<std::string> lineTokens(const std::string& line) {
+  std::vector<std::string> t;
+  std::istringstream ls(line);
+  std::string w;
+  while (ls >> w) t.push_back(w);
+  return t;
 }
+
+/// The text after the key, without surrounding blanks.
+std::string restOfLine(const std::string& line, const std::string& key) {
+  const size_t b = line.find_first_not_of(" \t\r", line.find(key) + key.size());
+  if (b == std::string::npos) return "";
+  const size_t e = line.find_last_not_of(" \t\r");
+  return line.substr(b, e + 1 - b);
+}
+
 }  // namespace
 
+static GroundModel deserializeGroundUnchecked(const std::string& text);
+
 GroundModel GroundModel::deserialize(const std::string& text) {
+  // Messages quote the file's own text (keys, tokens): control bytes become \xNN (one line).
+  try {
+    return deserializeGroundUnchecked(text);
+  } catch (const Error& e) {
+    throw Error(cleanText(e.what()));
+  }
+}
+
+static GroundModel deserializeGroundUnchecked(const std::string& text) {
   std::istringstream in(text);
-  readVersionLine(in, "terramap-ground-model", kFormatVersion, "ground model");
+  readVersionLine(in, "terramap-ground-model", GroundModel::kFormatVersion, "ground model");
+  // A file cut inside its last number (the last SVM weight -0.77 of -0.77115678...) would be
+  // read with a changed value: model files end with a newline.
+  if (text.empty() || text.back() != '\n')
+    throw Error("ground model: the file does not end with a newline (truncated?)");
   GroundModel m;
   GroundParams& p = m.params;
   std::string line;
-  bool have_features = false;
+  bool have_features = false, have_svm = false;
+  std::set<std::string> seen;
   while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ls(line);
-    std::string key;
-    ls >> key;
-    auto num = [&](auto& v) {
-      if (!(ls >> v)) throw Error("ground model: bad value for '" + key + "'");
+    const std::vector<std::string> t = lineTokens(line);
+    if (t.empty() || t[0][0] == '#') continue;
+    const std::string& key = t[0];
+    if (!seen.insert(key).second) throw Error("ground model: duplicate key '" + key + "'");
+    const auto values = [&](size_t n) {
+      if (t.size() != n + 1)
+        throw Error("ground model: '" + key + "' needs " + std::to_string(n) + (n == 1 ? " value" : " values") +
+                    ", got " + std::to_string(t.size() - 1));
+    };
+    const auto real = [&](size_t k, auto& v) {
+      bool ok;
+      if constexpr (std::is_same_v<std::decay_t<decltype(v)>, float>) ok = parseFloat(t[k], v);
+      else ok = parseDouble(t[k], v);
+      if (!ok) throw Error("ground model: bad value for '" + key + "': " + describeBadNumber(t[k]));
     };
     if (key == "svm") {
+      values(0);
       std::string rest((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
       m.svm = SvmModel::deserialize(rest);
+      have_svm = true;
       break;
     } else if (key == "name") {
-      std::getline(ls >> std::ws, m.name);
+      m.name = restOfLine(line, key);
       if (m.name.empty()) throw Error("ground model: empty name");
-    }
-    else if (key == "trained_on") {
-      std::getline(ls >> std::ws, m.trained_on);
+    } else if (key == "trained_on") {
+      m.trained_on = restOfLine(line, key);
       if (m.trained_on == "-") m.trained_on.clear();
-    }
-    else if (key == "cv_accuracy") num(m.cv_accuracy);
-    else if (key == "column_size") num(p.grid.cell_size);
-    else if (key == "voxel_size") num(p.features.voxel_size);
-    else if (key == "pyramid_levels") num(p.features.pyramid_levels);
-    else if (key == "ray_model") {
-      std::string v;
-      num(v);
-      if (v != "origin" && v != "vertical") throw Error("ground model: ray_model must be origin or vertical");
-      p.features.ray_model = v == "origin" ? GroundFeatureParams::RayModel::kOrigin
-                                           : GroundFeatureParams::RayModel::kVertical;
+    } else if (key == "cv_accuracy") {
+      values(1);
+      real(1, m.cv_accuracy);
+      if (!(m.cv_accuracy == -1 || (m.cv_accuracy >= 0 && m.cv_accuracy <= 1)))
+        throw Error("ground model: cv_accuracy must be in [0, 1] (or -1: not run)");
+    } else if (key == "column_size") {
+      values(1);
+      real(1, p.grid.cell_size);
+    } else if (key == "voxel_size") {
+      values(1);
+      real(1, p.features.voxel_size);
+    } else if (key == "pyramid_levels") {
+      values(1);
+      int64_t v = 0;
+      if (!parseInt64(t[1], v, 1, 50)) throw Error("ground model: pyramid_levels must be an integer in [1, 50], got " + describeBadNumber(t[1]));
+      p.features.pyramid_levels = int(v);
+    } else if (key == "ray_model") {
+      values(1);
+      if (t[1] != "origin" && t[1] != "vertical") throw Error("ground model: ray_model must be origin or vertical");
+      p.features.ray_model = t[1] == "origin" ? GroundFeatureParams::RayModel::kOrigin
+                                              : GroundFeatureParams::RayModel::kVertical;
     } else if (key == "sensor_origin") {
-      num(p.features.sensor_origin.x());
-      num(p.features.sensor_origin.y());
-      num(p.features.sensor_origin.z());
+      values(3);
+      real(1, p.features.sensor_origin.x());
+      real(2, p.features.sensor_origin.y());
+      real(3, p.features.sensor_origin.z());
     } else if (key == "rays_to_all_points") {
-      int v = 0;
-      num(v);
-      p.features.rays_to_all_points = v != 0;
+      values(1);
+      if (t[1] != "0" && t[1] != "1") throw Error("ground model: rays_to_all_points must be 0 or 1");
+      p.features.rays_to_all_points = t[1] == "1";
     } else if (key == "features") {
-      std::vector<std::string> names;
-      std::string n;
-      while (ls >> n) names.push_back(n);
+      const std::vector<std::string> names(t.begin() + 1, t.end());
+      for (size_t k = 0; k < names.size(); ++k)
+        for (size_t j = 0; j < k; ++j)
+          if (names[j] == names[k]) throw Error("ground model: feature '" + names[k] + "' listed twice");
       p.features.setEnabled(names);
       have_features = true;
-    } else if (!setScalar(p, key, ls)) {
-      throw Error("ground model: unknown key '" + key + "'");
+    } else {
+      bool found = false;
+      for (auto& sc : p.scalars())
+        if (key == sc.key) {
+          values(1);
+          real(1, *sc.value);
+          found = true;
+          break;
+        }
+      if (!found) throw Error("ground model: unknown key '" + key.substr(0, 40) + "'");
     }
   }
   if (!have_features) throw Error("ground model: no 'features' line");
-  if (!m.svm.trained()) throw Error("ground model: no 'svm' block");
-  p.validate();
+  if (!have_svm || !m.svm.trained()) throw Error("ground model: no 'svm' block");
+  try {
+    p.validate();
+  } catch (const Error& e) {
+    throw Error(std::string("ground model: ") + e.what());
+  }
   if (m.svm.dims() != p.features.numEnabled())
     throw Error("ground model: SVM has " + std::to_string(m.svm.dims()) + " features, 'features' names " +
                 std::to_string(p.features.numEnabled()));

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <Eigen/Eigenvalues>
 
@@ -73,6 +74,16 @@ SelfSupParams scaledSelfSupParams(SelfSupParams p, int width) {
 SelfSupResult runSelfSupervised(const Scan& scan, const GroundModel& ground_model,
                                 const CameraModel& camera, const cv::Mat& bgr8,
                                 const SelfSupParams& params) {
+  // Where the image and the calibration meet: a calibration made for another image size (its
+  // principal point outside this image, e.g. KITTI's calib with a 2x2 image) is refused here,
+  // naming both, instead of failing later as "no LIDAR point in view", which blames the scan.
+  if (!bgr8.empty() && std::isfinite(camera.cx) && std::isfinite(camera.cy) &&
+      !(camera.cx >= 0 && camera.cx <= bgr8.cols && camera.cy >= 0 && camera.cy <= bgr8.rows)) {
+    char pp[96];
+    std::snprintf(pp, sizeof pp, "(%.6g, %.6g)", camera.cx, camera.cy);
+    throw Error("the calibration does not fit the " + std::to_string(bgr8.cols) + "x" + std::to_string(bgr8.rows) +
+                " image: its principal point " + pp + " is outside it (a calibration for another image size?)");
+  }
   camera.validate();
   const SelfSupParams used = scaledSelfSupParams(params, bgr8.empty() ? 1 : bgr8.cols);
   used.validate();

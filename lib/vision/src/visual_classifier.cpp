@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <set>
 #include <sstream>
 
+#include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
+#include "terramap/core/parse.hpp"
 #include "terramap/core/text_format.hpp"
 #include "terramap/core/timer.hpp"
 
@@ -177,43 +180,87 @@ std::string VisualModel::serialize() const {
   return o.str();
 }
 
+static VisualModel deserializeVisualUnchecked(const std::string& text);
+
 VisualModel VisualModel::deserialize(const std::string& text) {
+  // Messages quote the file's own text (keys, tokens): control bytes become \xNN (one line).
+  try {
+    return deserializeVisualUnchecked(text);
+  } catch (const Error& e) {
+    throw Error(cleanText(e.what()));
+  }
+}
+
+static VisualModel deserializeVisualUnchecked(const std::string& text) {
   std::istringstream in(text);
   readVersionLine(in, "terramap-visual-model", kVisualModelVersion, "visual model");
+  // A file cut inside its last number would be read with a changed value: model files end with
+  // a newline.
+  if (text.empty() || text.back() != '\n')
+    throw Error("visual model: the file does not end with a newline (truncated?)");
   VisualModel m;
   std::string line;
-  bool have_features = false;
+  bool have_features = false, have_svm = false;
+  std::set<std::string> seen;
   while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ls(line);
-    std::string key;
-    ls >> key;
+    std::vector<std::string> t;
+    {
+      std::istringstream ls(line);
+      std::string w;
+      while (ls >> w) t.push_back(w);
+    }
+    if (t.empty() || t[0][0] == '#') continue;
+    const std::string& key = t[0];
+    if (!seen.insert(key).second) throw Error("visual model: duplicate key '" + key.substr(0, 40) + "'");
+    const auto integer = [&](size_t k, int& v) {
+      int64_t x = 0;
+      if (!parseInt64(t[k], x, 0, 1000000))
+        throw Error("visual model: bad value for '" + key + "': " + describeBadNumber(t[k]));
+      v = int(x);
+    };
+    const auto values = [&](size_t n) {
+      if (t.size() != n + 1)
+        throw Error("visual model: '" + key + "' needs " + std::to_string(n) + (n == 1 ? " value" : " values") +
+                    ", got " + std::to_string(t.size() - 1));
+    };
     if (key == "svm") {
+      values(0);
       std::string rest((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
       m.svm = SvmModel::deserialize(rest);
+      have_svm = true;
       break;
     } else if (key == "haar_sizes") {
-      for (int& s : m.features.haar_sizes)
-        if (!(ls >> s)) throw Error("visual model: bad haar_sizes");
-      m.features.validate();
+      values(3);
+      for (size_t k = 0; k < 3; ++k) integer(k + 1, m.features.haar_sizes[k]);
     } else if (key == "smoothing") {
-      if (!(ls >> m.features.smoothing)) throw Error("visual model: bad smoothing");
-      m.features.validate();
+      values(1);
+      integer(1, m.features.smoothing);
     } else if (key == "features") {
-      std::string n;
-      while (ls >> n) {
-        const int idx = visualFeatureIndex(n);
+      for (size_t k = 1; k < t.size(); ++k) {
+        int idx = -1;
+        try {
+          idx = visualFeatureIndex(t[k]);
+        } catch (const Error& e) {
+          throw Error(std::string("visual model: ") + e.what());
+        }
         if (std::find(m.selected.begin(), m.selected.end(), idx) != m.selected.end())
-          throw Error("visual model: feature '" + n + "' listed twice");
+          throw Error("visual model: feature '" + t[k] + "' listed twice");
         m.selected.push_back(idx);
       }
       have_features = true;
     } else {
-      throw Error("visual model: unknown key '" + key + "'");
+      throw Error("visual model: unknown key '" + key.substr(0, 40) + "'");
     }
   }
+  try {
+    m.features.validate();
+  } catch (const Error& e) {
+    throw Error(std::string("visual model: ") + e.what());
+  }
   if (!have_features || m.selected.empty()) throw Error("visual model: no 'features' line");
-  if (!m.svm.trained()) throw Error("visual model: no 'svm' block");
+  if (!have_svm || !m.svm.trained()) throw Error("visual model: no 'svm' block");
+  if (m.svm.params().kernel != SvmParams::Kernel::kRbf)
+    throw Error("visual model: the SVM must be rbf (the visual classifier is an RBF SVM)");
   if (m.svm.dims() != int(m.selected.size()))
     throw Error("visual model: SVM has " + std::to_string(m.svm.dims()) + " features, 'features' names " +
                 std::to_string(m.selected.size()));

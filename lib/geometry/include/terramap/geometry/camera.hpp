@@ -32,7 +32,10 @@ struct CameraModel {
   std::optional<Eigen::Matrix<double, 3, 4>> P;
 
   /// Throws terramap::Error unless: width, height > 0; fx, fy > 0; every value finite;
-  /// R_cam_lidar orthonormal with determinant +1 (within 1e-6); P, when set, finite.
+  /// R_cam_lidar orthonormal with determinant +1 (within 1e-6); the principal point (cx, cy)
+  /// inside the image, [0, width] x [0, height] (a calibration made for another image size
+  /// fails here, not later as "no LIDAR point in view"); P, when set, finite with a
+  /// non-singular left 3x3 (smallest singular value > 1e-9 x the largest).
   void validate() const;
 
   /// Projects one LIDAR-frame point. Returns false when the point is behind the camera

@@ -17,8 +17,13 @@
 //
 // Required: terramap_calibration (must be 1), image, intrinsics fx fy cx cy, T_cam_lidar with
 // translation and exactly one of rotation / quaternion. Optional: skew, the distortion block and
-// each of its coefficients (0), projection. Unknown keys are rejected (they are usually typos).
-// Rotations must be orthonormal within 1e-6.
+// each of its coefficients (0), projection. Unknown keys are rejected (they are usually typos),
+// and so is a key given twice anywhere ("duplicate key intrinsics.fx": yaml-cpp would silently
+// take one). Numbers are strict decimals (terramap/core/parse.hpp: no hex, no .inf / .nan, no
+// overflow). The file must end with a newline (a file cut inside its last number is refused).
+// Rotations must be proper (orthonormal within 1e-6, determinant +1: no reflection), the focal
+// lengths positive, the image size positive, the principal point inside the image and the
+// projection's left 3x3 non-singular (CameraModel::validate()).
 #include <string>
 
 #include "terramap/geometry/camera.hpp"
@@ -28,6 +33,11 @@ namespace terramap::io {
 /// Reads a KITTI object calibration .txt (lines "KEY: numbers"; uses P2 (12), R0_rect (9) and
 /// Tr_velo_to_cam (12)). Returns a model with P = P2 * [R0_rect 0; 0 1] * [Tr_velo_to_cam; 0 0 0 1]
 /// and the given image size; fx fy cx cy are copied from P2 for information.
+/// Refused (FileError naming the file): a missing or duplicated key, a number that is not a strict
+/// decimal, no final newline, P2 with non-positive focal lengths or a singular left 3x3, R0_rect or
+/// the left 3x3 of Tr_velo_to_cam not a proper rotation (orthonormal within 1e-5, determinant +1:
+/// a reflection is refused), and P2's principal point outside the width x height image (the
+/// calibration of another image size).
 CameraModel readKittiCalib(const std::string& path, int width, int height);
 
 /// Reads terramap's YAML calibration (format above). The result is validated.

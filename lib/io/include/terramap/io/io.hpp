@@ -2,6 +2,7 @@
 // Readers and writers of every point/label format terramap uses. The only library code that
 // touches files. Every failure throws terramap::FileError("<path>: <problem>").
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,8 @@ void writeTextFile(const std::string& path, const std::string& text);
 std::string readTextFile(const std::string& path);
 
 /// A temporary file beside `path` that becomes `path` on commit(); removed if never committed.
+/// The temporary name is short (".terramap-PID-XXXXXXXX.tmp" in the target's folder), so it
+/// stays within NAME_MAX whatever the target's name.
 class AtomicFile {
  public:
   explicit AtomicFile(std::string path);
@@ -75,6 +78,65 @@ class AtomicFile {
  private:
   std::string path_, tmp_;
   bool committed_ = false;
+  int slot_ = -1;
 };
+
+/// A command's outputs, changed together or not at all (DESIGN.md):
+///   io::OutputSet out;
+///   out.protect(input);                        // no output may be this input (links resolved)
+///   const std::string m = out.stage("d/mask.png");  // temporary beside the target, same extension
+///   io::writeImage(m, mask);                   // any writer, writing the temporary
+///   out.commit();                              // every target replaced, in one go
+/// Without commit() (an exception, a signal) every temporary is removed, folders that stage()
+/// created are removed again, and no target is touched. commit() first moves the old targets
+/// aside and puts them back if a rename fails. Stage every output before writing any: stage()
+/// checks the name (a folder, too long for the file system, an input, given twice) and throws
+/// FileError naming it. stage() also sweeps the target's folder of temporaries left by terramap
+/// processes that no longer run (".terramap-PID-...").
+class OutputSet {
+ public:
+  OutputSet() = default;
+  ~OutputSet();
+  OutputSet(const OutputSet&) = delete;
+  OutputSet& operator=(const OutputSet&) = delete;
+
+  /// An input of the command: stage() refuses any target that is the same file.
+  void protect(const std::string& input_path);
+  /// Stages the output file `path`; returns the temporary path to write.
+  std::string stage(const std::string& path);
+  /// Stages a whole output folder (replaced on commit: the new folder is renamed into place,
+  /// then the old one is removed). Refuses the current folder, one of its parents and "/".
+  /// Returns the (created, empty) temporary folder to fill.
+  std::string stageFolder(const std::string& path);
+  /// Runs write(tmp) on the temporary of the staged target `path`; a FileError that names the
+  /// temporary is re-thrown naming `path`. Throws Error when `path` was not staged.
+  void write(const std::string& path, const std::function<void(const std::string&)>& write);
+  /// The temporary of the staged target `path`.
+  const std::string& tmpOf(const std::string& path) const;
+  /// Renames every staged output onto its target. Throws FileError (targets then unchanged) or
+  /// terramap::Interrupted when a signal arrived.
+  void commit();
+  bool committed() const { return committed_; }
+
+ private:
+  struct Entry {
+    std::string target, tmp, backup;
+    bool folder = false;
+    int slot = -1;
+  };
+  void prepareFolderOf(const std::string& target);
+  std::vector<Entry> entries_;
+  std::vector<std::string> inputs_;
+  std::vector<std::string> created_dirs_;  ///< folders stage() created, outermost first
+  bool committed_ = false;
+};
+
+/// Removes temporaries of terramap's naming (".terramap-PID-...") in `folder` whose process is
+/// gone. Returns how many were removed. Errors are ignored (best effort).
+size_t sweepStaleTemporaries(const std::string& folder);
+
+/// Normalised absolute form of a folder argument: "out/" and "out" are the same folder, "." is
+/// the current folder. Throws Error on an empty path.
+std::string normalizeFolder(const std::string& path);
 
 }  // namespace terramap::io

@@ -14,8 +14,10 @@ struct StampedPose {
 };
 
 /// Reads a TUM trajectory. Errors (FileError naming the file and line): a line without 8
-/// numbers, a non-finite value, a quaternion of norm far from 1 (|n - 1| > 1e-3; it is
-/// normalised otherwise), timestamps not increasing, no pose at all.
+/// numbers, a value that is not a strict decimal (terramap/core/parse.hpp: no hex, no inf or
+/// nan, no overflow), a quaternion of norm far from 1 (|n - 1| > 1e-3; it is normalised
+/// otherwise), timestamps not increasing, no pose at all, no newline at the end of the file
+/// (a file cut inside its last number).
 std::vector<StampedPose> readTumTrajectory(const std::string& path);
 
 /// Writes a TUM trajectory atomically (header comment, 9 significant digits for poses, 6 decimals

@@ -59,10 +59,15 @@ class SvmModel {
 
   /// Text serialisation (one block, versioned by the enclosing model file).
   std::string serialize() const;
-  /// Parses serialize() output; throws terramap::Error with the problem.
+  /// Parses serialize() output; throws terramap::Error ("SVM: ...", naming the key) on anything
+  /// else: no final newline (a block cut inside its last number), a key missing, unknown or
+  /// given twice, a number that is not a strict decimal (terramap/core/parse.hpp: no hex, inf,
+  /// nan or overflow), sizes that disagree with svm_dims, svm_C or svm_gamma <= 0, a scale_std
+  /// <= 0, a linear model without svm_weights or an rbf one without support vectors.
   static SvmModel deserialize(const std::string& text);
 
  private:
+  static SvmModel deserializeUnchecked(const std::string& text);  ///< deserialize() without cleaning messages
   SvmParams params_;
   Standardizer scaler_;
   std::vector<double> w_;             // linear: collapsed weights

@@ -52,7 +52,11 @@ struct VisualModel {
 
   /// Text file "terramap-visual-model 1" with the feature names and the SVM block.
   std::string serialize() const;
-  /// Parses serialize() output; throws terramap::Error naming the problem.
+  /// Parses serialize() output; throws terramap::Error naming the problem (and the key): no
+  /// final newline (a file cut inside its last number), a key unknown or given twice, a number
+  /// that is not a strict decimal, haar_sizes / smoothing out of VisualFeatureParams' ranges, an
+  /// unknown or repeated feature name, an SVM that is not rbf, whose size differs from the
+  /// feature list, or whose values are invalid (SvmModel::deserialize: gamma, C > 0, ...).
   static VisualModel deserialize(const std::string& text);
 };
 

@@ -1,6 +1,9 @@
 #pragma once
-// Internal: the PCD / PLY readers backed by PCL. No PCL header here: only pcl_io.cpp sees PCL.
-// Every function throws terramap::FileError("<path>: <problem>") on failure.
+// Internal: the strict PCD / PLY reader of terramap (cloud_io.cpp; no PCL).
+// Every function throws terramap::FileError("<path>: <problem>") on failure: a header that is not
+// well formed, a declared size that the file cannot hold (checked before anything is allocated,
+// with overflow-checked arithmetic), a value that is not a number of its field's type, and any
+// data beyond the declared points or elements.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -21,9 +24,9 @@ struct RawCloud {
   size_t size() const { return x.size(); }
 };
 
-/// Reads a .pcd (ascii / binary / binary_compressed) or .ply (ascii / binary) file, chosen by
-/// `ext` ("pcd" or "ply", lowercase). Throws when x/y/z are missing, on truncated data and on
-/// PCL read failures. Zero points is not checked here.
+/// Reads a .pcd (ascii / binary / binary_compressed) or .ply (ascii / binary little or big
+/// endian) file, chosen by `ext` ("pcd" or "ply", lowercase). Throws when x/y/z are missing and
+/// on any malformed, truncated or oversized data. Zero points is not checked here.
 RawCloud readPclFile(const std::string& path, const std::string& ext);
 
 /// One scalar field converted to uint32 (integer types; float types holding integer values).
@@ -34,5 +37,10 @@ std::vector<uint32_t> readPclField(const std::string& path, const std::string& e
 /// x, y, z as float32, 3 values a point (x0 y0 z0 x1 ...). Float32 fields are copied bit for bit;
 /// other types are converted to float.
 std::vector<float> readPclXyzFloat(const std::string& path, const std::string& ext);
+
+/// One scalar field of any type converted to double (int64 / uint64 values beyond 2^53 are
+/// rounded). Throws when the field is absent or not a scalar (count 1, not a PLY list).
+std::vector<double> readCloudFieldAsDouble(const std::string& path, const std::string& ext,
+                                           const std::string& field);
 
 }  // namespace terramap::io::detail

@@ -1,0 +1,277 @@
+#include "batch.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <algorithm>
+#include <map>
+
+#include "terramap/core/error.hpp"
+#include "terramap/core/interrupt.hpp"
+#include "terramap/core/parse.hpp"
+#include "terramap/io/io.hpp"
+
+namespace terramap::app {
+
+namespace fs = std::filesystem;
+
+void addBatchOptions(cli::Args& a) {
+  a.option("jobs", "N", "batch: worker processes", "1");
+  a.option("shard", "K/N", "batch: run only the K-th of N deterministic shares of the items (1 <= K <= N)", "1/1");
+  a.flag("no-resume", "batch: redo items a previous run finished");
+}
+
+BatchOptions batchOptions(const cli::Args& a) {
+  BatchOptions o;
+  o.jobs = a.integer("jobs");
+  if (o.jobs < 1 || o.jobs > 256) throw cli::UsageError("--jobs must be in 1..256, got " + a.str("jobs"));
+  const std::string s = a.str("shard");
+  const size_t slash = s.find('/');
+  int64_t k = 0, n = 0;
+  if (slash == std::string::npos || !parseInt64(s.substr(0, slash), k, 1, 1000000) ||
+      !parseInt64(s.substr(slash + 1), n, 1, 1000000) || k > n || s[0] == '+' || s[slash + 1] == '+')
+    throw cli::UsageError("--shard takes K/N with 1 <= K <= N, got '" + s + "'");
+  o.shard_k = int(k);
+  o.shard_n = int(n);
+  o.resume = !a.has("no-resume");
+  return o;
+}
+
+std::string fingerprintOf(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char b[20];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+  return b;
+}
+
+namespace {
+
+std::string lastLine(const std::string& path) {
+  std::string text;
+  try {
+    text = io::readTextFile(path);
+  } catch (const Error&) {
+    return "(no log)";
+  }
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
+  const size_t nl = text.rfind('\n');
+  std::string l = nl == std::string::npos ? text : text.substr(nl + 1);
+  if (l.size() > 300) l = l.substr(0, 300) + "...";
+  return l.empty() ? "(empty log)" : l;
+}
+
+std::string fmtDuration(double s) {
+  char b[32];
+  if (s < 0 || !std::isfinite(s)) return "?";
+  if (s < 90) std::snprintf(b, sizeof b, "%.0f s", s);
+  else if (s < 5400) std::snprintf(b, sizeof b, "%.0f min", s / 60);
+  else std::snprintf(b, sizeof b, "%.1f h", s / 3600);
+  return b;
+}
+
+/// Runs one item in this (child) process with stdout and stderr going to `log`; never returns.
+[[noreturn]] void childMain(const BatchItem& item, const std::string& log) {
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd >= 0) {
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    ::close(fd);
+  }
+  int code = 1;
+  try {
+    code = item.run();
+  } catch (const cli::UsageError& e) {
+    std::fprintf(stderr, "terramap: %s: %s\n", item.id.c_str(), e.what());
+    code = 2;
+  } catch (const Interrupted& e) {
+    std::fprintf(stderr, "terramap: %s: %s\n", item.id.c_str(), e.what());
+    code = 128 + e.signal();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "terramap: %s: %s\n", item.id.c_str(), e.what());
+    code = 1;
+  }
+  std::fflush(stdout);
+  std::fflush(stderr);
+  ::_exit(code);
+}
+
+}  // namespace
+
+BatchSummary runBatch(const std::vector<BatchItem>& items, const BatchOptions& opt) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  BatchSummary sum;
+  sum.total = items.size();
+  for (const std::string& d : {opt.state_dir, opt.log_dir}) {
+    std::error_code ec;
+    fs::create_directories(d, ec);
+    if (ec) throw FileError(d, "cannot create the folder: " + ec.message());
+  }
+  // The share of this run, then the items a previous run finished.
+  std::vector<const BatchItem*> todo;
+  for (size_t i = 0; i < items.size(); ++i) {
+    if (int(i % size_t(opt.shard_n)) != opt.shard_k - 1) continue;
+    ++sum.selected;
+    const BatchItem& it = items[i];
+    const std::string marker = (fs::path(opt.state_dir) / (it.id + ".done")).string();
+    if (opt.resume && fs::exists(marker)) {
+      std::string m;
+      try {
+        m = io::readTextFile(marker);
+      } catch (const Error&) {
+      }
+      if (m == it.fingerprint + "\n") {
+        ++sum.skipped;
+        continue;
+      }
+    }
+    std::error_code ec;
+    fs::remove(marker, ec);  // redone: not finished until it finishes again
+    todo.push_back(&it);
+  }
+  const bool tty = ::isatty(2) == 1;
+  std::fprintf(stderr, "%s: %zu items, shard %d/%d: %zu selected, %zu already done, %zu to run on %d worker%s\n",
+               opt.label.c_str(), sum.total, opt.shard_k, opt.shard_n, sum.selected, sum.skipped, todo.size(),
+               opt.jobs, opt.jobs == 1 ? "" : "s");
+  std::fflush(stderr);
+
+  std::map<pid_t, const BatchItem*> running;
+  size_t next = 0, finished = 0;
+  bool stopping = false;
+  int forwarded = 0;
+  auto progress = [&](const BatchItem* last, bool ok) {
+    const double el = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double rate = el > 0 ? double(finished) / el : 0;
+    const double left = rate > 0 ? double(todo.size() - finished) / rate : -1;
+    char line[512];
+    if (tty) {
+      const int width = 24;
+      const int filled = todo.empty() ? width : int(double(width) * double(finished) / double(todo.size()));
+      std::string bar(size_t(filled), '#');
+      bar += std::string(size_t(width - filled), '.');
+      std::snprintf(line, sizeof line, "\r%s [%s] %zu/%zu, %.2f items/s, %s left, %zu failed   ", opt.label.c_str(),
+                    bar.c_str(), finished, todo.size(), rate, fmtDuration(left).c_str(), sum.failed);
+    } else {
+      std::snprintf(line, sizeof line, "%s: %zu/%zu %s %s, %.2f items/s, %s left\n", opt.label.c_str(), finished,
+                    todo.size(), last ? last->id.c_str() : "", ok ? "done" : stopping ? "interrupted" : "FAILED", rate, fmtDuration(left).c_str());
+    }
+    std::fputs(line, stderr);
+    std::fflush(stderr);
+  };
+  while ((!stopping && next < todo.size()) || !running.empty()) {
+    if (interruptSignal() != 0 && !stopping) {
+      stopping = true;
+      forwarded = interruptSignal();
+      for (const auto& r : running) ::kill(r.first, forwarded);  // children stop and clean up
+    }
+    while (!stopping && next < todo.size() && int(running.size()) < opt.jobs) {
+      const BatchItem* it = todo[next++];
+      const std::string log = (fs::path(opt.log_dir) / (it->id + ".log")).string();
+      std::fflush(stdout);
+      std::fflush(stderr);
+      const pid_t pid = ::fork();
+      if (pid < 0) throw Error(std::string("cannot start a worker: ") + std::strerror(errno));
+      if (pid == 0) childMain(*it, log);
+      running[pid] = it;
+    }
+    int st = 0;
+    const pid_t pid = ::waitpid(-1, &st, WNOHANG);
+    if (pid <= 0) {
+      struct timespec ts = {0, 20 * 1000 * 1000};
+      ::nanosleep(&ts, nullptr);
+      continue;
+    }
+    auto r = running.find(pid);
+    if (r == running.end()) continue;
+    const BatchItem* it = r->second;
+    running.erase(r);
+    ++finished;
+    const bool ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
+    const std::string log = (fs::path(opt.log_dir) / (it->id + ".log")).string();
+    if (ok) {
+      ++sum.ok;
+      io::writeTextFile((fs::path(opt.state_dir) / (it->id + ".done")).string(), it->fingerprint + "\n");
+    } else if (!stopping) {
+      ++sum.failed;
+      sum.failures.push_back(it->id + ": " +
+                             (WIFSIGNALED(st) ? "killed by signal " + std::to_string(WTERMSIG(st)) : lastLine(log)));
+    }
+    progress(it, ok);
+  }
+  if (tty) std::fputs("\n", stderr);
+  sum.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  if (stopping) throw Interrupted(forwarded);
+  return sum;
+}
+
+}  // namespace terramap::app
+
+// ---------------------------------------------------------------------------------------------
+#include "batch_args.hpp"
+
+namespace terramap::app {
+
+std::vector<std::string> filesIn(const std::string& folder, const std::vector<std::string>& exts) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  fs::directory_iterator it(folder, ec), end;
+  if (ec) throw FileError(folder, "cannot list the folder: " + ec.message());
+  for (; it != end; it.increment(ec)) {
+    if (ec) throw FileError(folder, "cannot list the folder: " + ec.message());
+    if (!it->is_regular_file(ec)) continue;
+    std::string e = it->path().extension().string();
+    for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
+    for (const auto& x : exts)
+      if (e == x) out.push_back(it->path().string());
+  }
+  std::sort(out.begin(), out.end());
+  if (out.empty()) {
+    std::string l;
+    for (const auto& x : exts) l += (l.empty() ? "" : ", ") + x;
+    throw FileError(folder, "holds no " + l + " file");
+  }
+  return out;
+}
+
+std::string expandStem(const std::string& tmpl, const std::string& stem) {
+  std::string s = tmpl;
+  for (size_t p = s.find("{stem}"); p != std::string::npos; p = s.find("{stem}", p + stem.size()))
+    s.replace(p, 6, stem);
+  return s;
+}
+
+std::vector<std::string> argsWithout(const cli::Args& a, const std::vector<std::string>& skip) {
+  std::vector<std::string> w;
+  for (const std::string& n : a.names()) {
+    if (!a.has(n) || std::find(skip.begin(), skip.end(), n) != skip.end()) continue;
+    if (a.isFlag(n)) {
+      w.push_back("--" + n);
+      continue;
+    }
+    for (const std::string& v : a.all(n)) w.push_back("--" + n + "=" + v);
+  }
+  return w;
+}
+
+int runWords(int (*fn)(int, char**), const std::vector<std::string>& words) {
+  std::vector<std::string> copy = words;
+  std::vector<char*> argv;
+  for (auto& s : copy) argv.push_back(&s[0]);
+  argv.push_back(nullptr);
+  return fn(int(copy.size()), argv.data());
+}
+
+}  // namespace terramap::app
