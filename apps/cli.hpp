@@ -71,7 +71,9 @@ std::vector<double> parseDoubleList(const std::string& flag, const std::string& 
 /// "x,y,z" -> three doubles.
 std::vector<double> parseDoubles(const std::string& flag, const std::string& s, size_t count);
 
-/// Folder of the shipped data (models, calibration): $TERRAMAP_DATA, else the source tree's data/.
+/// Folder of the shipped data (models, calibrations, pipelines): $TERRAMAP_DATA, else
+/// <exe>/../share/terramap (an installed binary, found through /proc/self/exe), else the source
+/// tree's data/ (a build-tree binary).
 std::string dataDir();
 
 /// Lines of a params.yaml, in order.

@@ -17,6 +17,7 @@
 #include "batch_args.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
 #include "terramap/io/io.hpp"
 
@@ -68,7 +69,7 @@ struct Pipeline {
 };
 
 [[noreturn]] void fail(const std::string& path, int line, const std::string& what) {
-  throw FileError(path, (line > 0 ? "line " + std::to_string(line) + ": " : std::string()) + what);
+  throw FileError(path, (line > 0 ? "line " + std::to_string(line) + ": " : std::string()) + cleanText(what));
 }
 
 int lineOf(const YAML::Node& n) { return n.Mark().line >= 0 ? n.Mark().line + 1 : 0; }

@@ -25,6 +25,7 @@
 #include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
 #include "terramap/io/trajectory.hpp"
+#include "cli_util.hpp"
 #include "test_util.hpp"
 
 namespace terramap {
@@ -35,15 +36,9 @@ using terramap::testing::TempDir;
 
 const std::string kVehicleModel = TERRAMAP_SOURCE_DIR "/data/models/vehicle.model";
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-}
+using terramap::testing::CliRun;
+using terramap::testing::runShell;
+using terramap::testing::slurp;
 
 void writeRaw(const std::string& path, const std::string& bytes) {
   std::ofstream f(path, std::ios::binary);
@@ -51,35 +46,8 @@ void writeRaw(const std::string& path, const std::string& bytes) {
   ASSERT_TRUE(f.good()) << path;
 }
 
-/// Runs `terramap ARGS` in `dir`, stdout and stderr captured to files there.
-CliRun run(const TempDir& dir, const std::string& args) {
-  const std::string out = dir / "cli.stdout", err = dir / "cli.stderr";
-  const std::string cmd = "cd '" + dir.path().string() + "' && '" TERRAMAP_EXE "' " + args + " > '" + out +
-                          "' 2> '" + err + "' < /dev/null";
-  const int st = std::system(cmd.c_str());
-  CliRun r;
-  r.code = (st != -1 && WIFEXITED(st)) ? WEXITSTATUS(st) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  fs::remove(out);
-  fs::remove(err);
-  return r;
-}
-
-/// Runs `script` with sh in `dir` (for ulimit / trap / background runs).
-CliRun runShell(const TempDir& dir, const std::string& script) {
-  const std::string out = dir / "sh.stdout", err = dir / "sh.stderr";
-  const std::string cmd = "cd '" + dir.path().string() + "' && ( " + script + " ) > '" + out + "' 2> '" + err +
-                          "' < /dev/null";
-  const int st = std::system(cmd.c_str());
-  CliRun r;
-  r.code = (st != -1 && WIFEXITED(st)) ? WEXITSTATUS(st) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  fs::remove(out);
-  fs::remove(err);
-  return r;
-}
+/// Runs `terramap ARGS` in `dir`.
+CliRun run(const TempDir& dir, const std::string& args) { return runShell(dir, "'" TERRAMAP_EXE "' " + args); }
 
 const std::string kExe = TERRAMAP_EXE;
 
@@ -592,6 +560,14 @@ TEST(CliSelfsup, Rellis000104EndToEnd) {
     EXPECT_EQ(slurp(e.path().string()), before[e.path().filename().string()]) << e.path();
   }
   EXPECT_EQ(files, before.size());
+  // visual-classify too: a mask that cannot be written leaves the old mask and params.yaml.
+  const std::string old_mask = slurp(dir / "refined.png"), old_yaml = slurp(dir / "refined.png.params.yaml");
+  r = runShell(dir, "trap '' XFSZ; ulimit -f 1; '" TERRAMAP_EXE "' visual-classify --model out/visual.model --image '" +
+                        image + "' --output refined.png --no-refine");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_TRUE(contains(r.err, "refined.png")) << r.err;
+  EXPECT_EQ(slurp(dir / "refined.png"), old_mask);
+  EXPECT_EQ(slurp(dir / "refined.png.params.yaml"), old_yaml);
   expectNoTmpLeftovers(dir);
 }
 

@@ -12,6 +12,7 @@
 #include <regex>
 #include <string>
 
+#include "cli_util.hpp"
 #include "test_util.hpp"
 
 namespace terramap {
@@ -24,30 +25,13 @@ const std::string kExe = TERRAMAP_EXE;
 const std::string kSourceData = TERRAMAP_SOURCE_DIR "/data";
 const std::string kScan = TERRAMAP_SOURCE_DIR "/data/scans/kitti00_000000.bin";
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-}
+using terramap::testing::CliRun;
+using terramap::testing::slurp;
 
 /// Runs `exe ARGS` in `dir` with TERRAMAP_DATA set to `data` ("" = unset).
 CliRun run(const TempDir& dir, const std::string& exe, const std::string& data, const std::string& args) {
-  const std::string out = dir / "cli.stdout", err = dir / "cli.stderr";
   const std::string env = data.empty() ? "env -u TERRAMAP_DATA" : "env TERRAMAP_DATA='" + data + "'";
-  const std::string cmd = "cd '" + dir.path().string() + "' && " + env + " '" + exe + "' " + args + " > '" + out +
-                          "' 2> '" + err + "' < /dev/null";
-  const int st = std::system(cmd.c_str());
-  CliRun r;
-  r.code = (st != -1 && WIFEXITED(st)) ? WEXITSTATUS(st) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  fs::remove(out);
-  fs::remove(err);
-  return r;
+  return terramap::testing::runShell(dir, env + " '" + exe + "' " + args);
 }
 
 size_t lineCount(const std::string& s) { return size_t(std::count(s.begin(), s.end(), '\n')); }

@@ -4,8 +4,9 @@
 // labels of each .label, 50-point PCDs in the three encodings (float32 and float64 fields, with
 // and without intensity / label) written by PCL's writer and terramap's own, the same clouds as
 // ascii and binary PLY, small PNGs (colour, grey, 16-bit depth) and JPEGs downscaled from
-// data/images, the calibration YAMLs and ground models as they are, a tiny trained visual model
-// and a TUM trajectory. Used by scripts/fuzz; exits non-zero with a message on failure.
+// data/images, the calibration YAMLs and ground models as they are, a tiny trained visual model,
+// a TUM trajectory and a small TIN mesh (io::writeMeshPly). Used by scripts/fuzz; exits non-zero
+// with a message on failure.
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
@@ -27,6 +28,7 @@
 #include "terramap/io/calibration.hpp"
 #include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
+#include "terramap/io/mesh.hpp"
 #include "terramap/io/trajectory.hpp"
 #include "terramap/learning/svm.hpp"
 #include "terramap/vision/visual_classifier.hpp"
@@ -196,6 +198,22 @@ void tumSeed() {
   io::writeTumTrajectory((dir("tum") / "four_poses.txt").string(), poses);
 }
 
+/// A 4 x 4 vertex grid TIN (18 triangles) as `terramap ground --tin` writes it.
+void meshSeed() {
+  std::vector<Point> v;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c)
+      v.push_back(Point{2.f * float(c), 2.f * float(r), 0.25f * float((r * 3 + c * 5) % 7), 0.f});
+  std::vector<std::array<uint32_t, 3>> t;
+  for (uint32_t r = 0; r < 3; ++r)
+    for (uint32_t c = 0; c < 3; ++c) {
+      const uint32_t i = r * 4 + c;
+      t.push_back({i, i + 1, i + 4});
+      t.push_back({i + 1, i + 5, i + 4});
+    }
+  io::writeMeshPly((dir("mesh") / "tin_4x4.ply").string(), v, t, Eigen::Vector3d(500000, 4000000, 12.5));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -235,6 +253,7 @@ int main(int argc, char** argv) {
       if (e.path().extension() == ".model") fs::copy_file(e.path(), dir("ground_model") / e.path().filename(), fs::copy_options::overwrite_existing);
     visualModelSeed();
     tumSeed();
+    meshSeed();
   } catch (const std::exception& e) {
     std::cerr << "fuzz_seedgen: " << e.what() << "\n";
     return 1;

@@ -72,6 +72,23 @@ TEST(OutputSet, CommitReplacesAllAndKeepsTheExtension) {
   EXPECT_EQ(entries(dir.path() / "sub"), 1u);
 }
 
+TEST(OutputSet, CreatedFoldersRemovedWithoutCommit) {
+  TempDir dir("outset_created");
+  {
+    io::OutputSet outs;
+    io::writeTextFile(outs.stage(dir / "new/sub/a.txt"), "a");
+    EXPECT_TRUE(fs::is_directory(dir.path() / "new/sub"));
+  }  // a failed run: the folders it created go again
+  EXPECT_FALSE(fs::exists(dir.path() / "new"));
+  fs::create_directories(dir.path() / "kept");
+  {
+    io::OutputSet outs;
+    io::writeTextFile(outs.stage(dir / "kept/b.txt"), "b");
+  }
+  EXPECT_TRUE(fs::is_directory(dir.path() / "kept"));  // one that existed stays
+  EXPECT_TRUE(fs::is_empty(dir.path() / "kept"));
+}
+
 TEST(OutputSet, FailedRenameRollsBack) {
   TempDir dir("outset_rollback");
   io::writeTextFile(dir / "a.txt", "old a");

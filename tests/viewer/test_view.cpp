@@ -21,6 +21,7 @@
 #include "terramap/io/mesh.hpp"
 #include "terramap/io/trajectory.hpp"
 #include "terramap/viewer/scene.hpp"
+#include "cli_util.hpp"
 #include "test_util.hpp"
 
 namespace terramap::viewer {
@@ -443,27 +444,12 @@ TEST(ViewerInputs, LabelsFromFileOrField) {
 
 // ---------------------------------------------------------------- the command
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-}
+using terramap::testing::CliRun;
+using terramap::testing::slurp;
 
 /// Runs `PREFIX terramap ARGS` in `dir` (PREFIX e.g. xvfb()).
 CliRun run(const TempDir& dir, const std::string& args, const std::string& prefix = "") {
-  const std::string out = dir / "cli.stdout", err = dir / "cli.stderr";
-  const std::string cmd = "cd '" + dir.path().string() + "' && " + prefix + " '" TERRAMAP_EXE "' " + args + " > '" +
-                          out + "' 2> '" + err + "' < /dev/null";
-  const int st = std::system(cmd.c_str());
-  CliRun r;
-  r.code = (st != -1 && WIFEXITED(st)) ? WEXITSTATUS(st) : -1;
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
+  return terramap::testing::runShell(dir, prefix + " '" TERRAMAP_EXE "' " + args);
 }
 
 bool haveXvfbRun() { return std::system("command -v xvfb-run > /dev/null 2>&1") == 0; }

@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "terramap/core/error.hpp"
+#include "terramap/core/interrupt.hpp"
 #include "terramap/core/timer.hpp"
 
 namespace terramap {
@@ -102,10 +103,13 @@ SelfSupResult runSelfSupervised(const Scan& scan, const GroundModel& ground_mode
     return r;
   };
   r.ground = runGround(scan, ground_model);
+  throwIfInterrupted();  // SIGINT / SIGTERM: stop between stages (the command leaves no output)
   if (r.ground.status != Status::kOk) return fail("ground estimation failed: " + r.ground.message);
   r.training = makeTrainingSet(scan, r.ground.height, camera, used.training);
+  throwIfInterrupted();
   if (r.training.status != Status::kOk) return fail(r.training.message);
   r.visual = trainVisualModel(bgr8, r.training.pixels, used.visual, r.model);
+  throwIfInterrupted();
   if (r.visual.status != Status::kOk) return fail(r.visual.message);
   Timer t;
   DenseClassifier dense(r.model, used.dense);

@@ -18,6 +18,8 @@
 #include <string>
 #include <string_view>
 
+#include "terramap/core/clean_text.hpp"
+
 namespace terramap {
 
 namespace parse_detail {
@@ -138,10 +140,9 @@ inline bool parseUint64(std::string_view s, uint64_t& out,
   return true;
 }
 
-/// A token quoted for an error message (cut at 40 characters).
+/// A token quoted for an error message: cut at 40 characters, control bytes as \xNN (one line).
 inline std::string describeBadNumber(std::string_view token) {
-  std::string t(token.substr(0, 40));
-  return "'" + t + (token.size() > 40 ? "..." : "") + "'";
+  return "'" + cleanText(token.substr(0, 40)) + (token.size() > 40 ? "..." : "") + "'";
 }
 
 }  // namespace terramap
