@@ -274,4 +274,50 @@ int runWords(int (*fn)(int, char**), const std::vector<std::string>& words) {
   return fn(int(copy.size()), argv.data());
 }
 
+int runFolderBatch(const cli::Args& a, const std::string& folder, const std::vector<std::string>& exts,
+                   const std::string& input_flag, const std::vector<std::string>& stem_flags,
+                   int (*cmd)(int, char**)) {
+  const std::string& label = a.command();
+  for (size_t k = 0; k < stem_flags.size(); ++k) {
+    const std::string& f = stem_flags[k];
+    if (!a.has(f)) {
+      if (k == 0) throw cli::UsageError("--" + f + " is required");
+      continue;
+    }
+    if (a.str(f).find("{stem}") == std::string::npos)
+      throw cli::UsageError("the input is a folder: --" + f + " must hold {stem}, e.g. 'out/{stem}" +
+                            fs::path(a.str(f)).extension().string() + "', got '" + a.str(f) + "'");
+  }
+  BatchOptions bo = batchOptions(a);
+  const fs::path first = fs::path(expandStem(a.str(stem_flags[0]), "x")).parent_path();
+  const fs::path base = first.empty() ? fs::path(".") : first;
+  bo.state_dir = (base / ".batch").string();
+  bo.log_dir = (base / "logs").string();
+  bo.label = label;
+  std::vector<std::string> skip = {"jobs", "shard", "no-resume"};
+  if (!input_flag.empty()) skip.push_back(input_flag);
+  const std::vector<std::string> words = argsWithout(a, skip);
+  std::vector<BatchItem> items;
+  for (const std::string& f : filesIn(folder, exts)) {
+    const std::string stem = fs::path(f).stem().string();
+    std::vector<std::string> w;
+    w.push_back(input_flag.empty() ? f : "--" + input_flag + "=" + f);
+    for (const std::string& x : words) w.push_back(expandStem(x, stem));
+    std::string fp = label;
+    for (const auto& x : w) fp += '\0' + x;
+    items.push_back({stem, fingerprintOf(fp), [cmd, w] { return runWords(cmd, w); }});
+  }
+  const BatchSummary s = runBatch(items, bo);
+  std::printf("%s: batch of %zu files in %s: %zu run (%zu ok, %zu failed), %zu already done, shard %d/%d; %.0f ms\n",
+              label.c_str(), s.selected, folder.c_str(), s.ok + s.failed, s.ok, s.failed, s.skipped, bo.shard_k,
+              bo.shard_n, s.ms);
+  for (const std::string& f : s.failures) std::fprintf(stderr, "terramap %s: %s\n", label.c_str(), f.c_str());
+  return s.failed ? 1 : 0;
+}
+
+void refuseBatchFlags(const cli::Args& a) {
+  for (const char* b : {"jobs", "shard", "no-resume"})
+    if (a.has(b)) throw cli::UsageError(std::string("--") + b + " needs a folder as input (batch mode)");
+}
+
 }  // namespace terramap::app

@@ -21,4 +21,18 @@ std::vector<std::string> argsWithout(const cli::Args& a, const std::vector<std::
 /// Runs a command function on words (argv without the command name).
 int runWords(int (*fn)(int, char**), const std::vector<std::string>& words);
 
+/// Batch mode of a per-item command (`terramap ground FOLDER --output 'out/{stem}.label'`):
+/// every file of `folder` with one of `exts`, each run through `cmd` in a worker process with
+/// the file as `input_flag` ("" = the positional argument) and every other flag of `a` as given,
+/// "{stem}" expanded. The flags in `stem_flags` must hold {stem} when given (one output a file);
+/// the first of them (required) places the batch state (.batch/, logs/). --jobs / --shard /
+/// --no-resume as in `terramap run`. Returns the exit status (1 when an item failed).
+int runFolderBatch(const cli::Args& a, const std::string& folder, const std::vector<std::string>& exts,
+                   const std::string& input_flag, const std::vector<std::string>& stem_flags,
+                   int (*cmd)(int, char**));
+
+/// Throws UsageError when a batch-only flag (--jobs, --shard, --no-resume) is given without a
+/// folder input.
+void refuseBatchFlags(const cli::Args& a);
+
 }  // namespace terramap::app

@@ -34,40 +34,6 @@ cli::Args groundArgs() {
   return a;
 }
 
-namespace {
-
-/// `terramap ground FOLDER --output 'OUT/{stem}.label' [--jobs N] [--shard K/N]`: every scan of
-/// the folder, each in a worker process through the single-scan path.
-int groundBatch(const cli::Args& a, const std::string& folder) {
-  const std::string out = a.str("output");
-  if (out.find("{stem}") == std::string::npos)
-    throw cli::UsageError("INPUT is a folder: --output must hold {stem}, e.g. 'out/{stem}.label', got '" + out + "'");
-  if (a.has("tin") && a.str("tin").find("{stem}") == std::string::npos)
-    throw cli::UsageError("INPUT is a folder: --tin must hold {stem}, got '" + a.str("tin") + "'");
-  BatchOptions bo = batchOptions(a);
-  const std::string out_dir = std::filesystem::path(expandStem(out, "x")).parent_path().string();
-  const std::filesystem::path base = out_dir.empty() ? std::filesystem::path(".") : std::filesystem::path(out_dir);
-  bo.state_dir = (base / ".batch").string();
-  bo.log_dir = (base / "logs").string();
-  bo.label = "ground";
-  const std::vector<std::string> words = argsWithout(a, {"jobs", "shard", "no-resume"});
-  std::vector<BatchItem> items;
-  for (const std::string& f : filesIn(folder, {".bin", ".pcd", ".ply"})) {
-    const std::string stem = std::filesystem::path(f).stem().string();
-    std::vector<std::string> w{f};
-    for (const std::string& x : words) w.push_back(expandStem(x, stem));
-    std::string fp = "ground";
-    for (const auto& x : w) fp += '\0' + x;
-    items.push_back({stem, fingerprintOf(fp), [w] { return runWords(cmdGround, w); }});
-  }
-  const BatchSummary s = runBatch(items, bo);
-  std::printf("ground: batch of %zu scans in %s: %zu run (%zu ok, %zu failed), %zu already done, shard %d/%d; %.0f ms\n",
-              s.selected, folder.c_str(), s.ok + s.failed, s.ok, s.failed, s.skipped, bo.shard_k, bo.shard_n, s.ms);
-  for (const std::string& f : s.failures) std::fprintf(stderr, "terramap ground: %s\n", f.c_str());
-  return s.failed ? 1 : 0;
-}
-
-}  // namespace
 
 int cmdGround(int argc, char** argv) {
   cli::Args a = groundArgs();
@@ -75,9 +41,9 @@ int cmdGround(int argc, char** argv) {
   if (!a.has("output")) throw cli::UsageError("--output is required");
   const std::string in = a.positionals()[0], out = a.str("output");
   std::error_code dir_ec;
-  if (std::filesystem::is_directory(in, dir_ec)) return groundBatch(a, in);
-  for (const char* b : {"jobs", "shard", "no-resume"})
-    if (a.has(b)) throw cli::UsageError(std::string("--") + b + " needs a folder as INPUT (batch mode)");
+  if (std::filesystem::is_directory(in, dir_ec))
+    return runFolderBatch(a, in, {".bin", ".pcd", ".ply"}, "", {"output", "tin"}, cmdGround);
+  refuseBatchFlags(a);
   const std::string ext = lowerExt(out);
   if (ext != ".label" && ext != ".pcd" && ext != ".ply")
     throw cli::UsageError("--output must end in .label, .pcd or .ply, got '" + out + "'");

@@ -1,5 +1,9 @@
 // terramap visual-classify --model M --image I --output MASK.png: apply a visual model.
 #include <cstdio>
+#include <filesystem>
+
+#include "batch.hpp"
+#include "batch_args.hpp"
 
 #include "commands.hpp"
 #include "common.hpp"
@@ -24,10 +28,11 @@ cli::Args visualClassifyArgs() {
               "so the model on its own image reproduces selfsup's mask.png; --no-refine gives the plain\n"
               "per-pixel mask (selfsup's mask_raw.png).");
   a.option("model", "M", "visual model (visual.model)");
-  a.option("image", "I", "image to classify (any size)");
-  a.option("output", "MASK.png", "output mask");
+  a.option("image", "I", "image to classify (any size), or a folder of .png / .jpg images (batch: MASK must hold {stem})");
+  a.option("output", "MASK.png", "output mask; in batch mode a name with {stem}, e.g. masks/{stem}.png");
   a.flag("exact", "evaluate the SVM exactly at every pixel (slow)");
   a.flag("no-refine", "write the plain per-pixel mask");
+  addBatchOptions(a);
   return a;
 }
 
@@ -36,6 +41,10 @@ int cmdVisualClassify(int argc, char** argv) {
   if (!a.parse(argc, argv)) return 0;
   for (const char* f : {"model", "image", "output"})
     if (!a.has(f)) throw cli::UsageError(std::string("--") + f + " is required");
+  std::error_code dir_ec;
+  if (std::filesystem::is_directory(a.str("image"), dir_ec))
+    return runFolderBatch(a, a.str("image"), {".png", ".jpg", ".jpeg"}, "image", {"output"}, cmdVisualClassify);
+  refuseBatchFlags(a);
   const std::string out = a.str("output");
   if (lowerExt(out) != ".png") throw cli::UsageError("--output must end in .png, got '" + out + "'");
   io::OutputSet outs;

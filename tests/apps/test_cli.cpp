@@ -560,6 +560,14 @@ TEST(CliSelfsup, Rellis000104EndToEnd) {
     EXPECT_EQ(slurp(e.path().string()), before[e.path().filename().string()]) << e.path();
   }
   EXPECT_EQ(files, before.size());
+  // visual-classify over a folder of frames (batch mode): each mask as the single-image run gives.
+  fs::create_directories(dir.path() / "frames");
+  fs::copy_file(image, dir.path() / "frames/a.jpg");
+  fs::copy_file(image, dir.path() / "frames/b.jpg");
+  r = run(dir, "visual-classify --model out/visual.model --image frames --output 'masks/{stem}.png' --jobs 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(slurp(dir / "masks/a.png"), slurp(dir / "refined.png"));
+  EXPECT_EQ(slurp(dir / "masks/b.png"), slurp(dir / "refined.png"));
   // visual-classify too: a mask that cannot be written leaves the old mask and params.yaml.
   const std::string old_mask = slurp(dir / "refined.png"), old_yaml = slurp(dir / "refined.png.params.yaml");
   r = runShell(dir, "trap '' XFSZ; ulimit -f 1; '" TERRAMAP_EXE "' visual-classify --model out/visual.model --image '" +
@@ -999,6 +1007,9 @@ TEST(CliRun, BatchResumesAndShardsUnionToTheWholeRun) {
   r = run(dir, "ground scans --output 'per/x.label'");
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_TRUE(contains(r.err, "{stem}")) << r.err;
+  r = run(dir, "ground scans/s0.bin --output x.label --jobs 2");  // batch flags need a folder
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "x.label"));
   for (const char* bad : {"--shard 0/3", "--shard 4/3", "--shard 1/0", "--shard 1-3", "--jobs 0"}) {
     r = run(dir, std::string("run p.yaml ") + bad);
     EXPECT_EQ(r.code, 2) << bad << r.err;
