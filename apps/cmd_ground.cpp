@@ -25,8 +25,8 @@ cli::Args groundArgs() {
               "(0,0,0) no-return, or outside the TIN hull by more than --hull-max-dist).\n"
               "Every pipeline setting below overrides the model's stored value.\n"
               "Writes OUT.params.yaml with the effective parameters.");
-  a.positional("INPUT", "scan file (.bin, .pcd, .ply), or a folder of them (batch: OUT and MESH must then hold {stem})");
-  a.option("output", "OUT", "output labels (.label, .pcd or .ply); in batch mode a name with {stem}, e.g. out/{stem}.label");
+  a.positional("INPUT", "scan file (.bin, .pcd, .ply, .las), or a folder of them (batch: OUT and MESH must then hold {stem})");
+  a.option("output", "OUT", "output labels (.label, .pcd, .ply, or .las: the input's points with ASPRS classification 2 ground / 1 other); in batch mode a name with {stem}, e.g. out/{stem}.label");
   a.option("model", "NAME|FILE", "ground model: shipped name (vehicle, airborne) or a model file", "vehicle");
   a.option("tin", "MESH.ply", "also write the TIN of the ground seeds as a PLY mesh");
   addGroundOverrideOptions(a);
@@ -42,11 +42,11 @@ int cmdGround(int argc, char** argv) {
   const std::string in = a.positionals()[0], out = a.str("output");
   std::error_code dir_ec;
   if (std::filesystem::is_directory(in, dir_ec))
-    return runFolderBatch(a, in, {".bin", ".pcd", ".ply"}, "", {"output", "tin"}, cmdGround);
+    return runFolderBatch(a, in, {".bin", ".pcd", ".ply", ".las"}, "", {"output", "tin"}, cmdGround);
   refuseBatchFlags(a);
   const std::string ext = lowerExt(out);
-  if (ext != ".label" && ext != ".pcd" && ext != ".ply")
-    throw cli::UsageError("--output must end in .label, .pcd or .ply, got '" + out + "'");
+  if (ext != ".label" && ext != ".pcd" && ext != ".ply" && ext != ".las")
+    throw cli::UsageError("--output must end in .label, .pcd, .ply or .las, got '" + out + "'");
 
   Timer t;
   const std::string model_path = resolveModelPath(a.str("model"));
@@ -69,6 +69,8 @@ int cmdGround(int argc, char** argv) {
   t.lap();
   outs.write(out, [&](const std::string& f) {
     if (ext == ".label") io::writeLabelFile(f, r.labels);
+    else if (ext == ".las" && io::isLasPath(in)) io::writeLasClassified(f, in, r.labels);  // every other byte kept
+    else if (ext == ".las") io::writeLas(f, scan, r.labels);
     else io::writeLabeledCloud(f, scan, r.labels);
   });
   if (a.has("tin"))

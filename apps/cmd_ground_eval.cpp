@@ -34,7 +34,15 @@ int cmdGroundEval(int argc, char** argv) {
   try { cp.validate(); } catch (const Error& e) { throw cli::UsageError(e.what()); }
   const std::string pred_path = a.str("pred"), truth_spec = a.str("truth");
   const std::string pext = lowerExt(pred_path);
-  std::vector<uint32_t> pred = pext == ".label" ? io::readLabelFile(pred_path) : io::readScanField(pred_path, "label");
+  std::vector<uint32_t> pred;
+  if (pext == ".label") {
+    pred = io::readLabelFile(pred_path);
+  } else if (pext == ".las") {  // `ground --output X.las`: ASPRS classification, 2 = ground
+    pred = io::readScanField(pred_path, "classification");
+    for (uint32_t& v : pred) v = v == 2 ? 1u : 0u;
+  } else {
+    pred = io::readScanField(pred_path, "label");
+  }
   Scan scan;
   const bool have_scan = a.has("scan");
   if (have_scan) {

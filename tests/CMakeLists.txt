@@ -17,7 +17,7 @@ target_compile_definitions(terramap_testing INTERFACE
   TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   TERRAMAP_BINARY_DIR="${CMAKE_BINARY_DIR}")
 
-terramap_test(test_io io/test_io.cpp io/test_cloud_reader.cpp io/test_image.cpp io/test_trajectory.cpp)
+terramap_test(test_io io/test_io.cpp io/test_cloud_reader.cpp io/test_image.cpp io/test_trajectory.cpp io/test_las.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 # PCL only to compare the reader with pcl::PCDReader / PLYReader (io/test_cloud_reader.cpp).
 target_link_libraries(test_io PRIVATE terramap_io opencv_imgcodecs terramap_pcl)
@@ -40,6 +40,11 @@ add_dependencies(test_cli terramap)
 terramap_test(test_cli_install apps/test_cli_install.cpp)
 target_compile_definitions(test_cli_install PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
 add_dependencies(test_cli_install terramap)
+# terramap ground on LAS files: byte-for-byte copies with only the classification set, bad LAS input.
+terramap_test(test_cli_las apps/test_cli_las.cpp)
+target_link_libraries(test_cli_las PRIVATE terramap_io)
+target_compile_definitions(test_cli_las PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
+add_dependencies(test_cli_las terramap)
 
 terramap_test(test_camera geometry/test_camera.cpp io/test_calibration.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)

@@ -44,6 +44,7 @@ set(TERRAMAP_FUZZ_LIBS_mesh terramap_io)
 set(TERRAMAP_FUZZ_LIBS_report_json terramap_io terramap_report)
 set(TERRAMAP_FUZZ_LIBS_report_csv terramap_io terramap_report)
 set(TERRAMAP_FUZZ_LIBS_kitti_poses terramap_viewer_scene)
+set(TERRAMAP_FUZZ_LIBS_las terramap_io)
 
 add_custom_target(terramap_fuzzers)
 file(GLOB TERRAMAP_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)

@@ -215,6 +215,27 @@ TEST(ReportJson, RefusesBadInputNamingFileLineAndColumn) {
   EXPECT_NO_THROW(parseJson(std::string(200, '[') + std::string(200, ']'), "x.json"));
 }
 
+// Keys can hold any character through escapes and an escape can be followed by any byte; the
+// messages that quote them must stay one line (fuzz_report_json found these).
+TEST(ReportJson, MessagesQuotingKeysAndEscapesHaveNoControlCharacters) {
+  struct Case {
+    std::string text, problem;
+  };
+  const std::vector<Case> cases = {
+      {"[\"\\\x02q\"]", "unknown escape: '\\' followed by byte 0x02"},
+      {"[\"\\\n\"]", "unknown escape: '\\' followed by byte 0x0A"},
+      {"{\"a\\u000a\": 1, \"a\\n\": 2}", "duplicate key \"a\\x0a\""},
+      {"{\"k\\r\\n\" 1}", "expected ':' after the key \"k\\x0d\\x0a\""},
+      {"{\"" + std::string(70, 'k') + "\": 1, \"" + std::string(70, 'k') + "\": 2}",
+       "duplicate key \"" + std::string(60, 'k') + "...\""},
+  };
+  for (const auto& c : cases) {
+    const std::string msg = fileErrorOf([&] { parseJson(c.text, "/run/summary.json"); });
+    EXPECT_NE(msg.find(c.problem), std::string::npos) << "got: " << msg;
+    for (const char ch : msg) EXPECT_FALSE(static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) << msg;
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // CSV
 

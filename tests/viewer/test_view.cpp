@@ -392,6 +392,31 @@ TEST(ViewerInputs, MeshPlyDamagedFilesThrowFileErrorOnly) {
   EXPECT_GT(refused, good.size());
 }
 
+// Found by fuzz_mesh: header words with control bytes are quoted cleaned (one-line message), and
+// an element without properties (its records hold no data) is skipped whatever its count instead
+// of being looped over 2^64 times.
+TEST(ViewerInputs, MeshPlyHostileHeaderWordsAndEmptyElements) {
+  TempDir d("viewer_mesh_hostile");
+  const std::string tail = "element vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\n"
+                           "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  for (const std::string& word : {std::string("co\x01\x00x", 5), std::string("\x7f"), std::string(50, '\x1b')}) {
+    writeText(d / "ctl.ply", "ply\nformat ascii 1.0\n" + word + " x\n" + tail);
+    try {
+      io::readMeshPly(d / "ctl.ply");
+      ADD_FAILURE() << "no throw";
+    } catch (const FileError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("unknown keyword '"), std::string::npos) << msg;
+      for (const char c : msg) EXPECT_FALSE(static_cast<unsigned char>(c) < 0x20 || c == 0x7f) << msg;
+    }
+  }
+  writeText(d / "empty_elem.ply", "ply\nformat ascii 1.0\nelement junk 18446744073709551615\n" + tail);
+  const io::Mesh m = io::readMeshPly(d / "empty_elem.ply");
+  ASSERT_EQ(m.vertices.size(), 3u);
+  ASSERT_EQ(m.triangles.size(), 1u);
+  EXPECT_EQ(m.triangles[0], (std::array<uint32_t, 3>{{0, 1, 2}}));
+}
+
 TEST(ViewerInputs, TrajectoriesAndKinds) {
   TempDir d("viewer_traj");
   writeText(d / "poses.txt", "1 0 0 0 0 1 0 0 0 0 1 0\n1 0 0 2.5 0 1 0 0 0 0 1 0.1\n");

@@ -17,6 +17,7 @@
 #include <unordered_set>
 
 #include "cloud_io.hpp"
+#include "las.hpp"
 #include "terramap/core/error.hpp"
 
 #if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
@@ -208,6 +209,25 @@ Eigen::Vector3d originShift(size_t n, GetX x, GetY y, const ReadOptions& opt) {
                          std::isfinite(min_y) ? std::floor(min_y) : 0.0, 0.0);
 }
 
+/// A LAS file's points (las.cpp) as a Scan, shifted as ReadOptions asks.
+Scan scanFromLas(const detail::LasXyzi& raw, const ReadOptions& opt) {
+  const size_t n = raw.x.size();
+  const Eigen::Vector3d shift = originShift(
+      n, [&](size_t i) { return raw.x[i]; }, [&](size_t i) { return raw.y[i]; }, opt);
+  Scan scan;
+  scan.points.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    Point& p = scan.points[i];
+    p.x = static_cast<float>(raw.x[i] - shift.x());
+    p.y = static_cast<float>(raw.y[i] - shift.y());
+    p.z = static_cast<float>(raw.z[i]);
+    p.intensity = raw.intensity[i];
+  }
+  scan.has_intensity = true;
+  scan.origin = shift;
+  return scan;
+}
+
 std::vector<float> readXyzFloat(const std::string& path) {
   const std::string ext = extensionOf(path);
   if (ext == "bin") {
@@ -274,6 +294,7 @@ Scan readScan(const std::string& path, const ReadOptions& opt) {
     scan.origin = shift;
     return scan;
   }
+  if (ext == "las" || ext == "laz") return scanFromLas(detail::readLasXyzi(path), opt);
   if (ext == "pcd" || ext == "ply") {
     const detail::RawCloud raw = detail::readPclFile(path, ext);
     const size_t n = raw.size();
@@ -312,6 +333,7 @@ std::vector<uint32_t> readLabelFile(const std::string& path, size_t expected_cou
 
 std::vector<uint32_t> readScanField(const std::string& path, const std::string& field) {
   const std::string ext = extensionOf(path);
+  if (ext == "las" || ext == "laz") return detail::readLasField(path, field);
   if (ext != "pcd" && ext != "ply") {
     checkReadable(path);
     throw FileError(path, describeExtension(ext) + " (fields are read from .pcd or .ply)");

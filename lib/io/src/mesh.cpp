@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
 #include "terramap/core/parse.hpp"
 #include "terramap/io/io.hpp"
@@ -108,6 +109,12 @@ std::vector<std::string> splitBlanks(const std::string& line) {
 
 constexpr size_t kMaxPlyHeader = 1 << 16;
 
+/// A header word for an error message: cut at 40 characters, control bytes as \xNN (one line).
+std::string clean(const std::string& word) {
+  return cleanText(std::string_view(word).substr(0, 40)) + (word.size() > 40 ? "..." : "");
+}
+std::string quoted(const std::string& word) { return "'" + clean(word) + "'"; }
+
 /// Parses the header of `data`. `strict`: throw on problems (else return false).
 bool parsePlyHeader(const std::string& path, const std::string& data, PlyHeader& h, bool strict) {
   auto fail = [&](const std::string& msg) -> bool {
@@ -145,7 +152,7 @@ bool parsePlyHeader(const std::string& path, const std::string& data, PlyHeader&
       if (t[1] == "ascii") h.format = PlyFormat::kAscii;
       else if (t[1] == "binary_little_endian") h.format = PlyFormat::kLittle;
       else if (t[1] == "binary_big_endian") h.format = PlyFormat::kBig;
-      else return fail(where + "unknown format '" + t[1] + "'");
+      else return fail(where + "unknown format " + quoted(t[1]));
       have_format = true;
       continue;
     }
@@ -163,11 +170,11 @@ bool parsePlyHeader(const std::string& path, const std::string& data, PlyHeader&
       if (t.size() == 5 && t[1] == "list") {
         p.list = true;
         if (!plyTypeOf(t[2], p.count_type) || !plyIsInteger(p.count_type))
-          return fail(where + "bad list count type '" + t[2] + "'");
-        if (!plyTypeOf(t[3], p.type)) return fail(where + "unknown type '" + t[3] + "'");
+          return fail(where + "bad list count type " + quoted(t[2]));
+        if (!plyTypeOf(t[3], p.type)) return fail(where + "unknown type " + quoted(t[3]));
         p.name = t[4];
       } else if (t.size() == 3) {
-        if (!plyTypeOf(t[1], p.type)) return fail(where + "unknown type '" + t[1] + "'");
+        if (!plyTypeOf(t[1], p.type)) return fail(where + "unknown type " + quoted(t[1]));
         p.name = t[2];
       } else {
         return fail(where + "expected 'property TYPE NAME' or 'property list CTYPE TYPE NAME'");
@@ -175,7 +182,7 @@ bool parsePlyHeader(const std::string& path, const std::string& data, PlyHeader&
       h.elements.back().props.push_back(p);
       continue;
     }
-    return fail(where + "unknown keyword '" + t[0] + "'");
+    return fail(where + "unknown keyword " + quoted(t[0]));
   }
   if (!have_format) return fail("PLY header has no format line");
   h.body = pos;
@@ -291,8 +298,10 @@ Mesh readMeshPly(const std::string& path) {
     size_t min_rec = 0;
     for (const PlyProperty& p : e.props)
       min_rec += h.format == PlyFormat::kAscii ? 2 : plySize(p.list ? p.count_type : p.type);
-    if (min_rec > 0 && e.count > (body.remaining() + 1) / min_rec)
-      throw FileError(path, "PLY element '" + e.name + "' declares " + std::to_string(e.count) +
+    if (min_rec == 0) continue;  // no properties: its records hold no data, whatever their count
+    const std::string name = clean(e.name);
+    if (e.count > (body.remaining() + 1) / min_rec)
+      throw FileError(path, "PLY element '" + name + "' declares " + std::to_string(e.count) +
                                 " records, more than the file holds (truncated?)");
     const bool is_vert = &e == vert, is_face = &e == face;
     if (is_vert) m.vertices.reserve(size_t(e.count));
@@ -303,7 +312,7 @@ Mesh readMeshPly(const std::string& path) {
       for (size_t i = 0; i < e.props.size(); ++i) {
         const PlyProperty& p = e.props[i];
         if (!p.list) {
-          const double v = body.next(p.type, e.name + " " + std::to_string(r));
+          const double v = body.next(p.type, name + " " + std::to_string(r));
           if (is_vert && (int(i) == ix || int(i) == iy || int(i) == iz)) {
             if (!std::isfinite(v) || std::fabs(v) > double(std::numeric_limits<float>::max()))
               throw FileError(path, "vertex " + std::to_string(r) + " has a non-finite coordinate");
@@ -311,15 +320,15 @@ Mesh readMeshPly(const std::string& path) {
           }
           continue;
         }
-        const double nd = body.next(p.count_type, e.name + " " + std::to_string(r));
-        if (nd < 0) throw FileError(path, e.name + " " + std::to_string(r) + ": negative list length");
+        const double nd = body.next(p.count_type, name + " " + std::to_string(r));
+        if (nd < 0) throw FileError(path, name + " " + std::to_string(r) + ": negative list length");
         const size_t n = size_t(nd);
         if (h.format != PlyFormat::kAscii && n * plySize(p.type) > body.remaining())
-          throw FileError(path, "truncated PLY data (in " + e.name + " " + std::to_string(r) + ")");
+          throw FileError(path, "truncated PLY data (in " + name + " " + std::to_string(r) + ")");
         const bool indices = is_face && int(i) == iidx;
         if (indices) poly.clear();
         for (size_t k = 0; k < n; ++k) {
-          const double v = body.next(p.type, e.name + " " + std::to_string(r));
+          const double v = body.next(p.type, name + " " + std::to_string(r));
           if (indices) {
             if (!(v >= 0 && v < double(vert->count)))
               throw FileError(path, "face " + std::to_string(r) + ": vertex index " + std::to_string(int64_t(v)) +

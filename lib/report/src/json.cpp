@@ -6,6 +6,7 @@
 #include <limits>
 #include <unordered_set>
 
+#include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
 #include "terramap/core/parse.hpp"
 #include "terramap/report/report.hpp"
@@ -56,6 +57,12 @@ void appendUtf8(std::string& out, uint32_t cp) {
     out += char(0x80 | ((cp >> 6) & 0x3F));
     out += char(0x80 | (cp & 0x3F));
   }
+}
+
+/// A key quoted for an error message: its first 60 bytes, control characters as \xNN (a key may
+/// hold any character through escapes; the message stays one line).
+std::string describeKey(const std::string& key) {
+  return "\"" + cleanText(std::string_view(key).substr(0, 60)) + (key.size() > 60 ? "...\"" : "\"");
 }
 
 std::string describeChar(char c) {
@@ -216,7 +223,11 @@ class JsonParser {
             appendUtf8(out, cp);
             break;
           }
-          default: failAt(pos_ - 2, "unknown escape \\" + std::string(1, e));
+          default: {
+            const auto ue = static_cast<unsigned char>(e);
+            failAt(pos_ - 2, ue >= 0x21 && ue < 0x7F ? "unknown escape \\" + std::string(1, e)
+                                                     : "unknown escape: '\\' followed by " + describeChar(e));
+          }
         }
         continue;
       }
@@ -276,10 +287,10 @@ class JsonParser {
       if (s_[pos_] != '"') fail("expected a double-quoted key, got " + describeChar(s_[pos_]));
       const size_t key_at = pos_;
       std::string key = string();
-      if (!keys.insert(key).second) failAt(key_at, "duplicate key \"" + key.substr(0, 60) + "\"");
+      if (!keys.insert(key).second) failAt(key_at, "duplicate key " + describeKey(key));
       skipWs();
       if (pos_ >= s_.size() || s_[pos_] != ':')
-        fail("expected ':' after the key \"" + key.substr(0, 60) + "\"");
+        fail("expected ':' after the key " + describeKey(key));
       ++pos_;
       skipWs();
       JsonValue member = value(depth + 1);

@@ -55,6 +55,28 @@ void writeLabeledCloud(const std::string& path, const Scan& scan,
 /// Writes a KITTI `.bin` (float32 x y z intensity). Atomic.
 void writeBin(const std::string& path, const Scan& scan);
 
+/// LAS (ASPRS, uncompressed 1.0 - 1.4, point formats 0 - 10) is read by readScan() (x y z,
+/// intensity; the scaled coordinates in double, then the ReadOptions origin shift) and
+/// readScanField() (the standard fields: classification, intensity, return_number, ...), both
+/// by the `.las` extension; a `.laz` file, or a LAS with a compressed point format, is refused
+/// with a message saying how to decompress it. True when `path` ends in `.las` (any case).
+bool isLasPath(const std::string& path);
+
+/// Writes `path` as a byte-for-byte copy of the LAS file `las_input` (header, VLRs, every field
+/// of every record, EVLRs) with only the ASPRS classification set from terramap labels: 2 ground
+/// (label 1), 1 unclassified (labels 0 and 2). Formats 0-5: the low 5 bits of the classification
+/// byte (the 3 flag bits kept); 6-10: the whole byte. Throws unless labels.size() equals the
+/// file's point count. Atomic.
+void writeLasClassified(const std::string& path, const std::string& las_input,
+                        const std::vector<uint32_t>& labels);
+
+/// Writes a LAS 1.2 point format 1 file (x y z intensity classification; return 1 of 1): scale
+/// 0.001 m, offset = scan.origin (the coordinates are the local ones, rounded to the mm);
+/// intensity rounded and clamped to 0 - 65535; classification from labels as
+/// writeLasClassified() (0 when labels is empty). NaN / infinite points are written at the
+/// offset. Throws when a coordinate does not fit int32 at 0.001 m. Atomic.
+void writeLas(const std::string& path, const Scan& scan, const std::vector<uint32_t>& labels);
+
 /// Writes text to a file atomically (temporary name in the same folder, then rename).
 void writeTextFile(const std::string& path, const std::string& text);
 
