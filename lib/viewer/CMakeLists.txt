@@ -17,6 +17,12 @@ if(PCL_VISUALIZATION_FOUND AND X11_FOUND)
   target_compile_definitions(terramap_viewer PRIVATE ${PCL_DEFINITIONS})
   target_link_libraries(terramap_viewer PRIVATE ${PCL_LIBRARIES} X11::X11)
   set_target_properties(terramap_viewer PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  if(TERRAMAP_SANITIZE)
+    # PCL 1.13's own header code (pcl_visualizer.hpp, compiled into this module) calls
+    # vtkPolyDataMapper members on a vtkDataSetMapper when colour handlers are switched: a vptr
+    # mismatch inside PCL that UBSan reports and we cannot fix here. Everything else stays checked.
+    target_compile_options(terramap_viewer PRIVATE -fno-sanitize=vptr)
+  endif()
   if(NOT TERRAMAP_SANITIZE AND NOT TERRAMAP_FUZZ)  # clang leaves sanitizer runtime symbols undefined
     target_link_options(terramap_viewer PRIVATE -Wl,--no-undefined)
   endif()
