@@ -272,6 +272,19 @@ std::string replaceValue(const std::string& text, const std::string& key, const 
   return text.substr(0, b) + value + text.substr(e);
 }
 
+TEST(SvmHostile, DeclaredSupportVectorCountIsCheckedBeforeAllocating) {
+  // Found by fuzzing: "svm_support_vectors 3128891" over a few lines allocated 3e6 rows first.
+  const std::string text =
+      "svm_kernel rbf\nsvm_C 10\nsvm_gamma 0.5\nsvm_dims 3\nscale_mean 0 0 0\nscale_std 1 1 1\n"
+      "svm_bias 0.1\nsvm_support_vectors 3128891\n0.5 1 2 3\n";
+  try {
+    SvmModel::deserialize(text);
+    FAIL() << "no throw";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("svm_support_vectors says 3128891 rows"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SvmHostile, TruncatedBlockNeedsItsFinalNewline) {
   // Was: a block cut inside its last weight (-0.77 of -0.77115678...) read with the changed value.
   const Data d = separable(100, 4, true);

@@ -344,6 +344,12 @@ SvmModel SvmModel::deserializeUnchecked(const std::string& text) {
       require(parseUint64(count, n), "SVM: bad svm_support_vectors count " + describeBadNumber(count));
       require(n >= 1 && n <= 10000000 && n * uint64_t(dims) <= 100000000,
               "SVM: svm_support_vectors " + std::to_string(n) + " is not in [1, 1e7] (or too many values)");
+      // The declared count against what the text can hold, before anything is allocated: a row
+      // of dims + 1 numbers takes at least 2 (dims + 1) bytes ("0 0 ... 0\n").
+      const uint64_t left = all.size() - std::min(pos, all.size());
+      require(n <= left / (2 * (uint64_t(dims) + 1)),
+              "SVM: svm_support_vectors says " + std::to_string(n) + " rows, the " + std::to_string(left) +
+                  " bytes left hold at most " + std::to_string(left / (2 * (uint64_t(dims) + 1))) + " (truncated?)");
       m.coef_.resize(size_t(n));
       m.sv_.assign(size_t(n), std::vector<float>(size_t(dims)));
       for (size_t i = 0; i < n; ++i) {
