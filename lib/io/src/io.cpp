@@ -209,21 +209,24 @@ Eigen::Vector3d originShift(size_t n, GetX x, GetY y, const ReadOptions& opt) {
                          std::isfinite(min_y) ? std::floor(min_y) : 0.0, 0.0);
 }
 
-/// A LAS file's points (las.cpp) as a Scan, shifted as ReadOptions asks.
-Scan scanFromLas(const detail::LasXyzi& raw, const ReadOptions& opt) {
-  const size_t n = raw.x.size();
+/// Points read as double (PCD, PLY, LAS) as a Scan, shifted as ReadOptions asks (the shift in
+/// scan.origin). `intensity` empty: none.
+Scan scanFromXyz(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& z,
+                 const std::vector<float>& intensity, const ReadOptions& opt) {
+  const size_t n = x.size();
   const Eigen::Vector3d shift = originShift(
-      n, [&](size_t i) { return raw.x[i]; }, [&](size_t i) { return raw.y[i]; }, opt);
+      n, [&](size_t i) { return x[i]; }, [&](size_t i) { return y[i]; }, opt);
+  const bool has_intensity = !intensity.empty();
   Scan scan;
   scan.points.resize(n);
   for (size_t i = 0; i < n; ++i) {
     Point& p = scan.points[i];
-    p.x = static_cast<float>(raw.x[i] - shift.x());
-    p.y = static_cast<float>(raw.y[i] - shift.y());
-    p.z = static_cast<float>(raw.z[i]);
-    p.intensity = raw.intensity[i];
+    p.x = static_cast<float>(x[i] - shift.x());
+    p.y = static_cast<float>(y[i] - shift.y());
+    p.z = static_cast<float>(z[i]);
+    p.intensity = has_intensity ? intensity[i] : 0.f;
   }
-  scan.has_intensity = true;
+  scan.has_intensity = has_intensity;
   scan.origin = shift;
   return scan;
 }
@@ -294,24 +297,17 @@ Scan readScan(const std::string& path, const ReadOptions& opt) {
     scan.origin = shift;
     return scan;
   }
-  if (ext == "las" || ext == "laz") return scanFromLas(detail::readLasXyzi(path), opt);
+  if (ext == "las" || ext == "laz") {
+    const detail::LasXyzi raw = detail::readLasXyzi(path);
+    Scan scan = scanFromXyz(raw.x, raw.y, raw.z, raw.intensity, opt);
+    scan.has_intensity = true;  // LAS always has an intensity field
+    return scan;
+  }
   if (ext == "pcd" || ext == "ply") {
     const detail::RawCloud raw = detail::readPclFile(path, ext);
-    const size_t n = raw.size();
-    if (n == 0) throw FileError(path, "no points");
-    const Eigen::Vector3d shift = originShift(
-        n, [&](size_t i) { return raw.x[i]; }, [&](size_t i) { return raw.y[i]; }, opt);
-    Scan scan;
-    scan.points.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-      Point& p = scan.points[i];
-      p.x = static_cast<float>(raw.x[i] - shift.x());
-      p.y = static_cast<float>(raw.y[i] - shift.y());
-      p.z = static_cast<float>(raw.z[i]);
-      p.intensity = raw.has_intensity ? raw.intensity[i] : 0.f;
-    }
-    scan.has_intensity = raw.has_intensity;
-    scan.origin = readOriginComment(path, ext) + shift;
+    if (raw.size() == 0) throw FileError(path, "no points");
+    Scan scan = scanFromXyz(raw.x, raw.y, raw.z, raw.has_intensity ? raw.intensity : std::vector<float>{}, opt);
+    scan.origin += readOriginComment(path, ext);
     return scan;
   }
   checkReadable(path);
