@@ -1,14 +1,66 @@
-add_executable(terramap main.cpp cli.cpp common.cpp vision_common.cpp cmd_ground.cpp cmd_ground_train.cpp
-  cmd_ground_eval.cpp cmd_selfsup.cpp cmd_visual_classify.cpp cmd_visual_eval.cpp cmd_simulate.cpp
-  cmd_run.cpp batch.cpp cmd_report.cpp cmd_view.cpp)
+# The terramap executable. What a command needs beyond the ground pipeline is a shared module
+# loaded with dlopen() when that command runs (module.hpp), so that the one-shot commands
+# (ground, ground-train, ground-eval, report, run over ground stages, --version) load no more than
+# they use:
+#  - libterramap_camera.so (below): selfsup, visual-classify, visual-eval, simulate; OpenCV;
+#  - libterramap_viewer.so (lib/viewer): view; PCL visualization, VTK.
 find_package(yaml-cpp REQUIRED)
-target_link_libraries(terramap PRIVATE terramap_pipeline terramap_io terramap_sim yaml-cpp terramap_report)
+add_executable(terramap main.cpp cli.cpp common.cpp module.cpp camera_args.cpp cmd_ground.cpp cmd_ground_train.cpp
+  cmd_ground_eval.cpp cmd_run.cpp batch.cpp cmd_report.cpp cmd_view.cpp)
+target_link_libraries(terramap PRIVATE terramap_pipeline terramap_io yaml-cpp terramap_report)
 # terramap view: scene building only; the viewer (VTK) is a module loaded with dlopen().
 target_link_libraries(terramap PRIVATE terramap_viewer_scene ${CMAKE_DL_LIBS})
+# A shared library is only recorded as needed when something of it is used.
+target_link_options(terramap PRIVATE "LINKER:--as-needed")
 target_compile_definitions(terramap PRIVATE TERRAMAP_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 # The data folder: $TERRAMAP_DATA, else <exe>/../share/terramap when installed (found from
 # /proc/self/exe), else the source tree's data/ (a build-tree binary). See dataDir() in cli.cpp.
 include(GNUInstallDirs)
 file(RELATIVE_PATH TERRAMAP_EXE_TO_DATA ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/terramap)
 set_property(SOURCE cli.cpp APPEND PROPERTY COMPILE_DEFINITIONS TERRAMAP_EXE_TO_DATA_DIR="${TERRAMAP_EXE_TO_DATA}")
-set_property(SOURCE main.cpp APPEND PROPERTY COMPILE_DEFINITIONS TERRAMAP_VERSION="${PROJECT_VERSION}")
+set_property(SOURCE main.cpp camera_args.cpp APPEND PROPERTY COMPILE_DEFINITIONS TERRAMAP_VERSION="${PROJECT_VERSION}")
+
+# The camera module: the camera commands and the OpenCV side of terramap (lib/vision, lib/sim,
+# terramap_image, terramap_selfsup). It takes everything else (core, io, geometry, learning,
+# pipeline, the apps' shared code) from the executable, which exports its symbols and, with
+# static libraries, holds those libraries whole: one copy of each in the process.
+set(TERRAMAP_HOST_LIBS terramap_core terramap_io terramap_geometry terramap_learning terramap_pipeline)
+set(TERRAMAP_CAMERA_LIBS terramap_selfsup terramap_vision terramap_sim terramap_image)
+set_target_properties(terramap PROPERTIES ENABLE_EXPORTS ON)
+# The sources, compiled against the libraries' headers (usage requirements) only: the module's
+# link line is given below.
+add_library(terramap_camera_objects OBJECT camera_module.cpp cmd_selfsup.cpp cmd_visual_classify.cpp
+  cmd_visual_eval.cpp cmd_simulate.cpp vision_common.cpp)
+target_link_libraries(terramap_camera_objects PRIVATE ${TERRAMAP_CAMERA_LIBS} ${TERRAMAP_HOST_LIBS})
+set_target_properties(terramap_camera_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+set_property(SOURCE camera_module.cpp APPEND PROPERTY COMPILE_DEFINITIONS TERRAMAP_VERSION="${PROJECT_VERSION}")
+add_library(terramap_camera MODULE $<TARGET_OBJECTS:terramap_camera_objects>)
+get_target_property(_terramap_core_type terramap_core TYPE)
+if(_terramap_core_type STREQUAL "STATIC_LIBRARY")
+  # The executable: every member of the host libraries (the module uses parts the commands of
+  # the executable do not).
+  # (One call: link options are de-duplicated.)
+  set(_terramap_host_archives)
+  foreach(l IN LISTS TERRAMAP_HOST_LIBS)
+    list(APPEND _terramap_host_archives "$<TARGET_FILE:${l}>")
+  endforeach()
+  target_link_options(terramap PRIVATE "LINKER:--whole-archive" ${_terramap_host_archives} "LINKER:--no-whole-archive")
+  # The module: the camera-side archives (position-independent) and their outside libraries;
+  # the host libraries are left undefined here and found in the executable when it is loaded.
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+  find_package(PNG REQUIRED)
+  find_package(JPEG REQUIRED)
+  set(_terramap_camera_archives)
+  foreach(l IN LISTS TERRAMAP_CAMERA_LIBS)
+    list(APPEND _terramap_camera_archives "$<TARGET_FILE:${l}>")
+  endforeach()
+  target_link_libraries(terramap_camera PRIVATE ${_terramap_camera_archives} opencv_imgproc opencv_core PNG::PNG JPEG::JPEG)
+  add_dependencies(terramap_camera ${TERRAMAP_CAMERA_LIBS})
+  # Symbols of the archives stay inside the module.
+  target_link_options(terramap_camera PRIVATE "LINKER:--exclude-libs,ALL")
+else()
+  target_link_libraries(terramap_camera PRIVATE ${TERRAMAP_CAMERA_LIBS})
+endif()
+# Built with the executable (the camera commands are part of it).
+add_dependencies(terramap terramap_camera)

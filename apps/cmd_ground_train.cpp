@@ -95,22 +95,7 @@ int cmdGroundTrain(int argc, char** argv) {
     std::printf("  %s: %zu points, %zu labelled column minima\n", scans[k].c_str(), loaded.back().size(), S.y.size() - before);
   }
   if (S.y.empty()) throw Error("no labelled column minimum in the training scans");
-  // Uniform random subsample to at most max_samples rows.
-  if (S.y.size() > size_t(max_samples)) {
-    std::vector<size_t> idx(S.y.size());
-    std::iota(idx.begin(), idx.end(), size_t(0));
-    std::mt19937 rng(uint32_t(a.integer("seed")));
-    std::shuffle(idx.begin(), idx.end(), rng);
-    idx.resize(size_t(max_samples));
-    std::sort(idx.begin(), idx.end());
-    GroundSamples T;
-    T.dims = S.dims;
-    for (size_t i : idx) {
-      T.X.insert(T.X.end(), S.X.begin() + long(i * size_t(S.dims)), S.X.begin() + long((i + 1) * size_t(S.dims)));
-      T.y.push_back(S.y[i]);
-    }
-    S = std::move(T);
-  }
+  subsampleGroundSamples(S, size_t(max_samples), uint32_t(a.integer("seed")));
   if (folds > 0) model.cv_accuracy = crossValidateSvm(S.X, S.y, S.dims, sp, folds);
   const SvmTrainResult tr = model.svm.train(S.X, S.y, S.dims, sp);
   std::string on;

@@ -1,9 +1,11 @@
 // terramap selfsup --scan S --image I --calib C --output-dir D: LIDAR labels train a camera
 // classifier that then labels every pixel (Zhou et al. 2012 §6).
+// Part of the camera module libterramap_camera.so (camera_module.hpp); the flags are in camera_args.cpp.
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
 
+#include "camera_module.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "terramap/core/error.hpp"
@@ -121,34 +123,7 @@ cli::ParamsYaml paramsYaml(const cli::Args& a, const SelfSupResult& r) {
 
 }  // namespace
 
-cli::Args selfSupArgs() {
-  cli::Args a("selfsup", "--scan S --image I --calib C --output-dir D [options]",
-              "Self-supervised visual ground classification (Zhou et al. 2012 sec. 6): ground estimation\n"
-              "on the scan, eq. (16) labels from the TIN projected into the image (training pixels),\n"
-              "AdaBoost + fuzzy SVM selecting visual features (Algorithm 1), an RBF SVM with C and gamma\n"
-              "by cross-validation, then every pixel classified. Writes into D: mask.png (8-bit, 255\n"
-              "ground, 0 non-ground), training.png (training pixels over the image: green ground, red\n"
-              "non-ground), training.csv, visual.model, summary.json and params.yaml (effective values).\n"
-              "Nothing is written on failure.\n"
-              "Calibration: terramap .yaml (its image size must match the image) or KITTI object .txt.");
-  a.option("scan", "S", "LIDAR scan (.bin, .pcd, .ply)");
-  a.option("image", "I", "camera image taken with the scan");
-  a.option("calib", "C", "calibration (.yaml terramap, .txt KITTI object)");
-  a.option("output-dir", "D", "output folder (created when absent)");
-  a.option("model", "NAME|FILE", "ground model for the LIDAR step", "vehicle");
-  a.option("select", "N", "features to select, 1..15 (paper 5)", "5");
-  a.option("occlusion-radius", "PX", "occlusion test neighbourhood (pixels)", "2");
-  a.option("max-train", "N", "pixels the final SVM is trained on (stratified subset)", "3000");
-  a.option("t1", "M", "eq. (16) T1: points this far above the TIN are non-ground training pixels", "0.3");
-  a.option("t2", "M", "eq. (16) T2: points at most this far above the TIN are ground training pixels", "0.01");
-  a.option("min-purity", "F", "label purity test: share of nearby projected points with the same label, 0..1 (0 = off)", "0.5");
-  a.flag("exact", "classify every pixel exactly (slow) instead of through the interpolation table");
-  a.flag("no-refine", "write the classifier's plain mask (no largest-region / hole-filling refinement)");
-  a.option("horizon-margin", "F", "refinement: no ground above the ground plane's horizon by more than F x image height (negative = off)", "0.03");
-  return a;
-}
-
-int cmdSelfSup(int argc, char** argv) {
+int cameraSelfSup(int argc, char** argv) {
   cli::Args a = selfSupArgs();
   if (!a.parse(argc, argv)) return 0;
   for (const char* f : {"scan", "image", "calib", "output-dir"})

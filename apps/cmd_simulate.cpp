@@ -1,5 +1,6 @@
 // terramap simulate forest --frames N --seed S --output-dir D: synthetic recordings with exact
 // ground truth, in the layouts of the real data sets.
+// Part of the camera module libterramap_camera.so (camera_module.hpp); the flags are in camera_args.cpp.
 #include <unistd.h>
 
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "camera_module.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "terramap/core/error.hpp"
@@ -182,33 +184,7 @@ int simulateForest(const cli::Args& a, int frames, const std::string& dir) {
 
 }  // namespace
 
-cli::Args simulateArgs() {
-  cli::Args a("simulate", "forest|street|rgbd --frames N --seed S --output-dir D [options]",
-              "Writes a synthetic recording with exact ground truth in the layout of the real sets.\n"
-              "forest: a robot traverse through procedural forest (slopes up to 15 degrees, trees, bushes,\n"
-              "logs, soil and grass, changing light), one frame a second at 1 m/s: D/velodyne/NNNNNN.bin,\n"
-              "D/labels/NNNNNN.label and D/gt_2/NNNNNN.png (ids 0 unknown/no return, 1 soil, 2 grass,\n"
-              "3 trunk, 4 canopy, 5 bush, 6 log, 7 sky; drivable = 1, 2), D/image_2/NNNNNN.png, D/calib.yaml\n"
-              "(terramap calibration), D/poses.txt (KITTI: T_world_lidar, 12 numbers a line), D/params.yaml.\n"
-              "The same seed gives the same bytes. An existing non-empty D needs --force (it is replaced).\n"
-              "rgbd: a Kinect-like RGB-D camera (640x480, fx = fy = 525) driven along a street (road, raised\n"
-              "sidewalks, walls, parked cars, bins, poles) at 1 m/s, 30 Hz, in the TUM RGB-D layout: D/rgb/,\n"
-              "D/depth/ (16-bit PNG, metres x 5000, 0 = hole), D/rgb.txt, D/depth.txt, D/groundtruth.txt\n"
-              "(timestamp tx ty tz qx qy qz qw), D/terrain/ (0 background, 1 sidewalk, 2 road), D/params.yaml.\n"
-              "street: a still camera (768x576, 10 fps) over a road with sidewalks, grass, trees and a wall;\n"
-              "pedestrians walk along the sidewalks and some cross, vehicles drive their lanes; shadows,\n"
-              "occlusion, image noise: D/frames/NNNNNN.png, D/terrain_gt.png (0 background, 1 sidewalk,\n"
-              "2 road), D/objects.txt (per frame: id, class, box, visible pixels), D/params.yaml.");
-  a.positional("SCENE", "forest, street or rgbd");
-  a.option("frames", "N", "frames to write (>= 1)");
-  a.option("seed", "S", "random seed", "1");
-  a.option("output-dir", "D", "output folder");
-  a.option("lidar", "spinning|tilting", "64-beam spinning scanner, or the paper's tilting 2D scanner (eq. 1)", "spinning");
-  a.flag("force", "replace an existing non-empty output folder");
-  return a;
-}
-
-int cmdSimulate(int argc, char** argv) {
+int cameraSimulate(int argc, char** argv) {
   cli::Args a = simulateArgs();
   if (!a.parse(argc, argv)) return 0;
   if (a.positionals().size() != 1) throw cli::UsageError("give one scene: forest");

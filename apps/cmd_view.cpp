@@ -2,7 +2,6 @@
 // trajectories and frustums, a legend). The viewer itself (PCL visualization, VTK) is the module
 // libterramap_viewer.so, loaded here with dlopen() only when this command runs: no other command
 // loads VTK, and the terramap executable does not link it.
-#include <dlfcn.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -14,6 +13,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "module.hpp"
 #include "terramap/core/error.hpp"
 #include "terramap/core/parse.hpp"
 #include "terramap/core/timer.hpp"
@@ -28,46 +28,21 @@ namespace {
 using RunFn = int (*)(const viewer::ViewerScene*, const viewer::ViewOptions*, const char*, char*, size_t);
 using AbiFn = int (*)();
 
-constexpr const char* kModuleName = "libterramap_viewer.so";
-
-std::filesystem::path exeDir() {
-  std::error_code ec;
-  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::filesystem::path() : p.parent_path();
-}
-
-/// The viewer module: $TERRAMAP_VIEWER_MODULE, else <exe dir>/../lib/ (build tree, installed
-/// prefix) or <exe dir>/../lib/terramap/ (installed prefix).
+/// The viewer module (see module.hpp: $TERRAMAP_VIEWER_MODULE, <exe dir>/../lib/ or
+/// <exe dir>/../lib/terramap/).
 RunFn loadViewer() {
-  std::vector<std::string> candidates;
-  if (const char* env = std::getenv("TERRAMAP_VIEWER_MODULE"); env && *env) {
-    candidates.push_back(env);
-  } else {
-    const auto dir = exeDir();
-    if (!dir.empty()) {
-      candidates.push_back((dir / ".." / "lib" / kModuleName).lexically_normal().string());
-      candidates.push_back((dir / ".." / "lib" / "terramap" / kModuleName).lexically_normal().string());
-    }
-  }
-  std::string tried;
-  for (const std::string& c : candidates) {
-    tried += (tried.empty() ? "" : ", ") + c;
-    if (!std::filesystem::exists(c)) continue;
-    void* h = dlopen(c.c_str(), RTLD_NOW | RTLD_LOCAL);
-    if (!h) {
-      const char* e = dlerror();
-      throw FileError(c, std::string("cannot load the viewer module: ") + (e ? e : "dlopen failed"));
-    }
-    auto abi = reinterpret_cast<AbiFn>(dlsym(h, "terramap_viewer_abi"));
-    auto run = reinterpret_cast<RunFn>(dlsym(h, "terramap_viewer_run"));
-    if (!abi || !run) throw FileError(c, "not a terramap viewer module (terramap_viewer_run missing)");
-    if (abi() != viewer::kViewerAbi)
-      throw FileError(c, "viewer module of another terramap version (ABI " + std::to_string(abi()) + ", want " +
-                             std::to_string(viewer::kViewerAbi) + "); rebuild terramap_viewer");
-    return run;
-  }
-  throw Error(std::string("the viewer module ") + kModuleName + " was not found (looked for " + tried +
-              "); build the terramap_viewer target (PCL visualization and VTK are needed)");
+  static const ModuleSpec kViewer = {"libterramap_viewer.so", "TERRAMAP_VIEWER_MODULE", "viewer module",
+                                     "terramap_viewer_run", "terramap_viewer",
+                                     "PCL visualization and VTK are needed"};
+  std::string c;
+  void* h = loadModule(kViewer, &c);
+  auto abi = reinterpret_cast<AbiFn>(moduleSymbol(h, "terramap_viewer_abi"));
+  auto run = reinterpret_cast<RunFn>(moduleSymbol(h, "terramap_viewer_run"));
+  if (!abi) throw FileError(c, "not a terramap viewer module (terramap_viewer_abi missing)");
+  if (abi() != viewer::kViewerAbi)
+    throw FileError(c, "viewer module of another terramap version (ABI " + std::to_string(abi()) + ", want " +
+                std::to_string(viewer::kViewerAbi) + "); rebuild terramap_viewer");
+  return run;
 }
 
 }  // namespace

@@ -1,10 +1,12 @@
 // terramap visual-classify --model M --image I --output MASK.png: apply a visual model.
+// Part of the camera module libterramap_camera.so (camera_module.hpp); the flags are in camera_args.cpp.
 #include <cstdio>
 #include <filesystem>
 
 #include "batch.hpp"
 #include "batch_args.hpp"
 
+#include "camera_module.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "terramap/core/error.hpp"
@@ -17,33 +19,14 @@
 
 namespace terramap::app {
 
-cli::Args visualClassifyArgs() {
-  cli::Args a("visual-classify", "--model M --image I --output MASK.png [options]",
-              "Classifies every pixel of an image with a visual model written by 'terramap selfsup'\n"
-              "(its visual.model). MASK.png: 8-bit, image size, 255 ground, 0 non-ground.\n"
-              "By default the decision function is read from an interpolation table built from the\n"
-              "model, with pixels near the decision boundary evaluated exactly; --exact evaluates\n"
-              "every pixel exactly. The mask is then refined as selfsup does (decision box of about\n"
-              "width/32 pixels, largest connected ground region, holes filled; Zhou et al. sec. 7.1.1),\n"
-              "so the model on its own image reproduces selfsup's mask.png; --no-refine gives the plain\n"
-              "per-pixel mask (selfsup's mask_raw.png).");
-  a.option("model", "M", "visual model (visual.model)");
-  a.option("image", "I", "image to classify (any size), or a folder of .png / .jpg images (batch: MASK must hold {stem})");
-  a.option("output", "MASK.png", "output mask; in batch mode a name with {stem}, e.g. masks/{stem}.png");
-  a.flag("exact", "evaluate the SVM exactly at every pixel (slow)");
-  a.flag("no-refine", "write the plain per-pixel mask");
-  addBatchOptions(a);
-  return a;
-}
-
-int cmdVisualClassify(int argc, char** argv) {
+int cameraVisualClassify(int argc, char** argv) {
   cli::Args a = visualClassifyArgs();
   if (!a.parse(argc, argv)) return 0;
   for (const char* f : {"model", "image", "output"})
     if (!a.has(f)) throw cli::UsageError(std::string("--") + f + " is required");
   std::error_code dir_ec;
   if (std::filesystem::is_directory(a.str("image"), dir_ec))
-    return runFolderBatch(a, a.str("image"), {".png", ".jpg", ".jpeg"}, "image", {"output"}, cmdVisualClassify);
+    return runFolderBatch(a, a.str("image"), {".png", ".jpg", ".jpeg"}, "image", {"output"}, cameraVisualClassify);
   refuseBatchFlags(a);
   const std::string out = a.str("output");
   if (lowerExt(out) != ".png") throw cli::UsageError("--output must end in .png, got '" + out + "'");

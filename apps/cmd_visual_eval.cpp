@@ -1,5 +1,6 @@
 // terramap visual-eval --mask M --truth T: pixel metrics of a ground mask; ROC curves of the
 // selected / all / remaining-feature classifiers (Zhou et al. 2012 Fig. 14).
+// Part of the camera module libterramap_camera.so (camera_module.hpp); the flags are in camera_args.cpp.
 #include <cstdio>
 #include <fstream>
 #include <set>
@@ -7,6 +8,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "camera_module.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "terramap/core/error.hpp"
@@ -101,29 +103,7 @@ cv::Mat drawRoc(const std::vector<std::pair<std::string, RocCurve>>& curves) {
 
 }  // namespace
 
-cli::Args visualEvalArgs() {
-  cli::Args a("visual-eval", "--mask M --truth T [options] [--image I --training CSV --model M --roc PREFIX]",
-              "Scores a ground mask (255 ground) against pixel truth: a label image with --ground-classes\n"
-              "(e.g. RELLIS 1,3,10,23,31,33 with --ignore-classes 0,7), or a mask (> 127 ground).\n"
-              "Prints pixel accuracy, precision, recall, F1 and IoU of the ground class.\n"
-              "With --image, --training (training.csv of selfsup), --model (its visual.model) and --roc,\n"
-              "also trains the paper's Fig. 14 comparison classifiers on the same training pixels (the\n"
-              "selected features, all 15, the remaining ones), evaluates each exactly on a regular\n"
-              "sample of the truth pixels, and writes PREFIX.csv (classifier,threshold,fpr,tpr) and\n"
-              "PREFIX.png.");
-  a.option("mask", "M", "predicted mask (8-bit, 255 ground)");
-  a.option("truth", "T", "truth image (8-bit)");
-  a.option("ground-classes", "IDS", "truth values that are ground (default: truth is a mask, > 127 ground)");
-  a.option("ignore-classes", "IDS", "truth values left out", "");
-  a.option("image", "I", "the image (for the ROC classifiers)");
-  a.option("training", "CSV", "training pixels (training.csv of selfsup)");
-  a.option("model", "M", "the selfsup visual.model (its selected features)");
-  a.option("roc", "PREFIX", "write PREFIX.csv and PREFIX.png");
-  a.option("roc-pixels", "N", "truth pixels sampled for the ROC curves", "100000");
-  return a;
-}
-
-int cmdVisualEval(int argc, char** argv) {
+int cameraVisualEval(int argc, char** argv) {
   cli::Args a = visualEvalArgs();
   if (!a.parse(argc, argv)) return 0;
   if (!a.has("mask") || !a.has("truth")) throw cli::UsageError("--mask and --truth are required");

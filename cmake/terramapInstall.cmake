@@ -14,7 +14,9 @@ set(TERRAMAP_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/terramap CACHE STRIN
 mark_as_advanced(TERRAMAP_INSTALL_CMAKEDIR)
 
 # module target -> exported name terramap::<module>
-set(TERRAMAP_MODULES core io geometry learning vision pipeline sim filters features)
+# image: image files (terramap/io/image.hpp, OpenCV); selfsup: terramap/pipeline/selfsup.hpp (OpenCV);
+# io and pipeline are OpenCV-free.
+set(TERRAMAP_MODULES core io image geometry learning vision pipeline selfsup sim filters features)
 set(TERRAMAP_MODULE_TARGETS)
 foreach(m IN LISTS TERRAMAP_MODULES)
   set(t terramap_${m})
@@ -71,6 +73,15 @@ endif()
 
 if(TARGET terramap)
   install(TARGETS terramap RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Runtime)
+endif()
+# The camera module (apps/CMakeLists.txt): beside the viewer module in <prefix>/lib/terramap, where
+# the executable looks for it (apps/module.cpp). With shared libraries it finds them from there.
+if(TARGET terramap_camera)
+  if(TERRAMAP_SHARED_LIBS)
+    file(RELATIVE_PATH _terramap_module_to_lib /lib/terramap /${CMAKE_INSTALL_LIBDIR})
+    set_target_properties(terramap_camera PROPERTIES INSTALL_RPATH "$ORIGIN/${_terramap_module_to_lib}")
+  endif()
+  install(TARGETS terramap_camera LIBRARY DESTINATION lib/terramap COMPONENT Runtime)
 endif()
 install(TARGETS ${TERRAMAP_MODULE_TARGETS} terramap_pcl terramap_umbrella EXPORT terramapTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Runtime

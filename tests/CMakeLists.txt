@@ -20,20 +20,20 @@ target_compile_definitions(terramap_testing INTERFACE
 terramap_test(test_io io/test_io.cpp io/test_cloud_reader.cpp io/test_image.cpp io/test_trajectory.cpp io/test_las.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 # PCL only to compare the reader with pcl::PCDReader / PLYReader (io/test_cloud_reader.cpp).
-target_link_libraries(test_io PRIVATE terramap_io opencv_imgcodecs terramap_pcl)
+target_link_libraries(test_io PRIVATE terramap_io terramap_image opencv_imgcodecs terramap_pcl)
 
-terramap_test(test_geometry geometry/test_column_grid.cpp geometry/test_ground_features.cpp geometry/test_tin.cpp)
+terramap_test(test_geometry geometry/test_column_grid.cpp geometry/test_ground_features.cpp geometry/test_tin.cpp geometry/test_smrf.cpp)
 target_link_libraries(test_geometry PRIVATE terramap_geometry terramap_filters terramap_features)
 
 terramap_test(test_learning learning/test_svm.cpp learning/test_metrics.cpp learning/test_fuzzy_svm.cpp)
 target_link_libraries(test_learning PRIVATE terramap_learning)
 
-terramap_test(test_pipeline pipeline/test_ground.cpp)
+terramap_test(test_pipeline pipeline/test_ground.cpp pipeline/test_ground_smrf.cpp)
 target_link_libraries(test_pipeline PRIVATE terramap_pipeline terramap_io)
 
 # Runs the terramap executable as a user would (bad input, exit codes, no partial outputs).
 terramap_test(test_cli apps/test_cli.cpp)
-target_link_libraries(test_cli PRIVATE terramap_io)
+target_link_libraries(test_cli PRIVATE terramap_io terramap_image)
 target_compile_definitions(test_cli PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
 add_dependencies(test_cli terramap)
 # The data folder of an installed / build-tree executable, --version, a missing TERRAMAP_DATA.
@@ -46,6 +46,13 @@ target_link_libraries(test_cli_las PRIVATE terramap_io)
 target_compile_definitions(test_cli_las PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
 add_dependencies(test_cli_las terramap)
 
+# The lean load path: no OpenCV for --version / ground / run over ground stages; the camera module
+# (dlopen) from the build tree and an installed layout; a missing or bad module.
+terramap_test(test_cli_modules apps/test_cli_modules.cpp)
+target_compile_definitions(test_cli_modules PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>"
+  TERRAMAP_CAMERA_MODULE_FILE="$<TARGET_FILE:terramap_camera>")
+add_dependencies(test_cli_modules terramap terramap_camera)
+
 terramap_test(test_camera geometry/test_camera.cpp io/test_calibration.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 target_link_libraries(test_camera PRIVATE terramap_io terramap_geometry ${OpenCV_LIBS})
@@ -56,7 +63,7 @@ foreach(vt visual_features training_set visual_classifier)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vision/test_${vt}.cpp)
     terramap_test(test_${vt} vision/test_${vt}.cpp)
     find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-    target_link_libraries(test_${vt} PRIVATE terramap_vision terramap_io terramap_pipeline ${OpenCV_LIBS})
+    target_link_libraries(test_${vt} PRIVATE terramap_vision terramap_io terramap_image terramap_selfsup ${OpenCV_LIBS})
   endif()
 endforeach()
 
@@ -77,20 +84,20 @@ foreach(src IN LISTS TERRAMAP_FUZZ_HARNESS_SOURCES)
   string(REGEX REPLACE "^fuzz_" "terramap_fuzz_" entry ${name})
   set_source_files_properties(${src} PROPERTIES COMPILE_DEFINITIONS "LLVMFuzzerTestOneInput=${entry}")
 endforeach()
-target_link_libraries(test_fuzz_regress PRIVATE terramap_io terramap_pipeline terramap_vision terramap_report
+target_link_libraries(test_fuzz_regress PRIVATE terramap_io terramap_image terramap_pipeline terramap_vision terramap_report
                       terramap_viewer_scene)
 
 # terramap report: JSON / CSV parsers, HTML escaping, AUC, SVG plots, the page, the command, and
 # the page in headless chromium (skipped when chromium is absent).
 terramap_test(test_report report/test_report.cpp)
-target_link_libraries(test_report PRIVATE terramap_report terramap_io)
+target_link_libraries(test_report PRIVATE terramap_report terramap_io terramap_image)
 target_compile_definitions(test_report PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
 add_dependencies(test_report terramap)
 
 # terramap view: the PCL-free scene code, the PLY mesh reader, and the command (screenshots
 # rendered off screen under xvfb-run; skipped when xvfb-run is missing).
 terramap_test(test_view viewer/test_view.cpp)
-target_link_libraries(test_view PRIVATE terramap_viewer_scene terramap_io)
+target_link_libraries(test_view PRIVATE terramap_viewer_scene terramap_io terramap_image)
 target_compile_definitions(test_view PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
 add_dependencies(test_view terramap)
 if(TARGET terramap_viewer)

@@ -1,11 +1,20 @@
 find_package(yaml-cpp REQUIRED)
 find_package(PNG REQUIRED)
 find_package(JPEG REQUIRED)
-# OpenCV core + imgproc only (cv::Mat, colour conversion); images are read and written through
-# libpng and libjpeg in src/image.cpp, not imgcodecs (see there).
-find_package(OpenCV REQUIRED COMPONENTS core imgproc)
-add_library(terramap_io src/io.cpp src/output_set.cpp src/cloud_io.cpp src/mesh.cpp src/calibration.cpp src/image.cpp src/trajectory.cpp src/las.cpp)
+# terramap_io: clouds, meshes, calibrations, trajectories, LAS, atomic outputs. OpenCV-free, so
+# that the commands which never touch an image (ground, ground-train, ground-eval, report, run)
+# do not load OpenCV and what it pulls in (TBB, BLAS / LAPACK, gfortran, GLX, X11: 18 shared
+# libraries and 10-13 ms of every start-up on the 2-core VM of scripts/bench).
+add_library(terramap_io src/io.cpp src/output_set.cpp src/cloud_io.cpp src/mesh.cpp src/calibration.cpp src/trajectory.cpp src/las.cpp)
 target_include_directories(terramap_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_include_directories(terramap_io SYSTEM PUBLIC "$<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>")  # opencv_* carry them when installed
-target_link_libraries(terramap_io PUBLIC terramap_core terramap_geometry opencv_core opencv_imgproc
-  PRIVATE yaml-cpp PNG::PNG JPEG::JPEG)
+target_link_libraries(terramap_io PUBLIC terramap_core terramap_geometry PRIVATE yaml-cpp)
+
+# terramap_image: image files (terramap/io/image.hpp) as cv::Mat. OpenCV core + imgproc only
+# (cv::Mat, colour conversion); images are read and written through libpng and libjpeg in
+# src/image.cpp, not imgcodecs (see there). Position-independent: it is also linked into the
+# camera module of the terramap executable (apps/CMakeLists.txt).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+add_library(terramap_image src/image.cpp)
+target_include_directories(terramap_image SYSTEM PUBLIC "$<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>")  # opencv_* carry them when installed
+target_link_libraries(terramap_image PUBLIC terramap_io opencv_core opencv_imgproc PRIVATE PNG::PNG JPEG::JPEG)
+set_target_properties(terramap_image PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,3 +1,10 @@
-add_library(terramap_pipeline src/ground.cpp src/selfsup.cpp)
+# terramap_pipeline: the LIDAR ground pipeline (ground.hpp). OpenCV-free.
+add_library(terramap_pipeline src/ground.cpp)
 target_include_directories(terramap_pipeline PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_link_libraries(terramap_pipeline PUBLIC terramap_geometry terramap_learning terramap_vision)
+target_link_libraries(terramap_pipeline PUBLIC terramap_geometry terramap_learning)
+
+# terramap_selfsup: LIDAR labels train the camera classifier (selfsup.hpp; OpenCV through
+# lib/vision). Position-independent: also linked into the camera module (apps/CMakeLists.txt).
+add_library(terramap_selfsup src/selfsup.cpp)
+target_link_libraries(terramap_selfsup PUBLIC terramap_pipeline terramap_vision)
+set_target_properties(terramap_selfsup PROPERTIES POSITION_INDEPENDENT_CODE ON)

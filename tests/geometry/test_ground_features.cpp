@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -489,6 +490,116 @@ TEST(GroundFeatures, RayTracingMatchesBruteForceOnRandomScenes) {
       EXPECT_EQ(c.m.row(r)[0], want) << "seed " << seed << " column " << c.grid.minimaCells()[r];
     }
     EXPECT_GT(nonzero, 10u) << "seed " << seed;  // 18-23 columns with rays beneath
+  }
+}
+
+// ---- f8 ray-length cap: a cloud merged from scans far apart --------------------------------
+
+/// A random scene on a 1/1024 m lattice (so shifting it by a whole number of metres is exact
+/// in float and keeps every column boundary), a fifth of the columns lifted.
+std::vector<Point> latticeScene(uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> xy(-6.f, 6.f), z(-0.2f, 0.2f), h(1.5f, 4.f);
+  auto q = [](float v) { return std::round(v * 1024.f) / 1024.f; };
+  std::vector<Point> pts;
+  for (int k = 0; k < 3000; ++k) {
+    const float x = q(xy(rng)), y = q(xy(rng));
+    const bool lifted = std::sin(3.f * x) * std::cos(2.f * y) > 0.6f;
+    pts.push_back({x, y, q(-1.7f + z(rng) + (lifted ? h(rng) : 0.f)), 0.f});
+  }
+  return pts;
+}
+
+/// Feature rows by the column minimum's (x, y, z), for comparing grids of different extent.
+std::map<std::array<float, 3>, std::vector<float>> rowsByMinimum(const Computed& c, float dx = 0.f) {
+  std::map<std::array<float, 3>, std::vector<float>> m;
+  for (size_t r = 0; r < c.m.rows(); ++r) {
+    const Point& p = c.scan.points[size_t(c.grid.minima()[r])];
+    m[{p.x - dx, p.y, p.z}] = std::vector<float>(c.m.row(r), c.m.row(r) + c.m.dims);
+  }
+  return m;
+}
+
+TEST(GroundFeatures, RayCapMakesMergedScansMatchEachScanAlone) {
+  // Two copies of a 12 m scene 64 m apart in one cloud, one sensor origin. With rays capped at
+  // 20 m, the copy around the sensor gets exactly its own scan's rows (f1..f8) and the other
+  // copy casts no ray; with the sensor moved to the other copy, the reverse.
+  const auto a = latticeScene(41);
+  std::vector<Point> merged = a;
+  for (Point p : a) {
+    p.x += 64.f;
+    merged.push_back(p);
+  }
+  GroundFeatureParams p;
+  p.sensor_origin = Eigen::Vector3f(0.375f, -0.25f, 0.f);
+  p.ray_max_length = 20.0;
+  const auto alone = rowsByMinimum(compute(a, p));
+  size_t rays = 0;
+  for (const auto& kv : alone) rays += kv.second[f8] > 0;
+  EXPECT_GT(rays, 10u);
+  for (const float shift : {0.f, 64.f}) {
+    GroundFeatureParams pm = p;
+    pm.sensor_origin.x() += shift;
+    const Computed c = compute(merged, pm);
+    ASSERT_EQ(c.m.rows(), 2 * alone.size());
+    const auto near = rowsByMinimum(c, shift), far = rowsByMinimum(c, 64.f - shift);
+    size_t same = 0;
+    for (const auto& kv : alone) {
+      ASSERT_TRUE(near.count(kv.first));
+      EXPECT_EQ(near.at(kv.first), kv.second) << "sensor at +" << shift;
+      same += near.at(kv.first) == kv.second;
+      ASSERT_TRUE(far.count(kv.first));
+      EXPECT_EQ(far.at(kv.first)[f8], 0.f) << "the far copy casts no ray";
+      std::vector<float> f17 = far.at(kv.first), want = kv.second;
+      f17.pop_back();
+      want.pop_back();
+      EXPECT_EQ(f17, want) << "f1..f7 are local";
+    }
+    EXPECT_EQ(same, alone.size());
+  }
+  // Without the cap, the rays to the far copy pass under lifted columns of the near one.
+  p.ray_max_length = 0;
+  const auto uncapped = rowsByMinimum(compute(merged, p));
+  size_t changed = 0;
+  for (const auto& kv : rowsByMinimum(compute(a, p))) changed += uncapped.at(kv.first)[f8] != kv.second[f8];
+  EXPECT_GT(changed, 0u);
+}
+
+TEST(GroundFeatures, RayCapCountsOnlyTargetsWithinIt) {
+  // Targets at x = 2.25, 3.25, 4.25 m (2.46, 3.40, 4.37 m from the sensor at (0, 0.25, 1)):
+  // a lifted column at x = 1.25 m (voxel bottom 1.5) lies above every ray to them; the cap
+  // leaves out the targets beyond it (3D distance).
+  std::vector<Point> pts;
+  pts.push_back({1.25f, 0.25f, 1.6f, 0.f});
+  for (float x : {2.25f, 3.25f, 4.25f}) pts.push_back({x, 0.25f, 0.f, 0.f});
+  GroundFeatureParams p = raySensor(0.f, 0.25f, 1.f);
+  p.ray_max_length = 0;
+  EXPECT_EQ(compute(pts, p).rowOfPoint(0)[0], 3.f);
+  p.ray_max_length = 3.5;
+  EXPECT_EQ(compute(pts, p).rowOfPoint(0)[0], 2.f);
+  p.ray_max_length = 3.0;
+  EXPECT_EQ(compute(pts, p).rowOfPoint(0)[0], 1.f);
+  p.ray_max_length = 1.0;
+  EXPECT_EQ(compute(pts, p).rowOfPoint(0)[0], 0.f);
+}
+
+TEST(GroundFeatures, RayMaxLengthValidated) {
+  GroundFeatureParams p;
+  EXPECT_EQ(p.ray_max_length, 120.0);
+  for (double ok : {0.0, 1.0, 120.0, 1e5}) {
+    p.ray_max_length = ok;
+    EXPECT_NO_THROW(p.validate()) << ok;
+  }
+  for (double bad : {-1.0, 0.5, 1e5 + 1, std::numeric_limits<double>::quiet_NaN(),
+                     std::numeric_limits<double>::infinity()}) {
+    p.ray_max_length = bad;
+    EXPECT_THROW(p.validate(), Error) << bad;
+  }
+  p.ray_max_length = 0.5;
+  try {
+    p.validate();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("ray_max_length"), std::string::npos) << e.what();
   }
 }
 

@@ -7,7 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -235,6 +237,78 @@ TEST(GroundModelFile, ShippedVehicleModelLoads) {
   EXPECT_EQ(m.name, "vehicle");
   EXPECT_EQ(m.svm.dims(), m.params.features.numEnabled());
   EXPECT_NO_THROW(GroundEstimator{m});
+}
+
+TEST(GroundModelFile, RayMaxLengthKeyDefaultAndValidation) {
+  // The f8 ray cap is a scalar key: written, read back, validated; a model file without it
+  // (every model written before it existed) loads with the default 120 m.
+  GroundModel m = oddModel();
+  m.params.features.ray_max_length = 42.5;
+  const std::string text = m.serialize();
+  EXPECT_NE(text.find("\nray_max_length 42.5\n"), std::string::npos);
+  EXPECT_EQ(GroundModel::deserialize(text).params.features.ray_max_length, 42.5);
+  const std::string without = replaceLine(text, "ray_max_length ", "# (no ray cap key)");
+  EXPECT_EQ(GroundModel::deserialize(without).params.features.ray_max_length, 120.0);
+  EXPECT_EQ(GroundModel::deserialize(replaceLine(text, "ray_max_length ", "ray_max_length 0")).params.features.ray_max_length, 0.0);
+  EXPECT_NE(errorOf([&] { GroundModel::deserialize(replaceLine(text, "ray_max_length ", "ray_max_length 0.5")); })
+                .find("ray_max_length must be 0 (no cap) or in [1, 1e5] m"),
+            std::string::npos);
+  EXPECT_NE(errorOf([&] { GroundModel::deserialize(replaceLine(text, "ray_max_length ", "ray_max_length -3")); })
+                .find("ray_max_length"),
+            std::string::npos);
+  GroundParams p;
+  p.features.ray_max_length = 2e5;
+  EXPECT_THROW(p.validate(), Error);
+  bool listed = false;
+  for (const auto& s : p.scalars()) listed |= std::string(s.key) == "ray_max_length";
+  EXPECT_TRUE(listed);
+  // The shipped models carry no such key: they load with the default.
+  for (const char* name : {"vehicle", "airborne"})
+    EXPECT_EQ(GroundModel::deserialize(io::readTextFile(std::string(TERRAMAP_SOURCE_DIR "/data/models/") + name + ".model"))
+                  .params.features.ray_max_length,
+              120.0)
+        << name;
+}
+
+TEST(GroundEstimator, MergedScansFarApartKeepTheSensorScanLabels) {
+  // A KITTI scan and a copy 200 m away in x, one cloud, the vehicle model: the ray cap keeps
+  // the copy's rays off the scan's columns, so the scan's columns get the same seeds as the
+  // scan alone (features f1..f8 equal); labels agree away from the scan's hull edge.
+  const std::string path = TERRAMAP_SHARED_DATA "/kitti_odometry_00/velodyne/000000.bin";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " absent";
+  const Scan scan = io::readScan(path);
+  Scan merged = scan;
+  for (Point p : scan.points) {
+    if (!isInvalid(p)) p.x += 200.f;
+    merged.points.push_back(p);
+  }
+  const GroundModel m = GroundModel::deserialize(io::readTextFile(TERRAMAP_SOURCE_DIR "/data/models/vehicle.model"));
+  GroundEstimator est(m);
+  const GroundResult alone = est.run(scan);
+  const size_t seeds_alone = alone.seeds;
+  // Features of the scan's columns, alone and merged.
+  ColumnGrid ga, gm;
+  ga.build(scan, m.params.grid);
+  gm.build(merged, m.params.grid);
+  GroundFeatureMatrix fa, fm;
+  computeGroundFeatures(scan, ga, m.params.features, fa);
+  computeGroundFeatures(merged, gm, m.params.features, fm);
+  std::map<int32_t, std::vector<float>> by_min;  // scan point index of the minimum -> row
+  for (size_t r = 0; r < fm.rows(); ++r)
+    if (gm.minima()[r] < int32_t(scan.size())) by_min[gm.minima()[r]] = std::vector<float>(fm.row(r), fm.row(r) + fm.dims);
+  ASSERT_EQ(by_min.size(), fa.rows());
+  for (size_t r = 0; r < fa.rows(); ++r)
+    ASSERT_EQ(by_min.at(ga.minima()[r]), std::vector<float>(fa.row(r), fa.row(r) + fa.dims)) << "column " << r;
+  const GroundResult both = est.run(merged);
+  ASSERT_EQ(both.status, Status::kOk);
+  EXPECT_GT(both.seeds, seeds_alone);
+  size_t agree = 0, judged = 0;
+  for (size_t k = 0; k < scan.size(); ++k) {
+    if (alone.labels[k] == kUnclassified) continue;
+    ++judged;
+    agree += both.labels[k] == alone.labels[k];
+  }
+  EXPECT_GT(double(agree), 0.99 * double(judged));
 }
 
 TEST(GroundModelFile, DeserializeRejects) {

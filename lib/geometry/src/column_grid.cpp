@@ -36,6 +36,13 @@ int64_t ColumnGrid::cellOf(float x, float y) const {
   return int64_t(ix) + int64_t(iy) * nx_;
 }
 
+std::vector<int32_t> ColumnGrid::cellOfPoint() const {
+  std::vector<int32_t> v(col_of_point_.size(), -1);
+  for (size_t k = 0; k < v.size(); ++k)
+    if (col_of_point_[k] >= 0) v[k] = int32_t(minima_cells_[size_t(col_of_point_[k])]);
+  return v;
+}
+
 void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& params) {
   params.validate();
   require(n < size_t(std::numeric_limits<int32_t>::max()), "scan too large for the column grid");
@@ -43,20 +50,22 @@ void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& param
   inv_cell_ = float(1.0 / cell_);
   nx_ = ny_ = 0;
   n_valid_ = 0;
-  cell_min_.clear();
-  cell_of_point_.assign(n, -1);
+  col_of_cell_.clear();
+  row_start_.clear();
+  col_of_point_.assign(n, -1);
+  min_z_.clear();
   minima_.clear();
   minima_cells_.clear();
 
   float xmin = std::numeric_limits<float>::infinity(), ymin = xmin;
   float xmax = -xmin, ymax = -xmin, zmin = xmin, zmax = -xmin;
-  // Pass 1: validity (kept in cell_of_point_: 0 valid, -1 not) and the x-y bounds.
+  // Pass 1: validity (kept in col_of_point_: 0 valid, -1 not) and the x-y bounds.
   size_t valid = 0;
-  int32_t* cell_of = cell_of_point_.data();
+  int32_t* col_of = col_of_point_.data();
   for (size_t k = 0; k < n; ++k) {
     const Point& p = pts[k];
     if (isInvalid(p)) continue;
-    cell_of[k] = 0;
+    col_of[k] = 0;
     ++valid;
     xmin = std::min(xmin, p.x);
     xmax = std::max(xmax, p.x);
@@ -86,32 +95,51 @@ void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& param
                 " (crop the scan or use larger columns)");
   nx_ = static_cast<int>(nx);
   ny_ = static_cast<int>(ny);
-  cell_min_.assign(size_t(nx) * size_t(ny), -1);
-  // The running minimum z per cell lives in its own array: reading it back from the points
-  // would be a cache miss per point.
-  min_z_.assign(cell_min_.size(), std::numeric_limits<float>::infinity());
+  const size_t ncell = size_t(nx) * size_t(ny);
+  // Pass 2: the cell of every point (kept in col_of_point_), occupied cells marked 0.
+  col_of_cell_.assign(ncell, -1);
   const float inv = inv_cell_;
   const int64_t i0 = i0_, j0 = j0_;
   const int nxi = nx_, nyi = ny_;
-  int32_t* cmin = cell_min_.data();
-  float* mz = min_z_.data();
+  int32_t* cidx = col_of_cell_.data();
   for (size_t k = 0; k < n; ++k) {
-    if (cell_of[k] < 0) continue;
+    if (col_of[k] < 0) continue;
     const Point& p = pts[k];
     // Clamped against float rounding at the far edge.
     const int ix = std::min(std::max(int(fastFloor(p.x * inv) - i0), 0), nxi - 1);
     const int iy = std::min(std::max(int(fastFloor(p.y * inv) - j0), 0), nyi - 1);
     const int32_t c = ix + iy * nxi;
-    cell_of[k] = c;
-    if (p.z < mz[c]) {
-      mz[c] = p.z;
-      cmin[c] = static_cast<int32_t>(k);
-    }
+    col_of[k] = c;
+    cidx[c] = 0;
   }
-  for (size_t c = 0; c < cell_min_.size(); ++c) {
-    if (cell_min_[c] >= 0) {
-      minima_.push_back(cell_min_[c]);
-      minima_cells_.push_back(int64_t(c));
+  // Column indices in row-major cell order.
+  int32_t ncol = 0;
+  row_start_.resize(size_t(nyi) + 1);
+  for (int iy = 0; iy < nyi; ++iy) {
+    row_start_[size_t(iy)] = ncol;
+    const size_t c0 = size_t(iy) * size_t(nxi);
+    for (size_t c = c0; c < c0 + size_t(nxi); ++c)
+      if (cidx[c] == 0) {
+        cidx[c] = ncol++;
+        minima_cells_.push_back(int64_t(c));
+      }
+  }
+  row_start_[size_t(nyi)] = ncol;
+  // Pass 3: cell -> column, and the lowest point of each column (the first one on ties). The
+  // running minimum z lives in its own array: reading it back from the points would be a
+  // cache miss per point.
+  minima_.assign(size_t(ncol), -1);
+  min_z_.assign(size_t(ncol), std::numeric_limits<float>::infinity());
+  int32_t* cmin = minima_.data();
+  float* mz = min_z_.data();
+  for (size_t k = 0; k < n; ++k) {
+    if (col_of[k] < 0) continue;
+    const int32_t c = cidx[col_of[k]];
+    col_of[k] = c;
+    const float z = pts[k].z;
+    if (z < mz[c]) {
+      mz[c] = z;
+      cmin[c] = static_cast<int32_t>(k);
     }
   }
 }

@@ -19,6 +19,8 @@ void GroundFeatureParams::validate() const {
   require(pyramid_levels >= 1 && pyramid_levels <= 50, "pyramid_levels must be in [1, 50]");
   require(numEnabled() >= 1, "at least one ground feature must be enabled");
   require(sensor_origin.allFinite(), "sensor_origin must be finite");
+  require(ray_max_length == 0 || (ray_max_length >= 1 && ray_max_length <= 1e5),
+          "ray_max_length must be 0 (no cap) or in [1, 1e5] m, got " + std::to_string(ray_max_length));
 }
 
 int GroundFeatureParams::numEnabled() const {
@@ -44,9 +46,6 @@ std::vector<std::string> GroundFeatureParams::enabledNames() const {
 
 namespace {
 
-// f8: 2D DDA over the column grid along the ray origin -> target (Amanatides & Woo). Every
-// occupied column the ray crosses with its whole in-column segment below the bottom of the
-// voxel holding that column's minimum gets one count. The target's own column is skipped.
 constexpr int kRayBlock = 4;  // f8: cells per side of the coarse blocks rays skip over
 
 // f8: 2D DDA over the column grid along the ray origin -> target (Amanatides & Woo). Every
@@ -55,8 +54,7 @@ constexpr int kRayBlock = 4;  // f8: cells per side of the coarse blocks rays sk
 // The walk is two-level: kRayBlock^2 blocks whose highest voxel bottom lies below the ray are
 // crossed in one step (most of a ray's length, over open ground).
 void traceRay(const ColumnGrid& grid, const Eigen::Vector3f& o, const Point& t,
-              const std::vector<float>& voxel_bottom, const std::vector<float>& block_max,
-              std::vector<float>& score) {
+              const float* voxel_bottom, const std::vector<float>& block_max, float* score) {
   const float s = float(grid.cellSize());
   // Grid-local coordinates in cells: cell (0,0) spans [0,1)^2. Float is ample: a scan spans
   // at most a few thousand cells.
@@ -80,8 +78,10 @@ void traceRay(const ColumnGrid& grid, const Eigen::Vector3f& o, const Point& t,
   constexpr float inf = std::numeric_limits<float>::infinity();
   const bool movex = std::abs(dx) > 1e-9f, movey = std::abs(dy) > 1e-9f;
   const float oz = o.z();
-  const float* bottom = voxel_bottom.data();
-  float* sc = score.data();
+  // Per column, at column index + 1 (entry 0: empty cells, bottom -inf, never counted).
+  const int32_t* col = grid.columnIndex();
+  const float* bottom = voxel_bottom + 1;
+  float* sc = score + 1;
   const int B = kRayBlock, nbx = (nx + B - 1) / B, nby = (ny + B - 1) / B;
   // Coarse walk over blocks.
   int bx = std::min(std::max(int(std::floor((ox + t0 * dx) / float(B))), 0), nbx - 1);
@@ -108,8 +108,8 @@ void traceRay(const ColumnGrid& grid, const Eigen::Vector3f& o, const Point& t,
         const float tout = std::min(std::min(tmx, tmy), btout);
         if (!(ix == tix && iy == tiy)) {
           const float zmax = oz + std::max(tin * dz, tout * dz);  // top of the in-column segment
-          const size_t c = size_t(ix) + size_t(iy) * size_t(nx);
-          if (zmax < bottom[c]) sc[c] += 1.f;  // empty columns hold -inf
+          const int32_t c = col[size_t(ix) + size_t(iy) * size_t(nx)];
+          if (zmax < bottom[c]) sc[c] += 1.f;  // empty cells read -inf
         }
         if (tout >= btout) break;
         if (tmx < tmy) {
@@ -164,43 +164,55 @@ void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
 
   GroundFeatureWorkspace local;
   GroundFeatureWorkspace& ws = workspace ? *workspace : local;
-  const size_t ncell = size_t(grid.nx()) * size_t(grid.ny());
-  // The column minima, gathered once (the only random reads of the scan), then by cell:
-  // contiguous (w = 1 occupied, 0 empty), so neighbour reads stay in cache.
+  const int32_t* col = grid.columnIndex();  // cell -> column index, -1 empty
+  // The column minima, gathered once (the only random reads of the scan), in column order.
   std::vector<Point>& mins = ws.mins;
   mins.resize(n);
   for (size_t r = 0; r < n; ++r) mins[r] = P[size_t(minima[r])];
-  ws.minxyz.assign(ncell, {0.f, 0.f, 0.f, 0.f});
-  for (size_t r = 0; r < n; ++r) ws.minxyz[size_t(cells[r])] = {mins[r].x, mins[r].y, mins[r].z, 1.f};
-  // Voxel indices of every column minimum, by cell (f7), and the bottom of its voxel (f8).
+  // Voxel indices of every column minimum (f7) and the bottom of its voxel (f8), per column
+  // at r + 1; entry 0 stands for an empty cell.
   std::vector<float>& score = ws.score;
   score.clear();
   if (en[6]) {
     // Empty cells get a z index far above everything: they never fall inside a pyramid.
-    ws.vox.assign(ncell, {0, 0, std::numeric_limits<int32_t>::max() / 2});
-    for (size_t r = 0; r < n; ++r)
-      ws.vox[size_t(cells[r])] = {int32_t(fastFloor(mins[r].x / vox)), int32_t(fastFloor(mins[r].y / vox)),
-                                  int32_t(fastFloor(mins[r].z / vox))};
+    ws.vox.resize(n + 1);
+    ws.vox[0] = {0, 0, std::numeric_limits<int32_t>::max() / 2};
+    ws.cx.resize(n);
+    for (size_t r = 0; r < n; ++r) {
+      ws.vox[r + 1] = {int32_t(fastFloor(mins[r].x / vox)), int32_t(fastFloor(mins[r].y / vox)),
+                       int32_t(fastFloor(mins[r].z / vox))};
+      ws.cx[r] = int32_t(cells[r] % nx);
+    }
   }
   if (en[7] && params.ray_model == GroundFeatureParams::RayModel::kOrigin) {
     std::vector<float>& bottom = ws.bottom;
-    bottom.assign(ncell, -std::numeric_limits<float>::infinity());
+    bottom.resize(n + 1);
+    bottom[0] = -std::numeric_limits<float>::infinity();
     // Highest voxel bottom of every kRayBlock^2 block of columns.
     const int B = kRayBlock, nbx = (nx + B - 1) / B, nby = (grid.ny() + B - 1) / B;
     ws.block_max.assign(size_t(nbx) * size_t(nby), -std::numeric_limits<float>::infinity());
     for (size_t r = 0; r < n; ++r) {
       const float b = float(double(fastFloor(double(mins[r].z) / vox)) * vox);
-      bottom[size_t(cells[r])] = b;
+      bottom[r + 1] = b;
       const int cx = int(cells[r] % nx), cy = int(cells[r] / nx);
       float& m = ws.block_max[size_t(cx / B) + size_t(cy / B) * size_t(nbx)];
       m = std::max(m, b);
     }
-    score.assign(ncell, 0.f);
+    score.assign(n + 1, 0.f);
+    const Eigen::Vector3f& o = params.sensor_origin;
+    // Targets beyond ray_max_length cast no ray (0: no cap).
+    const float cap2 = params.ray_max_length > 0 ? float(params.ray_max_length * params.ray_max_length)
+                                                 : std::numeric_limits<float>::infinity();
+    auto inRange = [&](const Point& p) {
+      const float dx = p.x - o.x(), dy = p.y - o.y(), dz = p.z - o.z();
+      return dx * dx + dy * dy + dz * dz <= cap2;
+    };
     if (params.rays_to_all_points) {
       for (const Point& p : P)
-        if (!isInvalid(p)) traceRay(grid, params.sensor_origin, p, bottom, ws.block_max, score);
+        if (!isInvalid(p) && inRange(p)) traceRay(grid, o, p, bottom.data(), ws.block_max, score.data());
     } else {
-      for (size_t r = 0; r < n; ++r) traceRay(grid, params.sensor_origin, mins[r], bottom, ws.block_max, score);
+      for (size_t r = 0; r < n; ++r)
+        if (inRange(mins[r])) traceRay(grid, o, mins[r], bottom.data(), ws.block_max, score.data());
     }
   }
 
@@ -211,6 +223,10 @@ void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
   // Voxels the size of the columns share their x-y grid (both floor(x / s)): a faster f7.
   const bool aligned = vox == grid.cellSize();
   const int ny = grid.ny();
+  // f7 window: half-width in columns, and the run of occupied columns per window row.
+  const int W = aligned ? L : R7;
+  std::vector<int32_t> win_first(en[6] ? size_t(2 * W + 1) : 0), win_last(win_first.size());
+  int win_iy = -1;
 
   for (size_t r = 0; r < n; ++r) {
     const Point& p = mins[r];
@@ -224,12 +240,13 @@ void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
     nz[0] = p.z;
     for (int yy = std::max(0, iy - 1); yy <= std::min(ny - 1, iy + 1); ++yy)
       for (int xx = std::max(0, ix - 1); xx <= std::min(nx - 1, ix + 1); ++xx) {
-        const auto& q = ws.minxyz[size_t(xx) + size_t(yy) * size_t(nx)];
-        if (q[3] == 0.f || (xx == ix && yy == iy)) continue;
+        const int32_t qc = col[size_t(xx) + size_t(yy) * size_t(nx)];
+        if (qc < 0 || (xx == ix && yy == iy)) continue;
+        const Point& q = mins[size_t(qc)];
         ++occ;
-        zmin_nb = std::min(zmin_nb, q[2]);
-        nz[N] = q[2];
-        pts[N++] = Eigen::Vector3d(q[0], q[1], q[2]);
+        zmin_nb = std::min(zmin_nb, q.z);
+        nz[N] = q.z;
+        pts[N++] = Eigen::Vector3d(q.x, q.y, q.z);
       }
     float f[kNumGroundFeatures] = {0, 0, 0, 0, 0, 0, 0, 0};
     f[0] = float(occ);                                     // eq. (6)
@@ -253,38 +270,51 @@ void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
       f[4] = float(std::abs(nrm.z()));                         // eq. (11), sign-free
       f[5] = float(std::max(0.0, es.eigenvalues()(0)) / N);    // eq. (12)
     }
-    if (en[6] && aligned) {  // f7, voxels = columns: the x-y voxel distance is the column offset
-      const int pz = ws.vox[size_t(cells[r])][2];
+    if (en[6]) {
+      // f7 visits only the occupied columns of each row of the window: the columns of a row
+      // are a run of column indices in increasing x (empty cells never count).
+      const std::array<int32_t, 3>* vx = ws.vox.data() + 1;
+      const int32_t* cxs = ws.cx.data();
+      const int32_t* rs = grid.rowStart().data();
+      const int y0 = std::max(0, iy - W), y1 = std::min(ny - 1, iy + W);
+      const int x0 = ix - W, x1 = ix + W;
+      // The window's run [first, last) in each of its rows: searched when the window moves
+      // to a new row of columns, then only pushed forwards (columns come in increasing x).
+      const bool new_row = iy != win_iy;
+      win_iy = iy;
+      const auto pv = vx[r];
       int count = 0;
-      const int y0 = std::max(0, iy - L), y1 = std::min(grid.ny() - 1, iy + L);
-      const int x0 = std::max(0, ix - L), x1 = std::min(nx - 1, ix + L);
       for (int yy = y0; yy <= y1; ++yy) {
-        const std::array<int32_t, 3>* row = ws.vox.data() + size_t(yy) * size_t(nx);
-        const int ady = std::abs(yy - iy);
-        for (int xx = x0; xx <= x1; ++xx) {
-          const int lvl = pz - row[xx][2];  // the point itself has level 0, empty cells < 0
-          const int lo = std::max(std::max(std::abs(xx - ix), ady), 1);
-          count += (lvl >= lo) & (lvl <= L);
+        const int32_t e = rs[yy + 1];
+        int32_t& first = win_first[size_t(yy - iy + W)];
+        int32_t& last = win_last[size_t(yy - iy + W)];
+        if (new_row) {
+          first = int32_t(std::lower_bound(cxs + rs[yy], cxs + e, x0) - cxs);
+          last = int32_t(std::upper_bound(cxs + first, cxs + e, x1) - cxs);
+        } else {
+          while (first < e && cxs[first] < x0) ++first;
+          if (last < first) last = first;
+          while (last < e && cxs[last] <= x1) ++last;
         }
-      }
-      f[6] = float(count);
-    } else if (en[6]) {  // f7: other candidates inside the downward pyramid of voxels under p
-      const auto pv = ws.vox[size_t(cells[r])];
-      int count = 0;
-      const int y0 = std::max(0, iy - R7), y1 = std::min(grid.ny() - 1, iy + R7);
-      const int x0 = std::max(0, ix - R7), x1 = std::min(nx - 1, ix + R7);
-      for (int yy = y0; yy <= y1; ++yy) {
-        const std::array<int32_t, 3>* row = ws.vox.data() + size_t(yy) * size_t(nx);
-        for (int xx = x0; xx <= x1; ++xx) {
-          const auto& qv = row[xx];
-          const int lvl = pv[2] - qv[2];  // the point itself has level 0, empty cells < 0
-          const int d = std::max(std::abs(qv[0] - pv[0]), std::abs(qv[1] - pv[1]));
-          count += (lvl >= 1) & (lvl <= L) & (d <= lvl);
+        if (aligned) {  // voxels = columns: the x-y voxel distance is the column offset
+          const int ady = std::abs(yy - iy);
+          for (int32_t q = first; q < last; ++q) {
+            const int lvl = pv[2] - vx[q][2];  // the point itself has level 0
+            const int lo = std::max(std::max(std::abs(cxs[q] - ix), ady), 1);
+            count += (lvl >= lo) & (lvl <= L);
+          }
+        } else {  // other candidates inside the downward pyramid of voxels under p
+          for (int32_t q = first; q < last; ++q) {
+            const auto& qv = vx[q];
+            const int lvl = pv[2] - qv[2];
+            const int d = std::max(std::abs(qv[0] - pv[0]), std::abs(qv[1] - pv[1]));
+            count += (lvl >= 1) & (lvl <= L) & (d <= lvl);
+          }
         }
       }
       f[6] = float(count);
     }
-    if (en[7] && !score.empty()) f[7] = score[size_t(cells[r])];
+    if (en[7] && !score.empty()) f[7] = score[r + 1];
     float* row = out.values.data() + r * size_t(out.dims);
     for (int k = 0, c = 0; k < kNumGroundFeatures; ++k)
       if (en[size_t(k)]) row[c++] = f[k];

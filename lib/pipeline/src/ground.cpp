@@ -1,6 +1,9 @@
 #include "terramap/pipeline/ground.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
+#include <random>
 #include <iomanip>
 #include <set>
 #include <sstream>
@@ -29,6 +32,8 @@ void GroundParams::validate() const {
   require(low_outlier_depth > 0, "low_outlier_depth must be > 0");
   require(densify_cell == 0 || (densify_cell >= 1 && densify_cell <= 500), "densify_cell must be 0 or in [1, 500] m");
   if (densify_cell > 0) TinDensifyParams{densify_max_dist, densify_max_angle, 30}.validate();
+  require(smrf_window == 0 || smrf_window >= grid.cell_size, "smrf_window must be 0 or at least the column size");
+  if (smrf_window > 0) smrfParams().validate();
   require(structure_low >= 0 && structure_low <= 10, "structure_low must be in [0, 10] m");
   require(structure_high > structure_low, "structure_high must be above structure_low");
   require(structure_ground_above >= 0, "structure_ground_above must be >= 0");
@@ -49,10 +54,23 @@ std::vector<GroundParams::Scalar> GroundParams::scalars() {
       {"densify_cell", &densify_cell, "seed vetting by TIN densification: start cell (m), 0 = off"},
       {"densify_max_dist", &densify_max_dist, "TIN densification: largest distance to the TIN (m)"},
       {"densify_max_angle", &densify_max_angle, "TIN densification: largest angle to the facet corners (degrees)"},
+      {"smrf_window", &smrf_window, "seed vetting by the simple morphological filter: largest opening radius (m), 0 = off"},
+      {"smrf_slope", &smrf_slope, "simple morphological filter: slope threshold (rise over run)"},
       {"structure_low", &structure_low, "vertical-structure columns: lowest structure height above the TIN (m)"},
       {"structure_high", &structure_high, "vertical-structure columns: highest structure height above the TIN (m)"},
       {"structure_ground_above", &structure_ground_above, "ground threshold in vertical-structure columns (m); >= ground_above = off"},
+      {"ray_max_length", &features.ray_max_length, "f8: targets farther than this from the sensor origin cast no ray (m), 0 = no cap"},
   };
+}
+
+SmrfParams GroundParams::smrfParams() const {
+  SmrfParams s;
+  s.cell = grid.cell_size;
+  s.window = smrf_window;
+  s.slope = smrf_slope;
+  s.low_radius = low_outlier_radius;
+  s.low_depth = low_outlier_depth;
+  return s;
 }
 
 std::vector<std::pair<const char*, double>> GroundParams::scalars() const {
@@ -64,7 +82,8 @@ std::vector<std::pair<const char*, double>> GroundParams::scalars() const {
 namespace {
 
 // Drops seeds that stand above a nearby seed by more than the slope allows (see GroundParams).
-// seed_z holds, per grid cell, the seed's z or +inf; returns the number dropped.
+// seed_z holds, per column at column index + 1, the seed's z or +inf (entry 0: empty cells,
+// +inf); returns the number dropped.
 size_t filterSeeds(const Scan& scan, const ColumnGrid& grid, const GroundParams& P,
                    std::vector<float>& seed_z) {
   if (P.seed_radius <= 0) return 0;
@@ -75,24 +94,27 @@ size_t filterSeeds(const Scan& scan, const ColumnGrid& grid, const GroundParams&
   const int nx = grid.nx(), ny = grid.ny();
   std::vector<size_t> drop;
   const auto& cells = grid.minimaCells();
+  const auto& minima = grid.minima();
+  const int32_t* col = grid.columnIndex();
+  const float* sz = seed_z.data() + 1;  // sz[-1]: empty cell
   for (size_t k = 0; k < cells.size(); ++k) {
     const int64_t c = cells[k];
-    const float pz = seed_z[size_t(c)];
+    const float pz = sz[k];
     if (!(pz < std::numeric_limits<float>::infinity())) continue;
-    const Point& p = scan.points[size_t(grid.minOf(c))];
+    const Point& p = scan.points[size_t(minima[k])];
     const int ix = int(c % nx), iy = int(c / nx);
     bool bad = false;
     for (int yy = std::max(0, iy - R); yy <= std::min(ny - 1, iy + R) && !bad; ++yy)
       for (int xx = std::max(0, ix - R); xx <= std::min(nx - 1, ix + R); ++xx) {
-        const size_t q_cell = size_t(xx) + size_t(yy) * size_t(nx);
-        if (pz - seed_z[q_cell] <= tol) continue;  // cheap test first: not lower by more than tol
-        const Point& q = scan.points[size_t(grid.minOf(int64_t(q_cell)))];
+        const int32_t qc = col[size_t(xx) + size_t(yy) * size_t(nx)];
+        if (pz - sz[qc] <= tol) continue;  // cheap test first: not lower by more than tol
+        const Point& q = scan.points[size_t(minima[size_t(qc)])];
         const double ddx = double(p.x) - q.x, ddy = double(p.y) - q.y;
         const double d2 = ddx * ddx + ddy * ddy;
         if (d2 > r2max) continue;
         if (double(pz) - q.z > slope * std::sqrt(d2) + P.seed_tolerance) { bad = true; break; }
       }
-    if (bad) drop.push_back(size_t(c));
+    if (bad) drop.push_back(k + 1);
   }
   for (size_t c : drop) seed_z[c] = std::numeric_limits<float>::infinity();
   return drop.size();
@@ -109,8 +131,9 @@ size_t dropLowOutliers(const Scan& scan, const ColumnGrid& grid, const GroundPar
   std::vector<float> zs;
   std::vector<size_t> drop;
   const auto& cells = grid.minimaCells();
-  for (const int64_t c : cells) {
-    const float pz = seed_z[size_t(c)];
+  for (size_t k = 0; k < cells.size(); ++k) {
+    const int64_t c = cells[k];
+    const float pz = seed_z[k + 1];
     if (!(pz < std::numeric_limits<float>::infinity())) continue;
     const int ix = int(c % nx), iy = int(c / nx);
     zs.clear();
@@ -122,7 +145,7 @@ size_t dropLowOutliers(const Scan& scan, const ColumnGrid& grid, const GroundPar
     if (zs.size() < 3) continue;
     auto mid = zs.begin() + long(zs.size() / 2);
     std::nth_element(zs.begin(), mid, zs.end());
-    if (pz < *mid - depth) drop.push_back(size_t(c));
+    if (pz < *mid - depth) drop.push_back(k + 1);
   }
   for (size_t c : drop) seed_z[c] = std::numeric_limits<float>::infinity();
   return drop.size();
@@ -164,19 +187,32 @@ const GroundResult& GroundEstimator::run(const Scan& scan) {
   computeGroundFeatures(scan, grid_, P.features, features_, &workspace_);
   r.features_ms = t.lap();
 
+  // Per-column buffers are sized to the occupied columns, not to the grid's bounding box.
   const auto& minima = grid_.minima();
-  const auto& cells = grid_.minimaCells();
-  const size_t ncell = size_t(grid_.nx()) * size_t(grid_.ny());
-  seed_z_.assign(ncell, std::numeric_limits<float>::infinity());
+  const size_t ncol = minima.size();
+  seed_z_.assign(ncol + 1, std::numeric_limits<float>::infinity());  // column k at k + 1
   for (size_t k = 0; k < features_.rows(); ++k)
     if (model_.svm.decision(features_.row(k)) > P.decision_threshold)
-      seed_z_[size_t(cells[k])] = scan.points[size_t(minima[k])].z;
+      seed_z_[k + 1] = scan.points[size_t(minima[k])].z;
   r.classify_ms = t.lap();
-  r.seeds_dropped = dropLowOutliers(scan, grid_, P, seed_z_);
+  if (P.smrf_window > 0) {  // a seed must also be ground to the morphological filter
+    const auto& cells = grid_.minimaCells();
+    smrf_z_.assign(size_t(grid_.nx()) * size_t(grid_.ny()), std::numeric_limits<float>::quiet_NaN());
+    for (size_t k = 0; k < ncol; ++k) smrf_z_[size_t(cells[k])] = scan.points[size_t(minima[k])].z;
+    smrfRaster(smrf_z_, grid_.nx(), grid_.ny(), P.smrfParams(), smrf_ground_);
+    for (size_t k = 0; k < ncol; ++k) {
+      float& z = seed_z_[k + 1];
+      if (!smrf_ground_[size_t(cells[k])] && z < std::numeric_limits<float>::infinity()) {
+        z = std::numeric_limits<float>::infinity();
+        ++r.seeds_dropped;
+      }
+    }
+  }
+  r.seeds_dropped += dropLowOutliers(scan, grid_, P, seed_z_);
   r.seeds_dropped += filterSeeds(scan, grid_, P, seed_z_);
   seeds_.clear();
   for (size_t k = 0; k < minima.size(); ++k)
-    if (seed_z_[size_t(cells[k])] < std::numeric_limits<float>::infinity())
+    if (seed_z_[k + 1] < std::numeric_limits<float>::infinity())
       seeds_.push_back(scan.points[size_t(minima[k])]);
   if (P.densify_cell > 0 && !seeds_.empty()) {
     // Lowest seed of every densify_cell square starts the TIN; the rest must join it.
@@ -222,39 +258,42 @@ const GroundResult& GroundEstimator::run(const Scan& scan) {
   // locate-free for most points. Then columns holding a vertical structure (a point between
   // structure_low and structure_high above the TIN) are flagged: their ground limit is
   // structure_ground_above.
-  const auto& cell_of = grid_.cellOfPoint();
-  face_cache_.assign(ncell, -1);
+  const auto& col_of = grid_.columnOfPoint();
+  face_cache_.assign(ncol, -1);
   const float hull_max = float(P.hull_max_dist);
   const bool use_structure = P.structure_ground_above < P.ground_above;
-  structure_.assign(use_structure ? ncell : 0, 0);
+  structure_.assign(use_structure ? ncol : 0, 0);
   const float s_lo = float(P.structure_low), s_hi = float(P.structure_high);
   const bool slope_term = P.ground_above_slope > 0;
   grad_.assign(slope_term ? scan.size() : 0, 0.f);
   outside_.clear();
-  r.outside_hull = tin_.heights(scan.points.data(), cell_of.data(), scan.size(), face_cache_.data(),
+  r.outside_hull = tin_.heights(scan.points.data(), col_of.data(), scan.size(), face_cache_.data(),
                                 hull_max, r.height.data(), slope_term ? grad_.data() : nullptr, &outside_);
   // Outside the hull: height against the nearest TIN vertex within hull_max_dist, found by a
   // ring search over the seed columns (every TIN vertex is its column's minimum).
   if (!outside_.empty()) {
-    seed_cell_.assign(ncell, 0);
+    seed_cell_.assign(ncol, 0);
     for (const Point& q : seeds_) {
       const int64_t c = grid_.cellOf(q.x, q.y);
-      if (c >= 0) seed_cell_[size_t(c)] = 1;
+      const int32_t qc = c >= 0 ? grid_.columnOf(c) : -1;
+      if (qc >= 0) seed_cell_[size_t(qc)] = 1;
     }
+    const int32_t* col = grid_.columnIndex();
+    const auto& cells = grid_.minimaCells();
     const double cs = grid_.cellSize(), max2 = double(hull_max) * double(hull_max);
     const int nx = grid_.nx(), ny = grid_.ny();
     const int rings = int(std::ceil(double(hull_max) / cs)) + 1;
     for (const uint32_t k : outside_) {
       const Point& p = scan.points[k];
-      const int32_t c = cell_of[k];
-      const int cx = c % nx, cy = c / nx;
+      const int64_t c = cells[size_t(col_of[k])];
+      const int cx = int(c % nx), cy = int(c / nx);
       double best = max2;
       int32_t best_point = -1;
       auto visit = [&](int xx, int yy) {
         if (xx < 0 || yy < 0 || xx >= nx || yy >= ny) return;
-        const size_t q_cell = size_t(xx) + size_t(yy) * size_t(nx);
-        if (!seed_cell_[q_cell]) return;
-        const int32_t m = grid_.minOf(int64_t(q_cell));
+        const int32_t qc = col[size_t(xx) + size_t(yy) * size_t(nx)];
+        if (qc < 0 || !seed_cell_[size_t(qc)]) return;
+        const int32_t m = minima[size_t(qc)];
         const Point& q = scan.points[size_t(m)];
         const double dx = double(p.x) - q.x, dy = double(p.y) - q.y, d2 = dx * dx + dy * dy;
         if (d2 < best || (d2 == best && best_point < 0)) { best = d2; best_point = m; }
@@ -271,16 +310,12 @@ const GroundResult& GroundEstimator::run(const Scan& scan) {
   if (use_structure)
     for (size_t k = 0; k < scan.size(); ++k) {
       const float h = r.height[k];
-      if (h >= s_lo && h <= s_hi) structure_[size_t(cell_of[k])] = 1;  // NaN compares false
+      if (h >= s_lo && h <= s_hi) structure_[size_t(col_of[k])] = 1;  // NaN compares false
     }
-  const float above = float(P.ground_above), below = float(P.ground_below);
-  const float s_above = float(P.structure_ground_above);
   for (size_t k = 0; k < scan.size(); ++k) {
     const float h = r.height[k];
     if (!(h == h)) continue;  // NaN: not classified
-    float lim = (use_structure && structure_[size_t(cell_of[k])]) ? s_above : above;
-    if (slope_term) lim += float(P.ground_above_slope) * grad_[k];
-    const bool g = h <= lim && h >= -below;
+    const bool g = groundByHeight(h, slope_term ? grad_[k] : 0.f, use_structure && structure_[size_t(col_of[k])], P);
     r.labels[k] = g ? kGround : kNonGround;
     (g ? r.ground : r.non_ground)++;
   }
@@ -316,6 +351,23 @@ void appendGroundSamples(const Scan& scan, const std::vector<uint32_t>& truth,
     out.X.insert(out.X.end(), F.row(k), F.row(k) + F.dims);
     out.y.push_back(t == 1 ? 1 : -1);
   }
+}
+
+void subsampleGroundSamples(GroundSamples& S, size_t max_rows, uint32_t seed) {
+  if (S.y.size() <= max_rows) return;
+  std::vector<size_t> idx(S.y.size());
+  std::iota(idx.begin(), idx.end(), size_t(0));
+  std::mt19937 rng(seed);
+  std::shuffle(idx.begin(), idx.end(), rng);
+  idx.resize(max_rows);
+  std::sort(idx.begin(), idx.end());
+  GroundSamples T;
+  T.dims = S.dims;
+  for (size_t i : idx) {
+    T.X.insert(T.X.end(), S.X.begin() + long(i * size_t(S.dims)), S.X.begin() + long((i + 1) * size_t(S.dims)));
+    T.y.push_back(S.y[i]);
+  }
+  S = std::move(T);
 }
 
 ColumnAnalysis analyzeColumns(const Scan& scan, const std::vector<uint32_t>& truth,

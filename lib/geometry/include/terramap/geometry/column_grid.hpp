@@ -14,7 +14,10 @@ struct ColumnGridParams {
   void validate() const;
 };
 
-/// Dense column grid over a scan's valid points (NaN and (0,0,0) no-returns are skipped).
+/// Column grid over a scan's valid points (NaN and (0,0,0) no-returns are skipped). The
+/// bounding box holds one int32 per cell (the index of its column, -1 when empty); everything
+/// else is sized to the occupied columns, so a sparse extent (scans far apart in one cloud)
+/// costs little more than its points.
 class ColumnGrid {
  public:
   /// Builds the grid. Throws terramap::Error if params are invalid or the extent needs more
@@ -34,19 +37,36 @@ class ColumnGrid {
   int64_t cellOf(float x, float y) const;
   int cellX(float x) const;  ///< unclamped local column index along x
   int cellY(float y) const;
-  /// Index (into the input points) of the lowest point of cell c, or -1 when empty.
-  int32_t minOf(int64_t cell) const { return cell_min_[static_cast<size_t>(cell)]; }
-  int32_t minAt(int ix, int iy) const {
+  /// Column index (into minima()) of cell c, or -1 when the cell is empty.
+  int32_t columnOf(int64_t cell) const { return col_of_cell_[static_cast<size_t>(cell)]; }
+  /// Column index of local cell (ix, iy), -1 when empty or outside the grid.
+  int32_t columnAt(int ix, int iy) const {
     return (ix < 0 || iy < 0 || ix >= nx_ || iy >= ny_) ? -1
-                                                       : cell_min_[size_t(ix) + size_t(iy) * nx_];
+                                                       : col_of_cell_[size_t(ix) + size_t(iy) * size_t(nx_)];
   }
-  /// Point indices of every column minimum, in row-major cell order.
+  /// The row-major cell -> column index table (nx * ny entries, -1 = empty), for neighbour loops.
+  const int32_t* columnIndex() const { return col_of_cell_.data(); }
+  /// Column indices by row: the columns of row iy are rowStart()[iy] .. rowStart()[iy + 1] - 1,
+  /// in increasing x (ny + 1 entries).
+  const std::vector<int32_t>& rowStart() const { return row_start_; }
+  /// Index (into the input points) of the lowest point of cell c, or -1 when empty.
+  int32_t minOf(int64_t cell) const {
+    const int32_t c = columnOf(cell);
+    return c < 0 ? -1 : minima_[size_t(c)];
+  }
+  int32_t minAt(int ix, int iy) const {
+    const int32_t c = columnAt(ix, iy);
+    return c < 0 ? -1 : minima_[size_t(c)];
+  }
+  /// Point indices of every column minimum, in row-major cell order (index = column index).
   const std::vector<int32_t>& minima() const { return minima_; }
   /// Cell id of each entry of minima().
   const std::vector<int64_t>& minimaCells() const { return minima_cells_; }
   size_t numColumns() const { return minima_.size(); }
-  /// Cell id of every input point (-1 for NaN / no-return points).
-  const std::vector<int32_t>& cellOfPoint() const { return cell_of_point_; }
+  /// Column index of every input point (-1 for NaN / no-return points).
+  const std::vector<int32_t>& columnOfPoint() const { return col_of_point_; }
+  /// Cell id of every input point (-1 for NaN / no-return points); computed on each call.
+  std::vector<int32_t> cellOfPoint() const;
   size_t numValidPoints() const { return n_valid_; }
 
  private:
@@ -55,9 +75,10 @@ class ColumnGrid {
   double cell_ = 0.5;
   float inv_cell_ = 2.f;
   size_t n_valid_ = 0;
-  std::vector<int32_t> cell_min_;
-  std::vector<int32_t> cell_of_point_;
-  std::vector<float> min_z_;
+  std::vector<int32_t> col_of_cell_;   // nx * ny: column index or -1
+  std::vector<int32_t> col_of_point_;  // per input point: column index or -1
+  std::vector<int32_t> row_start_;     // ny + 1: first column index of each row
+  std::vector<float> min_z_;           // per column
   std::vector<int32_t> minima_;
   std::vector<int64_t> minima_cells_;
 };

@@ -28,6 +28,12 @@ struct GroundFeatureParams {
   Eigen::Vector3f sensor_origin = Eigen::Vector3f::Zero();  ///< f8 ray start (m, scan frame)
   /// f8 ray targets: false = the column minima only (fast, default), true = every valid point.
   bool rays_to_all_points = false;
+  /// f8: a target farther than this from `sensor_origin` (3D, m) casts no ray: the sensor
+  /// cannot have seen it (a cloud merged from scans far apart, or stray far returns). Bounds
+  /// the cost of a ray, so f8 grows linearly with the cloud. 120 m is the rated range of the
+  /// HDL-64E and OS1-64 (the KITTI and RELLIS-3D scans reach 80 and 108 m: unchanged).
+  /// 0 = no cap; else [1, 1e5].
+  double ray_max_length = 120.0;
   /// Which of f1..f8 are computed; a disabled feature is left out of the rows.
   std::array<bool, kNumGroundFeatures> enabled{{true, true, true, true, true, true, true, true}};
 
@@ -48,12 +54,13 @@ struct GroundFeatureMatrix {
 };
 
 /// Scratch buffers of computeGroundFeatures(); keep one per thread to avoid reallocating
-/// them scan after scan.
+/// them scan after scan. Sized to the occupied columns, entry 0 the value of an empty cell and
+/// column c at c + 1 (so the grid's -1 for an empty cell reads entry 0).
 struct GroundFeatureWorkspace {
-  std::vector<std::array<int32_t, 3>> vox;  // voxel index of each cell's minimum
-  std::vector<float> bottom, score;          // f8: voxel bottom and ray count per cell
+  std::vector<std::array<int32_t, 3>> vox;  // f7: voxel index of each column's minimum
+  std::vector<int32_t> cx;                   // f7: local x cell of each column (no sentinel)
+  std::vector<float> bottom, score;          // f8: voxel bottom and ray count per column
   std::vector<float> block_max;              // f8: highest voxel bottom per block of cells
-  std::vector<std::array<float, 4>> minxyz;  // each cell's minimum (x, y, z, occupied)
   std::vector<Point> mins;                   // the column minima, in minima() order
 };
 

@@ -8,6 +8,7 @@
 #include "terramap/core/types.hpp"
 #include "terramap/geometry/column_grid.hpp"
 #include "terramap/geometry/ground_features.hpp"
+#include "terramap/geometry/smrf.hpp"
 #include "terramap/geometry/tin.hpp"
 #include "terramap/learning/svm.hpp"
 
@@ -48,6 +49,13 @@ struct GroundParams {
   double densify_cell = 0.0;        ///< m, 0 or [1, 500]
   double densify_max_dist = 1.0;    ///< m, > 0
   double densify_max_angle = 15.0;  ///< degrees, (0, 90)
+  /// Seed vetting by the Simple Morphological Filter (Pingel et al. 2013; a terramap addition for
+  /// airborne scans): openings of the column-minimum surface with disks of radius 1 cell up to
+  /// smrf_window; a column whose surface drops by more than smrf_slope x radius under an opening
+  /// is an object and cannot be a seed. Low outliers use low_outlier_radius / low_outlier_depth.
+  /// smrf_window 0 = off.
+  double smrf_window = 0.0;  ///< m, 0 or [column size, 500]; Pingel's single setting 18
+  double smrf_slope = 0.15;  ///< rise over run, [0.01, 10]; Pingel 0.15
   /// Vertical-structure columns (a project addition): a column holding points between
   /// structure_low and structure_high above the TIN (a trunk, bush or wall rising from the
   /// ground) labels ground only up to structure_ground_above. Off when it is >= ground_above.
@@ -55,6 +63,8 @@ struct GroundParams {
   double structure_high = 2.0;          ///< m, > structure_low
   double structure_ground_above = 0.05;  ///< m, >= 0
   void validate() const;
+  /// The morphological filter's settings: cell = the column size, low outliers as above.
+  SmrfParams smrfParams() const;
 
   /// The scalar settings by name (model-file key, CLI flag with '_' -> '-', params.yaml key):
   /// one table, so file, flags and params.yaml cannot drift apart.
@@ -66,6 +76,15 @@ struct GroundParams {
   std::vector<Scalar> scalars();
   std::vector<std::pair<const char*, double>> scalars() const;
 };
+
+/// The labelling rule (eq. 13-15 with the terramap slope and structure terms): a point `h` m
+/// above the TIN (NaN: none) under a TIN triangle of gradient `grad`, in a vertical-structure
+/// column or not, is ground when -ground_below <= h <= limit.
+inline bool groundByHeight(float h, float grad, bool structure_column, const GroundParams& P) {
+  float lim = float(structure_column && P.structure_ground_above < P.ground_above ? P.structure_ground_above : P.ground_above);
+  if (P.ground_above_slope > 0) lim += float(P.ground_above_slope) * grad;
+  return h <= lim && h >= -float(P.ground_below);  // NaN compares false
+}
 
 struct GroundResult {
   Status status = Status::kNotRun;
@@ -105,6 +124,9 @@ class GroundEstimator {
   /// TIN of the last run's seeds.
   const Tin& tin() const { return tin_; }
   Tin releaseTin() { return std::move(tin_); }
+  /// Per point of the last run: gradient of the TIN triangle under it (0 outside the hull);
+  /// empty unless ground_above_slope > 0.
+  const std::vector<float>& gradient() const { return grad_; }
 
  private:
   GroundModel model_;
@@ -120,6 +142,8 @@ class GroundEstimator {
   std::vector<float> grad_;
   std::vector<uint32_t> outside_;
   std::vector<uint8_t> seed_cell_;
+  std::vector<float> smrf_z_;
+  std::vector<uint8_t> smrf_ground_;
   std::vector<uint32_t> labels_buf_;
   std::vector<float> height_buf_;
 };
@@ -138,6 +162,9 @@ struct GroundSamples {
 };
 void appendGroundSamples(const Scan& scan, const std::vector<uint32_t>& truth,
                          const GroundParams& params, GroundSamples& out);
+/// Keeps a uniform random subset of at most max_rows rows (in their order; std::mt19937(seed)),
+/// as ground-train --max-samples / --seed do.
+void subsampleGroundSamples(GroundSamples& samples, size_t max_rows, uint32_t seed);
 
 /// Zhou et al. Table I: what the column-minimum filter keeps, against the truth.
 struct ColumnAnalysis {

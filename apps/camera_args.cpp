@@ -1,0 +1,146 @@
+// The camera commands in the executable: their flag tables (also used by `terramap run` to check
+// pipeline stages) and the forwarding to the camera module, loaded on first use (see
+// camera_module.hpp). Nothing here needs OpenCV.
+#include <string>
+
+#include "batch.hpp"
+#include "camera_module.hpp"
+#include "commands.hpp"
+#include "module.hpp"
+#include "terramap/core/error.hpp"
+
+namespace terramap::app {
+
+cli::Args selfSupArgs() {
+  cli::Args a("selfsup", "--scan S --image I --calib C --output-dir D [options]",
+              "Self-supervised visual ground classification (Zhou et al. 2012 sec. 6): ground estimation\n"
+              "on the scan, eq. (16) labels from the TIN projected into the image (training pixels),\n"
+              "AdaBoost + fuzzy SVM selecting visual features (Algorithm 1), an RBF SVM with C and gamma\n"
+              "by cross-validation, then every pixel classified. Writes into D: mask.png (8-bit, 255\n"
+              "ground, 0 non-ground), training.png (training pixels over the image: green ground, red\n"
+              "non-ground), training.csv, visual.model, summary.json and params.yaml (effective values).\n"
+              "Nothing is written on failure.\n"
+              "Calibration: terramap .yaml (its image size must match the image) or KITTI object .txt.");
+  a.option("scan", "S", "LIDAR scan (.bin, .pcd, .ply)");
+  a.option("image", "I", "camera image taken with the scan");
+  a.option("calib", "C", "calibration (.yaml terramap, .txt KITTI object)");
+  a.option("output-dir", "D", "output folder (created when absent)");
+  a.option("model", "NAME|FILE", "ground model for the LIDAR step", "vehicle");
+  a.option("select", "N", "features to select, 1..15 (paper 5)", "5");
+  a.option("occlusion-radius", "PX", "occlusion test neighbourhood (pixels)", "2");
+  a.option("max-train", "N", "pixels the final SVM is trained on (stratified subset)", "3000");
+  a.option("t1", "M", "eq. (16) T1: points this far above the TIN are non-ground training pixels", "0.3");
+  a.option("t2", "M", "eq. (16) T2: points at most this far above the TIN are ground training pixels", "0.01");
+  a.option("min-purity", "F", "label purity test: share of nearby projected points with the same label, 0..1 (0 = off)", "0.5");
+  a.flag("exact", "classify every pixel exactly (slow) instead of through the interpolation table");
+  a.flag("no-refine", "write the classifier's plain mask (no largest-region / hole-filling refinement)");
+  a.option("horizon-margin", "F", "refinement: no ground above the ground plane's horizon by more than F x image height (negative = off)", "0.03");
+  return a;
+}
+
+cli::Args visualClassifyArgs() {
+  cli::Args a("visual-classify", "--model M --image I --output MASK.png [options]",
+              "Classifies every pixel of an image with a visual model written by 'terramap selfsup'\n"
+              "(its visual.model). MASK.png: 8-bit, image size, 255 ground, 0 non-ground.\n"
+              "By default the decision function is read from an interpolation table built from the\n"
+              "model, with pixels near the decision boundary evaluated exactly; --exact evaluates\n"
+              "every pixel exactly. The mask is then refined as selfsup does (decision box of about\n"
+              "width/32 pixels, largest connected ground region, holes filled; Zhou et al. sec. 7.1.1),\n"
+              "so the model on its own image reproduces selfsup's mask.png; --no-refine gives the plain\n"
+              "per-pixel mask (selfsup's mask_raw.png).");
+  a.option("model", "M", "visual model (visual.model)");
+  a.option("image", "I", "image to classify (any size), or a folder of .png / .jpg images (batch: MASK must hold {stem})");
+  a.option("output", "MASK.png", "output mask; in batch mode a name with {stem}, e.g. masks/{stem}.png");
+  a.flag("exact", "evaluate the SVM exactly at every pixel (slow)");
+  a.flag("no-refine", "write the plain per-pixel mask");
+  addBatchOptions(a);
+  return a;
+}
+
+cli::Args visualEvalArgs() {
+  cli::Args a("visual-eval", "--mask M --truth T [options] [--image I --training CSV --model M --roc PREFIX]",
+              "Scores a ground mask (255 ground) against pixel truth: a label image with --ground-classes\n"
+              "(e.g. RELLIS 1,3,10,23,31,33 with --ignore-classes 0,7), or a mask (> 127 ground).\n"
+              "Prints pixel accuracy, precision, recall, F1 and IoU of the ground class.\n"
+              "With --image, --training (training.csv of selfsup), --model (its visual.model) and --roc,\n"
+              "also trains the paper's Fig. 14 comparison classifiers on the same training pixels (the\n"
+              "selected features, all 15, the remaining ones), evaluates each exactly on a regular\n"
+              "sample of the truth pixels, and writes PREFIX.csv (classifier,threshold,fpr,tpr) and\n"
+              "PREFIX.png.");
+  a.option("mask", "M", "predicted mask (8-bit, 255 ground)");
+  a.option("truth", "T", "truth image (8-bit)");
+  a.option("ground-classes", "IDS", "truth values that are ground (default: truth is a mask, > 127 ground)");
+  a.option("ignore-classes", "IDS", "truth values left out", "");
+  a.option("image", "I", "the image (for the ROC classifiers)");
+  a.option("training", "CSV", "training pixels (training.csv of selfsup)");
+  a.option("model", "M", "the selfsup visual.model (its selected features)");
+  a.option("roc", "PREFIX", "write PREFIX.csv and PREFIX.png");
+  a.option("roc-pixels", "N", "truth pixels sampled for the ROC curves", "100000");
+  return a;
+}
+
+cli::Args simulateArgs() {
+  cli::Args a("simulate", "forest|street|rgbd --frames N --seed S --output-dir D [options]",
+              "Writes a synthetic recording with exact ground truth in the layout of the real sets.\n"
+              "forest: a robot traverse through procedural forest (slopes up to 15 degrees, trees, bushes,\n"
+              "logs, soil and grass, changing light), one frame a second at 1 m/s: D/velodyne/NNNNNN.bin,\n"
+              "D/labels/NNNNNN.label and D/gt_2/NNNNNN.png (ids 0 unknown/no return, 1 soil, 2 grass,\n"
+              "3 trunk, 4 canopy, 5 bush, 6 log, 7 sky; drivable = 1, 2), D/image_2/NNNNNN.png, D/calib.yaml\n"
+              "(terramap calibration), D/poses.txt (KITTI: T_world_lidar, 12 numbers a line), D/params.yaml.\n"
+              "The same seed gives the same bytes. An existing non-empty D needs --force (it is replaced).\n"
+              "rgbd: a Kinect-like RGB-D camera (640x480, fx = fy = 525) driven along a street (road, raised\n"
+              "sidewalks, walls, parked cars, bins, poles) at 1 m/s, 30 Hz, in the TUM RGB-D layout: D/rgb/,\n"
+              "D/depth/ (16-bit PNG, metres x 5000, 0 = hole), D/rgb.txt, D/depth.txt, D/groundtruth.txt\n"
+              "(timestamp tx ty tz qx qy qz qw), D/terrain/ (0 background, 1 sidewalk, 2 road), D/params.yaml.\n"
+              "street: a still camera (768x576, 10 fps) over a road with sidewalks, grass, trees and a wall;\n"
+              "pedestrians walk along the sidewalks and some cross, vehicles drive their lanes; shadows,\n"
+              "occlusion, image noise: D/frames/NNNNNN.png, D/terrain_gt.png (0 background, 1 sidewalk,\n"
+              "2 road), D/objects.txt (per frame: id, class, box, visible pixels), D/params.yaml.");
+  a.positional("SCENE", "forest, street or rgbd");
+  a.option("frames", "N", "frames to write (>= 1)");
+  a.option("seed", "S", "random seed", "1");
+  a.option("output-dir", "D", "output folder");
+  a.option("lidar", "spinning|tilting", "64-beam spinning scanner, or the paper's tilting 2D scanner (eq. 1)", "spinning");
+  a.flag("force", "replace an existing non-empty output folder");
+  return a;
+}
+
+namespace {
+
+using CameraMainFn = int (*)(const char*, int, char**);
+using CameraVersionFn = const char* (*)();
+
+/// The camera module's terramap_camera_main (module.hpp: $TERRAMAP_CAMERA_MODULE, <exe dir>/../lib/
+/// or <exe dir>/../lib/terramap/), loaded once.
+CameraMainFn cameraMain() {
+  static CameraMainFn fn = nullptr;
+  if (fn) return fn;
+  static const ModuleSpec kCamera = {"libterramap_camera.so", "TERRAMAP_CAMERA_MODULE", "camera module",
+                                     "terramap_camera_main", "terramap_camera", "OpenCV is needed"};
+  std::string path;
+  void* h = loadModule(kCamera, &path);
+  auto version = reinterpret_cast<CameraVersionFn>(moduleSymbol(h, "terramap_camera_version"));
+  if (!version) throw FileError(path, "not a terramap camera module (terramap_camera_version missing)");
+  if (std::string(version()) != TERRAMAP_VERSION)
+    throw FileError(path, std::string("camera module of terramap ") + version() + ", this is " + TERRAMAP_VERSION +
+                              "; rebuild terramap_camera");
+  fn = reinterpret_cast<CameraMainFn>(moduleSymbol(h, "terramap_camera_main"));
+  return fn;
+}
+
+/// Flags are checked here first (--help and usage errors without loading OpenCV), then the
+/// command runs in the module.
+int forward(const char* name, cli::Args (*args)(), int argc, char** argv) {
+  cli::Args a = args();
+  if (!a.parse(argc, argv)) return 0;
+  return cameraMain()(name, argc, argv);
+}
+
+}  // namespace
+
+int cmdSelfSup(int argc, char** argv) { return forward("selfsup", selfSupArgs, argc, argv); }
+int cmdVisualClassify(int argc, char** argv) { return forward("visual-classify", visualClassifyArgs, argc, argv); }
+int cmdVisualEval(int argc, char** argv) { return forward("visual-eval", visualEvalArgs, argc, argv); }
+int cmdSimulate(int argc, char** argv) { return forward("simulate", simulateArgs, argc, argv); }
+
+}  // namespace terramap::app
