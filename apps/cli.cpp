@@ -184,16 +184,21 @@ std::vector<double> parseDoubles(const std::string& flag, const std::string& s, 
 #define TERRAMAP_EXE_TO_DATA_DIR "../share/terramap"
 #endif
 
+std::string exeDir() {
+  std::error_code ec;
+  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : p.parent_path().string();
+}
+
 std::string dataDir() {
   // 1. $TERRAMAP_DATA (set and not empty), whether or not it exists (resolveModelPath() says so).
   if (const char* e = std::getenv("TERRAMAP_DATA"); e && *e) return e;
   // 2. Installed: <prefix>/bin/terramap -> <prefix>/share/terramap, found from the executable's
   //    own location, so a moved or packaged install needs no source checkout.
   namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec && !exe.empty()) {
-    const fs::path installed = (exe.parent_path() / TERRAMAP_EXE_TO_DATA_DIR).lexically_normal();
+  if (const std::string dir = exeDir(); !dir.empty()) {
+    std::error_code ec;
+    const fs::path installed = (fs::path(dir) / TERRAMAP_EXE_TO_DATA_DIR).lexically_normal();
     if (fs::is_directory(installed, ec)) return installed.string();
   }
   // 3. A build-tree binary: the source tree's data/ (compiled in).

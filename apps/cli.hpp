@@ -71,6 +71,9 @@ std::vector<double> parseDoubleList(const std::string& flag, const std::string& 
 /// "x,y,z" -> three doubles.
 std::vector<double> parseDoubles(const std::string& flag, const std::string& s, size_t count);
 
+/// Folder of the running executable, from /proc/self/exe ("" when it cannot be read).
+std::string exeDir();
+
 /// Folder of the shipped data (models, calibrations, pipelines): $TERRAMAP_DATA, else
 /// <exe>/../share/terramap (an installed binary, found through /proc/self/exe), else the source
 /// tree's data/ (a build-tree binary).

@@ -6,22 +6,17 @@
 #include <filesystem>
 #include <vector>
 
+#include "cli.hpp"
 #include "terramap/core/error.hpp"
 
 namespace terramap::app {
-
-std::string exeDir() {
-  std::error_code ec;
-  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string() : p.parent_path().string();
-}
 
 void* loadModule(const ModuleSpec& spec, std::string* path) {
   std::vector<std::string> candidates;
   if (const char* env = std::getenv(spec.env); env && *env) {
     candidates.push_back(env);
   } else {
-    const std::filesystem::path dir = exeDir();
+    const std::filesystem::path dir = cli::exeDir();
     if (!dir.empty()) {
       candidates.push_back((dir / ".." / "lib" / spec.file).lexically_normal().string());
       candidates.push_back((dir / ".." / "lib" / "terramap" / spec.file).lexically_normal().string());

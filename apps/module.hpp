@@ -16,9 +16,6 @@ struct ModuleSpec {
   const char* needs;        ///< what building it needs, e.g. "OpenCV is needed"
 };
 
-/// Folder of the running executable ("" when /proc/self/exe cannot be read).
-std::string exeDir();
-
 /// dlopen()s the module: $ENV when set, else <exe dir>/../lib/FILE (build tree) or
 /// <exe dir>/../lib/terramap/FILE (installed prefix). Throws FileError when the file is there but
 /// does not load (the loader's reason) or lacks `entry`, and Error naming every place looked at

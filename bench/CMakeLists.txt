@@ -16,6 +16,7 @@ endif()
 add_executable(airborne_loo airborne_loo.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(airborne_loo PRIVATE terramap_pipeline terramap_io Threads::Threads)
+target_compile_definitions(airborne_loo PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # The one-shot process figures of scripts/bench (start-up, one whole terramap run): medians of
 # wall time, CPU time and peak RSS over fresh processes. No Google Benchmark needed.
 add_executable(bench_startup startup.cpp)

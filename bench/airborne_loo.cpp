@@ -41,7 +41,7 @@ struct Sample {
 
 struct Structural {  // what needs a pipeline run
   bool svm = true;
-  double smrf_window = 0, smrf_slope = 0.15, densify_cell = 0, densify_angle = 25, low_radius = 3;
+  double smrf_window = 0, smrf_slope = 0.15, densify_cell = 0, densify_angle = 25;
   std::string describe() const {
     char b[160];
     std::snprintf(b, sizeof b, "%s smrf %g/%.2f densify %g/%g", svm ? "svm " : "none", smrf_window,
@@ -53,25 +53,10 @@ struct Labelling {
   double above, slope, below;
 };
 
-GroundParams baseParams() {  // scripts/train-models, airborne
-  GroundParams P;
-  P.grid.cell_size = 1.0;
-  P.features.voxel_size = 1.0;
-  P.features.pyramid_levels = 20;
-  P.features.ray_model = GroundFeatureParams::RayModel::kVertical;
-  P.features.setEnabled({"f1", "f2", "f5", "f6", "f7"});
-  P.ground_above = 0.6;
-  P.ground_above_slope = 0.5;
-  P.ground_below = 10;
-  P.structure_ground_above = 100;
-  P.hull_max_dist = 50;
-  P.seed_radius = 0;
-  P.low_outlier_radius = 3;
-  P.low_outlier_depth = 1.0;
-  P.densify_cell = 20;
-  P.densify_max_dist = 1.0;
-  P.densify_max_angle = 25;
-  return P;
+// What is not varied comes from the shipped airborne model (columns, features, pyramid, low
+// outliers, hull, structure rule), so this tool and scripts/train-models cannot drift apart.
+GroundParams baseParams() {
+  return GroundModel::deserialize(io::readTextFile(TERRAMAP_SOURCE_DIR "/data/models/airborne.model")).params;
 }
 
 SvmModel trainSvm(const std::vector<Sample>& samples, int leave_out, const GroundParams& P) {
@@ -120,9 +105,9 @@ int main(int argc, char** argv) try {
   std::vector<Structural> structs;
   for (bool svm : {true, false})
     for (const auto& d : std::vector<std::pair<double, double>>{{0, 25}, {20, 25}, {20, 35}}) {
-      structs.push_back({svm, 0, 0.15, d.first, d.second, 3});
+      structs.push_back({svm, 0, 0.15, d.first, d.second});
       for (double w : {18.0, 24.0})
-        for (double sl : {0.15, 0.2, 0.3}) structs.push_back({svm, w, sl, d.first, d.second, 3});
+        for (double sl : {0.15, 0.2, 0.3}) structs.push_back({svm, w, sl, d.first, d.second});
     }
   std::vector<Labelling> labs;
   for (double a : {0.3, 0.4, 0.5, 0.6})
@@ -152,7 +137,6 @@ int main(int argc, char** argv) try {
       m.params.smrf_slope = st.smrf_slope;
       m.params.densify_cell = st.densify_cell;
       m.params.densify_max_angle = st.densify_angle;
-      m.params.low_outlier_radius = st.low_radius;
       m.params.ground_above_slope = 1.0;  // so the gradient is computed
       m.svm = svms[size_t(f)];
       GroundEstimator est(m);

@@ -54,6 +54,30 @@ TEST(GroundSmrf, RoofSeedsAreDroppedAndTheRoofIsNonGround) {
     ASSERT_EQ(r.labels[k], s.points[k].z > 1 ? uint32_t(kNonGround) : uint32_t(kGround)) << k;
 }
 
+TEST(GroundSmrf, LowOutlierIsLeftOutOfTheFilterSurface) {
+  // A multipath return 20 m below the ground in one column: with the low-outlier check it is
+  // left out of the filter's surface and dropped as a seed, so it is non-ground and every other
+  // point keeps its label. Without the check it is a seed, a TIN vertex, and "ground".
+  Scan s = roofScene();
+  const size_t pit = 10 + 10 * 80;
+  s.points[pit].z = -20.f;
+  GroundModel m = acceptAll();
+  m.params.smrf_window = 18;
+  m.params.ground_below = 0.5;
+  m.params.low_outlier_radius = 3;
+  m.params.low_outlier_depth = 1;
+  GroundEstimator est(m);
+  const GroundResult& r = est.run(s);
+  ASSERT_EQ(r.status, Status::kOk);
+  EXPECT_EQ(r.seeds_dropped, 401u);  // the roof and the pit
+  for (size_t k = 0; k < s.size(); ++k)
+    ASSERT_EQ(r.labels[k], (k == pit || s.points[k].z > 1) ? uint32_t(kNonGround) : uint32_t(kGround)) << k;
+  m.params.low_outlier_radius = 0;
+  GroundEstimator off(m);
+  const GroundResult& r2 = off.run(s);
+  EXPECT_EQ(r2.labels[pit], uint32_t(kGround));
+}
+
 TEST(GroundSmrf, ParamsValidatedAndModelFileRoundTrip) {
   GroundModel m = acceptAll();
   m.params.smrf_window = 0.5;  // below the 1 m column

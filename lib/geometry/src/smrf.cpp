@@ -13,8 +13,6 @@ void SmrfParams::validate() const {
   require(cell >= 0.05 && cell <= 100, "smrf cell must be in [0.05, 100] m");
   require(window >= cell && window <= 500, "smrf window must be in [cell, 500] m");
   require(slope >= 0.01 && slope <= 10, "smrf slope must be in [0.01, 10]");
-  require(low_radius >= 0 && low_radius <= 50, "smrf low_radius must be in [0, 50] m");
-  require(low_depth > 0, "smrf low_depth must be > 0");
 }
 
 namespace {
@@ -79,47 +77,6 @@ void morphDisk(const std::vector<float>& in, int nx, int ny, int radius, bool di
   else morph<false>(in, nx, ny, radius, out);
 }
 
-SmrfResult smrfGround(const std::vector<Point>& points, const SmrfParams& P,
-                      std::vector<uint8_t>& ground) {
-  P.validate();
-  Timer timer;
-  ground.assign(points.size(), 0);
-  const float inf = std::numeric_limits<float>::infinity();
-  float x0 = inf, y0 = inf, x1 = -inf, y1 = -inf;
-  for (const Point& p : points) {
-    if (isInvalid(p)) continue;
-    x0 = std::min(x0, p.x); x1 = std::max(x1, p.x);
-    y0 = std::min(y0, p.y); y1 = std::max(y1, p.y);
-  }
-  if (!(x0 <= x1)) {
-    SmrfResult r;
-    r.status = Status::kFailed;
-    return r;
-  }
-  const double cs = P.cell;
-  const double fnx = std::floor((double(x1) - x0) / cs) + 1, fny = std::floor((double(y1) - y0) / cs) + 1;
-  require(fnx * fny <= double(1 << 28), "smrf raster of " + std::to_string(int64_t(fnx)) + " x " +
-                                            std::to_string(int64_t(fny)) + " cells is too large");
-  const int nx = int(fnx), ny = int(fny);
-  const size_t N = size_t(nx) * size_t(ny);
-  std::vector<int32_t> cellmin(N, -1);  // index of the lowest point of each cell
-  std::vector<float> Z(N, std::numeric_limits<float>::quiet_NaN());
-  for (size_t k = 0; k < points.size(); ++k) {
-    const Point& p = points[k];
-    if (isInvalid(p)) continue;
-    const int ix = std::min(nx - 1, int((double(p.x) - x0) / cs));
-    const int iy = std::min(ny - 1, int((double(p.y) - y0) / cs));
-    const size_t c = size_t(ix) + size_t(iy) * size_t(nx);
-    if (cellmin[c] < 0 || p.z < Z[c]) { Z[c] = p.z; cellmin[c] = int32_t(k); }
-  }
-  std::vector<uint8_t> cell_ground;
-  SmrfResult r = smrfRaster(Z, nx, ny, P, cell_ground);
-  for (size_t c = 0; c < N; ++c)
-    if (cell_ground[c]) ground[size_t(cellmin[c])] = 1;
-  r.ms = timer.ms();
-  return r;
-}
-
 namespace {
 
 // The filter proper over a raster whose border is already padded (see smrfRaster).
@@ -136,29 +93,7 @@ SmrfResult smrfPadded(const std::vector<float>& surface, int nx, int ny, const S
   for (size_t c = 0; c < N; ++c) known[c] = Z[c] == Z[c];
   for (size_t c = 0; c < N; ++c) r.occupied += known[c];
   if (r.occupied == 0) { r.status = Status::kFailed; return r; }
-  // Low outliers: deeper than low_depth under the median of the occupied cells around.
-  std::vector<uint8_t> low(N, 0);
-  if (P.low_radius > 0) {
-    const int R = std::max(1, int(std::ceil(P.low_radius / cs)));
-    std::vector<float> nb;
-    for (int y = 0; y < ny; ++y)
-      for (int x = 0; x < nx; ++x) {
-        const size_t c = size_t(x) + size_t(y) * size_t(nx);
-        if (!known[c]) continue;
-        nb.clear();
-        for (int yy = std::max(0, y - R); yy <= std::min(ny - 1, y + R); ++yy)
-          for (int xx = std::max(0, x - R); xx <= std::min(nx - 1, x + R); ++xx) {
-            const size_t q = size_t(xx) + size_t(yy) * size_t(nx);
-            if (q != c && known[q]) nb.push_back(Z[q]);
-          }
-        if (nb.size() < 3) continue;
-        std::nth_element(nb.begin(), nb.begin() + long(nb.size() / 2), nb.end());
-        if (Z[c] < nb[nb.size() / 2] - float(P.low_depth)) low[c] = 1;
-      }
-    for (size_t c = 0; c < N; ++c)
-      if (low[c]) { known[c] = 0; ++r.low_outliers; }
-  }
-  // §2.1: empty and low-outlier cells inpainted, ring by ring outwards from the known cells:
+  // §2.1: empty cells (no point, or a low outlier the caller left out) inpainted, ring by ring outwards from the known cells:
   // each takes the mean of its already-filled 8-neighbours (a cheap stand-in for Pingel's
   // spring-metaphor inpainting; the filled values only shape the openings).
   {

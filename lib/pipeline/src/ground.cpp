@@ -68,8 +68,6 @@ SmrfParams GroundParams::smrfParams() const {
   s.cell = grid.cell_size;
   s.window = smrf_window;
   s.slope = smrf_slope;
-  s.low_radius = low_outlier_radius;
-  s.low_depth = low_outlier_depth;
   return s;
 }
 
@@ -120,21 +118,23 @@ size_t filterSeeds(const Scan& scan, const ColumnGrid& grid, const GroundParams&
   return drop.size();
 }
 
-// Drops seeds that lie more than low_outlier_depth below the median of the column minima
-// around them (multipath and other low returns, which would pull the TIN down).
-size_t dropLowOutliers(const Scan& scan, const ColumnGrid& grid, const GroundParams& P,
-                       std::vector<float>& seed_z) {
-  if (P.low_outlier_radius <= 0) return 0;
+// Low outliers: flags the columns whose minimum lies more than low_outlier_depth below the
+// median of the column minima within low_outlier_radius (multipath and other low returns,
+// which would pull the TIN and the morphological filter's surface down). With seed_z, only
+// the seeds (seed_z[k + 1] finite) are tested; without it, every column.
+void markLowOutliers(const Scan& scan, const ColumnGrid& grid, const GroundParams& P,
+                     const std::vector<float>* seed_z, std::vector<uint8_t>& low) {
+  low.assign(grid.numColumns(), 0);
+  if (P.low_outlier_radius <= 0) return;
   const int R = int(std::ceil(P.low_outlier_radius / grid.cellSize()));
   const int nx = grid.nx(), ny = grid.ny();
   const float depth = float(P.low_outlier_depth);
   std::vector<float> zs;
-  std::vector<size_t> drop;
   const auto& cells = grid.minimaCells();
+  const auto& minima = grid.minima();
   for (size_t k = 0; k < cells.size(); ++k) {
+    if (seed_z && !((*seed_z)[k + 1] < std::numeric_limits<float>::infinity())) continue;
     const int64_t c = cells[k];
-    const float pz = seed_z[k + 1];
-    if (!(pz < std::numeric_limits<float>::infinity())) continue;
     const int ix = int(c % nx), iy = int(c / nx);
     zs.clear();
     for (int yy = std::max(0, iy - R); yy <= std::min(ny - 1, iy + R); ++yy)
@@ -145,10 +145,19 @@ size_t dropLowOutliers(const Scan& scan, const ColumnGrid& grid, const GroundPar
     if (zs.size() < 3) continue;
     auto mid = zs.begin() + long(zs.size() / 2);
     std::nth_element(zs.begin(), mid, zs.end());
-    if (pz < *mid - depth) drop.push_back(k + 1);
+    if (scan.points[size_t(minima[k])].z < *mid - depth) low[k] = 1;
   }
-  for (size_t c : drop) seed_z[c] = std::numeric_limits<float>::infinity();
-  return drop.size();
+}
+
+// Drops the seeds of columns where keep[k] is 0; returns the number dropped.
+size_t dropSeeds(const std::vector<uint8_t>& keep, std::vector<float>& seed_z) {
+  size_t n = 0;
+  for (size_t k = 0; k < keep.size(); ++k)
+    if (!keep[k] && seed_z[k + 1] < std::numeric_limits<float>::infinity()) {
+      seed_z[k + 1] = std::numeric_limits<float>::infinity();
+      ++n;
+    }
+  return n;
 }
 
 }  // namespace
@@ -195,20 +204,23 @@ const GroundResult& GroundEstimator::run(const Scan& scan) {
     if (model_.svm.decision(features_.row(k)) > P.decision_threshold)
       seed_z_[k + 1] = scan.points[size_t(minima[k])].z;
   r.classify_ms = t.lap();
-  if (P.smrf_window > 0) {  // a seed must also be ground to the morphological filter
+  // Low outliers are tested on every column when the morphological filter needs them (they are
+  // left out of its surface), else on the seeds only.
+  const bool smrf = P.smrf_window > 0;
+  markLowOutliers(scan, grid_, P, smrf ? nullptr : &seed_z_, low_);
+  if (smrf) {  // a seed must also be ground to the morphological filter
     const auto& cells = grid_.minimaCells();
     smrf_z_.assign(size_t(grid_.nx()) * size_t(grid_.ny()), std::numeric_limits<float>::quiet_NaN());
-    for (size_t k = 0; k < ncol; ++k) smrf_z_[size_t(cells[k])] = scan.points[size_t(minima[k])].z;
+    for (size_t k = 0; k < ncol; ++k)
+      if (!low_[k]) smrf_z_[size_t(cells[k])] = scan.points[size_t(minima[k])].z;
     smrfRaster(smrf_z_, grid_.nx(), grid_.ny(), P.smrfParams(), smrf_ground_);
-    for (size_t k = 0; k < ncol; ++k) {
-      float& z = seed_z_[k + 1];
-      if (!smrf_ground_[size_t(cells[k])] && z < std::numeric_limits<float>::infinity()) {
-        z = std::numeric_limits<float>::infinity();
-        ++r.seeds_dropped;
-      }
-    }
+    keep_.resize(ncol);
+    for (size_t k = 0; k < ncol; ++k) keep_[k] = smrf_ground_[size_t(cells[k])];  // low columns: empty, not ground
+  } else {
+    keep_.resize(ncol);
+    for (size_t k = 0; k < ncol; ++k) keep_[k] = !low_[k];
   }
-  r.seeds_dropped += dropLowOutliers(scan, grid_, P, seed_z_);
+  r.seeds_dropped = dropSeeds(keep_, seed_z_);
   r.seeds_dropped += filterSeeds(scan, grid_, P, seed_z_);
   seeds_.clear();
   for (size_t k = 0; k < minima.size(); ++k)

@@ -52,8 +52,8 @@ struct GroundParams {
   /// Seed vetting by the Simple Morphological Filter (Pingel et al. 2013; a terramap addition for
   /// airborne scans): openings of the column-minimum surface with disks of radius 1 cell up to
   /// smrf_window; a column whose surface drops by more than smrf_slope x radius under an opening
-  /// is an object and cannot be a seed. Low outliers use low_outlier_radius / low_outlier_depth.
-  /// smrf_window 0 = off.
+  /// is an object and cannot be a seed. Low outliers (low_outlier_radius / low_outlier_depth)
+  /// are left out of its surface. smrf_window 0 = off.
   double smrf_window = 0.0;  ///< m, 0 or [column size, 500]; Pingel's single setting 18
   double smrf_slope = 0.15;  ///< rise over run, [0.01, 10]; Pingel 0.15
   /// Vertical-structure columns (a project addition): a column holding points between
@@ -63,7 +63,7 @@ struct GroundParams {
   double structure_high = 2.0;          ///< m, > structure_low
   double structure_ground_above = 0.05;  ///< m, >= 0
   void validate() const;
-  /// The morphological filter's settings: cell = the column size, low outliers as above.
+  /// The morphological filter's settings (its cell is the column size).
   SmrfParams smrfParams() const;
 
   /// The scalar settings by name (model-file key, CLI flag with '_' -> '-', params.yaml key):
@@ -78,10 +78,11 @@ struct GroundParams {
 };
 
 /// The labelling rule (eq. 13-15 with the terramap slope and structure terms): a point `h` m
-/// above the TIN (NaN: none) under a TIN triangle of gradient `grad`, in a vertical-structure
-/// column or not, is ground when -ground_below <= h <= limit.
+/// above the TIN (NaN: none) under a TIN triangle of gradient `grad` is ground when
+/// -ground_below <= h <= limit. structure_column: the point's column holds a vertical structure
+/// and the rule is on (structure_ground_above < ground_above).
 inline bool groundByHeight(float h, float grad, bool structure_column, const GroundParams& P) {
-  float lim = float(structure_column && P.structure_ground_above < P.ground_above ? P.structure_ground_above : P.ground_above);
+  float lim = float(structure_column ? P.structure_ground_above : P.ground_above);
   if (P.ground_above_slope > 0) lim += float(P.ground_above_slope) * grad;
   return h <= lim && h >= -float(P.ground_below);  // NaN compares false
 }
@@ -143,7 +144,7 @@ class GroundEstimator {
   std::vector<uint32_t> outside_;
   std::vector<uint8_t> seed_cell_;
   std::vector<float> smrf_z_;
-  std::vector<uint8_t> smrf_ground_;
+  std::vector<uint8_t> smrf_ground_, low_, keep_;
   std::vector<uint32_t> labels_buf_;
   std::vector<float> height_buf_;
 };
