@@ -6,8 +6,11 @@
 #  - libterramap_viewer.so (lib/viewer): view; PCL visualization, VTK.
 find_package(yaml-cpp REQUIRED)
 add_executable(terramap main.cpp cli.cpp common.cpp module.cpp camera_args.cpp cmd_ground.cpp cmd_ground_train.cpp
-  cmd_ground_eval.cpp cmd_run.cpp batch.cpp cmd_report.cpp cmd_view.cpp)
+  cmd_ground_eval.cpp cmd_run.cpp batch.cpp cmd_report.cpp cmd_view.cpp cmd_traj_eval.cpp)
 target_link_libraries(terramap PRIVATE terramap_pipeline terramap_io yaml-cpp terramap_report)
+# rgbd-map's flag table (camera_args.cpp) reads the odometry's settings table: a header without
+# OpenCV, no library (the odometry itself is in the camera module).
+target_include_directories(terramap PRIVATE ${CMAKE_SOURCE_DIR}/lib/mapping/include)
 # terramap view: scene building only; the viewer (VTK) is a module loaded with dlopen().
 target_link_libraries(terramap PRIVATE terramap_viewer_scene ${CMAKE_DL_LIBS})
 # A shared library is only recorded as needed when something of it is used.
@@ -25,12 +28,12 @@ set_property(SOURCE main.cpp camera_args.cpp APPEND PROPERTY COMPILE_DEFINITIONS
 # pipeline, the apps' shared code) from the executable, which exports its symbols and, with
 # static libraries, holds those libraries whole: one copy of each in the process.
 set(TERRAMAP_HOST_LIBS terramap_core terramap_io terramap_geometry terramap_learning terramap_pipeline)
-set(TERRAMAP_CAMERA_LIBS terramap_selfsup terramap_vision terramap_sim terramap_image)
+set(TERRAMAP_CAMERA_LIBS terramap_selfsup terramap_mapping terramap_vision terramap_sim terramap_image)
 set_target_properties(terramap PROPERTIES ENABLE_EXPORTS ON)
 # The sources, compiled against the libraries' headers (usage requirements) only: the module's
 # link line is given below.
 add_library(terramap_camera_objects OBJECT camera_module.cpp cmd_selfsup.cpp cmd_visual_classify.cpp
-  cmd_visual_eval.cpp cmd_simulate.cpp vision_common.cpp)
+  cmd_visual_eval.cpp cmd_simulate.cpp vision_common.cpp cmd_terrain.cpp cmd_rgbd_map.cpp)
 target_link_libraries(terramap_camera_objects PRIVATE ${TERRAMAP_CAMERA_LIBS} ${TERRAMAP_HOST_LIBS})
 set_target_properties(terramap_camera_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
@@ -48,14 +51,14 @@ if(_terramap_core_type STREQUAL "STATIC_LIBRARY")
   target_link_options(terramap PRIVATE "LINKER:--whole-archive" ${_terramap_host_archives} "LINKER:--no-whole-archive")
   # The module: the camera-side archives (position-independent) and their outside libraries;
   # the host libraries are left undefined here and found in the executable when it is loaded.
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d)
   find_package(PNG REQUIRED)
   find_package(JPEG REQUIRED)
   set(_terramap_camera_archives)
   foreach(l IN LISTS TERRAMAP_CAMERA_LIBS)
     list(APPEND _terramap_camera_archives "$<TARGET_FILE:${l}>")
   endforeach()
-  target_link_libraries(terramap_camera PRIVATE ${_terramap_camera_archives} opencv_imgproc opencv_core PNG::PNG JPEG::JPEG)
+  target_link_libraries(terramap_camera PRIVATE ${_terramap_camera_archives} opencv_features2d opencv_imgproc opencv_core PNG::PNG JPEG::JPEG)
   add_dependencies(terramap_camera ${TERRAMAP_CAMERA_LIBS})
   # Symbols of the archives stay inside the module.
   target_link_options(terramap_camera PRIVATE "LINKER:--exclude-libs,ALL")

@@ -1,13 +1,16 @@
 // The camera commands in the executable: their flag tables (also used by `terramap run` to check
 // pipeline stages) and the forwarding to the camera module, loaded on first use (see
 // camera_module.hpp). Nothing here needs OpenCV.
+#include <cstdio>
 #include <string>
 
 #include "batch.hpp"
 #include "camera_module.hpp"
 #include "commands.hpp"
+#include "common.hpp"
 #include "module.hpp"
 #include "terramap/core/error.hpp"
+#include "terramap/mapping/rgbd_odometry_params.hpp"
 
 namespace terramap::app {
 
@@ -105,6 +108,80 @@ cli::Args simulateArgs() {
   return a;
 }
 
+cli::Args rgbdMapArgs() {
+  cli::Args a("rgbd-map", "--sequence D --output-dir O [options]",
+              "RGB-D mapping (Yi, Song & Cho 2014 sec. 4, Algorithm 3): every frame registered to the map by\n"
+              "Harris corners with ORB descriptors, RANSAC three-point alignment and a feature +\n"
+              "point-to-plane ICP (motion model when the features fail); the ground plane of each frame\n"
+              "from its V-disparity map (sec. 4.1); the frames fused into a voxel map with colour and\n"
+              "class votes. With --terrain-model (terramap terrain-train) the ground takes terrain classes\n"
+              "(road, sidewalk, background ground; MaxWins over each ground region), else ground vs obstacle.\n"
+              "D: the TUM RGB-D layout (rgb.txt, depth.txt, depth 1/5000 m) or the Redwood / ICL-NUIM layout\n"
+              "(color/ or image/ and depth/ in mm), detected. Writes into O: trajectory.txt (TUM: stamp or\n"
+              "frame index, tx ty tz qx qy qz qw, camera to world, the first pose the identity), map.ply\n"
+              "(x y z, red green blue: the class colours, blue road, green sidewalk, red obstacle;\n"
+              "label), map.png (a picture of the map and the path), frames.csv, summary.json, params.yaml.\n"
+              "When D holds a truth trajectory (groundtruth.txt, a .log), the ATE against it is printed.\n"
+              "Nothing is written on failure.");
+  a.option("sequence", "D", "RGB-D sequence folder");
+  a.option("output-dir", "O", "output folder (created when absent)");
+  a.option("intrinsics", "fx,fy,cx,cy|FILE", "camera intrinsics (default: the folder's camera.json, else 525,525,319.5,239.5)");
+  a.option("depth-scale", "U", "depth units per metre (default: the layout's, TUM 5000, Redwood 1000)");
+  a.option("terrain-model", "M", "terrain model of 'terramap terrain-train' (classes road / sidewalk / background)");
+  a.option("voxel", "M", "map voxel edge (m)", "0.02");
+  a.option("map-max-depth", "M", "depth beyond this is not fused into the map (m)", "6");
+  a.option("max-frames", "N", "use the first N frames only (0 = all)", "0");
+  a.option("label-every", "K", "classify terrain and the ground plane on every K-th frame fused", "1");
+  a.option("map-every", "K", "fuse every K-th frame into the map (odometry uses every frame)", "1");
+  a.option("map-format", "ply|pcd", "map file format (map.ply or map.pcd: PCL PointXYZRGBL)", "ply");
+  a.flag("true-color", "colour the map by the images instead of the classes");
+  // The odometry's settings (RgbdOdometryParams::settings(), defaults from the struct).
+  RgbdOdometryParams op;
+  for (const auto& s : op.settings()) {
+    char def[32];
+    if (s.d) std::snprintf(def, sizeof def, "%g", *s.d);
+    else std::snprintf(def, sizeof def, "%d", *s.i);
+    a.option(flagName(s.key), s.d ? "V" : "N", std::string("odometry: ") + s.help, def);
+  }
+  return a;
+}
+
+cli::Args terrainTrainArgs() {
+  cli::Args a("terrain-train", "--image I --truth T --output M [options]",
+              "Supervised terrain classifier (the baseline of Yi, Song & Cho 2014 Table 1): random 12x12 patches\n"
+              "wholly inside one class of the truth (CV_8UC1 ids 0 background, 1 sidewalk, 2 road; other values\n"
+              "belong to no class), eq. (8) features (RGB and Lab means, 5-bin edge histogram), a one-against-one\n"
+              "RBF SVM with class weights by count, C and gamma by cross-validation (printed). With patches of only\n"
+              "two classes the model is a 2-class one (and says so). Writes M (terramap-terrain-model) and\n"
+              "M.params.yaml; nothing on failure. The model is what 'terramap rgbd-map --terrain-model' takes.");
+  a.option("image", "I", "image (8-bit colour)");
+  a.option("truth", "T", "terrain truth of the image (8-bit class ids, same size)");
+  a.option("output", "M", "model file to write");
+  a.option("per-class", "N|B,S,R", "patches per class: N for each, or background,sidewalk,road (paper 400,200,200)", "400,200,200");
+  a.option("seed", "S", "random seed of the patch sampling and the folds", "1");
+  a.option("patch", "PX", "patch edge (pixels), 4..64 (paper 12)", "12");
+  a.option("stride", "PX", "patch grid step of dense classification stored in the model, 1..patch", "6");
+  a.option("fill", "vote|nearest", "pixel class from the grid: majority of the covering patches, or the nearest patch", "vote");
+  a.option("folds", "K", "cross-validation folds, 2..20", "5");
+  a.option("edge-threshold", "G", "eq. (3): a 2x2 block is an edge when its strongest filter response exceeds G grey levels", "24");
+  return a;
+}
+
+cli::Args terrainEvalArgs() {
+  cli::Args a("terrain-eval", "--model M --image I --truth T [--output-dir D]",
+              "Classifies every pixel of an image with a terrain model (terramap terrain-train) and scores it\n"
+              "against the truth (8-bit ids 0 background, 1 sidewalk, 2 road; other values ignored): prints the\n"
+              "error rate and the 3x3 confusion (rows truth). With --output-dir writes D/terrain.png (class ids),\n"
+              "D/terrain_color.png (red background, blue sidewalk, green road), D/summary.json, D/params.yaml.");
+  a.option("model", "M", "terrain model");
+  a.option("image", "I", "image to classify");
+  a.option("truth", "T", "terrain truth (same size)");
+  a.option("output-dir", "D", "output folder (created when absent)");
+  a.option("stride", "PX", "patch grid step (default: the model's)");
+  a.option("fill", "vote|nearest", "pixel class from the grid (default: the model's)");
+  return a;
+}
+
 namespace {
 
 using CameraMainFn = int (*)(const char*, int, char**);
@@ -142,5 +219,8 @@ int cmdSelfSup(int argc, char** argv) { return forward("selfsup", selfSupArgs, a
 int cmdVisualClassify(int argc, char** argv) { return forward("visual-classify", visualClassifyArgs, argc, argv); }
 int cmdVisualEval(int argc, char** argv) { return forward("visual-eval", visualEvalArgs, argc, argv); }
 int cmdSimulate(int argc, char** argv) { return forward("simulate", simulateArgs, argc, argv); }
+int cmdRgbdMap(int argc, char** argv) { return forward("rgbd-map", rgbdMapArgs, argc, argv); }
+int cmdTerrainTrain(int argc, char** argv) { return forward("terrain-train", terrainTrainArgs, argc, argv); }
+int cmdTerrainEval(int argc, char** argv) { return forward("terrain-eval", terrainEvalArgs, argc, argv); }
 
 }  // namespace terramap::app

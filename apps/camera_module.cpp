@@ -13,5 +13,8 @@ extern "C" TERRAMAP_CAMERA_EXPORT int terramap_camera_main(const char* name, int
   if (std::strcmp(name, "visual-classify") == 0) return cameraVisualClassify(argc, argv);
   if (std::strcmp(name, "visual-eval") == 0) return cameraVisualEval(argc, argv);
   if (std::strcmp(name, "simulate") == 0) return cameraSimulate(argc, argv);
+  if (std::strcmp(name, "rgbd-map") == 0) return cameraRgbdMap(argc, argv);
+  if (std::strcmp(name, "terrain-train") == 0) return cameraTerrainTrain(argc, argv);
+  if (std::strcmp(name, "terrain-eval") == 0) return cameraTerrainEval(argc, argv);
   return -1;
 }

@@ -15,6 +15,9 @@ int cameraSelfSup(int argc, char** argv);
 int cameraVisualClassify(int argc, char** argv);
 int cameraVisualEval(int argc, char** argv);
 int cameraSimulate(int argc, char** argv);
+int cameraRgbdMap(int argc, char** argv);
+int cameraTerrainTrain(int argc, char** argv);
+int cameraTerrainEval(int argc, char** argv);
 }  // namespace terramap::app
 
 extern "C" {

@@ -7,19 +7,27 @@ namespace terramap::app {
 int cmdGround(int argc, char** argv);
 int cmdGroundTrain(int argc, char** argv);
 int cmdGroundEval(int argc, char** argv);
+int cmdTrajEval(int argc, char** argv);
 int cmdSelfSup(int argc, char** argv);
 int cmdVisualClassify(int argc, char** argv);
 int cmdVisualEval(int argc, char** argv);
 int cmdSimulate(int argc, char** argv);
+int cmdRgbdMap(int argc, char** argv);
+int cmdTerrainTrain(int argc, char** argv);
+int cmdTerrainEval(int argc, char** argv);
 int cmdView(int argc, char** argv);
 int cmdRun(int argc, char** argv);
 int cmdReport(int argc, char** argv);
 
 cli::Args groundArgs();
 cli::Args groundEvalArgs();
+cli::Args trajEvalArgs();
 cli::Args groundTrainArgs();
 cli::Args selfSupArgs();
 cli::Args simulateArgs();
+cli::Args rgbdMapArgs();
+cli::Args terrainTrainArgs();
+cli::Args terrainEvalArgs();
 cli::Args visualClassifyArgs();
 cli::Args visualEvalArgs();
 cli::Args runArgs();

@@ -78,13 +78,11 @@ GroundModel loadGroundModel(const std::string& v) {
   }
 }
 
-namespace {
 std::string flagName(const char* key) {
   std::string f = key;
   for (auto& c : f) if (c == '_') c = '-';
   return f;
 }
-}  // namespace
 
 void addGroundOverrideOptions(cli::Args& a) {
   GroundParams p;

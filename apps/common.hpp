@@ -24,6 +24,9 @@ std::vector<uint32_t> loadTruth(const cli::Args& a, const std::string& spec,
 std::string resolveModelPath(const std::string& name_or_file);
 GroundModel loadGroundModel(const std::string& name_or_file);
 
+/// The flag of a settings-table key: '_' -> '-' ("ground_above" -> "ground-above").
+std::string flagName(const char* key);
+
 /// Declares the ground-pipeline override flags (TIN thresholds, sensor origin).
 void addGroundOverrideOptions(cli::Args& a);
 /// Applies the given overrides onto params.

@@ -28,6 +28,10 @@ const Command kCommands[] = {
     {"visual-eval", terramap::app::cmdVisualEval, "score a ground mask against pixel labels; ROC curves"},
     {"run", terramap::app::cmdRun, "run a pipeline file: stages over a set of items (batch, --jobs, --shard, resume)"},
     {"simulate", terramap::app::cmdSimulate, "write a synthetic recording with exact truth (forest, street, rgbd)"},
+    {"rgbd-map", terramap::app::cmdRgbdMap, "RGB-D frames to a trajectory and a 3D semantic voxel map (ICP, V-disparity ground)"},
+    {"terrain-train", terramap::app::cmdTerrainTrain, "train the terrain classifier (background / sidewalk / road) from a truth image"},
+    {"terrain-eval", terramap::app::cmdTerrainEval, "classify an image's terrain with a model; error rate and confusion against truth"},
+    {"traj-eval", terramap::app::cmdTrajEval, "ATE (Horn/Umeyama) and RPE of a camera trajectory against a reference (TUM, Redwood .log)"},
     {"view", terramap::app::cmdView, "show clouds, TIN meshes, trajectories in a PCL viewer (or --screenshot a PNG)"},
     {"report", terramap::app::cmdReport, "one self-contained HTML page (plots, tables, pictures) from a run folder's outputs"},
 };

@@ -35,6 +35,16 @@ VisualModel loadVisualModel(const std::string& path) {
   }
 }
 
+TerrainModel loadTerrainModelFile(const std::string& path) {
+  try {
+    return TerrainModel::deserialize(io::readTextFile(path));
+  } catch (const FileError&) {
+    throw;
+  } catch (const Error& e) {
+    throw FileError(path, e.what());
+  }
+}
+
 void Json::sep() {
   if (after_key_) {
     after_key_ = false;

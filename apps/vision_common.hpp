@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "terramap/geometry/camera.hpp"
+#include "terramap/vision/terrain_classifier.hpp"
 #include "terramap/vision/visual_classifier.hpp"
 
 namespace terramap::app {
@@ -20,6 +21,9 @@ CameraModel loadCamera(const std::string& calib_path, const cv::Mat& image,
 
 /// Reads a visual.model file; errors name the file.
 VisualModel loadVisualModel(const std::string& path);
+
+/// Reads a terrain model file (terramap terrain-train); errors name the file.
+TerrainModel loadTerrainModelFile(const std::string& path);
 
 /// Minimal JSON object writer (keys in insertion order, nesting by begin/end).
 class Json {

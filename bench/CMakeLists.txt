@@ -6,11 +6,16 @@ if(benchmark_FOUND)
   add_executable(bench_visual bench_visual.cpp)
   target_link_libraries(bench_visual PRIVATE terramap_selfsup terramap_io terramap_image benchmark::benchmark)
   target_compile_definitions(bench_visual PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-endif()
-if(benchmark_FOUND)
+  # Dense terrain classification of a 768x576 frame (Yi, Song & Cho 2014; issue 9: <= 50 ms).
+  add_executable(bench_terrain bench_terrain.cpp)
+  target_link_libraries(bench_terrain PRIVATE terramap_vision terramap_sim benchmark::benchmark)
   add_executable(bench_scaling bench_scaling.cpp)
   target_link_libraries(bench_scaling PRIVATE terramap_pipeline terramap_io benchmark::benchmark)
   target_compile_definitions(bench_scaling PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  # RGB-D odometry step() on ICL-NUIM living room 1 (issue 10).
+  add_executable(bench_rgbd bench_rgbd.cpp)
+  target_link_libraries(bench_rgbd PRIVATE terramap_mapping opencv_imgcodecs benchmark::benchmark)
+  target_compile_definitions(bench_rgbd PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
 # Leave-one-out choice of the airborne setting (issue 11): scripts/airborne-loo runs it.
 add_executable(airborne_loo airborne_loo.cpp)

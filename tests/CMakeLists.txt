@@ -103,3 +103,57 @@ add_dependencies(test_view terramap)
 if(TARGET terramap_viewer)
   add_dependencies(test_view terramap_viewer)
 endif()
+
+
+# Issue 10 part 1: RGB-D sequence readers, Redwood .log trajectories, trajectory metrics, traj-eval.
+terramap_test(test_rgbd_io io/test_rgbd_sequence.cpp)
+target_link_libraries(test_rgbd_io PRIVATE terramap_io terramap_image)
+
+terramap_test(test_trajectory_metrics geometry/test_trajectory_metrics.cpp)
+target_link_libraries(test_trajectory_metrics PRIVATE terramap_geometry terramap_io)
+
+terramap_test(test_cli_traj_eval apps/test_cli_traj_eval.cpp)
+target_link_libraries(test_cli_traj_eval PRIVATE terramap_io)
+target_compile_definitions(test_cli_traj_eval PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
+add_dependencies(test_cli_traj_eval terramap)
+
+# RGB-D odometry (lib/mapping, Algorithm 3) and its pcl::Registration-style wrapper (registration/).
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+terramap_test(test_rgbd_odometry mapping/test_rgbd_odometry.cpp)
+target_link_libraries(test_rgbd_odometry PRIVATE terramap_mapping opencv_imgcodecs)
+terramap_test(test_rgbd_icp registration/test_rgbd_icp.cpp)
+target_link_libraries(test_rgbd_icp PRIVATE terramap_registration)
+
+# Issue 10 parts 3-4: V-disparity ground plane + MaxWins, the semantic voxel map, its picture,
+# and the coloured labelled cloud writer.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+terramap_test(test_vdisparity vision/test_vdisparity.cpp)
+target_link_libraries(test_vdisparity PRIVATE terramap_vision terramap_sim terramap_io terramap_image)
+terramap_test(test_semantic_map mapping/test_semantic_map.cpp)
+target_link_libraries(test_semantic_map PRIVATE terramap_mapping terramap_io terramap_image)
+terramap_test(test_color_cloud io/test_color_cloud.cpp)
+target_link_libraries(test_color_cloud PRIVATE terramap_io terramap_pcl)
+
+# terramap rgbd-map as a user runs it (the lead's part of issue 10).
+terramap_test(test_cli_rgbd_map apps/test_cli_rgbd_map.cpp)
+target_link_libraries(test_cli_rgbd_map PRIVATE terramap_io terramap_image)
+target_compile_definitions(test_cli_rgbd_map PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
+add_dependencies(test_cli_rgbd_map terramap)
+
+# The terrain classifier (Yi, Song & Cho 2014 §3.4 - 3.5) and its commands terrain-train /
+# terrain-eval (issue 9 parts 6 - 7).
+terramap_test(test_terrain_classifier vision/test_terrain_classifier.cpp)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+target_link_libraries(test_terrain_classifier PRIVATE terramap_vision ${OpenCV_LIBS})
+
+terramap_test(test_cli_terrain apps/test_cli_terrain.cpp)
+target_link_libraries(test_cli_terrain PRIVATE terramap_io terramap_image)
+target_compile_definitions(test_cli_terrain PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
+add_dependencies(test_cli_terrain terramap)
+
+# Issue 10: Open3D is a benchmark dependency only (bench/open3d, its own CMake project run by
+# scripts/bench). Neither the terramap executable nor the camera module it dlopen()s may load it,
+# directly or through another library.
+add_test(NAME no_open3d_in_terramap
+  COMMAND sh -c "out=$(ldd \"$1\" \"$2\") || exit 1; if echo \"$out\" | grep -i open3d; then exit 1; fi"
+          sh $<TARGET_FILE:terramap> $<TARGET_FILE:terramap_camera>)

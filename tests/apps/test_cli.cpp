@@ -867,7 +867,7 @@ TEST(CliReliability, StrictFlags) {
   TempDir dir("cli_rel_flags");
   writeSynthetic(dir, "s", 8);
   const std::string g = groundArgs("s.bin", "o.label");
-  for (const std::string bad :
+  for (const std::string& bad :
        {g + " --help=1", g + " --sensor-origin 1,2,3,", g + " --ground-above 0x10", g + " --ground-above ' 0.5'",
         g + " --ground-above 1e-400", g + " --ground-above 1e400", g + " --ground-above inf",
         g + " --column-size -1",

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "terramap/core/error.hpp"
+#include "terramap/geometry/pinhole.hpp"
 
 namespace terramap {
 
@@ -21,6 +22,16 @@ std::string num(double v) {
 }
 
 }  // namespace
+
+void PinholeIntrinsics::validate() const {
+  for (double v : {fx, fy, cx, cy}) require(finite(v), "intrinsics: fx, fy, cx, cy must be finite");
+  require(fx > 0 && fy > 0, "intrinsics: focal lengths fx, fy must be positive, got " + num(fx) + ", " + num(fy));
+  require(width > 0 && height > 0, "intrinsics: image size must be positive, got " + std::to_string(width) +
+                                       "x" + std::to_string(height));
+  require(cx >= 0 && cx <= width && cy >= 0 && cy <= height,
+          "intrinsics: the principal point (" + num(cx) + ", " + num(cy) + ") is outside the " +
+              std::to_string(width) + "x" + std::to_string(height) + " image");
+}
 
 void CameraModel::validate() const {
   require(width > 0 && height > 0, "camera: image size must be positive, got " +

@@ -96,17 +96,6 @@ struct PlyHeader {
   size_t body = 0;  ///< offset of the first byte after "end_header\n"
 };
 
-std::vector<std::string> splitBlanks(const std::string& line) {
-  std::vector<std::string> t;
-  size_t i = line.find_first_not_of(" \t\r");
-  while (i != std::string::npos) {
-    const size_t e = std::min(line.find_first_of(" \t\r", i), line.size());
-    t.push_back(line.substr(i, e - i));
-    i = line.find_first_not_of(" \t\r", e);
-  }
-  return t;
-}
-
 constexpr size_t kMaxPlyHeader = 1 << 16;
 
 /// A header word for an error message: cut at 40 characters, control bytes as \xNN (one line).

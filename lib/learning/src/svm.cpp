@@ -26,6 +26,8 @@ void SvmParams::validate() const {
   require(gamma >= 0 && std::isfinite(gamma), "SVM gamma must be >= 0");
   require(eps > 0, "SVM eps must be > 0");
   require(cache_mb > 0, "SVM cache_mb must be > 0");
+  require(weight_positive > 0 && std::isfinite(weight_positive) && weight_negative > 0 && std::isfinite(weight_negative),
+          "SVM class weights must be > 0");
 }
 
 void Standardizer::fit(const std::vector<float>& X, int dims) {
@@ -118,6 +120,13 @@ SvmTrainResult SvmModel::train(const std::vector<float>& X, const std::vector<in
   Problem P;
   makeProblem(X, y, dims, scaler_, P);
   svm_parameter sp = toLibsvm(params, dims);
+  int weight_label[2] = {1, -1};
+  double weight[2] = {params.weight_positive, params.weight_negative};
+  if (weight[0] != 1.0 || weight[1] != 1.0) {
+    sp.nr_weight = 2;
+    sp.weight_label = weight_label;
+    sp.weight = weight;
+  }
   if (params_.gamma <= 0) params_.gamma = sp.gamma;
   if (const char* err = svm_check_parameter(&P.prob, &sp)) throw Error(std::string("libsvm: ") + err);
   svm_model* m = svm_train(&P.prob, &sp);

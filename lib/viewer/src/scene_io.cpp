@@ -27,17 +27,6 @@ std::string lowerExt(const std::string& path) {
   return e;
 }
 
-std::vector<std::string> tokens(const std::string& line) {
-  std::vector<std::string> t;
-  size_t i = line.find_first_not_of(" \t\r");
-  while (i != std::string::npos) {
-    const size_t e = std::min(line.find_first_of(" \t\r", i), line.size());
-    t.push_back(line.substr(i, e - i));
-    i = line.find_first_not_of(" \t\r", e);
-  }
-  return t;
-}
-
 [[noreturn]] void cannotOpen(const std::string& path) {
   const int e = errno;
   throw FileError(path, e == ENOENT ? std::string("cannot open: no such file")
@@ -66,7 +55,7 @@ InputKind classifyInput(const std::string& path) {
     if (!in) cannotOpen(path);
     std::string line;
     for (int n = 0; n < 1000 && std::getline(in, line); ++n) {
-      const auto t = tokens(line);
+      const auto t = splitBlanks(line);
       if (t.empty() || t[0][0] == '#') continue;
       if (t.size() == 8) return InputKind::kTumTrajectory;
       if (t.size() == 12) return InputKind::kKittiPoses;
@@ -88,7 +77,7 @@ std::vector<Eigen::Isometry3d> readKittiPoses(const std::string& path) {
   size_t n = 0;
   while (std::getline(in, line)) {
     ++n;
-    const auto t = tokens(line);
+    const auto t = splitBlanks(line);
     if (t.empty() || t[0][0] == '#') continue;
     const std::string where = "line " + std::to_string(n) + ": ";
     if (t.size() != 12) throw FileError(path, where + "expected 12 numbers (3x4 [R|t], row-major), got " + std::to_string(t.size()));

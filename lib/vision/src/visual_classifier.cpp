@@ -203,12 +203,7 @@ static VisualModel deserializeVisualUnchecked(const std::string& text) {
   bool have_features = false, have_svm = false;
   std::set<std::string> seen;
   while (std::getline(in, line)) {
-    std::vector<std::string> t;
-    {
-      std::istringstream ls(line);
-      std::string w;
-      while (ls >> w) t.push_back(w);
-    }
+    const std::vector<std::string> t = splitBlanks(line);
     if (t.empty() || t[0][0] == '#') continue;
     const std::string& key = t[0];
     if (!seen.insert(key).second) throw Error("visual model: duplicate key '" + key.substr(0, 40) + "'");

@@ -9,6 +9,7 @@
 // a value that overflows the target type (1e400), and a nonzero literal that underflows to zero
 // or to a denormal (1e-400). `nan` is accepted only where a caller asks for it (point-cloud
 // fields, where NaN marks a missing return).
+#include <algorithm>
 #include <cerrno>
 #include <cfloat>
 #include <cmath>
@@ -17,6 +18,7 @@
 #include <limits>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "terramap/core/clean_text.hpp"
 
@@ -143,6 +145,18 @@ inline bool parseUint64(std::string_view s, uint64_t& out,
 /// A token quoted for an error message: cut at 40 characters, control bytes as \xNN (one line).
 inline std::string describeBadNumber(std::string_view token) {
   return "'" + cleanText(token.substr(0, 40)) + (token.size() > 40 ? "..." : "") + "'";
+}
+
+/// The blank-separated tokens of a text line (blanks: space, tab, CR), in order.
+inline std::vector<std::string> splitBlanks(const std::string& line) {
+  std::vector<std::string> t;
+  size_t i = line.find_first_not_of(" \t\r");
+  while (i != std::string::npos) {
+    const size_t e = std::min(line.find_first_of(" \t\r", i), line.size());
+    t.push_back(line.substr(i, e - i));
+    i = line.find_first_not_of(" \t\r", e);
+  }
+  return t;
 }
 
 }  // namespace terramap

@@ -14,6 +14,10 @@ struct SvmParams {
   double gamma = 0.0;               ///< RBF width (1/feature units^2); 0 = 1/dims; >= 0
   double eps = 1e-3;                ///< libsvm stopping tolerance; > 0
   double cache_mb = 200.0;          ///< libsvm kernel cache (MB); > 0
+  /// Class weights: C of the +1 / -1 class is C x weight (libsvm -w; Yi et al. 2014 §3.5 weigh
+  /// terrain classes by their counts); > 0, 1 = unweighted. Training only (not serialised).
+  double weight_positive = 1.0;
+  double weight_negative = 1.0;
   void validate() const;
 };
 

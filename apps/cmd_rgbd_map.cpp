@@ -1,0 +1,372 @@
+// terramap rgbd-map --sequence D --output-dir O: RGB-D odometry (Yi, Song & Cho 2014 Algorithm 3),
+// the V-disparity ground plane of each frame (sec. 4.1), terrain classes by MaxWins when a terrain
+// model is given, and the frames fused into a semantic voxel map (sec. 5.3).
+// Part of the camera module libterramap_camera.so (camera_module.hpp); the flags are in camera_args.cpp.
+//
+// Two threads: while the odometry registers frame k and fuses it into the map, a worker reads
+// frame k + 1, prepares it for the odometry (depth pyramid, normals, features) and labels it
+// (ground plane, terrain): none of that needs a pose.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <future>
+#include <sstream>
+
+#include <opencv2/core.hpp>
+
+#include "camera_module.hpp"
+#include "commands.hpp"
+#include "common.hpp"
+#include "progress.hpp"
+#include "terramap/core/error.hpp"
+#include "terramap/core/interrupt.hpp"
+#include "terramap/core/timer.hpp"
+#include "terramap/geometry/trajectory_metrics.hpp"
+#include "terramap/io/color_cloud.hpp"
+#include "terramap/io/image.hpp"
+#include "terramap/io/io.hpp"
+#include "terramap/io/rgbd_frames.hpp"
+#include "terramap/io/rgbd_sequence.hpp"
+#include "terramap/io/trajectory.hpp"
+#include "terramap/mapping/map_render.hpp"
+#include "terramap/mapping/rgbd_odometry.hpp"
+#include "terramap/mapping/semantic_map.hpp"
+#include "terramap/vision/terrain_classifier.hpp"
+#include "terramap/vision/vdisparity.hpp"
+#include "vision_common.hpp"
+
+namespace terramap::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/// One frame read and labelled by the worker thread.
+struct PreparedFrame {
+  io::RgbdImages images;
+  cv::Mat labels;             ///< CV_8UC1 MapClass per pixel; empty = no class votes
+  bool labelled = false;
+  GroundPlaneResult plane;
+  double read_ms = 0, label_ms = 0, terrain_ms = 0;
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+const char* trackingName(RgbdOdometryResult::Tracking t) {
+  switch (t) {
+    case RgbdOdometryResult::Tracking::kFirst: return "first";
+    case RgbdOdometryResult::Tracking::kOk: return "ok";
+    case RgbdOdometryResult::Tracking::kMotionModel: return "motion-model";
+    case RgbdOdometryResult::Tracking::kLost: return "lost";
+  }
+  return "?";
+}
+
+/// Per-pixel map classes of one frame: the ground plane splits ground from obstacles; with a
+/// terrain model each ground region takes its majority terrain class (MaxWins).
+cv::Mat frameLabels(const cv::Mat& color, const cv::Mat& depth, const PinholeIntrinsics& K,
+                    const VDisparityParams& vp, TerrainClassifier* terrain, PreparedFrame& out) {
+  cv::Mat pixel_class;
+  Timer t;
+  out.plane = estimateGroundPlane(depth, K, vp, &pixel_class);
+  if (out.plane.status != Status::kOk) {
+    // No ground plane in view: obstacles cannot be told from ground; colour only.
+    out.label_ms = t.ms();
+    return cv::Mat();
+  }
+  cv::Mat terrain_px;
+  if (terrain) {
+    Timer tt;
+    terrain->classify(color, terrain_px);
+    out.terrain_ms = tt.ms();
+    terrain_px = maxWinsTerrain(pixel_class, terrain_px);
+  }
+  cv::Mat labels(depth.size(), CV_8UC1, cv::Scalar(kMapUnknown));
+  for (int y = 0; y < labels.rows; ++y) {
+    const uint8_t* pc = pixel_class.ptr<uint8_t>(y);
+    const uint8_t* tp = terrain ? terrain_px.ptr<uint8_t>(y) : nullptr;
+    uint8_t* l = labels.ptr<uint8_t>(y);
+    for (int x = 0; x < labels.cols; ++x) {
+      if (pc[x] == kPixelObstacle) l[x] = kMapObstacle;
+      else if (pc[x] == kPixelGround) l[x] = tp ? (tp[x] <= kMapRoad ? tp[x] : uint8_t(kMapGround)) : uint8_t(kMapGround);
+    }
+  }
+  out.label_ms = t.ms();
+  return labels;
+}
+
+}  // namespace
+
+int cameraRgbdMap(int argc, char** argv) {
+  cli::Args a = rgbdMapArgs();
+  if (!a.parse(argc, argv)) return 0;
+  if (!a.has("sequence") || !a.has("output-dir")) throw cli::UsageError("--sequence and --output-dir are required");
+  const std::string seq_dir = a.str("sequence"), out_dir = a.str("output-dir");
+  if (out_dir.empty()) throw cli::UsageError("--output-dir is empty");
+  io::RgbdSequenceOptions so;
+  if (a.has("depth-scale")) {
+    so.depth_scale = a.num("depth-scale");
+    if (!(so.depth_scale > 0)) throw cli::UsageError("--depth-scale must be > 0, got " + a.str("depth-scale"));
+  }
+  const int max_frames = a.integer("max-frames");
+  const int label_every = a.integer("label-every");
+  const int map_every = a.integer("map-every");
+  if (max_frames < 0) throw cli::UsageError("--max-frames must be >= 0, got " + a.str("max-frames"));
+  if (label_every < 1) throw cli::UsageError("--label-every must be >= 1, got " + a.str("label-every"));
+  if (map_every < 1) throw cli::UsageError("--map-every must be >= 1, got " + a.str("map-every"));
+  const std::string format = a.str("map-format");
+  if (format != "ply" && format != "pcd") throw cli::UsageError("--map-format must be ply or pcd, got " + format);
+  RgbdOdometryParams op;
+  for (auto& s : op.settings()) {
+    const std::string f = flagName(s.key);
+    if (!a.has(f)) continue;
+    if (s.d) *s.d = a.num(f);
+    else *s.i = a.integer(f);
+  }
+  try {
+    op.validate();
+  } catch (const Error& e) {
+    throw cli::UsageError(e.what());
+  }
+  SemanticMapParams mp;
+  mp.voxel_m = a.num("voxel");
+  mp.max_depth_m = a.num("map-max-depth");
+  mp.validate();
+
+  Timer t_all;
+  const io::RgbdSequence seq = io::openRgbdSequence(seq_dir, so);
+  const size_t n = max_frames > 0 ? std::min(seq.frames.size(), size_t(max_frames)) : seq.frames.size();
+  // The image size from the first frame; the intrinsics from --intrinsics, the folder, or the default.
+  const io::RgbdImages first = io::readRgbdFrame(seq, 0);
+  PinholeIntrinsics K;
+  std::string k_source = "default";
+  if (a.has("intrinsics")) {
+    K = io::parseIntrinsics(a.str("intrinsics"), first.color.cols, first.color.rows);
+    k_source = "--intrinsics";
+  } else if (seq.intrinsics) {
+    K = *seq.intrinsics;
+    k_source = "camera.json";
+  } else {
+    K.width = first.color.cols;
+    K.height = first.color.rows;
+  }
+  if (K.width != first.color.cols || K.height != first.color.rows)
+    throw FileError(seq.frames[0].color, "image is " + std::to_string(first.color.cols) + "x" +
+                                             std::to_string(first.color.rows) + " but the intrinsics (" + k_source +
+                                             ") are for " + std::to_string(K.width) + "x" + std::to_string(K.height));
+  K.validate();
+  std::unique_ptr<TerrainClassifier> terrain;  // used by the worker thread only, one frame at a time
+  if (a.has("terrain-model")) {
+    terrain = std::make_unique<TerrainClassifier>(loadTerrainModelFile(a.str("terrain-model")));
+  }
+
+  io::OutputSet outs;
+  outs.protect(seq_dir);
+  if (a.has("terrain-model")) outs.protect(a.str("terrain-model"));
+  const fs::path d(out_dir);
+  const std::string map_name = "map." + format;
+  const std::vector<std::string> names = {"trajectory.txt", map_name, "map.png", "frames.csv", "summary.json",
+                                          "params.yaml"};
+  for (const auto& nm : names) outs.stage((d / nm).string());
+  auto target = [&](const std::string& nm) { return (d / nm).string(); };
+
+  RgbdOdometry odometry(K, op);
+  SemanticVoxelMap map(mp);
+  const VDisparityParams vp;
+  PreparedRgbdFrame slots[2];  // frame k in slots[k % 2]: the worker fills one while step() reads the other
+  auto prepare = [&](size_t k) {
+    PreparedFrame f;
+    Timer t;
+    f.images = io::readRgbdFrame(seq, k, K.width, K.height);
+    f.read_ms = t.lap();
+    blameFile(seq.frames[k].color, [&] { odometry.prepare(f.images.color, f.images.depth, slots[k % 2]); });
+    if (k % size_t(map_every) == 0 && (k / size_t(map_every)) % size_t(label_every) == 0) {
+      f.labels = frameLabels(f.images.color, f.images.depth, K, vp, terrain.get(), f);
+      f.labelled = true;
+    }
+    return f;
+  };
+
+  std::vector<TrajectoryPose> poses;
+  std::vector<RgbdOdometryResult> results;
+  std::vector<double> read_ms, label_ms, terrain_ms, odo_ms, prep_ms, fuse_ms;
+  int planes = 0, labelled = 0, fused = 0;
+  std::string csv = "frame,stamp,tracking,features,matches,ransac_inliers,icp_iterations,feature_rms_m,dense_rms_m,"
+                    "keyframe,ground_plane,camera_height_m,odometry_ms,prepare_ms,read_ms,label_ms\n";
+  ProgressLine progress("rgbd-map", n);
+  Timer t_loop;
+  std::future<PreparedFrame> next = std::async(std::launch::async, prepare, size_t(0));
+  for (size_t k = 0; k < n; ++k) {
+    PreparedFrame f = next.get();
+    throwIfInterrupted();
+    if (k + 1 < n) next = std::async(std::launch::async, prepare, k + 1);
+    RgbdOdometryResult r = blameFile(seq.frames[k].color, [&] { return odometry.step(slots[k % 2]); });
+    if (r.status == Status::kFailed) throw FileError(seq.frames[k].color, "frame " + std::to_string(k) + ": " + r.message);
+    Timer tf;
+    if (k % size_t(map_every) == 0) {
+      map.integrate(f.images.color, f.images.depth, f.labels, K, r.T_world_cam);
+      ++fused;
+    }
+    fuse_ms.push_back(tf.ms());
+    poses.push_back({seq.frames[k].stamp, r.T_world_cam});
+    read_ms.push_back(f.read_ms);
+    odo_ms.push_back(r.total_ms);
+    prep_ms.push_back(r.features_ms);
+    if (f.labelled) {
+      ++labelled;
+      label_ms.push_back(f.label_ms);
+      if (terrain) terrain_ms.push_back(f.terrain_ms);
+      if (f.plane.status == Status::kOk) ++planes;
+    }
+    char row[512];
+    std::snprintf(row, sizeof row, "%zu,%.6f,%s,%d,%d,%d,%d,%.6f,%.6f,%d,%s,%.4f,%.3f,%.3f,%.3f,%.3f\n", k,
+                  seq.frames[k].stamp, trackingName(r.tracking), r.features, r.matches, r.ransac_inliers,
+                  r.icp_iterations, r.feature_rms_m, r.dense_rms_m, r.keyframe ? 1 : 0,
+                  !f.labelled ? "" : f.plane.status == Status::kOk ? "ok" : "none",
+                  f.labelled && f.plane.status == Status::kOk ? f.plane.d : 0.0, r.total_ms, r.features_ms, f.read_ms,
+                  f.label_ms);
+    csv += row;
+    results.push_back(r);
+    int lost = 0;
+    for (const auto& x : results) lost += x.tracking == RgbdOdometryResult::Tracking::kLost;
+    progress.update(k + 1, "lost " + std::to_string(lost));
+  }
+  progress.finish();
+  const double loop_ms = t_loop.ms();
+
+  // Tracking counts, path length.
+  int ok = 0, motion = 0, lost = 0, keyframes = 0;
+  for (const auto& r : results) {
+    ok += r.tracking == RgbdOdometryResult::Tracking::kOk;
+    motion += r.tracking == RgbdOdometryResult::Tracking::kMotionModel;
+    lost += r.tracking == RgbdOdometryResult::Tracking::kLost;
+    keyframes += r.keyframe;
+  }
+  double path = 0;
+  for (size_t k = 1; k < poses.size(); ++k)
+    path += (poses[k].T_world_cam.translation() - poses[k - 1].T_world_cam.translation()).norm();
+
+  // The truth in the folder, when there is one.
+  bool have_ate = false;
+  AteResult ate;
+  RpeResult rpe;
+  std::string truth_note;
+  if (!seq.truth.empty()) {
+    const std::vector<TrajectoryPose> ref = io::readTrajectory(seq.truth);
+    const auto pairs = matchByStamp(poses, ref);
+    if (pairs.size() >= 3) {
+      ate = computeAte(poses, ref, pairs);
+      rpe = computeRpe(poses, ref, pairs, 1);
+      have_ate = true;
+    } else {
+      truth_note = std::to_string(pairs.size()) + " of the estimated poses match the truth (" + seq.truth +
+                   "): no ATE (3 needed)";
+    }
+  }
+
+  // Map points, class counts, picture.
+  const std::vector<MapPoint> pts = map.points();
+  size_t per_class[256] = {};
+  for (const auto& p : pts) ++per_class[p.label];
+  std::vector<io::ColorLabelPoint> cloud;
+  cloud.reserve(pts.size());
+  const bool true_color = a.on("true-color");
+  for (const auto& p : pts) {
+    io::ColorLabelPoint c;
+    c.x = p.x, c.y = p.y, c.z = p.z;
+    if (true_color || p.label == kMapUnknown) {
+      c.r = p.r, c.g = p.g, c.b = p.b;
+    } else {
+      const auto bgr = mapClassColorBgr(p.label);
+      c.b = bgr[0], c.g = bgr[1], c.r = bgr[2];
+    }
+    c.label = p.label;
+    cloud.push_back(c);
+  }
+  std::vector<Eigen::Vector3d> path_points;
+  for (const auto& p : poses) path_points.push_back(p.T_world_cam.translation());
+  MapRenderParams rp;
+  rp.true_color = true_color;
+  const cv::Mat picture = renderMap(pts, path_points, rp);
+
+  outs.write(target("trajectory.txt"), [&](const std::string& f) { io::writeTumTrajectory(f, poses); });
+  outs.write(target(map_name), [&](const std::string& f) { io::writeColorLabelCloud(f, cloud); });
+  outs.write(target("map.png"), [&](const std::string& f) { io::writeImage(f, picture); });
+  outs.write(target("frames.csv"), [&](const std::string& f) { io::writeTextFile(f, csv); });
+
+  const double fps = loop_ms > 0 ? 1000.0 * double(n) / loop_ms : 0;
+  Json j;
+  j.beginObject();
+  j.kv("command", "rgbd-map").kv("sequence", seq_dir).kv("layout", io::toString(seq.layout));
+  j.kv("frames", n).kv("frames_in_sequence", seq.frames.size()).kv("unmatched_color", seq.unmatched_color);
+  j.key("intrinsics").beginObject().kv("fx", K.fx).kv("fy", K.fy).kv("cx", K.cx).kv("cy", K.cy).kv("width", K.width)
+      .kv("height", K.height).kv("source", k_source).endObject();
+  j.kv("depth_scale", seq.depth_scale);
+  j.key("tracking").beginObject().kv("ok", ok).kv("motion_model", motion).kv("lost", lost).kv("keyframes", keyframes)
+      .endObject();
+  j.kv("path_length_m", path);
+  if (have_ate) {
+    j.key("truth").beginObject().kv("file", seq.truth).kv("pairs", ate.pairs).kv("ate_rmse_m", ate.rmse_m)
+        .kv("ate_mean_m", ate.mean_m).kv("ate_max_m", ate.max_m).kv("rpe_trans_rmse_m", rpe.trans_rmse_m)
+        .kv("rpe_rot_rmse_deg", rpe.rot_rmse_deg).endObject();
+  }
+  j.key("labels").beginObject().kv("terrain_model", a.has("terrain-model") ? a.str("terrain-model") : std::string())
+      .kv("frames_labelled", labelled).kv("ground_plane_found", planes).endObject();
+  j.key("map").beginObject().kv("file", map_name).kv("voxel_m", mp.voxel_m).kv("voxels", pts.size())
+      .kv("frames_fused", fused);
+  j.key("class_voxels").beginObject();
+  for (uint8_t c : {uint8_t(kMapBackground), uint8_t(kMapSidewalk), uint8_t(kMapRoad), uint8_t(kMapObstacle),
+                    uint8_t(kMapGround), uint8_t(kMapUnknown)})
+    j.kv(mapClassName(c), per_class[c]);
+  j.endObject().endObject();
+  j.key("timing").beginObject().kv("loop_ms", loop_ms).kv("frames_per_s", fps)
+      .kv("odometry_median_ms", median(odo_ms)).kv("odometry_prepare_median_ms", median(prep_ms))
+      .kv("read_median_ms", median(read_ms))
+      .kv("label_median_ms", median(label_ms)).kv("terrain_median_ms", median(terrain_ms))
+      .kv("fuse_median_ms", median(fuse_ms)).kv("total_ms", t_all.ms()).endObject();
+  j.endObject();
+  outs.write(target("summary.json"), [&](const std::string& f) { io::writeTextFile(f, j.text()); });
+
+  cli::ParamsYaml y;
+  y.add("command", "rgbd-map");
+  y.add("sequence", seq_dir);
+  y.add("layout", io::toString(seq.layout));
+  char kb[160];
+  std::snprintf(kb, sizeof kb, "{fx: %.6g, fy: %.6g, cx: %.6g, cy: %.6g, width: %d, height: %d}", K.fx, K.fy, K.cx,
+                K.cy, K.width, K.height);
+  y.add("intrinsics", kb);
+  y.add("depth_scale", seq.depth_scale);
+  y.add("terrain_model", a.has("terrain-model") ? a.str("terrain-model") : std::string("none"));
+  y.add("voxel_m", mp.voxel_m);
+  y.add("max_depth_m", mp.max_depth_m);
+  y.add("pixel_stride", mp.pixel_stride);
+  y.add("label_every", label_every);
+  y.add("map_every", map_every);
+  y.add("max_frames", max_frames);
+  for (auto& s : op.settings()) y.add(s.key, s.d ? *s.d : double(*s.i));
+  outs.write(target("params.yaml"), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
+  outs.commit();
+
+  std::printf("rgbd-map: %zu frames (%s layout), tracking ok %d, motion model %d, lost %d, %d keyframes; path %.3f m\n",
+              n, io::toString(seq.layout), ok, motion, lost, keyframes, path);
+  if (have_ate)
+    std::printf("rgbd-map: ATE RMSE %.5f m over %d poses of %s (max %.5f m); RPE %.5f m, %.4f deg per frame\n",
+                ate.rmse_m, ate.pairs, seq.truth.c_str(), ate.max_m, rpe.trans_rmse_m, rpe.rot_rmse_deg);
+  else if (!truth_note.empty())
+    std::printf("rgbd-map: %s\n", truth_note.c_str());
+  std::printf("rgbd-map: map %zu voxels of %.3g m (%zu road, %zu sidewalk, %zu background ground, %zu ground, "
+              "%zu obstacle, %zu unlabelled); ground plane in %d of %d labelled frames\n",
+              pts.size(), mp.voxel_m, per_class[kMapRoad], per_class[kMapSidewalk], per_class[kMapBackground],
+              per_class[kMapGround], per_class[kMapObstacle], per_class[kMapUnknown], planes, labelled);
+  std::printf("rgbd-map: %.1f frames/s (%.0f ms for %zu frames; medians: odometry %.1f ms (prepare %.1f ms beside "
+              "the registration, on the reading thread), read %.1f ms, labels %.1f ms, fuse %.1f ms); %.0f ms in all -> %s\n",
+              fps, loop_ms, n, median(odo_ms), median(prep_ms), median(read_ms), median(label_ms), median(fuse_ms),
+              t_all.ms(), out_dir.c_str());
+  return 0;
+}
+
+}  // namespace terramap::app

@@ -1,0 +1,51 @@
+// One frame of an RGB-D sequence: colour (CV_8UC3) and depth (CV_32FC1 metres).
+#include "terramap/io/rgbd_frames.hpp"
+
+#include <filesystem>
+
+#include "terramap/core/error.hpp"
+#include "terramap/io/image.hpp"
+
+namespace terramap::io {
+
+namespace {
+
+std::string sizeText(const cv::Mat& m) { return std::to_string(m.cols) + "x" + std::to_string(m.rows); }
+
+/// Runs read(); its FileError "<path>: <problem>" becomes "<path>: frame N: <what> <problem>".
+template <class F>
+cv::Mat readNamed(const std::string& path, const std::string& frame, const char* what, F&& read) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw FileError(path, frame + what + " is missing");
+  try {
+    return read();
+  } catch (const FileError& e) {
+    std::string problem = e.what();
+    const std::string prefix = e.path() + ": ";
+    if (problem.rfind(prefix, 0) == 0) problem = problem.substr(prefix.size());
+    throw FileError(path, frame + what + ": " + problem);
+  }
+}
+
+}  // namespace
+
+RgbdImages readRgbdFrame(const RgbdSequence& seq, size_t k, int expect_width, int expect_height) {
+  if (k >= seq.frames.size())
+    throw Error("readRgbdFrame: frame " + std::to_string(k) + " of a sequence of " + std::to_string(seq.frames.size()));
+  require(seq.depth_scale > 0, "readRgbdFrame: depth_scale must be > 0");
+  const RgbdFrameFiles& f = seq.frames[k];
+  const std::string frame = "frame " + std::to_string(f.index) + ": ";
+  RgbdImages out;
+  out.color = readNamed(f.color, frame, "colour image", [&] { return readColorImage(f.color); });
+  const cv::Mat raw = readNamed(f.depth, frame, "depth image", [&] { return readDepthImage(f.depth); });
+  if (raw.type() != CV_16UC1) throw FileError(f.depth, frame + "depth image is not 16-bit single-channel");
+  if (raw.size() != out.color.size())
+    throw FileError(f.depth, frame + "colour " + sizeText(out.color) + " but depth " + sizeText(raw) + " (" + f.color + ")");
+  if (expect_width > 0 && expect_height > 0 && (out.color.cols != expect_width || out.color.rows != expect_height))
+    throw FileError(f.color, frame + "image is " + sizeText(out.color) + " but the intrinsics are for " +
+                                 std::to_string(expect_width) + "x" + std::to_string(expect_height));
+  raw.convertTo(out.depth, CV_32FC1, 1.0 / seq.depth_scale);
+  return out;
+}
+
+}  // namespace terramap::io

@@ -1,0 +1,97 @@
+#pragma once
+// The settings of RgbdOdometry (rgbd_odometry.hpp), without OpenCV: the terramap executable
+// builds rgbd-map's flag table from settings() without loading the camera module.
+#include <vector>
+
+namespace terramap {
+
+struct RgbdOdometryParams {
+  // --- Algorithm 3 lines (0)-(1): visual features -------------------------------------------
+  int max_features = 500;             ///< Harris corners per frame, [3, 10000]
+  int feature_level = 1;              ///< find corners at full size (0) or half size (1, 4x faster); descriptors at full size
+  double harris_quality = 1e-4;       ///< corner response relative to the best one, (0, 1); low: weak texture (asphalt) still gives corners
+  double harris_k = 0.04;             ///< Harris k, (0, 0.25); 0.04 the usual value
+  int harris_block = 3;               ///< Harris window (pixels), odd, [3, 15]
+  double min_corner_distance_px = 7;  ///< minimum distance between corners (pixels), [1, 100]
+  double match_ratio = 0.8;           ///< Lowe ratio of best to second Hamming distance, (0, 1]
+  int max_hamming = 64;               ///< largest accepted ORB Hamming distance (of 256 bits), [1, 256]
+  double min_depth_m = 0.1;           ///< depths below are no measurement (m), [0, max_depth_m)
+  double max_depth_m = 10.0;          ///< depths above are no measurement (m), (min_depth_m, 100]
+  // --- line (2): RANSAC three-point alignment ------------------------------------------------
+  int ransac_iterations = 200;        ///< hypotheses of three matches, [1, 100000]
+  double ransac_inlier_m = 0.03;      ///< feature inlier distance after alignment (m), (0, 1]
+  int min_inliers = 5;                ///< fewer RANSAC inliers: motion-model fallback, [3, 10000]
+  unsigned ransac_seed = 1;           ///< random seed (runs are reproducible)
+  // --- lines (3)-(6): ICP, alpha * feature + (1 - alpha) * dense point-to-plane --------------
+  /// Weight of the feature term in line (5), [0, 1]. The paper gives no value. Both terms are
+  /// means, so a small alpha lets the dense term decide wherever the depth constrains the motion
+  /// and the features decide the directions it leaves free (a street seen as one ground plane).
+  /// Measured (ATE): ICL living room frames 0-4 0.0039 / 0.0075 / 0.031 cm and the simulated
+  /// street 1.28 / 1.31 / 1.59 cm for alpha 0.001 / 0.01 / 0.1; alpha 0 loses the street (8.2 cm).
+  double alpha = 0.001;
+  int pyramid_levels = 3;             ///< depth pyramid levels (each halves the size), [1, 6]
+  /// Gauss-Newton iterations per pyramid level, index 0 the finest; size pyramid_levels (a
+  /// shorter list repeats its last value). Each >= 0.
+  std::vector<int> icp_iterations = {6, 6, 8};
+  int dense_stride = 2;               ///< sample every n-th pixel (each direction) at levels 0 and 1 (level l >= 2: n >> (l - 1)), [1, 16]
+  double max_correspondence_m = 0.08; ///< projective association distance at level 0 (m), (0, 1]; doubles per level
+  double max_normal_angle_deg = 30;   ///< normals further apart are no correspondence (degrees), (0, 90]
+  double huber_m = 0.01;              ///< Huber threshold of the point-to-plane weight (m), > 0
+  double depth_edge_ratio = 0.05;     ///< neighbour depth jump that breaks a normal (fraction of depth), (0, 1]
+  /// Passes of a 3x3 binomial filter (each about a 0.7 px Gaussian) over the valid depths before
+  /// the normals are taken, [0, 5]; 0 = raw depth. Noisy (Kinect-like) depth needs one.
+  int normal_smoothing_passes = 1;
+  /// Depth noise model sigma(z) = k z^2 (m, z in m), [0, 1]: widens the feature inlier distance
+  /// and the Huber threshold and down-weights far points (Kinect: about 0.0015, Khoshelham &
+  /// Elberink 2012). Default 0: measured better on ICL (exact depth) and on the simulated street
+  /// (Kinect-like noise) alike (street ATE 1.31 vs 1.88 cm for k 0 vs 0.0015, alpha 0.01).
+  double depth_sigma_k = 0.0;
+  double converge_translation_m = 1e-5;  ///< stop a level when the update moves less (m), > 0
+  double converge_rotation_rad = 1e-5;   ///< ... and rotates less (rad), > 0
+  double damping = 1e-3;              ///< Levenberg damping, fraction of the mean Hessian diagonal, [0, 1]
+  int min_dense_points = 500;         ///< fewer dense correspondences: dense term unused, [6, 1e7]
+  // --- motion model and keyframes -------------------------------------------------------------
+  double max_motion_m = 0.5;          ///< an alignment further than this from the prediction is rejected (m), (0, 100]
+  bool constant_velocity = true;      ///< motion-model prediction = last motion (else identity)
+  /// Frame-to-keyframe registration: the current frame becomes the keyframe once its motion from
+  /// the keyframe exceeds these (0 = register frame to frame).
+  double keyframe_translation_m = 0.10;  ///< [0, 10]
+  double keyframe_rotation_deg = 5.0;    ///< [0, 180]
+  double keyframe_min_overlap = 0.6;     ///< or when this fraction of dense samples still match, [0, 1]
+
+  /// Throws terramap::Error naming the first field out of its range.
+  void validate() const;
+
+  /// The settings `terramap rgbd-map` takes as flags (key with '_' -> '-') and writes to
+  /// params.yaml: one table, so flags and params.yaml cannot drift apart. Exactly one of
+  /// `d` / `i` is set. Inline: the executable's flag table needs no OpenCV.
+  struct Setting {
+    const char* key;
+    double* d;
+    int* i;
+    const char* help;
+  };
+  std::vector<Setting> settings() {
+    return {
+        {"max_features", nullptr, &max_features, "Harris corners per frame"},
+        {"harris_quality", &harris_quality, nullptr, "corner response relative to the best one"},
+        {"match_ratio", &match_ratio, nullptr, "Lowe ratio of best to second ORB distance"},
+        {"ransac_iterations", nullptr, &ransac_iterations, "RANSAC hypotheses of three matches"},
+        {"ransac_inlier_m", &ransac_inlier_m, nullptr, "RANSAC feature inlier distance (m)"},
+        {"min_inliers", nullptr, &min_inliers, "fewer RANSAC inliers: motion-model fallback"},
+        {"alpha", &alpha, nullptr, "weight of the feature term against the dense point-to-plane term, 0..1"},
+        {"pyramid_levels", nullptr, &pyramid_levels, "depth pyramid levels of the dense ICP"},
+        {"dense_stride", nullptr, &dense_stride, "dense ICP: every n-th pixel in each direction"},
+        {"max_correspondence_m", &max_correspondence_m, nullptr, "dense ICP association distance at full size (m)"},
+        {"huber_m", &huber_m, nullptr, "Huber threshold of the point-to-plane residual (m)"},
+        {"min_depth_m", &min_depth_m, nullptr, "nearer depths are no measurement (m)"},
+        {"max_depth_m", &max_depth_m, nullptr, "farther depths are no measurement for the odometry (m)"},
+        {"max_motion_m", &max_motion_m, nullptr, "an alignment farther than this from the prediction is rejected (m)"},
+        {"keyframe_translation_m", &keyframe_translation_m, nullptr, "new keyframe after this motion (m); 0 = frame to frame"},
+        {"keyframe_rotation_deg", &keyframe_rotation_deg, nullptr, "new keyframe after this rotation (degrees)"},
+        {"keyframe_min_overlap", &keyframe_min_overlap, nullptr, "new keyframe when fewer dense samples match, 0..1"},
+    };
+  }
+};
+
+}  // namespace terramap

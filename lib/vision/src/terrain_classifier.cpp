@@ -1,0 +1,753 @@
+// Yi, Song & Cho 2014 §3.4 - 3.5: eq. (8) patch features, the one-against-one RBF SVM over the
+// terrain classes, dense classification; patch sampling of the supervised baseline (§5.2).
+#include "terramap/vision/terrain_classifier.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <iomanip>
+#include <numeric>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include <opencv2/imgproc.hpp>
+
+#include "terramap/core/clean_text.hpp"
+#include "terramap/core/error.hpp"
+#include "terramap/core/parse.hpp"
+#include "terramap/core/text_format.hpp"
+#include "terramap/core/timer.hpp"
+#include "terramap/vision/fast_exp.hpp"
+
+namespace terramap {
+
+namespace {
+
+constexpr int kTerrainModelVersion = 1;
+constexpr size_t kBlock = 16;  // support vectors per vectorised block
+
+
+/// Eq. (3) edge type of the 2x2 block a b / c d (grey levels): 0 vertical, 1 horizontal, 2 45
+/// degrees, 3 135 degrees (MPEG-7 edge filters [1 -1; 1 -1], [1 1; -1 -1], [r2 0; 0 -r2],
+/// [0 r2; -r2 0]), 4 no edge (the strongest response <= threshold). Ties: the earlier type.
+inline int edgeType(int a, int b, int c, int d, int32_t threshold_sq) {
+  // Squared responses in integers (exact; at most 1020^2): the diagonal filters' r2 becomes 2.
+  const int32_t v = a - b + c - d, h = a + b - c - d, p = a - d, q = b - c;
+  const int32_t r[4] = {v * v, h * h, 2 * p * p, 2 * q * q};
+  int best = 0;
+  for (int k = 1; k < 4; ++k)
+    if (r[k] > r[best]) best = k;
+  return r[best] > threshold_sq ? best : 4;
+}
+
+/// floor(threshold^2): r^2 > t^2 for integer r^2 exactly when r^2 > floor(t^2).
+inline int32_t thresholdSq(double threshold) { return int32_t(std::floor(threshold * threshold)); }
+
+void checkImage(const cv::Mat& bgr8, const char* what) {
+  require(!bgr8.empty(), std::string(what) + ": empty image");
+  require(bgr8.type() == CV_8UC3, std::string(what) + ": the image must be 8-bit BGR (CV_8UC3)");
+}
+
+/// Uniform index in [0, n) from a 32-bit draw (multiply-shift; the same on every platform).
+inline size_t draw(std::mt19937& rng, size_t n) { return size_t((uint64_t(rng()) * uint64_t(n)) >> 32); }
+
+}  // namespace
+
+const char* terrainClassName(int cls) {
+  switch (cls) {
+    case kTerrainBackground: return "background";
+    case kTerrainSidewalk: return "sidewalk";
+    case kTerrainRoad: return "road";
+  }
+  return "?";
+}
+
+const std::vector<std::string>& terrainFeatureNames() {
+  static const std::vector<std::string> n{"r", "g", "b", "L", "a", "bb", "v", "h", "d45", "d135", "non"};
+  return n;
+}
+
+std::array<uint8_t, 3> terrainClassColorBgr(int cls) {
+  switch (cls) {
+    case kTerrainBackground: return {0, 0, 255};
+    case kTerrainSidewalk: return {255, 0, 0};
+    case kTerrainRoad: return {0, 200, 0};
+  }
+  return {0, 0, 0};
+}
+
+void TerrainClassifierParams::validate() const {
+  require(patch >= 4 && patch <= 64, "terrain classifier: patch must be in [4, 64] pixels");
+  require(edge_threshold > 0 && edge_threshold <= 1000, "terrain classifier: edge_threshold must be in (0, 1000]");
+  require(stride >= 1 && stride <= patch, "terrain classifier: stride must be in [1, patch]");
+  require(!C_grid.empty() && !gamma_grid.empty(), "terrain classifier: empty C or gamma grid");
+  for (double c : C_grid) require(c > 0 && std::isfinite(c), "terrain classifier: C values must be > 0");
+  for (double g : gamma_grid) require(g > 0 && std::isfinite(g), "terrain classifier: gamma values must be > 0");
+  require(cv_folds >= 2 && cv_folds <= 20, "terrain classifier: cv_folds must be in [2, 20]");
+  require(cv_tolerance >= 0 && cv_tolerance <= 0.1, "terrain classifier: cv_tolerance must be in [0, 0.1]");
+  require(min_class_patches >= 2, "terrain classifier: min_class_patches must be >= 2");
+}
+
+void TerrainSamplingParams::validate() const {
+  require(patch >= 4 && patch <= 64, "terrain sampling: patch must be in [4, 64] pixels");
+  for (size_t n : per_class) require(n <= 10000000, "terrain sampling: per_class values must be <= 1e7");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Features (eq. 8)
+
+std::array<float, kTerrainFeatureDims> terrainPatchFeatures(const cv::Mat& patch, double edge_threshold) {
+  checkImage(patch, "terrain features");
+  require(patch.rows >= 2 && patch.cols >= 2, "terrain features: the patch must be at least 2x2");
+  cv::Mat lab, gray;
+  cv::cvtColor(patch, lab, cv::COLOR_BGR2Lab);
+  cv::cvtColor(patch, gray, cv::COLOR_BGR2GRAY);
+  double s[6] = {};
+  for (int y = 0; y < patch.rows; ++y)
+    for (int x = 0; x < patch.cols; ++x) {
+      const cv::Vec3b c = patch.at<cv::Vec3b>(y, x), l = lab.at<cv::Vec3b>(y, x);
+      for (int k = 0; k < 3; ++k) {
+        s[k] += c[k];
+        s[3 + k] += l[k];
+      }
+    }
+  int hist[5] = {};
+  const int32_t thr = thresholdSq(edge_threshold);
+  for (int y = 0; y + 1 < patch.rows; ++y)
+    for (int x = 0; x + 1 < patch.cols; ++x)
+      ++hist[edgeType(gray.at<uint8_t>(y, x), gray.at<uint8_t>(y, x + 1), gray.at<uint8_t>(y + 1, x),
+                      gray.at<uint8_t>(y + 1, x + 1), thr)];
+  const double n = double(patch.total()), nb = double((patch.rows - 1) * (patch.cols - 1));
+  std::array<float, kTerrainFeatureDims> f{};
+  // RGB order (BGR sums reversed), then L a b.
+  f[0] = float(s[2] / n / 255.0);
+  f[1] = float(s[1] / n / 255.0);
+  f[2] = float(s[0] / n / 255.0);
+  for (int k = 0; k < 3; ++k) f[size_t(3 + k)] = float(s[3 + k] / n / 255.0);
+  for (int k = 0; k < 5; ++k) f[size_t(6 + k)] = float(hist[k] / nb);
+  return f;
+}
+
+void TerrainFeatureImage::compute(const cv::Mat& bgr8, double edge_threshold) {
+  checkImage(bgr8, "terrain features");
+  require(bgr8.rows >= 2 && bgr8.cols >= 2, "terrain features: the image must be at least 2x2");
+  w_ = bgr8.cols;
+  h_ = bgr8.rows;
+  cv::cvtColor(bgr8, lab_, cv::COLOR_BGR2Lab);
+  cv::cvtColor(bgr8, gray_, cv::COLOR_BGR2GRAY);
+  const size_t W1 = size_t(w_) + 1;
+  // Only the integrals' first row and column need zeros; the rest is overwritten.
+  colour_.resize(W1 * size_t(h_ + 1) * 6);
+  std::fill(colour_.begin(), colour_.begin() + long(W1 * 6), 0);
+  for (int y = 0; y < h_; ++y) {
+    const uint8_t* c = bgr8.ptr<uint8_t>(y);
+    const uint8_t* l = lab_.ptr<uint8_t>(y);
+    const uint32_t* up = &colour_[size_t(y) * W1 * 6];
+    uint32_t* row = &colour_[size_t(y + 1) * W1 * 6];
+    for (int k = 0; k < 6; ++k) row[k] = 0;
+    uint32_t acc[6] = {};
+    for (int x = 0; x < w_; ++x) {
+      for (int k = 0; k < 3; ++k) {
+        acc[k] += c[3 * x + k];
+        acc[3 + k] += l[3 * x + k];
+      }
+      const size_t o = size_t(x + 1) * 6;
+      for (int k = 0; k < 6; ++k) row[o + size_t(k)] = up[o + size_t(k)] + acc[k];
+    }
+  }
+  // Edge types of the block-origin grid (w - 1) x (h - 1), integral h x w x 4.
+  const size_t EW = size_t(w_);  // (w - 1) + 1 columns of the integral
+  edges_.resize(EW * size_t(h_) * 4);
+  std::fill(edges_.begin(), edges_.begin() + long(EW * 4), 0);
+  const uint32_t thr = thresholdSq(edge_threshold);
+  for (int y = 0; y + 1 < h_; ++y) {
+    const uint8_t* g0 = gray_.ptr<uint8_t>(y);
+    const uint8_t* g1 = gray_.ptr<uint8_t>(y + 1);
+    const uint32_t* up = &edges_[size_t(y) * EW * 4];
+    uint32_t* row = &edges_[size_t(y + 1) * EW * 4];
+    for (int k = 0; k < 4; ++k) row[k] = 0;
+    uint32_t acc[4] = {};
+    for (int x = 0; x + 1 < w_; ++x) {
+      const int t = edgeType(g0[x], g0[x + 1], g1[x], g1[x + 1], thr);
+      if (t < 4) ++acc[t];
+      const size_t o = size_t(x + 1) * 4;
+      for (int k = 0; k < 4; ++k) row[o + size_t(k)] = up[o + size_t(k)] + acc[k];
+    }
+  }
+}
+
+void TerrainFeatureImage::features(int x, int y, int p, float* out) const {
+  const size_t W1 = size_t(w_) + 1;
+  const uint32_t* a = &colour_[(size_t(y) * W1 + size_t(x)) * 6];
+  const uint32_t* b = &colour_[(size_t(y) * W1 + size_t(x + p)) * 6];
+  const uint32_t* c = &colour_[(size_t(y + p) * W1 + size_t(x)) * 6];
+  const uint32_t* d = &colour_[(size_t(y + p) * W1 + size_t(x + p)) * 6];
+  const float inv = 1.0f / (float(p * p) * 255.0f);
+  out[0] = float(d[2] - b[2] - c[2] + a[2]) * inv;
+  out[1] = float(d[1] - b[1] - c[1] + a[1]) * inv;
+  out[2] = float(d[0] - b[0] - c[0] + a[0]) * inv;
+  for (int k = 3; k < 6; ++k) out[k] = float(d[k] - b[k] - c[k] + a[k]) * inv;
+  const size_t EW = size_t(w_);
+  const int q = p - 1;  // block origins x .. x + p - 2
+  const uint32_t* ea = &edges_[(size_t(y) * EW + size_t(x)) * 4];
+  const uint32_t* eb = &edges_[(size_t(y) * EW + size_t(x + q)) * 4];
+  const uint32_t* ec = &edges_[(size_t(y + q) * EW + size_t(x)) * 4];
+  const uint32_t* ed = &edges_[(size_t(y + q) * EW + size_t(x + q)) * 4];
+  const uint32_t nb = uint32_t(q * q);
+  uint32_t edges = 0;
+  const float invb = 1.0f / float(nb);
+  for (int k = 0; k < 4; ++k) {
+    const uint32_t v = ed[k] - eb[k] - ec[k] + ea[k];
+    edges += v;
+    out[6 + k] = float(v) * invb;
+  }
+  out[10] = float(nb - edges) * invb;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Patch sampling (§3.4 / §5.2 supervised baseline)
+
+std::vector<TerrainPatch> sampleTerrainPatches(const cv::Mat& truth, const TerrainSamplingParams& params,
+                                               TerrainSamplingResult* result) {
+  params.validate();
+  require(!truth.empty(), "terrain sampling: empty truth image");
+  require(truth.type() == CV_8UC1, "terrain sampling: the truth must be 8-bit class ids (CV_8UC1)");
+  TerrainSamplingResult r;
+  const int W = truth.cols, H = truth.rows, P = params.patch;
+  std::vector<TerrainPatch> out;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) r.ignored_pixels += truth.at<uint8_t>(y, x) > 2;
+  std::mt19937 rng(params.seed);
+  if (W >= P && H >= P) {
+    // Integral of each class's indicator: a patch lies wholly inside class c when its sum is P^2.
+    const size_t W1 = size_t(W) + 1;
+    std::vector<int32_t> I(W1 * size_t(H + 1) * 3, 0);
+    for (int y = 0; y < H; ++y) {
+      const uint8_t* t = truth.ptr<uint8_t>(y);
+      int32_t acc[3] = {};
+      for (int x = 0; x < W; ++x) {
+        if (t[x] < 3) ++acc[t[x]];
+        for (int c = 0; c < 3; ++c)
+          I[(size_t(y + 1) * W1 + size_t(x + 1)) * 3 + size_t(c)] = I[(size_t(y) * W1 + size_t(x + 1)) * 3 + size_t(c)] + acc[c];
+      }
+    }
+    auto sum = [&](int x, int y, int c) {
+      auto at = [&](int xx, int yy) { return I[(size_t(yy) * W1 + size_t(xx)) * 3 + size_t(c)]; };
+      return at(x + P, y + P) - at(x + P, y) - at(x, y + P) + at(x, y);
+    };
+    std::vector<int32_t> cand;
+    for (int c = 0; c < 3; ++c) {
+      cand.clear();
+      for (int y = 0; y + P <= H; ++y)
+        for (int x = 0; x + P <= W; ++x)
+          if (sum(x, y, c) == P * P) cand.push_back(y * W + x);
+      r.candidates[size_t(c)] = cand.size();
+      const size_t k = std::min(params.per_class[size_t(c)], cand.size());
+      // Partial Fisher-Yates: the first k of a seeded shuffle.
+      for (size_t i = 0; i < k; ++i) {
+        const size_t j = i + draw(rng, cand.size() - i);
+        std::swap(cand[i], cand[j]);
+        out.push_back({cand[i] % W, cand[i] / W, uint8_t(c)});
+      }
+      r.sampled[size_t(c)] = k;
+    }
+  }
+  r.status = Status::kOk;
+  if (result) *result = r;
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Model
+
+namespace {
+
+/// MaxWins over one-against-one pairs (ties: the lower class id, as libsvm).
+int maxWins(const std::vector<TerrainModel::Pair>& pairs, const std::vector<int>& classes, const float* features) {
+  int votes[kNumTerrainClasses] = {};
+  for (const TerrainModel::Pair& p : pairs) ++votes[p.svm.decision(features) > 0 ? p.a : p.b];
+  int best = classes.front();
+  for (int c : classes)
+    if (votes[c] > votes[best]) best = c;
+  return best;
+}
+
+}  // namespace
+
+int TerrainModel::predict(const float* features) const {
+  require(trained(), "terrain model: not trained");
+  return maxWins(pairs, classes, features);
+}
+
+namespace {
+
+const char* fillName(TerrainFill f) { return f == TerrainFill::kNearest ? "nearest" : "vote"; }
+
+}  // namespace
+
+std::string TerrainModel::serialize() const {
+  std::ostringstream o;
+  o << std::setprecision(17);
+  o << "terramap-terrain-model " << kTerrainModelVersion << "\n";
+  o << "# Yi, Song & Cho 2014 §3.5: eq. (8) patch features, one-against-one RBF SVM, MaxWins\n";
+  o << "patch " << patch << "\nedge_threshold " << edge_threshold << "\nstride " << stride << "\nfill "
+    << fillName(fill) << "\n";
+  o << "features";
+  for (const auto& n : terrainFeatureNames()) o << ' ' << n;
+  o << "\nclasses";
+  for (int c : classes) o << ' ' << c;
+  o << "\nC " << C << "\ngamma " << gamma << "\n";
+  for (const Pair& p : pairs) {
+    const std::string block = p.svm.serialize();
+    const size_t lines = size_t(std::count(block.begin(), block.end(), '\n'));
+    o << "pair " << p.a << ' ' << p.b << ' ' << lines << "\n" << block;
+  }
+  return o.str();
+}
+
+namespace {
+
+TerrainModel deserializeTerrainUnchecked(const std::string& text) {
+  if (text.empty() || text.back() != '\n')
+    throw Error("terrain model: the file does not end with a newline (truncated?)");
+  std::istringstream in(text);
+  readVersionLine(in, "terramap-terrain-model", kTerrainModelVersion, "terrain model");
+  TerrainModel m;
+  std::set<std::string> seen;
+  bool have_patch = false, have_thr = false, have_stride = false, have_fill = false, have_classes = false,
+       have_features = false;
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> t = splitBlanks(line);
+    if (t.empty() || t[0][0] == '#') continue;
+    const std::string key = t[0];
+    if (key != "pair" && !seen.insert(key).second) throw Error("terrain model: duplicate key '" + key.substr(0, 40) + "'");
+    const auto values = [&](size_t n) {
+      if (t.size() != n + 1)
+        throw Error("terrain model: '" + key + "' needs " + std::to_string(n) + (n == 1 ? " value" : " values") +
+                    ", got " + std::to_string(t.size() - 1));
+    };
+    const auto integer = [&](size_t k, int64_t lo, int64_t hi) {
+      int64_t x = 0;
+      if (!parseInt64(t[k], x, lo, hi))
+        throw Error("terrain model: bad value for '" + key + "': " + describeBadNumber(t[k]) + " (" +
+                    std::to_string(lo) + " to " + std::to_string(hi) + ")");
+      return int(x);
+    };
+    const auto number = [&](size_t k) {
+      double v = 0;
+      if (!parseDouble(t[k], v)) throw Error("terrain model: bad value for '" + key + "': " + describeBadNumber(t[k]));
+      return v;
+    };
+    if (key == "patch") {
+      values(1);
+      m.patch = integer(1, 4, 64);
+      have_patch = true;
+    } else if (key == "edge_threshold") {
+      values(1);
+      m.edge_threshold = number(1);
+      if (!(m.edge_threshold > 0 && m.edge_threshold <= 1000)) throw Error("terrain model: edge_threshold must be in (0, 1000]");
+      have_thr = true;
+    } else if (key == "stride") {
+      values(1);
+      m.stride = integer(1, 1, 64);
+      have_stride = true;
+    } else if (key == "fill") {
+      values(1);
+      if (t[1] == "nearest") m.fill = TerrainFill::kNearest;
+      else if (t[1] == "vote") m.fill = TerrainFill::kVote;
+      else throw Error("terrain model: fill must be nearest or vote, got '" + t[1].substr(0, 40) + "'");
+      have_fill = true;
+    } else if (key == "features") {
+      if (std::vector<std::string>(t.begin() + 1, t.end()) != terrainFeatureNames())
+        throw Error("terrain model: features must be the eq. (8) list r g b L a bb v h d45 d135 non");
+      have_features = true;
+    } else if (key == "classes") {
+      if (t.size() != 3 && t.size() != 4) throw Error("terrain model: 'classes' needs 2 or 3 class ids");
+      for (size_t k = 1; k < t.size(); ++k) m.classes.push_back(integer(k, 0, 2));
+      for (size_t k = 1; k < m.classes.size(); ++k)
+        if (m.classes[k] <= m.classes[k - 1]) throw Error("terrain model: 'classes' must be distinct and ascending");
+      have_classes = true;
+    } else if (key == "C") {
+      values(1);
+      m.C = number(1);
+    } else if (key == "gamma") {
+      values(1);
+      m.gamma = number(1);
+    } else if (key == "pair") {
+      values(3);
+      if (!have_classes) throw Error("terrain model: 'pair' before 'classes'");
+      TerrainModel::Pair p;
+      p.a = integer(1, 0, 2);
+      p.b = integer(2, 0, 2);
+      const int lines = integer(3, 1, 20000000);
+      std::string block;
+      for (int k = 0; k < lines; ++k) {
+        std::string l;
+        if (!std::getline(in, l))
+          throw Error("terrain model: pair " + std::to_string(p.a) + " " + std::to_string(p.b) + " is truncated (" +
+                      std::to_string(k) + " of " + std::to_string(lines) + " lines)");
+        block += l + "\n";
+      }
+      p.svm = SvmModel::deserialize(block);
+      if (p.svm.params().kernel != SvmParams::Kernel::kRbf) throw Error("terrain model: the SVMs must be rbf");
+      if (p.svm.dims() != kTerrainFeatureDims)
+        throw Error("terrain model: an SVM has " + std::to_string(p.svm.dims()) + " features, eq. (8) has 11");
+      m.pairs.push_back(std::move(p));
+    } else {
+      throw Error("terrain model: unknown key '" + key.substr(0, 40) + "'");
+    }
+  }
+  if (!(have_patch && have_thr && have_stride && have_fill && have_classes && have_features))
+    throw Error("terrain model: incomplete (needs patch, edge_threshold, stride, fill, features, classes)");
+  if (m.stride > m.patch) throw Error("terrain model: stride must be <= patch");
+  // The pairs, in order: (classes[i], classes[j]), i < j.
+  size_t k = 0;
+  for (size_t i = 0; i < m.classes.size(); ++i)
+    for (size_t j = i + 1; j < m.classes.size(); ++j, ++k)
+      if (k >= m.pairs.size() || m.pairs[k].a != m.classes[i] || m.pairs[k].b != m.classes[j])
+        throw Error("terrain model: expected pair " + std::to_string(m.classes[i]) + " " + std::to_string(m.classes[j]) +
+                    (k < m.pairs.size() ? "" : " (missing)"));
+  if (m.pairs.size() != k) throw Error("terrain model: more pairs than the classes make");
+  return m;
+}
+
+}  // namespace
+
+TerrainModel TerrainModel::deserialize(const std::string& text) {
+  try {
+    return deserializeTerrainUnchecked(text);
+  } catch (const Error& e) {
+    throw Error(cleanText(e.what()));
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Training (§3.5)
+
+namespace {
+
+/// One binary RBF SVM per pair of `classes` on the rows `idx` of X.
+std::vector<TerrainModel::Pair> trainOvo(const std::vector<float>& X, const std::vector<uint8_t>& y,
+                                         const std::vector<size_t>& idx, const std::vector<int>& classes,
+                                         const std::array<double, 3>& weight, double C, double gamma) {
+  std::vector<TerrainModel::Pair> pairs;
+  const size_t D = kTerrainFeatureDims;
+  for (size_t i = 0; i < classes.size(); ++i)
+    for (size_t j = i + 1; j < classes.size(); ++j) {
+      const int a = classes[i], b = classes[j];
+      std::vector<float> Xp;
+      std::vector<int8_t> yp;
+      for (size_t r : idx) {
+        if (y[r] != a && y[r] != b) continue;
+        Xp.insert(Xp.end(), X.begin() + long(r * D), X.begin() + long((r + 1) * D));
+        yp.push_back(y[r] == a ? 1 : -1);
+      }
+      SvmParams sp;
+      sp.kernel = SvmParams::Kernel::kRbf;
+      sp.C = C;
+      sp.gamma = gamma;
+      sp.weight_positive = weight[size_t(a)];
+      sp.weight_negative = weight[size_t(b)];
+      TerrainModel::Pair p;
+      p.a = a;
+      p.b = b;
+      p.svm.train(Xp, yp, int(D), sp);
+      pairs.push_back(std::move(p));
+    }
+  return pairs;
+}
+
+}  // namespace
+
+TerrainTrainResult trainTerrainModel(const cv::Mat& bgr8, const std::vector<TerrainPatch>& patches,
+                                     const TerrainClassifierParams& params, TerrainModel& model) {
+  params.validate();
+  checkImage(bgr8, "terrain training");
+  Timer total, t;
+  TerrainTrainResult r;
+  for (const TerrainPatch& p : patches) {
+    require(p.cls <= 2, "terrain training: class id " + std::to_string(int(p.cls)) + " is not 0, 1 or 2");
+    require(p.x >= 0 && p.y >= 0 && p.x + params.patch <= bgr8.cols && p.y + params.patch <= bgr8.rows,
+            "terrain training: patch at (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ") is outside the " +
+                std::to_string(bgr8.cols) + "x" + std::to_string(bgr8.rows) + " image");
+    ++r.patches[p.cls];
+  }
+  for (int c = 0; c < kNumTerrainClasses; ++c)
+    if (r.patches[size_t(c)] >= params.min_class_patches) r.classes.push_back(c);
+  if (r.classes.size() < 2) {
+    r.status = Status::kFailed;
+    r.message = "terrain training needs patches of at least two classes (background " + std::to_string(r.patches[0]) +
+                ", sidewalk " + std::to_string(r.patches[1]) + ", road " + std::to_string(r.patches[2]) +
+                "; at least " + std::to_string(params.min_class_patches) + " each)";
+    r.total_ms = total.ms();
+    return r;
+  }
+  r.two_class = r.classes.size() == 2;
+  // Features of the patches of the classes kept.
+  TerrainFeatureImage fimg;
+  fimg.compute(bgr8, params.edge_threshold);
+  const size_t D = kTerrainFeatureDims;
+  std::vector<float> X;
+  std::vector<uint8_t> y;
+  for (const TerrainPatch& p : patches) {
+    if (std::find(r.classes.begin(), r.classes.end(), int(p.cls)) == r.classes.end()) continue;
+    float f[kTerrainFeatureDims];
+    fimg.features(p.x, p.y, params.patch, f);
+    X.insert(X.end(), f, f + D);
+    y.push_back(p.cls);
+  }
+  const size_t n = y.size();
+  // §3.5: weigh each class by its share of the data (balanced: N / (K N_c)).
+  std::array<double, 3> weight{1.0, 1.0, 1.0};
+  if (params.weight_by_count)
+    for (int c : r.classes) weight[size_t(c)] = double(n) / (double(r.classes.size()) * double(r.patches[size_t(c)]));
+  r.features_ms = t.lap();
+
+  // Class-stratified folds (seeded).
+  std::mt19937 rng(params.seed);
+  std::vector<int> fold(n, 0);
+  for (int c : r.classes) {
+    std::vector<size_t> rows;
+    for (size_t k = 0; k < n; ++k)
+      if (y[k] == c) rows.push_back(k);
+    for (size_t i = rows.size(); i > 1; --i) std::swap(rows[i - 1], rows[draw(rng, i)]);
+    for (size_t i = 0; i < rows.size(); ++i) fold[rows[i]] = int(i % size_t(params.cv_folds));
+  }
+  const int folds = int(std::min<size_t>(size_t(params.cv_folds), n));
+  for (double C : params.C_grid)
+    for (double g : params.gamma_grid) {
+      size_t correct = 0, tested = 0;
+      for (int f = 0; f < folds; ++f) {
+        std::vector<size_t> tr, te;
+        for (size_t k = 0; k < n; ++k) (fold[k] == f ? te : tr).push_back(k);
+        if (te.empty()) continue;
+        const std::vector<TerrainModel::Pair> pairs = trainOvo(X, y, tr, r.classes, weight, C, g);
+        for (size_t k : te) correct += maxWins(pairs, r.classes, &X[k * D]) == y[k];
+        tested += te.size();
+      }
+      r.cv.push_back({C, g, tested ? double(correct) / double(tested) : 0.0});
+    }
+  double best = 0;
+  for (const CvCell& c : r.cv) best = std::max(best, c.accuracy);
+  bool chosen = false;
+  for (const CvCell& c : r.cv) {
+    if (c.accuracy < best - params.cv_tolerance - 1e-12) continue;
+    if (!chosen || c.gamma < r.gamma || (c.gamma == r.gamma && c.C < r.C)) {
+      r.C = c.C;
+      r.gamma = c.gamma;
+      r.cv_accuracy = c.accuracy;
+      chosen = true;
+    }
+  }
+  r.cv_ms = t.lap();
+
+  TerrainModel m;
+  m.patch = params.patch;
+  m.edge_threshold = params.edge_threshold;
+  m.stride = params.stride;
+  m.fill = params.fill;
+  m.classes = r.classes;
+  m.C = r.C;
+  m.gamma = r.gamma;
+  std::vector<size_t> all(n);
+  std::iota(all.begin(), all.end(), size_t(0));
+  m.pairs = trainOvo(X, y, all, r.classes, weight, r.C, r.gamma);
+  size_t correct = 0;
+  for (size_t k = 0; k < n; ++k) correct += m.predict(&X[k * D]) == y[k];
+  r.train_accuracy = double(correct) / double(n);
+  for (const auto& p : m.pairs) r.support_vectors += p.svm.supportVectors().size();
+  r.train_ms = t.lap();
+  model = std::move(m);
+  r.status = Status::kOk;
+  r.total_ms = total.ms();
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Dense classification
+
+TerrainClassifier::TerrainClassifier(const TerrainModel& model) : model_(model) {
+  require(model_.trained(), "terrain classifier: the model is not trained");
+  stride_ = model_.stride;
+  fill_ = model_.fill;
+  const size_t D = kTerrainFeatureDims;
+  for (const auto& p : model_.pairs) {
+    require(p.svm.dims() == int(D) && p.svm.params().kernel == SvmParams::Kernel::kRbf,
+            "terrain classifier: the pair SVMs must be rbf over 11 features");
+    PairEval e;
+    e.a = p.a;
+    e.b = p.b;
+    const Standardizer& sc = p.svm.standardizer();
+    for (size_t d = 0; d < D; ++d) {
+      e.mean.push_back(float(sc.mean[d]));
+      e.inv_scale.push_back(float(1.0 / sc.scale[d]));
+    }
+    const auto& sv = p.svm.supportVectors();
+    const auto& coef = p.svm.coefficients();
+    e.nsv_pad = (sv.size() + kBlock - 1) / kBlock * kBlock;
+    e.svT.assign(D * e.nsv_pad, 0.f);
+    e.coef.assign(e.nsv_pad, 0.f);
+    for (size_t i = 0; i < sv.size(); ++i) {
+      for (size_t d = 0; d < D; ++d) e.svT[d * e.nsv_pad + i] = sv[i][d];
+      e.coef[i] = float(coef[i]);
+    }
+    e.gamma = float(p.svm.params().gamma);
+    e.bias = float(p.svm.bias());
+    evals_.push_back(std::move(e));
+  }
+}
+
+void TerrainClassifier::setStride(int stride) {
+  require(stride >= 1 && stride <= model_.patch, "terrain classifier: stride must be in [1, patch]");
+  stride_ = stride;
+}
+
+int TerrainClassifier::predictRow(const float* raw) const {
+  constexpr size_t D = kTerrainFeatureDims;
+  int votes[kNumTerrainClasses] = {};
+  for (const PairEval& e : evals_) {
+    float z[D];
+    for (size_t d = 0; d < D; ++d) z[d] = (raw[d] - e.mean[d]) * e.inv_scale[d];
+    float acc[kBlock] = {};
+    for (size_t i0 = 0; i0 < e.nsv_pad; i0 += kBlock) {
+      float d2[kBlock] = {};
+      for (size_t d = 0; d < D; ++d) {
+        const float* s = &e.svT[d * e.nsv_pad + i0];
+        const float zd = z[d];
+        for (size_t k = 0; k < kBlock; ++k) {
+          const float q = zd - s[k];
+          d2[k] += q * q;
+        }
+      }
+      const float* c = &e.coef[i0];
+      for (size_t k = 0; k < kBlock; ++k) acc[k] += c[k] * fastExp(-e.gamma * d2[k]);
+    }
+    float sum = e.bias;
+    for (size_t k = 0; k < kBlock; ++k) sum += acc[k];
+    ++votes[sum > 0 ? e.a : e.b];
+  }
+  int best = model_.classes.front();
+  for (int c : model_.classes)
+    if (votes[c] > votes[best]) best = c;
+  return best;
+}
+
+namespace {
+
+/// Patch origins along one axis: 0, s, 2s, ... while inside, and the last one flush with the
+/// border (so the grid covers every pixel).
+std::vector<int> gridOrigins(int size, int patch, int stride) {
+  std::vector<int> o;
+  for (int x = 0; x + patch <= size; x += stride) o.push_back(x);
+  if (o.back() != size - patch) o.push_back(size - patch);
+  return o;
+}
+
+/// For each pixel: the nearest patch centre's index, and the range of patches covering it.
+void axisMaps(const std::vector<int>& org, int size, int patch, std::vector<int>& nearest, std::vector<int>& lo,
+              std::vector<int>& hi) {
+  nearest.resize(size_t(size));
+  lo.resize(size_t(size));
+  hi.resize(size_t(size));
+  const int n = int(org.size());
+  int k = 0, a = 0, b = 0;
+  for (int x = 0; x < size; ++x) {
+    // Centres at org + patch / 2 (twice, to stay in integers).
+    while (k + 1 < n && std::abs(2 * (org[size_t(k + 1)]) + patch - 2 * x - 1) <= std::abs(2 * org[size_t(k)] + patch - 2 * x - 1)) ++k;
+    nearest[size_t(x)] = k;
+    while (a < n && org[size_t(a)] + patch <= x) ++a;
+    while (b + 1 < n && org[size_t(b + 1)] <= x) ++b;
+    lo[size_t(x)] = a;
+    hi[size_t(x)] = b;
+  }
+}
+
+}  // namespace
+
+TerrainResult TerrainClassifier::classify(const cv::Mat& bgr8, cv::Mat& labels) {
+  checkImage(bgr8, "terrain classifier");
+  const int P = model_.patch;
+  require(bgr8.cols >= P && bgr8.rows >= P,
+          "terrain classifier: the image (" + std::to_string(bgr8.cols) + "x" + std::to_string(bgr8.rows) +
+              ") is smaller than a " + std::to_string(P) + "x" + std::to_string(P) + " patch");
+  Timer total, t;
+  TerrainResult r;
+  fimg_.compute(bgr8, model_.edge_threshold);
+  r.features_ms = t.lap();
+  const std::vector<int> xs = gridOrigins(bgr8.cols, P, stride_), ys = gridOrigins(bgr8.rows, P, stride_);
+  const int gw = int(xs.size()), gh = int(ys.size());
+  grid_.create(gh, gw, CV_8UC1);
+  float f[kTerrainFeatureDims];
+  for (int j = 0; j < gh; ++j) {
+    uint8_t* g = grid_.ptr<uint8_t>(j);
+    for (int i = 0; i < gw; ++i) {
+      fimg_.features(xs[size_t(i)], ys[size_t(j)], P, f);
+      g[i] = uint8_t(predictRow(f));
+    }
+  }
+  r.patches = size_t(gw) * size_t(gh);
+  r.predict_ms = t.lap();
+
+  std::vector<int> nx, x0, x1, ny, y0, y1;
+  axisMaps(xs, bgr8.cols, P, nx, x0, x1);
+  axisMaps(ys, bgr8.rows, P, ny, y0, y1);
+  labels.create(bgr8.size(), CV_8UC1);
+  if (fill_ == TerrainFill::kNearest) {
+    for (int y = 0; y < bgr8.rows; ++y) {
+      const uint8_t* g = grid_.ptr<uint8_t>(ny[size_t(y)]);
+      uint8_t* out = labels.ptr<uint8_t>(y);
+      for (int x = 0; x < bgr8.cols; ++x) out[x] = g[nx[size_t(x)]];
+    }
+  } else {
+    // Per row: per grid column the class counts over the covering grid rows, prefix-summed; a
+    // pixel's votes are then a difference of two prefixes a class.
+    const size_t G1 = size_t(gw) + 1;
+    votes_.assign(G1 * 3, 0);
+    int last0 = -1, last1 = -1;
+    for (int y = 0; y < bgr8.rows; ++y) {
+      const int r0 = y0[size_t(y)], r1 = y1[size_t(y)];
+      if (r0 != last0 || r1 != last1) {
+        std::fill(votes_.begin(), votes_.end(), 0);
+        for (int i = 0; i < gw; ++i) {
+          int cnt[3] = {};
+          for (int j = r0; j <= r1; ++j) ++cnt[grid_.at<uint8_t>(j, i)];
+          for (int c = 0; c < 3; ++c) votes_[size_t(i + 1) * 3 + size_t(c)] = votes_[size_t(i) * 3 + size_t(c)] + cnt[c];
+        }
+        last0 = r0;
+        last1 = r1;
+      }
+      const uint8_t* gn = grid_.ptr<uint8_t>(ny[size_t(y)]);
+      uint8_t* out = labels.ptr<uint8_t>(y);
+      for (int x = 0; x < bgr8.cols; ++x) {
+        const size_t a = size_t(x0[size_t(x)]) * 3, b = size_t(x1[size_t(x)] + 1) * 3;
+        const int v[3] = {votes_[b] - votes_[a], votes_[b + 1] - votes_[a + 1], votes_[b + 2] - votes_[a + 2]};
+        const int near = gn[nx[size_t(x)]];
+        int best = near;
+        for (int c = 0; c < 3; ++c)
+          if (v[c] > v[best]) best = c;
+        out[x] = uint8_t(best);
+      }
+    }
+  }
+  for (int y = 0; y < labels.rows; ++y) {
+    const uint8_t* l = labels.ptr<uint8_t>(y);
+    for (int x = 0; x < labels.cols; ++x) ++r.counts[l[x]];
+  }
+  r.pixels = labels.total();
+  r.labels_ms = t.lap();
+  r.status = Status::kOk;
+  r.total_ms = total.ms();
+  return r;
+}
+
+cv::Mat classifyTerrainDense(const cv::Mat& bgr8, const TerrainModel& model, TerrainResult* result) {
+  TerrainClassifier tc(model);
+  cv::Mat labels;
+  const TerrainResult r = tc.classify(bgr8, labels);
+  if (result) *result = r;
+  return labels;
+}
+
+}  // namespace terramap
