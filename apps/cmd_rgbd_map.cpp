@@ -56,16 +56,6 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-const char* trackingName(RgbdOdometryResult::Tracking t) {
-  switch (t) {
-    case RgbdOdometryResult::Tracking::kFirst: return "first";
-    case RgbdOdometryResult::Tracking::kOk: return "ok";
-    case RgbdOdometryResult::Tracking::kMotionModel: return "motion-model";
-    case RgbdOdometryResult::Tracking::kLost: return "lost";
-  }
-  return "?";
-}
-
 /// Per-pixel map classes of one frame: the ground plane splits ground from obstacles; with a
 /// terrain model each ground region takes its majority terrain class (MaxWins).
 cv::Mat frameLabels(const cv::Mat& color, const cv::Mat& depth, const PinholeIntrinsics& K,
@@ -141,7 +131,7 @@ int cameraRgbdMap(int argc, char** argv) {
   const io::RgbdSequence seq = io::openRgbdSequence(seq_dir, so);
   const size_t n = max_frames > 0 ? std::min(seq.frames.size(), size_t(max_frames)) : seq.frames.size();
   // The image size from the first frame; the intrinsics from --intrinsics, the folder, or the default.
-  const io::RgbdImages first = io::readRgbdFrame(seq, 0);
+  const io::RgbdImages first = io::readRgbdFrame(seq, 0);  // its size; the loop's frame 0
   PinholeIntrinsics K;
   std::string k_source = "default";
   if (a.has("intrinsics")) {
@@ -181,7 +171,7 @@ int cameraRgbdMap(int argc, char** argv) {
   auto prepare = [&](size_t k) {
     PreparedFrame f;
     Timer t;
-    f.images = io::readRgbdFrame(seq, k, K.width, K.height);
+    f.images = k == 0 ? first : io::readRgbdFrame(seq, k, K.width, K.height);
     f.read_ms = t.lap();
     blameFile(seq.frames[k].color, [&] { odometry.prepare(f.images.color, f.images.depth, slots[k % 2]); });
     if (k % size_t(map_every) == 0 && (k / size_t(map_every)) % size_t(label_every) == 0) {
@@ -192,7 +182,7 @@ int cameraRgbdMap(int argc, char** argv) {
   };
 
   std::vector<TrajectoryPose> poses;
-  std::vector<RgbdOdometryResult> results;
+  int ok = 0, motion = 0, keyframes = 0;
   std::vector<double> read_ms, label_ms, terrain_ms, odo_ms, prep_ms, fuse_ms;
   int planes = 0, labelled = 0, fused = 0;
   std::string csv = "frame,stamp,tracking,features,matches,ransac_inliers,icp_iterations,feature_rms_m,dense_rms_m,"
@@ -224,28 +214,20 @@ int cameraRgbdMap(int argc, char** argv) {
     }
     char row[512];
     std::snprintf(row, sizeof row, "%zu,%.6f,%s,%d,%d,%d,%d,%.6f,%.6f,%d,%s,%.4f,%.3f,%.3f,%.3f,%.3f\n", k,
-                  seq.frames[k].stamp, trackingName(r.tracking), r.features, r.matches, r.ransac_inliers,
+                  seq.frames[k].stamp, toString(r.tracking), r.features, r.matches, r.ransac_inliers,
                   r.icp_iterations, r.feature_rms_m, r.dense_rms_m, r.keyframe ? 1 : 0,
                   !f.labelled ? "" : f.plane.status == Status::kOk ? "ok" : "none",
                   f.labelled && f.plane.status == Status::kOk ? f.plane.d : 0.0, r.total_ms, r.features_ms, f.read_ms,
                   f.label_ms);
     csv += row;
-    results.push_back(r);
-    int lost = 0;
-    for (const auto& x : results) lost += x.tracking == RgbdOdometryResult::Tracking::kLost;
-    progress.update(k + 1, "lost " + std::to_string(lost));
+    ok += r.tracking == RgbdOdometryResult::Tracking::kOk;
+    motion += r.tracking == RgbdOdometryResult::Tracking::kMotionModel;
+    keyframes += r.keyframe;
+    progress.update(k + 1, "motion model " + std::to_string(motion));
   }
   progress.finish();
   const double loop_ms = t_loop.ms();
 
-  // Tracking counts, path length.
-  int ok = 0, motion = 0, lost = 0, keyframes = 0;
-  for (const auto& r : results) {
-    ok += r.tracking == RgbdOdometryResult::Tracking::kOk;
-    motion += r.tracking == RgbdOdometryResult::Tracking::kMotionModel;
-    lost += r.tracking == RgbdOdometryResult::Tracking::kLost;
-    keyframes += r.keyframe;
-  }
   double path = 0;
   for (size_t k = 1; k < poses.size(); ++k)
     path += (poses[k].T_world_cam.translation() - poses[k - 1].T_world_cam.translation()).norm();
@@ -306,7 +288,7 @@ int cameraRgbdMap(int argc, char** argv) {
   j.key("intrinsics").beginObject().kv("fx", K.fx).kv("fy", K.fy).kv("cx", K.cx).kv("cy", K.cy).kv("width", K.width)
       .kv("height", K.height).kv("source", k_source).endObject();
   j.kv("depth_scale", seq.depth_scale);
-  j.key("tracking").beginObject().kv("ok", ok).kv("motion_model", motion).kv("lost", lost).kv("keyframes", keyframes)
+  j.key("tracking").beginObject().kv("ok", ok).kv("motion_model", motion).kv("keyframes", keyframes)
       .endObject();
   j.kv("path_length_m", path);
   if (have_ate) {
@@ -351,8 +333,8 @@ int cameraRgbdMap(int argc, char** argv) {
   outs.write(target("params.yaml"), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
   outs.commit();
 
-  std::printf("rgbd-map: %zu frames (%s layout), tracking ok %d, motion model %d, lost %d, %d keyframes; path %.3f m\n",
-              n, io::toString(seq.layout), ok, motion, lost, keyframes, path);
+  std::printf("rgbd-map: %zu frames (%s layout), tracking ok %d, motion model %d, %d keyframes; path %.3f m\n",
+              n, io::toString(seq.layout), ok, motion, keyframes, path);
   if (have_ate)
     std::printf("rgbd-map: ATE RMSE %.5f m over %d poses of %s (max %.5f m); RPE %.5f m, %.4f deg per frame\n",
                 ate.rmse_m, ate.pairs, seq.truth.c_str(), ate.max_m, rpe.trans_rmse_m, rpe.rot_rmse_deg);

@@ -17,7 +17,7 @@ class ProgressLine {
         tty_(::isatty(2) == 1), t0_(std::chrono::steady_clock::now()) {}
   ~ProgressLine() { finish(); }
 
-  /// `done` items of `total` finished; `extra` is appended (e.g. "lost 0").
+  /// `done` items of `total` finished; `extra` is appended (e.g. "motion model 0").
   void update(size_t done, const std::string& extra = "") {
     const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
     const double rate = el > 0 ? double(done) / el : 0;

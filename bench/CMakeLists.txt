@@ -14,7 +14,7 @@ if(benchmark_FOUND)
   target_compile_definitions(bench_scaling PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   # RGB-D odometry step() on ICL-NUIM living room 1 (issue 10).
   add_executable(bench_rgbd bench_rgbd.cpp)
-  target_link_libraries(bench_rgbd PRIVATE terramap_mapping opencv_imgcodecs benchmark::benchmark)
+  target_link_libraries(bench_rgbd PRIVATE terramap_mapping terramap_image benchmark::benchmark)
   target_compile_definitions(bench_rgbd PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
 # Leave-one-out choice of the airborne setting (issue 11): scripts/airborne-loo runs it.

@@ -12,8 +12,8 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
+#include "terramap/io/rgbd_frames.hpp"
 #include "terramap/mapping/rgbd_odometry.hpp"
 
 namespace {
@@ -23,17 +23,13 @@ using namespace terramap;
 struct Frames {
   std::vector<cv::Mat> color, depth;
   Frames() {
-    const std::string d = std::string(TERRAMAP_SOURCE_DIR) + "/../shared/data/icl_livingroom1/sequence/";
-    for (int i = 0; i < 60; ++i) {
-      char name[16];
-      std::snprintf(name, sizeof name, "%05d", i);
-      const cv::Mat c = cv::imread(d + "image/" + name + ".jpg", cv::IMREAD_COLOR);
-      const cv::Mat z = cv::imread(d + "depth/" + name + ".png", cv::IMREAD_UNCHANGED);
-      if (c.empty() || z.empty()) break;
-      cv::Mat m;
-      z.convertTo(m, CV_32F, 1e-3);
-      color.push_back(c);
-      depth.push_back(m);
+    const std::string d = std::string(TERRAMAP_SOURCE_DIR) + "/../shared/data/icl_livingroom1/sequence";
+    if (!std::filesystem::is_directory(d)) return;
+    const io::RgbdSequence seq = io::openRgbdSequence(d);
+    for (size_t i = 0; i < std::min<size_t>(60, seq.frames.size()); ++i) {
+      const io::RgbdImages f = io::readRgbdFrame(seq, i);
+      color.push_back(f.color);
+      depth.push_back(f.depth);
     }
   }
 };

@@ -118,9 +118,8 @@ target_compile_definitions(test_cli_traj_eval PRIVATE TERRAMAP_EXE="$<TARGET_FIL
 add_dependencies(test_cli_traj_eval terramap)
 
 # RGB-D odometry (lib/mapping, Algorithm 3) and its pcl::Registration-style wrapper (registration/).
-find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 terramap_test(test_rgbd_odometry mapping/test_rgbd_odometry.cpp)
-target_link_libraries(test_rgbd_odometry PRIVATE terramap_mapping opencv_imgcodecs)
+target_link_libraries(test_rgbd_odometry PRIVATE terramap_mapping terramap_image)
 terramap_test(test_rgbd_icp registration/test_rgbd_icp.cpp)
 target_link_libraries(test_rgbd_icp PRIVATE terramap_registration)
 

@@ -3,12 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
-
-#include <opencv2/imgcodecs.hpp>
 
 #include "../registration/rgbd_synth.hpp"
 #include "terramap/core/error.hpp"
+#include "terramap/io/rgbd_frames.hpp"
+#include "terramap/io/trajectory.hpp"
 #include "terramap/mapping/rgbd_odometry.hpp"
 #include "test_util.hpp"
 
@@ -160,39 +159,20 @@ TEST(RgbdOdometryParams, Validate) {
   EXPECT_THROW(RgbdOdometry{k}, Error);
 }
 
-// Redwood .log: "i i i+1" then the 4x4 camera-to-world matrix, per frame.
-std::vector<Eigen::Isometry3d> readLog(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<Eigen::Isometry3d> out;
-  int a, b, c;
-  while (in >> a >> b >> c) {
-    Eigen::Matrix4d M;
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) in >> M(i, j);
-    Eigen::Isometry3d T;
-    T.matrix() = M;
-    out.push_back(T);
-  }
-  return out;
-}
-
 TEST(RgbdOdometry, IclLivingRoomFramesZeroToFour) {
   TERRAMAP_REQUIRE_SHARED(seq, "icl_livingroom1/sequence/image/00000.jpg");
   TERRAMAP_REQUIRE_SHARED(log, "icl_livingroom1/rgbd5/trajectory.log");
   const std::string dir = testing::sharedData("icl_livingroom1/sequence");
-  const std::vector<Eigen::Isometry3d> truth = readLog(log);
-  ASSERT_EQ(truth.size(), 5u);
+  const std::vector<io::StampedPose> log_poses = io::readRedwoodLog(log);
+  ASSERT_EQ(log_poses.size(), 5u);
+  std::vector<Eigen::Isometry3d> truth;
+  for (const auto& p : log_poses) truth.push_back(p.T_world_cam);
+  const io::RgbdSequence sequence = io::openRgbdSequence(dir);
   const PinholeIntrinsics K;  // fx = fy = 525, cx = 319.5, cy = 239.5 (data README)
   RgbdOdometry odo(K);
   for (int i = 0; i < 5; ++i) {
-    char name[16];
-    std::snprintf(name, sizeof name, "%05d", i);
-    const cv::Mat c = cv::imread(dir + "/image/" + name + ".jpg", cv::IMREAD_COLOR);
-    const cv::Mat d16 = cv::imread(dir + "/depth/" + name + ".png", cv::IMREAD_UNCHANGED);
-    ASSERT_FALSE(c.empty() || d16.empty());
-    cv::Mat d;
-    d16.convertTo(d, CV_32F, 1e-3);  // millimetres
-    const RgbdOdometryResult r = odo.step(c, d);
+    const io::RgbdImages im = io::readRgbdFrame(sequence, size_t(i));  // depth in mm -> metres
+    const RgbdOdometryResult r = odo.step(im.color, im.depth);
     ASSERT_EQ(r.status, Status::kOk) << "frame " << i << ": " << r.message;
     EXPECT_EQ(r.tracking, i == 0 ? Tracking::kFirst : Tracking::kOk) << "frame " << i;
     const Eigen::Isometry3d ref = truth[0].inverse() * truth[i];  // first pose the identity

@@ -651,7 +651,6 @@ const char* toString(RgbdOdometryResult::Tracking t) {
     case RgbdOdometryResult::Tracking::kFirst: return "first";
     case RgbdOdometryResult::Tracking::kOk: return "ok";
     case RgbdOdometryResult::Tracking::kMotionModel: return "motion model";
-    case RgbdOdometryResult::Tracking::kLost: return "lost";
   }
   return "?";
 }

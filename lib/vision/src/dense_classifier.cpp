@@ -7,13 +7,12 @@
 
 #include "terramap/core/error.hpp"
 #include "terramap/core/timer.hpp"
-#include "terramap/vision/fast_exp.hpp"
+#include "terramap/vision/float_rbf.hpp"
 
 namespace terramap {
 
 namespace {
 constexpr int kMaxDims = kNumVisualFeatures;
-constexpr size_t kBlock = 32;  // support vectors per vectorised block
 
 }  // namespace
 
@@ -33,29 +32,10 @@ DenseClassifier::DenseClassifier(const VisualModel& model, const DenseClassifier
   require(dims_ == int(model.selected.size()) && dims_ >= 1 && dims_ <= kMaxDims,
           "dense classifier: model features and SVM dimensions differ");
   enabled_ = visualFeatureMask(model.selected);
-  {
-    // Float support vectors, dimension-major, padded to whole blocks (zero coefficients).
-    const Standardizer& sc = model.svm.standardizer();
-    a_.resize(size_t(dims_));
-    b_.resize(size_t(dims_));
-    for (size_t d = 0; d < size_t(dims_); ++d) {
-      a_[d] = float(1.0 / sc.scale[d]);
-      b_[d] = float(-sc.mean[d] / sc.scale[d]);
-    }
-    const auto& sv = model.svm.supportVectors();
-    nsv_pad_ = (sv.size() + kBlock - 1) / kBlock * kBlock;
-    svT_.assign(size_t(dims_) * nsv_pad_, 0.f);
-    coefF_.assign(nsv_pad_, 0.f);
-    for (size_t i = 0; i < sv.size(); ++i) {
-      coefF_[i] = float(model.svm.coefficients()[i]);
-      for (size_t d = 0; d < size_t(dims_); ++d) svT_[d * nsv_pad_ + i] = sv[i][d];
-    }
-    gammaF_ = float(model.svm.params().gamma);
-    biasF_ = float(model.svm.bias());
-  }
   if (params.mode == DenseClassifierParams::Mode::kExact) return;
   require(model.svm.params().kernel == SvmParams::Kernel::kRbf && !model.svm.supportVectors().empty(),
           "dense classifier: the fast mode needs an RBF model");
+  rbf_ = FloatRbfSvm(model.svm);
   Timer timer;
   const auto& sv = model.svm.supportVectors();
   const auto& coef = model.svm.coefficients();
@@ -171,7 +151,7 @@ DenseClassifier::DenseClassifier(const VisualModel& model, const DenseClassifier
       for (size_t d = 0; d < D; ++d) {
         const double z = sv[i][d] + (rep == 0 ? 0.0 : jit(rng) * 0.25);
         raw[d] = float(z * sc.scale[d] + sc.mean[d]);
-        t[d] = raw[d] * a_[d] + b_[d];
+        t[d] = raw[d] * rbf_.a()[d] + rbf_.b()[d];
         inside = inside && t[d] >= edges_[d * K] && t[d] <= edges_[d * K + K - 1];
       }
       if (!inside) continue;
@@ -189,26 +169,6 @@ DenseClassifier::DenseClassifier(const VisualModel& model, const DenseClassifier
 
 double DenseClassifier::exact(const float* raw) const { return model_.svm.decision(raw); }
 
-float DenseClassifier::exactFloat(const float* z) const {
-  const size_t D = size_t(dims_);
-  float acc[kBlock] = {};
-  for (size_t i0 = 0; i0 < nsv_pad_; i0 += kBlock) {
-    float d2[kBlock] = {};
-    for (size_t d = 0; d < D; ++d) {
-      const float* s = &svT_[d * nsv_pad_ + i0];
-      const float zd = z[d];
-      for (size_t k = 0; k < kBlock; ++k) {
-        const float e = zd - s[k];
-        d2[k] += e * e;
-      }
-    }
-    const float* c = &coefF_[i0];
-    for (size_t k = 0; k < kBlock; ++k) acc[k] += c[k] * fastExp(-gammaF_ * d2[k]);
-  }
-  float sum = biasF_;
-  for (size_t k = 0; k < kBlock; ++k) sum += acc[k];
-  return sum;
-}
 
 /// The table's per-dimension data, gathered once per call (the hot loop reads no member).
 struct DenseClassifier::TableView {
@@ -232,8 +192,8 @@ DenseClassifier::TableView DenseClassifier::tableView() const {
     v.edge[d] = &edges_[sd * K];
     v.lo[d] = v.edge[d][0];
     v.hi[d] = v.edge[d][K - 1];
-    v.a[d] = a_[sd];
-    v.b[d] = b_[sd];
+    v.a[d] = rbf_.a()[sd];
+    v.b[d] = rbf_.b()[sd];
     v.lut_lo[d] = lut_lo_[sd];
     v.lut_scale[d] = lut_scale_[sd];
     v.invw[d] = &inv_width_[sd * C];
@@ -309,13 +269,13 @@ size_t DenseClassifier::predictTable(const std::vector<cv::Mat>& maps, cv::Mat& 
         if (clamp) z[d] = std::min(std::max(z[d], t.lo[d]), t.hi[d]);
       }
       if (!inside && !clamp) {
-        out[x] = exactFloat(z);
+        out[x] = rbf_.decisionStandardized(z);
         ++exact_count;
         continue;
       }
       float v = interpolateTable<N>(t, z);
       if (margin > 0.f && std::abs(v) <= margin) {
-        v = exactFloat(z);
+        v = rbf_.decisionStandardized(z);
         ++exact_count;
       }
       out[x] = v;
@@ -353,8 +313,8 @@ size_t DenseClassifier::predictMaps(const std::vector<cv::Mat>& maps, cv::Mat& d
     for (int x = 0; x < size.width; ++x) {
       for (int d = 0; d < D; ++d) raw[d] = rows[d][x];
       if (fast) {
-        for (int d = 0; d < D; ++d) z[d] = raw[d] * a_[size_t(d)] + b_[size_t(d)];
-        out[x] = exactFloat(z);
+        for (int d = 0; d < D; ++d) z[d] = raw[d] * rbf_.a()[size_t(d)] + rbf_.b()[size_t(d)];
+        out[x] = rbf_.decisionStandardized(z);
       } else {
         out[x] = float(exact(raw));
       }

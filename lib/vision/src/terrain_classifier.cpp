@@ -18,14 +18,13 @@
 #include "terramap/core/parse.hpp"
 #include "terramap/core/text_format.hpp"
 #include "terramap/core/timer.hpp"
-#include "terramap/vision/fast_exp.hpp"
+#include "terramap/vision/float_rbf.hpp"
 
 namespace terramap {
 
 namespace {
 
 constexpr int kTerrainModelVersion = 1;
-constexpr size_t kBlock = 16;  // support vectors per vectorised block
 
 
 /// Eq. (3) edge type of the 2x2 block a b / c d (grey levels): 0 vertical, 1 horizontal, 2 45
@@ -576,26 +575,7 @@ TerrainClassifier::TerrainClassifier(const TerrainModel& model) : model_(model) 
   for (const auto& p : model_.pairs) {
     require(p.svm.dims() == int(D) && p.svm.params().kernel == SvmParams::Kernel::kRbf,
             "terrain classifier: the pair SVMs must be rbf over 11 features");
-    PairEval e;
-    e.a = p.a;
-    e.b = p.b;
-    const Standardizer& sc = p.svm.standardizer();
-    for (size_t d = 0; d < D; ++d) {
-      e.mean.push_back(float(sc.mean[d]));
-      e.inv_scale.push_back(float(1.0 / sc.scale[d]));
-    }
-    const auto& sv = p.svm.supportVectors();
-    const auto& coef = p.svm.coefficients();
-    e.nsv_pad = (sv.size() + kBlock - 1) / kBlock * kBlock;
-    e.svT.assign(D * e.nsv_pad, 0.f);
-    e.coef.assign(e.nsv_pad, 0.f);
-    for (size_t i = 0; i < sv.size(); ++i) {
-      for (size_t d = 0; d < D; ++d) e.svT[d * e.nsv_pad + i] = sv[i][d];
-      e.coef[i] = float(coef[i]);
-    }
-    e.gamma = float(p.svm.params().gamma);
-    e.bias = float(p.svm.bias());
-    evals_.push_back(std::move(e));
+    evals_.push_back({p.a, p.b, FloatRbfSvm(p.svm)});
   }
 }
 
@@ -609,23 +589,8 @@ int TerrainClassifier::predictRow(const float* raw) const {
   int votes[kNumTerrainClasses] = {};
   for (const PairEval& e : evals_) {
     float z[D];
-    for (size_t d = 0; d < D; ++d) z[d] = (raw[d] - e.mean[d]) * e.inv_scale[d];
-    float acc[kBlock] = {};
-    for (size_t i0 = 0; i0 < e.nsv_pad; i0 += kBlock) {
-      float d2[kBlock] = {};
-      for (size_t d = 0; d < D; ++d) {
-        const float* s = &e.svT[d * e.nsv_pad + i0];
-        const float zd = z[d];
-        for (size_t k = 0; k < kBlock; ++k) {
-          const float q = zd - s[k];
-          d2[k] += q * q;
-        }
-      }
-      const float* c = &e.coef[i0];
-      for (size_t k = 0; k < kBlock; ++k) acc[k] += c[k] * fastExp(-e.gamma * d2[k]);
-    }
-    float sum = e.bias;
-    for (size_t k = 0; k < kBlock; ++k) sum += acc[k];
+    for (size_t d = 0; d < D; ++d) z[d] = raw[d] * e.rbf.a()[d] + e.rbf.b()[d];
+    const float sum = e.rbf.decisionStandardized(z);
     ++votes[sum > 0 ? e.a : e.b];
   }
   int best = model_.classes.front();

@@ -18,7 +18,9 @@
 namespace terramap {
 
 struct RgbdOdometryResult {
-  enum class Tracking { kFirst, kOk, kMotionModel, kLost };
+  /// kMotionModel: RANSAC found too few inliers (the ICP started from the prediction) or nothing
+  /// constrained the pose (it is the prediction).
+  enum class Tracking { kFirst, kOk, kMotionModel };
   Status status = Status::kNotRun;
   std::string message;          ///< why status is kFailed / what the fallback was
   Tracking tracking = Tracking::kFirst;

@@ -22,6 +22,7 @@
 #include <opencv2/core.hpp>
 
 #include "terramap/core/types.hpp"
+#include "terramap/vision/float_rbf.hpp"
 #include "terramap/vision/visual_classifier.hpp"
 
 namespace terramap {
@@ -83,22 +84,18 @@ class DenseClassifier {
   TableView tableView() const;
   double interpolate(const float* z) const;  // z: standardised features, inside the grid
   double exact(const float* raw) const;
-  float exactFloat(const float* z) const;  // z standardised; float, vectorised exp
   template <int N>
   size_t predictTable(const std::vector<cv::Mat>& maps, cv::Mat& decision) const;
 
   VisualModel model_;
   DenseClassifierParams params_;
   int dims_ = 0, cells_ = 0;
-  std::vector<float> a_, b_;          // standardised z_d = raw_d * a_d + b_d
+  FloatRbfSvm rbf_;                   // fast mode: float decision, standardisation z_d = raw_d * a_d + b_d
   std::vector<float> edges_;          // D x (cells + 1) vertex positions (standardised)
   std::vector<float> inv_width_;      // D x cells
   std::vector<uint8_t> lut_;          // D x kLut: cell of each lookup bin
   std::vector<float> lut_lo_, lut_scale_;
   std::vector<size_t> stride_;
-  std::vector<float> svT_, coefF_;    // float support vectors (dimension-major) for exactFloat
-  size_t nsv_pad_ = 0;
-  float gammaF_ = 0, biasF_ = 0;
   std::vector<float> table_;
   double margin_ = 0, max_error_ = 0, p99_error_ = 0, build_ms_ = 0;
   VisualFeatureMask enabled_{};

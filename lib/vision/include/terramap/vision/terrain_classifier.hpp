@@ -22,6 +22,7 @@
 
 #include "terramap/core/types.hpp"
 #include "terramap/learning/svm.hpp"
+#include "terramap/vision/float_rbf.hpp"
 #include "terramap/vision/visual_classifier.hpp"  // CvCell
 
 namespace terramap {
@@ -192,12 +193,8 @@ class TerrainClassifier {
 
  private:
   struct PairEval {
-    int a = 0, b = 0;
-    std::vector<float> mean, inv_scale;  // standardisation
-    std::vector<float> svT;              // dimension-major, padded to a block
-    std::vector<float> coef;             // padded with 0
-    size_t nsv_pad = 0;
-    float gamma = 0, bias = 0;
+    int a = 0, b = 0;  // decision > 0 votes a, else b
+    FloatRbfSvm rbf;
   };
   int predictRow(const float* raw) const;
   TerrainModel model_;
