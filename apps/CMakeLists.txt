@@ -28,13 +28,14 @@ set_property(SOURCE main.cpp camera_args.cpp APPEND PROPERTY COMPILE_DEFINITIONS
 # pipeline, the apps' shared code) from the executable, which exports its symbols and, with
 # static libraries, holds those libraries whole: one copy of each in the process.
 set(TERRAMAP_HOST_LIBS terramap_core terramap_io terramap_geometry terramap_learning terramap_pipeline)
-set(TERRAMAP_CAMERA_LIBS terramap_selfsup terramap_mapping terramap_vision terramap_sim terramap_image)
+set(TERRAMAP_CAMERA_LIBS terramap_selfsup terramap_mapping terramap_observe terramap_vision terramap_sim terramap_image)
 set_target_properties(terramap PROPERTIES ENABLE_EXPORTS ON)
 # The sources, compiled against the libraries' headers (usage requirements) only: the module's
 # link line is given below.
 add_library(terramap_camera_objects OBJECT camera_module.cpp cmd_selfsup.cpp cmd_visual_classify.cpp
-  cmd_visual_eval.cpp cmd_simulate.cpp vision_common.cpp cmd_terrain.cpp cmd_rgbd_map.cpp)
-target_link_libraries(terramap_camera_objects PRIVATE ${TERRAMAP_CAMERA_LIBS} ${TERRAMAP_HOST_LIBS})
+  cmd_visual_eval.cpp cmd_simulate.cpp vision_common.cpp cmd_terrain.cpp cmd_rgbd_map.cpp
+  cmd_object_train.cpp cmd_observe.cpp)
+target_link_libraries(terramap_camera_objects PRIVATE ${TERRAMAP_CAMERA_LIBS} ${TERRAMAP_HOST_LIBS} opencv_videoio)
 set_target_properties(terramap_camera_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 set_property(SOURCE camera_module.cpp APPEND PROPERTY COMPILE_DEFINITIONS TERRAMAP_VERSION="${PROJECT_VERSION}")
@@ -51,19 +52,19 @@ if(_terramap_core_type STREQUAL "STATIC_LIBRARY")
   target_link_options(terramap PRIVATE "LINKER:--whole-archive" ${_terramap_host_archives} "LINKER:--no-whole-archive")
   # The module: the camera-side archives (position-independent) and their outside libraries;
   # the host libraries are left undefined here and found in the executable when it is loaded.
-  find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc features2d video videoio)
   find_package(PNG REQUIRED)
   find_package(JPEG REQUIRED)
   set(_terramap_camera_archives)
   foreach(l IN LISTS TERRAMAP_CAMERA_LIBS)
     list(APPEND _terramap_camera_archives "$<TARGET_FILE:${l}>")
   endforeach()
-  target_link_libraries(terramap_camera PRIVATE ${_terramap_camera_archives} opencv_features2d opencv_imgproc opencv_core PNG::PNG JPEG::JPEG)
+  target_link_libraries(terramap_camera PRIVATE ${_terramap_camera_archives} opencv_videoio opencv_video opencv_features2d opencv_imgproc opencv_core PNG::PNG JPEG::JPEG)
   add_dependencies(terramap_camera ${TERRAMAP_CAMERA_LIBS})
   # Symbols of the archives stay inside the module.
   target_link_options(terramap_camera PRIVATE "LINKER:--exclude-libs,ALL")
 else()
-  target_link_libraries(terramap_camera PRIVATE ${TERRAMAP_CAMERA_LIBS})
+  target_link_libraries(terramap_camera PRIVATE ${TERRAMAP_CAMERA_LIBS} opencv_videoio)
 endif()
 # Built with the executable (the camera commands are part of it).
 add_dependencies(terramap terramap_camera)

@@ -182,6 +182,57 @@ cli::Args terrainEvalArgs() {
   return a;
 }
 
+cli::Args objectTrainArgs() {
+  cli::Args a("object-train", "--person DIR --vehicle DIR [--other DIR] --output M [options]",
+              "Human / vehicle classifier of Yi, Song & Cho 2014 (sec. 3.2): the edge histogram of eq. (3) (vertical,\n"
+              "horizontal, 45, 135 degrees, non-edge; global and per sub-image) of every crop (optionally plus its\n"
+              "aspect ratio, --shape), an RBF SVM (one-against-one with --other), C and gamma by grouped k-fold\n"
+              "cross-validation: the crops of each folder are sorted by name (digit runs by value) and cut into runs\n"
+              "of --group-size files, and a run stays in one fold (crops cut from video are near-duplicates). Prints\n"
+              "the cross-validation accuracy, its confusion, the chosen C and gamma, and for a class whose crops\n"
+              "come from several folders the accuracy on each folder held out. Writes M (terramap-object-model)\n"
+              "and M.params.yaml; nothing on failure. The model is what 'terramap observe --object-model' takes.");
+  a.option("person", "DIR", "folder of person crops (PNG / JPEG, searched recursively)");
+  a.option("vehicle", "DIR", "folder of vehicle crops");
+  a.option("other", "DIR", "folder of crops of neither class (optional third class)");
+  a.option("output", "M", "model file to write");
+  a.option("folds", "K", "cross-validation folds, 2..50", "10");
+  a.option("group-size", "N", "files per cross-validation group (a run of name-sorted files of one folder), >= 1", "20");
+  a.option("grid", "G", "sub-images per side of the local edge histograms (1 = only the global one), 1..8", "4");
+  a.option("edge-threshold", "T", "eq. (3): a 2x2 block is an edge when its strongest filter response exceeds T", "11");
+  a.flag("shape", "add the crop's aspect ratio as a feature (off: in crop sets it is the crop's, not the object's)");
+  a.flag("no-holdout", "skip the held-out-folder evaluation");
+  a.option("seed", "S", "random seed of the folds", "1");
+  return a;
+}
+
+cli::Args observeArgs() {
+  cli::Args a("observe", "--video V | --frames DIR --output-dir D [options]",
+              "Terrain learned by watching (Yi, Song & Cho 2014 sec. 3): a still camera's video; moving objects by\n"
+              "MOG2 background subtraction (shadows removed), tracked (Algorithm 1) and classified as human or\n"
+              "vehicle (--object-model); the paths of humans make the sidewalk map, those of vehicles the road map\n"
+              "(Algorithm 2); 12x12 patches from the paths plus mean-shift-selected background (eq. 5-7) train the\n"
+              "3-class terrain SVM, which classifies the whole scene. Writes D/terrain.png (ids 0 background,\n"
+              "1 sidewalk, 2 road), D/terrain_color.png, D/paths.png, D/background.png, D/terrain.model,\n"
+              "D/tracks.csv, D/summary.json and D/params.yaml; with too few paths it fails and writes no model.");
+  a.option("video", "V", "video file (any format OpenCV's FFmpeg backend reads)");
+  a.option("frames", "DIR", "folder of frame images (PNG / JPEG, in name order) instead of --video");
+  a.option("output-dir", "D", "output folder (created when absent)");
+  a.option("object-model", "M", "object classifier (terramap object-train); default <data>/models/object.model", "");
+  a.option("max-frames", "N", "use at most N frames (0 = all)", "0");
+  a.option("sidewalk", "N", "sidewalk training patches (paper 200)", "200");
+  a.option("road", "N", "road training patches (paper 200)", "200");
+  a.option("background", "N", "background training patches (paper 400)", "400");
+  a.option("min-observations", "N", "M of Algorithm 2: observations that make an object a mover (paper 30)", "30");
+  a.option("min-span", "F", "a path class is usable when its pixels span F of the image diagonal (paper 0.4)", "0.4");
+  a.option("lambda", "L", "eq. (6): Dist is L standard deviations of a path class (paper 2)", "2");
+  a.option("gap-weight", "W", "eq. (5): weight w of a cluster's gap to a path class (paper 2)", "2");
+  a.option("spread", "robust|sd", "path class centre and spread: mean and standard deviation (paper), or median and MAD", "sd");
+  a.option("scale", "F", "detection image scale, (0, 1]", "0.5");
+  a.option("seed", "S", "random seed of the patch sampling and the folds", "1");
+  return a;
+}
+
 namespace {
 
 using CameraMainFn = int (*)(const char*, int, char**);
@@ -222,5 +273,7 @@ int cmdSimulate(int argc, char** argv) { return forward("simulate", simulateArgs
 int cmdRgbdMap(int argc, char** argv) { return forward("rgbd-map", rgbdMapArgs, argc, argv); }
 int cmdTerrainTrain(int argc, char** argv) { return forward("terrain-train", terrainTrainArgs, argc, argv); }
 int cmdTerrainEval(int argc, char** argv) { return forward("terrain-eval", terrainEvalArgs, argc, argv); }
+int cmdObjectTrain(int argc, char** argv) { return forward("object-train", objectTrainArgs, argc, argv); }
+int cmdObserve(int argc, char** argv) { return forward("observe", observeArgs, argc, argv); }
 
 }  // namespace terramap::app

@@ -16,5 +16,7 @@ extern "C" TERRAMAP_CAMERA_EXPORT int terramap_camera_main(const char* name, int
   if (std::strcmp(name, "rgbd-map") == 0) return cameraRgbdMap(argc, argv);
   if (std::strcmp(name, "terrain-train") == 0) return cameraTerrainTrain(argc, argv);
   if (std::strcmp(name, "terrain-eval") == 0) return cameraTerrainEval(argc, argv);
+  if (std::strcmp(name, "object-train") == 0) return cameraObjectTrain(argc, argv);
+  if (std::strcmp(name, "observe") == 0) return cameraObserve(argc, argv);
   return -1;
 }

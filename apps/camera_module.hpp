@@ -18,6 +18,8 @@ int cameraSimulate(int argc, char** argv);
 int cameraRgbdMap(int argc, char** argv);
 int cameraTerrainTrain(int argc, char** argv);
 int cameraTerrainEval(int argc, char** argv);
+int cameraObjectTrain(int argc, char** argv);
+int cameraObserve(int argc, char** argv);
 }  // namespace terramap::app
 
 extern "C" {

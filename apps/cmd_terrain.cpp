@@ -40,16 +40,6 @@ std::string classList(const std::vector<int>& classes) {
   return s;
 }
 
-cv::Mat colourise(const cv::Mat& labels) {
-  cv::Mat c(labels.size(), CV_8UC3);
-  for (int y = 0; y < labels.rows; ++y)
-    for (int x = 0; x < labels.cols; ++x) {
-      const auto k = terrainClassColorBgr(labels.at<uint8_t>(y, x));
-      c.at<cv::Vec3b>(y, x) = cv::Vec3b(k[0], k[1], k[2]);
-    }
-  return c;
-}
-
 }  // namespace
 
 int cameraTerrainTrain(int argc, char** argv) {
@@ -220,7 +210,7 @@ int cameraTerrainEval(int argc, char** argv) {
   y.add("fill", fillName(a.has("fill") ? parseFill(a.str("fill")) : model.fill));
   y.add("classes", "[" + classList(model.classes) + "]");
   outs.write(target("terrain.png"), [&](const std::string& f) { io::writeImage(f, labels); });
-  outs.write(target("terrain_color.png"), [&](const std::string& f) { io::writeImage(f, colourise(labels)); });
+  outs.write(target("terrain_color.png"), [&](const std::string& f) { io::writeImage(f, terrainColorImage(labels)); });
   outs.write(target("summary.json"), [&](const std::string& f) { io::writeTextFile(f, j.text()); });
   outs.write(target("params.yaml"), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
   outs.commit();

@@ -25,24 +25,21 @@ CameraModel loadCamera(const std::string& calib_path, const cv::Mat& image,
   return cam;
 }
 
-VisualModel loadVisualModel(const std::string& path) {
-  try {
-    return VisualModel::deserialize(io::readTextFile(path));
-  } catch (const FileError&) {
-    throw;
-  } catch (const Error& e) {
-    throw FileError(path, e.what());
-  }
-}
+VisualModel loadVisualModel(const std::string& path) { return readModelFile<VisualModel>(path); }
 
-TerrainModel loadTerrainModelFile(const std::string& path) {
-  try {
-    return TerrainModel::deserialize(io::readTextFile(path));
-  } catch (const FileError&) {
-    throw;
-  } catch (const Error& e) {
-    throw FileError(path, e.what());
+TerrainModel loadTerrainModelFile(const std::string& path) { return readModelFile<TerrainModel>(path); }
+
+cv::Mat terrainColorImage(const cv::Mat& labels) {
+  cv::Mat c(labels.size(), CV_8UC3);
+  for (int y = 0; y < labels.rows; ++y) {
+    const uint8_t* l = labels.ptr<uint8_t>(y);
+    cv::Vec3b* o = c.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < labels.cols; ++x) {
+      const auto k = terrainClassColorBgr(l[x]);
+      o[x] = cv::Vec3b(k[0], k[1], k[2]);
+    }
   }
+  return c;
 }
 
 void Json::sep() {

@@ -8,7 +8,9 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/error.hpp"
 #include "terramap/geometry/camera.hpp"
+#include "terramap/io/io.hpp"
 #include "terramap/vision/terrain_classifier.hpp"
 #include "terramap/vision/visual_classifier.hpp"
 
@@ -19,11 +21,27 @@ namespace terramap::app {
 CameraModel loadCamera(const std::string& calib_path, const cv::Mat& image,
                        const std::string& image_path);
 
+/// Reads a model file with M::deserialize; its errors become FileError naming the file.
+template <class M>
+M readModelFile(const std::string& path) {
+  try {
+    return M::deserialize(io::readTextFile(path));
+  } catch (const FileError&) {
+    throw;
+  } catch (const Error& e) {
+    throw FileError(path, e.what());
+  }
+}
+
 /// Reads a visual.model file; errors name the file.
 VisualModel loadVisualModel(const std::string& path);
 
 /// Reads a terrain model file (terramap terrain-train); errors name the file.
 TerrainModel loadTerrainModelFile(const std::string& path);
+
+/// Terrain class ids (CV_8UC1) as a colour picture (terrainClassColorBgr: red background, blue
+/// sidewalk, green road).
+cv::Mat terrainColorImage(const cv::Mat& labels);
 
 /// Minimal JSON object writer (keys in insertion order, nesting by begin/end).
 class Json {

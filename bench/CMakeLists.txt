@@ -16,6 +16,11 @@ if(benchmark_FOUND)
   add_executable(bench_rgbd bench_rgbd.cpp)
   target_link_libraries(bench_rgbd PRIVATE terramap_mapping terramap_image benchmark::benchmark)
   target_compile_definitions(bench_rgbd PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  # Moving-object detection + tracking on PETS 2009 vtest.avi (issue 9: >= 100 frames/s).
+  find_package(OpenCV REQUIRED COMPONENTS core videoio)
+  add_executable(bench_observe bench_observe.cpp)
+  target_link_libraries(bench_observe PRIVATE terramap_observe opencv_videoio benchmark::benchmark)
+  target_compile_definitions(bench_observe PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
 # Leave-one-out choice of the airborne setting (issue 11): scripts/airborne-loo runs it.
 add_executable(airborne_loo airborne_loo.cpp)
@@ -25,3 +30,13 @@ target_compile_definitions(airborne_loo PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOU
 # The one-shot process figures of scripts/bench (start-up, one whole terramap run): medians of
 # wall time, CPU time and peak RSS over fresh processes. No Google Benchmark needed.
 add_executable(bench_startup startup.cpp)
+# Issue 9 result tools (scripts/observe_eval): terramap_plot draws CSV columns as a line plot PNG
+# (Fig. 8), terramap_mask_eval rasterises a hand-drawn polygon truth mask and scores a terrain map
+# against it (the PETS 2009 paved-vs-not check). OpenCV core/imgproc/imgcodecs only.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+add_executable(terramap_plot plot_png.cpp)
+add_executable(terramap_mask_eval mask_eval.cpp)
+foreach(_t terramap_plot terramap_mask_eval)
+  target_link_libraries(${_t} PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
+  target_include_directories(${_t} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+endforeach()

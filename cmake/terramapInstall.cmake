@@ -14,9 +14,9 @@ set(TERRAMAP_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/terramap CACHE STRIN
 mark_as_advanced(TERRAMAP_INSTALL_CMAKEDIR)
 
 # module target -> exported name terramap::<module>
-# image: image files (terramap/io/image.hpp, OpenCV); mapping: RGB-D odometry and the voxel map (OpenCV); selfsup: terramap/pipeline/selfsup.hpp (OpenCV);
+# image: image files (terramap/io/image.hpp, OpenCV); observe: terrain learned by watching (OpenCV video); mapping: RGB-D odometry and the voxel map (OpenCV); selfsup: terramap/pipeline/selfsup.hpp (OpenCV);
 # io and pipeline are OpenCV-free.
-set(TERRAMAP_MODULES core io image geometry learning vision mapping pipeline selfsup sim filters features registration)
+set(TERRAMAP_MODULES core io image geometry learning vision observe mapping pipeline selfsup sim filters features registration)
 set(TERRAMAP_MODULE_TARGETS)
 foreach(m IN LISTS TERRAMAP_MODULES)
   set(t terramap_${m})
@@ -89,7 +89,7 @@ install(TARGETS ${TERRAMAP_MODULE_TARGETS} terramap_pcl terramap_umbrella EXPORT
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Development)
 
 # Public headers: <module>/include/terramap/<module>/*.hpp -> include/terramap/<module>/
-foreach(dir lib/core lib/io lib/geometry lib/learning lib/vision lib/mapping lib/pipeline lib/sim filters features registration)
+foreach(dir lib/core lib/io lib/geometry lib/learning lib/vision lib/observe lib/mapping lib/pipeline lib/sim filters features registration)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
     COMPONENT Development FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h")
 endforeach()

@@ -150,9 +150,88 @@ target_link_libraries(test_cli_terrain PRIVATE terramap_io terramap_image)
 target_compile_definitions(test_cli_terrain PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
 add_dependencies(test_cli_terrain terramap)
 
+# Issue 9: the observe pipeline (lib/observe/observer.hpp) on a synthetic street.
+terramap_test(test_observer observe/test_observer.cpp)
+target_link_libraries(test_observer PRIVATE terramap_observe)
+
+# Issue 9: terramap observe end to end on PETS 2009 and its bad input (a video written here).
+terramap_test(test_cli_observe apps/test_cli_observe.cpp)
+target_link_libraries(test_cli_observe PRIVATE terramap_io terramap_image opencv_videoio opencv_imgproc)
+target_compile_definitions(test_cli_observe PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
+add_dependencies(test_cli_observe terramap)
+
 # Issue 10: Open3D is a benchmark dependency only (bench/open3d, its own CMake project run by
 # scripts/bench). Neither the terramap executable nor the camera module it dlopen()s may load it,
 # directly or through another library.
 add_test(NAME no_open3d_in_terramap
   COMMAND sh -c "out=$(ldd \"$1\" \"$2\") || exit 1; if echo \"$out\" | grep -i open3d; then exit 1; fi"
           sh $<TARGET_FILE:terramap> $<TARGET_FILE:terramap_camera>)
+# lib/observe moving objects (Yi, Song & Cho 2014 §3.1, §3.3): MOG2 detection on synthetic frames and
+# the PETS 2009 video (cv::VideoCapture, skipped without the shared data), Algorithm 1 tracking and
+# Algorithm 2 path maps.
+terramap_test(test_observe_motion observe/test_motion.cpp observe/test_tracker.cpp)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc videoio)
+target_link_libraries(test_observe_motion PRIVATE terramap_observe opencv_videoio)
+
+# Issue 9 part 3 (Yi, Song & Cho 2014 §3.2): the human / vehicle object classifier (eq. 3 edge
+# histograms, one-against-one RBF SVM, grouped cross-validation, model file) and its command
+# `terramap object-train` (bad input; a small run on the shared crops, skipped without them).
+terramap_test(test_object_classifier observe/test_object_classifier.cpp)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+target_link_libraries(test_object_classifier PRIVATE terramap_observe terramap_io terramap_image)
+terramap_test(test_cli_object_train observe/test_cli_object_train.cpp)
+target_link_libraries(test_cli_object_train PRIVATE terramap_io terramap_image)
+target_compile_definitions(test_cli_object_train PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
+add_dependencies(test_cli_object_train terramap terramap_camera)
+
+# Issue 9 part 5 (Yi, Song & Cho 2014 §3.4): mean shift (lib/learning) and the terrain data with
+# mean-shift background selection (lib/observe), incl. a simulated street checked against its truth.
+terramap_test(test_mean_shift learning/test_mean_shift.cpp)
+target_link_libraries(test_mean_shift PRIVATE terramap_learning)
+
+terramap_test(test_terrain_data observe/test_terrain_data.cpp)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+target_link_libraries(test_terrain_data PRIVATE terramap_observe terramap_vision terramap_sim ${OpenCV_LIBS})
+
+# Street simulator (issue 9 part 8): human-like pedestrians, truth boxes, shadows, determinism.
+terramap_test(test_street_sim sim/test_street.cpp)
+target_link_libraries(test_street_sim PRIVATE terramap_sim)
+
+# Issue 9 result tools of bench/ (terramap_plot, terramap_mask_eval): defined only when the bench
+# folder is built (TERRAMAP_BUILD_BENCH, added after tests/; the generator expressions resolve at
+# generate time). Shell tests in a scratch folder of the build tree.
+if(TERRAMAP_BUILD_BENCH)
+  set(_plot_dir ${CMAKE_CURRENT_BINARY_DIR}/plot_tools)
+  file(MAKE_DIRECTORY ${_plot_dir})
+  # A PNG of the requested size appears: signature, then IHDR width 321 and height 203 (big endian).
+  add_test(NAME plot_png_size
+    COMMAND sh -c "set -e; rm -f p.png; printf 'n,a,sd_a,b\\n25,0.9,0.02,0.8\\n50,0.92,0.01,\\n100,0.95,0.01,0.85\\n' > p.csv
+      \"$1\" p.csv --x n --y a,b --yerr sd_a, --logx --title t --output p.png --size 321x203
+      test \"$(od -An -tu1 -N8 p.png | tr -s ' ')\" = ' 137 80 78 71 13 10 26 10'
+      test \"$(od -An -tu1 -j16 -N8 p.png | tr -s ' ')\" = ' 0 0 1 65 0 0 0 203'"
+      sh $<TARGET_FILE:terramap_plot>
+    WORKING_DIRECTORY ${_plot_dir})
+  # A missing column: exit 1, one line naming the file and the column, no PNG.
+  add_test(NAME plot_bad_column
+    COMMAND sh -c "rm -f q.png; printf 'n,a\\n1,2\\n' > q.csv; err=$(\"$1\" q.csv --x n --y zz --output q.png 2>&1)
+      test $? -eq 1 && test \"$err\" = \"terramap_plot: q.csv: no column 'zz'\" && test ! -e q.png"
+      sh $<TARGET_FILE:terramap_plot>
+    WORKING_DIRECTORY ${_plot_dir})
+  # Rasterise two polygon files (a 10x10 truth square, a 10x20 road prediction) into 40x30 masks and
+  # compare: binary paved error 100/1200, precision 0.5, recall 1; exact labels differ on all 200.
+  add_test(NAME mask_eval_draw_compare
+    COMMAND sh -c "set -e; printf '# truth\\n1 sq 0,0 9,0 9,9 0,9\\n' > t.txt; printf '2 road 0,0 9,0 9,19 0,19\\n0 hole 20,20 25,20 25,25\\n' > p.txt
+      \"$1\" draw t.txt t.png --size 40x30; \"$1\" draw p.txt p.png --size 40x30
+      test \"$(\"$1\" compare p.png t.png --paved)\" = 'pixels 1200 error_rate 0.0833 precision 0.5000 recall 1.0000 iou 0.5000'
+      test \"$(\"$1\" compare p.png t.png)\" = 'pixels 1200 error_rate 0.1667 precision 0.5000 recall 1.0000 iou 0.5000'
+      test \"$(\"$1\" compare t.png t.png --paved)\" = 'pixels 1200 error_rate 0.0000 precision 1.0000 recall 1.0000 iou 1.0000'"
+      sh $<TARGET_FILE:terramap_mask_eval>
+    WORKING_DIRECTORY ${_plot_dir})
+  # A vertex outside the image: exit 1, the file and line named, no PNG.
+  add_test(NAME mask_eval_bad_vertex
+    COMMAND sh -c "rm -f b.png; printf '1 x 0,0 50,0 0,9\\n' > b.txt; err=$(\"$1\" draw b.txt b.png --size 40x30 2>&1)
+      test $? -eq 1 && test \"$err\" = 'terramap_mask_eval: b.txt: line 1: vertex 50,0 outside the 40x30 image' && test ! -e b.png"
+      sh $<TARGET_FILE:terramap_mask_eval>
+    WORKING_DIRECTORY ${_plot_dir})
+  set_tests_properties(plot_png_size plot_bad_column mask_eval_draw_compare mask_eval_bad_vertex PROPERTIES TIMEOUT 60)
+endif()

@@ -69,4 +69,78 @@ inline bool rayBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eig
   return true;
 }
 
+/// Does the segment o + t d, t in (1e-6, tmax), meet the axis-aligned box [lo, hi] (the origin may be
+/// inside)? A cheap bound test before the exact primitives of a compound object.
+inline bool segmentMeetsBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& lo,
+                            const Eigen::Vector3d& hi, double tmax) {
+  double t0 = 1e-6, t1 = tmax;
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(d[a]) < 1e-12) {
+      if (o[a] < lo[a] || o[a] > hi[a]) return false;
+      continue;
+    }
+    const double inv = 1.0 / d[a];
+    double ta = (lo[a] - o[a]) * inv, tb = (hi[a] - o[a]) * inv;
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+/// Ray o + t d (d UNIT) against the capsule of segment [a, b] and radius r (after I. Quilez's
+/// capsule intersection). On an entry t in (1e-6, tmax): sets t and the outward normal.
+inline bool rayCapsule(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& a,
+                       const Eigen::Vector3d& b, double r, double tmax, double& t, Eigen::Vector3d& n) {
+  const Eigen::Vector3d ba = b - a, oa = o - a;
+  const double baba = ba.dot(ba), bard = ba.dot(d), baoa = ba.dot(oa), rdoa = d.dot(oa), oaoa = oa.dot(oa);
+  const double qa = baba - bard * bard, qb = baba * rdoa - baoa * bard, qc = baba * oaoa - baoa * baoa - r * r * baba;
+  double th = -1;
+  if (qa > 1e-12) {
+    const double h = qb * qb - qa * qc;
+    if (h < 0) return false;
+    th = (-qb - std::sqrt(h)) / qa;
+    const double y = baoa + th * bard;
+    if (!(y > 0 && y < baba)) th = -1;  // beyond the cylinder part: the caps decide
+  }
+  if (th < 0) {  // the spheres at the ends (the nearer one by the axis position of the entry)
+    double best = -1;
+    for (const Eigen::Vector3d* c : {&a, &b}) {
+      const Eigen::Vector3d oc = o - *c;
+      const double bb = d.dot(oc), cc = oc.dot(oc) - r * r, h = bb * bb - cc;
+      if (h <= 0) continue;
+      const double ts = -bb - std::sqrt(h);
+      if (ts > 1e-6 && (best < 0 || ts < best)) best = ts;
+    }
+    th = best;
+  }
+  if (th <= 1e-6 || th >= tmax) return false;
+  const Eigen::Vector3d p = o + th * d;
+  const double s = std::clamp((p - a).dot(ba) / std::max(1e-12, baba), 0.0, 1.0);
+  t = th;
+  n = (p - (a + s * ba)).normalized();
+  return true;
+}
+
+/// Ray o + t d against the ellipsoid of centre c, semi-axes (ax, ay, az) along the local axes
+/// x' = (cos h, sin h, 0), y' = (-sin h, cos h, 0), z' = z (yaw h). On an entry t in (1e-6, tmax):
+/// sets t and the outward normal.
+inline bool rayEllipsoid(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& c, double ch,
+                         double sh, const Eigen::Vector3d& axes, double tmax, double& t, Eigen::Vector3d& n) {
+  const Eigen::Vector3d w = o - c;
+  const Eigen::Vector3d ol((ch * w.x() + sh * w.y()) / axes.x(), (-sh * w.x() + ch * w.y()) / axes.y(), w.z() / axes.z());
+  const Eigen::Vector3d dl((ch * d.x() + sh * d.y()) / axes.x(), (-sh * d.x() + ch * d.y()) / axes.y(), d.z() / axes.z());
+  const double qa = dl.dot(dl), qb = ol.dot(dl), qc = ol.dot(ol) - 1.0;
+  const double h = qb * qb - qa * qc;
+  if (h < 0 || qa < 1e-18) return false;
+  const double th = (-qb - std::sqrt(h)) / qa;
+  if (th <= 1e-6 || th >= tmax) return false;
+  const Eigen::Vector3d pl = ol + th * dl;  // on the unit sphere
+  const Eigen::Vector3d g(pl.x() / axes.x(), pl.y() / axes.y(), pl.z() / axes.z());
+  t = th;
+  n = Eigen::Vector3d(ch * g.x() - sh * g.y(), sh * g.x() + ch * g.y(), g.z()).normalized();
+  return true;
+}
+
 }  // namespace terramap::sim::detail

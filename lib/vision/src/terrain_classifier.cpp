@@ -15,9 +15,12 @@
 
 #include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
+#include "terramap/core/random.hpp"
 #include "terramap/core/parse.hpp"
 #include "terramap/core/text_format.hpp"
 #include "terramap/core/timer.hpp"
+#include "terramap/learning/ovo_svm.hpp"
+#include "terramap/vision/edge_histogram.hpp"
 #include "terramap/vision/float_rbf.hpp"
 
 namespace terramap {
@@ -26,30 +29,10 @@ namespace {
 
 constexpr int kTerrainModelVersion = 1;
 
-
-/// Eq. (3) edge type of the 2x2 block a b / c d (grey levels): 0 vertical, 1 horizontal, 2 45
-/// degrees, 3 135 degrees (MPEG-7 edge filters [1 -1; 1 -1], [1 1; -1 -1], [r2 0; 0 -r2],
-/// [0 r2; -r2 0]), 4 no edge (the strongest response <= threshold). Ties: the earlier type.
-inline int edgeType(int a, int b, int c, int d, int32_t threshold_sq) {
-  // Squared responses in integers (exact; at most 1020^2): the diagonal filters' r2 becomes 2.
-  const int32_t v = a - b + c - d, h = a + b - c - d, p = a - d, q = b - c;
-  const int32_t r[4] = {v * v, h * h, 2 * p * p, 2 * q * q};
-  int best = 0;
-  for (int k = 1; k < 4; ++k)
-    if (r[k] > r[best]) best = k;
-  return r[best] > threshold_sq ? best : 4;
-}
-
-/// floor(threshold^2): r^2 > t^2 for integer r^2 exactly when r^2 > floor(t^2).
-inline int32_t thresholdSq(double threshold) { return int32_t(std::floor(threshold * threshold)); }
-
 void checkImage(const cv::Mat& bgr8, const char* what) {
   require(!bgr8.empty(), std::string(what) + ": empty image");
   require(bgr8.type() == CV_8UC3, std::string(what) + ": the image must be 8-bit BGR (CV_8UC3)");
 }
-
-/// Uniform index in [0, n) from a 32-bit draw (multiply-shift; the same on every platform).
-inline size_t draw(std::mt19937& rng, size_t n) { return size_t((uint64_t(rng()) * uint64_t(n)) >> 32); }
 
 }  // namespace
 
@@ -112,7 +95,7 @@ std::array<float, kTerrainFeatureDims> terrainPatchFeatures(const cv::Mat& patch
       }
     }
   int hist[5] = {};
-  const int32_t thr = thresholdSq(edge_threshold);
+  const int32_t thr = edgeThresholdSq(edge_threshold);
   for (int y = 0; y + 1 < patch.rows; ++y)
     for (int x = 0; x + 1 < patch.cols; ++x)
       ++hist[edgeType(gray.at<uint8_t>(y, x), gray.at<uint8_t>(y, x + 1), gray.at<uint8_t>(y + 1, x),
@@ -159,7 +142,7 @@ void TerrainFeatureImage::compute(const cv::Mat& bgr8, double edge_threshold) {
   const size_t EW = size_t(w_);  // (w - 1) + 1 columns of the integral
   edges_.resize(EW * size_t(h_) * 4);
   std::fill(edges_.begin(), edges_.begin() + long(EW * 4), 0);
-  const uint32_t thr = thresholdSq(edge_threshold);
+  const uint32_t thr = edgeThresholdSq(edge_threshold);
   for (int y = 0; y + 1 < h_; ++y) {
     const uint8_t* g0 = gray_.ptr<uint8_t>(y);
     const uint8_t* g1 = gray_.ptr<uint8_t>(y + 1);
@@ -245,7 +228,7 @@ std::vector<TerrainPatch> sampleTerrainPatches(const cv::Mat& truth, const Terra
       const size_t k = std::min(params.per_class[size_t(c)], cand.size());
       // Partial Fisher-Yates: the first k of a seeded shuffle.
       for (size_t i = 0; i < k; ++i) {
-        const size_t j = i + draw(rng, cand.size() - i);
+        const size_t j = i + uniformIndex(rng, cand.size() - i);
         std::swap(cand[i], cand[j]);
         out.push_back({cand[i] % W, cand[i] / W, uint8_t(c)});
       }
@@ -260,23 +243,9 @@ std::vector<TerrainPatch> sampleTerrainPatches(const cv::Mat& truth, const Terra
 // ---------------------------------------------------------------------------------------------
 // Model
 
-namespace {
-
-/// MaxWins over one-against-one pairs (ties: the lower class id, as libsvm).
-int maxWins(const std::vector<TerrainModel::Pair>& pairs, const std::vector<int>& classes, const float* features) {
-  int votes[kNumTerrainClasses] = {};
-  for (const TerrainModel::Pair& p : pairs) ++votes[p.svm.decision(features) > 0 ? p.a : p.b];
-  int best = classes.front();
-  for (int c : classes)
-    if (votes[c] > votes[best]) best = c;
-  return best;
-}
-
-}  // namespace
-
 int TerrainModel::predict(const float* features) const {
   require(trained(), "terrain model: not trained");
-  return maxWins(pairs, classes, features);
+  return ovoMaxWins(pairs, classes, features);
 }
 
 namespace {
@@ -297,11 +266,7 @@ std::string TerrainModel::serialize() const {
   o << "\nclasses";
   for (int c : classes) o << ' ' << c;
   o << "\nC " << C << "\ngamma " << gamma << "\n";
-  for (const Pair& p : pairs) {
-    const std::string block = p.svm.serialize();
-    const size_t lines = size_t(std::count(block.begin(), block.end(), '\n'));
-    o << "pair " << p.a << ' ' << p.b << ' ' << lines << "\n" << block;
-  }
+  writeOvoPairs(o, pairs);
   return o.str();
 }
 
@@ -377,23 +342,8 @@ TerrainModel deserializeTerrainUnchecked(const std::string& text) {
     } else if (key == "pair") {
       values(3);
       if (!have_classes) throw Error("terrain model: 'pair' before 'classes'");
-      TerrainModel::Pair p;
-      p.a = integer(1, 0, 2);
-      p.b = integer(2, 0, 2);
-      const int lines = integer(3, 1, 20000000);
-      std::string block;
-      for (int k = 0; k < lines; ++k) {
-        std::string l;
-        if (!std::getline(in, l))
-          throw Error("terrain model: pair " + std::to_string(p.a) + " " + std::to_string(p.b) + " is truncated (" +
-                      std::to_string(k) + " of " + std::to_string(lines) + " lines)");
-        block += l + "\n";
-      }
-      p.svm = SvmModel::deserialize(block);
-      if (p.svm.params().kernel != SvmParams::Kernel::kRbf) throw Error("terrain model: the SVMs must be rbf");
-      if (p.svm.dims() != kTerrainFeatureDims)
-        throw Error("terrain model: an SVM has " + std::to_string(p.svm.dims()) + " features, eq. (8) has 11");
-      m.pairs.push_back(std::move(p));
+      const int pa = integer(1, 0, 2), pb = integer(2, 0, 2), lines = integer(3, 1, 20000000);
+      m.pairs.push_back(readOvoPairBlock(in, pa, pb, lines, kTerrainFeatureDims, "terrain model"));
     } else {
       throw Error("terrain model: unknown key '" + key.substr(0, 40) + "'");
     }
@@ -401,14 +351,7 @@ TerrainModel deserializeTerrainUnchecked(const std::string& text) {
   if (!(have_patch && have_thr && have_stride && have_fill && have_classes && have_features))
     throw Error("terrain model: incomplete (needs patch, edge_threshold, stride, fill, features, classes)");
   if (m.stride > m.patch) throw Error("terrain model: stride must be <= patch");
-  // The pairs, in order: (classes[i], classes[j]), i < j.
-  size_t k = 0;
-  for (size_t i = 0; i < m.classes.size(); ++i)
-    for (size_t j = i + 1; j < m.classes.size(); ++j, ++k)
-      if (k >= m.pairs.size() || m.pairs[k].a != m.classes[i] || m.pairs[k].b != m.classes[j])
-        throw Error("terrain model: expected pair " + std::to_string(m.classes[i]) + " " + std::to_string(m.classes[j]) +
-                    (k < m.pairs.size() ? "" : " (missing)"));
-  if (m.pairs.size() != k) throw Error("terrain model: more pairs than the classes make");
+  checkOvoPairs(m.pairs, m.classes, "terrain model");
   return m;
 }
 
@@ -424,41 +367,6 @@ TerrainModel TerrainModel::deserialize(const std::string& text) {
 
 // ---------------------------------------------------------------------------------------------
 // Training (§3.5)
-
-namespace {
-
-/// One binary RBF SVM per pair of `classes` on the rows `idx` of X.
-std::vector<TerrainModel::Pair> trainOvo(const std::vector<float>& X, const std::vector<uint8_t>& y,
-                                         const std::vector<size_t>& idx, const std::vector<int>& classes,
-                                         const std::array<double, 3>& weight, double C, double gamma) {
-  std::vector<TerrainModel::Pair> pairs;
-  const size_t D = kTerrainFeatureDims;
-  for (size_t i = 0; i < classes.size(); ++i)
-    for (size_t j = i + 1; j < classes.size(); ++j) {
-      const int a = classes[i], b = classes[j];
-      std::vector<float> Xp;
-      std::vector<int8_t> yp;
-      for (size_t r : idx) {
-        if (y[r] != a && y[r] != b) continue;
-        Xp.insert(Xp.end(), X.begin() + long(r * D), X.begin() + long((r + 1) * D));
-        yp.push_back(y[r] == a ? 1 : -1);
-      }
-      SvmParams sp;
-      sp.kernel = SvmParams::Kernel::kRbf;
-      sp.C = C;
-      sp.gamma = gamma;
-      sp.weight_positive = weight[size_t(a)];
-      sp.weight_negative = weight[size_t(b)];
-      TerrainModel::Pair p;
-      p.a = a;
-      p.b = b;
-      p.svm.train(Xp, yp, int(D), sp);
-      pairs.push_back(std::move(p));
-    }
-  return pairs;
-}
-
-}  // namespace
 
 TerrainTrainResult trainTerrainModel(const cv::Mat& bgr8, const std::vector<TerrainPatch>& patches,
                                      const TerrainClassifierParams& params, TerrainModel& model) {
@@ -499,9 +407,7 @@ TerrainTrainResult trainTerrainModel(const cv::Mat& bgr8, const std::vector<Terr
   }
   const size_t n = y.size();
   // §3.5: weigh each class by its share of the data (balanced: N / (K N_c)).
-  std::array<double, 3> weight{1.0, 1.0, 1.0};
-  if (params.weight_by_count)
-    for (int c : r.classes) weight[size_t(c)] = double(n) / (double(r.classes.size()) * double(r.patches[size_t(c)]));
+  const std::vector<double> weight = ovoClassWeights(y, r.classes, params.weight_by_count);
   r.features_ms = t.lap();
 
   // Class-stratified folds (seeded).
@@ -511,7 +417,7 @@ TerrainTrainResult trainTerrainModel(const cv::Mat& bgr8, const std::vector<Terr
     std::vector<size_t> rows;
     for (size_t k = 0; k < n; ++k)
       if (y[k] == c) rows.push_back(k);
-    for (size_t i = rows.size(); i > 1; --i) std::swap(rows[i - 1], rows[draw(rng, i)]);
+    for (size_t i = rows.size(); i > 1; --i) std::swap(rows[i - 1], rows[uniformIndex(rng, i)]);
     for (size_t i = 0; i < rows.size(); ++i) fold[rows[i]] = int(i % size_t(params.cv_folds));
   }
   const int folds = int(std::min<size_t>(size_t(params.cv_folds), n));
@@ -522,24 +428,16 @@ TerrainTrainResult trainTerrainModel(const cv::Mat& bgr8, const std::vector<Terr
         std::vector<size_t> tr, te;
         for (size_t k = 0; k < n; ++k) (fold[k] == f ? te : tr).push_back(k);
         if (te.empty()) continue;
-        const std::vector<TerrainModel::Pair> pairs = trainOvo(X, y, tr, r.classes, weight, C, g);
-        for (size_t k : te) correct += maxWins(pairs, r.classes, &X[k * D]) == y[k];
+        const std::vector<OvoPair> pairs = trainOvoSvm(X, int(D), y, tr, r.classes, weight, C, g);
+        for (size_t k : te) correct += ovoMaxWins(pairs, r.classes, &X[k * D]) == y[k];
         tested += te.size();
       }
       r.cv.push_back({C, g, tested ? double(correct) / double(tested) : 0.0});
     }
-  double best = 0;
-  for (const CvCell& c : r.cv) best = std::max(best, c.accuracy);
-  bool chosen = false;
-  for (const CvCell& c : r.cv) {
-    if (c.accuracy < best - params.cv_tolerance - 1e-12) continue;
-    if (!chosen || c.gamma < r.gamma || (c.gamma == r.gamma && c.C < r.C)) {
-      r.C = c.C;
-      r.gamma = c.gamma;
-      r.cv_accuracy = c.accuracy;
-      chosen = true;
-    }
-  }
+  const CvCell& pick = r.cv[parsimoniousCell(r.cv, params.cv_tolerance)];
+  r.C = pick.C;
+  r.gamma = pick.gamma;
+  r.cv_accuracy = pick.accuracy;
   r.cv_ms = t.lap();
 
   TerrainModel m;
@@ -552,7 +450,7 @@ TerrainTrainResult trainTerrainModel(const cv::Mat& bgr8, const std::vector<Terr
   m.gamma = r.gamma;
   std::vector<size_t> all(n);
   std::iota(all.begin(), all.end(), size_t(0));
-  m.pairs = trainOvo(X, y, all, r.classes, weight, r.C, r.gamma);
+  m.pairs = trainOvoSvm(X, int(D), y, all, r.classes, weight, r.C, r.gamma);
   size_t correct = 0;
   for (size_t k = 0; k < n; ++k) correct += m.predict(&X[k * D]) == y[k];
   r.train_accuracy = double(correct) / double(n);

@@ -3,15 +3,21 @@
 // high over a street (issue: scene simulator, part 2).
 //
 // The world: a road along x (|y| < 3.5 m, a zebra crossing at x = 0), sidewalks
-// (3.5 <= |y| < 5.5 m), grass beyond with trees, and a wall at y = 14 m. Pedestrians
-// (cylinders 1.6-1.9 m, shirt and trouser colours) walk along the sidewalks and some cross the
-// road on the crossing; vehicles (boxes 3.8-4.8 x 1.7-1.9 x 1.4-1.6 m) drive along their lane at
-// 5-12 m/s. A low sun casts shadows of everything; occlusions follow from ray casting; the image
-// gets Gaussian noise. The camera: 768x576 (PETS 2009 size), fx = fy = 620, at (-14, -16, 9) m
+// (3.5 <= |y| < 5.5 m), grass beyond with trees, and a wall at y = 14 m. Pedestrians walk along
+// the sidewalks at 1.0-1.6 m/s and some cross the road on the crossing. A pedestrian is a figure
+// of spheres, ellipsoids and capsules, 1.6-1.9 m tall, about 0.45 m across the shoulders, facing
+// its walking direction (also on the crossing, the turns smoothed): a head (skin, hair), neck,
+// shoulders and torso (shirt), pelvis and legs (trousers) with shoes; the legs swing with the
+// gait phase (1.8-2 steps/s, the knee bending in the swing phase, the body bobbing so the lower
+// foot is on the ground), the arms (sleeves long or short, hands) swing against the legs.
+// Vehicles (boxes 3.8-4.8 x 1.7-1.9 x 1.4-1.6 m, the upper part dark: windows) drive along
+// their lane at 5-12 m/s. A low sun casts shadows of everything;
+// occlusions follow from ray casting; the image gets Gaussian noise. The camera: 768x576 (PETS 2009 size), fx = fy = 620, at (-14, -16, 9) m
 // looking at (2, 0, 0).
 // Truth: terrain per pixel (0 background, 1 sidewalk, 2 road, of the empty street), and per frame
-// every object in view: class (0 person, 1 vehicle), the image box of its 3D bounding box, and
-// its visible pixel count (occlusion).
+// every object in view: class (0 person, 1 vehicle), the image box of its 3D bounding box (of the
+// figure in its pose of that frame), its visible pixel count (occlusion) and a per-pixel id map.
+// The same seed gives the same bytes.
 #include <memory>
 #include <vector>
 
@@ -39,6 +45,7 @@ struct StreetObject {
 struct StreetFrame {
   cv::Mat image;                     ///< CV_8UC3 BGR
   std::vector<StreetObject> objects; ///< objects with at least one visible pixel, by id
+  cv::Mat ids;                       ///< CV_32SC1: id of the object seen at each pixel, 0 none
 };
 
 class StreetSimulator {

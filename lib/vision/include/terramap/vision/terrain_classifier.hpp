@@ -21,6 +21,7 @@
 #include <opencv2/core.hpp>
 
 #include "terramap/core/types.hpp"
+#include "terramap/learning/ovo_svm.hpp"
 #include "terramap/learning/svm.hpp"
 #include "terramap/vision/float_rbf.hpp"
 #include "terramap/vision/visual_classifier.hpp"  // CvCell
@@ -128,10 +129,7 @@ struct TerrainModel {
   int stride = 6;
   TerrainFill fill = TerrainFill::kVote;
   std::vector<int> classes;  ///< ascending, 2 or 3 of 0, 1, 2
-  struct Pair {
-    int a = 0, b = 0;  ///< classes; decision > 0 votes a, else b
-    SvmModel svm;
-  };
+  using Pair = OvoPair;     ///< classes a, b; decision > 0 votes a, else b (learning/ovo_svm.hpp)
   std::vector<Pair> pairs;   ///< (classes[i], classes[j]), i < j, in that order
   double C = 0, gamma = 0;   ///< chosen by cross-validation
 

@@ -1,0 +1,250 @@
+// terramap object-train: the human / vehicle classifier of Yi, Song & Cho 2014 (§3.2) trained on
+// folders of crops: eq. (3) edge histograms, one-against-one RBF SVM, C and gamma by grouped
+// k-fold cross-validation; prints the CV accuracy and confusion and, for a class whose crops come
+// from several source folders, the accuracy on each folder held out.
+// Part of the camera module libterramap_camera.so (camera_module.hpp); the flags are in camera_args.cpp.
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "camera_module.hpp"
+#include "commands.hpp"
+#include "common.hpp"
+#include "terramap/core/error.hpp"
+#include "terramap/core/timer.hpp"
+#include "terramap/io/image.hpp"
+#include "terramap/io/io.hpp"
+#include "terramap/observe/object_classifier.hpp"
+
+namespace terramap::app {
+
+namespace fs = std::filesystem;
+using namespace terramap::observe;
+
+namespace {
+
+/// Name order with digit runs compared by value ("2.png" < "10.png"), then plain order.
+bool naturalLess(const std::string& a, const std::string& b) {
+  size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (std::isdigit(static_cast<unsigned char>(a[i])) && std::isdigit(static_cast<unsigned char>(b[j]))) {
+      size_t i1 = i, j1 = j;
+      while (i1 < a.size() && std::isdigit(static_cast<unsigned char>(a[i1]))) ++i1;
+      while (j1 < b.size() && std::isdigit(static_cast<unsigned char>(b[j1]))) ++j1;
+      std::string x = a.substr(i, i1 - i), y = b.substr(j, j1 - j);
+      x.erase(0, std::min(x.find_first_not_of('0'), x.size()));
+      y.erase(0, std::min(y.find_first_not_of('0'), y.size()));
+      if (x.size() != y.size()) return x.size() < y.size();
+      if (x != y) return x < y;
+      i = i1;
+      j = j1;
+    } else {
+      if (a[i] != b[j]) return a[i] < b[j];
+      ++i;
+      ++j;
+    }
+  }
+  if (a.size() - i != b.size() - j) return a.size() - i < b.size() - j;
+  return a < b;
+}
+
+bool isCropImage(const fs::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext == ".png" || ext == ".jpg" || ext == ".jpeg";
+}
+
+/// One source folder of a class: its files in natural name order.
+struct SourceFolder {
+  std::string name;  ///< "<class>/<path below the class folder>" ("<class>" for the folder itself)
+  std::vector<std::string> files;
+};
+
+/// The crops below `dir` (recursively), by the folder holding them.
+std::vector<SourceFolder> listCrops(const std::string& dir, const char* cls) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw FileError(dir, "not a folder of crops");
+  std::map<std::string, std::vector<std::string>> by;
+  fs::recursive_directory_iterator it(dir, fs::directory_options::follow_directory_symlink, ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    if (!it->is_regular_file(ec) || !isCropImage(it->path())) continue;
+    by[it->path().parent_path().string()].push_back(it->path().string());
+  }
+  if (ec) throw FileError(dir, ec.message());
+  if (by.empty()) throw FileError(dir, "no crop images (.png, .jpg, .jpeg) in the folder or below it");
+  std::vector<SourceFolder> out;
+  for (auto& [folder, files] : by) {
+    std::sort(files.begin(), files.end(), [](const std::string& a, const std::string& b) {
+      return naturalLess(fs::path(a).filename().string(), fs::path(b).filename().string());
+    });
+    const std::string rel = fs::path(folder).lexically_relative(fs::path(dir)).generic_string();
+    out.push_back({std::string(cls) + (rel.empty() || rel == "." ? "" : "/" + rel), std::move(files)});
+  }
+  return out;
+}
+
+std::string listText(const std::vector<double>& v) {
+  std::string s;
+  char b[32];
+  for (double x : v) {
+    std::snprintf(b, sizeof b, "%g", x);
+    s += (s.empty() ? "" : ", ") + std::string(b);
+  }
+  return "[" + s + "]";
+}
+
+}  // namespace
+
+int cameraObjectTrain(int argc, char** argv) {
+  cli::Args a = objectTrainArgs();
+  if (!a.parse(argc, argv)) return 0;
+  for (const char* f : {"person", "vehicle", "output"})
+    if (!a.has(f)) throw cli::UsageError(std::string("--") + f + " is required");
+  const std::string out = a.str("output");
+  if (out.empty()) throw cli::UsageError("--output is empty");
+  for (const char* f : {"person", "vehicle", "other"})
+    if (a.has(f) && a.str(f).empty()) throw cli::UsageError(std::string("--") + f + " is empty");
+  ObjectFeatureParams fp;
+  fp.grid = a.integer("grid");
+  fp.edge_threshold = a.num("edge-threshold");
+  fp.shape = a.on("shape");
+  ObjectTrainParams tp;
+  tp.folds = a.integer("folds");
+  if (a.integer("seed") < 0) throw cli::UsageError("--seed must be >= 0");
+  tp.seed = unsigned(a.integer("seed"));
+  const int group_size = a.integer("group-size");
+  if (group_size < 1) throw cli::UsageError("--group-size must be >= 1, got " + a.str("group-size"));
+  try {
+    fp.validate();
+    tp.validate();
+  } catch (const Error& e) {
+    throw cli::UsageError(e.what());
+  }
+  io::OutputSet outs;
+  struct ClassDir {
+    const char* flag;
+    int cls;
+  };
+  std::vector<ClassDir> dirs{{"person", kObjectPerson}, {"vehicle", kObjectVehicle}};
+  if (a.has("other")) dirs.push_back({"other", kObjectOther});
+  for (const ClassDir& d : dirs) outs.protect(a.str(d.flag));
+  outs.stage(out);
+  outs.stage(paramsYamlPath(out));
+
+  // Crops, features, groups: runs of group_size neighbouring files of one source folder.
+  Timer t;
+  ObjectSamples s;
+  s.dims = fp.dims();
+  std::vector<std::string> source_name;       // per source folder
+  std::vector<int> source_class;
+  std::vector<size_t> row_source;             // per row
+  std::array<size_t, 3> folders{};
+  int next_group = 0;
+  for (const ClassDir& d : dirs) {
+    for (const SourceFolder& sf : listCrops(a.str(d.flag), objectClassName(d.cls))) {
+      const size_t src = source_name.size();
+      source_name.push_back(sf.name);
+      source_class.push_back(d.cls);
+      ++folders[size_t(d.cls)];
+      for (size_t k = 0; k < sf.files.size(); ++k) {
+        const cv::Mat img = io::readColorImage(sf.files[k]);
+        const std::vector<float> f = blameFile(sf.files[k], [&] { return objectFeatures(img, cv::Mat(), fp); });
+        s.X.insert(s.X.end(), f.begin(), f.end());
+        s.y.push_back(uint8_t(d.cls));
+        s.group.push_back(next_group + int(k / size_t(group_size)));
+        row_source.push_back(src);
+      }
+      next_group += int((sf.files.size() + size_t(group_size) - 1) / size_t(group_size));
+    }
+  }
+  const double read_ms = t.lap();
+
+  ObjectModel model;
+  const ObjectTrainResult r = trainObjectModel(s, fp, tp, model);
+  if (r.status != Status::kOk) throw Error(r.message);
+  const double train_ms = t.lap();
+
+  // Leave one source folder out, for each class with several (C and gamma as chosen).
+  struct HeldOut {
+    std::string name;
+    int cls = 0;
+    size_t tested = 0, correct = 0;
+  };
+  std::vector<HeldOut> held;
+  if (!a.on("no-holdout"))
+    for (const ClassDir& d : dirs) {
+      if (folders[size_t(d.cls)] < 2) continue;
+      for (size_t src = 0; src < source_name.size(); ++src) {
+        if (source_class[src] != d.cls) continue;
+        std::vector<size_t> tr, te;
+        for (size_t k = 0; k < s.size(); ++k) (row_source[k] == src ? te : tr).push_back(k);
+        const ObjectSplitResult sr = evaluateObjectSplit(s, tr, te, r.C, r.gamma, tp.weight_by_count);
+        held.push_back({source_name[src], d.cls, sr.tested, sr.confusion[size_t(d.cls)][size_t(d.cls)]});
+      }
+    }
+  const double holdout_ms = t.lap();
+
+  cli::ParamsYaml y;
+  y.add("command", "object-train");
+  for (const ClassDir& d : dirs) y.add(d.flag, a.str(d.flag));
+  y.add("crops", "{person: " + std::to_string(r.samples[0]) + ", vehicle: " + std::to_string(r.samples[1]) +
+                     ", other: " + std::to_string(r.samples[2]) + "}");
+  y.add("edge_threshold", fp.edge_threshold);
+  y.add("width", fp.width);
+  y.add("height", fp.height);
+  y.add("grid", fp.grid);
+  y.add("shape", fp.shape ? "true" : "false");
+  y.add("features", fp.dims());
+  y.add("folds", tp.folds);
+  y.add("group_size", group_size);
+  y.add("seed", double(tp.seed));
+  y.add("C_grid", listText(tp.C_grid));
+  y.add("gamma_grid", listText(tp.gamma_grid));
+  y.add("cv_tolerance", tp.cv_tolerance);
+  y.add("weight_by_count", tp.weight_by_count ? "true" : "false");
+  y.add("C", r.C);
+  y.add("gamma", r.gamma);
+  y.add("cv_accuracy", r.cv_accuracy);
+  for (const HeldOut& h : held)
+    y.add("heldout_accuracy_" + h.name, h.tested ? double(h.correct) / double(h.tested) : 0.0);
+  outs.write(out, [&](const std::string& f) { io::writeTextFile(f, model.serialize()); });
+  outs.write(paramsYamlPath(out), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
+  outs.commit();
+
+  const bool three = r.samples[2] > 0;
+  const std::string other_text = three ? ", other " + std::to_string(r.samples[2]) : "";
+  std::printf("object-train: %zu crops (person %zu, vehicle %zu%s) from %zu folders, %d groups of <= %d "
+              "neighbouring files, %d features\n",
+              s.size(), r.samples[0], r.samples[1], other_text.c_str(), source_name.size(), next_group, group_size,
+              s.dims);
+  std::printf("cross-validation accuracy %.4f (%d-fold, grouped); RBF C %g gamma %g, %zu SVs, training accuracy %.4f\n",
+              r.cv_accuracy, tp.folds, r.C, r.gamma, r.support_vectors, r.train_accuracy);
+  std::printf("confusion (rows truth, columns predicted):\n%-8s %8s %8s%s\n", "", "person", "vehicle", three ? "    other" : "");
+  for (int i = 0; i < (three ? 3 : 2); ++i) {
+    std::printf("%-8s %8zu %8zu", objectClassName(i), r.confusion[size_t(i)][0], r.confusion[size_t(i)][1]);
+    if (three) std::printf(" %8zu", r.confusion[size_t(i)][2]);
+    std::printf("\n");
+  }
+  if (!held.empty()) {
+    std::printf("held-out source folders (trained on every other crop, C %g gamma %g):\n", r.C, r.gamma);
+    size_t tested[3] = {}, correct[3] = {};
+    for (const HeldOut& h : held) {
+      std::printf("  %-28s %4zu crops, %s accuracy %.4f\n", h.name.c_str(), h.tested, objectClassName(h.cls),
+                  h.tested ? double(h.correct) / double(h.tested) : 0.0);
+      tested[h.cls] += h.tested;
+      correct[h.cls] += h.correct;
+    }
+    for (int c = 0; c < 3; ++c)
+      if (tested[c])
+        std::printf("  %s, folders held out: accuracy %.4f (%zu of %zu)\n", objectClassName(c),
+                    double(correct[c]) / double(tested[c]), correct[c], tested[c]);
+  }
+  std::printf("read + features %.0f ms, cross-validation %.0f ms, training %.0f ms, held-out %.0f ms\n", read_ms,
+              r.cv_ms, r.train_ms, holdout_ms);
+  (void)train_ms;
+  return 0;
+}
+
+}  // namespace terramap::app

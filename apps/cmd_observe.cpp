@@ -1,0 +1,308 @@
+// terramap observe --video V | --frames DIR --output-dir D: terrain learned by watching (Yi, Song &
+// Cho 2014 sec. 3). The frames go through terramap::observe::Observer (motion, object classifier,
+// tracker); after the last one the paths, the terrain data and the terrain SVM, and the scene
+// (MOG2's background image) classified into background / sidewalk / road.
+// Part of the camera module libterramap_camera.so (camera_module.hpp); the flags are in camera_args.cpp.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "camera_module.hpp"
+#include "cli.hpp"
+#include "commands.hpp"
+#include "common.hpp"
+#include "progress.hpp"
+#include "terramap/core/error.hpp"
+#include "terramap/core/interrupt.hpp"
+#include "terramap/core/timer.hpp"
+#include "terramap/io/image.hpp"
+#include "terramap/io/io.hpp"
+#include "terramap/observe/observer.hpp"
+#include "vision_common.hpp"
+
+namespace terramap::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace terramap::observe;
+
+std::string sizeText(const cv::Mat& m) { return std::to_string(m.cols) + "x" + std::to_string(m.rows); }
+
+/// Frames of a video file or of a folder of images, in order.
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  /// The next frame (CV_8UC3); false at the end.
+  virtual bool next(cv::Mat& frame) = 0;
+  /// Frames expected (0 = unknown).
+  virtual size_t expected() const = 0;
+  /// What to name in an error about the frame last read.
+  virtual std::string where() const = 0;
+};
+
+class VideoSource : public FrameSource {
+ public:
+  explicit VideoSource(const std::string& path) : path_(path) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) throw FileError(path, "no such file");
+    if (fs::is_directory(path, ec)) throw FileError(path, "is a folder, not a video (use --frames for a folder of images)");
+    cap_.open(path, cv::CAP_FFMPEG);
+    if (!cap_.isOpened()) throw FileError(path, "not a video OpenCV's FFmpeg backend can read");
+    const double n = cap_.get(cv::CAP_PROP_FRAME_COUNT);
+    expected_ = n > 0 && n < 1e9 ? size_t(n) : 0;
+  }
+  bool next(cv::Mat& frame) override {
+    if (!cap_.read(frame) || frame.empty()) return false;
+    ++read_;
+    if (frame.type() != CV_8UC3) {
+      cv::Mat c;
+      if (frame.channels() == 1) cv::merge(std::vector<cv::Mat>{frame, frame, frame}, c);
+      else throw FileError(path_, "frame " + std::to_string(read_ - 1) + " is not 8-bit colour");
+      frame = c;
+    }
+    return true;
+  }
+  size_t expected() const override { return expected_; }
+  std::string where() const override { return path_; }
+
+ private:
+  std::string path_;
+  cv::VideoCapture cap_;
+  size_t expected_ = 0, read_ = 0;
+};
+
+class FolderSource : public FrameSource {
+ public:
+  explicit FolderSource(const std::string& dir) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) throw FileError(dir, "not a folder of frames");
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      if (!e.is_regular_file()) continue;
+      std::string ext = e.path().extension().string();
+      std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+      if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".ppm" || ext == ".bmp")
+        files_.push_back(e.path().string());
+    }
+    if (ec) throw FileError(dir, ec.message());
+    std::sort(files_.begin(), files_.end());
+    if (files_.empty()) throw FileError(dir, "no frame images (.png, .jpg, .jpeg, .ppm, .bmp)");
+  }
+  bool next(cv::Mat& frame) override {
+    if (k_ >= files_.size()) return false;
+    frame = io::readColorImage(files_[k_++]);
+    return true;
+  }
+  size_t expected() const override { return files_.size(); }
+  std::string where() const override { return k_ ? files_[k_ - 1] : files_.front(); }
+
+ private:
+  std::vector<std::string> files_;
+  size_t k_ = 0;
+};
+
+const char* roleOf(const TrackedObject& o, const PathParams& p) {
+  if (o.observations < p.min_observations) return "noise";
+  if (o.vote > 0) return "human";
+  if (o.vote < 0) return "vehicle";
+  return "undecided";
+}
+
+size_t sizeFlag(const cli::Args& a, const char* name) {
+  const long v = a.integer(name);
+  if (v < 0) throw cli::UsageError(std::string("--") + name + " must be >= 0, got " + a.str(name));
+  return size_t(v);
+}
+
+}  // namespace
+
+int cameraObserve(int argc, char** argv) {
+  cli::Args a = observeArgs();
+  if (!a.parse(argc, argv)) return 0;
+  if (a.has("video") == a.has("frames")) throw cli::UsageError("give one of --video and --frames");
+  if (!a.has("output-dir")) throw cli::UsageError("--output-dir is required");
+  const std::string out_dir = a.str("output-dir");
+  if (out_dir.empty()) throw cli::UsageError("--output-dir is empty");
+  const std::string input = a.has("video") ? a.str("video") : a.str("frames");
+  const long max_frames = a.integer("max-frames");
+  if (max_frames < 0) throw cli::UsageError("--max-frames must be >= 0, got " + a.str("max-frames"));
+  if (a.integer("seed") < 0) throw cli::UsageError("--seed must be >= 0");
+
+  ObserveParams p;
+  p.data.sidewalk = sizeFlag(a, "sidewalk");
+  p.data.road = sizeFlag(a, "road");
+  p.data.background = sizeFlag(a, "background");
+  p.path.min_observations = a.integer("min-observations");
+  p.path.min_span = a.num("min-span");
+  p.motion.scale = a.num("scale");
+  p.data.lambda = a.num("lambda");
+  p.data.gap_weight = a.num("gap-weight");
+  if (a.str("spread") != "robust" && a.str("spread") != "sd")
+    throw cli::UsageError("--spread must be robust or sd, got '" + a.str("spread") + "'");
+  p.data.robust_spread = a.str("spread") == "robust";
+  p.data.seed = p.terrain.seed = unsigned(a.integer("seed"));
+  p.data.edge_threshold = p.terrain.edge_threshold;
+  try {
+    p.validate();
+  } catch (const Error& e) {
+    throw cli::UsageError(e.what());
+  }
+  const std::string model_path =
+      a.str("object-model").empty() ? (fs::path(cli::dataDir()) / "models" / "object.model").string() : a.str("object-model");
+
+  io::OutputSet outs;
+  outs.protect(input);
+  outs.protect(model_path);
+  const fs::path d(out_dir);
+  auto target = [&](const char* n) { return (d / n).string(); };
+  for (const char* n : {"terrain.png", "terrain_color.png", "paths.png", "background.png", "terrain.model", "tracks.csv",
+                        "summary.json", "params.yaml"})
+    outs.stage(target(n));
+
+  Timer t_all;
+  const ObjectModel objects = readModelFile<ObjectModel>(model_path);
+  std::unique_ptr<FrameSource> src;
+  if (a.has("video")) src = std::make_unique<VideoSource>(input);
+  else src = std::make_unique<FolderSource>(input);
+  size_t total = src->expected();
+  if (max_frames > 0 && (total == 0 || total > size_t(max_frames))) total = size_t(max_frames);
+
+  Observer obs(p, objects);
+  ProgressLine progress("observe", total);
+  cv::Mat frame, first;
+  size_t n = 0;
+  Timer t_loop;
+  while ((max_frames == 0 || n < size_t(max_frames)) && src->next(frame)) {
+    throwIfInterrupted();
+    if (n == 0) first = frame.clone();
+    else if (frame.size() != first.size())
+      throw FileError(src->where(), "frame " + std::to_string(n) + " is " + sizeText(frame) + ", frame 0 is " +
+                                        sizeText(first));
+    blameFile(src->where(), [&] { obs.feed(frame); });
+    ++n;
+    if (n % 10 == 0 || n == total) {
+      const PathMaps& pm = obs.paths();
+      char extra[160];
+      std::snprintf(extra, sizeof extra, "%zu objects, %zu humans, %zu vehicles, path span sidewalk %.2f road %.2f",
+                    obs.tracker().objects().size(), pm.humans, pm.vehicles, pm.sidewalk_span, pm.road_span);
+      progress.update(n, extra);
+    }
+  }
+  progress.finish();
+  const double loop_ms = t_loop.ms();
+  if (n == 0) throw FileError(input, "no frame could be read");
+  // A video that ends early is cut short (a truncated file), unless fewer frames were asked for.
+  if (a.has("video") && src->expected() > 0 && n < total && double(n) < 0.99 * double(total))
+    throw FileError(input, "truncated: " + std::to_string(n) + " of the " + std::to_string(src->expected()) +
+                               " frames its header announces could be decoded (--max-frames " + std::to_string(n) +
+                               " uses those)");
+  if (first.cols < p.terrain.patch || first.rows < p.terrain.patch)
+    throw FileError(input, "frames are " + sizeText(first) + ", smaller than a " + std::to_string(p.terrain.patch) +
+                               "x" + std::to_string(p.terrain.patch) + " patch");
+
+  TerrainModel model;
+  cv::Mat terrain;
+  const ObserveResult r = obs.finish(model, terrain);
+  if (r.status != Status::kOk) throw FileError(input, r.message + "; no model written");
+
+  const cv::Mat background = obs.background();
+  const cv::Mat paths_picture = drawPathMaps(background, r.paths);
+  std::string csv = "object,frame,x,y,observations,vote,role\n";
+  for (const TrackedObject& o : obs.tracker().objects()) {
+    const char* role = roleOf(o, p.path);
+    for (size_t i = 0; i < o.path.size(); ++i) {
+      char row[160];
+      std::snprintf(row, sizeof row, "%d,%d,%.1f,%.1f,%d,%g,%s\n", o.id, o.frames[i], o.path[i].x, o.path[i].y,
+                    o.observations, o.vote, role);
+      csv += row;
+    }
+  }
+  outs.write(target("terrain.png"), [&](const std::string& f) { io::writeImage(f, terrain); });
+  outs.write(target("terrain_color.png"), [&](const std::string& f) { io::writeImage(f, terrainColorImage(terrain)); });
+  outs.write(target("paths.png"), [&](const std::string& f) { io::writeImage(f, paths_picture); });
+  outs.write(target("background.png"), [&](const std::string& f) { io::writeImage(f, background); });
+  outs.write(target("terrain.model"), [&](const std::string& f) { io::writeTextFile(f, model.serialize()); });
+  outs.write(target("tracks.csv"), [&](const std::string& f) { io::writeTextFile(f, csv); });
+
+  std::string classes;
+  for (int c : model.classes) classes += (classes.empty() ? "" : ", ") + std::string(terrainClassName(c));
+  const double fps = loop_ms > 0 ? 1000.0 * double(n) / loop_ms : 0;
+  Json j;
+  j.beginObject();
+  j.kv("command", "observe").kv("input", input).kv("object_model", model_path).kv("frames", n);
+  j.key("image_size").beginArray().value(first.cols).value(first.rows).endArray();
+  j.key("objects").beginObject().kv("tracked", r.objects).kv("humans", r.paths.humans)
+      .kv("vehicles", r.paths.vehicles).kv("undecided", r.paths.undecided).kv("noise", r.paths.noise)
+      .kv("blobs_person", r.classified[0]).kv("blobs_vehicle", r.classified[1]).kv("blobs_other", r.classified[2])
+      .endObject();
+  j.key("paths").beginObject().kv("sidewalk_pixels", r.paths.sidewalk_pixels).kv("road_pixels", r.paths.road_pixels)
+      .kv("sidewalk_span", r.paths.sidewalk_span).kv("road_span", r.paths.road_span)
+      .kv("sidewalk_usable", r.paths.sidewalkUsable(p.path)).kv("road_usable", r.paths.roadUsable(p.path))
+      .endObject();
+  j.key("terrain_data").beginObject().kv("background", r.data.patches[0]).kv("sidewalk", r.data.patches[1])
+      .kv("road", r.data.patches[2]).kv("candidates", r.data.candidates).kv("clusters", r.data.clusters)
+      .kv("background_clusters", r.data.background_clusters).endObject();
+  j.key("model").beginObject().kv("two_class", r.two_class).kv("classes", classes).kv("C", r.train.C)
+      .kv("gamma", r.train.gamma).kv("cv_accuracy", r.train.cv_accuracy).kv("support_vectors", r.train.support_vectors)
+      .endObject();
+  if (r.two_class)
+    j.kv("note", std::string("only one path class was observed: a 2-class model (") + classes + ")");
+  j.key("terrain_pixels").beginObject().kv("background", r.terrain.counts[0]).kv("sidewalk", r.terrain.counts[1])
+      .kv("road", r.terrain.counts[2]).endObject();
+  j.key("timing").beginObject().kv("loop_ms", loop_ms).kv("frames_per_s", fps)
+      .kv("detect_ms", r.detect_ms).kv("classify_objects_ms", r.classify_ms).kv("track_ms", r.track_ms)
+      .kv("paths_ms", r.paths_ms).kv("terrain_data_ms", r.data_ms).kv("train_ms", r.train_ms)
+      .kv("classify_scene_ms", r.classify_scene_ms).kv("total_ms", t_all.ms()).endObject();
+  j.endObject();
+  outs.write(target("summary.json"), [&](const std::string& f) { io::writeTextFile(f, j.text()); });
+
+  cli::ParamsYaml y;
+  y.add("command", "observe");
+  y.add(a.has("video") ? "video" : "frames", input);
+  y.add("object_model", model_path);
+  y.add("max_frames", double(max_frames));
+  y.add("seed", double(p.data.seed));
+  y.add("motion", "{scale: " + std::to_string(p.motion.scale) + ", history: " + std::to_string(p.motion.history) +
+                      ", var_threshold: " + std::to_string(p.motion.var_threshold) + ", detect_shadows: " +
+                      (p.motion.detect_shadows ? "true" : "false") + ", min_area: " + std::to_string(p.motion.min_area) +
+                      ", warmup: " + std::to_string(p.motion.warmup) + "}");
+  y.add("tracker", "{max_centre_distance: " + std::to_string(p.tracker.max_centre_distance) + ", max_size_ratio: " +
+                       std::to_string(p.tracker.max_size_ratio) + ", max_missed: " + std::to_string(p.tracker.max_missed) +
+                       ", extract_every: " + std::to_string(p.tracker.extract_every) + "}");
+  y.add("min_observations", p.path.min_observations);
+  y.add("min_span", p.path.min_span);
+  y.add("patches", "{background: " + std::to_string(p.data.background) + ", sidewalk: " + std::to_string(p.data.sidewalk) +
+                       ", road: " + std::to_string(p.data.road) + "}");
+  y.add("lambda", p.data.lambda);
+  y.add("gap_weight", p.data.gap_weight);
+  y.add("spread", p.data.robust_spread ? "robust" : "sd");
+  y.add("min_feature_sd", p.data.min_feature_sd);
+  y.add("crop_margin", p.crop_margin);
+  y.add("terrain_classes", "{0: background, 1: sidewalk, 2: road}");
+  outs.write(target("params.yaml"), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
+  outs.commit();
+
+  std::printf("observe: %zu frames %s, %.1f frames/s; %zu objects tracked: %zu humans, %zu vehicles, %zu undecided, "
+              "%zu noise\n",
+              n, sizeText(first).c_str(), fps, r.objects, r.paths.humans, r.paths.vehicles, r.paths.undecided,
+              r.paths.noise);
+  std::printf("paths: sidewalk span %.2f (%s), road span %.2f (%s) of the image diagonal\n", r.paths.sidewalk_span,
+              r.paths.sidewalkUsable(p.path) ? "usable" : "not usable", r.paths.road_span,
+              r.paths.roadUsable(p.path) ? "usable" : "not usable");
+  std::printf("terrain data: background %zu, sidewalk %zu, road %zu patches (%zu of %zu clusters background)\n",
+              r.data.patches[0], r.data.patches[1], r.data.patches[2], r.data.background_clusters, r.data.clusters);
+  std::printf("terrain model: %s (%s), C %g gamma %g, cross-validation %.4f%s\n", r.two_class ? "2-class" : "3-class",
+              classes.c_str(), r.train.C, r.train.gamma, r.train.cv_accuracy,
+              r.two_class ? "; only one path class observed" : "");
+  std::printf("scene: background %zu, sidewalk %zu, road %zu pixels -> %s; %.0f ms\n", r.terrain.counts[0],
+              r.terrain.counts[1], r.terrain.counts[2], out_dir.c_str(), t_all.ms());
+  return 0;
+}
+
+}  // namespace terramap::app
