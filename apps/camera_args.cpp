@@ -216,7 +216,7 @@ cli::Args observeArgs() {
               "1 sidewalk, 2 road), D/terrain_color.png, D/paths.png, D/background.png, D/terrain.model,\n"
               "D/tracks.csv, D/summary.json and D/params.yaml; with too few paths it fails and writes no model.");
   a.option("video", "V", "video file (any format OpenCV's FFmpeg backend reads)");
-  a.option("frames", "DIR", "folder of frame images (PNG / JPEG, in name order) instead of --video");
+  a.option("frames", "DIR", "folder of frame images (PNG / JPEG, in natural name order: 2.png before 10.png) instead of --video");
   a.option("output-dir", "D", "output folder (created when absent)");
   a.option("object-model", "M", "object classifier (terramap object-train); default <data>/models/object.model", "");
   a.option("max-frames", "N", "use at most N frames (0 = all)", "0");

@@ -25,31 +25,6 @@ using namespace terramap::observe;
 
 namespace {
 
-/// Name order with digit runs compared by value ("2.png" < "10.png"), then plain order.
-bool naturalLess(const std::string& a, const std::string& b) {
-  size_t i = 0, j = 0;
-  while (i < a.size() && j < b.size()) {
-    if (std::isdigit(static_cast<unsigned char>(a[i])) && std::isdigit(static_cast<unsigned char>(b[j]))) {
-      size_t i1 = i, j1 = j;
-      while (i1 < a.size() && std::isdigit(static_cast<unsigned char>(a[i1]))) ++i1;
-      while (j1 < b.size() && std::isdigit(static_cast<unsigned char>(b[j1]))) ++j1;
-      std::string x = a.substr(i, i1 - i), y = b.substr(j, j1 - j);
-      x.erase(0, std::min(x.find_first_not_of('0'), x.size()));
-      y.erase(0, std::min(y.find_first_not_of('0'), y.size()));
-      if (x.size() != y.size()) return x.size() < y.size();
-      if (x != y) return x < y;
-      i = i1;
-      j = j1;
-    } else {
-      if (a[i] != b[j]) return a[i] < b[j];
-      ++i;
-      ++j;
-    }
-  }
-  if (a.size() - i != b.size() - j) return a.size() - i < b.size() - j;
-  return a < b;
-}
-
 bool isCropImage(const fs::path& p) {
   std::string ext = p.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
@@ -77,7 +52,7 @@ std::vector<SourceFolder> listCrops(const std::string& dir, const char* cls) {
   std::vector<SourceFolder> out;
   for (auto& [folder, files] : by) {
     std::sort(files.begin(), files.end(), [](const std::string& a, const std::string& b) {
-      return naturalLess(fs::path(a).filename().string(), fs::path(b).filename().string());
+      return io::naturalLess(fs::path(a).filename().string(), fs::path(b).filename().string());
     });
     const std::string rel = fs::path(folder).lexically_relative(fs::path(dir)).generic_string();
     out.push_back({std::string(cls) + (rel.empty() || rel == "." ? "" : "/" + rel), std::move(files)});

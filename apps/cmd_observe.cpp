@@ -83,16 +83,9 @@ class FolderSource : public FrameSource {
   explicit FolderSource(const std::string& dir) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) throw FileError(dir, "not a folder of frames");
-    for (const auto& e : fs::directory_iterator(dir, ec)) {
-      if (!e.is_regular_file()) continue;
-      std::string ext = e.path().extension().string();
-      std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-      if (ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".ppm" || ext == ".bmp")
-        files_.push_back(e.path().string());
-    }
-    if (ec) throw FileError(dir, ec.message());
-    std::sort(files_.begin(), files_.end());
-    if (files_.empty()) throw FileError(dir, "no frame images (.png, .jpg, .jpeg, .ppm, .bmp)");
+    for (const std::string& name : io::listFiles(dir, {".png", ".jpg", ".jpeg"}))
+      files_.push_back((fs::path(dir) / name).string());
+    if (files_.empty()) throw FileError(dir, "no frame images (.png, .jpg, .jpeg)");
   }
   bool next(cv::Mat& frame) override {
     if (k_ >= files_.size()) return false;

@@ -143,18 +143,9 @@ TEST(ObjectFeatures, KeepAspectKeepsEdgeDirections) {
   EXPECT_EQ(objectFeatures(cv::Mat(2, 400, CV_8UC1, cv::Scalar(9)), cv::Mat(), keep).size(), size_t(keep.dims()));
 }
 
-TEST(ObjectFeatures, PaddedFitsFillTheFrame) {
+TEST(ObjectFeatures, FitMustBeKnown) {
   ObjectFeatureParams p;
-  p.fit = ObjectFeatureParams::kPadMean;
-  // A flat wide crop padded with its own mean is flat: every block is non-edge.
-  const std::vector<float> f = objectFeatures(cv::Mat(20, 90, CV_8UC1, cv::Scalar(77)), cv::Mat(), p);
-  for (size_t k = 0; k < f.size(); ++k) EXPECT_FLOAT_EQ(f[k], k % 5 == 4 ? 1.f : 0.f) << k;
-  p.fit = ObjectFeatureParams::kPadReplicate;
-  const std::vector<float> g = objectFeatures(diagonalStep(150, 50), cv::Mat(), p);
-  EXPECT_EQ(g.size(), size_t(p.dims()));
-  // The top grid row is padding above the object (replicated top row): no horizontal edges.
-  for (int c = 0; c < 4; ++c) EXPECT_FLOAT_EQ(g[size_t(5 + 5 * c + kEdgeHorizontal)], 0.f) << c;
-  p.fit = ObjectFeatureParams::Fit(4);
+  p.fit = ObjectFeatureParams::Fit(2);
   EXPECT_THROW(p.validate(), Error);
 }
 
@@ -395,18 +386,17 @@ TEST(ObjectModelFile, RoundTrip) {
   }
 }
 
-TEST(ObjectModelFile, FitIsStoredAndOldModelsStretch) {
+TEST(ObjectModelFile, FitIsStoredAndRequired) {
   ObjectModel m = smallModel();
-  m.features.fit = ObjectFeatureParams::kPadReplicate;
+  m.features.fit = ObjectFeatureParams::kStretch;
   const std::string text = m.serialize();
-  EXPECT_NE(text.find("\nfit 2\n"), std::string::npos);
-  EXPECT_EQ(ObjectModel::deserialize(text).features.fit, ObjectFeatureParams::kPadReplicate);
-  // A model written before 'fit' existed (no such line) resized by stretching.
-  std::string old = text;
-  old.erase(old.find("fit 2\n"), 6);
-  EXPECT_EQ(ObjectModel::deserialize(old).features.fit, ObjectFeatureParams::kStretch);
+  EXPECT_NE(text.find("\nfit 0\n"), std::string::npos);
+  EXPECT_EQ(ObjectModel::deserialize(text).features.fit, ObjectFeatureParams::kStretch);
+  std::string missing = text;
+  missing.erase(missing.find("fit 0\n"), 6);
+  EXPECT_THROW(ObjectModel::deserialize(missing), Error);
   std::string bad = text;
-  bad.replace(bad.find("fit 2\n"), 6, "fit 7\n");
+  bad.replace(bad.find("fit 0\n"), 6, "fit 7\n");
   EXPECT_THROW(ObjectModel::deserialize(bad), Error);
 }
 

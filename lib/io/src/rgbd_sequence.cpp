@@ -147,49 +147,6 @@ RgbdSequence openTum(const std::string& dir, const RgbdSequenceOptions& o) {
   return seq;
 }
 
-/// Natural order of file names: digit runs compare as numbers ("2.png" before "10.png").
-bool naturalLess(const std::string& a, const std::string& b) {
-  size_t i = 0, j = 0;
-  while (i < a.size() && j < b.size()) {
-    if (std::isdigit(static_cast<unsigned char>(a[i])) && std::isdigit(static_cast<unsigned char>(b[j]))) {
-      size_t ie = i, je = j;
-      while (ie < a.size() && std::isdigit(static_cast<unsigned char>(a[ie]))) ++ie;
-      while (je < b.size() && std::isdigit(static_cast<unsigned char>(b[je]))) ++je;
-      size_t is = i, js = j;  // skip leading zeros
-      while (is + 1 < ie && a[is] == '0') ++is;
-      while (js + 1 < je && b[js] == '0') ++js;
-      if (ie - is != je - js) return ie - is < je - js;
-      const int c = a.compare(is, ie - is, b, js, je - js);
-      if (c != 0) return c < 0;
-      i = ie;
-      j = je;
-    } else {
-      if (a[i] != b[j]) return static_cast<unsigned char>(a[i]) < static_cast<unsigned char>(b[j]);
-      ++i;
-      ++j;
-    }
-  }
-  if ((a.size() - i) != (b.size() - j)) return a.size() - i < b.size() - j;
-  return a < b;
-}
-
-/// Image files of a folder (by extension, hidden files skipped), in natural order.
-std::vector<std::string> listImages(const fs::path& folder, const std::vector<std::string>& exts) {
-  std::vector<std::string> names;
-  std::error_code ec;
-  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    if (name.empty() || name[0] == '.') continue;
-    const std::string ext = lower(it->path().extension().string());
-    if (std::find(exts.begin(), exts.end(), ext) == exts.end()) continue;
-    if (!isRegular(it->path())) continue;
-    names.push_back(name);
-  }
-  if (ec) throw FileError(folder.string(), "cannot list the folder: " + ec.message());
-  std::sort(names.begin(), names.end(), naturalLess);
-  return names;
-}
-
 std::string stem(const std::string& name) { return fs::path(name).stem().string(); }
 
 RgbdSequence openRedwood(const std::string& dir, const std::string& color_sub, const RgbdSequenceOptions& o) {
@@ -198,8 +155,8 @@ RgbdSequence openRedwood(const std::string& dir, const std::string& color_sub, c
   seq.layout = RgbdLayout::kRedwood;
   seq.depth_scale = o.depth_scale > 0 ? o.depth_scale : 1000.0;
   const fs::path cdir = fs::path(dir) / color_sub, ddir = fs::path(dir) / "depth";
-  const std::vector<std::string> color = listImages(cdir, {".png", ".jpg", ".jpeg"});
-  const std::vector<std::string> depth = listImages(ddir, {".png"});
+  const std::vector<std::string> color = listFiles(cdir.string(), {".png", ".jpg", ".jpeg"});
+  const std::vector<std::string> depth = listFiles(ddir.string(), {".png"});
   if (color.empty()) throw FileError(cdir.string(), "no colour image (.png, .jpg) in the folder");
   if (depth.empty()) throw FileError(ddir.string(), "no depth image (.png) in the folder");
   if (color.size() != depth.size()) {

@@ -53,7 +53,7 @@ void ObjectFeatureParams::validate() const {
   require(width >= 8 && width <= 512 && height >= 8 && height <= 512,
           "object features: width and height must be in [8, 512] pixels");
   require(grid >= 1 && grid <= 8, "object features: grid must be in [1, 8]");
-  require(fit <= kPadMean, "object features: fit must be 0 (stretch), 1 (keep aspect), 2 (pad replicate) or 3 (pad mean)");
+  require(fit <= kKeepAspect, "object features: fit must be 0 (stretch) or 1 (keep aspect)");
   require(width - 1 >= grid && height - 1 >= grid, "object features: grid is larger than the resized region");
 }
 
@@ -99,18 +99,6 @@ std::vector<float> objectFeatures(const cv::Mat& crop, const cv::Mat& mask, cons
     const int w = std::clamp(int(std::lround(std::sqrt(area * a))), std::max(8, p.grid + 1), 512);
     const int h = std::clamp(int(std::lround(std::sqrt(area / a))), std::max(8, p.grid + 1), 512);
     cv::resize(gray, small, cv::Size(w, h), 0, 0, cv::INTER_AREA);
-  } else if (p.fit == ObjectFeatureParams::kPadReplicate || p.fit == ObjectFeatureParams::kPadMean) {
-    const double s = std::min(double(p.width) / gray.cols, double(p.height) / gray.rows);
-    const int w = std::clamp(int(std::lround(gray.cols * s)), 1, p.width);
-    const int h = std::clamp(int(std::lround(gray.rows * s)), 1, p.height);
-    cv::Mat inner;
-    cv::resize(gray, inner, cv::Size(w, h), 0, 0, cv::INTER_AREA);
-    const int left = (p.width - w) / 2, top = (p.height - h) / 2;
-    if (p.fit == ObjectFeatureParams::kPadReplicate)
-      cv::copyMakeBorder(inner, small, top, p.height - h - top, left, p.width - w - left, cv::BORDER_REPLICATE);
-    else
-      cv::copyMakeBorder(inner, small, top, p.height - h - top, left, p.width - w - left, cv::BORDER_CONSTANT,
-                         cv::Scalar(std::round(cv::mean(inner)[0])));
   } else {
     cv::resize(gray, small, cv::Size(p.width, p.height), 0, 0, cv::INTER_AREA);
   }
@@ -180,7 +168,6 @@ ObjectModel deserializeObjectUnchecked(const std::string& text) {
   std::istringstream in(text);
   readVersionLine(in, "terramap-object-model", kObjectModelVersion, kModelWhat);
   ObjectModel m;
-  m.features.fit = ObjectFeatureParams::kStretch;  // models written before 'fit' existed stretched
   std::set<std::string> seen;
   int dims = -1;
   std::string line;
@@ -222,7 +209,7 @@ ObjectModel deserializeObjectUnchecked(const std::string& text) {
       m.features.grid = integer(1, 1, 8);
     } else if (key == "fit") {
       values(1);
-      m.features.fit = ObjectFeatureParams::Fit(integer(1, 0, 3));
+      m.features.fit = ObjectFeatureParams::Fit(integer(1, 0, 1));
     } else if (key == "shape") {
       values(1);
       m.features.shape = integer(1, 0, 1) == 1;
@@ -250,7 +237,7 @@ ObjectModel deserializeObjectUnchecked(const std::string& text) {
       throw Error("object model: unknown key '" + key.substr(0, 40) + "'");
     }
   }
-  for (const char* k : {"edge_threshold", "width", "height", "grid", "shape", "dims", "classes", "C", "gamma"})
+  for (const char* k : {"edge_threshold", "width", "height", "grid", "fit", "shape", "dims", "classes", "C", "gamma"})
     if (!seen.count(k)) throw Error(std::string("object model: incomplete (no '") + k + "')");
   try {
     m.features.validate();

@@ -47,11 +47,9 @@ ObserveFrameResult Observer::feed(const cv::Mat& bgr8) {
   }
   const double classify = t.lap();
   r.tracker = tracker_.update(int(frames_ - 1), blobs, votes);
-  // Algorithm 1 step 3: path extraction whenever an object's observations reach a multiple of T.
-  if (!r.tracker.due.empty()) {
-    paths_ = extractPaths(tracker_.objects(), size_, params_.path);
-    r.paths_updated = true;
-  }
+  // Algorithm 1 step 3: path extraction is due whenever an object's observations reach a
+  // multiple of T; it runs when the paths are next asked for (paths(), finish()).
+  if (!r.tracker.due.empty()) paths_due_ = true;
   const double track = t.lap();
   for (int c = 0; c < 3; ++c) classified_[size_t(c)] += r.classes[size_t(c)];
   r.classify_ms = classify;
@@ -62,7 +60,13 @@ ObserveFrameResult Observer::feed(const cv::Mat& bgr8) {
   return r;
 }
 
-const PathMaps& Observer::paths() const { return paths_; }
+const PathMaps& Observer::paths() const {
+  if (paths_due_) {
+    paths_ = extractPaths(tracker_.objects(), size_, params_.path);
+    paths_due_ = false;
+  }
+  return paths_;
+}
 
 namespace {
 std::string spanText(double span) {
@@ -91,6 +95,7 @@ ObserveResult Observer::finish(TerrainModel& model, cv::Mat& terrain) {
   Timer t;
   // The last extraction also takes the observations since each object's last multiple of T.
   paths_ = extractPaths(tracker_.objects(), size_, params_.path);
+  paths_due_ = false;
   r.paths = paths_;
   r.paths_ms = t.lap();
   const PathParams& pp = params_.path;

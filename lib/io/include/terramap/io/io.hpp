@@ -161,4 +161,13 @@ size_t sweepStaleTemporaries(const std::string& folder);
 /// the current folder. Throws Error on an empty path.
 std::string normalizeFolder(const std::string& path);
 
+/// Natural order of file names: digit runs compare as numbers ("2.png" before "10.png", leading
+/// zeros ignored), then plain order.
+bool naturalLess(const std::string& a, const std::string& b);
+
+/// Names of the regular files in `folder` (not below it) whose extension is one of `exts`
+/// (lower case with the dot, matched case-insensitively), hidden files skipped, in natural order.
+/// FileError(folder, ...) when the folder cannot be listed.
+std::vector<std::string> listFiles(const std::string& folder, const std::vector<std::string>& exts);
+
 }  // namespace terramap::io

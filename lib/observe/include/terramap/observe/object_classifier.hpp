@@ -31,20 +31,19 @@ struct ObjectFeatureParams {
   /// exceeds this (grey levels); (0, 1000].
   double edge_threshold = 11.0;
   /// The feature frame (pixels, [8, 512]): the region is resized to width x height (fit
-  /// kStretch, kPad*) or to about width * height pixels with its own aspect (kKeepAspect).
+  /// kStretch) or to about width * height pixels with its own aspect (kKeepAspect).
   /// 24 x 32 with kKeepAspect: measured best on simulated street blobs (objects 20 - 80 px high)
   /// with the real-crop CV as good as 32 x 48 (stretch 32 x 48: CV 0.958, sim vehicles 0.36).
   int width = 24, height = 32;
   /// How the crop is brought to the feature frame before the histogram:
   /// kStretch resizes it to exactly width x height (the aspect is lost: a wide side-view
-  /// vehicle is squeezed; models written before this field existed used it); kKeepAspect
-  /// (default) resizes it to about width * height pixels with the crop's own aspect (each side in
-  /// [max(8, grid + 1), 512]), so the grid cells follow the object's shape; kPadReplicate /
-  /// kPadMean scale it into width x height keeping the aspect and fill the rest with the
-  /// replicated border / the crop's mean grey (not recommended: the padding itself marks the
-  /// crop's aspect, the per-class constant of crop data sets, and wide scene vehicles then look
-  /// like 'other'). The histograms are shares, so the dims are the same in every mode.
-  enum Fit : uint8_t { kStretch = 0, kKeepAspect = 1, kPadReplicate = 2, kPadMean = 3 };
+  /// vehicle is squeezed and its edges turn steep); kKeepAspect (default) resizes it to about
+  /// width * height pixels with the crop's own aspect (each side in [max(8, grid + 1), 512]), so
+  /// the grid cells follow the object's shape. (Padding into a fixed frame was tried and left
+  /// out: the padding marks the crop's aspect, a per-class constant of crop data sets, and wide
+  /// scene vehicles then look like 'other'.) The histograms are shares: the dims are the same in
+  /// both modes.
+  enum Fit : uint8_t { kStretch = 0, kKeepAspect = 1 };
   Fit fit = kKeepAspect;
   /// Sub-images per side of the local edge histograms (MPEG-7 EHD), 1 = only the global one
   /// of eq. (3); [1, 8].

@@ -42,7 +42,6 @@ struct ObserveFrameResult {
   MotionResult motion;
   TrackerResult tracker;
   size_t classified = 0;                 ///< blobs the object classifier saw
-  bool paths_updated = false;            ///< an object was due (Algorithm 1 step 3): paths() is new
   std::array<size_t, 3> classes{};       ///< their classes: person, vehicle, other
   double classify_ms = 0, total_ms = 0;
 };
@@ -71,8 +70,9 @@ class Observer {
   /// dense classification of the background image into `terrain` (CV_8UC1 class ids). On kFailed
   /// `model` is left untrained and `terrain` empty.
   ObserveResult finish(TerrainModel& model, cv::Mat& terrain);
-  /// The path maps of the last extraction (Algorithm 1 step 3: whenever an object's observations
-  /// reach a multiple of T; finish() extracts once more over everything). Empty maps before.
+  /// The path maps (Algorithm 2) as of the last time an object's observations reached a multiple
+  /// of T (Algorithm 1 step 3), extracted when asked for, so that a video pays for the drawing only
+  /// as often as it looks; finish() extracts once more over every observation. Empty before.
   const PathMaps& paths() const;
   const Tracker& tracker() const { return tracker_; }
   const MotionDetector& detector() const { return detector_; }
@@ -91,7 +91,8 @@ class Observer {
   std::array<size_t, 3> classified_{};
   double detect_ms_ = 0, classify_ms_ = 0, track_ms_ = 0;
   std::vector<TerrainPatch> patches_;
-  PathMaps paths_;
+  mutable PathMaps paths_;             // cache of paths()
+  mutable bool paths_due_ = false;      // an object became due since paths_ was drawn
 };
 
 }  // namespace terramap::observe
