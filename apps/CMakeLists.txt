@@ -34,7 +34,7 @@ set_target_properties(terramap PROPERTIES ENABLE_EXPORTS ON)
 # link line is given below.
 add_library(terramap_camera_objects OBJECT camera_module.cpp cmd_selfsup.cpp cmd_visual_classify.cpp
   cmd_visual_eval.cpp cmd_simulate.cpp vision_common.cpp cmd_terrain.cpp cmd_rgbd_map.cpp
-  cmd_object_train.cpp cmd_observe.cpp)
+  cmd_object_train.cpp cmd_observe.cpp cmd_online.cpp)
 target_link_libraries(terramap_camera_objects PRIVATE ${TERRAMAP_CAMERA_LIBS} ${TERRAMAP_HOST_LIBS} opencv_videoio)
 set_target_properties(terramap_camera_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

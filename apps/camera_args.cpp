@@ -33,7 +33,7 @@ cli::Args selfSupArgs() {
   a.option("occlusion-radius", "PX", "occlusion test neighbourhood (pixels)", "2");
   a.option("max-train", "N", "pixels the final SVM is trained on (stratified subset)", "3000");
   a.option("t1", "M", "eq. (16) T1: points this far above the TIN are non-ground training pixels", "0.3");
-  a.option("t2", "M", "eq. (16) T2: points at most this far above the TIN are ground training pixels", "0.01");
+  a.option("t2", "M", "eq. (16) T2: points at most this far above the TIN are ground training pixels", "0.03");
   a.option("min-purity", "F", "label purity test: share of nearby projected points with the same label, 0..1 (0 = off)", "0.5");
   a.flag("exact", "classify every pixel exactly (slow) instead of through the interpolation table");
   a.flag("no-refine", "write the classifier's plain mask (no largest-region / hole-filling refinement)");
@@ -233,6 +233,37 @@ cli::Args observeArgs() {
   return a;
 }
 
+cli::Args onlineArgs() {
+  cli::Args a("online", "--sequence D --output-dir O [options]",
+              "Online learning along a traverse (Zhou et al. 2012 sec. 7, 8.3): the first frame's LIDAR scan\n"
+              "trains the visual classifier (as selfsup), then every frame is classified, judged by the\n"
+              "morphological self-evaluation (EAFP, EAFN, EAF of eq. 17-19 against the first frame's values +\n"
+              "--margin) and, when one exceeds its threshold, retrained on a bounded training database (sec. 7.2).\n"
+              "D: image_2/NNNNNN.png (or .jpg; the frames, natural name order), velodyne/NNNNNN.bin (frame 0, and\n"
+              "every K frames with --lidar-every K), optional gt_2/NNNNNN.png (ids 1 soil, 2 grass drivable, 0 left\n"
+              "out), and a calibration: calib.yaml (terramap), calib.txt (KITTI odometry or object style) or\n"
+              "calib/NNNNNN.txt (KITTI object, a file a frame). 'terramap simulate forest' writes this layout.\n"
+              "Writes into O: masks/NNNNNN.png (255 ground), frames.csv, events.csv (retrainings), accuracy.png\n"
+              "(accuracy against frame, online and fixed; EAF when there is no gt_2), summary.json, params.yaml.\n"
+              "Nothing is written on failure.");
+  a.option("sequence", "D", "sequence folder");
+  a.option("output-dir", "O", "output folder (created when absent)");
+  a.flag("fixed", "train once at the first frame and never retrain (the paper's fixed classifier)");
+  a.option("lidar-every", "K", "also retrain from the LIDAR scan every K frames (0 = the first frame only, the\n"
+           "paper's setting)", "10");
+  a.option("max-frames", "N", "use the first N frames only (0 = all)", "0");
+  a.option("margin", "F", "retrain when EAFP, EAFN or EAF exceeds the first frame's value + F, 0..1 (paper 0.02)", "0.02");
+  a.option("capacity", "N", "training database rows at most (default: --max-train)");
+  a.option("boundary-px", "PX", "no retraining candidates nearer than PX to the morphological boundary (paper 20)", "20");
+  a.option("candidates", "KIND", "retraining candidates: holes (the filled holes, as ground) or both (also the\n"
+           "removed ground regions, as non-ground: the paper's sec. 7.1.2)", "holes");
+  a.option("model", "NAME|FILE", "ground model for the LIDAR step", "vehicle");
+  a.option("select", "N", "features to select at the first frame, 1..15 (paper 5)", "5");
+  a.option("max-train", "N", "pixels the first frame's SVM is trained on (stratified subset)", "3000");
+  a.option("horizon-margin", "F", "refinement: no ground above the ground plane's horizon by more than F x image height (negative = off)", "0.03");
+  return a;
+}
+
 namespace {
 
 using CameraMainFn = int (*)(const char*, int, char**);
@@ -275,5 +306,6 @@ int cmdTerrainTrain(int argc, char** argv) { return forward("terrain-train", ter
 int cmdTerrainEval(int argc, char** argv) { return forward("terrain-eval", terrainEvalArgs, argc, argv); }
 int cmdObjectTrain(int argc, char** argv) { return forward("object-train", objectTrainArgs, argc, argv); }
 int cmdObserve(int argc, char** argv) { return forward("observe", observeArgs, argc, argv); }
+int cmdOnline(int argc, char** argv) { return forward("online", onlineArgs, argc, argv); }
 
 }  // namespace terramap::app

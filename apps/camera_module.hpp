@@ -20,6 +20,7 @@ int cameraTerrainTrain(int argc, char** argv);
 int cameraTerrainEval(int argc, char** argv);
 int cameraObjectTrain(int argc, char** argv);
 int cameraObserve(int argc, char** argv);
+int cameraOnline(int argc, char** argv);
 }  // namespace terramap::app
 
 extern "C" {

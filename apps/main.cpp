@@ -33,6 +33,7 @@ const Command kCommands[] = {
     {"terrain-eval", terramap::app::cmdTerrainEval, "classify an image's terrain with a model; error rate and confusion against truth"},
     {"object-train", terramap::app::cmdObjectTrain, "train the human / vehicle classifier of terrain-by-watching from image crops"},
     {"observe", terramap::app::cmdObserve, "learn sidewalk / road / background from people and vehicles seen by a still camera"},
+    {"online", terramap::app::cmdOnline, "online learning along a traverse: self-evaluated, retrained visual ground classifier"},
     {"traj-eval", terramap::app::cmdTrajEval, "ATE (Horn/Umeyama) and RPE of a camera trajectory against a reference (TUM, Redwood .log)"},
     {"view", terramap::app::cmdView, "show clouds, TIN meshes, trajectories in a PCL viewer (or --screenshot a PNG)"},
     {"report", terramap::app::cmdReport, "one self-contained HTML page (plots, tables, pictures) from a run folder's outputs"},

@@ -39,6 +39,13 @@ class ProgressLine {
     std::fflush(stderr);
   }
 
+  /// A message of its own line (e.g. a skipped step), not overwritten by the next update.
+  void note(const std::string& text) {
+    finish();
+    std::fprintf(stderr, "%s: %s\n", label_.c_str(), text.c_str());
+    std::fflush(stderr);
+  }
+
   /// Ends the redrawn line (a newline on a terminal); called by the destructor too.
   void finish() {
     if (tty_ && drawn_) std::fputs("\n", stderr);

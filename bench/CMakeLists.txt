@@ -16,6 +16,10 @@ if(benchmark_FOUND)
   add_executable(bench_rgbd bench_rgbd.cpp)
   target_link_libraries(bench_rgbd PRIVATE terramap_mapping terramap_image benchmark::benchmark)
   target_compile_definitions(bench_rgbd PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  # Online learning along a simulated forest traverse (issue 8: step <= 30 ms, retraining <= 1 s).
+  add_executable(bench_online bench_online.cpp)
+  target_link_libraries(bench_online PRIVATE terramap_selfsup terramap_sim terramap_io benchmark::benchmark)
+  target_compile_definitions(bench_online PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   # Moving-object detection + tracking on PETS 2009 vtest.avi (issue 9: >= 100 frames/s).
   find_package(OpenCV REQUIRED COMPONENTS core videoio)
   add_executable(bench_observe bench_observe.cpp)
@@ -40,3 +44,5 @@ foreach(_t terramap_plot terramap_mask_eval)
   target_link_libraries(${_t} PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
   target_include_directories(${_t} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 endforeach()
+# The drawing itself is terramap::drawLinePlot (lib/vision line_plot.hpp), shared with `terramap online`.
+target_link_libraries(terramap_plot PRIVATE terramap_vision)

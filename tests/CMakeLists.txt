@@ -59,13 +59,16 @@ target_link_libraries(test_camera PRIVATE terramap_io terramap_geometry ${OpenCV
 target_include_directories(test_camera SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # lib/vision tests: one executable per file present.
-foreach(vt visual_features training_set visual_classifier)
+foreach(vt visual_features training_set visual_classifier self_eval kitti_ground_masks)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vision/test_${vt}.cpp)
     terramap_test(test_${vt} vision/test_${vt}.cpp)
     find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
     target_link_libraries(test_${vt} PRIVATE terramap_vision terramap_io terramap_image terramap_selfsup ${OpenCV_LIBS})
   endif()
 endforeach()
+
+terramap_test(test_online pipeline/test_online.cpp)
+target_link_libraries(test_online PRIVATE terramap_selfsup terramap_sim terramap_io)
 
 terramap_test(test_sim sim/test_forest.cpp)
 target_link_libraries(test_sim PRIVATE terramap_sim terramap_io)
@@ -159,6 +162,17 @@ terramap_test(test_cli_observe apps/test_cli_observe.cpp)
 target_link_libraries(test_cli_observe PRIVATE terramap_io terramap_image opencv_videoio opencv_imgproc)
 target_compile_definitions(test_cli_observe PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
 add_dependencies(test_cli_observe terramap)
+
+# Issue 8 part 4: the camera + LIDAR sequence folders of terramap online (io::openCameraSequence).
+terramap_test(test_camera_sequence io/test_camera_sequence.cpp)
+target_link_libraries(test_camera_sequence PRIVATE terramap_io)
+
+# Issue 8 part 4: terramap online on simulated forest sequences (a 6-frame traverse end to end,
+# --fixed) and its bad input (missing image, sizes, calibration, scan; empty folder).
+terramap_test(test_cli_online apps/test_cli_online.cpp)
+target_link_libraries(test_cli_online PRIVATE terramap_io terramap_image)
+target_compile_definitions(test_cli_online PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
+add_dependencies(test_cli_online terramap)
 
 # Issue 10: Open3D is a benchmark dependency only (bench/open3d, its own CMake project run by
 # scripts/bench). Neither the terramap executable nor the camera module it dlopen()s may load it,

@@ -7,7 +7,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "test_util.hpp"
 
@@ -38,6 +40,30 @@ inline CliRun runShell(const TempDir& dir, const std::string& script) {
   std::filesystem::remove(out, ec);
   std::filesystem::remove(err, ec);
   return r;
+}
+
+/// The last line of a text (without its newline): a command's error line comes last on stderr.
+inline std::string lastLine(const std::string& s) {
+  const size_t end = s.empty() || s.back() != '\n' ? s.size() : s.size() - 1;
+  const size_t at = s.rfind('\n', end == 0 ? 0 : end - 1);
+  return s.substr(at == std::string::npos ? 0 : at + 1, end - (at == std::string::npos ? 0 : at + 1));
+}
+
+/// How often `what` occurs in `s` (overlapping occurrences counted).
+inline size_t count(const std::string& s, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+  return n;
+}
+
+/// `s` split at `sep` (a trailing separator gives a last empty field).
+inline std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  std::istringstream in(s);
+  while (std::getline(in, cur, sep)) out.push_back(cur);
+  if (!s.empty() && s.back() == sep) out.emplace_back();
+  return out;
 }
 
 }  // namespace terramap::testing

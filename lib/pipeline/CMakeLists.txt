@@ -5,6 +5,6 @@ target_link_libraries(terramap_pipeline PUBLIC terramap_geometry terramap_learni
 
 # terramap_selfsup: LIDAR labels train the camera classifier (selfsup.hpp; OpenCV through
 # lib/vision). Position-independent: also linked into the camera module (apps/CMakeLists.txt).
-add_library(terramap_selfsup src/selfsup.cpp)
+add_library(terramap_selfsup src/selfsup.cpp src/online.cpp)
 target_link_libraries(terramap_selfsup PUBLIC terramap_pipeline terramap_vision)
 set_target_properties(terramap_selfsup PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -20,19 +20,6 @@ namespace fs = std::filesystem;
 
 const std::string kExe = TERRAMAP_EXE;
 
-/// The last line of a text (without its newline).
-std::string lastLine(const std::string& s) {
-  const size_t end = s.empty() || s.back() != '\n' ? s.size() : s.size() - 1;
-  const size_t at = s.rfind('\n', end == 0 ? 0 : end - 1);
-  return s.substr(at == std::string::npos ? 0 : at + 1, end - (at == std::string::npos ? 0 : at + 1));
-}
-
-size_t count(const std::string& s, const std::string& what) {
-  size_t n = 0;
-  for (size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
-  return n;
-}
-
 /// A still scene with texture (so MOG2 has something to model), BGR 320x240.
 cv::Mat stillScene() {
   cv::Mat img(240, 320, CV_8UC3);

@@ -266,54 +266,95 @@ YAML::Node loadYaml(const std::string& path, bool final_newline = false) {
 
 }  // namespace
 
+namespace {
+
+/// The "KEY: numbers" lines of a KITTI calibration file (a duplicated key refused).
+std::map<std::string, std::vector<std::string>> kittiKeys(const std::string& text) {
+  requireFinalNewline(text);
+  std::map<std::string, std::vector<std::string>> keys;
+  std::istringstream lines(text);
+  std::string line;
+  while (std::getline(lines, line)) {
+    const size_t colon = line.find(':');
+    if (colon == std::string::npos) continue;  // blank or foreign line
+    std::istringstream toks(line.substr(colon + 1));
+    std::vector<std::string> v;
+    std::string tok;
+    while (toks >> tok) v.push_back(tok);
+    std::string key = line.substr(0, colon);
+    while (!key.empty() && std::isspace(static_cast<unsigned char>(key.back()))) key.pop_back();
+    if (keys.count(key)) throw ParseError{"duplicate key " + key};
+    keys[key] = std::move(v);
+  }
+  return keys;
+}
+
+/// P = P2 * R0 * Tr, checked (`tr_name` names Tr in messages).
+CameraModel kittiModel(const std::vector<double>& p2, const std::vector<double>* r0, const std::vector<double>& tr,
+                       const std::string& tr_name, int width, int height) {
+  Eigen::Matrix<double, 3, 4> P2;
+  Eigen::Matrix4d R0 = Eigen::Matrix4d::Identity(), Tr = Eigen::Matrix4d::Identity();
+  for (int i = 0; i < 12; ++i) P2(i / 4, i % 4) = p2[i];
+  if (r0)
+    for (int i = 0; i < 9; ++i) R0(i / 3, i % 3) = (*r0)[i];
+  for (int i = 0; i < 12; ++i) Tr(i / 4, i % 4) = tr[i];
+  if (!(P2(0, 0) > 0) || !(P2(1, 1) > 0))
+    throw ParseError{"P2: the focal lengths P2[0][0] = " + fmt(P2(0, 0)) + " and P2[1][1] = " + fmt(P2(1, 1)) +
+                     " must be positive"};
+  if (!nonSingular(P2.leftCols<3>()))
+    throw ParseError{"P2: its left 3x3 is singular (not a camera projection)"};
+  // KITTI prints 7 significant digits: its rotations are orthonormal to about 1e-7.
+  if (r0) checkRotation(R0.topLeftCorner<3, 3>(), 1e-5, "R0_rect");
+  checkRotation(Tr.topLeftCorner<3, 3>(), 1e-5, tr_name + " (its left 3x3)");
+  CameraModel cam;
+  cam.width = width;
+  cam.height = height;
+  cam.fx = P2(0, 0);
+  cam.fy = P2(1, 1);
+  cam.cx = P2(0, 2);
+  cam.cy = P2(1, 2);
+  cam.P = P2 * R0 * Tr;
+  validated(cam);
+  return cam;
+}
+
+}  // namespace
+
 CameraModel readKittiCalib(const std::string& path, int width, int height) {
   const std::string text = readTextFile(path);
   try {
-    requireFinalNewline(text);
-    std::map<std::string, std::vector<std::string>> keys;
-    std::istringstream lines(text);
-    std::string line;
-    while (std::getline(lines, line)) {
-      const size_t colon = line.find(':');
-      if (colon == std::string::npos) continue;  // blank or foreign line
-      std::istringstream toks(line.substr(colon + 1));
-      std::vector<std::string> v;
-      std::string tok;
-      while (toks >> tok) v.push_back(tok);
-      std::string key = line.substr(0, colon);
-      while (!key.empty() && std::isspace(static_cast<unsigned char>(key.back()))) key.pop_back();
-      if (keys.count(key)) throw ParseError{"duplicate key " + key};
-      keys[key] = std::move(v);
-    }
+    const auto keys = kittiKeys(text);
     const std::vector<double> p2 = kittiKey(keys, "P2", 12);
     const std::vector<double> r0 = kittiKey(keys, "R0_rect", 9);
     const std::vector<double> tr = kittiKey(keys, "Tr_velo_to_cam", 12);
-    Eigen::Matrix<double, 3, 4> P2;
-    Eigen::Matrix4d R0 = Eigen::Matrix4d::Identity(), Tr = Eigen::Matrix4d::Identity();
-    for (int i = 0; i < 12; ++i) P2(i / 4, i % 4) = p2[i];
-    for (int i = 0; i < 9; ++i) R0(i / 3, i % 3) = r0[i];
-    for (int i = 0; i < 12; ++i) Tr(i / 4, i % 4) = tr[i];
-    if (!(P2(0, 0) > 0) || !(P2(1, 1) > 0))
-      throw ParseError{"P2: the focal lengths P2[0][0] = " + fmt(P2(0, 0)) + " and P2[1][1] = " + fmt(P2(1, 1)) +
-                       " must be positive"};
-    if (!nonSingular(P2.leftCols<3>()))
-      throw ParseError{"P2: its left 3x3 is singular (not a camera projection)"};
-    // KITTI prints 7 significant digits: its rotations are orthonormal to about 1e-7.
-    checkRotation(R0.topLeftCorner<3, 3>(), 1e-5, "R0_rect");
-    checkRotation(Tr.topLeftCorner<3, 3>(), 1e-5, "Tr_velo_to_cam (its left 3x3)");
-    CameraModel cam;
-    cam.width = width;
-    cam.height = height;
-    cam.fx = P2(0, 0);
-    cam.fy = P2(1, 1);
-    cam.cx = P2(0, 2);
-    cam.cy = P2(1, 2);
-    cam.P = P2 * R0 * Tr;
-    validated(cam);
-    return cam;
+    return kittiModel(p2, &r0, tr, "Tr_velo_to_cam", width, height);
   } catch (const ParseError& e) {
     throw FileError(path, oneLine(e.what));
   }
+}
+
+CameraModel readKittiOdometryCalib(const std::string& path, int width, int height) {
+  const std::string text = readTextFile(path);
+  try {
+    const auto keys = kittiKeys(text);
+    const std::vector<double> p2 = kittiKey(keys, "P2", 12);
+    const std::vector<double> tr = kittiKey(keys, "Tr", 12);
+    return kittiModel(p2, nullptr, tr, "Tr", width, height);
+  } catch (const ParseError& e) {
+    throw FileError(path, oneLine(e.what));
+  }
+}
+
+CameraModel readKittiCalibAnyStyle(const std::string& path, int width, int height) {
+  const std::string text = readTextFile(path);
+  bool object = false, odometry = false;
+  std::istringstream lines(text);
+  std::string line;
+  while (std::getline(lines, line)) {
+    object = object || line.rfind("Tr_velo_to_cam:", 0) == 0 || line.rfind("R0_rect:", 0) == 0;
+    odometry = odometry || line.rfind("Tr:", 0) == 0;
+  }
+  return odometry && !object ? readKittiOdometryCalib(path, width, height) : readKittiCalib(path, width, height);
 }
 
 CameraModel readCalibrationYaml(const std::string& path) {

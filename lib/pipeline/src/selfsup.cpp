@@ -14,9 +14,11 @@ namespace terramap {
 
 SelfSupParams::SelfSupParams() {
   training.tin.t1 = 0.3;
+  training.tin.t2 = 0.03;
   training.purity_radius = 4;
   training.min_purity = 0.5;
   refine.min_support = 20;
+  visual.balance_classes = true;
 }
 
 void SelfSupParams::validate() const {
@@ -24,15 +26,13 @@ void SelfSupParams::validate() const {
   visual.validate();
   dense.validate();
   refine.validate();
+  require(low_outlier_radius >= 0 && low_outlier_radius <= 50, "selfsup: low_outlier_radius must be in [0, 50] m");
+  require(low_outlier_depth > 0 && std::isfinite(low_outlier_depth), "selfsup: low_outlier_depth must be > 0 m");
   require(horizon_margin <= 1 && std::isfinite(horizon_margin), "selfsup: horizon_margin must be <= 1 (negative = off)");
 }
 
-namespace {
-
-/// Least-squares plane through the 3D points of the ground training pixels, its horizon in the
-/// image oriented so that the ground pixels lie on the positive side.
-bool groundHorizon(const Scan& scan, const std::vector<TrainingPixel>& px, const CameraModel& cam,
-                   Eigen::Vector3d& line) {
+bool groundPlaneHorizon(const Scan& scan, const std::vector<TrainingPixel>& px, const CameraModel& cam,
+                        Eigen::Vector3d& line) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   size_t n = 0;
   for (const TrainingPixel& p : px)
@@ -60,7 +60,14 @@ bool groundHorizon(const Scan& scan, const std::vector<TrainingPixel>& px, const
   return true;
 }
 
-}  // namespace
+GroundModel selfSupGroundModel(const GroundModel& model, const SelfSupParams& params) {
+  GroundModel checked = model;
+  if (params.low_outlier_radius > 0 && model.params.low_outlier_radius <= 0) {
+    checked.params.low_outlier_radius = params.low_outlier_radius;
+    checked.params.low_outlier_depth = params.low_outlier_depth;
+  }
+  return checked;
+}
 
 SelfSupParams scaledSelfSupParams(SelfSupParams p, int width) {
   if (!p.scale_to_image) return p;
@@ -102,7 +109,7 @@ SelfSupResult runSelfSupervised(const Scan& scan, const GroundModel& ground_mode
     r.total_ms = total.ms();
     return r;
   };
-  r.ground = runGround(scan, ground_model);
+  r.ground = runGround(scan, selfSupGroundModel(ground_model, used));
   throwIfInterrupted();  // SIGINT / SIGTERM: stop between stages (the command leaves no output)
   if (r.ground.status != Status::kOk) return fail("ground estimation failed: " + r.ground.message);
   r.training = makeTrainingSet(scan, r.ground.height, camera, used.training);
@@ -117,7 +124,7 @@ SelfSupResult runSelfSupervised(const Scan& scan, const GroundModel& ground_mode
   r.dense = dense.classify(bgr8, r.mask_raw, &r.decision);
   if (used.refine_mask) {
     MaskRefineParams rp = used.refine;
-    if (used.horizon_margin >= 0 && groundHorizon(scan, r.training.pixels, camera, r.horizon)) {
+    if (used.horizon_margin >= 0 && groundPlaneHorizon(scan, r.training.pixels, camera, r.horizon)) {
       r.have_horizon = true;
       rp.use_horizon = true;
       rp.horizon = {r.horizon.x(), r.horizon.y(), r.horizon.z()};

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <random>
 #include <set>
 #include <sstream>
 
 #include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
+#include "terramap/core/random.hpp"
 #include "terramap/core/parse.hpp"
 #include "terramap/core/text_format.hpp"
 #include "terramap/core/timer.hpp"
@@ -64,6 +66,24 @@ void gather(const std::vector<float>& X, const std::vector<int8_t>& y, int dims,
   }
 }
 
+/// The rows the CV / the final SVM train on: class-stratified (each class keeps its share), or
+/// with `balance` an equal number of each class (up to max / 2, fixed seed, sorted).
+std::vector<size_t> trainingRows(const std::vector<int8_t>& y, size_t max, unsigned seed, bool balance) {
+  if (!balance) return stratifiedSubset(y, max, seed);
+  std::vector<size_t> pos, neg;
+  for (size_t i = 0; i < y.size(); ++i) (y[i] > 0 ? pos : neg).push_back(i);
+  const size_t k = std::min({pos.size(), neg.size(), max / 2});
+  // The first k of a seeded partial Fisher-Yates shuffle (uniformIndex: the same rows on every
+  // standard library, which std::shuffle does not promise).
+  std::mt19937 rng(seed);
+  for (std::vector<size_t>* v : {&pos, &neg})
+    for (size_t i = 0; i < k; ++i) std::swap((*v)[i], (*v)[i + uniformIndex(rng, v->size() - i)]);
+  std::vector<size_t> out(pos.begin(), pos.begin() + long(k));
+  out.insert(out.end(), neg.begin(), neg.begin() + long(k));
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 }  // namespace
 
 namespace {
@@ -106,10 +126,11 @@ VisualTrainResult train(const cv::Mat& bgr8, const std::vector<TrainingPixel>& p
   }
   r.selection_ms = lap.lap();
 
-  // C and gamma by k-fold cross-validation on a stratified subset.
+  // C and gamma by k-fold cross-validation on a stratified (or class-balanced) subset.
   std::vector<float> Xs;
   std::vector<int8_t> ys;
-  gather(X, y, kNumVisualFeatures, stratifiedSubset(y, params.cv_max_samples, params.seed + 1), sel, Xs, ys);
+  gather(X, y, kNumVisualFeatures, trainingRows(y, params.cv_max_samples, params.seed + 1, params.balance_classes),
+         sel, Xs, ys);
   SvmParams best;
   best.kernel = SvmParams::Kernel::kRbf;
   r.cv_accuracy = -1;
@@ -138,7 +159,8 @@ VisualTrainResult train(const cv::Mat& bgr8, const std::vector<TrainingPixel>& p
   r.cv_ms = lap.lap();
 
   // The final RBF SVM.
-  gather(X, y, kNumVisualFeatures, stratifiedSubset(y, params.max_train_samples, params.seed + 2), sel, Xs, ys);
+  gather(X, y, kNumVisualFeatures,
+         trainingRows(y, params.max_train_samples, params.seed + 2, params.balance_classes), sel, Xs, ys);
   VisualModel m;
   m.features = params.features;
   m.selected = sel;

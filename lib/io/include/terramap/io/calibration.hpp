@@ -40,6 +40,14 @@ namespace terramap::io {
 /// calibration of another image size).
 CameraModel readKittiCalib(const std::string& path, int width, int height);
 
+/// Reads a KITTI odometry calib.txt (P0..P3 and Tr, the velodyne-to-rectified-camera-0 pose, 12
+/// numbers): P = P2 * [Tr; 0 0 0 1]. Refused as readKittiCalib (Tr's left 3x3 a proper rotation).
+CameraModel readKittiOdometryCalib(const std::string& path, int width, int height);
+
+/// Either KITTI style by its keys: a file with Tr and neither R0_rect nor Tr_velo_to_cam is read
+/// by readKittiOdometryCalib, any other by readKittiCalib (whose errors name the missing key).
+CameraModel readKittiCalibAnyStyle(const std::string& path, int width, int height);
+
 /// Reads terramap's YAML calibration (format above). The result is validated.
 CameraModel readCalibrationYaml(const std::string& path);
 

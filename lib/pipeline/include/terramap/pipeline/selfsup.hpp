@@ -21,8 +21,29 @@ struct SelfSupParams {
   SelfSupParams();
   /// Training pixels. Defaults beyond the paper: T1 = 0.3 m (the vehicle ground model's
   /// ground_above: a bush 0.3-1 m tall is an obstacle, not "uncertain"; the paper's 1.0 m is
-  /// TinLabelParams' default) and the label purity test at min_purity 0.5.
+  /// TinLabelParams' default), T2 = 0.03 m (the paper's 0.01 m is below the range noise of the
+  /// scanners used here (HDL-64E: < 2 cm, 1 sigma; OS1-64: a few cm): the TIN runs through column
+  /// minima, so most ground returns lie 1-5 cm above it and were "uncertain"; on the three
+  /// KITTI object frames T2 0.01 -> 0.03 m gives 4877 -> 7149, 8372 -> 10494, 4992 -> 6493
+  /// ground training pixels at label precision 0.950 -> 0.936, 0.963 -> 0.964, 0.957 -> 0.957
+  /// against hand-drawn masks) and the label purity test at min_purity 0.5.
   TrainingSetParams training;
+  /// Low-outlier seed check of the LIDAR stage (GroundParams::low_outlier_radius /
+  /// low_outlier_depth, a terramap addition, not in the paper), applied to a copy of the ground
+  /// model when the model's own check is off (radius 0, as in the shipped vehicle model): a
+  /// seed more than low_outlier_depth below the median of the column minima within
+  /// low_outlier_radius is dropped. A return from below the ground surface (multipath)
+  /// otherwise becomes a TIN vertex metres too low, and the ground around it, standing metres
+  /// above that TIN, is labelled non-ground: on KITTI object frame 000000 seeds 2.8-3.6 m
+  /// below the paving put 10.4 % of the non-ground training pixels on ground (hand-drawn
+  /// masks; 0.35 % with the check), on frame 000002 9.0 % (0.0 %).
+  /// Defaults 3 m and 1 m (the airborne model's values). Radius in [0, 50] m (0 = the model's
+  /// setting is used as it is), depth > 0.
+  double low_outlier_radius = 3.0;
+  double low_outlier_depth = 1.0;
+  /// Visual training. Default beyond the paper: visual.balance_classes = true (the SVM trains on
+  /// as many ground as non-ground pixels; a scene with two to three times more non-ground than ground
+  /// training pixels otherwise pulls the decision onto the ground's rarer looks, e.g. shade).
   VisualTrainParams visual;
   DenseClassifierParams dense;
   MaskRefineParams refine;
@@ -62,6 +83,16 @@ struct SelfSupResult {
   double table_ms = 0;  ///< building the dense classifier's table
   double total_ms = 0;
 };
+
+/// The ground model the LIDAR stage runs with: `model`, with the low-outlier seed check of
+/// `params` when the model has none of its own.
+GroundModel selfSupGroundModel(const GroundModel& model, const SelfSupParams& params);
+
+/// The horizon of the least-squares plane through the 3D points of the ground training pixels
+/// (label +1; their `point` indexes `scan`), as horizonLine gives it, oriented so that a u + b v +
+/// c > 0 on the ground pixels' side. false when fewer than 3 ground pixels or no horizon in view.
+bool groundPlaneHorizon(const Scan& scan, const std::vector<TrainingPixel>& pixels, const CameraModel& camera,
+                        Eigen::Vector3d& line);
 
 /// Runs the whole chain on one scan and its image. Throws terramap::Error when the image is not
 /// CV_8UC3, when its size differs from the camera's ("image is 1242x375, the calibration says

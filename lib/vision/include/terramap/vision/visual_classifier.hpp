@@ -38,6 +38,13 @@ struct VisualTrainParams {
   /// Pixels the final SVM is trained on (class-stratified subset); >= 50. The dense prediction
   /// cost grows with the support vectors, which grow with this.
   size_t max_train_samples = 3000;
+  /// Class balance (beyond the paper): the cross-validation and the final SVM train on equal
+  /// numbers of ground and non-ground pixels (each class up to half of cv_max_samples /
+  /// max_train_samples, the larger class subsampled) instead of a class-stratified subset, as
+  /// Algorithm 1 already weighs the two classes equally (initial weights 1/(2m), 1/(2l)). The
+  /// decision then does not lean to whichever class the scan happened to label more pixels of.
+  /// false = stratified (this struct's default); SelfSupParams turns it on.
+  bool balance_classes = false;
   /// Fewer training pixels of either class than this fails the training ("too few"); >= 5.
   size_t min_class_pixels = 30;
   unsigned seed = 1;

@@ -1,0 +1,406 @@
+// terramap online --sequence D --output-dir O: online learning along a traverse (Zhou et al. 2012
+// sec. 7, 8.3). The frames of a sequence folder (io::openCameraSequence) go through
+// terramap::OnlineLearner one by one; each frame's mask, self-evaluation and accuracy against the
+// folder's truth are written, with the retraining events, the accuracy-against-frame plot of the
+// online and the fixed classifier (the paper's Fig. 15), summary.json and params.yaml.
+// Part of the camera module libterramap_camera.so (camera_module.hpp); the flags are in camera_args.cpp.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "camera_module.hpp"
+#include "cli.hpp"
+#include "commands.hpp"
+#include "common.hpp"
+#include "progress.hpp"
+#include "terramap/core/error.hpp"
+#include "terramap/core/interrupt.hpp"
+#include "terramap/core/timer.hpp"
+#include "terramap/io/camera_sequence.hpp"
+#include "terramap/io/image.hpp"
+#include "terramap/io/io.hpp"
+#include "terramap/pipeline/online.hpp"
+#include "terramap/vision/line_plot.hpp"
+#include "terramap/vision/visual_features.hpp"
+#include "vision_common.hpp"
+
+namespace terramap::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string sizeText(const cv::Mat& m) { return std::to_string(m.cols) + "x" + std::to_string(m.rows); }
+
+/// The problem part of a FileError ("path: problem").
+std::string problemOf(const FileError& e) {
+  const std::string w = e.what();
+  const std::string prefix = e.path() + ": ";
+  return w.rfind(prefix, 0) == 0 ? w.substr(prefix.size()) : w;
+}
+
+/// Runs f(); a FileError (or an Error, blamed on `path`) gets "frame NAME: " in front of its problem.
+template <class F>
+auto forFrame(const std::string& path, const std::string& name, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const Interrupted&) {
+    throw;
+  } catch (const FileError& e) {
+    throw FileError(e.path(), "frame " + name + ": " + problemOf(e));
+  } catch (const Error& e) {
+    throw FileError(path, "frame " + name + ": " + e.what());
+  }
+}
+
+/// Pixel accuracy of `mask` (255 ground) against ForestClass truth: drivable = 1 soil, 2 grass;
+/// class 0 (unknown / no return) left out. NaN when no pixel counts.
+double maskAccuracy(const cv::Mat& mask, const cv::Mat& truth) {
+  size_t n = 0, right = 0;
+  for (int y = 0; y < truth.rows; ++y) {
+    const uint8_t* t = truth.ptr<uint8_t>(y);
+    const uint8_t* m = mask.ptr<uint8_t>(y);
+    for (int x = 0; x < truth.cols; ++x) {
+      if (t[x] == 0) continue;
+      ++n;
+      right += ((t[x] == 1 || t[x] == 2) == (m[x] > 127)) ? 1 : 0;
+    }
+  }
+  return n ? double(right) / double(n) : kNaN;
+}
+
+/// Of the truth's obstacle pixels (ForestClass 3 trunk .. 6 log) below the horizon line (where
+/// `below` is non-zero), the share `mask` calls non-ground: what accuracy alone hides when a
+/// classifier calls too much ground (above the line the morphology alone removes them). NaN
+/// when there are none.
+double obstacleRecall(const cv::Mat& mask, const cv::Mat& truth, const cv::Mat& below) {
+  size_t n = 0, right = 0;
+  for (int y = 0; y < truth.rows; ++y) {
+    const uint8_t* t = truth.ptr<uint8_t>(y);
+    const uint8_t* m = mask.ptr<uint8_t>(y);
+    const uint8_t* b = below.ptr<uint8_t>(y);
+    for (int x = 0; x < truth.cols; ++x)
+      if (t[x] >= 3 && t[x] <= 6 && b[x]) {
+        ++n;
+        right += m[x] <= 127 ? 1 : 0;
+      }
+  }
+  return n ? double(right) / double(n) : kNaN;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const size_t h = v.size() / 2;
+  return v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  size_t n = 0;
+  for (double x : v)
+    if (!std::isnan(x)) s += x, ++n;
+  return n ? s / double(n) : kNaN;
+}
+
+std::string cell(double v, const char* fmt = "%.6f") {
+  if (std::isnan(v)) return "";
+  char b[40];
+  std::snprintf(b, sizeof b, fmt, v);
+  return b;
+}
+
+std::string fixedText(double v, const char* fmt) {
+  if (std::isnan(v)) return "n/a";
+  char b[40];
+  std::snprintf(b, sizeof b, fmt, v);
+  return b;
+}
+
+}  // namespace
+
+int cameraOnline(int argc, char** argv) {
+  cli::Args a = onlineArgs();
+  if (!a.parse(argc, argv)) return 0;
+  for (const char* f : {"sequence", "output-dir"})
+    if (!a.has(f)) throw cli::UsageError(std::string("--") + f + " is required");
+  const std::string seq_dir = a.str("sequence"), out_dir = a.str("output-dir");
+  if (seq_dir.empty()) throw cli::UsageError("--sequence is empty");
+  if (out_dir.empty()) throw cli::UsageError("--output-dir is empty");
+  const long max_frames = a.integer("max-frames");
+  if (max_frames < 0) throw cli::UsageError("--max-frames must be >= 0, got " + a.str("max-frames"));
+  const bool fixed = a.has("fixed");
+
+  OnlineParams p;
+  p.fixed = fixed;
+  p.compare_fixed = !fixed;  // the fixed classifier measured on the same frames
+  p.lidar_every = a.integer("lidar-every");
+  p.margin = a.num("margin");
+  p.eval.boundary_px = a.integer("boundary-px");
+  const std::string kind = a.str("candidates");
+  if (kind != "both" && kind != "holes") throw cli::UsageError("--candidates must be both or holes, got '" + kind + "'");
+  p.eval.island_candidates = kind == "both";
+  p.selfsup.visual.selection.select = a.integer("select");
+  const int max_train = a.integer("max-train");
+  if (max_train < 1) throw cli::UsageError("--max-train must be >= 1, got " + a.str("max-train"));
+  p.selfsup.visual.max_train_samples = size_t(max_train);
+  p.database.capacity = size_t(max_train);
+  if (a.has("capacity")) {
+    const int c = a.integer("capacity");
+    if (c < 1) throw cli::UsageError("--capacity must be >= 1, got " + a.str("capacity"));
+    p.database.capacity = size_t(c);
+  }
+  p.database.max_new = std::min(p.database.max_new, p.database.capacity);
+  p.selfsup.horizon_margin = a.num("horizon-margin");
+  try {
+    p.validate();
+  } catch (const Error& e) {
+    throw cli::UsageError(e.what());
+  }
+  const std::string model_path = resolveModelPath(a.str("model"));
+
+  // The sequence's index first: a missing image, scan or calibration is found before anything is
+  // written.
+  io::CameraSequenceOptions so;
+  so.lidar_every = fixed ? 0 : p.lidar_every;
+  so.max_frames = size_t(max_frames);
+  const io::CameraSequence seq = io::openCameraSequence(seq_dir, so);
+  const size_t n_frames = seq.frames.size();
+  const bool have_truth = seq.truths > 0;
+
+  io::OutputSet outs;
+  outs.protect(seq_dir);
+  outs.protect(model_path);
+  const fs::path d(out_dir);
+  auto target = [&](const char* n) { return (d / n).string(); };
+  for (const char* n : {"frames.csv", "events.csv", "accuracy.png", "summary.json", "params.yaml"}) outs.stage(target(n));
+  const fs::path masks_tmp = outs.stageFolder(target("masks"));
+
+  Timer t_all;
+  const GroundModel gm = loadGroundModel(model_path);
+  const io::CameraSequenceFrame& f0 = seq.frames.front();
+  cv::Mat first = forFrame(f0.image, f0.name, [&] { return io::readColorImage(f0.image); });
+  const CameraModel camera = io::readFrameCalibration(seq, 0, first.cols, first.rows);
+  OnlineLearner learner(gm, camera, p);  // params validated above; the camera by readFrameCalibration
+
+  std::string csv = "frame,eafp,eafn,eaf,t_afp,t_afn,t_af,retrained,trigger,training_size,support_vectors,accuracy,"
+                    "fixed_accuracy,obstacle_recall,fixed_obstacle_recall,horizon_accuracy,ms\n";
+  std::string events = "frame,trigger,candidates,added,removed,size,retrain_ms\n";
+  std::vector<double> xs, acc, facc, obs, fobs, hz, eafs, step_ms, all_ms, retrain_ms, fixed_ms;
+  std::optional<OnlineStepResult> first_result;
+  std::vector<double> t_afs;  // the EAF threshold in force, a frame
+  size_t lidar_trainings = 0, events_n = 0;
+  ProgressLine progress("online", n_frames);
+  for (size_t i = 0; i < n_frames; ++i) {
+    throwIfInterrupted();
+    const io::CameraSequenceFrame& f = seq.frames[i];
+    cv::Mat img = i == 0 ? first : forFrame(f.image, f.name, [&] { return io::readColorImage(f.image); });
+    if (img.size() != first.size())
+      throw FileError(f.image, "frame " + f.name + " is " + sizeText(img) + ", frame " + f0.name + " is " +
+                                   sizeText(first) + " (all images of a sequence have one size)");
+    std::optional<Scan> scan;
+    std::optional<CameraModel> frame_camera;  // KITTI object folders: a calibration a frame
+    if (learner.wantsScan() && !f.scan.empty()) {
+      if (i > 0 && seq.calibration == io::SequenceCalibration::kKittiFrames)
+        frame_camera = io::readFrameCalibration(seq, i, img.cols, img.rows);
+      scan = forFrame(f.scan, f.name, [&] {
+        Scan s = io::readScan(f.scan);
+        if (s.empty()) throw FileError(f.scan, "scan has no points");
+        return s;
+      });
+    }
+    OnlineStepResult r = forFrame(f.scan.empty() ? f.image : f.scan, f.name, [&] {
+      return learner.step(img, scan ? &*scan : nullptr, frame_camera ? &*frame_camera : nullptr);
+    });
+    if (r.status == Status::kOk && !r.message.empty()) progress.note("frame " + f.name + ": " + r.message);
+    if (r.status != Status::kOk)
+      throw FileError(f.scan.empty() ? f.image : f.scan, "frame " + f.name + ": " +
+                                                             (r.message.empty() ? "the online step failed" : r.message));
+
+    double accuracy = kNaN, fixed_accuracy = kNaN, obstacles = kNaN, fixed_obstacles = kNaN, horizon_accuracy = kNaN;
+    if (!f.truth.empty()) {
+      const cv::Mat truth = forFrame(f.truth, f.name, [&] { return io::readGrayImage(f.truth); });
+      if (truth.size() != img.size())
+        throw FileError(f.truth, "frame " + f.name + ": truth is " + sizeText(truth) + ", the image " + sizeText(img));
+      // The baseline a classifier must beat: every pixel ground, through the same morphology
+      // (so everything below the last LIDAR frame's horizon line).
+      const cv::Mat all_ground(img.size(), CV_32F, cv::Scalar(1.f));
+      cv::Mat line_mask;
+      selfEvaluate(all_ground, learner.evalParams(), line_mask);
+      accuracy = maskAccuracy(r.mask, truth);
+      obstacles = obstacleRecall(r.mask, truth, line_mask);
+      if (fixed) {
+        fixed_accuracy = accuracy;
+        fixed_obstacles = obstacles;
+      } else if (!r.fixed_mask.empty()) {
+        fixed_accuracy = maskAccuracy(r.fixed_mask, truth);
+        fixed_obstacles = obstacleRecall(r.fixed_mask, truth, line_mask);
+      }
+      horizon_accuracy = maskAccuracy(line_mask, truth);
+    }
+    io::writeImage((masks_tmp / (f.name + ".png")).string(), r.mask);
+
+    const bool trained_here = i > 0 && (r.retrained || r.lidar_trained);
+    if (r.lidar_trained) ++lidar_trainings;
+    char row[512];
+    std::snprintf(row, sizeof row, "%zu,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%s,%zu,%zu,%s,%s,%s,%s,%s,%.2f\n", i, r.eval.eafp,
+                  r.eval.eafn, r.eval.eaf, r.t_afp, r.t_afn, r.t_af, trained_here ? 1 : 0, r.trigger.c_str(),
+                  r.training_size, r.support_vectors, cell(accuracy).c_str(), cell(fixed_accuracy).c_str(),
+                  cell(obstacles).c_str(), cell(fixed_obstacles).c_str(), cell(horizon_accuracy).c_str(), r.total_ms);
+    csv += row;
+    if (trained_here) {
+      std::snprintf(row, sizeof row, "%zu,%s,%zu,%zu,%zu,%zu,%.2f\n", i, r.trigger.c_str(), r.update.candidates,
+                    r.update.added, r.update.removed, r.update.size, r.retrain_ms);
+      events += row;
+      ++events_n;
+      retrain_ms.push_back(r.retrain_ms);
+    }
+    if (i > 0) {
+      all_ms.push_back(r.total_ms);
+      if (!trained_here) step_ms.push_back(r.total_ms - r.fixed_ms);
+      if (!fixed) fixed_ms.push_back(r.fixed_ms);
+    }
+    xs.push_back(double(i));
+    acc.push_back(accuracy);
+    facc.push_back(fixed_accuracy);
+    obs.push_back(obstacles);
+    fobs.push_back(fixed_obstacles);
+    hz.push_back(horizon_accuracy);
+    eafs.push_back(r.eval.eaf);
+    t_afs.push_back(r.t_af);
+    if (i == 0) {
+      first_result = r;
+      first_result->mask.release();
+      first_result->mask_raw.release();
+      first_result->decision.release();
+      first_result->fixed_mask.release();
+    }
+
+    char extra[160];
+    if (have_truth && fixed)
+      std::snprintf(extra, sizeof extra, "acc %s", fixedText(mean(acc), "%.3f").c_str());
+    else if (have_truth)
+      std::snprintf(extra, sizeof extra, "retrained %zu, acc %s (fixed %s)", learner.retrainings(),
+                    fixedText(mean(acc), "%.3f").c_str(), fixedText(mean(facc), "%.3f").c_str());
+    else
+      std::snprintf(extra, sizeof extra, "retrained %zu, EAF %.3f", learner.retrainings(), r.eval.eaf);
+    progress.update(i + 1, extra);
+  }
+  progress.finish();
+
+  // The plot: accuracy against frame (Fig. 15), or EAF when the folder has no truth.
+  std::vector<PlotSeries> series;
+  LinePlotParams lp;
+  lp.xlabel = "frame";
+  lp.integer_x = true;
+  if (have_truth) {
+    if (!fixed) series.push_back({"online", xs, acc, {}});
+    series.push_back({fixed ? "fixed (--fixed)" : "fixed (frame 0)", xs, facc, {}});
+    series.push_back({"horizon line (all ground below it)", xs, hz, {}});
+    lp.ylabel = "pixel accuracy (drivable = soil, grass)";
+    lp.title = "Accuracy against frame: online and fixed classifier (Zhou et al. 2012 Fig. 15)";
+  } else {
+    series.push_back({fixed ? "EAF (fixed)" : "EAF (online)", xs, eafs, {}});
+    series.push_back({"T_AF (retraining threshold)", xs, t_afs, {}});
+    lp.ylabel = "EAF (eq. 19)";
+    lp.title = "EAF against frame (no gt_2 truth in the sequence: accuracy not measured)";
+  }
+  const cv::Mat plot = drawLinePlot(series, lp);
+
+  const double acc_mean = mean(acc), facc_mean = mean(facc);
+  const double step_med = median(step_ms), retrain_med = median(retrain_ms);
+  outs.write(target("frames.csv"), [&](const std::string& f) { io::writeTextFile(f, csv); });
+  outs.write(target("events.csv"), [&](const std::string& f) { io::writeTextFile(f, events); });
+  outs.write(target("accuracy.png"), [&](const std::string& f) { io::writeImage(f, plot); });
+
+  const OnlineStepResult& r0 = *first_result;
+  Json j;
+  j.beginObject();
+  j.kv("command", "online").kv("sequence", seq_dir).kv("ground_model", model_path)
+      .kv("calibration", std::string(io::toString(seq.calibration)) + " " + seq.calib_path);
+  j.kv("frames", n_frames).kv("frames_in_sequence", seq.total_frames).kv("scans", seq.scans)
+      .kv("truth_frames", seq.truths);
+  j.key("image_size").beginArray().value(first.cols).value(first.rows).endArray();
+  j.kv("fixed", fixed).kv("retrainings", learner.retrainings()).kv("lidar_trainings", lidar_trainings)
+      .kv("events", events_n);
+  // Table III of the paper: the whole traverse, frames 1-40 and 41 on (1-based, as the paper).
+  auto part = [](const std::vector<double>& v, size_t a, size_t b) {
+    return mean(std::vector<double>(v.begin() + long(std::min(a, v.size())), v.begin() + long(std::min(b, v.size()))));
+  };
+  j.key("accuracy").beginObject().kv("online", fixed ? kNaN : acc_mean).kv("fixed", facc_mean)
+      .kv("online_frames_1_40", fixed ? kNaN : part(acc, 0, 40)).kv("fixed_frames_1_40", part(facc, 0, 40))
+      .kv("online_frames_41_on", fixed ? kNaN : part(acc, 40, acc.size()))
+      .kv("fixed_frames_41_on", part(facc, 40, facc.size()))
+      .kv("horizon_line", mean(hz))
+      .kv("obstacle_recall_online", fixed ? kNaN : mean(obs)).kv("obstacle_recall_fixed", mean(fobs))
+      .kv("measured", have_truth).endObject();
+  j.key("first_frame").beginObject();
+  if (r0.selfsup) {
+    const SelfSupResult& s = *r0.selfsup;
+    j.kv("training_ground", s.training.ground).kv("training_non_ground", s.training.non_ground);
+    j.key("selected").beginArray();
+    for (int fi : s.model.selected) j.value(visualFeatureNames()[size_t(fi)]);
+    j.endArray();
+    j.kv("C", s.visual.C).kv("gamma", s.visual.gamma).kv("cv_accuracy", s.visual.cv_accuracy)
+        .kv("support_vectors", s.visual.support_vectors).kv("selfsup_ms", s.total_ms);
+  }
+  j.kv("eafp", r0.eval.eafp).kv("eafn", r0.eval.eafn).kv("eaf", r0.eval.eaf).kv("t_afp", r0.t_afp)
+      .kv("t_afn", r0.t_afn).kv("t_af", r0.t_af).kv("training_size", r0.training_size)
+      .kv("accuracy", acc.empty() ? kNaN : acc[0]).kv("ms", r0.total_ms).endObject();
+  j.key("timings_ms").beginObject().kv("step_median", step_med).kv("step_all_median", median(all_ms))
+      .kv("retrain_median", retrain_med).kv("fixed_compare_median", median(fixed_ms))
+      .kv("first_frame", r0.total_ms).kv("total", t_all.ms()).endObject();
+  j.endObject();
+  outs.write(target("summary.json"), [&](const std::string& f) { io::writeTextFile(f, j.text()); });
+
+  cli::ParamsYaml y;
+  y.add("command", "online");
+  y.add("sequence", seq_dir);
+  y.add("calibration", std::string(io::toString(seq.calibration)));
+  y.add("ground_model", model_path);
+  y.add("fixed", fixed ? "true" : "false");
+  y.add("lidar_every", p.lidar_every);
+  y.add("max_frames", double(max_frames));
+  y.add("margin", p.margin);
+  y.add("capacity", double(p.database.capacity));
+  y.add("max_new", double(p.database.max_new));
+  y.add("boundary_px", p.eval.boundary_px);
+  y.add("candidates", p.eval.island_candidates ? "both" : "holes");
+  y.add("candidate_step", p.eval.candidate_step);
+  y.add("reclassify", p.reclassify ? "true" : "false");
+  y.add("compare_fixed", p.compare_fixed ? "true" : "false");
+  y.add("select", p.selfsup.visual.selection.select);
+  y.add("max_train_samples", double(p.selfsup.visual.max_train_samples));
+  y.add("horizon_margin", p.selfsup.horizon_margin);
+  if (r0.selfsup) {
+    y.add("C", r0.selfsup->visual.C);
+    y.add("gamma", r0.selfsup->visual.gamma);
+  }
+  y.add("accuracy_classes", "{drivable: [1, 2], left_out: [0]}");
+  outs.write(target("params.yaml"), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
+  outs.commit();
+
+  const std::string accuracy_text =
+      !have_truth ? std::string("accuracy not measured (no gt_2)")
+                  : "accuracy online " + (fixed ? std::string("n/a") : fixedText(acc_mean, "%.4f")) + " fixed " +
+                        fixedText(facc_mean, "%.4f") + " (horizon line " + fixedText(mean(hz), "%.4f") +
+                        "), obstacle recall online " + (fixed ? std::string("n/a") : fixedText(mean(obs), "%.4f")) +
+                        " fixed " + fixedText(mean(fobs), "%.4f");
+  const std::string refreshes =
+      lidar_trainings > 1 ? " (+" + std::to_string(lidar_trainings - 1) + " from the LIDAR)" : std::string();
+  std::printf("online: %zu frames %s, %zu retrainings%s, %s; step median %s, retrain median %s\n", n_frames,
+              sizeText(first).c_str(), learner.retrainings(), refreshes.c_str(), accuracy_text.c_str(),
+              fixedText(step_med, "%.1f ms").c_str(), fixedText(retrain_med, "%.0f ms").c_str());
+  return 0;
+}
+
+}  // namespace terramap::app

@@ -1,0 +1,129 @@
+#pragma once
+// Online learning along a traverse (Zhou et al. 2012 §7, §8.3): the classifier is trained from
+// the LIDAR at the first frame (runSelfSupervised: AdaBoost feature selection, RBF SVM), then
+// each camera frame is classified, judged by the morphological self-evaluation (§7.1,
+// eq. 17-20, self_eval.hpp) and, when EAFP, EAFN or EAF exceeds the first frame's value plus a
+// margin (0.02, §7.1.3), retrained (§7.2) on a bounded training database (training_database.hpp)
+// updated with the potentially misclassified pixels farther than 20 px from the morphological
+// boundary. The selected features and the SVM's C and gamma of the first frame are kept; a
+// retraining is one SVM fit on the database plus the dense table. A LIDAR scan, when given on
+// a frame where one is due (lidar_every), retrains from its training pixels instead.
+// No file I/O, no printing: a robot's loop calls step() frame after frame.
+#include <cstddef>
+#include <memory>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "terramap/core/types.hpp"
+#include "terramap/geometry/camera.hpp"
+#include "terramap/pipeline/ground.hpp"
+#include "terramap/pipeline/selfsup.hpp"
+#include "terramap/vision/self_eval.hpp"
+#include "terramap/vision/training_database.hpp"
+
+namespace terramap {
+
+/// Defaults beyond the paper, chosen on simulated forest traverses (scripts/online_eval, seeds 1-4
+/// and the tilting scanner, 120 frames; the paper's setting is eval.island_candidates = true,
+/// lidar_every = 0): only the filled holes are retraining candidates, and the LIDAR retrains the
+/// classifier every 10 frames. With the paper's setting the removed ground regions, labelled
+/// non-ground, were mostly real ground cut off by shadows or obstacles, and online learning fell
+/// below the fixed classifier on every seed; holes alone without the LIDAR drifted towards calling
+/// obstacles ground (obstacle recall 0.07-0.80).
+struct OnlineParams {
+  OnlineParams();
+  /// The first frame (and LIDAR refresh frames): the whole self-supervised chain.
+  SelfSupParams selfsup;
+  /// The self-evaluation (default here: island_candidates = false, see above); its morphology is
+  /// the selfsup refinement (set from selfsup.refine
+  /// after scaling to the image, with the horizon of the last LIDAR frame) unless
+  /// own_morphology is true.
+  SelfEvalParams eval;
+  bool own_morphology = false;
+  /// The morphology of later frames keeps the horizon constraint of the last LIDAR frame
+  /// (selfsup.horizon_margin; a LIDAR refresh fits it again): the camera is fixed on the robot,
+  /// but the horizon moves when the robot pitches. false: no horizon after the first frame.
+  bool keep_horizon = true;
+  /// Thresholds T = E0 + margin for EAFP, EAFN and EAF, E0 the LIDAR-trained frame's values
+  /// (§7.1.3: 0.02, "the margin of error tolerance"); [0, 1].
+  double margin = 0.02;
+  /// The bounded training database (§7.2).
+  TrainingDatabaseParams database;
+  /// LIDAR refresh: retrain from a scan every lidar_every frames (0 = the first frame only, the
+  /// paper); [0, 1000000]. Frames are counted from the last LIDAR training. Default 10.
+  int lidar_every = 10;
+  /// Never retrain after the first frame (the paper's "nononline" classifier).
+  bool fixed = false;
+  /// After a retraining, classify the frame again with the new classifier (the frame's mask
+  /// then comes from it); false: the new classifier is used from the next frame on.
+  bool reclassify = true;
+  /// Also classify every frame with the first frame's classifier (result.fixed_mask), to
+  /// compare the two on the same frames at the cost of a second classification.
+  bool compare_fixed = false;
+  void validate() const;
+};
+
+struct OnlineStepResult {
+  Status status = Status::kNotRun;
+  std::string message;   ///< why status is kFailed (first frame: selfsup's message), or why a
+                         ///< due LIDAR refresh was skipped (status kOk, lidar_trained false)
+  size_t frame = 0;      ///< 0-based count of step() calls
+  bool lidar_trained = false;  ///< trained from a LIDAR scan on this frame
+  bool retrained = false;      ///< retrained from the self-evaluation on this frame
+  std::string trigger;         ///< "EAFP", "EAFN", "EAF" (the first exceeded), "lidar", or empty
+  SelfEvalResult eval;         ///< self-evaluation of the classification before any retraining
+  double t_afp = 0, t_afn = 0, t_af = 0;  ///< thresholds in force
+  TrainingDatabaseUpdate update;          ///< when retrained
+  size_t training_size = 0;               ///< database rows after the frame
+  size_t support_vectors = 0;             ///< of the classifier in force after the frame
+  cv::Mat mask;        ///< CV_8UC1 255 ground: the refined mask of the frame's final classification
+  cv::Mat mask_raw;    ///< decision > 0
+  cv::Mat decision;    ///< CV_32F
+  cv::Mat fixed_mask;  ///< compare_fixed: the first frame's classifier, refined the same way
+  /// first frame / LIDAR frames: the self-supervised run (training pixels, selection, ...)
+  std::shared_ptr<const SelfSupResult> selfsup;
+  double features_ms = 0, classify_ms = 0, eval_ms = 0, retrain_ms = 0, fixed_ms = 0, total_ms = 0;
+};
+
+class OnlineLearner {
+ public:
+  /// Throws terramap::Error on invalid params or camera.
+  OnlineLearner(const GroundModel& ground_model, const CameraModel& camera, const OnlineParams& params);
+  ~OnlineLearner();
+  OnlineLearner(const OnlineLearner&) = delete;
+  OnlineLearner& operator=(const OnlineLearner&) = delete;
+
+  /// Whether the next step() would use a scan (no classifier yet, or lidar_every frames since
+  /// the last LIDAR training): the caller can skip reading scans that are not used.
+  bool wantsScan() const;
+  /// One frame: a CV_8UC3 image of the camera's size and, optionally, the LIDAR scan of the same
+  /// moment (used when wantsScan()). The first call needs a scan; without one, or when the
+  /// first frame cannot train (selfsup fails), status is kFailed and the learner stays
+  /// untrained (the next call tries again). `camera`, when given, is this frame's calibration
+  /// (KITTI gives one a frame): it is used for the frame's LIDAR training and from then on; its
+  /// image size must not change. Throws terramap::Error on a wrong image type or size.
+  OnlineStepResult step(const cv::Mat& bgr8, const Scan* scan = nullptr, const CameraModel* camera = nullptr);
+
+  /// Retrains now on the training database as it is (what a trigger does: one SVM fit with the
+  /// first frame's features, C and gamma, then the dense table); throws when untrained.
+  void retrain();
+  /// Rows in the training database (0 when untrained).
+  size_t trainingSize() const;
+
+  bool trained() const;
+  size_t frames() const;       ///< step() calls so far
+  size_t retrainings() const;  ///< vision retrainings so far (LIDAR trainings not counted)
+  const VisualModel& model() const;       ///< the classifier in force (throws when untrained)
+  const VisualModel& firstModel() const;  ///< the first frame's (throws when untrained)
+  const OnlineParams& params() const;     ///< as given (selfsup unscaled)
+  /// The self-evaluation in force (its morphology: selfsup's refinement scaled to the image, with
+  /// the first frame's horizon); throws when untrained.
+  const SelfEvalParams& evalParams() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace terramap

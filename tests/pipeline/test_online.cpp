@@ -1,0 +1,206 @@
+// OnlineLearner (Zhou et al. 2012 §7): the streaming API on simulated forest frames.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include <opencv2/imgproc.hpp>
+
+#include "terramap/core/error.hpp"
+#include "terramap/io/io.hpp"
+#include "terramap/pipeline/online.hpp"
+#include "terramap/sim/forest.hpp"
+#include "test_util.hpp"
+
+namespace terramap {
+namespace {
+
+/// Smaller boosting / cross-validation subsets than the defaults: the test is about the loop.
+OnlineParams quick() {
+  OnlineParams p;
+  p.selfsup.visual.selection.max_samples = 600;
+  p.selfsup.visual.cv_max_samples = 600;
+  return p;
+}
+
+GroundModel vehicleModel() {
+  return GroundModel::deserialize(io::readTextFile(std::string(TERRAMAP_SOURCE_DIR) + "/data/models/vehicle.model"));
+}
+
+struct Traverse {
+  std::unique_ptr<sim::ForestSimulator> sim;
+  std::vector<sim::ForestFrame> frames;
+  Traverse() {
+    sim::ForestParams p;
+    p.seed = 1;
+    p.image_width = 320;  // small frames keep the test fast (under ASan too)
+    p.image_height = 240;
+    p.fx = p.fy = 210;
+    sim = std::make_unique<sim::ForestSimulator>(p, 3);
+    for (int k = 0; k < 3; ++k) frames.push_back(sim->frame(k));
+  }
+};
+
+const Traverse& traverse() {
+  static Traverse t;
+  return t;
+}
+
+double accuracy(const cv::Mat& mask, const cv::Mat& truth) {
+  size_t ok = 0;
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x) {
+      const int g = truth.at<uint8_t>(y, x);
+      ok += ((g == sim::kSoil || g == sim::kGrass) == (mask.at<uint8_t>(y, x) != 0));
+    }
+  return double(ok) / double(mask.total());
+}
+
+TEST(OnlineLearner, FirstFrameNeedsAScanThenTrainsFromTheLidar) {
+  const Traverse& t = traverse();
+  OnlineParams p = quick();
+  p.compare_fixed = true;
+  OnlineLearner L(vehicleModel(), t.sim->camera(), p);
+  EXPECT_FALSE(L.trained());
+  EXPECT_TRUE(L.wantsScan());
+  EXPECT_THROW(L.model(), Error);
+  EXPECT_THROW(L.retrain(), Error);
+  const OnlineStepResult none = L.step(t.frames[0].image);
+  EXPECT_EQ(none.status, Status::kFailed);
+  EXPECT_NE(none.message.find("needs a LIDAR scan"), std::string::npos);
+  EXPECT_FALSE(L.trained());
+
+  const OnlineStepResult r0 = L.step(t.frames[0].image, &t.frames[0].scan);
+  ASSERT_EQ(r0.status, Status::kOk) << r0.message;
+  EXPECT_TRUE(L.trained());
+  EXPECT_FALSE(L.wantsScan());  // the next scan is due lidar_every frames on
+  EXPECT_TRUE(r0.lidar_trained);
+  EXPECT_EQ(r0.trigger, "lidar");
+  ASSERT_TRUE(r0.selfsup);
+  EXPECT_EQ(r0.frame, 1u);  // the failed call counted as a frame
+  EXPECT_EQ(r0.mask.size(), t.frames[0].image.size());
+  EXPECT_EQ(r0.mask.type(), CV_8UC1);
+  EXPECT_GT(accuracy(r0.mask, t.frames[0].truth), 0.9);
+  // §7.1.3: thresholds are the first frame's rates + the margin.
+  EXPECT_DOUBLE_EQ(r0.t_afp, r0.eval.eafp + p.margin);
+  EXPECT_DOUBLE_EQ(r0.t_afn, r0.eval.eafn + p.margin);
+  EXPECT_DOUBLE_EQ(r0.t_af, r0.eval.eaf + p.margin);
+  // The database mirrors the first SVM's training: class-balanced (selfsup's balance_classes).
+  EXPECT_EQ(r0.training_size, L.trainingSize());
+  EXPECT_LE(r0.training_size, p.database.capacity);
+  EXPECT_EQ(r0.training_size,
+            2 * std::min({r0.selfsup->training.ground, r0.selfsup->training.non_ground, p.database.capacity / 2}));
+  EXPECT_EQ(L.model().selected, L.firstModel().selected);
+
+  const OnlineStepResult r1 = L.step(t.frames[1].image);
+  ASSERT_EQ(r1.status, Status::kOk);
+  EXPECT_FALSE(r1.lidar_trained);
+  EXPECT_EQ(r1.fixed_mask.size(), r1.mask.size());
+  EXPECT_GT(accuracy(r1.mask, t.frames[1].truth), 0.8);
+  EXPECT_EQ(L.model().selected, L.firstModel().selected);  // features kept after frame 0
+
+  cv::Mat small;
+  cv::resize(t.frames[1].image, small, cv::Size(160, 120));
+  EXPECT_THROW(L.step(small), Error);
+  CameraModel other = t.sim->camera();
+  other.width = 160;
+  other.height = 120;
+  EXPECT_THROW(L.step(t.frames[1].image, nullptr, &other), Error);
+}
+
+/// Frame 0 with a 40x16 patch of its sky pasted where the first mask has ground 20 px around.
+cv::Mat withHole(const cv::Mat& image, const cv::Mat& mask, cv::Rect& patch) {
+  cv::Mat inner;
+  cv::erode(mask, inner, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(81, 41)), cv::Point(-1, -1), 1,
+            cv::BORDER_CONSTANT, cv::Scalar(0));  // the image border is no ground
+  std::vector<cv::Point> at;
+  cv::findNonZero(inner, at);
+  if (at.empty()) return cv::Mat();
+  const cv::Point c = at[at.size() / 2];
+  patch = cv::Rect(c.x - 20, c.y - 8, 40, 16);
+  cv::Mat img = image.clone();
+  image(cv::Rect(c.x - 20, 0, 40, 16)).copyTo(img(patch));
+  return img;
+}
+
+TEST(OnlineLearner, AHoleInTheGroundTriggersARetrainingOnItsPixels) {
+  const Traverse& t = traverse();
+  OnlineParams p = quick();
+  OnlineLearner L(vehicleModel(), t.sim->camera(), p);
+  const OnlineStepResult r0 = L.step(t.frames[0].image, &t.frames[0].scan);
+  ASSERT_EQ(r0.status, Status::kOk);
+  // The classifier calls the sky patch non-ground, the morphology fills the hole (EAFP), and its
+  // pixels become ground candidates.
+  cv::Rect patch;
+  const cv::Mat img = withHole(t.frames[0].image, r0.mask, patch);
+  ASSERT_FALSE(img.empty()) << "no ground 20 px around a patch";
+  const size_t before = L.trainingSize();
+  const OnlineStepResult r = L.step(img);
+  ASSERT_EQ(r.status, Status::kOk);
+  EXPECT_GT(r.eval.eafp, r.t_afp);
+  EXPECT_TRUE(r.retrained);
+  EXPECT_EQ(r.trigger, "EAFP");
+  EXPECT_GT(r.update.added, 0u);
+  EXPECT_LE(r.update.added, p.database.max_new);
+  // Bounded: rows beyond the capacity leave, as many as came in too many.
+  EXPECT_EQ(r.training_size, std::min(p.database.capacity, before + r.update.added));
+  EXPECT_EQ(r.update.removed, before + r.update.added - r.training_size);
+  EXPECT_EQ(L.retrainings(), 1u);
+  // Reclassified with the new classifier: the candidates' decision values moved towards ground.
+  double before_sum = 0, after_sum = 0;
+  size_t inside = 0;
+  for (const SelfEvalCandidate& c : r.eval.candidates) {
+    if (!patch.contains({c.u, c.v})) continue;
+    EXPECT_GT(c.label, 0);
+    ++inside;
+    before_sum += c.decision;
+    after_sum += r.decision.at<float>(c.v, c.u);
+  }
+  EXPECT_GT(inside, 0u);
+  EXPECT_GT(after_sum, before_sum);
+}
+
+TEST(OnlineLearner, FixedNeverRetrainsAndLidarRefreshIsDue) {
+  const Traverse& t = traverse();
+  OnlineParams p = quick();
+  p.fixed = true;
+  OnlineLearner F(vehicleModel(), t.sim->camera(), p);
+  const OnlineStepResult f0 = F.step(t.frames[0].image, &t.frames[0].scan);
+  ASSERT_EQ(f0.status, Status::kOk);
+  EXPECT_FALSE(F.wantsScan());
+  cv::Rect patch;
+  const cv::Mat img = withHole(t.frames[0].image, f0.mask, patch);
+  ASSERT_FALSE(img.empty());
+  const OnlineStepResult r = F.step(img);
+  EXPECT_FALSE(r.retrained);
+  EXPECT_EQ(F.retrainings(), 0u);
+
+  OnlineParams q = quick();
+  q.lidar_every = 2;
+  OnlineLearner L(vehicleModel(), t.sim->camera(), q);
+  ASSERT_EQ(L.step(t.frames[0].image, &t.frames[0].scan).status, Status::kOk);
+  EXPECT_FALSE(L.wantsScan());
+  EXPECT_EQ(L.step(t.frames[1].image).status, Status::kOk);
+  EXPECT_TRUE(L.wantsScan());
+  const OnlineStepResult r2 = L.step(t.frames[2].image, &t.frames[2].scan);
+  ASSERT_EQ(r2.status, Status::kOk);
+  EXPECT_TRUE(r2.lidar_trained) << r2.message;
+  EXPECT_EQ(r2.trigger, "lidar");
+  EXPECT_FALSE(L.wantsScan());
+  EXPECT_GT(accuracy(r2.mask, t.frames[2].truth), 0.8);
+}
+
+TEST(OnlineParams, Validate) {
+  OnlineParams p;
+  EXPECT_NO_THROW(p.validate());
+  p.margin = -0.1;
+  EXPECT_THROW(p.validate(), Error);
+  p = OnlineParams{};
+  p.lidar_every = -1;
+  EXPECT_THROW(p.validate(), Error);
+  p = OnlineParams{};
+  p.database.max_new = 0;
+  EXPECT_THROW(p.validate(), Error);
+}
+
+}  // namespace
+}  // namespace terramap
