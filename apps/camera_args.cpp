@@ -31,7 +31,7 @@ cli::Args selfSupArgs() {
   a.option("model", "NAME|FILE", "ground model for the LIDAR step", "vehicle");
   a.option("select", "N", "features to select, 1..15 (paper 5)", "5");
   a.option("occlusion-radius", "PX", "occlusion test neighbourhood (pixels)", "2");
-  a.option("max-train", "N", "pixels the final SVM is trained on (stratified subset)", "3000");
+  a.option("max-train", "N", "pixels the final SVM is trained on (at most; as many ground as non-ground)", "3000");
   a.option("t1", "M", "eq. (16) T1: points this far above the TIN are non-ground training pixels", "0.3");
   a.option("t2", "M", "eq. (16) T2: points at most this far above the TIN are ground training pixels", "0.03");
   a.option("min-purity", "F", "label purity test: share of nearby projected points with the same label, 0..1 (0 = off)", "0.5");
@@ -259,7 +259,7 @@ cli::Args onlineArgs() {
            "removed ground regions, as non-ground: the paper's sec. 7.1.2)", "holes");
   a.option("model", "NAME|FILE", "ground model for the LIDAR step", "vehicle");
   a.option("select", "N", "features to select at the first frame, 1..15 (paper 5)", "5");
-  a.option("max-train", "N", "pixels the first frame's SVM is trained on (stratified subset)", "3000");
+  a.option("max-train", "N", "pixels the first frame's SVM is trained on (at most; as many ground as non-ground)", "3000");
   a.option("horizon-margin", "F", "refinement: no ground above the ground plane's horizon by more than F x image height (negative = off)", "0.03");
   return a;
 }

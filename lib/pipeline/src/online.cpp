@@ -227,7 +227,7 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
         r.update.ground = m.db->count(1);
         r.update.non_ground = m.db->count(-1);
         m.retrain();
-            rebase = true;
+        rebase = true;
         r.lidar_trained = true;
         r.trigger = "lidar";
         m.since_lidar = 0;

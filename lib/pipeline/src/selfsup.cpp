@@ -31,8 +31,12 @@ void SelfSupParams::validate() const {
   require(horizon_margin <= 1 && std::isfinite(horizon_margin), "selfsup: horizon_margin must be <= 1 (negative = off)");
 }
 
-bool groundPlaneHorizon(const Scan& scan, const std::vector<TrainingPixel>& px, const CameraModel& cam,
-                        Eigen::Vector3d& line) {
+namespace {
+
+/// Least-squares plane through the 3D points of the ground training pixels, its horizon in the
+/// image oriented so that the ground pixels lie on the positive side.
+bool groundHorizon(const Scan& scan, const std::vector<TrainingPixel>& px, const CameraModel& cam,
+                   Eigen::Vector3d& line) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   size_t n = 0;
   for (const TrainingPixel& p : px)
@@ -59,6 +63,8 @@ bool groundPlaneHorizon(const Scan& scan, const std::vector<TrainingPixel>& px, 
   if (side < 0) line = -line;
   return true;
 }
+
+}  // namespace
 
 GroundModel selfSupGroundModel(const GroundModel& model, const SelfSupParams& params) {
   GroundModel checked = model;
@@ -124,7 +130,7 @@ SelfSupResult runSelfSupervised(const Scan& scan, const GroundModel& ground_mode
   r.dense = dense.classify(bgr8, r.mask_raw, &r.decision);
   if (used.refine_mask) {
     MaskRefineParams rp = used.refine;
-    if (used.horizon_margin >= 0 && groundPlaneHorizon(scan, r.training.pixels, camera, r.horizon)) {
+    if (used.horizon_margin >= 0 && groundHorizon(scan, r.training.pixels, camera, r.horizon)) {
       r.have_horizon = true;
       rp.use_horizon = true;
       rp.horizon = {r.horizon.x(), r.horizon.y(), r.horizon.z()};

@@ -114,11 +114,13 @@ TrainingDatabaseUpdate TrainingDatabase::update(const std::vector<float>& X, con
     X_.resize(w * size_t(dims_));
     y_.resize(w);
   }
+  // Neither class could give enough rows (both at their floor): add only what fits.
+  if (size() + cand.size() > params_.capacity) cand.resize(params_.capacity > size() ? params_.capacity - size() : 0);
   for (const auto& c : cand) {
     X_.insert(X_.end(), X.begin() + long(c.second * size_t(dims_)), X.begin() + long((c.second + 1) * size_t(dims_)));
     y_.push_back(y[c.second]);
   }
-  u.added = take;
+  u.added = cand.size();
   u.size = size();
   u.ground = count(1);
   u.non_ground = count(-1);

@@ -41,9 +41,9 @@ struct OnlineParams {
   /// own_morphology is true.
   SelfEvalParams eval;
   bool own_morphology = false;
-  /// The morphology of later frames keeps the horizon constraint of the last LIDAR frame
-  /// (selfsup.horizon_margin; a LIDAR refresh fits it again): the camera is fixed on the robot,
-  /// but the horizon moves when the robot pitches. false: no horizon after the first frame.
+  /// The morphology of later frames keeps the first frame's horizon constraint
+  /// (selfsup.horizon_margin): the camera is fixed on the robot, but the horizon moves when the
+  /// robot pitches (a LIDAR refresh does not fit it again). false: no horizon after frame 0.
   bool keep_horizon = true;
   /// Thresholds T = E0 + margin for EAFP, EAFN and EAF, E0 the LIDAR-trained frame's values
   /// (§7.1.3: 0.02, "the margin of error tolerance"); [0, 1].

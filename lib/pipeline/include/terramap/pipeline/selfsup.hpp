@@ -88,12 +88,6 @@ struct SelfSupResult {
 /// `params` when the model has none of its own.
 GroundModel selfSupGroundModel(const GroundModel& model, const SelfSupParams& params);
 
-/// The horizon of the least-squares plane through the 3D points of the ground training pixels
-/// (label +1; their `point` indexes `scan`), as horizonLine gives it, oriented so that a u + b v +
-/// c > 0 on the ground pixels' side. false when fewer than 3 ground pixels or no horizon in view.
-bool groundPlaneHorizon(const Scan& scan, const std::vector<TrainingPixel>& pixels, const CameraModel& camera,
-                        Eigen::Vector3d& line);
-
 /// Runs the whole chain on one scan and its image. Throws terramap::Error when the image is not
 /// CV_8UC3, when its size differs from the camera's ("image is 1242x375, the calibration says
 /// 1224x370"), or on invalid params. Data that cannot train a classifier (ground estimation
