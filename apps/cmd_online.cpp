@@ -199,6 +199,7 @@ int cameraOnline(int argc, char** argv) {
   std::optional<OnlineStepResult> first_result;
   std::vector<double> t_afs;  // the EAF threshold in force, a frame
   size_t lidar_trainings = 0, events_n = 0;
+  cv::Mat line_mask;  // the horizon-line baseline (with truth)
   ProgressLine progress("online", n_frames);
   for (size_t i = 0; i < n_frames; ++i) {
     throwIfInterrupted();
@@ -232,10 +233,10 @@ int cameraOnline(int argc, char** argv) {
       if (truth.size() != img.size())
         throw FileError(f.truth, "frame " + f.name + ": truth is " + sizeText(truth) + ", the image " + sizeText(img));
       // The baseline a classifier must beat: every pixel ground, through the same morphology
-      // (so everything below the last LIDAR frame's horizon line).
-      const cv::Mat all_ground(img.size(), CV_32F, cv::Scalar(1.f));
-      cv::Mat line_mask;
-      selfEvaluate(all_ground, learner.evalParams(), line_mask);
+      // (so everything below the first frame's horizon line). The morphology does not change
+      // after frame 0, so the line is drawn once.
+      if (line_mask.empty())
+        selfEvaluate(cv::Mat(img.size(), CV_32F, cv::Scalar(1.f)), learner.evalParams(), line_mask);
       accuracy = maskAccuracy(r.mask, truth);
       obstacles = obstacleRecall(r.mask, truth, line_mask);
       if (fixed) {

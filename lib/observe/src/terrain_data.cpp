@@ -33,14 +33,6 @@ namespace {
 
 constexpr int D = kTerrainFeatureDims;
 
-/// The first k of a seeded shuffle of v (partial Fisher-Yates), in draw order.
-template <class T>
-void takeRandom(std::vector<T>& v, size_t k, std::mt19937& rng) {
-  k = std::min(k, v.size());
-  for (size_t i = 0; i < k; ++i) std::swap(v[i], v[i + uniformIndex(rng, v.size() - i)]);
-  v.resize(k);
-}
-
 void checkMap(const cv::Mat& map, const cv::Mat& scene, const char* name) {
   if (map.empty()) return;  // no path of this class
   require(map.type() == CV_8UC1, std::string("terrain data: the ") + name + " map must be CV_8UC1");

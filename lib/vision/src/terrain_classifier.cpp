@@ -225,14 +225,9 @@ std::vector<TerrainPatch> sampleTerrainPatches(const cv::Mat& truth, const Terra
         for (int x = 0; x + P <= W; ++x)
           if (sum(x, y, c) == P * P) cand.push_back(y * W + x);
       r.candidates[size_t(c)] = cand.size();
-      const size_t k = std::min(params.per_class[size_t(c)], cand.size());
-      // Partial Fisher-Yates: the first k of a seeded shuffle.
-      for (size_t i = 0; i < k; ++i) {
-        const size_t j = i + uniformIndex(rng, cand.size() - i);
-        std::swap(cand[i], cand[j]);
-        out.push_back({cand[i] % W, cand[i] / W, uint8_t(c)});
-      }
-      r.sampled[size_t(c)] = k;
+      takeRandom(cand, params.per_class[size_t(c)], rng);
+      for (const int i : cand) out.push_back({i % W, i / W, uint8_t(c)});
+      r.sampled[size_t(c)] = cand.size();
     }
   }
   r.status = Status::kOk;

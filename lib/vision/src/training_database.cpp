@@ -31,18 +31,14 @@ void TrainingDatabase::reset(const std::vector<float>& X, const std::vector<int8
     std::mt19937 rng(1);
     std::vector<size_t> pos, neg;
     for (size_t i = 0; i < n; ++i) (y[i] > 0 ? pos : neg).push_back(i);
-    auto draw = [&](std::vector<size_t>& v, size_t k) {
-      for (size_t i = 0; i < k && i < v.size(); ++i) std::swap(v[i], v[i + uniformIndex(rng, v.size() - i)]);
-      v.resize(std::min(k, v.size()));
-    };
     if (params_.balance_classes) {
       const size_t k = std::min({pos.size(), neg.size(), params_.capacity / 2});
-      draw(pos, k);
-      draw(neg, k);
+      takeRandom(pos, k, rng);
+      takeRandom(neg, k, rng);
     } else {
       const size_t kp = size_t(double(params_.capacity) * double(pos.size()) / double(n) + 0.5);
-      draw(pos, kp);
-      draw(neg, params_.capacity - pos.size());
+      takeRandom(pos, kp, rng);
+      takeRandom(neg, params_.capacity - pos.size(), rng);
     }
     keep = pos;
     keep.insert(keep.end(), neg.begin(), neg.end());

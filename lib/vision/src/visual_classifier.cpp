@@ -73,13 +73,12 @@ std::vector<size_t> trainingRows(const std::vector<int8_t>& y, size_t max, unsig
   std::vector<size_t> pos, neg;
   for (size_t i = 0; i < y.size(); ++i) (y[i] > 0 ? pos : neg).push_back(i);
   const size_t k = std::min({pos.size(), neg.size(), max / 2});
-  // The first k of a seeded partial Fisher-Yates shuffle (uniformIndex: the same rows on every
-  // standard library, which std::shuffle does not promise).
+  // takeRandom: the same rows on every standard library, which std::shuffle does not promise.
   std::mt19937 rng(seed);
-  for (std::vector<size_t>* v : {&pos, &neg})
-    for (size_t i = 0; i < k; ++i) std::swap((*v)[i], (*v)[i + uniformIndex(rng, v->size() - i)]);
-  std::vector<size_t> out(pos.begin(), pos.begin() + long(k));
-  out.insert(out.end(), neg.begin(), neg.begin() + long(k));
+  takeRandom(pos, k, rng);
+  takeRandom(neg, k, rng);
+  std::vector<size_t> out = pos;
+  out.insert(out.end(), neg.begin(), neg.end());
   std::sort(out.begin(), out.end());
   return out;
 }
