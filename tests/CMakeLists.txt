@@ -174,6 +174,18 @@ target_link_libraries(test_cli_online PRIVATE terramap_io terramap_image)
 target_compile_definitions(test_cli_online PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
 add_dependencies(test_cli_online terramap)
 
+# Issue 22 (second hostile-input probe): one file a group of findings, each test reproducing one
+# finding. Every test runs the executable TERRAMAP_TEST_EXE names when set (cli_util.hpp
+# terramapExe()), so the same tests can be run against an earlier build.
+foreach(hg outputs runs observe rgbd)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/test_cli_hostile_${hg}.cpp)
+    terramap_test(test_cli_hostile_${hg} apps/test_cli_hostile_${hg}.cpp)
+    target_link_libraries(test_cli_hostile_${hg} PRIVATE terramap_io terramap_image opencv_videoio opencv_imgproc opencv_imgcodecs)
+    target_compile_definitions(test_cli_hostile_${hg} PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
+    add_dependencies(test_cli_hostile_${hg} terramap terramap_camera)
+  endif()
+endforeach()
+
 # Issue 10: Open3D is a benchmark dependency only (bench/open3d, its own CMake project run by
 # scripts/bench). Neither the terramap executable nor the camera module it dlopen()s may load it,
 # directly or through another library.

@@ -20,6 +20,15 @@ struct CliRun {
   std::string out, err;
 };
 
+#ifdef TERRAMAP_EXE
+/// The terramap executable under test: the one TERRAMAP_TEST_EXE names when set (to run today's
+/// tests against an earlier build), else the one built beside the tests.
+inline std::string terramapExe() {
+  const char* e = std::getenv("TERRAMAP_TEST_EXE");
+  return e != nullptr && *e != '\0' ? std::string(e) : std::string(TERRAMAP_EXE);
+}
+#endif
+
 /// The whole content of a file ("" when unreadable).
 inline std::string slurp(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
