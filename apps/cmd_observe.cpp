@@ -152,6 +152,7 @@ int cameraObserve(int argc, char** argv) {
   io::OutputSet outs;
   outs.protect(input);
   outs.protect(model_path);
+  outs.outputFolder(out_dir);
   const fs::path d(out_dir);
   auto target = [&](const char* n) { return (d / n).string(); };
   for (const char* n : {"terrain.png", "terrain_color.png", "paths.png", "background.png", "terrain.model", "tracks.csv",

@@ -180,6 +180,7 @@ int cameraOnline(int argc, char** argv) {
   io::OutputSet outs;
   outs.protect(seq_dir);
   outs.protect(model_path);
+  outs.outputFolder(out_dir);
   const fs::path d(out_dir);
   auto target = [&](const char* n) { return (d / n).string(); };
   for (const char* n : {"frames.csv", "events.csv", "accuracy.png", "summary.json", "params.yaml"}) outs.stage(target(n));

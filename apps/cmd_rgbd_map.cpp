@@ -157,6 +157,8 @@ int cameraRgbdMap(int argc, char** argv) {
   io::OutputSet outs;
   outs.protect(seq_dir);
   if (a.has("terrain-model")) outs.protect(a.str("terrain-model"));
+  if (a.has("intrinsics") && fs::exists(a.str("intrinsics"))) outs.protect(a.str("intrinsics"));  // a camera.json
+  outs.outputFolder(out_dir);
   const fs::path d(out_dir);
   const std::string map_name = "map." + format;
   const std::vector<std::string> names = {"trajectory.txt", map_name, "map.png", "frames.csv", "summary.json",

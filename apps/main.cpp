@@ -1,4 +1,5 @@
 // terramap: one executable, one file a command.
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -70,6 +71,10 @@ int main(int argc, char** argv) {
     // SIGINT / SIGTERM / SIGHUP: the command stops at its next checkpoint and unwinds, which
     // removes every temporary; outputs are left as they were.
     terramap::installInterruptHandlers();
+    // A file-size limit (ulimit -f): without this SIGXFSZ kills the process in the middle of a
+    // write, leaving temporaries and no message. Ignored, the write fails with EFBIG and takes the
+    // path a full disk takes: one line naming the file, temporaries removed, outputs unchanged.
+    std::signal(SIGXFSZ, SIG_IGN);
     try {
       return c.run(argc - 2, argv + 2);
     } catch (const terramap::cli::UsageError& e) {

@@ -158,6 +158,38 @@ TEST(OutputSet, FolderReplacedWholeAndCurrentFolderRefused) {
   EXPECT_EQ(io::normalizeFolder((dir.path() / "out//").string()), (dir.path() / "out").string());
 }
 
+// Issue 22 finding 1: a protected input folder (a sequence) is protected whole.
+TEST(OutputSet, InputFolderProtectedWhole) {
+  TempDir dir("outset_input_folder");
+  fs::create_directories(dir / "seq/image_2");
+  io::writeTextFile(dir / "seq/params.yaml", "x: 1\n");
+  fs::create_directory_symlink(dir / "seq", dir / "link");
+  io::OutputSet outs;
+  outs.protect(dir / "link");  // through a link: the folder it names is protected
+  EXPECT_THROW(outs.stage(dir / "seq/params.yaml"), FileError);
+  EXPECT_THROW(outs.stage(dir / "seq/image_2/accuracy.png"), FileError);
+  EXPECT_THROW(outs.stage(dir / "seq/new/frames.csv"), FileError);
+  EXPECT_THROW(outs.stageFolder(dir / "seq/masks"), FileError);
+  EXPECT_THROW(outs.stageFolder(dir / "seq"), FileError);
+  EXPECT_THROW(outs.stageFolder(dir.path().string()), FileError);  // holds it
+  EXPECT_THROW(outs.outputFolder(dir / "seq"), FileError);
+  EXPECT_THROW(outs.outputFolder(dir / "seq/"), FileError);
+  EXPECT_THROW(outs.outputFolder(dir / "seq/image_2/x"), FileError);
+  EXPECT_THROW(outs.outputFolder(dir.path().string()), FileError);
+  try {
+    outs.outputFolder(dir / "seq/image_2");
+    ADD_FAILURE() << "no error";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("inside the input folder"), std::string::npos) << e.what();
+  }
+  // Beside the input folder: fine, and a name that only starts like it ("seq2") too.
+  EXPECT_NO_THROW(outs.outputFolder(dir / "out"));
+  EXPECT_NO_THROW(outs.outputFolder(dir / "seq2"));
+  EXPECT_NO_THROW(outs.stage(dir / "seq2/frames.csv"));
+  EXPECT_FALSE(fs::exists(dir / "seq/new"));
+  EXPECT_EQ(slurp(dir / "seq/params.yaml"), "x: 1\n");
+}
+
 TEST(OutputSet, SweepsStaleTemporariesOnly) {
   TempDir dir("outset_sweep");
   int dead = 4194000;

@@ -9,6 +9,7 @@
 #include <jpeglib.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <csetjmp>
 #include <cstring>
 #include <filesystem>
@@ -310,12 +311,13 @@ bool decodePng16(const std::vector<unsigned char>& bytes, cv::Mat& m, std::strin
 
 void writeBytesAtomically(const std::string& path, const unsigned char* data, size_t size) {
   AtomicFile out(path);
-  {
-    std::ofstream f(out.tmpPath(), std::ios::binary);
-    if (!f) throw FileError(path, "cannot open for writing");
-    f.write(reinterpret_cast<const char*>(data), std::streamsize(size));
-    if (!f) throw FileError(path, "write failed");
-  }
+  std::FILE* f = std::fopen(out.tmpPath().c_str(), "wb");
+  if (!f) throw FileError(path, std::string("cannot open for writing: ") + std::strerror(errno));
+  const bool wrote = size == 0 || std::fwrite(data, 1, size, f) == size;
+  const int write_errno = errno;
+  // fclose() flushes: a full disk or a file-size limit may show only here.
+  if (std::fclose(f) != 0 || !wrote)
+    throw FileError(path, std::string("write error: ") + std::strerror(wrote ? errno : write_errno));
   out.commit();
 }
 

@@ -1,5 +1,6 @@
 #include "terramap/io/mesh.hpp"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -35,7 +36,8 @@ void writeMeshPly(const std::string& path, const std::vector<Point>& vertices,
       out.write(reinterpret_cast<const char*>(&n), 1);
       out.write(reinterpret_cast<const char*>(t.data()), 12);
     }
-    if (!out.good()) throw FileError(path, "write failed");
+    out.close();  // flushes: a full disk or a file-size limit may show only here
+    if (!out) throw FileError(path, std::string("write error: ") + std::strerror(errno));
   }
   f.commit();
 }

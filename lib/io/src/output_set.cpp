@@ -78,6 +78,26 @@ long pidOfTemporary(const std::string& name) {
 
 std::string sysMessage(const std::error_code& ec) { return ec.message(); }
 
+/// Absolute, normal form with every link of the existing part resolved.
+fs::path resolved(const fs::path& p) {
+  std::error_code ec;
+  fs::path a = fs::absolute(p, ec);
+  if (ec) a = p;
+  fs::path c = fs::weakly_canonical(a, ec);
+  if (ec) c = a;
+  c = c.lexically_normal();
+  while (c.has_relative_path() && c.filename().empty()) c = c.parent_path();  // "out/" -> "out"
+  return c;
+}
+
+/// True when `inner` is `outer` or lies below it (whole components compared).
+bool within(const fs::path& inner, const fs::path& outer) {
+  auto a = outer.begin(), b = inner.begin();
+  for (; a != outer.end() && b != inner.end() && *a == *b; ++a, ++b) {
+  }
+  return a == outer.end();
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -148,7 +168,25 @@ OutputSet::~OutputSet() {
 }
 
 void OutputSet::protect(const std::string& input_path) {
-  if (!input_path.empty()) inputs_.push_back(input_path);
+  if (input_path.empty()) return;
+  inputs_.push_back(input_path);
+  std::error_code ec;
+  if (fs::is_directory(input_path, ec)) input_dirs_.emplace_back(input_path, resolved(input_path));
+}
+
+void OutputSet::outputFolder(const std::string& dir) const {
+  if (dir.empty()) return;
+  const fs::path d = resolved(dir);
+  for (const auto& [given, in] : input_dirs_) {
+    if (d == in)
+      throw FileError(dir, "is the input folder " + given + "; refusing to write into it (choose another output folder)");
+    if (within(d, in))
+      throw FileError(dir, "lies inside the input folder " + given +
+                               "; refusing to write into it (choose an output folder outside it)");
+    if (within(in, d))
+      throw FileError(dir, "holds the input folder " + given +
+                               "; refusing to write there (choose an output folder that does not hold an input)");
+  }
 }
 
 void OutputSet::prepareFolderOf(const std::string& target) {
@@ -195,6 +233,13 @@ std::string OutputSet::stage(const std::string& path) {
     if (fs::exists(st) && fs::exists(in, e1) && fs::equivalent(p, in, e1))
       throw FileError(path, "is the input " + in + "; refusing to overwrite it (choose another output name)");
   }
+  if (!input_dirs_.empty()) {
+    const fs::path rp = resolved(p);
+    for (const auto& [given, in] : input_dirs_)
+      if (within(rp, in))
+        throw FileError(path, "lies inside the input folder " + given +
+                                  "; refusing to write into it (choose an output outside it)");
+  }
   for (const Entry& e : entries_) {
     std::error_code e1;
     if (fs::absolute(e.target, e1).lexically_normal() == fs::absolute(p, e1).lexically_normal())
@@ -235,16 +280,12 @@ std::string OutputSet::stageFolder(const std::string& path) {
   }
   const fs::file_status st = fs::status(p, ec);
   if (fs::exists(st) && !fs::is_directory(st)) throw FileError(path, "exists and is not a folder");
-  for (const std::string& in : inputs_) {
-    std::error_code e1;
-    const fs::path ip = fs::weakly_canonical(in, e1);
-    const fs::path pp = fs::weakly_canonical(p, e1);
-    auto a = pp.begin(), b = ip.begin();
-    for (; a != pp.end() && b != ip.end() && *a == *b; ++a, ++b) {
-    }
-    if (a == pp.end())
-      throw FileError(path, "holds the input " + in + "; refusing to replace it");
-  }
+  const fs::path pp = resolved(p);
+  for (const std::string& in : inputs_)
+    if (within(resolved(in), pp)) throw FileError(path, "holds the input " + in + "; refusing to replace it");
+  for (const auto& [given, in] : input_dirs_)
+    if (within(pp, in))
+      throw FileError(path, "lies inside the input folder " + given + "; refusing to write into it (choose an output outside it)");
   prepareFolderOf(abs);
   Entry e;
   e.target = abs;

@@ -2,8 +2,10 @@
 // Readers and writers of every point/label format terramap uses. The only library code that
 // touches files. Every failure throws terramap::FileError("<path>: <problem>").
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "terramap/core/types.hpp"
@@ -122,8 +124,14 @@ class OutputSet {
   OutputSet(const OutputSet&) = delete;
   OutputSet& operator=(const OutputSet&) = delete;
 
-  /// An input of the command: stage() refuses any target that is the same file.
+  /// An input of the command: stage() refuses any target that is the same file. An input that
+  /// is a folder (a sequence, a folder of frames or crops) is protected whole: stage() and
+  /// stageFolder() refuse any target inside it, and stageFolder() one that holds it (links
+  /// resolved).
   void protect(const std::string& input_path);
+  /// The command's output folder `dir` (its --output-dir): throws FileError naming it when it is
+  /// a protected input folder, lies inside one or holds one, before anything is written there.
+  void outputFolder(const std::string& dir) const;
   /// Stages the output file `path`; returns the temporary path to write.
   std::string stage(const std::string& path);
   /// Stages a whole output folder (replaced on commit: the new folder is renamed into place,
@@ -149,6 +157,7 @@ class OutputSet {
   void prepareFolderOf(const std::string& target);
   std::vector<Entry> entries_;
   std::vector<std::string> inputs_;
+  std::vector<std::pair<std::string, std::filesystem::path>> input_dirs_;  ///< as given, resolved
   std::vector<std::string> created_dirs_;  ///< folders stage() created, outermost first
   bool committed_ = false;
 };
