@@ -211,7 +211,7 @@ PinholeIntrinsics intrinsicsFromJson(const std::string& path, const std::string&
   try {
     parsed = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw FileError(path, "line " + std::to_string(e.mark.line + 1) + ": not JSON (" + e.msg + ")");
+    throw FileError(path, "line " + std::to_string(e.mark.line + 1) + ": not JSON (" + cleanText(e.msg) + ")");
   }
   const YAML::Node root = parsed;
   if (!root.IsMap()) throw FileError(path, "not a JSON object (Open3D camera.json: width, height, intrinsic_matrix)");
