@@ -207,5 +207,24 @@ TEST(Issue22Outputs, Finding9FileSizeLimitRgbdMap) {
   EXPECT_TRUE(temporaries(d.path()).empty()) << temporaries(d.path()).front();
 }
 
+// Finding 16: "Progress lines are printed to a non-terminal stderr (README: only on a terminal;
+// plain lines elsewhere)." Off a terminal: plain lines only (no carriage return, no bar); on a
+// terminal (script(1) gives the command a pseudo-terminal) the redrawn bar.
+TEST(Issue22Outputs, Finding16ProgressPlainOffATerminal) {
+  const TempDir d("hostile_outputs_progress");
+  simulateForest(d, "s", 3);
+  const CliRun r = runShell(d, "'" + kExe + "' online --sequence s --output-dir out");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\x1b'), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('#'), std::string::npos) << "a progress bar off a terminal: " << r.err;
+  for (const std::string& line : split(r.err, '\n'))
+    if (!line.empty()) EXPECT_EQ(line.rfind("online: ", 0), 0u) << "not a plain line: " << line;
+  if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "script(1) is absent";
+  const CliRun t = runShell(d, "script -qec \"'" + kExe + "' online --sequence s --output-dir out2\" /dev/null");
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("\ronline ["), std::string::npos) << "no progress bar on a terminal: " << t.out;
+}
+
 }  // namespace
 }  // namespace terramap::testing
