@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -28,6 +29,7 @@ void addBatchOptions(cli::Args& a) {
   a.option("jobs", "N", "batch: worker processes", "1");
   a.option("shard", "K/N", "batch: run only the K-th of N deterministic shares of the items (1 <= K <= N)", "1/1");
   a.flag("no-resume", "batch: redo items a previous run finished");
+  a.flag("allow-outside", "batch: allow output names that leave the output folder (absolute, '..', or through a symbolic link)");
 }
 
 BatchOptions batchOptions(const cli::Args& a) {
@@ -43,6 +45,7 @@ BatchOptions batchOptions(const cli::Args& a) {
   o.shard_k = int(k);
   o.shard_n = int(n);
   o.resume = !a.has("no-resume");
+  o.allow_outside = a.has("allow-outside");
   return o;
 }
 
@@ -58,6 +61,170 @@ std::string fingerprintOf(const std::string& s) {
 }
 
 namespace {
+
+/// Absolute, normalised, symbolic links of the existing part resolved; no trailing '/'.
+std::string canonicalOf(const std::string& p) {
+  std::error_code ec;
+  fs::path a = fs::absolute(p, ec);
+  if (ec) a = fs::path(p);
+  fs::path c = fs::weakly_canonical(a, ec);
+  if (ec) c = a.lexically_normal();
+  std::string s = c.lexically_normal().string();
+  while (s.size() > 1 && s.back() == '/') s.pop_back();
+  return s;
+}
+
+/// "dev:inode" of an existing file or folder, "" otherwise.
+std::string identityOf(const std::string& p) {
+  struct stat st;
+  if (::stat(p.c_str(), &st) != 0) return "";
+  return std::to_string(static_cast<unsigned long long>(st.st_dev)) + ":" +
+         std::to_string(static_cast<unsigned long long>(st.st_ino));
+}
+
+}  // namespace
+
+void PathPlan::output(size_t item, const std::string& path, const std::string& what, bool tree, int line) {
+  const std::string c = canonicalOf(path);
+  out_at_[c].push_back(outs_.size());
+  outs_.push_back({item, c, what, tree, line});
+}
+
+void PathPlan::input(size_t item, const std::string& path, const std::string& what, int line) {
+  ins_.push_back({item, canonicalOf(path), what, false, line});
+}
+
+bool PathPlan::writes(size_t item, const std::string& path) const {
+  const fs::path c(canonicalOf(path));
+  for (fs::path p = c; !p.empty(); p = p.parent_path()) {
+    const auto it = out_at_.find(p.string());
+    if (it != out_at_.end())
+      for (size_t k : it->second)
+        if (outs_[k].item == item && (p == c || outs_[k].tree)) return true;
+    if (p == p.root_path()) break;
+  }
+  return false;
+}
+
+PathPlan::Clash PathPlan::clash(const std::function<std::string(size_t)>& name) const {
+  auto desc = [&](const Use& u) { return u.item == kNone ? u.what : "item " + name(u.item) + "'s " + u.what; };
+  // The folder outputs (replaced whole) above `path`, nearest first.
+  auto treesOver = [&](const std::string& path, std::vector<size_t>& found) {
+    found.clear();
+    const fs::path c(path);
+    for (fs::path p = c.parent_path(); !p.empty(); p = p.parent_path()) {
+      const auto it = out_at_.find(p.string());
+      if (it != out_at_.end())
+        for (size_t k : it->second)
+          if (outs_[k].tree) found.push_back(k);
+      if (p == p.root_path()) break;
+    }
+  };
+  std::map<std::string, size_t> out_ids;  // existing outputs by identity
+  for (size_t k = 0; k < outs_.size(); ++k) {
+    const std::string id = identityOf(outs_[k].path);
+    if (!id.empty()) out_ids.emplace(id, k);
+  }
+  std::vector<size_t> trees;
+  // An output that replaces an input.
+  for (const Use& in : ins_) {
+    const auto at = out_at_.find(in.path);
+    if (at != out_at_.end()) {
+      const Use& o = outs_[at->second[0]];
+      return {desc(o) + " " + o.path + " would replace " + desc(in), o.line};
+    }
+    treesOver(in.path, trees);
+    if (!trees.empty()) {
+      const Use& o = outs_[trees[0]];
+      if (o.item == kNone) return {desc(in) + " " + in.path + " is inside " + o.what + " " + o.path, in.line};
+      return {desc(o) + " " + o.path + " replaces that whole folder, which holds " + desc(in) + " " + in.path, o.line};
+    }
+    const std::string id = identityOf(in.path);
+    const auto same = id.empty() ? out_ids.end() : out_ids.find(id);
+    if (same != out_ids.end()) {
+      const Use& o = outs_[same->second];
+      return {desc(o) + " " + o.path + " is the same file as " + desc(in) + " " + in.path + " (a link)",
+              o.line};
+    }
+  }
+  // Two outputs of one file.
+  for (size_t k = 0; k < outs_.size(); ++k) {
+    const Use& o = outs_[k];
+    const std::vector<size_t>& here = out_at_.at(o.path);
+    if (here[0] != k) {
+      const Use& first = outs_[here[0]];
+      return {desc(first) + " and " + desc(o) + " are the same " + (o.tree ? "folder " : "file ") + o.path, o.line};
+    }
+    treesOver(o.path, trees);
+    for (size_t t : trees)
+      if (outs_[t].item != o.item || o.item == kNone) {
+        const Use& f = outs_[t];
+        if (f.item == kNone) return {desc(o) + " " + o.path + " is inside " + f.what + " " + f.path, o.line};
+        return {desc(f) + " " + f.path + " replaces that whole folder, which holds " + desc(o) + " " + o.path, f.line};
+      }
+    const std::string id = identityOf(o.path);
+    const auto same = id.empty() ? out_ids.end() : out_ids.find(id);
+    if (same != out_ids.end() && same->second != k && outs_[same->second].path != o.path) {
+      const Use& f = outs_[same->second];
+      return {desc(f) + " " + f.path + " and " + desc(o) + " " + o.path + " are the same file (a link)", o.line};
+    }
+  }
+  return {};
+}
+
+std::string outsideReason(const std::string& name, const std::string& base) {
+  const fs::path n(name);
+  if (n.is_absolute()) return "an absolute name";
+  for (const fs::path& part : n)
+    if (part == "..") return "a '..' part";
+  // A symbolic link on the way (in the folders of the name) that leads outside.
+  const fs::path b(canonicalOf(base));
+  fs::path cur(base);
+  const fs::path folders = n.parent_path();
+  for (const fs::path& part : folders) {
+    if (part == "." || part.empty()) continue;
+    cur /= part;
+    std::error_code ec;
+    if (!fs::is_symlink(cur, ec)) continue;
+    const fs::path target(canonicalOf(cur.string()));
+    const auto rel = target.lexically_relative(b);
+    if (rel.empty() || *rel.begin() == "..") return "the symbolic link " + cur.string();
+  }
+  return "";
+}
+
+namespace {
+
+/// One line a file (kind, size, modification time in ns, path), or every file below a folder.
+void describeFiles(const std::string& kind, const std::string& path, std::string& out, size_t& budget) {
+  if (budget == 0) return;
+  --budget;
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) {
+    out += kind + " - - " + path + "\n";
+    return;
+  }
+  const long long ns = static_cast<long long>(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec;
+  if (!S_ISDIR(st.st_mode)) {
+    out += kind + " " + std::to_string(static_cast<long long>(st.st_size)) + " " + std::to_string(ns) + " " + path + "\n";
+    return;
+  }
+  out += kind + " dir " + std::to_string(ns) + " " + path + "\n";
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (fs::directory_iterator it(path, ec), end; !ec && it != end; it.increment(ec)) names.push_back(it->path().string());
+  std::sort(names.begin(), names.end());
+  for (const std::string& n : names) describeFiles(kind, n, out, budget);
+}
+
+/// What the done marker records of the item's files: every input, every output (a folder: each
+/// file below it, up to 100000 entries).
+std::string filesState(const std::string& kind, const std::vector<std::string>& paths) {
+  std::string s;
+  size_t budget = 100000;
+  for (const std::string& p : paths) describeFiles(kind, p, s, budget);
+  return s;
+}
 
 std::string lastLine(const std::string& path) {
   std::string text;
@@ -121,19 +288,23 @@ BatchSummary runBatch(const std::vector<BatchItem>& items, const BatchOptions& o
     if (ec) throw FileError(d, "cannot create the folder: " + ec.message());
   }
   // The share of this run, then the items a previous run finished.
+  // A marker holds the item's fingerprint, then the sizes and times of its inputs (as they were
+  // when it started) and outputs (as it left them): an item is done while all of them hold.
   std::vector<const BatchItem*> todo;
+  std::map<const BatchItem*, std::string> inputs_at_start;
   for (size_t i = 0; i < items.size(); ++i) {
     if (int(i % size_t(opt.shard_n)) != opt.shard_k - 1) continue;
     ++sum.selected;
     const BatchItem& it = items[i];
     const std::string marker = (fs::path(opt.state_dir) / (it.id + ".done")).string();
+    const std::string in_state = filesState("in", it.inputs);
     if (opt.resume && fs::exists(marker)) {
       std::string m;
       try {
         m = io::readTextFile(marker);
       } catch (const Error&) {
       }
-      if (m == it.fingerprint + "\n") {
+      if (m == it.fingerprint + "\n" + in_state + filesState("out", it.outputs)) {
         ++sum.skipped;
         continue;
       }
@@ -141,6 +312,7 @@ BatchSummary runBatch(const std::vector<BatchItem>& items, const BatchOptions& o
     std::error_code ec;
     fs::remove(marker, ec);  // redone: not finished until it finishes again
     todo.push_back(&it);
+    inputs_at_start[&it] = in_state;
   }
   const bool tty = ::isatty(2) == 1;
   std::fprintf(stderr, "%s: %zu items, shard %d/%d: %zu selected, %zu already done, %zu to run on %d worker%s\n",
@@ -203,7 +375,8 @@ BatchSummary runBatch(const std::vector<BatchItem>& items, const BatchOptions& o
     const std::string log = (fs::path(opt.log_dir) / (it->id + ".log")).string();
     if (ok) {
       ++sum.ok;
-      io::writeTextFile((fs::path(opt.state_dir) / (it->id + ".done")).string(), it->fingerprint + "\n");
+      io::writeTextFile((fs::path(opt.state_dir) / (it->id + ".done")).string(),
+                        it->fingerprint + "\n" + inputs_at_start[it] + filesState("out", it->outputs));
     } else if (!stopping) {
       ++sum.failed;
       sum.failures.push_back(it->id + ": " +
@@ -213,7 +386,13 @@ BatchSummary runBatch(const std::vector<BatchItem>& items, const BatchOptions& o
   }
   if (tty) std::fputs("\n", stderr);
   sum.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  if (stopping) throw Interrupted(forwarded);
+  if (stopping) {
+    // Finished items keep their outputs (and markers); the stopped ones changed nothing.
+    if (sum.ok == 0) throw Interrupted(forwarded, "no item finished in this run, no output was changed");
+    throw Interrupted(forwarded, std::to_string(sum.ok) + " of " + std::to_string(todo.size()) + " item" +
+                                     (todo.size() == 1 ? "" : "s") + " finished and keep their outputs (run again to do the rest); the " +
+                                     "interrupted items changed no output");
+  }
   return sum;
 }
 
@@ -278,6 +457,7 @@ int runFolderBatch(const cli::Args& a, const std::string& folder, const std::vec
                    const std::string& input_flag, const std::vector<std::string>& stem_flags,
                    int (*cmd)(int, char**)) {
   const std::string& label = a.command();
+  std::vector<std::string> given;  // the output flags given
   for (size_t k = 0; k < stem_flags.size(); ++k) {
     const std::string& f = stem_flags[k];
     if (!a.has(f)) {
@@ -287,6 +467,10 @@ int runFolderBatch(const cli::Args& a, const std::string& folder, const std::vec
     if (a.str(f).find("{stem}") == std::string::npos)
       throw cli::UsageError("the input is a folder: --" + f + " must hold {stem}, e.g. 'out/{stem}" +
                             fs::path(a.str(f)).extension().string() + "', got '" + a.str(f) + "'");
+    // An unclosed or unknown placeholder would be taken literally: one name for every item.
+    if (expandStem(a.str(f), "").find_first_of("{}") != std::string::npos)
+      throw cli::UsageError("--" + f + " '" + a.str(f) + "' has a '{' or '}' that is not part of {stem} (the one placeholder of a batch)");
+    given.push_back(f);
   }
   BatchOptions bo = batchOptions(a);
   const fs::path first = fs::path(expandStem(a.str(stem_flags[0]), "x")).parent_path();
@@ -294,19 +478,69 @@ int runFolderBatch(const cli::Args& a, const std::string& folder, const std::vec
   bo.state_dir = (base / ".batch").string();
   bo.log_dir = (base / "logs").string();
   bo.label = label;
-  std::vector<std::string> skip = {"jobs", "shard", "no-resume"};
+  std::vector<std::string> skip = {"jobs", "shard", "no-resume", "allow-outside"};
   if (!input_flag.empty()) skip.push_back(input_flag);
   const std::vector<std::string> words = argsWithout(a, skip);
-  std::vector<BatchItem> items;
-  for (const std::string& f : filesIn(folder, exts)) {
+  const std::vector<std::string> files = filesIn(folder, exts);
+  // Two inputs of one stem would write the same outputs: one result would be lost.
+  std::map<std::string, std::string> by_stem;
+  for (const std::string& f : files) {
     const std::string stem = fs::path(f).stem().string();
+    const auto ins = by_stem.emplace(stem, f);
+    if (!ins.second)
+      throw FileError(folder, "two inputs have the name stem '" + stem + "' (" + fs::path(ins.first->second).filename().string() +
+                                  ", " + fs::path(f).filename().string() + "): their outputs would be the same files");
+  }
+  // What every item reads and writes, checked before anything runs. Outputs stay below the
+  // current folder unless --allow-outside.
+  PathPlan plan;
+  plan.output(PathPlan::kNone, bo.state_dir, "the batch's marker folder", true);
+  plan.output(PathPlan::kNone, bo.log_dir, "the batch's log folder", true);
+  std::vector<BatchItem> items;
+  for (size_t i = 0; i < files.size(); ++i) {
+    const std::string& f = files[i];
+    const std::string stem = fs::path(f).stem().string();
+    BatchItem item;
+    item.id = stem;
+    item.inputs.push_back(f);
+    plan.input(i, f, "input file");
+    for (const std::string& flag : given) {
+      const std::string out = expandStem(a.str(flag), stem);
+      const std::string why = outsideReason(out, ".");
+      if (!why.empty() && !bo.allow_outside)
+        throw cli::UsageError("--" + flag + " '" + a.str(flag) + "' is " + out + ", outside the current folder (" + why +
+                              "); give --allow-outside to write there");
+      plan.output(i, out, "--" + flag);
+      item.outputs.push_back(out);
+      if (flag == stem_flags[0]) {
+        plan.output(i, out + ".params.yaml", "--" + flag + " .params.yaml");
+        item.outputs.push_back(out + ".params.yaml");
+      }
+    }
+    // Other flags that name an existing file (a model) are inputs too.
+    for (const std::string& n : a.names()) {
+      if (!a.has(n) || a.isFlag(n) || std::find(skip.begin(), skip.end(), n) != skip.end() ||
+          std::find(stem_flags.begin(), stem_flags.end(), n) != stem_flags.end())
+        continue;
+      for (const std::string& v : a.all(n)) {
+        const std::string x = expandStem(v, stem);
+        std::error_code ec;
+        if (!fs::is_regular_file(x, ec)) continue;
+        plan.input(i, x, "--" + n);
+        item.inputs.push_back(x);
+      }
+    }
     std::vector<std::string> w;
     w.push_back(input_flag.empty() ? f : "--" + input_flag + "=" + f);
     for (const std::string& x : words) w.push_back(expandStem(x, stem));
     std::string fp = label;
     for (const auto& x : w) fp += '\0' + x;
-    items.push_back({stem, fingerprintOf(fp), [cmd, w] { return runWords(cmd, w); }});
+    item.fingerprint = fingerprintOf(fp);
+    item.run = [cmd, w] { return runWords(cmd, w); };
+    items.push_back(std::move(item));
   }
+  const PathPlan::Clash c = plan.clash([&](size_t i) { return fs::path(files[i]).filename().string(); });
+  if (!c.message.empty()) throw FileError(folder, c.message);
   const BatchSummary s = runBatch(items, bo);
   std::printf("%s: batch of %zu files in %s: %zu run (%zu ok, %zu failed), %zu already done, shard %d/%d; %.0f ms\n",
               label.c_str(), s.selected, folder.c_str(), s.ok + s.failed, s.ok, s.failed, s.skipped, bo.shard_k,
@@ -316,7 +550,7 @@ int runFolderBatch(const cli::Args& a, const std::string& folder, const std::vec
 }
 
 void refuseBatchFlags(const cli::Args& a) {
-  for (const char* b : {"jobs", "shard", "no-resume"})
+  for (const char* b : {"jobs", "shard", "no-resume", "allow-outside"})
     if (a.has(b)) throw cli::UsageError(std::string("--") + b + " needs a folder as input (batch mode)");
 }
 

@@ -25,8 +25,11 @@ int runWords(int (*fn)(int, char**), const std::vector<std::string>& words);
 /// every file of `folder` with one of `exts`, each run through `cmd` in a worker process with
 /// the file as `input_flag` ("" = the positional argument) and every other flag of `a` as given,
 /// "{stem}" expanded. The flags in `stem_flags` must hold {stem} when given (one output a file);
-/// the first of them (required) places the batch state (.batch/, logs/). --jobs / --shard /
-/// --no-resume as in `terramap run`. Returns the exit status (1 when an item failed).
+/// the first of them (required; its OUT.params.yaml too) places the batch state (.batch/, logs/).
+/// Refused before anything runs (PathPlan): two files of one stem, an output that is an input or
+/// another output, a '{' / '}' that is not {stem}, an output outside the current folder (unless
+/// --allow-outside). --jobs / --shard / --no-resume as in `terramap run`. Returns the exit
+/// status (1 when an item failed).
 int runFolderBatch(const cli::Args& a, const std::string& folder, const std::vector<std::string>& exts,
                    const std::string& input_flag, const std::vector<std::string>& stem_flags,
                    int (*cmd)(int, char**));

@@ -14,6 +14,12 @@
 
 namespace terramap::app {
 
+const std::vector<std::string>& selfSupOutputNames() {
+  static const std::vector<std::string> names = {"mask.png",     "mask_raw.png", "training.png", "training.csv",
+                                                 "visual.model", "summary.json", "params.yaml"};
+  return names;
+}
+
 cli::Args selfSupArgs() {
   cli::Args a("selfsup", "--scan S --image I --calib C --output-dir D [options]",
               "Self-supervised visual ground classification (Zhou et al. 2012 sec. 6): ground estimation\n"

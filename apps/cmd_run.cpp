@@ -12,6 +12,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "batch.hpp"
 #include "batch_args.hpp"
@@ -43,8 +44,47 @@ const StageCommand kStages[] = {
     {"simulate", cmdSimulate, simulateArgs},
 };
 
-/// Keys of a stage that belong to the run, not to one item's command.
-const std::set<std::string> kRunOnly = {"jobs", "shard", "no-resume", "help"};
+/// Keys of a stage that belong to the run, not to one item's command (a pipeline file cannot
+/// give itself --allow-outside).
+const std::set<std::string> kRunOnly = {"jobs", "shard", "no-resume", "allow-outside", "help"};
+
+/// The keys of a stage that name what it writes, and the files each makes (the value followed
+/// by each suffix). `tree`: a folder replaced whole (simulate). Checked, for every item, against
+/// every item's inputs and the other outputs before anything runs.
+struct OutputKey {
+  const char* stage;
+  const char* key;  ///< flag name
+  bool tree;
+  std::vector<std::string> suffixes;
+};
+
+const std::vector<OutputKey>& outputKeys() {
+  static const std::vector<OutputKey> keys = [] {
+    std::vector<std::string> selfsup;
+    for (const std::string& n : selfSupOutputNames()) selfsup.push_back("/" + n);
+    return std::vector<OutputKey>{
+        {"ground", "output", false, {"", ".params.yaml"}},
+        {"ground", "tin", false, {""}},
+        {"ground-train", "output", false, {"", ".params.yaml"}},
+        {"selfsup", "output-dir", false, selfsup},
+        {"visual-classify", "output", false, {"", ".params.yaml"}},
+        {"visual-eval", "roc", false, {".csv", ".png", ".params.yaml"}},
+        {"simulate", "output-dir", true, {""}},
+    };
+  }();
+  return keys;
+}
+
+const OutputKey* outputKey(const std::string& stage, const std::string& key) {
+  for (const OutputKey& k : outputKeys())
+    if (stage == k.stage && key == k.key) return &k;
+  return nullptr;
+}
+
+/// Keys that take a shipped model name as well as a file (resolveModelPath).
+bool isModelNameKey(const std::string& stage, const std::string& key) {
+  return key == "model" && (stage == "ground" || stage == "selfsup");
+}
 
 struct Value {
   std::vector<std::string> values;  ///< one, or several for a repeatable option
@@ -93,13 +133,17 @@ std::vector<std::pair<YAML::Node, YAML::Node>> entries(const Pipeline& P, const 
   return v;
 }
 
-/// Names used as {name} in `s`.
-std::vector<std::string> placeholders(const std::string& s) {
+/// Names used as {name} in `s`; an unclosed '{' or a lone '}' is an error (it would be taken
+/// literally: one name for every item).
+std::vector<std::string> placeholders(const Pipeline& P, int line, const std::string& s) {
   std::vector<std::string> v;
-  for (size_t a = s.find('{'); a != std::string::npos; a = s.find('{', a + 1)) {
-    const size_t b = s.find('}', a);
-    if (b == std::string::npos) break;
+  size_t from = 0;
+  for (size_t a = s.find_first_of("{}"); a != std::string::npos; a = s.find_first_of("{}", from)) {
+    if (s[a] == '}') fail(P.path, line, "'" + s + "': a '}' without '{'");
+    const size_t b = s.find_first_of("{}", a + 1);
+    if (b == std::string::npos || s[b] == '{') fail(P.path, line, "'" + s + "': a '{' without '}'");
     v.push_back(s.substr(a + 1, b - a - 1));
+    from = b + 1;
   }
   return v;
 }
@@ -229,14 +273,14 @@ Pipeline parsePipeline(const std::string& path, const std::string& output_overri
   if (!have_stages) fail(path, 0, "missing 'stages:'");
   // Placeholders: vars may use the item names and earlier vars; stages any of them.
   for (const auto& v : P.vars) {
-    for (const auto& n : placeholders(v.second.values[0]))
+    for (const auto& n : placeholders(P, v.second.line, v.second.values[0]))
       if (!defined.count(n)) fail(path, v.second.line, "vars: {" + n + "} is not defined above it");
     if (!defined.insert(v.first).second) fail(path, v.second.line, "vars: '" + v.first + "' is already defined");
   }
   for (const auto& st : P.stages)
     for (const auto& kv : st.keys)
       for (const auto& x : kv.second.values)
-        for (const auto& n : placeholders(x))
+        for (const auto& n : placeholders(P, kv.second.line, x))
           if (!defined.count(n)) fail(path, kv.second.line, "{" + n + "} is not defined (items, vars, stem, name)");
   if (!output_override.empty()) P.output_dir = output_override;
   if (P.output_dir.empty()) P.output_dir = "out/" + fs::path(path).stem().string();
@@ -318,7 +362,7 @@ std::string effectiveYaml(const Pipeline& P) {
 }  // namespace
 
 cli::Args runArgs() {
-  cli::Args a("run", "PIPELINE.yaml [--jobs N] [--shard K/N] [--output-dir D]",
+  cli::Args a("run", "PIPELINE.yaml [--jobs N] [--shard K/N] [--output-dir D] [--allow-outside]",
               "Runs a chain of commands (stages) over a set of items, as declared in PIPELINE.yaml:\n"
               "  terramap_pipeline: 1\n"
               "  items: {scan: ../scans/*.bin}         # one item per matching file (or every file of a folder)\n"
@@ -330,10 +374,13 @@ cli::Args runArgs() {
               "(ground: input; simulate: scene), switches take true / false, repeatable flags a list.\n"
               "Relative paths of items and vars are relative to the pipeline file; everything a stage\n"
               "names is relative to output_dir. Unknown stages and keys, undefined {names} and items\n"
-              "that match nothing are errors naming the file and line, found before anything runs.\n"
+              "that match nothing are errors naming the file and line, found before anything runs; so\n"
+              "are an item's output that is an input of any item or another output (of any item), and\n"
+              "an output outside output_dir (absolute, '..', a symbolic link out), unless --allow-outside.\n"
               "Every item runs in a worker process (--jobs), its output in OUTPUT_DIR/logs/ITEM.log;\n"
-              "a finished item is skipped by the next run with the same stages (resume); --shard K/N\n"
-              "runs a deterministic share. Writes OUTPUT_DIR/run.yaml (the effective configuration).");
+              "a finished item is skipped by the next run while its stages and the sizes and times of\n"
+              "its inputs and outputs are the same (resume); --shard K/N runs a deterministic share.\n"
+              "Writes OUTPUT_DIR/run.yaml (the effective configuration).");
   a.positional("PIPELINE", "pipeline file (.yaml)");
   a.option("output-dir", "D", "overrides the file's output_dir");
   a.flag("dry-run", "check the file and list the items' command lines; run nothing");
@@ -350,11 +397,18 @@ int cmdRun(int argc, char** argv) {
   const Pipeline P = parsePipeline(path, a.str("output-dir"));
   const std::vector<std::string> files = matchItems(P);
 
-  // Every item's variables and command lines, checked before anything runs.
+  // Every item's variables and command lines, checked before anything runs; and what every item
+  // reads and writes (PathPlan): no item's output may replace an input or another output.
   std::vector<BatchItem> items;
   std::set<std::string> ids;
   std::vector<std::vector<std::vector<std::string>>> words_of;
+  PathPlan plan;
+  plan.input(PathPlan::kNone, path, "the pipeline file");
+  plan.output(PathPlan::kNone, (fs::path(P.output_dir) / "run.yaml").string(), "the run's run.yaml (effective configuration)");
+  plan.output(PathPlan::kNone, (fs::path(P.output_dir) / ".batch").string(), "the run's marker folder", true);
+  plan.output(PathPlan::kNone, (fs::path(P.output_dir) / "logs").string(), "the run's log folder", true);
   for (const std::string& f : files) {
+    const size_t item = items.size();
     std::map<std::string, std::string> vars = {{P.item_name, f},
                                                {"stem", fs::path(f).stem().string()},
                                                {"name", fs::path(f).filename().string()},
@@ -368,6 +422,59 @@ int cmdRun(int argc, char** argv) {
     }
     const std::string id = vars["stem"];
     if (!ids.insert(id).second) fail(P.path, P.item_line, "items: two files have the name stem '" + id + "'");
+    std::vector<std::string> inputs = {f}, outputs;
+    plan.input(item, f, "input file (items: " + P.item_name + ")", P.item_line);
+    for (const auto& v : P.vars) {
+      plan.input(item, vars[v.first], "input (vars: " + v.first + ")", v.second.line);
+      if (std::find(inputs.begin(), inputs.end(), vars[v.first]) == inputs.end()) inputs.push_back(vars[v.first]);
+    }
+    for (size_t k = 0; k < P.stages.size(); ++k) {
+      const Stage& st = P.stages[k];
+      const cli::Args args = st.cmd->args();
+      std::vector<std::tuple<const OutputKey*, std::string, std::string, int>> outs;  // key, yaml key, value, line
+      for (const auto& kv : st.keys) {
+        std::string yaml_key = kv.first;
+        for (char& c : yaml_key)
+          if (c == '-') c = '_';
+        const std::string what = "stage " + std::to_string(k + 1) + " " + st.cmd->name + " " + yaml_key;
+        const bool positional =
+            std::find(st.positional_keys.begin(), st.positional_keys.end(), kv.first) != st.positional_keys.end();
+        if (!positional && args.isFlag(kv.first)) continue;
+        const OutputKey* ok = positional ? nullptr : outputKey(st.cmd->name, kv.first);
+        for (const std::string& raw : kv.second.values) {
+          const std::string v = substitute(raw, vars);
+          if (ok) {
+            outs.emplace_back(ok, what, v, kv.second.line);
+            continue;
+          }
+          // An input: what an earlier stage of this item wrote is its result, not an input.
+          std::string in = absoluteFrom(P.output_dir, v);
+          if (isModelNameKey(st.cmd->name, kv.first) && v.find('/') == std::string::npos && !fs::exists(in))
+            in = (fs::path(cli::dataDir()) / "models" / (v + ".model")).string();
+          if (v.empty() || plan.writes(item, in)) continue;
+          plan.input(item, in, what, kv.second.line);
+          std::error_code ec;
+          if (fs::exists(in, ec) && std::find(inputs.begin(), inputs.end(), in) == inputs.end()) inputs.push_back(in);
+        }
+      }
+      for (const auto& o : outs) {
+        const OutputKey* ok = std::get<0>(o);
+        const std::string& what = std::get<1>(o);
+        const std::string& v = std::get<2>(o);
+        const int line = std::get<3>(o);
+        if (v.empty()) continue;  // the command says so
+        const std::string at = absoluteFrom(P.output_dir, v);
+        const std::string why = outsideReason(v, P.output_dir);
+        if (!why.empty() && !bo.allow_outside)
+          fail(P.path, line, "item " + id + ": " + what + " '" + v + "' is " + at + ", outside output_dir " + P.output_dir +
+                                 " (" + why + "); give --allow-outside to write there");
+        for (const std::string& suffix : ok->suffixes) {
+          plan.output(item, at + suffix, what + (suffix.empty() ? "" : " (" + suffix.substr(suffix[0] == '/') + ")"),
+                      ok->tree, line);
+          outputs.push_back(at + suffix);
+        }
+      }
+    }
     const auto words = itemWords(P, vars);
     std::string fp = effectiveYaml(P);
     for (const auto& w : words)
@@ -399,8 +506,11 @@ int cmdRun(int argc, char** argv) {
                          if (code != 0) return code;
                        }
                        return 0;
-                     }});
+                     },
+                     inputs, outputs});
   }
+  const PathPlan::Clash clash = plan.clash([&](size_t i) { return items[i].id; });
+  if (!clash.message.empty()) fail(P.path, clash.line, clash.message);
   if (a.has("dry-run")) {
     for (size_t i = 0; i < items.size(); ++i)
       for (size_t k = 0; k < P.stages.size(); ++k) {

@@ -152,8 +152,7 @@ int cameraSelfSup(int argc, char** argv) {
   for (const char* f : {"scan", "image", "calib"}) outs.protect(a.str(f));
   outs.protect(model_path);
   const std::filesystem::path d(dir);
-  const char* names[] = {"mask.png", "mask_raw.png", "training.png", "training.csv", "visual.model", "summary.json", "params.yaml"};
-  for (const char* n : names) outs.stage((d / n).string());
+  for (const std::string& n : selfSupOutputNames()) outs.stage((d / n).string());
   auto target = [&](const char* n) { return (d / n).string(); };
 
   Timer t;

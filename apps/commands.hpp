@@ -1,6 +1,9 @@
 #pragma once
 // Every command: its run function, and its flag declarations (the key table `terramap run`
 // pipeline stages share with the command line).
+#include <string>
+#include <vector>
+
 #include "cli.hpp"
 
 namespace terramap::app {
@@ -27,6 +30,9 @@ cli::Args groundEvalArgs();
 cli::Args trajEvalArgs();
 cli::Args groundTrainArgs();
 cli::Args selfSupArgs();
+/// The files selfsup writes in its --output-dir (also checked by `terramap run` against the
+/// other items' files).
+const std::vector<std::string>& selfSupOutputNames();
 cli::Args simulateArgs();
 cli::Args rgbdMapArgs();
 cli::Args terrainTrainArgs();

@@ -41,8 +41,10 @@ extern "C" void onSignal(int sig) {
 
 }  // namespace
 
-Interrupted::Interrupted(int sig)
-    : Error(std::string("interrupted by ") + signalName(sig) + "; no output was changed"), sig_(sig) {}
+Interrupted::Interrupted(int sig) : Interrupted(sig, "no output was changed") {}
+
+Interrupted::Interrupted(int sig, const std::string& outcome)
+    : Error(std::string("interrupted by ") + signalName(sig) + "; " + outcome), sig_(sig) {}
 
 void installInterruptHandlers() {
   static const bool done = [] {

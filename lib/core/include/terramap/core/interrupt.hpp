@@ -13,7 +13,9 @@ namespace terramap {
 /// Thrown by throwIfInterrupted(); `signal()` is the signal number (exit status 128 + signal).
 class Interrupted : public Error {
  public:
-  explicit Interrupted(int sig);
+  explicit Interrupted(int sig);  ///< "interrupted by SIGINT; no output was changed"
+  /// "interrupted by SIGINT; " + `outcome`, for a command that finished part of its work (a batch).
+  Interrupted(int sig, const std::string& outcome);
   int signal() const { return sig_; }
 
  private:
