@@ -39,16 +39,17 @@ void writeText(const std::string& path, const std::string& text) {
 bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
 
 /// A small vehicle-frame scan the shipped vehicle model labels: a tilted plane 1.73 m below the
-/// sensor and a box on it.
-Scan plane(uint32_t seed) {
+/// sensor (side x side points over 12 x 12 m) and a box on it.
+Scan plane(uint32_t seed, int side = 60) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> jit(-0.04f, 0.04f), u(0.f, 1.f);
   Scan s;
   auto ground = [](float x, float y) { return -1.73f + 0.02f * x + 0.01f * y; };
   const float bx = 3.f + u(rng), by = -1.f + u(rng);
-  for (int i = 0; i < 60; ++i)
-    for (int j = 0; j < 60; ++j) {
-      const float x = -6.f + 0.2f * float(i) + jit(rng), y = -6.f + 0.2f * float(j) + jit(rng);
+  const float step = 12.f / float(side);
+  for (int i = 0; i < side; ++i)
+    for (int j = 0; j < side; ++j) {
+      const float x = -6.f + step * float(i) + jit(rng) * step * 5.f, y = -6.f + step * float(j) + jit(rng) * step * 5.f;
       if (x > bx && x < bx + 2.f && y > by && y < by + 2.f) continue;
       s.points.push_back({x, y, ground(x, y) + 0.005f * jit(rng), u(rng)});
     }
@@ -283,12 +284,13 @@ TEST(Issue22Runs, Finding16InterruptedRunSaysWhatItKept) {
   // (say how many items completed / that finished items' outputs are kept)."
   const TempDir d("hostile_runs_f16");
   fs::create_directories(d.path() / "s");
-  for (int k = 0; k < 40; ++k) io::writeBin(d / ("s/s" + std::to_string(k) + ".bin"), plane(uint32_t(30 + k)));
+  // Dense scans (tens of ms an item), so the signal comes while most items are still to run.
+  for (int k = 0; k < 80; ++k) io::writeBin(d / ("s/s" + std::to_string(k) + ".bin"), plane(uint32_t(30 + k), 250));
   writeText(d / "r.yaml", std::string(kHead) + "s\noutput_dir: o\nstages:\n  - ground:\n      input: \"{scan}\"\n"
                                                "      output: \"{stem}.label\"\n");
   // SIGTERM once the first item has finished (a hang guard of 60 s around it).
   const CliRun r = runShell(d, "timeout 60 '" + terramapExe() + "' run r.yaml & P=$!; "
-                               "for i in $(seq 1 400); do ls o/.batch 2>/dev/null | grep -q done && break; sleep 0.05; done; "
+                               "for i in $(seq 1 2000); do ls o/.batch 2>/dev/null | grep -q done && break; sleep 0.01; done; "
                                "kill -TERM $P; wait $P");
   ASSERT_EQ(r.code, 143) << r.err;
   size_t done = 0;
@@ -297,7 +299,7 @@ TEST(Issue22Runs, Finding16InterruptedRunSaysWhatItKept) {
   const std::string last = lastLine(r.err);
   EXPECT_EQ(last.rfind("terramap run: interrupted by SIGTERM; ", 0), 0u) << r.err;
   EXPECT_FALSE(contains(last, "no output was changed")) << last;
-  EXPECT_TRUE(contains(last, std::to_string(done) + " of 40 items finished and keep their outputs")) << last;
+  EXPECT_TRUE(contains(last, std::to_string(done) + " of 80 items finished and keep their outputs")) << last;
   size_t labels = 0;
   for (const auto& e : fs::directory_iterator(d.path() / "o")) labels += e.path().extension() == ".label";
   EXPECT_EQ(labels, done);
