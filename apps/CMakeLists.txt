@@ -5,17 +5,22 @@
 #  - libterramap_camera.so (below): selfsup, visual-classify, visual-eval, simulate; OpenCV;
 #  - libterramap_viewer.so (lib/viewer): view; PCL visualization, VTK.
 find_package(yaml-cpp REQUIRED)
-add_executable(terramap main.cpp cli.cpp common.cpp module.cpp camera_args.cpp cmd_ground.cpp cmd_ground_train.cpp
+# The executable's commands without main(): also linked by the pipeline-file fuzz harness
+# (tests/fuzz/fuzz_pipeline_yaml.cpp), which reads pipeline files through `terramap run --dry-run`.
+add_library(terramap_cli_objects OBJECT cli.cpp common.cpp module.cpp camera_args.cpp cmd_ground.cpp cmd_ground_train.cpp
   cmd_ground_eval.cpp cmd_run.cpp batch.cpp cmd_report.cpp cmd_view.cpp cmd_traj_eval.cpp)
-target_link_libraries(terramap PRIVATE terramap_pipeline terramap_io yaml-cpp terramap_report)
+target_link_libraries(terramap_cli_objects PUBLIC terramap_pipeline terramap_io yaml-cpp terramap_report)
+target_include_directories(terramap_cli_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # rgbd-map's flag table (camera_args.cpp) reads the odometry's settings table: a header without
 # OpenCV, no library (the odometry itself is in the camera module).
-target_include_directories(terramap PRIVATE ${CMAKE_SOURCE_DIR}/lib/mapping/include)
+target_include_directories(terramap_cli_objects PRIVATE ${CMAKE_SOURCE_DIR}/lib/mapping/include)
 # terramap view: scene building only; the viewer (VTK) is a module loaded with dlopen().
-target_link_libraries(terramap PRIVATE terramap_viewer_scene ${CMAKE_DL_LIBS})
+target_link_libraries(terramap_cli_objects PUBLIC terramap_viewer_scene ${CMAKE_DL_LIBS})
+target_compile_definitions(terramap_cli_objects PRIVATE TERRAMAP_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
+add_executable(terramap main.cpp)
+target_link_libraries(terramap PRIVATE terramap_cli_objects)
 # A shared library is only recorded as needed when something of it is used.
 target_link_options(terramap PRIVATE "LINKER:--as-needed")
-target_compile_definitions(terramap PRIVATE TERRAMAP_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 # The data folder: $TERRAMAP_DATA, else <exe>/../share/terramap when installed (found from
 # /proc/self/exe), else the source tree's data/ (a build-tree binary). See dataDir() in cli.cpp.
 include(GNUInstallDirs)
