@@ -20,6 +20,7 @@
 #include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
 #include "terramap/io/io.hpp"
+#include "terramap/io/yaml.hpp"
 
 namespace terramap::app {
 
@@ -129,12 +130,7 @@ Pipeline parsePipeline(const std::string& path, const std::string& output_overri
   P.path = path;
   const std::string text = io::readTextFile(path);
   P.folder = fs::absolute(fs::path(path)).parent_path().lexically_normal().string();
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    fail(path, e.mark.line >= 0 ? e.mark.line + 1 : 0, "not valid YAML: " + e.msg);
-  }
+  const YAML::Node root = io::loadYaml(text, path);  // refuses duplicate keys, alias bombs, deep nesting
   if (!root.IsMap()) fail(path, 0, "a pipeline file is a mapping with terramap_pipeline, items, stages");
   std::set<std::string> defined = {"stem", "name", "item"};
   bool have_version = false, have_items = false, have_stages = false;

@@ -11,7 +11,6 @@
 #include <cstdlib>
 #include <initializer_list>
 #include <map>
-#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -20,6 +19,7 @@
 #include "terramap/core/error.hpp"
 #include "terramap/core/parse.hpp"
 #include "terramap/io/io.hpp"
+#include "terramap/io/yaml.hpp"
 
 namespace terramap::io {
 
@@ -90,23 +90,6 @@ bool nonSingular(const Eigen::Matrix3d& M) {
 }
 
 // ---- YAML helpers --------------------------------------------------------------------------
-
-/// yaml-cpp keeps both entries of a duplicated key and node[key] silently returns one of them:
-/// refused everywhere in the document ("duplicate key intrinsics.fx").
-void checkDuplicateKeys(const YAML::Node& n, const std::string& ctx, int depth = 0) {
-  if (depth > 64) throw ParseError{"YAML nested more than 64 levels deep"};
-  if (n.IsMap()) {
-    std::set<std::string> seen;
-    for (const auto& kv : n) {
-      const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
-      const std::string name = ctx.empty() ? k : ctx + "." + k;
-      if (kv.first.IsScalar() && !seen.insert(k).second) throw ParseError{"duplicate key " + name};
-      checkDuplicateKeys(kv.second, name, depth + 1);
-    }
-  } else if (n.IsSequence()) {
-    for (size_t i = 0; i < n.size(); ++i) checkDuplicateKeys(n[i], ctx + "[" + std::to_string(i) + "]", depth + 1);
-  }
-}
 
 void checkKeys(const YAML::Node& node, const std::string& ctx,
                std::initializer_list<const char*> allowed) {
@@ -247,21 +230,16 @@ CameraModel parseCalibrationYaml(const YAML::Node& root) {
   return cam;
 }
 
-/// Parses `path` as YAML; duplicate keys anywhere are an error. `final_newline`: the text must
-/// end with a newline (terramap's own files always do).
-YAML::Node loadYaml(const std::string& path, bool final_newline = false) {
+/// Parses `path` as YAML (io::loadYaml: duplicate keys, alias bombs and deep nesting refused).
+/// `final_newline`: the text must end with a newline (terramap's own files always do).
+YAML::Node loadYamlFile(const std::string& path, bool final_newline = false) {
   const std::string text = readTextFile(path);
-  YAML::Node root;
   try {
     if (final_newline) requireFinalNewline(text);
-    root = YAML::Load(text);
-    checkDuplicateKeys(root, "");
   } catch (const ParseError& e) {
     throw FileError(path, oneLine(e.what));
-  } catch (const YAML::Exception& e) {
-    throw FileError(path, "YAML: " + oneLine(e.what()));
   }
-  return root;
+  return loadYaml(text, path);
 }
 
 }  // namespace
@@ -358,7 +336,7 @@ CameraModel readKittiCalibAnyStyle(const std::string& path, int width, int heigh
 }
 
 CameraModel readCalibrationYaml(const std::string& path) {
-  const YAML::Node root = loadYaml(path, true);
+  const YAML::Node root = loadYamlFile(path, true);
   try {
     return parseCalibrationYaml(root);
   } catch (const ParseError& e) {
@@ -423,7 +401,7 @@ CameraModel calibrationFromRellis(const std::string& camera_info_path,
   cam.p1 = p1;
   cam.p2 = p2;
   cam.k3 = k3;
-  const YAML::Node root = loadYaml(transforms_yaml_path);
+  const YAML::Node root = loadYamlFile(transforms_yaml_path);
   try {
     const std::string key = "os1_cloud_node-pylon_camera_node";
     if (!root.IsMap()) throw ParseError{"expected a YAML map"};

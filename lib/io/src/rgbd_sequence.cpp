@@ -14,6 +14,7 @@
 #include "terramap/core/error.hpp"
 #include "terramap/core/parse.hpp"
 #include "terramap/io/io.hpp"
+#include "terramap/io/yaml.hpp"
 
 namespace terramap::io {
 
@@ -207,13 +208,7 @@ RgbdSequence openRedwood(const std::string& dir, const std::string& color_sub, c
 /// Open3D's camera.json (PinholeCameraIntrinsic: width, height, intrinsic_matrix column-major),
 /// read with yaml-cpp (YAML 1.2 holds JSON); numbers go through the strict parser.
 PinholeIntrinsics intrinsicsFromJson(const std::string& path, const std::string& text) {
-  YAML::Node parsed;
-  try {
-    parsed = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw FileError(path, "line " + std::to_string(e.mark.line + 1) + ": not JSON (" + e.msg + ")");
-  }
-  const YAML::Node root = parsed;
+  const YAML::Node root = loadYaml(text, path);
   if (!root.IsMap()) throw FileError(path, "not a JSON object (Open3D camera.json: width, height, intrinsic_matrix)");
   auto number = [&](const YAML::Node& n, const std::string& what) {
     double v = 0;

@@ -1,0 +1,121 @@
+// Issue 22 (second hostile-input probe), the RGB-D / online / ground group: findings 7, 11, 12,
+// 14, 15 (part), 16 (part) and 17. Each test reproduces one finding on small files written here
+// (simulated sequences, hand-written clouds) and runs the executable TERRAMAP_TEST_EXE names when
+// set, so the same tests can be run against the build before the fixes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "cli_util.hpp"
+
+namespace terramap::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string exe() { return "'" + terramapExe() + "'"; }
+
+bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
+
+void writeRaw(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+}
+
+void appendRaw(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary | std::ios::app);
+  f << text;
+}
+
+/// A refused run: non-zero exit, exactly one error line, the last on stderr, starting
+/// "terramap CMD: " and holding every one of `needles`; no output folder `out` left in `d`.
+void expectRefused(const CliRun& r, const TempDir& d, const std::string& cmd, const std::vector<std::string>& needles,
+                   const std::string& out = "out") {
+  EXPECT_NE(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.code, 137) << "killed by timeout (a hang)";
+  const std::string prefix = "terramap " + cmd + ": ";
+  EXPECT_EQ(count(r.err, prefix), 1u) << r.err;
+  const std::string last = lastLine(r.err);
+  EXPECT_EQ(last.rfind(prefix, 0), 0u) << r.err;
+  for (const std::string& n : needles) EXPECT_TRUE(contains(last, n)) << "no '" << n << "' in: " << r.err;
+  if (!out.empty()) {
+    EXPECT_FALSE(fs::exists(d / out)) << "an output was left behind";
+  }
+}
+
+/// A YAML "billion laughs": `levels` anchored lists of nine aliases of the one before (a few
+/// hundred bytes; walking it visits 9^levels nodes). Top-level keys lol0..lolN.
+std::string yamlBomb(int levels) {
+  std::string s = "lol0: &lol0 [lol, lol, lol, lol, lol, lol, lol, lol, lol]\n";
+  for (int i = 1; i <= levels; ++i) {
+    s += "lol" + std::to_string(i) + ": &lol" + std::to_string(i) + " [";
+    for (int k = 0; k < 9; ++k) s += (k ? ", *lol" : "*lol") + std::to_string(i - 1);
+    s += "]\n";
+  }
+  return s;
+}
+
+/// The same bomb as the value of one key, in flow style (valid inside a JSON-looking file too).
+std::string flowBomb(int levels) {
+  std::string s = "{\"l0\": &l0 [1, 1, 1, 1, 1, 1, 1, 1, 1]";
+  for (int i = 1; i <= levels; ++i) {
+    s += ", \"l" + std::to_string(i) + "\": &l" + std::to_string(i) + " [";
+    for (int k = 0; k < 9; ++k) s += (k ? ", *l" : "*l") + std::to_string(i - 1);
+    s += "]";
+  }
+  return s + "}";
+}
+
+void simulateForest(const TempDir& d, int frames, const std::string& out = "seq") {
+  const CliRun r = runShell(d, exe() + " simulate forest --frames " + std::to_string(frames) + " --seed 1 --output-dir " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+}
+
+void simulateRgbd(const TempDir& d, int frames, const std::string& out = "seq") {
+  const CliRun r = runShell(d, exe() + " simulate rgbd --frames " + std::to_string(frames) + " --seed 1 --output-dir " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+}
+
+// ---- finding 7 -----------------------------------------------------------------------------
+
+// "Hang: billion-laughs YAML in calib.yaml. 478 appended bytes (10 nested alias levels) make
+// online / selfsup run for more than 60 s, and the time grows 9x per level. [...] Refuse aliases
+// (or bound the expanded size) in every YAML we read."
+TEST(Issue22Rgbd, Finding7AliasBombInCalibrationIsRefusedAtOnce) {
+  const TempDir d("h22rgbd_f7_calib");
+  simulateForest(d, 2);
+  const std::string calib = d / "seq/calib.yaml";
+  appendRaw(calib, yamlBomb(10));
+  const CliRun r = runShell(d, "timeout -s KILL 20 " + exe() + " online --sequence seq --output-dir out");
+  expectRefused(r, d, "online", {"seq/calib.yaml", "aliases"});
+  const CliRun s = runShell(d, "timeout -s KILL 20 " + exe() +
+                                   " selfsup --scan seq/velodyne/000000.bin --image seq/image_2/000000.png "
+                                   "--calib seq/calib.yaml --output-dir out");
+  expectRefused(s, d, "selfsup", {"seq/calib.yaml", "aliases"});
+}
+
+TEST(Issue22Rgbd, Finding7AliasBombInPipelineAndCameraJsonIsRefusedAtOnce) {
+  const TempDir d("h22rgbd_f7_other");
+  // A pipeline whose stage keys hold the bomb (walked by the reader, not refused as an unknown key).
+  simulateForest(d, 1);
+  writeRaw(d / "p.yaml", "terramap_pipeline: 1\nitems:\n  scan: seq/velodyne/*.bin\nvars:\n  x: y\nstages:\n"
+                         "  - ground:\n      input: \"{scan}\"\n      output: out/{stem}.label\n" +
+                             std::string("extra: ") + flowBomb(10) + "\n");
+  const CliRun p = runShell(d, "timeout -s KILL 20 " + exe() + " run p.yaml --output-dir out");
+  expectRefused(p, d, "run", {"p.yaml", "aliases"});
+  // camera.json of an RGB-D folder.
+  simulateRgbd(d, 2, "rgbd");
+  writeRaw(d / "rgbd/camera.json", flowBomb(10) + "\n");
+  const CliRun c = runShell(d, "timeout -s KILL 20 " + exe() + " rgbd-map --sequence rgbd --output-dir out");
+  expectRefused(c, d, "rgbd-map", {"rgbd/camera.json"});
+}
+
+}  // namespace
+}  // namespace terramap::testing
