@@ -190,6 +190,13 @@ int cameraOnline(int argc, char** argv) {
   const io::CameraSequenceFrame& f0 = seq.frames.front();
   cv::Mat first = forFrame(f0.image, f0.name, [&] { return io::readColorImage(f0.image); });
   const CameraModel camera = io::readFrameCalibration(seq, 0, first.cols, first.rows);
+  // KITTI object folders (calib/NNNNNN.txt a frame): every frame's calibration is read and checked
+  // here, before the first step, also those of frames that never train from the LIDAR (all images
+  // have frame 0's size, checked frame by frame below).
+  std::vector<CameraModel> frame_cameras;
+  if (seq.calibration == io::SequenceCalibration::kKittiFrames)
+    for (size_t i = 0; i < n_frames; ++i)
+      frame_cameras.push_back(i == 0 ? camera : io::readFrameCalibration(seq, i, first.cols, first.rows));
   OnlineLearner learner(gm, camera, p);  // params validated above; the camera by readFrameCalibration
 
   std::string csv = "frame,eafp,eafn,eaf,t_afp,t_afn,t_af,retrained,trigger,training_size,support_vectors,accuracy,"
@@ -209,10 +216,9 @@ int cameraOnline(int argc, char** argv) {
       throw FileError(f.image, "frame " + f.name + " is " + sizeText(img) + ", frame " + f0.name + " is " +
                                    sizeText(first) + " (all images of a sequence have one size)");
     std::optional<Scan> scan;
-    std::optional<CameraModel> frame_camera;  // KITTI object folders: a calibration a frame
+    const CameraModel* frame_camera = nullptr;  // KITTI object folders: a calibration a frame
     if (learner.wantsScan() && !f.scan.empty()) {
-      if (i > 0 && seq.calibration == io::SequenceCalibration::kKittiFrames)
-        frame_camera = io::readFrameCalibration(seq, i, img.cols, img.rows);
+      if (i > 0 && !frame_cameras.empty()) frame_camera = &frame_cameras[i];
       scan = forFrame(f.scan, f.name, [&] {
         Scan s = io::readScan(f.scan);
         if (s.empty()) throw FileError(f.scan, "scan has no points");
@@ -220,7 +226,7 @@ int cameraOnline(int argc, char** argv) {
       });
     }
     OnlineStepResult r = forFrame(f.scan.empty() ? f.image : f.scan, f.name, [&] {
-      return learner.step(img, scan ? &*scan : nullptr, frame_camera ? &*frame_camera : nullptr);
+      return learner.step(img, scan ? &*scan : nullptr, frame_camera);
     });
     if (r.status == Status::kOk && !r.message.empty()) progress.note("frame " + f.name + ": " + r.message);
     if (r.status != Status::kOk)

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "cli_util.hpp"
+#include "terramap/io/calibration.hpp"
 
 namespace terramap::testing {
 namespace {
@@ -115,6 +116,57 @@ TEST(Issue22Rgbd, Finding7AliasBombInPipelineAndCameraJsonIsRefusedAtOnce) {
   writeRaw(d / "rgbd/camera.json", flowBomb(10) + "\n");
   const CliRun c = runShell(d, "timeout -s KILL 20 " + exe() + " rgbd-map --sequence rgbd --output-dir out");
   expectRefused(c, d, "rgbd-map", {"rgbd/camera.json"});
+}
+
+
+// ---- finding 14 ----------------------------------------------------------------------------
+
+/// The simulated sequence of `d`/seq turned into the KITTI object layout: calib/NNNNNN.txt a frame
+/// (the simulator's pinhole and pose), calib.yaml removed.
+void toKittiFrames(const TempDir& d, int frames) {
+  const CameraModel cam = io::readCalibrationYaml(d / "seq/calib.yaml");
+  fs::remove(d / "seq/calib.yaml");
+  fs::create_directories(d / "seq/calib");
+  char text[2048];
+  const Eigen::Matrix3d& R = cam.R_cam_lidar;
+  const Eigen::Vector3d& t = cam.t_cam_lidar;
+  std::snprintf(text, sizeof text,
+                "P2: %.17g %.17g %.17g 0 0 %.17g %.17g 0 0 0 1 0\nR0_rect: 1 0 0 0 1 0 0 0 1\n"
+                "Tr_velo_to_cam: %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
+                cam.fx, cam.skew, cam.cx, cam.fy, cam.cy, R(0, 0), R(0, 1), R(0, 2), t(0), R(1, 0), R(1, 1), R(1, 2),
+                t(1), R(2, 0), R(2, 1), R(2, 2), t(2));
+  for (int i = 0; i < frames; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "seq/calib/%06d.txt", i);
+    writeRaw(d / name, text);
+  }
+}
+
+// "online never validates the per-frame calibrations of frames without a scan (P2: hello is
+// accepted with --lidar-every 10). Validate every calibration up front, as the README promises."
+TEST(Issue22Rgbd, Finding14EveryFrameCalibrationIsCheckedUpFront) {
+  const TempDir d("h22rgbd_f14");
+  simulateForest(d, 3);
+  toKittiFrames(d, 3);
+  {
+    const CliRun ok = runShell(d, exe() + " online --sequence seq --output-dir good --lidar-every 10");
+    ASSERT_EQ(ok.code, 0) << ok.err;
+  }
+  // Frame 000001 never trains from the LIDAR: its calibration is still read, and refused.
+  const std::string bad = "P2: hello\nR0_rect: 1 0 0 0 1 0 0 0 1\nTr_velo_to_cam: 1 0 0 0 0 1 0 0 0 0 1 0\n";
+  writeRaw(d / "seq/calib/000001.txt", bad);
+  expectRefused(runShell(d, exe() + " online --sequence seq --output-dir out --lidar-every 10"), d, "online",
+                {"seq/calib/000001.txt", "frame 000001", "P2"});
+  // The scan of that frame removed too: the frame is never read for the LIDAR at all.
+  fs::remove(d / "seq/velodyne/000001.bin");
+  expectRefused(runShell(d, exe() + " online --sequence seq --output-dir out --lidar-every 10"), d, "online",
+                {"seq/calib/000001.txt", "frame 000001", "P2"});
+  // The last frame, an unreadable rotation.
+  const std::string good1 = slurp(d / "seq/calib/000000.txt");
+  writeRaw(d / "seq/calib/000001.txt", good1);
+  writeRaw(d / "seq/calib/000002.txt", "P2: 1 0 0 0 0 1 0 0 0 0 1 0\nR0_rect: 1 0 0 0 1 0 0 0 1\nTr_velo_to_cam: 2 0 0 0 0 2 0 0 0 0 2 0\n");
+  expectRefused(runShell(d, exe() + " online --sequence seq --output-dir out --fixed"), d, "online",
+                {"seq/calib/000002.txt", "frame 000002"});
 }
 
 }  // namespace
