@@ -48,7 +48,17 @@ struct PreparedFrame {
   bool labelled = false;
   GroundPlaneResult plane;
   double read_ms = 0, label_ms = 0, terrain_ms = 0;
+  bool usable_depth = false;  ///< a depth pixel in (0, max_depth_m] m (what the map fuses)
 };
+
+/// "frames 0, 3 and 7" (at most 8 named, then "and N more").
+std::string frameList(const std::vector<size_t>& k) {
+  std::string s = k.size() == 1 ? "frame " : "frames ";
+  for (size_t i = 0; i < k.size() && i < 8; ++i)
+    s += (i == 0 ? "" : i + 1 == k.size() ? " and " : ", ") + std::to_string(k[i]);
+  if (k.size() > 8) s += " and " + std::to_string(k.size() - 8) + " more";
+  return s;
+}
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0;
@@ -131,7 +141,10 @@ int cameraRgbdMap(int argc, char** argv) {
   const io::RgbdSequence seq = io::openRgbdSequence(seq_dir, so);
   const size_t n = max_frames > 0 ? std::min(seq.frames.size(), size_t(max_frames)) : seq.frames.size();
   // The image size from the first frame; the intrinsics from --intrinsics, the folder, or the default.
-  const io::RgbdImages first = io::readRgbdFrame(seq, 0);  // its size; the loop's frame 0
+  // Its size; the loop's frame 0 (checked against camera.json's size when that is used).
+  const io::RgbdImages first = seq.intrinsics && !a.has("intrinsics")
+                                   ? io::readRgbdFrame(seq, 0, seq.intrinsics->width, seq.intrinsics->height)
+                                   : io::readRgbdFrame(seq, 0);
   PinholeIntrinsics K;
   std::string k_source = "default";
   if (a.has("intrinsics")) {
@@ -173,6 +186,10 @@ int cameraRgbdMap(int argc, char** argv) {
     Timer t;
     f.images = k == 0 ? first : io::readRgbdFrame(seq, k, K.width, K.height);
     f.read_ms = t.lap();
+    {
+      const cv::Mat& z = f.images.depth;  // NaN and infinity compare false
+      f.usable_depth = cv::countNonZero((z > 0.f) & (z <= float(mp.max_depth_m))) > 0;
+    }
     blameFile(seq.frames[k].color, [&] { odometry.prepare(f.images.color, f.images.depth, slots[k % 2]); });
     if (k % size_t(map_every) == 0 && (k / size_t(map_every)) % size_t(label_every) == 0) {
       f.labels = frameLabels(f.images.color, f.images.depth, K, vp, terrain.get(), f);
@@ -182,6 +199,7 @@ int cameraRgbdMap(int argc, char** argv) {
   };
 
   std::vector<TrajectoryPose> poses;
+  std::vector<size_t> no_depth;  // frames without a usable depth pixel
   int ok = 0, motion = 0, keyframes = 0;
   std::vector<double> read_ms, label_ms, terrain_ms, odo_ms, prep_ms, fuse_ms;
   int planes = 0, labelled = 0, fused = 0;
@@ -203,6 +221,7 @@ int cameraRgbdMap(int argc, char** argv) {
     }
     fuse_ms.push_back(tf.ms());
     poses.push_back({seq.frames[k].stamp, r.T_world_cam});
+    if (!f.usable_depth) no_depth.push_back(k);
     read_ms.push_back(f.read_ms);
     odo_ms.push_back(r.total_ms);
     prep_ms.push_back(r.features_ms);
@@ -227,6 +246,20 @@ int cameraRgbdMap(int argc, char** argv) {
   }
   progress.finish();
   const double loop_ms = t_loop.ms();
+  // Depth that is all zero, or all beyond --map-max-depth in the unit --depth-scale gives it
+  // (1e-300 units a metre: every pixel infinitely far), leaves an empty map and a pose from
+  // nowhere: an error when no frame has depth, a warning naming the frames when some have none.
+  if (!no_depth.empty()) {
+    char why[200];
+    std::snprintf(why, sizeof why, "every depth pixel is 0 or beyond --map-max-depth %g m at a depth scale of %g units a metre",
+                  mp.max_depth_m, seq.depth_scale);
+    if (no_depth.size() == n)
+      throw FileError(seq_dir, "no usable depth in any of the " + std::to_string(n) + " frames (" + frameList(no_depth) +
+                                   ", e.g. " + seq.frames[no_depth[0]].depth + "): " + why);
+    std::fprintf(stderr, "terramap rgbd-map: %s: warning: no usable depth in %zu of %zu frames (%s, e.g. %s): %s\n",
+                 seq_dir.c_str(), no_depth.size(), n, frameList(no_depth).c_str(),
+                 seq.frames[no_depth[0]].depth.c_str(), why);
+  }
 
   double path = 0;
   for (size_t k = 1; k < poses.size(); ++k)

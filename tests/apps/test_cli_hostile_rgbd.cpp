@@ -8,13 +8,17 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "cli_util.hpp"
 #include "terramap/io/calibration.hpp"
+#include "terramap/io/image.hpp"
 
 namespace terramap::testing {
 namespace {
@@ -167,6 +171,131 @@ TEST(Issue22Rgbd, Finding14EveryFrameCalibrationIsCheckedUpFront) {
   writeRaw(d / "seq/calib/000002.txt", "P2: 1 0 0 0 0 1 0 0 0 0 1 0\nR0_rect: 1 0 0 0 1 0 0 0 1\nTr_velo_to_cam: 2 0 0 0 0 2 0 0 0 0 2 0\n");
   expectRefused(runShell(d, exe() + " online --sequence seq --output-dir out --fixed"), d, "online",
                 {"seq/calib/000002.txt", "frame 000002"});
+}
+
+// ---- finding 12 ----------------------------------------------------------------------------
+
+const std::string kCameraJson =
+    "{\"width\": 640, \"height\": 480, \"intrinsic_matrix\": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1]}\n";
+
+CliRun rgbdMap(const TempDir& d, const std::string& extra = "", const std::string& seq = "seq") {
+  return runShell(d, "timeout -s KILL 60 " + exe() + " rgbd-map --sequence " + seq + " --output-dir out " + extra);
+}
+
+// "Silent acceptance in rgbd-map. camera.json with a duplicate key, a string "640" or trailing
+// garbage is accepted. camera.json as a directory falls back to the default intrinsics with no
+// word. groundtruth.txt as a directory is ignored."
+TEST(Issue22Rgbd, Finding12BadCameraJsonAndTruthAreRefused) {
+  const TempDir d("h22rgbd_f12_json");
+  simulateRgbd(d, 2);
+  writeRaw(d / "seq/camera.json", kCameraJson);
+  {
+    const CliRun ok = rgbdMap(d, "--max-frames 1");
+    ASSERT_EQ(ok.code, 0) << ok.err;
+    fs::remove_all(d / "out");
+  }
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"{\"width\": 640, \"height\": 480, \"width\": 320, \"intrinsic_matrix\": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1]}\n",
+       "width"},
+      {"{\"width\": 640, \"height\": 480, \"intrinsic_matrix\": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1], "
+       "\"intrinsic_matrix\": [500, 0, 0, 0, 500, 0, 319.5, 239.5, 1]}\n",
+       "intrinsic_matrix"},
+      {"{\"width\": \"640\", \"height\": 480, \"intrinsic_matrix\": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1]}\n", "640"},
+      {"{\"width\": 640, \"height\": 480, \"intrinsic_matrix\": [\"525\", 0, 0, 0, 525, 0, 319.5, 239.5, 1]}\n", "525"},
+      {"{\"width\": 640, \"height\": 480, \"intrinsic_matrix\": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1]} garbage\n", ""},
+      {"{\"width\": 640, \"height\": 480, \"intrinsic_matrix\": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1]}\n}\n", ""},
+      {"{\"width\": 640, \"height\": 480, \"intrinsic_matrix\": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1]}\n{\"width\": 1}\n", ""},
+      {"{\"width\": 640, \"height\": 480, \"intrinsic_matrix\": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1]} ,\n", ""},
+  };
+  for (const auto& [text, needle] : bad) {
+    SCOPED_TRACE(text);
+    writeRaw(d / "seq/camera.json", text);
+    std::vector<std::string> needles = {"seq/camera.json"};
+    if (!needle.empty()) needles.push_back(needle);
+    expectRefused(rgbdMap(d, "--max-frames 1"), d, "rgbd-map", needles);
+    EXPECT_EQ(slurp(d / "seq/camera.json"), text);
+  }
+  fs::remove(d / "seq/camera.json");
+  fs::create_directories(d / "seq/camera.json");
+  expectRefused(rgbdMap(d, "--max-frames 1"), d, "rgbd-map", {"seq/camera.json", "folder"});
+  fs::remove_all(d / "seq/camera.json");
+  fs::rename(d / "seq/groundtruth.txt", d / "gt.txt");
+  fs::create_directories(d / "seq/groundtruth.txt");
+  expectRefused(rgbdMap(d), d, "rgbd-map", {"seq/groundtruth.txt", "folder"});
+}
+
+/// The simulated TUM sequence of `d`/seq copied as a Redwood folder `d`/red: color/ (the colour
+/// images), depth/, in frame order (its depth in units of 1/5000 m: --depth-scale 5000).
+void toRedwood(const TempDir& d, const std::string& color_sub = "color") {
+  fs::create_directories(d / ("red/" + color_sub));
+  fs::create_directories(d / "red/depth");
+  std::vector<fs::path> rgb, depth;
+  for (const auto& e : fs::directory_iterator(d / "seq/rgb")) rgb.push_back(e.path());
+  for (const auto& e : fs::directory_iterator(d / "seq/depth")) depth.push_back(e.path());
+  std::sort(rgb.begin(), rgb.end());
+  std::sort(depth.begin(), depth.end());
+  for (size_t k = 0; k < rgb.size(); ++k) {
+    char n[32];
+    std::snprintf(n, sizeof n, "%05zu.png", k);
+    fs::copy_file(rgb[k], d / ("red/" + color_sub + "/" + n));
+    fs::copy_file(depth[k], d / ("red/depth/" + std::string(n)));
+  }
+}
+
+// "With two .log files, or both color/ and image/, one is silently chosen."
+TEST(Issue22Rgbd, Finding12AmbiguousRedwoodFoldersAreRefused) {
+  const TempDir d("h22rgbd_f12_redwood");
+  simulateRgbd(d, 2);
+  toRedwood(d);
+  {
+    const CliRun ok = rgbdMap(d, "--depth-scale 5000", "red");
+    ASSERT_EQ(ok.code, 0) << ok.err;
+    fs::remove_all(d / "out");
+  }
+  const std::string log = "0 0 1\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n1 1 2\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n";
+  writeRaw(d / "red/a.log", log);
+  writeRaw(d / "red/b.log", log);
+  expectRefused(rgbdMap(d, "--depth-scale 5000", "red"), d, "rgbd-map", {"red", "a.log", "b.log"});
+  fs::remove(d / "red/b.log");
+  {
+    const CliRun ok = rgbdMap(d, "--depth-scale 5000", "red");  // one .log: the truth
+    ASSERT_EQ(ok.code, 0) << ok.err;
+    EXPECT_TRUE(contains(ok.out, "a.log")) << ok.out;
+    fs::remove_all(d / "out");
+  }
+  fs::copy(d / "red/color", d / "red/image");
+  expectRefused(rgbdMap(d, "--depth-scale 5000", "red"), d, "rgbd-map", {"red", "color/", "image/"});
+}
+
+/// The depth images of `d`/seq/depth in name order.
+std::vector<std::string> depthFiles(const TempDir& d) {
+  std::vector<std::string> v;
+  for (const auto& e : fs::directory_iterator(d / "seq/depth")) v.push_back(e.path().string());
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+// "All-zero depth, or --depth-scale 1e-300, exits 0 with an empty map: this must be an error
+// naming the frames with no usable depth, or a clear warning if some frames had depth."
+TEST(Issue22Rgbd, Finding12NoUsableDepthIsAnErrorOrAWarning) {
+  const TempDir d("h22rgbd_f12_depth");
+  simulateRgbd(d, 3);
+  expectRefused(rgbdMap(d, "--depth-scale 1e-300"), d, "rgbd-map", {"seq", "no usable depth", "frames 0, 1 and 2"});
+  const std::vector<std::string> depth = depthFiles(d);
+  ASSERT_EQ(depth.size(), 3u);
+  const cv::Mat zero(480, 640, CV_16UC1, cv::Scalar(0));
+  // One frame without depth: a warning naming it, the map still made.
+  io::writeImage(depth[1], zero);
+  {
+    const CliRun r = rgbdMap(d);
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(count(r.err, "terramap rgbd-map: seq: warning: "), 1u) << r.err;
+    EXPECT_TRUE(contains(r.err, "no usable depth in 1 of 3 frames (frame 1")) << r.err;
+    EXPECT_TRUE(fs::exists(d / "out/summary.json"));
+    fs::remove_all(d / "out");
+  }
+  for (const auto& f : depth) io::writeImage(f, zero);
+  expectRefused(rgbdMap(d), d, "rgbd-map", {"seq", "no usable depth", "frames 0, 1 and 2"});
 }
 
 }  // namespace

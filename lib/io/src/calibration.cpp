@@ -109,8 +109,16 @@ YAML::Node mapKey(const YAML::Node& node, const std::string& key, const std::str
   return n;
 }
 
+/// A number is a plain scalar: "420" in quotes is a string (yaml-cpp tags it "!").
+void requirePlain(const YAML::Node& n, const std::string& name, const char* expected) {
+  if (n.IsScalar() && n.Tag() != "?")
+    throw ParseError{name + ": expected " + expected + ", got the string \"" + oneLine(n.Scalar().substr(0, 40)) +
+                     "\" (a number is written without quotes)"};
+}
+
 double scalarValue(const YAML::Node& n, const std::string& name) {
   if (!n.IsScalar()) throw ParseError{name + ": expected a number"};
+  requirePlain(n, name, "a number");
   double v = 0;
   const std::string s = n.Scalar();
   // terramap's strict parser: decimal only, no hex, no .inf / .nan, no overflow.
@@ -142,6 +150,7 @@ int positiveInt(const YAML::Node& node, const std::string& key, const std::strin
   const YAML::Node n = node[key];
   if (!n) throw ParseError{"missing key " + name};
   int64_t v = 0;
+  requirePlain(n, name, "a positive integer");
   if (!n.IsScalar() || !parseInt64(n.Scalar(), v, 1, 1000000))
     throw ParseError{name + ": expected a positive integer (at most 1000000)"};
   return int(v);

@@ -15,6 +15,7 @@
 #include "terramap/core/parse.hpp"
 #include "terramap/io/io.hpp"
 #include "terramap/io/yaml.hpp"
+#include "cloud_io.hpp"
 
 namespace terramap::io {
 
@@ -41,6 +42,17 @@ bool isRegular(const fs::path& p) {
 bool pathExists(const fs::path& p) {
   std::error_code ec;
   return fs::exists(p, ec);
+}
+
+/// A file the folder may hold (camera.json, groundtruth.txt, trajectory.log): false when absent,
+/// true when a readable regular file; FileError when it is something else (a folder, a FIFO...),
+/// which would otherwise be passed over without a word.
+bool optionalFile(const fs::path& p) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(p, ec);
+  if (st.type() == fs::file_type::not_found) return false;
+  detail::checkReadable(p.string());
+  return true;
 }
 
 std::string lower(std::string s) {
@@ -142,9 +154,9 @@ RgbdSequence openTum(const std::string& dir, const RgbdSequenceOptions& o) {
     throw FileError(dir, b);
   }
   const fs::path gt = fs::path(dir) / "groundtruth.txt";
-  if (isRegular(gt)) seq.truth = gt.string();
+  if (optionalFile(gt)) seq.truth = gt.string();
   const fs::path cam = fs::path(dir) / "camera.json";
-  if (isRegular(cam)) seq.intrinsics = parseIntrinsics(cam.string());
+  if (optionalFile(cam)) seq.intrinsics = parseIntrinsics(cam.string());
   return seq;
 }
 
@@ -189,17 +201,24 @@ RgbdSequence openRedwood(const std::string& dir, const std::string& color_sub, c
   }
   // Truth: trajectory.log, else the one .log of the folder.
   const fs::path tl = fs::path(dir) / "trajectory.log";
-  if (isRegular(tl)) {
+  if (optionalFile(tl)) {
     seq.truth = tl.string();
   } else {
     std::vector<std::string> logs;
     std::error_code ec;
     for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
-      if (lower(it->path().extension().string()) == ".log" && isRegular(it->path())) logs.push_back(it->path().string());
-    if (logs.size() == 1) seq.truth = logs[0];
+      if (lower(it->path().extension().string()) == ".log" && optionalFile(it->path()))
+        logs.push_back(it->path().filename().string());
+    if (ec) throw FileError(dir, "cannot list the folder: " + ec.message());
+    std::sort(logs.begin(), logs.end(), naturalLess);
+    if (logs.size() > 1)
+      throw FileError(dir, std::to_string(logs.size()) + " .log trajectories (" + cleanText(logs[0]) + ", " +
+                               cleanText(logs[1]) + (logs.size() > 2 ? ", ..." : "") +
+                               "): which is the truth? Keep one, or name it trajectory.log");
+    if (logs.size() == 1) seq.truth = (fs::path(dir) / logs[0]).string();
   }
   const fs::path cam = fs::path(dir) / "camera.json";
-  if (isRegular(cam)) seq.intrinsics = parseIntrinsics(cam.string());
+  if (optionalFile(cam)) seq.intrinsics = parseIntrinsics(cam.string());
   return seq;
 }
 
@@ -212,6 +231,8 @@ PinholeIntrinsics intrinsicsFromJson(const std::string& path, const std::string&
   if (!root.IsMap()) throw FileError(path, "not a JSON object (Open3D camera.json: width, height, intrinsic_matrix)");
   auto number = [&](const YAML::Node& n, const std::string& what) {
     double v = 0;
+    if (n.IsScalar() && n.Tag() != "?")  // quoted: a JSON string, not a number
+      throw FileError(path, what + " must be a number, got the string \"" + cleanText(n.Scalar().substr(0, 40)) + "\"");
     if (!n.IsScalar() || !parseDouble(n.Scalar(), v))
       throw FileError(path, what + " must be a number" +
                                 (n.IsScalar() ? ", got " + describeBadNumber(n.Scalar()) : std::string()));
@@ -331,9 +352,14 @@ RgbdSequence openRgbdSequence(const std::string& dir, const RgbdSequenceOptions&
   if (!isFolder(dir)) throw FileError(dir, "is not a folder (an RGB-D sequence is a folder)");
   const fs::path d(dir);
   if (pathExists(d / "rgb.txt") || pathExists(d / "depth.txt")) return openTum(dir, options);
-  if (isFolder(d / "depth"))
+  if (isFolder(d / "depth")) {
+    std::vector<std::string> subs;
     for (const char* sub : {"color", "image", "rgb"})
-      if (isFolder(d / sub)) return openRedwood(dir, sub, options);
+      if (isFolder(d / sub)) subs.push_back(sub);
+    if (subs.size() > 1)
+      throw FileError(dir, "two colour folders, " + subs[0] + "/ and " + subs[1] + "/: which holds the frames? Keep one");
+    if (subs.size() == 1) return openRedwood(dir, subs[0], options);
+  }
   throw FileError(dir, "neither a TUM RGB-D folder (rgb.txt, depth.txt) nor a Redwood / ICL-NUIM folder "
                        "(color/, image/ or rgb/, and depth/)");
 }

@@ -1,11 +1,12 @@
 // The guarded YAML reader of yaml.hpp.
 #include "terramap/io/yaml.hpp"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <set>
+#include <sstream>
 #include <string>
-#include <vector>
 
 #include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
@@ -51,20 +52,64 @@ class Guard {
   size_t budget_;
 };
 
+struct TooManyEvents {};
+
+/// Counts the documents of the parser's events (the mark of the second), and the events: one a
+/// node (an alias is one), so never more than a few per byte; a bound keeps a parser that loops
+/// from hanging.
+class Events : public YAML::EventHandler {
+ public:
+  explicit Events(size_t limit) : left_(limit) {}
+  YAML::Mark second_document = YAML::Mark::null_mark();
+
+  void OnDocumentStart(const YAML::Mark& m) override {
+    if (++documents_ == 2) second_document = m;
+    tick();
+  }
+  void OnDocumentEnd() override { tick(); }
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override { tick(); }
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override { tick(); }
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override { tick(); }
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    tick();
+  }
+  void OnSequenceEnd() override { tick(); }
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    tick();
+  }
+  void OnMapEnd() override { tick(); }
+
+ private:
+  void tick() {
+    if (left_-- == 0) throw TooManyEvents{};
+  }
+  size_t left_;
+  int documents_ = 0;
+};
+
 }  // namespace
 
 YAML::Node loadYaml(const std::string& text, const std::string& path) {
-  std::vector<YAML::Node> docs;
+  const size_t limit = 10000 + 4 * text.size();
+  YAML::Node root;
   try {
-    docs = YAML::LoadAll(text);
+    // The documents first, from the parser's events: yaml-cpp's Load reads the first and drops
+    // the rest unread (trailing garbage would pass), and LoadAll loops on some (a stray ',' after
+    // a flow map yields empty documents without end), so at most two are asked for.
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    Events events(limit);
+    if (parser.HandleNextDocument(events) && parser.HandleNextDocument(events))
+      throw FileError(path, at(events.second_document) +
+                                "text after the end of the document (a second document, or trailing garbage): one document is expected");
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw FileError(path, at(e.mark) + "not valid YAML: " + cleanText(e.msg));
+  } catch (const TooManyEvents&) {
+    throw FileError(path, "not valid YAML: more than " + std::to_string(limit) + " parser events");
   }
-  if (docs.empty()) return YAML::Node();
-  if (docs.size() > 1)
-    throw FileError(path, at(docs[1].Mark()) + "a second YAML document (after '---' or '...'): one is expected");
-  Guard(path, 10000 + 4 * text.size()).visit(docs[0], "", 0);
-  return docs[0];
+  Guard(path, limit).visit(root, "", 0);
+  return root;
 }
 
 }  // namespace terramap::io

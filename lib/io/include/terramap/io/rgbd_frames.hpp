@@ -12,9 +12,10 @@ struct RgbdImages {
 };
 
 /// Reads frame `k` of `seq`. FileError naming the frame and file on: a missing or unreadable
-/// image, a depth image that is not 16-bit single-channel, colour and depth of different sizes
-/// ("frame 12: colour 640x480 but depth 320x240"), or a size other than `expect_width` x
-/// `expect_height` when those are > 0 (the intrinsics' size).
+/// image, a depth image that is not 16-bit single-channel, an image of a size other than
+/// `expect_width` x `expect_height` when those are > 0 (the intrinsics' size; the file of the
+/// wrong size is named: "frame 12: colour image is 320x240 but the intrinsics are for 640x480"),
+/// else colour and depth of different sizes ("frame 12: colour 640x480 but depth 320x240").
 RgbdImages readRgbdFrame(const RgbdSequence& seq, size_t k, int expect_width = 0, int expect_height = 0);
 
 }  // namespace terramap::io
