@@ -7,6 +7,7 @@
 // frame k + 1, prepares it for the odometry (depth pyramid, normals, features) and labels it
 // (ground plane, terrain): none of that needs a pose.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <future>
@@ -167,6 +168,9 @@ int cameraRgbdMap(int argc, char** argv) {
     terrain = std::make_unique<TerrainClassifier>(loadTerrainModelFile(a.str("terrain-model")));
   }
 
+  // The truth in the folder, read before the frames: a bad file is found before the work.
+  const std::vector<TrajectoryPose> truth = seq.truth.empty() ? std::vector<TrajectoryPose>() : io::readTrajectory(seq.truth);
+
   io::OutputSet outs;
   outs.protect(seq_dir);
   if (a.has("terrain-model")) outs.protect(a.str("terrain-model"));
@@ -271,12 +275,13 @@ int cameraRgbdMap(int argc, char** argv) {
   RpeResult rpe;
   std::string truth_note;
   if (!seq.truth.empty()) {
-    const std::vector<TrajectoryPose> ref = io::readTrajectory(seq.truth);
-    const auto pairs = matchByStamp(poses, ref);
+    const auto pairs = matchByStamp(poses, truth);
     if (pairs.size() >= 3) {
-      ate = computeAte(poses, ref, pairs);
-      rpe = computeRpe(poses, ref, pairs, 1);
+      ate = computeAte(poses, truth, pairs);
+      rpe = computeRpe(poses, truth, pairs, 1);
       have_ate = true;
+      if (!std::isfinite(ate.rmse_m) || !std::isfinite(rpe.trans_rmse_m))
+        throw FileError(seq.truth, "the ATE of the estimated trajectory against it is not a finite number");
     } else {
       truth_note = std::to_string(pairs.size()) + " of the estimated poses match the truth (" + seq.truth +
                    "): no ATE (3 needed)";

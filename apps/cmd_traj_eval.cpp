@@ -35,7 +35,9 @@ std::string jsonString(const std::string& s) {
   return o + "\"";
 }
 
+/// A JSON number: JSON has no inf / nan (they would make the file unreadable), null instead.
 std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
   char b[64];
   std::snprintf(b, sizeof b, "%.9g", v);
   return b;
@@ -113,6 +115,9 @@ int cmdTrajEval(int argc, char** argv) {
                                   " poses match a pose of " + ref_path + " (" + match + "); at least 3 are needed");
   const AteResult ate = computeAte(est, ref, pairs);
   const RpeResult rpe = computeRpe(est, ref, pairs, delta);
+  // The readers bound positions (io::kMaxTrajectoryCoordinate), so the figures are finite.
+  if (!std::isfinite(ate.rmse_m) || !std::isfinite(ate.path_length_m) || !std::isfinite(rpe.trans_rmse_m))
+    throw FileError(est_path, "the trajectory errors against " + ref_path + " are not finite numbers");
   const double eval_ms = t.lap();
   if (a.has("json")) {
     std::string j = "{\n";

@@ -298,5 +298,62 @@ TEST(Issue22Rgbd, Finding12NoUsableDepthIsAnErrorOrAWarning) {
   expectRefused(rgbdMap(d), d, "rgbd-map", {"seq", "no usable depth", "frames 0, 1 and 2"});
 }
 
+// ---- finding 11 ----------------------------------------------------------------------------
+
+/// `text` with field `field` (0-based) of its first pose line after `skip` pose lines replaced.
+std::string withField(const std::string& text, size_t skip, size_t field, const std::string& value) {
+  std::string out;
+  size_t pose = 0;
+  for (const std::string& line : split(text, '\n')) {
+    std::string l = line;
+    if (!l.empty() && l[0] != '#' && pose++ == skip) {
+      std::vector<std::string> f = split(l, ' ');
+      f[field] = value;
+      l.clear();
+      for (size_t k = 0; k < f.size(); ++k) l += (k ? " " : "") + f[k];
+    }
+    out += l + "\n";
+  }
+  out.pop_back();  // split() gave a last empty field for the final newline
+  return out;
+}
+
+// "Invalid JSON. traj-eval --json writes inf when a coordinate is 1e200, and report then rejects
+// the file. rgbd-map prints "ATE RMSE inf m" with exit 0. Refuse coordinates whose squares
+// overflow, or compute in a way that cannot overflow. Never write a non-JSON number."
+TEST(Issue22Rgbd, Finding11HugeCoordinatesNeverMakeInfinity) {
+  const TempDir d("h22rgbd_f11");
+  simulateRgbd(d, 4);
+  const std::string truth = slurp(d / "seq/groundtruth.txt");
+  writeRaw(d / "ref.txt", truth);
+  {
+    const CliRun ok = runShell(d, exe() + " traj-eval --est ref.txt --ref ref.txt --json good/te.json && " + exe() +
+                                      " report good --output good/r.html");
+    ASSERT_EQ(ok.code, 0) << ok.err;
+  }
+  for (const char* big : {"1e200", "-1e200", "2e154", "1e10"}) {
+    SCOPED_TRACE(big);
+    const std::string est = withField(truth, 1, 2, big);
+    writeRaw(d / "est.txt", est);
+    const CliRun r = runShell(d, exe() + " traj-eval --est est.txt --ref ref.txt --json out/te.json");
+    expectRefused(r, d, "traj-eval", {"est.txt", "line 4"});
+    EXPECT_FALSE(contains(r.out, "inf")) << r.out;
+    EXPECT_EQ(slurp(d / "est.txt"), est);
+    // The same as the reference: either file.
+    const CliRun q = runShell(d, exe() + " traj-eval --est ref.txt --ref est.txt --json out/te.json");
+    expectRefused(q, d, "traj-eval", {"est.txt", "line 4"});
+  }
+  // A Redwood .log with such a translation.
+  writeRaw(d / "big.log", "0 0 1\n1 0 0 1e200\n0 1 0 0\n0 0 1 0\n0 0 0 1\n1 1 2\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n"
+                          "2 2 3\n1 0 0 1\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
+  expectRefused(runShell(d, exe() + " traj-eval --est big.log --ref big.log --json out/te.json"), d, "traj-eval",
+                {"big.log", "line 1"});
+  // rgbd-map: the folder's truth.
+  writeRaw(d / "seq/groundtruth.txt", withField(truth, 2, 1, "1e200"));
+  const CliRun m = rgbdMap(d);
+  expectRefused(m, d, "rgbd-map", {"seq/groundtruth.txt", "line 5"});
+  EXPECT_FALSE(contains(m.out, "inf m")) << m.out;
+}
+
 }  // namespace
 }  // namespace terramap::testing

@@ -16,6 +16,20 @@
 
 namespace terramap::io {
 
+namespace {
+
+/// A position beyond kMaxTrajectoryCoordinate m is refused ("line L: position ..."): the error
+/// metrics square coordinates, and 1e200 would make them infinite (an "inf" in a JSON file).
+void checkPosition(const std::string& path, const std::string& where, const Eigen::Vector3d& t) {
+  if (t.cwiseAbs().maxCoeff() <= kMaxTrajectoryCoordinate) return;
+  char b[160];
+  std::snprintf(b, sizeof b, "position (%.6g, %.6g, %.6g) is beyond %.0e m in a coordinate (not a trajectory in metres)",
+                t.x(), t.y(), t.z(), kMaxTrajectoryCoordinate);
+  throw FileError(path, where + b);
+}
+
+}  // namespace
+
 std::vector<StampedPose> readTumTrajectory(const std::string& path) {
   const std::string text = readTextFile(path);
   // A file cut inside its last number ("0.39" of "0.3986") would be read with a changed value.
@@ -47,6 +61,7 @@ std::vector<StampedPose> readTumTrajectory(const std::string& path) {
       throw FileError(path, where + "quaternion norm " + std::to_string(q.norm()) + " is not 1");
     q.normalize();
     if (!out.empty() && !(v[0] > out.back().stamp)) throw FileError(path, where + "timestamps must increase");
+    checkPosition(path, where, Eigen::Vector3d(v[1], v[2], v[3]));
     StampedPose p;
     p.stamp = v[0];
     p.T_world_cam.linear() = q.toRotationMatrix();
@@ -127,6 +142,7 @@ std::vector<StampedPose> readRedwoodLog(const std::string& path) {
     const double ortho = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
     if (ortho > 1e-4 || R.determinant() < 0)
       throw FileError(path, at + "the 3x3 block is not a rotation (|R^T R - I| = " + std::to_string(ortho) + ")");
+    checkPosition(path, at, M.topRightCorner<3, 1>());
     const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
     StampedPose p;
     p.stamp = double(id);

@@ -15,10 +15,15 @@ namespace terramap::io {
 /// One pose struct for the whole project: the one of the trajectory metrics.
 using StampedPose = terramap::TrajectoryPose;
 
+/// Largest |coordinate| of a position read (m): 1e9 m is far beyond any trajectory in metres (the
+/// Earth's radius is 6.4e6 m), and squares and sums of squares of positions within it cannot
+/// overflow (the ATE and RPE stay finite).
+constexpr double kMaxTrajectoryCoordinate = 1e9;
+
 /// Reads a TUM trajectory. Errors (FileError naming the file and line): a line without 8
 /// numbers, a value that is not a strict decimal (terramap/core/parse.hpp: no hex, no inf or
 /// nan, no overflow), a quaternion of norm far from 1 (|n - 1| > 1e-3; it is normalised
-/// otherwise), timestamps not increasing, no pose at all, no newline at the end of the file
+/// otherwise), a position coordinate beyond kMaxTrajectoryCoordinate, timestamps not increasing, no pose at all, no newline at the end of the file
 /// (a file cut inside its last number).
 std::vector<StampedPose> readTumTrajectory(const std::string& path);
 
@@ -30,7 +35,8 @@ void writeTumTrajectory(const std::string& path, const std::vector<StampedPose>&
 /// is the first, the frame index) and 4 lines of 4 numbers, the camera-to-world matrix. Errors
 /// (FileError naming the file and line): a header that is not 3 integers, a matrix row that is
 /// not 4 strict decimals, a last row other than 0 0 0 1, a rotation block that is not a rotation
-/// (|R^T R - I| > 1e-4 or det < 0; re-orthonormalised otherwise), frame ids not increasing, a
+/// (|R^T R - I| > 1e-4 or det < 0; re-orthonormalised otherwise), a translation coordinate beyond
+/// kMaxTrajectoryCoordinate, frame ids not increasing, a
 /// block cut short by the end of the file, no pose at all. Blank lines and CRLF are fine.
 std::vector<StampedPose> readRedwoodLog(const std::string& path);
 
