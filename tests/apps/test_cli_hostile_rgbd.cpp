@@ -1,0 +1,359 @@
+// Issue 22 (second hostile-input probe), the RGB-D / online / ground group: findings 7, 11, 12,
+// 14, 15 (part), 16 (part) and 17. Each test reproduces one finding on small files written here
+// (simulated sequences, hand-written clouds) and runs the executable TERRAMAP_TEST_EXE names when
+// set, so the same tests can be run against the build before the fixes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "cli_util.hpp"
+#include "terramap/io/calibration.hpp"
+#include "terramap/io/image.hpp"
+
+namespace terramap::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string exe() { return "'" + terramapExe() + "'"; }
+
+bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
+
+void writeRaw(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+}
+
+void appendRaw(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary | std::ios::app);
+  f << text;
+}
+
+/// A refused run: non-zero exit, exactly one error line, the last on stderr, starting
+/// "terramap CMD: " and holding every one of `needles`; no output folder `out` left in `d`.
+void expectRefused(const CliRun& r, const TempDir& d, const std::string& cmd, const std::vector<std::string>& needles,
+                   const std::string& out = "out") {
+  EXPECT_NE(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.code, 137) << "killed by timeout (a hang)";
+  const std::string prefix = "terramap " + cmd + ": ";
+  EXPECT_EQ(count(r.err, prefix), 1u) << r.err;
+  const std::string last = lastLine(r.err);
+  EXPECT_EQ(last.rfind(prefix, 0), 0u) << r.err;
+  for (const std::string& n : needles) EXPECT_TRUE(contains(last, n)) << "no '" << n << "' in: " << r.err;
+  if (!out.empty()) {
+    EXPECT_FALSE(fs::exists(d / out)) << "an output was left behind";
+  }
+}
+
+/// A YAML "billion laughs": `levels` anchored lists of nine aliases of the one before (a few
+/// hundred bytes; walking it visits 9^levels nodes). Top-level keys lol0..lolN.
+std::string yamlBomb(int levels) {
+  std::string s = "lol0: &lol0 [lol, lol, lol, lol, lol, lol, lol, lol, lol]\n";
+  for (int i = 1; i <= levels; ++i) {
+    s += "lol" + std::to_string(i) + ": &lol" + std::to_string(i) + " [";
+    for (int k = 0; k < 9; ++k) s += (k ? ", *lol" : "*lol") + std::to_string(i - 1);
+    s += "]\n";
+  }
+  return s;
+}
+
+/// The same bomb as the value of one key, in flow style (valid inside a JSON-looking file too).
+std::string flowBomb(int levels) {
+  std::string s = "{\"l0\": &l0 [1, 1, 1, 1, 1, 1, 1, 1, 1]";
+  for (int i = 1; i <= levels; ++i) {
+    s += ", \"l" + std::to_string(i) + "\": &l" + std::to_string(i) + " [";
+    for (int k = 0; k < 9; ++k) s += (k ? ", *l" : "*l") + std::to_string(i - 1);
+    s += "]";
+  }
+  return s + "}";
+}
+
+void simulateForest(const TempDir& d, int frames, const std::string& out = "seq") {
+  const CliRun r = runShell(d, exe() + " simulate forest --frames " + std::to_string(frames) + " --seed 1 --output-dir " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+}
+
+void simulateRgbd(const TempDir& d, int frames, const std::string& out = "seq") {
+  const CliRun r = runShell(d, exe() + " simulate rgbd --frames " + std::to_string(frames) + " --seed 1 --output-dir " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+}
+
+// ---- finding 7 -----------------------------------------------------------------------------
+
+// "Hang: billion-laughs YAML in calib.yaml. 478 appended bytes (10 nested alias levels) make
+// online / selfsup run for more than 60 s, and the time grows 9x per level. [...] Refuse aliases
+// (or bound the expanded size) in every YAML we read."
+TEST(Issue22Rgbd, Finding7AliasBombInCalibrationIsRefusedAtOnce) {
+  const TempDir d("h22rgbd_f7_calib");
+  simulateForest(d, 2);
+  const std::string calib = d / "seq/calib.yaml";
+  appendRaw(calib, yamlBomb(10));
+  const CliRun r = runShell(d, "timeout -s KILL 20 " + exe() + " online --sequence seq --output-dir out");
+  expectRefused(r, d, "online", {"seq/calib.yaml", "aliases"});
+  const CliRun s = runShell(d, "timeout -s KILL 20 " + exe() +
+                                   " selfsup --scan seq/velodyne/000000.bin --image seq/image_2/000000.png "
+                                   "--calib seq/calib.yaml --output-dir out");
+  expectRefused(s, d, "selfsup", {"seq/calib.yaml", "aliases"});
+}
+
+TEST(Issue22Rgbd, Finding7AliasBombInPipelineAndCameraJsonIsRefusedAtOnce) {
+  const TempDir d("h22rgbd_f7_other");
+  // A pipeline whose stage keys hold the bomb (walked by the reader, not refused as an unknown key).
+  simulateForest(d, 1);
+  writeRaw(d / "p.yaml", "terramap_pipeline: 1\nitems:\n  scan: seq/velodyne/*.bin\nvars:\n  x: y\nstages:\n"
+                         "  - ground:\n      input: \"{scan}\"\n      output: out/{stem}.label\n" +
+                             std::string("extra: ") + flowBomb(10) + "\n");
+  const CliRun p = runShell(d, "timeout -s KILL 20 " + exe() + " run p.yaml --output-dir out");
+  expectRefused(p, d, "run", {"p.yaml", "aliases"});
+  // camera.json of an RGB-D folder.
+  simulateRgbd(d, 2, "rgbd");
+  writeRaw(d / "rgbd/camera.json", flowBomb(10) + "\n");
+  const CliRun c = runShell(d, "timeout -s KILL 20 " + exe() + " rgbd-map --sequence rgbd --output-dir out");
+  expectRefused(c, d, "rgbd-map", {"rgbd/camera.json"});
+}
+
+
+// ---- finding 14 ----------------------------------------------------------------------------
+
+/// The simulated sequence of `d`/seq turned into the KITTI object layout: calib/NNNNNN.txt a frame
+/// (the simulator's pinhole and pose), calib.yaml removed.
+void toKittiFrames(const TempDir& d, int frames) {
+  const CameraModel cam = io::readCalibrationYaml(d / "seq/calib.yaml");
+  fs::remove(d / "seq/calib.yaml");
+  fs::create_directories(d / "seq/calib");
+  char text[2048];
+  const Eigen::Matrix3d& R = cam.R_cam_lidar;
+  const Eigen::Vector3d& t = cam.t_cam_lidar;
+  std::snprintf(text, sizeof text,
+                "P2: %.17g %.17g %.17g 0 0 %.17g %.17g 0 0 0 1 0\nR0_rect: 1 0 0 0 1 0 0 0 1\n"
+                "Tr_velo_to_cam: %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
+                cam.fx, cam.skew, cam.cx, cam.fy, cam.cy, R(0, 0), R(0, 1), R(0, 2), t(0), R(1, 0), R(1, 1), R(1, 2),
+                t(1), R(2, 0), R(2, 1), R(2, 2), t(2));
+  for (int i = 0; i < frames; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "seq/calib/%06d.txt", i);
+    writeRaw(d / name, text);
+  }
+}
+
+// "online never validates the per-frame calibrations of frames without a scan (P2: hello is
+// accepted with --lidar-every 10). Validate every calibration up front, as the README promises."
+TEST(Issue22Rgbd, Finding14EveryFrameCalibrationIsCheckedUpFront) {
+  const TempDir d("h22rgbd_f14");
+  simulateForest(d, 3);
+  toKittiFrames(d, 3);
+  {
+    const CliRun ok = runShell(d, exe() + " online --sequence seq --output-dir good --lidar-every 10");
+    ASSERT_EQ(ok.code, 0) << ok.err;
+  }
+  // Frame 000001 never trains from the LIDAR: its calibration is still read, and refused.
+  const std::string bad = "P2: hello\nR0_rect: 1 0 0 0 1 0 0 0 1\nTr_velo_to_cam: 1 0 0 0 0 1 0 0 0 0 1 0\n";
+  writeRaw(d / "seq/calib/000001.txt", bad);
+  expectRefused(runShell(d, exe() + " online --sequence seq --output-dir out --lidar-every 10"), d, "online",
+                {"seq/calib/000001.txt", "frame 000001", "P2"});
+  // The scan of that frame removed too: the frame is never read for the LIDAR at all.
+  fs::remove(d / "seq/velodyne/000001.bin");
+  expectRefused(runShell(d, exe() + " online --sequence seq --output-dir out --lidar-every 10"), d, "online",
+                {"seq/calib/000001.txt", "frame 000001", "P2"});
+  // The last frame, an unreadable rotation.
+  const std::string good1 = slurp(d / "seq/calib/000000.txt");
+  writeRaw(d / "seq/calib/000001.txt", good1);
+  writeRaw(d / "seq/calib/000002.txt", "P2: 1 0 0 0 0 1 0 0 0 0 1 0\nR0_rect: 1 0 0 0 1 0 0 0 1\nTr_velo_to_cam: 2 0 0 0 0 2 0 0 0 0 2 0\n");
+  expectRefused(runShell(d, exe() + " online --sequence seq --output-dir out --fixed"), d, "online",
+                {"seq/calib/000002.txt", "frame 000002"});
+}
+
+// ---- finding 12 ----------------------------------------------------------------------------
+
+const std::string kCameraJson =
+    "{\"width\": 640, \"height\": 480, \"intrinsic_matrix\": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1]}\n";
+
+CliRun rgbdMap(const TempDir& d, const std::string& extra = "", const std::string& seq = "seq") {
+  return runShell(d, "timeout -s KILL 60 " + exe() + " rgbd-map --sequence " + seq + " --output-dir out " + extra);
+}
+
+// "Silent acceptance in rgbd-map. camera.json with a duplicate key, a string "640" or trailing
+// garbage is accepted. camera.json as a directory falls back to the default intrinsics with no
+// word. groundtruth.txt as a directory is ignored."
+TEST(Issue22Rgbd, Finding12BadCameraJsonAndTruthAreRefused) {
+  const TempDir d("h22rgbd_f12_json");
+  simulateRgbd(d, 2);
+  writeRaw(d / "seq/camera.json", kCameraJson);
+  {
+    const CliRun ok = rgbdMap(d, "--max-frames 1");
+    ASSERT_EQ(ok.code, 0) << ok.err;
+    fs::remove_all(d / "out");
+  }
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"{\"width\": 640, \"height\": 480, \"width\": 320, \"intrinsic_matrix\": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1]}\n",
+       "width"},
+      {"{\"width\": 640, \"height\": 480, \"intrinsic_matrix\": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1], "
+       "\"intrinsic_matrix\": [500, 0, 0, 0, 500, 0, 319.5, 239.5, 1]}\n",
+       "intrinsic_matrix"},
+      {"{\"width\": \"640\", \"height\": 480, \"intrinsic_matrix\": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1]}\n", "640"},
+      {"{\"width\": 640, \"height\": 480, \"intrinsic_matrix\": [\"525\", 0, 0, 0, 525, 0, 319.5, 239.5, 1]}\n", "525"},
+      {"{\"width\": 640, \"height\": 480, \"intrinsic_matrix\": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1]} garbage\n", ""},
+      {"{\"width\": 640, \"height\": 480, \"intrinsic_matrix\": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1]}\n}\n", ""},
+      {"{\"width\": 640, \"height\": 480, \"intrinsic_matrix\": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1]}\n{\"width\": 1}\n", ""},
+      {"{\"width\": 640, \"height\": 480, \"intrinsic_matrix\": [525, 0, 0, 0, 525, 0, 319.5, 239.5, 1]} ,\n", ""},
+  };
+  for (const auto& [text, needle] : bad) {
+    SCOPED_TRACE(text);
+    writeRaw(d / "seq/camera.json", text);
+    std::vector<std::string> needles = {"seq/camera.json"};
+    if (!needle.empty()) needles.push_back(needle);
+    expectRefused(rgbdMap(d, "--max-frames 1"), d, "rgbd-map", needles);
+    EXPECT_EQ(slurp(d / "seq/camera.json"), text);
+  }
+  fs::remove(d / "seq/camera.json");
+  fs::create_directories(d / "seq/camera.json");
+  expectRefused(rgbdMap(d, "--max-frames 1"), d, "rgbd-map", {"seq/camera.json", "folder"});
+  fs::remove_all(d / "seq/camera.json");
+  fs::rename(d / "seq/groundtruth.txt", d / "gt.txt");
+  fs::create_directories(d / "seq/groundtruth.txt");
+  expectRefused(rgbdMap(d), d, "rgbd-map", {"seq/groundtruth.txt", "folder"});
+}
+
+/// The simulated TUM sequence of `d`/seq copied as a Redwood folder `d`/red: color/ (the colour
+/// images), depth/, in frame order (its depth in units of 1/5000 m: --depth-scale 5000).
+void toRedwood(const TempDir& d, const std::string& color_sub = "color") {
+  fs::create_directories(d / ("red/" + color_sub));
+  fs::create_directories(d / "red/depth");
+  std::vector<fs::path> rgb, depth;
+  for (const auto& e : fs::directory_iterator(d / "seq/rgb")) rgb.push_back(e.path());
+  for (const auto& e : fs::directory_iterator(d / "seq/depth")) depth.push_back(e.path());
+  std::sort(rgb.begin(), rgb.end());
+  std::sort(depth.begin(), depth.end());
+  for (size_t k = 0; k < rgb.size(); ++k) {
+    char n[32];
+    std::snprintf(n, sizeof n, "%05zu.png", k);
+    fs::copy_file(rgb[k], d / ("red/" + color_sub + "/" + n));
+    fs::copy_file(depth[k], d / ("red/depth/" + std::string(n)));
+  }
+}
+
+// "With two .log files, or both color/ and image/, one is silently chosen."
+TEST(Issue22Rgbd, Finding12AmbiguousRedwoodFoldersAreRefused) {
+  const TempDir d("h22rgbd_f12_redwood");
+  simulateRgbd(d, 2);
+  toRedwood(d);
+  {
+    const CliRun ok = rgbdMap(d, "--depth-scale 5000", "red");
+    ASSERT_EQ(ok.code, 0) << ok.err;
+    fs::remove_all(d / "out");
+  }
+  const std::string log = "0 0 1\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n1 1 2\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n";
+  writeRaw(d / "red/a.log", log);
+  writeRaw(d / "red/b.log", log);
+  expectRefused(rgbdMap(d, "--depth-scale 5000", "red"), d, "rgbd-map", {"red", "a.log", "b.log"});
+  fs::remove(d / "red/b.log");
+  {
+    const CliRun ok = rgbdMap(d, "--depth-scale 5000", "red");  // one .log: the truth
+    ASSERT_EQ(ok.code, 0) << ok.err;
+    EXPECT_TRUE(contains(ok.out, "a.log")) << ok.out;
+    fs::remove_all(d / "out");
+  }
+  fs::copy(d / "red/color", d / "red/image");
+  expectRefused(rgbdMap(d, "--depth-scale 5000", "red"), d, "rgbd-map", {"red", "color/", "image/"});
+}
+
+/// The depth images of `d`/seq/depth in name order.
+std::vector<std::string> depthFiles(const TempDir& d) {
+  std::vector<std::string> v;
+  for (const auto& e : fs::directory_iterator(d / "seq/depth")) v.push_back(e.path().string());
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+// "All-zero depth, or --depth-scale 1e-300, exits 0 with an empty map: this must be an error
+// naming the frames with no usable depth, or a clear warning if some frames had depth."
+TEST(Issue22Rgbd, Finding12NoUsableDepthIsAnErrorOrAWarning) {
+  const TempDir d("h22rgbd_f12_depth");
+  simulateRgbd(d, 3);
+  expectRefused(rgbdMap(d, "--depth-scale 1e-300"), d, "rgbd-map", {"seq", "no usable depth", "frames 0, 1 and 2"});
+  const std::vector<std::string> depth = depthFiles(d);
+  ASSERT_EQ(depth.size(), 3u);
+  const cv::Mat zero(480, 640, CV_16UC1, cv::Scalar(0));
+  // One frame without depth: a warning naming it, the map still made.
+  io::writeImage(depth[1], zero);
+  {
+    const CliRun r = rgbdMap(d);
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(count(r.err, "terramap rgbd-map: seq: warning: "), 1u) << r.err;
+    EXPECT_TRUE(contains(r.err, "no usable depth in 1 of 3 frames (frame 1")) << r.err;
+    EXPECT_TRUE(fs::exists(d / "out/summary.json"));
+    fs::remove_all(d / "out");
+  }
+  for (const auto& f : depth) io::writeImage(f, zero);
+  expectRefused(rgbdMap(d), d, "rgbd-map", {"seq", "no usable depth", "frames 0, 1 and 2"});
+}
+
+// ---- finding 11 ----------------------------------------------------------------------------
+
+/// `text` with field `field` (0-based) of its first pose line after `skip` pose lines replaced.
+std::string withField(const std::string& text, size_t skip, size_t field, const std::string& value) {
+  std::string out;
+  size_t pose = 0;
+  for (const std::string& line : split(text, '\n')) {
+    std::string l = line;
+    if (!l.empty() && l[0] != '#' && pose++ == skip) {
+      std::vector<std::string> f = split(l, ' ');
+      f[field] = value;
+      l.clear();
+      for (size_t k = 0; k < f.size(); ++k) l += (k ? " " : "") + f[k];
+    }
+    out += l + "\n";
+  }
+  out.pop_back();  // split() gave a last empty field for the final newline
+  return out;
+}
+
+// "Invalid JSON. traj-eval --json writes inf when a coordinate is 1e200, and report then rejects
+// the file. rgbd-map prints "ATE RMSE inf m" with exit 0. Refuse coordinates whose squares
+// overflow, or compute in a way that cannot overflow. Never write a non-JSON number."
+TEST(Issue22Rgbd, Finding11HugeCoordinatesNeverMakeInfinity) {
+  const TempDir d("h22rgbd_f11");
+  simulateRgbd(d, 4);
+  const std::string truth = slurp(d / "seq/groundtruth.txt");
+  writeRaw(d / "ref.txt", truth);
+  {
+    const CliRun ok = runShell(d, exe() + " traj-eval --est ref.txt --ref ref.txt --json good/te.json && " + exe() +
+                                      " report good --output good/r.html");
+    ASSERT_EQ(ok.code, 0) << ok.err;
+  }
+  for (const char* big : {"1e200", "-1e200", "2e154", "1e10"}) {
+    SCOPED_TRACE(big);
+    const std::string est = withField(truth, 1, 2, big);
+    writeRaw(d / "est.txt", est);
+    const CliRun r = runShell(d, exe() + " traj-eval --est est.txt --ref ref.txt --json out/te.json");
+    expectRefused(r, d, "traj-eval", {"est.txt", "line 4"});
+    EXPECT_FALSE(contains(r.out, "inf")) << r.out;
+    EXPECT_EQ(slurp(d / "est.txt"), est);
+    // The same as the reference: either file.
+    const CliRun q = runShell(d, exe() + " traj-eval --est ref.txt --ref est.txt --json out/te.json");
+    expectRefused(q, d, "traj-eval", {"est.txt", "line 4"});
+  }
+  // A Redwood .log with such a translation.
+  writeRaw(d / "big.log", "0 0 1\n1 0 0 1e200\n0 1 0 0\n0 0 1 0\n0 0 0 1\n1 1 2\n1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n"
+                          "2 2 3\n1 0 0 1\n0 1 0 0\n0 0 1 0\n0 0 0 1\n");
+  expectRefused(runShell(d, exe() + " traj-eval --est big.log --ref big.log --json out/te.json"), d, "traj-eval",
+                {"big.log", "line 1"});
+  // rgbd-map: the folder's truth.
+  writeRaw(d / "seq/groundtruth.txt", withField(truth, 2, 1, "1e200"));
+  const CliRun m = rgbdMap(d);
+  expectRefused(m, d, "rgbd-map", {"seq/groundtruth.txt", "line 5"});
+  EXPECT_FALSE(contains(m.out, "inf m")) << m.out;
+}
+
+}  // namespace
+}  // namespace terramap::testing
