@@ -34,8 +34,22 @@ set_target_properties(terramap PROPERTIES ENABLE_EXPORTS ON)
 # link line is given below.
 add_library(terramap_camera_objects OBJECT camera_module.cpp cmd_selfsup.cpp cmd_visual_classify.cpp
   cmd_visual_eval.cpp cmd_simulate.cpp vision_common.cpp cmd_terrain.cpp cmd_rgbd_map.cpp
-  cmd_object_train.cpp cmd_observe.cpp cmd_online.cpp)
+  cmd_object_train.cpp cmd_object_eval.cpp object_crops.cpp cmd_observe.cpp cmd_online.cpp)
 target_link_libraries(terramap_camera_objects PRIVATE ${TERRAMAP_CAMERA_LIBS} ${TERRAMAP_HOST_LIBS} opencv_videoio)
+# observe --video: FFmpeg's log (libavutil, the one OpenCV's videoio uses) is taken over, so that its
+# lines never reach stderr and a damaged frame is reported in one line of terramap's own.
+find_package(PkgConfig)
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(AVUTIL IMPORTED_TARGET libavutil)
+endif()
+if(AVUTIL_FOUND)
+  target_link_libraries(terramap_camera_objects PRIVATE PkgConfig::AVUTIL)
+  target_compile_definitions(terramap_camera_objects PRIVATE TERRAMAP_HAVE_AVUTIL=1)
+  set(_terramap_avutil PkgConfig::AVUTIL)
+else()
+  message(WARNING "libavutil not found (apt-get install libavutil-dev): observe --video leaves FFmpeg's log on stderr")
+  set(_terramap_avutil)
+endif()
 set_target_properties(terramap_camera_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 set_property(SOURCE camera_module.cpp APPEND PROPERTY COMPILE_DEFINITIONS TERRAMAP_VERSION="${PROJECT_VERSION}")
@@ -59,12 +73,12 @@ if(_terramap_core_type STREQUAL "STATIC_LIBRARY")
   foreach(l IN LISTS TERRAMAP_CAMERA_LIBS)
     list(APPEND _terramap_camera_archives "$<TARGET_FILE:${l}>")
   endforeach()
-  target_link_libraries(terramap_camera PRIVATE ${_terramap_camera_archives} opencv_videoio opencv_video opencv_features2d opencv_imgproc opencv_core PNG::PNG JPEG::JPEG)
+  target_link_libraries(terramap_camera PRIVATE ${_terramap_camera_archives} opencv_videoio opencv_video opencv_features2d opencv_imgproc opencv_core PNG::PNG JPEG::JPEG ${_terramap_avutil})
   add_dependencies(terramap_camera ${TERRAMAP_CAMERA_LIBS})
   # Symbols of the archives stay inside the module.
   target_link_options(terramap_camera PRIVATE "LINKER:--exclude-libs,ALL")
 else()
-  target_link_libraries(terramap_camera PRIVATE ${TERRAMAP_CAMERA_LIBS} opencv_videoio)
+  target_link_libraries(terramap_camera PRIVATE ${TERRAMAP_CAMERA_LIBS} opencv_videoio ${_terramap_avutil})
 endif()
 # Built with the executable (the camera commands are part of it).
 add_dependencies(terramap terramap_camera)

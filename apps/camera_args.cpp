@@ -191,8 +191,11 @@ cli::Args objectTrainArgs() {
               "of --group-size files, and a run stays in one fold (crops cut from video are near-duplicates). Prints\n"
               "the cross-validation accuracy, its confusion, the chosen C and gamma, and for a class whose crops\n"
               "come from several folders the accuracy on each folder held out. Writes M (terramap-object-model)\n"
-              "and M.params.yaml; nothing on failure. The model is what 'terramap observe --object-model' takes.");
-  a.option("person", "DIR", "folder of person crops (PNG / JPEG, searched recursively)");
+              "and M.params.yaml; nothing on failure. The model is what 'terramap observe --object-model' takes.\n"
+              "A folder or crop reached from two classes (the same folder twice, one inside another, a link) is refused;\n"
+              "'terramap object-eval' scores a model on crops it was not trained on.");
+  a.option("person", "DIR", "folder of person crops (PNG / JPEG, searched recursively; each side >= 8 pixels, at most\n"
+           "16 Mpx; links to folders followed once, a loop refused)");
   a.option("vehicle", "DIR", "folder of vehicle crops");
   a.option("other", "DIR", "folder of crops of neither class (optional third class)");
   a.option("output", "M", "model file to write");
@@ -203,6 +206,21 @@ cli::Args objectTrainArgs() {
   a.flag("shape", "add the crop's aspect ratio as a feature (off: in crop sets it is the crop's, not the object's)");
   a.flag("no-holdout", "skip the held-out-folder evaluation");
   a.option("seed", "S", "random seed of the folds", "1");
+  return a;
+}
+
+cli::Args objectEvalArgs() {
+  cli::Args a("object-eval", "--model M --person DIR --vehicle DIR [--other DIR] [--json FILE]",
+              "Scores an object classifier (terramap object-train; default the shipped <data>/models/object.model)\n"
+              "on folders of crops it was not trained on: every crop is classified as 'terramap observe' classifies a\n"
+              "blob, and the accuracy of each source folder and class and the confusion (rows truth, columns\n"
+              "predicted) are printed; --json FILE writes them too. Crops as object-train reads them: PNG / JPEG below\n"
+              "each folder (recursively), each side >= 8 pixels, at most 16 Mpx. Give at least one class folder.");
+  a.option("model", "M", "object classifier; default <data>/models/object.model", "");
+  a.option("person", "DIR", "folder of person crops");
+  a.option("vehicle", "DIR", "folder of vehicle crops");
+  a.option("other", "DIR", "folder of crops of neither class");
+  a.option("json", "FILE", "also write the scores as JSON");
   return a;
 }
 
@@ -305,6 +323,7 @@ int cmdRgbdMap(int argc, char** argv) { return forward("rgbd-map", rgbdMapArgs, 
 int cmdTerrainTrain(int argc, char** argv) { return forward("terrain-train", terrainTrainArgs, argc, argv); }
 int cmdTerrainEval(int argc, char** argv) { return forward("terrain-eval", terrainEvalArgs, argc, argv); }
 int cmdObjectTrain(int argc, char** argv) { return forward("object-train", objectTrainArgs, argc, argv); }
+int cmdObjectEval(int argc, char** argv) { return forward("object-eval", objectEvalArgs, argc, argv); }
 int cmdObserve(int argc, char** argv) { return forward("observe", observeArgs, argc, argv); }
 int cmdOnline(int argc, char** argv) { return forward("online", onlineArgs, argc, argv); }
 

@@ -17,6 +17,7 @@ extern "C" TERRAMAP_CAMERA_EXPORT int terramap_camera_main(const char* name, int
   if (std::strcmp(name, "terrain-train") == 0) return cameraTerrainTrain(argc, argv);
   if (std::strcmp(name, "terrain-eval") == 0) return cameraTerrainEval(argc, argv);
   if (std::strcmp(name, "object-train") == 0) return cameraObjectTrain(argc, argv);
+  if (std::strcmp(name, "object-eval") == 0) return cameraObjectEval(argc, argv);
   if (std::strcmp(name, "observe") == 0) return cameraObserve(argc, argv);
   if (std::strcmp(name, "online") == 0) return cameraOnline(argc, argv);
   return -1;

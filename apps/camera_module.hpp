@@ -19,6 +19,7 @@ int cameraRgbdMap(int argc, char** argv);
 int cameraTerrainTrain(int argc, char** argv);
 int cameraTerrainEval(int argc, char** argv);
 int cameraObjectTrain(int argc, char** argv);
+int cameraObjectEval(int argc, char** argv);
 int cameraObserve(int argc, char** argv);
 int cameraOnline(int argc, char** argv);
 }  // namespace terramap::app

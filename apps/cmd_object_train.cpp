@@ -4,15 +4,15 @@
 // from several source folders, the accuracy on each folder held out.
 // Part of the camera module libterramap_camera.so (camera_module.hpp); the flags are in camera_args.cpp.
 #include <algorithm>
-#include <cctype>
+#include <array>
 #include <cstdio>
-#include <filesystem>
-#include <map>
 
 #include "camera_module.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "object_crops.hpp"
 #include "terramap/core/error.hpp"
+#include "terramap/core/interrupt.hpp"
 #include "terramap/core/timer.hpp"
 #include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
@@ -20,45 +20,9 @@
 
 namespace terramap::app {
 
-namespace fs = std::filesystem;
 using namespace terramap::observe;
 
 namespace {
-
-bool isCropImage(const fs::path& p) {
-  std::string ext = p.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return ext == ".png" || ext == ".jpg" || ext == ".jpeg";
-}
-
-/// One source folder of a class: its files in natural name order.
-struct SourceFolder {
-  std::string name;  ///< "<class>/<path below the class folder>" ("<class>" for the folder itself)
-  std::vector<std::string> files;
-};
-
-/// The crops below `dir` (recursively), by the folder holding them.
-std::vector<SourceFolder> listCrops(const std::string& dir, const char* cls) {
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw FileError(dir, "not a folder of crops");
-  std::map<std::string, std::vector<std::string>> by;
-  fs::recursive_directory_iterator it(dir, fs::directory_options::follow_directory_symlink, ec), end;
-  for (; !ec && it != end; it.increment(ec)) {
-    if (!it->is_regular_file(ec) || !isCropImage(it->path())) continue;
-    by[it->path().parent_path().string()].push_back(it->path().string());
-  }
-  if (ec) throw FileError(dir, ec.message());
-  if (by.empty()) throw FileError(dir, "no crop images (.png, .jpg, .jpeg) in the folder or below it");
-  std::vector<SourceFolder> out;
-  for (auto& [folder, files] : by) {
-    std::sort(files.begin(), files.end(), [](const std::string& a, const std::string& b) {
-      return io::naturalLess(fs::path(a).filename().string(), fs::path(b).filename().string());
-    });
-    const std::string rel = fs::path(folder).lexically_relative(fs::path(dir)).generic_string();
-    out.push_back({std::string(cls) + (rel.empty() || rel == "." ? "" : "/" + rel), std::move(files)});
-  }
-  return out;
-}
 
 std::string listText(const std::vector<double>& v) {
   std::string s;
@@ -97,14 +61,12 @@ int cameraObjectTrain(int argc, char** argv) {
   } catch (const Error& e) {
     throw cli::UsageError(e.what());
   }
+  std::vector<ClassFolder> dirs{{"person", kObjectPerson, a.str("person")}, {"vehicle", kObjectVehicle, a.str("vehicle")}};
+  if (a.has("other")) dirs.push_back({"other", kObjectOther, a.str("other")});
+  // Every folder walked (and checked) before any output is staged.
+  const std::vector<std::vector<SourceFolder>> crops = listClassCrops(dirs);
   io::OutputSet outs;
-  struct ClassDir {
-    const char* flag;
-    int cls;
-  };
-  std::vector<ClassDir> dirs{{"person", kObjectPerson}, {"vehicle", kObjectVehicle}};
-  if (a.has("other")) dirs.push_back({"other", kObjectOther});
-  for (const ClassDir& d : dirs) outs.protect(a.str(d.flag));
+  for (const ClassFolder& d : dirs) outs.protect(d.dir);
   outs.stage(out);
   outs.stage(paramsYamlPath(out));
 
@@ -117,14 +79,16 @@ int cameraObjectTrain(int argc, char** argv) {
   std::vector<size_t> row_source;             // per row
   std::array<size_t, 3> folders{};
   int next_group = 0;
-  for (const ClassDir& d : dirs) {
-    for (const SourceFolder& sf : listCrops(a.str(d.flag), objectClassName(d.cls))) {
+  for (size_t di = 0; di < dirs.size(); ++di) {
+    const ClassFolder& d = dirs[di];
+    for (const SourceFolder& sf : crops[di]) {
       const size_t src = source_name.size();
       source_name.push_back(sf.name);
       source_class.push_back(d.cls);
       ++folders[size_t(d.cls)];
       for (size_t k = 0; k < sf.files.size(); ++k) {
-        const cv::Mat img = io::readColorImage(sf.files[k]);
+        throwIfInterrupted();
+        const cv::Mat img = readCrop(sf.files[k]);
         const std::vector<float> f = blameFile(sf.files[k], [&] { return objectFeatures(img, cv::Mat(), fp); });
         s.X.insert(s.X.end(), f.begin(), f.end());
         s.y.push_back(uint8_t(d.cls));
@@ -149,7 +113,7 @@ int cameraObjectTrain(int argc, char** argv) {
   };
   std::vector<HeldOut> held;
   if (!a.on("no-holdout"))
-    for (const ClassDir& d : dirs) {
+    for (const ClassFolder& d : dirs) {
       if (folders[size_t(d.cls)] < 2) continue;
       for (size_t src = 0; src < source_name.size(); ++src) {
         if (source_class[src] != d.cls) continue;
@@ -163,7 +127,7 @@ int cameraObjectTrain(int argc, char** argv) {
 
   cli::ParamsYaml y;
   y.add("command", "object-train");
-  for (const ClassDir& d : dirs) y.add(d.flag, a.str(d.flag));
+  for (const ClassFolder& d : dirs) y.add(d.flag, d.dir);
   y.add("crops", "{person: " + std::to_string(r.samples[0]) + ", vehicle: " + std::to_string(r.samples[1]) +
                      ", other: " + std::to_string(r.samples[2]) + "}");
   y.add("edge_threshold", fp.edge_threshold);

@@ -4,20 +4,29 @@
 // (MOG2's background image) classified into background / sidewalk / road.
 // Part of the camera module libterramap_camera.so (camera_module.hpp); the flags are in camera_args.cpp.
 #include <algorithm>
+#include <cstdarg>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/videoio.hpp>
+#ifdef TERRAMAP_HAVE_AVUTIL
+extern "C" {
+#include <libavutil/log.h>
+}
+#endif
 
 #include "camera_module.hpp"
 #include "cli.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "progress.hpp"
+#include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
 #include "terramap/core/interrupt.hpp"
 #include "terramap/core/timer.hpp"
@@ -47,20 +56,116 @@ class FrameSource {
   virtual std::string where() const = 0;
 };
 
+/// FFmpeg's log while a video is read (libavutil's, the one OpenCV's videoio uses): no line of it
+/// reaches stderr (a damaged file gave 40 - 60 of them); messages of error level are counted and
+/// the first is kept, so that terramap names a damaged video or frame in one line of its own.
+/// OpenCV's own log is silenced for as long, too. FFmpeg may log from its decoding threads.
+class FfmpegLog {
+ public:
+  FfmpegLog() : cv_level_(cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT)) { install(); }
+  ~FfmpegLog() {
+#ifdef TERRAMAP_HAVE_AVUTIL
+    av_log_set_callback(av_log_default_callback);
+#endif
+    cv::utils::logging::setLogLevel(cv_level_);
+  }
+  FfmpegLog(const FfmpegLog&) = delete;
+  FfmpegLog& operator=(const FfmpegLog&) = delete;
+  /// (Again: OpenCV sets FFmpeg's log up when it first opens a video.)
+  void install() {
+#ifdef TERRAMAP_HAVE_AVUTIL
+    av_log_set_callback(&FfmpegLog::callback);
+#endif
+  }
+  /// Error messages since the last take(); the first of them in `first`.
+  size_t take(std::string& first) {
+    std::lock_guard<std::mutex> lock(mutex());
+    const size_t n = errors();
+    first = firstMessage();
+    errors() = 0;
+    firstMessage().clear();
+    return n;
+  }
+
+ private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  static size_t& errors() {
+    static size_t n = 0;
+    return n;
+  }
+  static std::string& firstMessage() {
+    static std::string s;
+    return s;
+  }
+#ifdef TERRAMAP_HAVE_AVUTIL
+  static void callback(void* avcl, int level, const char* fmt, va_list vl) {
+    if (level > AV_LOG_ERROR) return;
+    char buf[256];
+    std::vsnprintf(buf, sizeof buf, fmt, vl);
+    std::string raw = buf;
+    while (!raw.empty() && (raw.back() == '\n' || raw.back() == '\r' || raw.back() == ' ' || raw.back() == '.'))
+      raw.pop_back();
+    if (raw.size() > 100) raw = raw.substr(0, 100) + "...";
+    std::string m = cleanText(raw);
+    const AVClass* c = avcl ? *static_cast<AVClass* const*>(avcl) : nullptr;
+    if (c && c->item_name) m = cleanText(c->item_name(avcl)) + ": " + m;
+    std::lock_guard<std::mutex> lock(mutex());
+    if (errors()++ == 0) firstMessage() = m;
+  }
+#endif
+  cv::utils::logging::LogLevel cv_level_;
+};
+
+std::string mpxText(uint64_t pixels) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f", double(pixels) / 1e6);
+  return b;
+}
+
 class VideoSource : public FrameSource {
  public:
-  explicit VideoSource(const std::string& path) : path_(path) {
+  /// Opens the video, refusing what is not a regular file (a FIFO would block open() for ever)
+  /// and frames of more than `max_pixels` as the container declares them (before any is decoded).
+  VideoSource(const std::string& path, uint64_t max_pixels) : path_(path), max_pixels_(max_pixels) {
     std::error_code ec;
-    if (!fs::exists(path, ec)) throw FileError(path, "no such file");
+    if (!fs::exists(path, ec) && !fs::is_symlink(path, ec)) throw FileError(path, "no such file");
     if (fs::is_directory(path, ec)) throw FileError(path, "is a folder, not a video (use --frames for a folder of images)");
+    io::requireRegularFile(path);
     cap_.open(path, cv::CAP_FFMPEG);
-    if (!cap_.isOpened()) throw FileError(path, "not a video OpenCV's FFmpeg backend can read");
+    log_.install();
+    std::string first;
+    const size_t errors = log_.take(first);
+    if (!cap_.isOpened())
+      throw FileError(path, "not a video OpenCV's FFmpeg backend can read" + (errors ? " (FFmpeg: " + first + ")" : std::string()));
+    if (errors) header_damage_ = first;
+    const double w = cap_.get(cv::CAP_PROP_FRAME_WIDTH), h = cap_.get(cv::CAP_PROP_FRAME_HEIGHT);
+    if (w > 0 && h > 0 && w * h > double(max_pixels))
+      throw FileError(path, "frames are " + std::to_string(int64_t(w)) + "x" + std::to_string(int64_t(h)) + " (" +
+                                mpxText(uint64_t(w * h)) + " Mpx), more than the limit of " + mpxText(max_pixels) +
+                                " Mpx");
     const double n = cap_.get(cv::CAP_PROP_FRAME_COUNT);
     expected_ = n > 0 && n < 1e9 ? size_t(n) : 0;
   }
   bool next(cv::Mat& frame) override {
-    if (!cap_.read(frame) || frame.empty()) return false;
+    const bool got = cap_.read(frame) && !frame.empty();
+    std::string first;
+    const size_t errors = log_.take(first);
+    if (!got) return false;
     ++read_;
+    if (errors) {
+      if (damaged_++ == 0) {
+        first_damaged_ = read_ - 1;
+        first_damage_ = first;
+      }
+    }
+    // A frame may declare another size than the container (MJPEG: each frame its own header).
+    if (uint64_t(frame.cols) * uint64_t(frame.rows) > max_pixels_)
+      throw FileError(path_, "frame " + std::to_string(read_ - 1) + " is " + sizeText(frame) + " (" +
+                                 mpxText(uint64_t(frame.cols) * uint64_t(frame.rows)) + " Mpx), more than the limit of " +
+                                 mpxText(max_pixels_) + " Mpx");
     if (frame.type() != CV_8UC3) {
       cv::Mat c;
       if (frame.channels() == 1) cv::merge(std::vector<cv::Mat>{frame, frame, frame}, c);
@@ -71,11 +176,26 @@ class VideoSource : public FrameSource {
   }
   size_t expected() const override { return expected_; }
   std::string where() const override { return path_; }
+  /// Warnings about damaged data FFmpeg decoded with concealment: the container's header, the
+  /// first damaged frame and how many were ("" when none).
+  std::string headerDamage() const {
+    return header_damage_.empty() ? "" : path_ + ": damaged container data (FFmpeg: " + header_damage_ + ")";
+  }
+  std::string firstDamage() const {
+    return damaged_ == 0 ? ""
+                         : path_ + ": frame " + std::to_string(first_damaged_) +
+                               ": damaged data, decoded with concealment (FFmpeg: " + first_damage_ + ")";
+  }
+  size_t damagedFrames() const { return damaged_; }
+  size_t framesRead() const { return read_; }
 
  private:
+  FfmpegLog log_;  // before cap_: FFmpeg's log is taken over before the video is opened
   std::string path_;
+  uint64_t max_pixels_;
   cv::VideoCapture cap_;
-  size_t expected_ = 0, read_ = 0;
+  size_t expected_ = 0, read_ = 0, damaged_ = 0, first_damaged_ = 0;
+  std::string header_damage_, first_damage_;
 };
 
 class FolderSource : public FrameSource {
@@ -83,13 +203,23 @@ class FolderSource : public FrameSource {
   explicit FolderSource(const std::string& dir) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) throw FileError(dir, "not a folder of frames");
+    // io::listFiles reports a FIFO, folder, device or broken link named like a frame.
     for (const std::string& name : io::listFiles(dir, {".png", ".jpg", ".jpeg"}))
       files_.push_back((fs::path(dir) / name).string());
     if (files_.empty()) throw FileError(dir, "no frame images (.png, .jpg, .jpeg)");
   }
   bool next(cv::Mat& frame) override {
     if (k_ >= files_.size()) return false;
-    frame = io::readColorImage(files_[k_++]);
+    const std::string& f = files_[k_];
+    // The size from the header first: a small file declaring a huge image is refused before
+    // anything is decoded.
+    const io::ImageSize s = io::readImageSize(f);
+    if (k_ > 0 && s != first_)
+      throw FileError(f, "frame " + std::to_string(k_) + " is " + io::sizeText(s) + ", frame 0 is " +
+                             io::sizeText(first_));
+    frame = io::readColorImage(f);
+    if (k_ == 0) first_ = io::ImageSize{frame.cols, frame.rows};
+    ++k_;
     return true;
   }
   size_t expected() const override { return files_.size(); }
@@ -98,6 +228,7 @@ class FolderSource : public FrameSource {
  private:
   std::vector<std::string> files_;
   size_t k_ = 0;
+  io::ImageSize first_;
 };
 
 const char* roleOf(const TrackedObject& o, const PathParams& p) {
@@ -118,7 +249,9 @@ size_t sizeFlag(const cli::Args& a, const char* name) {
 int cameraObserve(int argc, char** argv) {
   cli::Args a = observeArgs();
   if (!a.parse(argc, argv)) return 0;
-  if (a.has("video") == a.has("frames")) throw cli::UsageError("give one of --video and --frames");
+  if (a.has("video") && a.has("frames"))
+    throw cli::UsageError("--video and --frames are exclusive: give one of --video and --frames, not both");
+  if (!a.has("video") && !a.has("frames")) throw cli::UsageError("give one of --video and --frames");
   if (!a.has("output-dir")) throw cli::UsageError("--output-dir is required");
   const std::string out_dir = a.str("output-dir");
   if (out_dir.empty()) throw cli::UsageError("--output-dir is empty");
@@ -149,6 +282,20 @@ int cameraObserve(int argc, char** argv) {
   const std::string model_path =
       a.str("object-model").empty() ? (fs::path(cli::dataDir()) / "models" / "object.model").string() : a.str("object-model");
 
+  // The inputs first (a FIFO, a folder of bad entries, a video of too large frames are refused
+  // before the output folder is made).
+  Timer t_all;
+  const ObjectModel objects = readModelFile<ObjectModel>(model_path);
+  std::unique_ptr<FrameSource> src;
+  VideoSource* video = nullptr;
+  if (a.has("video")) {
+    auto v = std::make_unique<VideoSource>(input, io::kDefaultMaxImagePixels);
+    video = v.get();
+    src = std::move(v);
+  } else {
+    src = std::make_unique<FolderSource>(input);
+  }
+
   io::OutputSet outs;
   outs.protect(input);
   outs.protect(model_path);
@@ -158,11 +305,6 @@ int cameraObserve(int argc, char** argv) {
                         "summary.json", "params.yaml"})
     outs.stage(target(n));
 
-  Timer t_all;
-  const ObjectModel objects = readModelFile<ObjectModel>(model_path);
-  std::unique_ptr<FrameSource> src;
-  if (a.has("video")) src = std::make_unique<VideoSource>(input);
-  else src = std::make_unique<FolderSource>(input);
   size_t total = src->expected();
   if (max_frames > 0 && (total == 0 || total > size_t(max_frames))) total = size_t(max_frames);
 
@@ -171,8 +313,14 @@ int cameraObserve(int argc, char** argv) {
   cv::Mat frame, first;
   size_t n = 0;
   Timer t_loop;
+  if (video && !video->headerDamage().empty()) progress.note("warning: " + video->headerDamage());
+  size_t damage_noted = 0;
   while ((max_frames == 0 || n < size_t(max_frames)) && src->next(frame)) {
     throwIfInterrupted();
+    if (video && video->damagedFrames() > 0 && damage_noted == 0) {
+      progress.note("warning: " + video->firstDamage());
+      damage_noted = 1;
+    }
     if (n == 0) first = frame.clone();
     else if (frame.size() != first.size())
       throw FileError(src->where(), "frame " + std::to_string(n) + " is " + sizeText(frame) + ", frame 0 is " +
@@ -188,6 +336,9 @@ int cameraObserve(int argc, char** argv) {
     }
   }
   progress.finish();
+  if (video && video->damagedFrames() > 1)
+    progress.note("warning: " + input + ": " + std::to_string(video->damagedFrames()) + " of " +
+                  std::to_string(video->framesRead()) + " frames had damaged data (decoded with concealment)");
   const double loop_ms = t_loop.ms();
   if (n == 0) throw FileError(input, "no frame could be read");
   // A video that ends early is cut short (a truncated file), unless fewer frames were asked for.

@@ -188,8 +188,11 @@ int cameraOnline(int argc, char** argv) {
   Timer t_all;
   const GroundModel gm = loadGroundModel(model_path);
   const io::CameraSequenceFrame& f0 = seq.frames.front();
+  // Sizes from the images' headers before any is decoded: frame 0's against its calibration
+  // (a YAML one names its image size), every later frame's against frame 0's.
+  const io::ImageSize size0 = forFrame(f0.image, f0.name, [&] { return io::readImageSize(f0.image); });
+  const CameraModel camera = io::readFrameCalibration(seq, 0, size0.width, size0.height);
   cv::Mat first = forFrame(f0.image, f0.name, [&] { return io::readColorImage(f0.image); });
-  const CameraModel camera = io::readFrameCalibration(seq, 0, first.cols, first.rows);
   OnlineLearner learner(gm, camera, p);  // params validated above; the camera by readFrameCalibration
 
   std::string csv = "frame,eafp,eafn,eaf,t_afp,t_afn,t_af,retrained,trigger,training_size,support_vectors,accuracy,"
@@ -204,6 +207,12 @@ int cameraOnline(int argc, char** argv) {
   for (size_t i = 0; i < n_frames; ++i) {
     throwIfInterrupted();
     const io::CameraSequenceFrame& f = seq.frames[i];
+    if (i > 0) {
+      const io::ImageSize si = forFrame(f.image, f.name, [&] { return io::readImageSize(f.image); });
+      if (si.width != first.cols || si.height != first.rows)
+        throw FileError(f.image, "frame " + f.name + " is " + io::sizeText(si) + ", frame " + f0.name + " is " +
+                                     sizeText(first) + " (all images of a sequence have one size)");
+    }
     cv::Mat img = i == 0 ? first : forFrame(f.image, f.name, [&] { return io::readColorImage(f.image); });
     if (img.size() != first.size())
       throw FileError(f.image, "frame " + f.name + " is " + sizeText(img) + ", frame " + f0.name + " is " +
@@ -229,6 +238,9 @@ int cameraOnline(int argc, char** argv) {
 
     double accuracy = kNaN, fixed_accuracy = kNaN, obstacles = kNaN, fixed_obstacles = kNaN, horizon_accuracy = kNaN;
     if (!f.truth.empty()) {
+      const io::ImageSize st = forFrame(f.truth, f.name, [&] { return io::readImageSize(f.truth); });
+      if (st.width != img.cols || st.height != img.rows)
+        throw FileError(f.truth, "frame " + f.name + ": truth is " + io::sizeText(st) + ", the image " + sizeText(img));
       const cv::Mat truth = forFrame(f.truth, f.name, [&] { return io::readGrayImage(f.truth); });
       if (truth.size() != img.size())
         throw FileError(f.truth, "frame " + f.name + ": truth is " + sizeText(truth) + ", the image " + sizeText(img));

@@ -131,7 +131,11 @@ int cameraRgbdMap(int argc, char** argv) {
   const io::RgbdSequence seq = io::openRgbdSequence(seq_dir, so);
   const size_t n = max_frames > 0 ? std::min(seq.frames.size(), size_t(max_frames)) : seq.frames.size();
   // The image size from the first frame; the intrinsics from --intrinsics, the folder, or the default.
-  const io::RgbdImages first = io::readRgbdFrame(seq, 0);  // its size; the loop's frame 0
+  // With the folder's camera.json (and no --intrinsics) its size is checked on frame 0's header,
+  // before the frame is decoded.
+  const bool json_k = !a.has("intrinsics") && seq.intrinsics;
+  const io::RgbdImages first = io::readRgbdFrame(seq, 0, json_k ? seq.intrinsics->width : 0,
+                                                 json_k ? seq.intrinsics->height : 0);  // the loop's frame 0
   PinholeIntrinsics K;
   std::string k_source = "default";
   if (a.has("intrinsics")) {

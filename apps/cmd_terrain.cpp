@@ -26,6 +26,15 @@ void checkSameSize(const cv::Mat& img, const cv::Mat& truth, const std::string& 
     throw FileError(truth_path, "truth is " + sizeText(truth) + ", the image is " + sizeText(img));
 }
 
+/// The truth read after its header's size was checked against the image (a small file declaring a
+/// huge image is refused before it is decoded).
+cv::Mat readTruthFor(const cv::Mat& img, const std::string& truth_path) {
+  const io::ImageSize s = io::readImageSize(truth_path);
+  if (s.width != img.cols || s.height != img.rows)
+    throw FileError(truth_path, "truth is " + io::sizeText(s) + ", the image is " + sizeText(img));
+  return io::readGrayImage(truth_path);
+}
+
 TerrainFill parseFill(const std::string& s) {
   if (s == "vote") return TerrainFill::kVote;
   if (s == "nearest") return TerrainFill::kNearest;
@@ -77,7 +86,7 @@ int cameraTerrainTrain(int argc, char** argv) {
 
   Timer t;
   const cv::Mat img = io::readColorImage(a.str("image"));
-  const cv::Mat truth = io::readGrayImage(a.str("truth"));
+  const cv::Mat truth = readTruthFor(img, a.str("truth"));
   checkSameSize(img, truth, a.str("truth"));
   const double read_ms = t.lap();
   TerrainSamplingResult sr;
@@ -141,7 +150,7 @@ int cameraTerrainEval(int argc, char** argv) {
   Timer t;
   const TerrainModel model = loadTerrainModelFile(a.str("model"));
   const cv::Mat img = io::readColorImage(a.str("image"));
-  const cv::Mat truth = io::readGrayImage(a.str("truth"));
+  const cv::Mat truth = readTruthFor(img, a.str("truth"));
   checkSameSize(img, truth, a.str("truth"));
   const double read_ms = t.lap();
   TerrainClassifier tc(model);

@@ -62,7 +62,7 @@ int cmdView(int argc, char** argv) {
   a.option("color-by", "label|class|height|intensity",
            "initial colouring (default: label for terramap ground labels, class for class ids, else height)");
   a.option("point-size", "N", "point size in pixels (1..64)", "2");
-  a.option("size", "WxH", "window / image size in pixels", "1280x800");
+  a.option("size", "WxH", "window / image size in pixels (each side 16..16384, at most 100 Mpx)", "1280x800");
   a.option("camera", "SPEC",
            "camera: eye_x,eye_y,eye_z,at_x,at_y,at_z,up_x,up_y,up_z, or PCL's syntax "
            "near,far/focal/pos/up[/fovy_rad[/w,h[/x,y]]] (the c key prints it), or a .cam file; "

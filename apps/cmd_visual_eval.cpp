@@ -120,6 +120,11 @@ int cameraVisualEval(int argc, char** argv) {
     for (const char* e : {".csv", ".png", ".params.yaml"}) outs.stage(prefix + e);
   }
   const cv::Mat mask = io::readGrayImage(a.str("mask"));
+  // The truth's and the image's sizes from their headers first: nothing huge is decoded.
+  const io::ImageSize truth_size = io::readImageSize(a.str("truth"));
+  if (truth_size.width != mask.cols || truth_size.height != mask.rows)
+    throw FileError(a.str("truth"), "truth is " + io::sizeText(truth_size) + ", the mask is " +
+                                        std::to_string(mask.cols) + "x" + std::to_string(mask.rows));
   const cv::Mat truth_raw = io::readGrayImage(a.str("truth"));
   if (mask.size() != truth_raw.size())
     throw FileError(a.str("truth"), "truth is " + std::to_string(truth_raw.cols) + "x" + std::to_string(truth_raw.rows) +
@@ -143,6 +148,10 @@ int cameraVisualEval(int argc, char** argv) {
               m.recall(), m.f1(), m.iou());
   if (!roc) return 0;
 
+  const io::ImageSize image_size = io::readImageSize(a.str("image"));
+  if (image_size.width != mask.cols || image_size.height != mask.rows)
+    throw FileError(a.str("image"), "image is " + io::sizeText(image_size) + ", the mask is " +
+                                        std::to_string(mask.cols) + "x" + std::to_string(mask.rows));
   const cv::Mat img = io::readColorImage(a.str("image"));
   if (img.size() != mask.size())
     throw FileError(a.str("image"), "image is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +

@@ -32,6 +32,7 @@ const Command kCommands[] = {
     {"terrain-train", terramap::app::cmdTerrainTrain, "train the terrain classifier (background / sidewalk / road) from a truth image"},
     {"terrain-eval", terramap::app::cmdTerrainEval, "classify an image's terrain with a model; error rate and confusion against truth"},
     {"object-train", terramap::app::cmdObjectTrain, "train the human / vehicle classifier of terrain-by-watching from image crops"},
+    {"object-eval", terramap::app::cmdObjectEval, "score a human / vehicle classifier on folders of crops: accuracy a folder, confusion"},
     {"observe", terramap::app::cmdObserve, "learn sidewalk / road / background from people and vehicles seen by a still camera"},
     {"online", terramap::app::cmdOnline, "online learning along a traverse: self-evaluated, retrained visual ground classifier"},
     {"traj-eval", terramap::app::cmdTrajEval, "ATE (Horn/Umeyama) and RPE of a camera trajectory against a reference (TUM, Redwood .log)"},

@@ -249,5 +249,44 @@ TEST(ImageHostile, FolderAndFifoSayWhatTheyAre) {
   expectFileError([&] { io::readColorImage(dir / "none.png"); }, dir / "none.png", "no such file");
 }
 
+TEST(ImageHostile, SizeFromTheHeaderAndDamagedFiles) {
+  // Issue 22: callers compare the declared size with what they need before decoding; a PNG cut
+  // before IEND and a JPEG with damaged entropy data are refused, not concealed.
+  TempDir dir("image_header_size");
+  cv::Mat m(37, 53, CV_8UC3, cv::Scalar(10, 200, 30));
+  cv::randu(m, 0, 255);
+  io::writeImage(dir / "a.png", m);
+  ASSERT_TRUE(cv::imwrite(dir / "a.jpg", m));
+  for (const char* f : {"a.png", "a.jpg"}) EXPECT_EQ(io::readImageSize(dir / f), (io::ImageSize{53, 37})) << f;
+  EXPECT_EQ(io::sizeText(io::readImageSize(dir / "a.png")), "53x37");
+  // A JPEG whose frame header comes after a large APP segment.
+  std::string jpg = bytesOf(dir / "a.jpg");
+  const std::string app = std::string("\xff\xe5\xff\xf0", 4) + std::string(0xfff0 - 2, 'x');
+  put(dir / "app.jpg", jpg.substr(0, 2) + app + jpg.substr(2));
+  EXPECT_EQ(io::readImageSize(dir / "app.jpg"), (io::ImageSize{53, 37}));
+  EXPECT_EQ(io::readColorImage(dir / "app.jpg").size(), cv::Size(53, 37));
+  // Header errors: as readColorImage's.
+  put(dir / "text.png", "hello\n");
+  expectFileError([&] { io::readImageSize(dir / "text.png"); }, dir / "text.png", "only PNG and JPEG");
+  put(dir / "sos.jpg", std::string("\xff\xd8\xff\xda\x00\x02", 6));
+  expectFileError([&] { io::readImageSize(dir / "sos.jpg"); }, dir / "sos.jpg", "no frame header");
+  expectFileError([&] { io::readImageSize(dir / "none.png"); }, dir / "none.png", "no such file");
+  std::string png = bytesOf(dir / "a.png");
+  png[16] = png[17] = char(0x7f);  // width 2^31-ish: beyond every limit, refused on the header
+  put(dir / "wide.png", png);
+  expectFileError([&] { io::readImageSize(dir / "wide.png"); }, dir / "wide.png", "more than the limit");
+  // No IEND.
+  png = bytesOf(dir / "a.png");
+  put(dir / "cut.png", png.substr(0, png.size() - 12));
+  expectFileError([&] { io::readColorImage(dir / "cut.png"); }, dir / "cut.png", "PNG: truncated");
+  // Damaged entropy-coded data (no marker bytes): libjpeg resynchronises and pads; an error here.
+  jpg = bytesOf(dir / "a.jpg");
+  const size_t sos = jpg.find("\xff\xda");
+  ASSERT_NE(sos, std::string::npos);
+  for (size_t k = sos + 40; k < jpg.size() - 10; k += 3) jpg[k] = char(0x55);
+  put(dir / "bad.jpg", jpg);
+  expectFileError([&] { io::readColorImage(dir / "bad.jpg"); }, dir / "bad.jpg", "corrupt data");
+}
+
 }  // namespace
 }  // namespace terramap

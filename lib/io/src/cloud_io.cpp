@@ -22,6 +22,7 @@
 #include <limits>
 #include <string>
 #include <string_view>
+#include <unordered_set>
 #include <vector>
 
 #include "terramap/core/error.hpp"
@@ -558,13 +559,12 @@ PcdHeader parsePcdHeader(const std::string& path, const std::string& file) {
   if (have_count) sameCount(counts, "COUNT");
   h.fields.resize(nf);
   u64 offset = 0;
+  std::unordered_set<std::string_view> seen;  // linear in the field count, however many
   for (size_t i = 0; i < nf; ++i) {
     PcdField& f = h.fields[i];
     f.name = std::string(names[i]);
-    if (f.name != "_")
-      for (size_t j = 0; j < i; ++j)
-        if (h.fields[j].name == f.name)
-          badPcd(path, "field " + quote(f.name) + " appears twice in FIELDS");
+    if (f.name != "_" && !seen.insert(names[i]).second)
+      badPcd(path, "field " + quote(f.name) + " appears twice in FIELDS");
     if (!parseUint64(sizes[i], f.size) ||
         (f.size != 1 && f.size != 2 && f.size != 4 && f.size != 8))
       badPcd(path,
@@ -838,9 +838,10 @@ PlyHeader parsePlyHeader(const std::string& path, const std::string& file) {
   std::vector<std::string_view> tok;
   size_t pos = 0, line_no = 0;
   bool have_format = false, done = false;
+  std::unordered_set<std::string> element_names, prop_names;  // prop_names: of the last element
   while (pos < file.size()) {
     const size_t nl_pos = file.find('\n', pos);
-    if (nl_pos == std::string::npos) break;  // every header line ends with '\n'
+    if (nl_pos == std::string::npos) break;  // every header line ends with '\n''
     const size_t end = nl_pos;
     ++line_no;
     const std::string_view line(file.data() + pos, end - pos);
@@ -887,8 +888,8 @@ PlyHeader parsePlyHeader(const std::string& path, const std::string& file) {
       if (!parseUint64(tok[2], e.count))
         badPly(path, "element " + quote(e.name) + " count " + quote(tok[2]) +
                          " is not a non-negative integer");
-      for (const PlyElement& o : h.elements)
-        if (o.name == e.name) badPly(path, "two elements named " + quote(e.name));
+      if (!element_names.insert(e.name).second) badPly(path, "two elements named " + quote(e.name));
+      prop_names.clear();
       h.elements.push_back(std::move(e));
     } else if (key == "property") {
       if (h.elements.empty()) badPly(path, "property before any element");
@@ -909,9 +910,10 @@ PlyHeader parsePlyHeader(const std::string& path, const std::string& file) {
                    " is not 'property <type> <name>' or 'property list <type> <type> <name>'");
       }
       PlyElement& e = h.elements.back();
-      for (const PlyProperty& o : e.props)
-        if (o.name == p.name)
-          badPly(path, "property " + quote(p.name) + " appears twice in element " + quote(e.name));
+      // Sets, not scans of the names so far: a header of 200 000 properties is refused in
+      // linear time.
+      if (!prop_names.insert(p.name).second)
+        badPly(path, "property " + quote(p.name) + " appears twice in element " + quote(e.name));
       e.props.push_back(std::move(p));
     } else if (key == "end_header") {
       if (tok.size() != 1) badPly(path, "end_header line " + quote(line) + " has more on it");
@@ -1234,9 +1236,13 @@ Loaded load(const std::string& path, const std::string& ext,
   return L;
 }
 
+/// The fields' names for a message: the first 16, then how many more (one short line whatever
+/// the header declares).
 std::string fieldList(const Loaded& L) {
+  constexpr size_t kShown = 16;
   std::string s;
-  for (const auto& f : L.fields) s += (s.empty() ? "" : " ") + printable(f.name);
+  for (size_t i = 0; i < L.fields.size() && i < kShown; ++i) s += (s.empty() ? "" : " ") + printable(L.fields[i].name);
+  if (L.fields.size() > kShown) s += " ... (" + num(L.fields.size()) + " fields)";
   return s.empty() ? "none" : s;
 }
 

@@ -24,29 +24,8 @@ namespace terramap::io {
 
 namespace {
 
-/// Why `path` cannot be read as a file ("" when it is a regular file). Folders, FIFOs, sockets
-/// and devices are named as such and never opened (opening a FIFO would block). The same words
-/// as io::detail::checkReadable (io.cpp).
-std::string notRegularFile(const std::string& path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::file_status st = fs::status(path, ec);
-  if (st.type() == fs::file_type::not_found) return "cannot open: no such file";
-  if (ec) return "cannot open: " + ec.message();
-  switch (st.type()) {
-    case fs::file_type::regular: return "";
-    case fs::file_type::directory: return "is a folder, not a file";
-    case fs::file_type::fifo: return "is a FIFO (named pipe), not a regular file";
-    case fs::file_type::socket: return "is a socket, not a regular file";
-    case fs::file_type::block:
-    case fs::file_type::character: return "is a device, not a regular file";
-    default: return "cannot open: not a regular file";
-  }
-}
-
 std::vector<unsigned char> slurp(const std::string& path) {
-  const std::string why = notRegularFile(path);
-  if (!why.empty()) throw FileError(path, why);
+  requireRegularFile(path);
   std::ifstream f(path, std::ios::binary);
   if (!f) throw FileError(path, "cannot open for reading");
   std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
@@ -79,6 +58,10 @@ bool isPng(const std::vector<unsigned char>& b) {
 
 bool isJpeg(const std::vector<unsigned char>& b) { return b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF; }
 
+uint32_t be32(const unsigned char* p) {
+  return (uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | uint32_t(p[3]);
+}
+
 /// libpng refuses wider or taller images itself (PNG_USER_WIDTH_MAX / PNG_USER_HEIGHT_MAX).
 constexpr uint32_t kPngMaxSide = 1000000;
 
@@ -86,10 +69,7 @@ constexpr uint32_t kPngMaxSide = 1000000;
 /// before libpng sees the file. A file without a complete IHDR is left to libpng to refuse.
 void checkPngHeader(const std::string& path, const std::vector<unsigned char>& b, const ImageReadOptions& options) {
   if (b.size() < 24 || std::memcmp(b.data() + 12, "IHDR", 4) != 0) return;
-  const auto be32 = [&](size_t at) {
-    return (uint32_t(b[at]) << 24) | (uint32_t(b[at + 1]) << 16) | (uint32_t(b[at + 2]) << 8) | uint32_t(b[at + 3]);
-  };
-  const uint32_t w = be32(16), h = be32(20);
+  const uint32_t w = be32(b.data() + 16), h = be32(b.data() + 20);
   checkPixels(path, w, h, options);
   if (w > kPngMaxSide || h > kPngMaxSide)
     throw FileError(path, "image is " + std::to_string(w) + " x " + std::to_string(h) +
@@ -97,10 +77,29 @@ void checkPngHeader(const std::string& path, const std::vector<unsigned char>& b
                               " pixels are not read");
 }
 
+/// A PNG's chunks walked by their lengths (8-byte signature, then length, type, data, CRC): the
+/// file must hold every chunk whole up to IEND (bytes after IEND are ignored). libpng's simplified
+/// API stops reading after the image data, so a file cut after its last IDAT would pass.
+void checkPngChunks(const std::string& path, const std::vector<unsigned char>& b, const char* what = "image") {
+  const std::string bad = std::string("not a readable ") + what + " (PNG: ";
+  size_t at = 8;
+  for (;;) {
+    if (b.size() - at < 12)
+      throw FileError(path, bad + "truncated, the file ends before its IEND chunk)");
+    const uint32_t len = be32(b.data() + at);
+    if (len > 0x7fffffffu) throw FileError(path, bad + "chunk length over 2^31 - 1)");
+    if (len > b.size() - at - 12)
+      throw FileError(path, bad + "truncated, a chunk runs past the end of the file)");
+    if (std::memcmp(b.data() + at + 4, "IEND", 4) == 0) return;
+    at += 12 + size_t(len);
+  }
+}
+
 /// PNG in its own channel layout: 1 (grey), 3 (BGR) or 4 (BGRA) 8-bit channels. 16-bit files are
 /// refused (no silent loss of precision).
 cv::Mat decodePng(const std::string& path, const std::vector<unsigned char>& bytes, const ImageReadOptions& options) {
   checkPngHeader(path, bytes, options);
+  checkPngChunks(path, bytes);
   png_image img;
   std::memset(&img, 0, sizeof img);
   img.version = PNG_IMAGE_VERSION;
@@ -184,8 +183,10 @@ cv::Mat decodeJpeg(const std::string& path, const std::vector<unsigned char>& by
     JSAMPROW row = m.ptr<unsigned char>(int(cinfo.output_scanline));
     jpeg_read_scanlines(&cinfo, &row, 1);
   }
-  const long warnings = cinfo.err->num_warnings;
   jpeg_finish_decompress(&cinfo);
+  // Counted after finish: damaged entropy-coded data often shows only there, as bytes left
+  // over before the EOI marker (libjpeg's "extraneous bytes" warning).
+  const long warnings = cinfo.err->num_warnings;
   jpeg_destroy_decompress(&cinfo);
   if (warnings > 0) throw FileError(path, "not a readable image (JPEG: truncated or corrupt data)");
   return m;
@@ -203,7 +204,88 @@ cv::Mat decode(const std::string& path, const ImageReadOptions& options) {
   throw FileError(path, "not a readable image (only PNG and JPEG files are read)");
 }
 
+/// The frame header's size of a JPEG stream read from `f` (just after its SOI marker): markers are
+/// walked by their lengths up to the first SOFn; nothing else is read.
+bool jpegFrameSize(std::FILE* f, uint32_t& w, uint32_t& h, std::string& why) {
+  for (;;) {
+    int c = std::fgetc(f);
+    if (c == EOF) break;
+    if (c != 0xFF) {
+      why = "JPEG: no marker where one is due";
+      return false;
+    }
+    while (c == 0xFF) c = std::fgetc(f);  // fill bytes
+    if (c == EOF) break;
+    const int m = c;
+    if (m == 0x01 || (m >= 0xD0 && m <= 0xD7)) continue;  // no length
+    if (m == 0xD9 || m == 0xDA) {
+      why = "JPEG: no frame header before the image data";
+      return false;
+    }
+    unsigned char l[2];
+    if (std::fread(l, 1, 2, f) != 2) break;
+    const unsigned len = (unsigned(l[0]) << 8) | l[1];
+    if (len < 2) {
+      why = "JPEG: marker segment length below 2";
+      return false;
+    }
+    const bool sof = m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC;
+    if (sof) {
+      unsigned char p[5];
+      if (len < 7 || std::fread(p, 1, 5, f) != 5) break;
+      h = (uint32_t(p[1]) << 8) | p[2];
+      w = (uint32_t(p[3]) << 8) | p[4];
+      return true;
+    }
+    if (std::fseek(f, long(len) - 2, SEEK_CUR) != 0) break;
+  }
+  why = "JPEG: truncated before its frame header";
+  return false;
+}
+
 }  // namespace
+
+std::string sizeText(const ImageSize& s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
+
+ImageSize readImageSize(const std::string& path, const ImageReadOptions& options) {
+  try {
+    options.validate();
+  } catch (const Error& e) {
+    throw FileError(path, e.what());
+  }
+  requireRegularFile(path);
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw FileError(path, "cannot open for reading");
+  unsigned char b[24];
+  const size_t got = std::fread(b, 1, sizeof b, f);
+  uint32_t w = 0, h = 0;
+  std::string why;
+  bool ok = false;
+  const std::vector<unsigned char> head(b, b + got);
+  if (got == 0) {
+    why = "empty file";
+  } else if (isPng(head)) {
+    ok = got == 24 && std::memcmp(b + 12, "IHDR", 4) == 0;
+    if (ok) {
+      w = be32(b + 16);
+      h = be32(b + 20);
+    } else {
+      why = "not a readable image (PNG: no IHDR chunk first)";
+    }
+  } else if (isJpeg(head)) {
+    if (std::fseek(f, 2, SEEK_SET) == 0) ok = jpegFrameSize(f, w, h, why);
+    if (!ok) why = "not a readable image (" + (why.empty() ? std::string("JPEG: cannot seek") : why) + ")";
+  } else {
+    why = "not a readable image (only PNG and JPEG files are read)";
+  }
+  std::fclose(f);
+  if (!ok) throw FileError(path, why);
+  checkPixels(path, w, h, options);
+  if (w > kPngMaxSide || h > kPngMaxSide)
+    throw FileError(path, "image is " + std::to_string(w) + " x " + std::to_string(h) + ": images wider or taller than " +
+                              std::to_string(kPngMaxSide) + " pixels are not read");
+  return ImageSize{int(w), int(h)};
+}
 
 void ImageReadOptions::validate() const { require(max_pixels >= 1, "image reading: max_pixels must be >= 1"); }
 
@@ -330,6 +412,7 @@ cv::Mat readDepthImage(const std::string& path, const ImageReadOptions& options)
   const std::vector<unsigned char> bytes = slurp(path);
   if (!isPng(bytes)) throw FileError(path, "not a PNG depth image");
   checkPngHeader(path, bytes, options);
+  checkPngChunks(path, bytes, "depth image");
   cv::Mat m;
   std::string err;
   if (!decodePng16(bytes, m, err, options)) throw FileError(path, "not a readable depth image (" + err + ")");

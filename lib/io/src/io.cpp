@@ -19,6 +19,7 @@
 #include "cloud_io.hpp"
 #include "las.hpp"
 #include "terramap/core/error.hpp"
+#include "terramap/core/interrupt.hpp"
 
 #if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
 #error "terramap::io writes little-endian binary files and assumes a little-endian host"
@@ -28,22 +29,36 @@ namespace terramap::io {
 
 namespace fs = std::filesystem;
 
+std::string notRegularFileReason(const std::string& path) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (st.type() == fs::file_type::not_found) {
+    std::error_code ec2;
+    return fs::is_symlink(fs::symlink_status(path, ec2)) ? "cannot open: no such file (a broken link)"
+                                                          : "cannot open: no such file";
+  }
+  if (ec) return "cannot open: " + ec.message();
+  switch (st.type()) {
+    case fs::file_type::regular: return "";
+    case fs::file_type::directory: return "is a folder, not a file";
+    case fs::file_type::fifo: return "is a FIFO (named pipe), not a regular file";
+    case fs::file_type::socket: return "is a socket, not a regular file";
+    case fs::file_type::character:
+    case fs::file_type::block: return "is a device, not a regular file";
+    default: return "cannot open: not a regular file";
+  }
+}
+
+void requireRegularFile(const std::string& path) {
+  const std::string why = notRegularFileReason(path);
+  if (!why.empty()) throw FileError(path, why);
+}
+
 namespace detail {
 
 uint64_t checkReadable(const std::string& path) {
+  requireRegularFile(path);
   std::error_code ec;
-  const fs::file_status st = fs::status(path, ec);
-  if (st.type() == fs::file_type::not_found) throw FileError(path, "cannot open: no such file");
-  if (ec) throw FileError(path, "cannot open: " + ec.message());
-  switch (st.type()) {
-    case fs::file_type::regular: break;
-    case fs::file_type::directory: throw FileError(path, "is a folder, not a file");
-    case fs::file_type::fifo: throw FileError(path, "is a FIFO (named pipe), not a regular file");
-    case fs::file_type::socket: throw FileError(path, "is a socket, not a regular file");
-    case fs::file_type::character:
-    case fs::file_type::block: throw FileError(path, "is a device, not a regular file");
-    default: throw FileError(path, "cannot open: not a regular file");
-  }
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw FileError(path, std::string("cannot open: ") + std::strerror(errno));
   std::fclose(f);
@@ -470,13 +485,16 @@ std::vector<std::string> listFiles(const std::string& folder, const std::vector<
   std::vector<std::string> names;
   std::error_code ec;
   for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    throwIfInterrupted();  // a folder of a million entries, on a slow file system
     const std::string name = it->path().filename().string();
     if (name.empty() || name[0] == '.') continue;
     std::string ext = it->path().extension().string();
     for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
     if (std::find(exts.begin(), exts.end(), ext) == exts.end()) continue;
-    std::error_code ec2;
-    if (!fs::is_regular_file(it->path(), ec2)) continue;
+    // A FIFO, folder, device, broken link or link loop named like a frame is reported, not
+    // dropped (a sequence silently one frame short; opening a FIFO later would block).
+    const std::string why = notRegularFileReason(it->path().string());
+    if (!why.empty()) throw FileError(it->path().string(), why);
     names.push_back(name);
   }
   if (ec) throw FileError(folder, "cannot list the folder: " + ec.message());

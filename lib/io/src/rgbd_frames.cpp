@@ -14,7 +14,7 @@ std::string sizeText(const cv::Mat& m) { return std::to_string(m.cols) + "x" + s
 
 /// Runs read(); its FileError "<path>: <problem>" becomes "<path>: frame N: <what> <problem>".
 template <class F>
-cv::Mat readNamed(const std::string& path, const std::string& frame, const char* what, F&& read) {
+auto readNamed(const std::string& path, const std::string& frame, const char* what, F&& read) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw FileError(path, frame + what + " is missing");
   try {
@@ -36,6 +36,15 @@ RgbdImages readRgbdFrame(const RgbdSequence& seq, size_t k, int expect_width, in
   const RgbdFrameFiles& f = seq.frames[k];
   const std::string frame = "frame " + std::to_string(f.index) + ": ";
   RgbdImages out;
+  // The sizes from the headers first: a small file declaring a huge image is refused before
+  // anything is decoded.
+  const ImageSize cs = readNamed(f.color, frame, "colour image", [&] { return readImageSize(f.color); });
+  if (expect_width > 0 && expect_height > 0 && (cs.width != expect_width || cs.height != expect_height))
+    throw FileError(f.color, frame + "image is " + sizeText(cs) + " but the intrinsics are for " +
+                                 std::to_string(expect_width) + "x" + std::to_string(expect_height));
+  const ImageSize ds = readNamed(f.depth, frame, "depth image", [&] { return readImageSize(f.depth); });
+  if (ds != cs)
+    throw FileError(f.depth, frame + "colour " + sizeText(cs) + " but depth " + sizeText(ds) + " (" + f.color + ")");
   out.color = readNamed(f.color, frame, "colour image", [&] { return readColorImage(f.color); });
   const cv::Mat raw = readNamed(f.depth, frame, "depth image", [&] { return readDepthImage(f.depth); });
   if (raw.type() != CV_16UC1) throw FileError(f.depth, frame + "depth image is not 16-bit single-channel");

@@ -394,6 +394,16 @@ std::vector<double> numbers(const std::string& part, size_t n, const std::string
   return v;
 }
 
+/// Refuses a window / render of more than kMaxRenderPixels.
+void checkRenderPixels(const std::string& what, int64_t w, int64_t h) {
+  if (w * h > kMaxRenderPixels) {
+    char mpx[32];
+    std::snprintf(mpx, sizeof mpx, "%.1f", double(w * h) / 1e6);
+    throw Error(what + " is " + std::to_string(w) + "x" + std::to_string(h) + " = " + mpx + " Mpx, more than the limit of " +
+                std::to_string(kMaxRenderPixels / 1000000) + " Mpx");
+  }
+}
+
 }  // namespace
 
 CameraPose parseCamera(const std::string& spec_in, int* win_w, int* win_h) {
@@ -449,6 +459,7 @@ CameraPose parseCamera(const std::string& spec_in, int* win_w, int* win_h) {
     const auto wh = numbers(parts[5], 2, "window size");
     if (!(wh[0] >= 16 && wh[0] <= 16384 && wh[1] >= 16 && wh[1] <= 16384))
       throw Error("--camera: window size must be 16..16384 pixels");
+    checkRenderPixels("--camera: window size", int64_t(wh[0]), int64_t(wh[1]));
     if (win_w) *win_w = int(wh[0]);
     if (win_h) *win_h = int(wh[1]);
   }
@@ -463,6 +474,7 @@ void parseSize(const std::string& s, int& w, int& h) {
   if (x == std::string::npos || !parseInt64(std::string_view(s).substr(0, x), a, 16, 16384) ||
       !parseInt64(std::string_view(s).substr(x + 1), b, 16, 16384))
     throw Error("--size must be WxH with 16 <= W, H <= 16384, got '" + s + "'");
+  checkRenderPixels("--size " + s, a, b);
   w = int(a);
   h = int(b);
 }

@@ -21,9 +21,29 @@ struct ImageReadOptions {
   void validate() const;
 };
 
+/// The size an image file's header declares, read without decoding a pixel.
+struct ImageSize {
+  int width = 0, height = 0;
+  bool operator==(const ImageSize& o) const { return width == o.width && height == o.height; }
+  bool operator!=(const ImageSize& o) const { return !(*this == o); }
+  uint64_t pixels() const { return uint64_t(width) * uint64_t(height); }
+};
+/// "640x480".
+std::string sizeText(const ImageSize& s);
+
+/// The width and height in the header of a PNG (IHDR) or JPEG (SOFn) file: only the first bytes
+/// of the file are read (a JPEG's markers up to its frame header), no pixel is decoded or
+/// allocated. Callers compare it with what the run needs (the first frame's size, a crop limit)
+/// before they read the image, so a small file declaring a huge image costs nothing. FileError
+/// as readColorImage for a missing file, a folder, a FIFO, a device, a file that is neither PNG
+/// nor JPEG, or a header without a size; also when the size exceeds options.max_pixels.
+ImageSize readImageSize(const std::string& path, const ImageReadOptions& options = {});
+
 /// A colour image as CV_8UC3 BGR (grey images are converted). Unreadable, missing, empty, not
 /// 8-bit or larger than options.max_pixels: FileError. A folder or a FIFO given as the path is
 /// reported as such ("is a folder, not a file", "is a FIFO (named pipe), ..."), never opened.
+/// Damaged files are refused, not concealed: a PNG whose chunks stop before IEND ("truncated"),
+/// a JPEG whose entropy-coded data libjpeg had to pad or resynchronise ("corrupt data").
 cv::Mat readColorImage(const std::string& path, const ImageReadOptions& options = {});
 
 /// A single-channel 8-bit image read unchanged (label or mask PNG): FileError unless the file

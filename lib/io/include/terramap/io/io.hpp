@@ -165,9 +165,21 @@ std::string normalizeFolder(const std::string& path);
 /// zeros ignored), then plain order.
 bool naturalLess(const std::string& a, const std::string& b);
 
+/// Why `path` cannot be read as a file, "" when it is a regular file (links followed). Nothing
+/// is opened, so a FIFO never blocks. The words every reader uses: "cannot open: no such file",
+/// "is a folder, not a file", "is a FIFO (named pipe), not a regular file", "is a socket, not a
+/// regular file", "is a device, not a regular file", "cannot open: <system message>" (a link
+/// loop: "Too many levels of symbolic links").
+std::string notRegularFileReason(const std::string& path);
+
+/// Throws FileError("<path>: <notRegularFileReason>") unless `path` is a regular file.
+void requireRegularFile(const std::string& path);
+
 /// Names of the regular files in `folder` (not below it) whose extension is one of `exts`
 /// (lower case with the dot, matched case-insensitively), hidden files skipped, in natural order.
-/// FileError(folder, ...) when the folder cannot be listed.
+/// FileError(folder, ...) when the folder cannot be listed. An entry with one of the extensions
+/// that is not a regular file (a FIFO, a folder, a device or a link to one, a broken link, a link
+/// loop) is not left out silently: FileError("<folder>/<name>: <notRegularFileReason>").
 std::vector<std::string> listFiles(const std::string& folder, const std::vector<std::string>& exts);
 
 }  // namespace terramap::io

@@ -77,9 +77,14 @@ CameraPose fitCamera(const ViewerScene& s, double aspect);
 /// --camera: "eye_x,eye_y,eye_z,at_x,at_y,at_z,up_x,up_y,up_z" (9 numbers), or PCL's syntax
 /// "near,far/focal_x,focal_y,focal_z/pos_x,pos_y,pos_z/up_x,up_y,up_z[/fovy_rad[/w,h[/x,y]]]"
 /// (what pcl_viewer's c key prints and its .cam files hold), or a .cam file of that line.
-/// Window size from PCL's syntax goes to *win_w / *win_h (when given there). Throws Error.
+/// Window size from PCL's syntax goes to *win_w / *win_h (when given there; bounded as
+/// parseSize()). Throws Error.
 CameraPose parseCamera(const std::string& spec, int* win_w = nullptr, int* win_h = nullptr);
-/// "WxH" with 16 <= W, H <= 16384; throws Error.
+/// The largest window or off-screen render, W x H pixels: 100 Mpx, the pixel limit of image
+/// reading (io::kDefaultMaxImagePixels). The off-screen renderer needs about 36 bytes a pixel
+/// (16384 x 16384 took 9.8 GB), so a larger size is refused before anything is loaded.
+inline constexpr int64_t kMaxRenderPixels = 100'000'000;
+/// "WxH" with 16 <= W, H <= 16384 and W x H <= kMaxRenderPixels; throws Error.
 void parseSize(const std::string& s, int& w, int& h);
 
 /// The interactive keys, printed by h.
