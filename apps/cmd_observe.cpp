@@ -32,6 +32,7 @@ extern "C" {
 #include "terramap/core/timer.hpp"
 #include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
+#include "terramap/io/video_header.hpp"
 #include "terramap/observe/observer.hpp"
 #include "vision_common.hpp"
 
@@ -134,6 +135,13 @@ class VideoSource : public FrameSource {
     if (!fs::exists(path, ec) && !fs::is_symlink(path, ec)) throw FileError(path, "no such file");
     if (fs::is_directory(path, ec)) throw FileError(path, "is a folder, not a video (use --frames for a folder of images)");
     io::requireRegularFile(path);
+    // The size the container declares, before FFmpeg opens the file (it decodes frames to probe
+    // the streams): an AVI or MP4 of frames over the limit is refused without decoding any.
+    const io::VideoHeader vh = io::readVideoHeader(path);
+    if (double(vh.width) * double(vh.height) > double(max_pixels))
+      throw FileError(path, "the " + vh.container + " header declares " + std::to_string(vh.width) + "x" +
+                                std::to_string(vh.height) + " frames (" + mpxText(uint64_t(vh.width) * uint64_t(vh.height)) +
+                                " Mpx), more than the limit of " + mpxText(max_pixels) + " Mpx");
     cap_.open(path, cv::CAP_FFMPEG);
     log_.install();
     std::string first;

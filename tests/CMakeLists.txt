@@ -17,10 +17,11 @@ target_compile_definitions(terramap_testing INTERFACE
   TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   TERRAMAP_BINARY_DIR="${CMAKE_BINARY_DIR}")
 
-terramap_test(test_io io/test_io.cpp io/test_cloud_reader.cpp io/test_image.cpp io/test_trajectory.cpp io/test_las.cpp)
+terramap_test(test_io io/test_io.cpp io/test_cloud_reader.cpp io/test_image.cpp io/test_trajectory.cpp io/test_las.cpp
+  io/test_video_header.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 # PCL only to compare the reader with pcl::PCDReader / PLYReader (io/test_cloud_reader.cpp).
-target_link_libraries(test_io PRIVATE terramap_io terramap_image opencv_imgcodecs terramap_pcl)
+target_link_libraries(test_io PRIVATE terramap_io terramap_image opencv_imgcodecs opencv_videoio terramap_pcl)
 
 terramap_test(test_geometry geometry/test_column_grid.cpp geometry/test_ground_features.cpp geometry/test_tin.cpp geometry/test_smrf.cpp)
 target_link_libraries(test_geometry PRIVATE terramap_geometry terramap_filters terramap_features)

@@ -49,6 +49,7 @@ set(TERRAMAP_FUZZ_LIBS_camera_json terramap_io)
 set(TERRAMAP_FUZZ_LIBS_redwood_log terramap_io)
 set(TERRAMAP_FUZZ_LIBS_rgbd_lists terramap_io)
 set(TERRAMAP_FUZZ_LIBS_pipeline_yaml terramap_cli_objects)
+set(TERRAMAP_FUZZ_LIBS_video_header terramap_io)
 
 add_custom_target(terramap_fuzzers)
 file(GLOB TERRAMAP_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
