@@ -1,8 +1,11 @@
 // terramap ground INPUT --output OUT: label every point ground / non-ground / not classified.
+#include <algorithm>
 #include <cstdio>
-#include <iostream>
-
 #include <filesystem>
+#include <iostream>
+#include <limits>
+#include <string>
+#include <vector>
 
 #include "batch.hpp"
 #include "batch_args.hpp"
@@ -15,6 +18,51 @@
 #include "terramap/pipeline/ground.hpp"
 
 namespace terramap::app {
+
+namespace {
+
+/// Fewer columns than this: not a LIDAR scan of the ground around a vehicle (a camera frame's
+/// metre or two, or a cloud in another unit than metres).
+constexpr size_t kFewColumns = 100;
+
+std::string metres(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g m", v);
+  return b;
+}
+
+/// What makes the cloud unlike the z-up LIDAR scan the pipeline expects, each with its likely
+/// cause: an organised cloud (a camera / depth frame), too few columns, more vertical than
+/// horizontal extent (in the frame the pipeline sees: after --up).
+std::vector<std::string> cloudWarnings(const Scan& scan, const GroundParams& P, bool up_given, const GroundResult& r) {
+  std::vector<std::string> w;
+  const std::string up = toString(P.up);
+  if (scan.rows > 1 && !up_given)
+    w.push_back("organised as " + std::to_string(scan.size() / scan.rows) + " x " + std::to_string(scan.rows) +
+                " points, like a camera / depth frame: ground expects a z-up LIDAR scan; a camera's cloud (x right, "
+                "y down, z forward) needs --up -y");
+  Eigen::Array3d lo = Eigen::Array3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  const Eigen::Matrix3f R = upRotation(P.up);
+  for (const Point& p : scan.points) {
+    if (isInvalid(p)) continue;
+    const Eigen::Array3d q = (R * Eigen::Vector3f(p.x, p.y, p.z)).cast<double>().array();
+    lo = lo.min(q);
+    hi = hi.max(q);
+  }
+  if (!(hi.x() >= lo.x())) return w;  // no valid point: the pipeline's own error says so
+  const Eigen::Array3d ext = hi - lo;
+  const std::string across = metres(ext.x()) + " x " + metres(ext.y());
+  if (r.columns > 0 && r.columns < kFewColumns)
+    w.push_back("spans only " + std::to_string(r.columns) + " columns of " + metres(P.grid.cell_size) + " (" + across +
+                " across): a LIDAR scan spans thousands; a close-range camera frame, or a cloud not in metres?");
+  if (ext.z() > std::max(ext.x(), ext.y()))
+    w.push_back("its vertical extent (" + metres(ext.z()) + " along " + (up == "z" ? std::string("z") : up + ", the up axis") +
+                ") is larger than its horizontal one (" + across + "): is " + up + " really up? (a camera frame is y down, " +
+                "z forward: --up -y)");
+  return w;
+}
+
+}  // namespace
 
 cli::Args groundArgs() {
   cli::Args a("ground", "INPUT --output OUT [options]",
@@ -65,6 +113,8 @@ int cmdGround(int argc, char** argv) {
   const double read_ms = t.lap();
   Tin tin;
   GroundResult r = blameFile(in, [&] { return runGround(scan, model, a.has("tin") ? &tin : nullptr); });
+  for (const std::string& w : cloudWarnings(scan, model.params, a.has("up"), r))
+    std::fprintf(stderr, "terramap ground: %s: warning: %s\n", in.c_str(), w.c_str());
   if (r.status != Status::kOk) throw FileError(in, r.message);
   t.lap();
   outs.write(out, [&](const std::string& f) {
@@ -74,7 +124,16 @@ int cmdGround(int argc, char** argv) {
     else io::writeLabeledCloud(f, scan, r.labels);
   });
   if (a.has("tin"))
-    outs.write(a.str("tin"), [&](const std::string& f) { io::writeMeshPly(f, tin.vertices(), tin.triangles(), scan.origin); });
+    outs.write(a.str("tin"), [&](const std::string& f) {
+      // The TIN is in the z-up frame (--up): written in the cloud's own.
+      const Eigen::Matrix3f back = upRotation(model.params.up).transpose();
+      std::vector<Point> v = tin.vertices();
+      for (Point& p : v) {
+        const Eigen::Vector3f q = back * Eigen::Vector3f(p.x, p.y, p.z);
+        p.x = q.x(), p.y = q.y(), p.z = q.z();
+      }
+      io::writeMeshPly(f, v, tin.triangles(), scan.origin);
+    });
   cli::ParamsYaml y;
   y.add("command", "ground");
   y.add("input", in);

@@ -91,6 +91,10 @@ void addGroundOverrideOptions(cli::Args& a) {
   a.option("pyramid-levels", "N", "f7 pyramid depth (voxels)");
   for (const auto& s : p.scalars()) a.option(flagName(s.key), "V", s.help);
   a.option("sensor-origin", "X,Y,Z", "sensor position in the scan frame for the ray-tracing feature f8");
+  a.option("up", "x|y|z|-x|-y|-z",
+           "the clouds' up axis, rotated into z-up before the pipeline (a depth camera's frame, y down: -y); "
+           "not stored in model files",
+           "z");
 }
 
 void applyGroundOverrides(const cli::Args& a, GroundParams& p) {
@@ -99,6 +103,8 @@ void applyGroundOverrides(const cli::Args& a, GroundParams& p) {
   if (a.has("pyramid-levels")) p.features.pyramid_levels = a.integer("pyramid-levels");
   for (auto& s : p.scalars())
     if (a.has(flagName(s.key))) *s.value = a.num(flagName(s.key));
+  if (a.has("up") && !parseUpAxis(a.str("up"), p.up))
+    throw cli::UsageError("--up must be x, y, z, -x, -y or -z, got '" + a.str("up") + "'");
   if (a.has("sensor-origin")) {
     auto o = cli::parseDoubles("sensor-origin", a.str("sensor-origin"), 3);
     p.features.sensor_origin = Eigen::Vector3f(float(o[0]), float(o[1]), float(o[2]));
@@ -119,6 +125,7 @@ void describeGroundParams(const GroundParams& p, cli::ParamsYaml& y) {
   o << "[" << p.features.sensor_origin.x() << ", " << p.features.sensor_origin.y() << ", "
     << p.features.sensor_origin.z() << "]";
   y.add("sensor_origin", o.str());
+  y.add("up", toString(p.up));
   y.add("rays_to_all_points", p.features.rays_to_all_points ? "true" : "false");
   std::string f;
   for (const auto& n : p.features.enabledNames()) f += (f.empty() ? "" : ", ") + n;

@@ -19,6 +19,7 @@
 #include "cli_util.hpp"
 #include "terramap/io/calibration.hpp"
 #include "terramap/io/image.hpp"
+#include "terramap/io/mesh.hpp"
 
 namespace terramap::testing {
 namespace {
@@ -353,6 +354,127 @@ TEST(Issue22Rgbd, Finding11HugeCoordinatesNeverMakeInfinity) {
   const CliRun m = rgbdMap(d);
   expectRefused(m, d, "rgbd-map", {"seq/groundtruth.txt", "line 5"});
   EXPECT_FALSE(contains(m.out, "inf m")) << m.out;
+}
+
+// ---- finding 17 ----------------------------------------------------------------------------
+
+/// A depth camera's organised cloud (x right, y down, z forward; W x H points, ASCII PCD with
+/// WIDTH / HEIGHT): a floor 1.2 m below the camera out to 12 m, a wall at 12 m, a 2 m box 5 m
+/// ahead. `kind` gets per point 'g' floor, 'w' wall, 'b' box. `organised` false writes HEIGHT 1.
+void writeCameraCloud(const std::string& path, std::string& kind, bool organised = true) {
+  const int W = 320, H = 240;
+  const double f = 200, cx = W / 2.0, cy = H / 2.0;
+  std::string text = "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+  text += organised ? "WIDTH " + std::to_string(W) + "\nHEIGHT " + std::to_string(H) + "\n"
+                    : "WIDTH " + std::to_string(W * H) + "\nHEIGHT 1\n";
+  text += "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(W * H) + "\nDATA ascii\n";
+  kind.clear();
+  char b[96];
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const double dx = (u - cx) / f, dy = (v - cy) / f;
+      double z = 12;
+      char k = 'w';
+      if (dy > 1e-6 && 1.2 / dy <= 12) z = 1.2 / dy, k = 'g';
+      if (z > 5 && std::abs(dx * 5) <= 1 && dy * 5 >= 0 && dy * 5 <= 1.2) z = 5, k = 'b';
+      std::snprintf(b, sizeof b, "%.5f %.5f %.5f\n", dx * z, dy * z, z);
+      text += b;
+      kind += k;
+    }
+  writeRaw(path, text);
+}
+
+std::vector<uint32_t> readLabels(const std::string& path) {
+  const std::string bytes = slurp(path);
+  std::vector<uint32_t> v(bytes.size() / 4);
+  if (!v.empty()) std::memcpy(v.data(), bytes.data(), v.size() * 4);
+  return v;
+}
+
+/// Share of the points of kind `k` labelled `label`.
+double share(const std::vector<uint32_t>& labels, const std::string& kind, char k, uint32_t label) {
+  size_t n = 0, hit = 0;
+  for (size_t i = 0; i < kind.size() && i < labels.size(); ++i)
+    if (kind[i] == k) ++n, hit += labels[i] == label;
+  return n ? double(hit) / double(n) : 0;
+}
+
+// "The wrong kind of cloud. PCL's tutorial Kinect frame [...] (307 200 points, organised 640x480,
+// z forward, 1-2 m deep) gives "12 columns, 6 seeds -> 2084 ground" with no word. When a cloud is
+// organised like a camera frame (height > 1), or spans too few columns, or its vertical extent is
+// larger than its horizontal one, ground prints terramap ground: FILE: warning: ..., naming the
+// likely cause. Add --up x|y|z|-x|-y|-z (default z) [...] so camera frames (--up -y) work."
+TEST(Issue22Rgbd, Finding17CameraFrameCloudIsWarnedAboutAndUpMakesItWork) {
+  const TempDir d("h22rgbd_f17_camera");
+  std::string kind;
+  writeCameraCloud(d / "cam.pcd", kind);
+  const std::string before = slurp(d / "cam.pcd");
+  // As a z-up scan: a warning naming the organisation and the cure, whatever the outcome.
+  const CliRun r = runShell(d, exe() + " ground cam.pcd --output z.label");
+  EXPECT_EQ(count(r.err, "terramap ground: cam.pcd: warning: "), 1u) << r.err;
+  EXPECT_TRUE(contains(r.err, "organised as 320 x 240")) << r.err;
+  EXPECT_TRUE(contains(r.err, "--up -y")) << r.err;
+  // --up -y: the floor is ground, the wall and most of the box are not; labels in input order.
+  const CliRun u = runShell(d, exe() + " ground cam.pcd --output y.label --up -y");
+  ASSERT_EQ(u.code, 0) << u.err;
+  EXPECT_FALSE(contains(u.err, "warning")) << u.err;
+  const std::vector<uint32_t> labels = readLabels(d / "y.label");
+  ASSERT_EQ(labels.size(), kind.size());
+  EXPECT_GT(share(labels, kind, 'g', 1), 0.95);
+  EXPECT_GT(share(labels, kind, 'w', 0), 0.95);
+  EXPECT_GT(share(labels, kind, 'b', 0), 0.8);
+  EXPECT_TRUE(contains(slurp(d / "y.label.params.yaml"), "up: -y")) << slurp(d / "y.label.params.yaml");
+  EXPECT_EQ(slurp(d / "cam.pcd"), before);
+  // The same through a pipeline stage key, and the TIN written in the cloud's frame (y down:
+  // every TIN vertex is on the floor, y = +1.2).
+  writeRaw(d / "p.yaml", "terramap_pipeline: 1\nitems:\n  scan: cam.pcd\nstages:\n"
+                         "  - ground:\n      input: \"{scan}\"\n      output: \"{stem}.label\"\n      up: -y\n");
+  const CliRun p = runShell(d, exe() + " run p.yaml --output-dir piped");
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_EQ(slurp(d / "piped/cam.label"), slurp(d / "y.label"));
+  const CliRun t = runShell(d, exe() + " ground cam.pcd --output t.label --up -y --tin tin.ply");
+  ASSERT_EQ(t.code, 0) << t.err;
+  const io::Mesh tin = io::readMeshPly(d / "tin.ply");
+  ASSERT_GT(tin.vertices.size(), 10u);
+  size_t on_floor = 0;
+  for (const Point& v : tin.vertices) on_floor += std::abs(v.y - 1.2f) < 0.05f && v.z > 1 ? 1 : 0;
+  EXPECT_GT(double(on_floor), 0.9 * double(tin.vertices.size())) << on_floor << " of " << tin.vertices.size();
+  // A bad axis is a usage error.
+  const CliRun bad = runShell(d, exe() + " ground cam.pcd --output b.label --up w");
+  EXPECT_EQ(bad.code, 2) << bad.err;
+  EXPECT_TRUE(contains(bad.err, "--up")) << bad.err;
+  EXPECT_FALSE(fs::exists(d / "b.label"));
+}
+
+TEST(Issue22Rgbd, Finding17FewColumnsAndTallCloudsAreWarnedAbout) {
+  const TempDir d("h22rgbd_f17_shapes");
+  // A flat 1 m x 1 m patch (4 columns) with a post on it: few columns, and taller than wide.
+  std::string text;
+  size_t n = 0;
+  char b[96];
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j, ++n) {
+      std::snprintf(b, sizeof b, "%.3f %.3f 0\n", 0.05 * i, 0.05 * j);
+      text += b;
+    }
+  for (int k = 0; k < 50; ++k, ++n) {
+    std::snprintf(b, sizeof b, "0.5 0.5 %.3f\n", 0.1 * (k + 1));
+    text += b;
+  }
+  writeRaw(d / "post.pcd", "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " +
+                               std::to_string(n) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) +
+                               "\nDATA ascii\n" + text);
+  const CliRun r = runShell(d, exe() + " ground post.pcd --output o.label");
+  EXPECT_EQ(count(r.err, "terramap ground: post.pcd: warning: "), 2u) << r.err;
+  EXPECT_TRUE(contains(r.err, "columns")) << r.err;
+  EXPECT_TRUE(contains(r.err, "vertical extent")) << r.err;
+  // The camera cloud unorganised (HEIGHT 1) and seen with z up: the vertical check alone is
+  // about the shape; a z-up street scan-sized cloud gives no warning at all.
+  std::string kind;
+  writeCameraCloud(d / "flat.pcd", kind, false);
+  const CliRun f = runShell(d, exe() + " ground flat.pcd --output f.label --up -y");
+  EXPECT_EQ(f.code, 0) << f.err;
+  EXPECT_FALSE(contains(f.err, "warning")) << f.err;
 }
 
 }  // namespace

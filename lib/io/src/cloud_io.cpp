@@ -346,6 +346,7 @@ struct Loaded {
   u64 n = 0;
   std::vector<int> field_of;  ///< per wanted name: index into fields, -1 when absent
   std::vector<Column> cols;   ///< per wanted name; extracted when scalar (count 1, no list)
+  u64 rows = 1;               ///< organised clouds: rows of the grid
 };
 
 /// Sets up field_of / cols for the wanted names once `fields` is known; returns, per field, the
@@ -772,6 +773,7 @@ void loadPcd(const std::string& path, const std::string& file, Loaded& L,
   const PcdHeader h = parsePcdHeader(path, file);
   for (const PcdField& f : h.fields) L.fields.push_back({f.name, f.type, f.count, false});
   L.n = h.points;
+  L.rows = h.height;
   const std::vector<int> col_of = planColumns(L, wanted);
   switch (h.data) {
     case PcdData::Ascii:
@@ -1214,6 +1216,7 @@ void loadPly(const std::string& path, const std::string& file, Loaded& L,
       c.bytes.swap(out);
     }
     L.n = cells;
+    if (h.have_cols) L.rows = h.rows;
   }
   // Without a range grid obj_info num_cols x num_rows is not checked: pcl::PLYWriter leaves
   // non-finite points out of unorganized clouds but still writes the full width there (and
@@ -1282,6 +1285,7 @@ RawCloud readPclFile(const std::string& path, const std::string& ext) {
   requireXyz(path, L, fx, fy, fz);
   const Field fi(path, L, 3, "intensity");
   RawCloud r;
+  r.rows = L.rows;
   for (const auto& f : L.fields) r.field_names.push_back(f.name);
   const size_t n = size_t(L.n);
   r.x.resize(n);

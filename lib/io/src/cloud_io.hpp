@@ -21,6 +21,7 @@ struct RawCloud {
   std::vector<float> intensity;  ///< empty when the file has no intensity field
   bool has_intensity = false;
   std::vector<std::string> field_names;  ///< every field of the file, in file order
+  uint64_t rows = 1;  ///< an organised cloud's rows (PCD HEIGHT, PLY range grid num_rows), else 1
   size_t size() const { return x.size(); }
 };
 

@@ -308,6 +308,7 @@ Scan readScan(const std::string& path, const ReadOptions& opt) {
     if (raw.size() == 0) throw FileError(path, "no points");
     Scan scan = scanFromXyz(raw.x, raw.y, raw.z, raw.has_intensity ? raw.intensity : std::vector<float>{}, opt);
     scan.origin += readOriginComment(path, ext);
+    scan.rows = size_t(raw.rows);
     return scan;
   }
   checkReadable(path);

@@ -17,6 +17,59 @@
 
 namespace terramap {
 
+const char* toString(UpAxis up) {
+  switch (up) {
+    case UpAxis::kPlusX: return "x";
+    case UpAxis::kPlusY: return "y";
+    case UpAxis::kPlusZ: return "z";
+    case UpAxis::kMinusX: return "-x";
+    case UpAxis::kMinusY: return "-y";
+    case UpAxis::kMinusZ: return "-z";
+  }
+  return "?";
+}
+
+bool parseUpAxis(const std::string& text, UpAxis& out) {
+  for (UpAxis a : {UpAxis::kPlusX, UpAxis::kPlusY, UpAxis::kPlusZ, UpAxis::kMinusX, UpAxis::kMinusY, UpAxis::kMinusZ}) {
+    const std::string n = toString(a);
+    if (text == n || (n[0] != '-' && text == "+" + n)) {
+      out = a;
+      return true;
+    }
+  }
+  return false;
+}
+
+Eigen::Matrix3f upRotation(UpAxis up) {
+  Eigen::Matrix3f R;
+  switch (up) {
+    case UpAxis::kPlusX: R << 0, 0, -1, 0, 1, 0, 1, 0, 0; break;   // about y: x -> z
+    case UpAxis::kPlusY: R << 1, 0, 0, 0, 0, -1, 0, 1, 0; break;   // about x: y -> z
+    case UpAxis::kPlusZ: R.setIdentity(); break;
+    case UpAxis::kMinusX: R << 0, 0, 1, 0, 1, 0, -1, 0, 0; break;  // about y: -x -> z
+    case UpAxis::kMinusY: R << 1, 0, 0, 0, 0, 1, 0, -1, 0; break;  // about x: -y -> z (a camera frame)
+    case UpAxis::kMinusZ: R << 1, 0, 0, 0, -1, 0, 0, 0, -1; break;  // about x by 180 degrees
+  }
+  return R;
+}
+
+namespace {
+
+/// `in` rotated by R into `out` (points in input order, origin rotated alike). R is a signed
+/// permutation: exact in float.
+void rotateScan(const Scan& in, const Eigen::Matrix3f& R, Scan& out) {
+  out.points.resize(in.points.size());
+  for (size_t i = 0; i < in.points.size(); ++i) {
+    const Point& p = in.points[i];
+    const Eigen::Vector3f q = R * Eigen::Vector3f(p.x, p.y, p.z);
+    out.points[i] = Point{q.x(), q.y(), q.z(), p.intensity};
+  }
+  out.origin = R.cast<double>() * in.origin;
+  out.has_intensity = in.has_intensity;
+}
+
+}  // namespace
+
 void GroundParams::validate() const {
   grid.validate();
   features.validate();
@@ -165,14 +218,18 @@ size_t dropSeeds(const std::vector<uint8_t>& keep, std::vector<float>& seed_z) {
 GroundEstimator::GroundEstimator(GroundModel model) : model_(std::move(model)) {
   const GroundParams& P = model_.params;
   P.validate();
+  feature_params_ = P.features;
+  feature_params_.sensor_origin = upRotation(P.up) * P.features.sensor_origin;
   require(model_.svm.trained(), "ground model holds no trained SVM");
   require(model_.svm.dims() == P.features.numEnabled(),
           "ground model SVM has " + std::to_string(model_.svm.dims()) + " features, parameters enable " +
               std::to_string(P.features.numEnabled()));
 }
 
-const GroundResult& GroundEstimator::run(const Scan& scan) {
+const GroundResult& GroundEstimator::run(const Scan& input) {
   const GroundParams& P = model_.params;
+  if (P.up != UpAxis::kPlusZ) rotateScan(input, upRotation(P.up), upright_);
+  const Scan& scan = P.up == UpAxis::kPlusZ ? input : upright_;
   GroundResult& r = result_;
   labels_buf_.swap(r.labels);  // keep the per-point buffers across the reset
   height_buf_.swap(r.height);
@@ -193,7 +250,7 @@ const GroundResult& GroundEstimator::run(const Scan& scan) {
     r.unclassified = scan.size();
     return r;
   }
-  computeGroundFeatures(scan, grid_, P.features, features_, &workspace_);
+  computeGroundFeatures(scan, grid_, feature_params_, features_, &workspace_);
   r.features_ms = t.lap();
 
   // Per-column buffers are sized to the occupied columns, not to the grid's bounding box.
@@ -345,15 +402,21 @@ GroundResult runGround(const Scan& scan, const GroundModel& model, Tin* tin_out)
   return r;
 }
 
-void appendGroundSamples(const Scan& scan, const std::vector<uint32_t>& truth,
+void appendGroundSamples(const Scan& input, const std::vector<uint32_t>& truth,
                          const GroundParams& params, GroundSamples& out) {
   params.validate();
-  require(truth.size() == scan.size(), std::to_string(truth.size()) + " labels, scan has " +
-                                           std::to_string(scan.size()) + " points");
+  require(truth.size() == input.size(), std::to_string(truth.size()) + " labels, scan has " +
+                                            std::to_string(input.size()) + " points");
+  const Eigen::Matrix3f R = upRotation(params.up);
+  Scan upright;
+  if (params.up != UpAxis::kPlusZ) rotateScan(input, R, upright);
+  const Scan& scan = params.up == UpAxis::kPlusZ ? input : upright;
+  GroundFeatureParams fp = params.features;
+  fp.sensor_origin = R * params.features.sensor_origin;
   ColumnGrid grid;
   grid.build(scan, params.grid);
   GroundFeatureMatrix F;
-  computeGroundFeatures(scan, grid, params.features, F);
+  computeGroundFeatures(scan, grid, fp, F);
   require(out.dims == 0 || out.dims == F.dims, "feature count differs between scans");
   out.dims = F.dims;
   const auto& minima = grid.minima();

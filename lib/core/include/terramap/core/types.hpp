@@ -19,6 +19,9 @@ struct Scan {
   std::vector<Point> points;
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< subtracted offset (m), e.g. UTM tile corner
   bool has_intensity = false;
+  /// Rows of an organised cloud as read (PCD HEIGHT, a PLY range grid's num_rows: more than 1
+  /// for a camera / depth frame of width x rows points), 1 otherwise.
+  size_t rows = 1;
   size_t size() const { return points.size(); }
   bool empty() const { return points.empty(); }
 };

@@ -14,6 +14,17 @@
 
 namespace terramap {
 
+/// The up axis of a cloud (a terramap addition). The pipeline works with z up; a cloud whose up
+/// is another axis, e.g. a depth camera's frame (x right, y down, z forward: -y up), is turned
+/// into z-up by upRotation() before anything else. The labels stay in input order.
+enum class UpAxis { kPlusX, kPlusY, kPlusZ, kMinusX, kMinusY, kMinusZ };
+const char* toString(UpAxis up);  ///< "x", "y", "z", "-x", "-y", "-z"
+/// Parses "x", "y", "z", "-x", "-y", "-z" ("+x" etc. too); false on anything else.
+bool parseUpAxis(const std::string& text, UpAxis& out);
+/// The proper rotation (a signed permutation of the axes, determinant +1) R with R * up = +z.
+/// Its transpose takes z-up coordinates back to the cloud's.
+Eigen::Matrix3f upRotation(UpAxis up);
+
 /// Every setting of the ground pipeline. A model file stores the values it was trained with.
 struct GroundParams {
   ColumnGridParams grid;
@@ -62,6 +73,10 @@ struct GroundParams {
   double structure_low = 0.3;           ///< m, [0, 10]
   double structure_high = 2.0;          ///< m, > structure_low
   double structure_ground_above = 0.05;  ///< m, >= 0
+  /// The input cloud's up axis: rotated into z-up first (features, seeds, TIN and heights are in
+  /// the rotated frame; sensor_origin is given in the cloud's frame). A property of the clouds,
+  /// not of a model: model files do not store it (a model file read gives z).
+  UpAxis up = UpAxis::kPlusZ;
   void validate() const;
   /// The morphological filter's settings (its cell is the column size).
   SmrfParams smrfParams() const;
@@ -119,10 +134,11 @@ class GroundEstimator {
   /// Throws terramap::Error on invalid params or a model whose feature count does not match.
   explicit GroundEstimator(GroundModel model);
   /// Labels one scan. The result stays valid until the next run(). An empty or all-invalid
-  /// scan, or one without any ground seed, gives status kFailed with a message.
+  /// scan, or one without any ground seed, gives status kFailed with a message. With
+  /// params.up other than z the scan is rotated into z-up first (labels in input order).
   const GroundResult& run(const Scan& scan);
   const GroundModel& model() const { return model_; }
-  /// TIN of the last run's seeds.
+  /// TIN of the last run's seeds, in the z-up frame (upRotation(params.up) x the scan's points).
   const Tin& tin() const { return tin_; }
   Tin releaseTin() { return std::move(tin_); }
   /// Per point of the last run: gradient of the TIN triangle under it (0 outside the hull);
@@ -131,6 +147,8 @@ class GroundEstimator {
 
  private:
   GroundModel model_;
+  GroundFeatureParams feature_params_;  ///< model_.params.features, sensor_origin in the z-up frame
+  Scan upright_;                        ///< the scan rotated into z-up (params.up other than z)
   GroundResult result_;
   ColumnGrid grid_;
   GroundFeatureMatrix features_;
@@ -151,11 +169,12 @@ class GroundEstimator {
 
 /// Runs the whole pipeline on one scan (a one-shot GroundEstimator). Throws terramap::Error on invalid params or a model
 /// whose feature count does not match; an empty or all-invalid scan gives status kFailed.
-/// When `tin_out` is given, the TIN of the seeds is left there.
+/// When `tin_out` is given, the TIN of the seeds is left there (in the z-up frame: see tin()).
 GroundResult runGround(const Scan& scan, const GroundModel& model, Tin* tin_out = nullptr);
 
 /// Training rows from one labelled scan: the features of every column minimum whose truth is
-/// 1 (ground, y = +1) or 0 (non-ground, y = -1); truth 2 is skipped.
+/// 1 (ground, y = +1) or 0 (non-ground, y = -1); truth 2 is skipped. The scan is rotated into
+/// z-up first as run() does (params.up).
 struct GroundSamples {
   int dims = 0;
   std::vector<float> X;
