@@ -129,7 +129,9 @@ int cmdView(int argc, char** argv) {
   }
   const viewer::ViewerScene scene = viewer::buildScene(in);
   if (!a.has("color-by")) opt.color_by = viewer::defaultColorBy(in);
-  if (!scene.available[int(opt.color_by)]) {
+  // A colouring is of points: a mesh or a trajectory alone is shown as it is, and only a
+  // --color-by asked for and impossible is an error.
+  if (!scene.available[int(opt.color_by)] && (a.has("color-by") || !scene.clouds.empty())) {
     const char* why = opt.color_by == viewer::ColorBy::kIntensity ? "no cloud has intensity"
                       : opt.color_by == viewer::ColorBy::kHeight
                           ? "no cloud given"
@@ -165,7 +167,8 @@ int cmdView(int argc, char** argv) {
   }
   outs.commit();
   std::printf("view: %zu points, %zu triangles, %zu trajectories, colour by %s -> %s (%dx%d); read %.1f ms, render %.1f ms\n",
-              points, tris, scene.trajectories.size(), viewer::toString(opt.color_by), png.c_str(), opt.width,
+              points, tris, scene.trajectories.size(), scene.clouds.empty() ? "none (no cloud)" : viewer::toString(opt.color_by),
+              png.c_str(), opt.width,
               opt.height, read_ms, t.lap());
   return 0;
 }

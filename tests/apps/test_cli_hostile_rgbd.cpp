@@ -4,6 +4,8 @@
 // set, so the same tests can be run against the build before the fixes.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -475,6 +477,96 @@ TEST(Issue22Rgbd, Finding17FewColumnsAndTallCloudsAreWarnedAbout) {
   const CliRun f = runShell(d, exe() + " ground flat.pcd --output f.label --up -y");
   EXPECT_EQ(f.code, 0) << f.err;
   EXPECT_FALSE(contains(f.err, "warning")) << f.err;
+}
+
+// ---- finding 15 (part) ---------------------------------------------------------------------
+
+// "gt_2 that is a regular file is ignored (refuse). image_2/1.png beside 000001.png gives two
+// frames numbered 1 (refuse: two files of one frame number)."
+TEST(Issue22Rgbd, Finding15SequenceFoldersThatAreFilesAndTwoFilesOfOneFrame) {
+  const TempDir d("h22rgbd_f15_seq");
+  simulateForest(d, 2);
+  fs::remove_all(d / "seq/gt_2");
+  writeRaw(d / "seq/gt_2", "not a folder\n");
+  expectRefused(runShell(d, exe() + " online --sequence seq --output-dir out"), d, "online", {"seq/gt_2", "not a folder"});
+  fs::remove(d / "seq/gt_2");
+  // velodyne/ as a file: the same (and not "frame needs a scan").
+  fs::rename(d / "seq/velodyne", d / "velodyne.aside");
+  writeRaw(d / "seq/velodyne", "x\n");
+  expectRefused(runShell(d, exe() + " online --sequence seq --output-dir out"), d, "online", {"seq/velodyne", "not a folder"});
+  fs::remove(d / "seq/velodyne");
+  fs::rename(d / "velodyne.aside", d / "seq/velodyne");
+  // Two files of frame number 1.
+  fs::copy_file(d / "seq/image_2/000001.png", d / "seq/image_2/1.png");
+  expectRefused(runShell(d, exe() + " online --sequence seq --output-dir out"), d, "online",
+                {"image_2", "frame 1 has two images", "000001.png", "1.png"});
+  fs::remove(d / "seq/image_2/1.png");
+  fs::copy_file(d / "seq/velodyne/000000.bin", d / "seq/velodyne/0.bin");
+  expectRefused(runShell(d, exe() + " online --sequence seq --output-dir out"), d, "online",
+                {"velodyne", "frame 0 has two scans", "000000.bin", "0.bin"});
+}
+
+/// Patches `bytes` at `at` with a little-endian double.
+void putDouble(std::string& bytes, size_t at, double v) { std::memcpy(&bytes[at], &v, 8); }
+
+// "A LAS header with NaN bounds or a negative/zero scale is accepted (refuse)."
+TEST(Issue22Rgbd, Finding15LasHeaderWithNanBoundsOrBadScaleIsRefused) {
+  const TempDir d("h22rgbd_f15_las");
+  simulateForest(d, 1);
+  {
+    const CliRun w = runShell(d, exe() + " ground seq/velodyne/000000.bin --output good.las");
+    ASSERT_EQ(w.code, 0) << w.err;
+    const CliRun g = runShell(d, exe() + " ground good.las --output g.label");
+    ASSERT_EQ(g.code, 0) << g.err;
+  }
+  const std::string good = slurp(d / "good.las");
+  ASSERT_GT(good.size(), 227u);
+  const double nan = std::nan("");
+  struct Case {
+    const char* name;
+    size_t at;
+    double value;
+    const char* needle;
+  };
+  // scale x y z at 131, max x 179, min x 187, max y 195, min y 203, max z 211, min z 219.
+  for (const Case& c : {Case{"nan_max_x", 179, nan, "bounds"}, Case{"nan_min_z", 219, nan, "bounds"},
+                        Case{"inf_min_y", 203, -INFINITY, "bounds"}, Case{"neg_scale_x", 131, -0.001, "scale"},
+                        Case{"neg_scale_z", 147, -0.01, "scale"}, Case{"zero_scale_y", 139, 0.0, "scale"},
+                        Case{"min_above_max", 187, 1e6, "bounds"}}) {
+    SCOPED_TRACE(c.name);
+    std::string bytes = good;
+    putDouble(bytes, c.at, c.value);
+    const std::string f = std::string(c.name) + ".las";
+    writeRaw(d / f, bytes);
+    expectRefused(runShell(d, exe() + " ground " + f + " --output out/x.label"), d, "ground", {f, "LAS", c.needle});
+    EXPECT_EQ(slurp(d / f), bytes);
+  }
+}
+
+// "view MESH.ply or a trajectory alone is refused with "--color-by height: no cloud given" (make
+// view work with a mesh or trajectory alone)."
+TEST(Issue22Rgbd, Finding15ViewShowsAMeshOrATrajectoryAlone) {
+  const TempDir d("h22rgbd_f15_view");
+  if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run is not installed";
+  if (!fs::exists(fs::path(terramapExe()).parent_path().parent_path() / "lib/libterramap_viewer.so"))
+    GTEST_SKIP() << "the viewer module is not built beside " << terramapExe();
+  simulateForest(d, 1);
+  {
+    const CliRun g = runShell(d, exe() + " ground seq/velodyne/000000.bin --output g.label --tin tin.ply");
+    ASSERT_EQ(g.code, 0) << g.err;
+  }
+  const std::string xvfb = "xvfb-run -a -n " + std::to_string(100 + getpid() % 3000) + " ";
+  const CliRun m = runShell(d, xvfb + exe() + " view tin.ply --screenshot mesh.png --size 320x200");
+  EXPECT_EQ(m.code, 0) << m.err;
+  EXPECT_TRUE(fs::exists(d / "mesh.png"));
+  EXPECT_TRUE(contains(m.out, "triangles")) << m.out;
+  const CliRun t = runShell(d, xvfb + exe() + " view seq/poses.txt --screenshot traj.png --size 320x200");
+  EXPECT_EQ(t.code, 0) << t.err;
+  EXPECT_TRUE(fs::exists(d / "traj.png"));
+  // Asking for a point colouring with no cloud is still an error.
+  const CliRun c = runShell(d, xvfb + exe() + " view tin.ply --color-by intensity --screenshot no.png");
+  EXPECT_EQ(c.code, 2) << c.err;
+  EXPECT_FALSE(fs::exists(d / "no.png"));
 }
 
 }  // namespace

@@ -17,6 +17,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
+const std::vector<std::string> kImageExts = {".png", ".jpg", ".jpeg"};
+const std::vector<std::string> kScanExts = {".bin", ".pcd", ".ply"};
+
 bool isDir(const fs::path& p) {
   std::error_code ec;
   return fs::is_directory(p, ec);
@@ -29,19 +32,65 @@ bool isFile(const fs::path& p) {
 
 std::string stemOf(const std::string& name) { return fs::path(name).stem().string(); }
 
-/// stem -> file name of the files of `folder` with one of `exts` ("" folder absent: empty map).
-/// Two files of one stem are refused.
+/// What `p` is when it is neither absent nor a folder ("a regular file", "a FIFO"...).
+std::string kindOf(const fs::path& p) {
+  std::error_code ec;
+  switch (fs::status(p, ec).type()) {
+    case fs::file_type::regular: return "a file";
+    case fs::file_type::directory: return "a folder";
+    case fs::file_type::fifo: return "a FIFO (named pipe)";
+    case fs::file_type::socket: return "a socket";
+    case fs::file_type::character:
+    case fs::file_type::block: return "a device";
+    default: return "not a folder";
+  }
+}
+
+/// The entry of `folder` for frame `stem` (the first of `exts` that exists, else the first) and
+/// what is wrong with it: "missing" when absent, else what it is ("is a folder, not a file": a
+/// folder named 000001.png is not listed as a file, and "missing" would send one looking for it).
+std::pair<fs::path, std::string> frameEntry(const fs::path& folder, const std::string& stem,
+                                            const std::vector<std::string>& exts) {
+  std::error_code ec;
+  for (const std::string& e : exts) {
+    const fs::path p = folder / (stem + e);
+    if (fs::exists(p, ec)) return {p, "is " + kindOf(p) + ", not a file"};
+  }
+  return {folder / (stem + exts.front()), "missing"};
+}
+
+/// The frame number of a stem made of digits ("000001" and "1" are both frame 1), else the stem.
+std::string frameNumber(const std::string& stem) {
+  if (stem.empty() || stem.find_first_not_of("0123456789") != std::string::npos) return stem;
+  const size_t nz = stem.find_first_not_of('0');
+  return nz == std::string::npos ? "0" : stem.substr(nz);
+}
+
+/// stem -> file name of the files of `folder` with one of `exts` (folder absent: empty map; a
+/// file or anything else in its place is refused, it would be passed over without a word). Two
+/// files of one frame are refused: one stem (NAME.png, NAME.jpg) or one frame number
+/// (000001.png, 1.png).
 std::map<std::string, std::string> byStem(const fs::path& folder, const std::vector<std::string>& exts,
-                                          const char* what) {
+                                          const char* what, const char* holds) {
   std::map<std::string, std::string> out;
-  if (!isDir(folder)) return out;
+  std::map<std::string, std::string> by_number;  // frame number -> file name
+  std::error_code ec;
+  if (!fs::exists(folder, ec)) return out;
+  if (!isDir(folder))
+    throw FileError(folder.string(), "is " + kindOf(folder) + ", not a folder (" + folder.filename().string() + "/ holds " +
+                                         holds + ")");
   for (const std::string& n : listFiles(folder.string(), exts)) {
     const std::string s = stemOf(n);
     const auto it = out.find(s);
     if (it != out.end())
       throw FileError((folder / n).string(),
                       "frame " + s + " has two " + what + ": " + it->second + " and " + n + "; keep one");
+    const auto jt = by_number.find(frameNumber(s));
+    if (jt != by_number.end())
+      throw FileError((folder / n).string(), "frame " + frameNumber(s) + " has two " + what + ": " + jt->second + " and " +
+                                                 n + " (one frame number); keep one");
     out[s] = n;
+    by_number[frameNumber(s)] = n;
   }
   return out;
 }
@@ -79,15 +128,22 @@ CameraSequence openCameraSequence(const std::string& dir, const CameraSequenceOp
   if (!isDir(images_dir))
     throw FileError(dir, "no image_2/ folder: not a sequence (expected image_2/NNNNNN.png, velodyne/NNNNNN.bin and "
                          "calib.yaml, calib.txt or calib/)");
-  const auto images = byStem(images_dir, {".png", ".jpg", ".jpeg"}, "images");
+  const auto images = byStem(images_dir, kImageExts, "images", "the frames' images");
   if (images.empty()) throw FileError(images_dir.string(), "no images (.png, .jpg, .jpeg): an empty sequence");
-  const auto scans = byStem(d / "velodyne", {".bin", ".pcd", ".ply"}, "scans");
-  const auto truths = byStem(d / "gt_2", {".png"}, "truth images");
+  const auto scans = byStem(d / "velodyne", kScanExts, "scans", "the frames' scans, NNNNNN.bin");
+  const auto truths = byStem(d / "gt_2", {".png"}, "truth images", "the frames' truth images, NNNNNN.png");
 
   CameraSequence seq;
   seq.dir = dir;
   // Calibration: exactly one of calib.yaml / calib.yml / calib.txt / calib/.
   std::vector<std::pair<SequenceCalibration, fs::path>> calibs;
+  std::error_code ec2;
+  for (const char* n : {"calib.yaml", "calib.yml", "calib.txt"})
+    if (fs::exists(d / n, ec2) && !isFile(d / n))
+      throw FileError((d / n).string(), "is " + kindOf(d / n) + ", not a calibration file");
+  if (fs::exists(d / "calib", ec2) && !isDir(d / "calib"))
+    throw FileError((d / "calib").string(), "is " + kindOf(d / "calib") + ", not a folder (calib/ holds a KITTI "
+                                                                           "calibration a frame, NNNNNN.txt)");
   for (const char* n : {"calib.yaml", "calib.yml"})
     if (isFile(d / n)) calibs.emplace_back(SequenceCalibration::kYaml, d / n);
   if (isFile(d / "calib.txt")) calibs.emplace_back(SequenceCalibration::kKittiFile, d / "calib.txt");
@@ -100,7 +156,8 @@ CameraSequence openCameraSequence(const std::string& dir, const CameraSequenceOp
   seq.calibration = calibs[0].first;
   seq.calib_path = calibs[0].second.string();
   std::map<std::string, std::string> frame_calibs;
-  if (seq.calibration == SequenceCalibration::kKittiFrames) frame_calibs = byStem(d / "calib", {".txt"}, "calibrations");
+  if (seq.calibration == SequenceCalibration::kKittiFrames)
+    frame_calibs = byStem(d / "calib", {".txt"}, "calibrations", "a KITTI calibration a frame, NNNNNN.txt");
 
   std::vector<std::string> names;
   for (const auto& kv : images) names.push_back(kv.first);
@@ -115,9 +172,9 @@ CameraSequence openCameraSequence(const std::string& dir, const CameraSequenceOp
     for (const auto& kv : files) {
       if (images.count(kv.first)) continue;
       if (cut && !naturalLess(kv.first, last)) continue;
-      throw FileError((images_dir / (kv.first + ".png")).string(),
-                      "missing: frame " + kv.first + " has " + what + " (" + folder + "/" + kv.second +
-                          ") but no image");
+      const auto [path, problem] = frameEntry(images_dir, kv.first, kImageExts);
+      throw FileError(path.string(), problem + ": frame " + kv.first + " has " + what + " (" + folder + "/" + kv.second +
+                                         ") but no image");
     }
   };
   checkOrphans(scans, "velodyne", "a scan");
@@ -134,20 +191,24 @@ CameraSequence openCameraSequence(const std::string& dir, const CameraSequenceOp
     if (const auto it = truths.find(n); it != truths.end()) f.truth = (d / "gt_2" / it->second).string();
     if (seq.calibration == SequenceCalibration::kKittiFrames) {
       const auto it = frame_calibs.find(n);
-      if (it == frame_calibs.end())
-        throw FileError((d / "calib" / (n + ".txt")).string(),
-                        "missing: frame " + n + " has no calibration (calib/ holds one KITTI calibration a frame)");
+      if (it == frame_calibs.end()) {
+        const auto [path, problem] = frameEntry(d / "calib", n, {".txt"});
+        throw FileError(path.string(),
+                        problem + ": frame " + n + " has no calibration (calib/ holds one KITTI calibration a frame)");
+      }
       f.calib = (d / "calib" / it->second).string();
     } else {
       f.calib = seq.calib_path;
     }
     const bool needs_scan = i == 0 || (options.lidar_every > 0 && i % size_t(options.lidar_every) == 0);
-    if (needs_scan && f.scan.empty())
-      throw FileError((d / "velodyne" / (n + ".bin")).string(),
-                      "missing: frame " + n + " needs a scan (" +
+    if (needs_scan && f.scan.empty()) {
+      const auto [path, problem] = frameEntry(d / "velodyne", n, kScanExts);
+      throw FileError(path.string(),
+                      problem + ": frame " + n + " needs a scan (" +
                           (i == 0 ? std::string("the first frame trains from the LIDAR")
                                   : "LIDAR training every " + std::to_string(options.lidar_every) + " frames") +
                           ")");
+    }
     seq.scans += f.scan.empty() ? 0 : 1;
     seq.truths += f.truth.empty() ? 0 : 1;
     seq.frames.push_back(std::move(f));

@@ -252,11 +252,22 @@ LasHeader readLasHeader(const std::string& path) {
   for (int k = 0; k < 3; ++k) {
     h.scale[k] = get<double>(b + 131 + 8 * k);
     h.offset[k] = get<double>(b + 155 + 8 * k);
+    // A negative scale mirrors the cloud (no writer does that on purpose); zero collapses it.
     if (!std::isfinite(h.scale[k]) || h.scale[k] == 0.0)
       throw FileError(path, std::string("LAS ") + axis[k] + " scale factor " + fmtG(h.scale[k]) +
                                 " is not a finite non-zero number");
+    if (h.scale[k] < 0)
+      throw FileError(path, std::string("LAS ") + axis[k] + " scale factor " + fmtG(h.scale[k]) +
+                                " is negative (a mirrored axis): a scale factor is > 0");
     if (!std::isfinite(h.offset[k]))
       throw FileError(path, std::string("LAS ") + axis[k] + " offset " + fmtG(h.offset[k]) + " is not finite");
+    // The bounds (max then min of each axis): NaN or infinity is a damaged header.
+    const double hi = get<double>(b + 179 + 16 * k), lo = get<double>(b + 187 + 16 * k);
+    if (!std::isfinite(hi) || !std::isfinite(lo))
+      throw FileError(path, std::string("LAS ") + axis[k] + " bounds (min " + fmtG(lo) + ", max " + fmtG(hi) +
+                                ") are not finite numbers");
+    if (lo > hi)
+      throw FileError(path, std::string("LAS ") + axis[k] + " bounds: min " + fmtG(lo) + " is above max " + fmtG(hi));
   }
   const uint32_t legacy = get<uint32_t>(b + 107);
   h.point_count = legacy;

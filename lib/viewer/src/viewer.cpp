@@ -357,9 +357,11 @@ class SceneView {
     const int font = std::max(12, int(std::lround(18.0 * o_.height / 800.0)));
     const int m = int(o_.color_by);
     int line = 0;
-    legend_actors_.push_back(text(s_.legend_titles[size_t(m)], Rgb{{255, 255, 255}}, font, line++, true));
-    for (const LegendEntry& e : s_.legends[size_t(m)])
-      legend_actors_.push_back(text("  " + e.text, e.rgb, font, line++, true));
+    if (!s_.clouds.empty()) {  // a mesh or a trajectory alone: no point colouring to explain
+      legend_actors_.push_back(text(s_.legend_titles[size_t(m)], Rgb{{255, 255, 255}}, font, line++, true));
+      for (const LegendEntry& e : s_.legends[size_t(m)])
+        legend_actors_.push_back(text("  " + e.text, e.rgb, font, line++, true));
+    }
     if (!s_.meshes.empty() && o_.show_meshes) {
       size_t tris = 0;
       for (const auto& mm : s_.meshes) tris += mm.triangles.size();
