@@ -313,7 +313,7 @@ int cameraRgbdMap(int argc, char** argv) {
   rp.true_color = true_color;
   const cv::Mat picture = renderMap(pts, path_points, rp);
 
-  outs.write(target("trajectory.txt"), [&](const std::string& f) { io::writeTumTrajectory(f, poses); });
+  outs.write(target("trajectory.txt"), [&](const std::string& f) { io::writeTumTrajectory(f, poses, "estimated trajectory (terramap rgbd-map: camera to world)"); });
   outs.write(target(map_name), [&](const std::string& f) { io::writeColorLabelCloud(f, cloud); });
   outs.write(target("map.png"), [&](const std::string& f) { io::writeImage(f, picture); });
   outs.write(target("frames.csv"), [&](const std::string& f) { io::writeTextFile(f, csv); });

@@ -80,7 +80,7 @@ int simulateRgbd(const cli::Args& a, int frames, const std::string& dir) {
     }
     io::writeTextFile((tmp / "rgb.txt").string(), rgb);
     io::writeTextFile((tmp / "depth.txt").string(), depth);
-    io::writeTumTrajectory((tmp / "groundtruth.txt").string(), poses);
+    io::writeTumTrajectory((tmp / "groundtruth.txt").string(), poses, "ground truth trajectory");
     cli::ParamsYaml y;
     y.add("command", "simulate rgbd");
     y.add("frames", frames);

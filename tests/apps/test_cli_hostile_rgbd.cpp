@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cerrno>
 #include <cstring>
 #include <algorithm>
 #include <filesystem>
@@ -567,6 +568,66 @@ TEST(Issue22Rgbd, Finding15ViewShowsAMeshOrATrajectoryAlone) {
   const CliRun c = runShell(d, xvfb + exe() + " view tin.ply --color-by intensity --screenshot no.png");
   EXPECT_EQ(c.code, 2) << c.err;
   EXPECT_FALSE(fs::exists(d / "no.png"));
+}
+
+// ---- finding 16 (part) ---------------------------------------------------------------------
+
+// "online on a full disk says "write failed" with no reason (give strerror: test with a small
+// ulimit -f under trap '' XFSZ or /dev/full where possible)."
+TEST(Issue22Rgbd, Finding16AFailedWriteSaysWhy) {
+  const TempDir d("h22rgbd_f16_full");
+  simulateForest(d, 2);
+  // A 20 KB file size limit: the first PNG bigger than that fails (the signal ignored, so the
+  // write gets EFBIG instead of killing the process).
+  const CliRun r = runShell(d, "trap '' XFSZ; ulimit -f 40; " + exe() + " online --sequence seq --output-dir out");
+  expectRefused(r, d, "online", {".png", "write error: ", std::strerror(EFBIG)});
+  // rgbd-map's outputs under the same limit.
+  simulateRgbd(d, 2, "rgbd");
+  const CliRun m = runShell(d, "trap '' XFSZ; ulimit -f 40; " + exe() + " rgbd-map --sequence rgbd --output-dir out");
+  expectRefused(m, d, "rgbd-map", {"write error: ", std::strerror(EFBIG)});
+}
+
+// "rgbd-map names the depth file when the colour frame has the wrong size (name the colour file).
+// online calls a directory entry "missing" (say what it is: a directory). rgbd-map's estimated
+// trajectory is headed "# ground truth trajectory" (fix the header)."
+TEST(Issue22Rgbd, Finding16MessagesNameTheRightFileAndKind) {
+  const TempDir d("h22rgbd_f16_names");
+  simulateRgbd(d, 3);
+  std::vector<std::string> rgb;
+  for (const auto& e : fs::directory_iterator(d / "seq/rgb")) rgb.push_back(e.path().string());
+  std::sort(rgb.begin(), rgb.end());
+  ASSERT_EQ(rgb.size(), 3u);
+  {
+    const CliRun ok = rgbdMap(d);
+    ASSERT_EQ(ok.code, 0) << ok.err;
+    const std::string traj = slurp(d / "out/trajectory.txt");
+    EXPECT_FALSE(contains(traj, "ground truth")) << traj.substr(0, 200);
+    EXPECT_TRUE(contains(traj.substr(0, traj.find('\n')), "estimated")) << traj.substr(0, 200);
+    EXPECT_TRUE(contains(slurp(d / "seq/groundtruth.txt"), "# ground truth trajectory"));
+    fs::remove_all(d / "out");
+  }
+  // Frame 1's colour image at half size: the colour file is named, not its depth image.
+  io::writeImage(rgb[1], cv::Mat(240, 320, CV_8UC3, cv::Scalar(30, 60, 90)));
+  const CliRun c = rgbdMap(d);
+  expectRefused(c, d, "rgbd-map", {fs::path(rgb[1]).filename().string(), "frame 1", "320x240", "640x480"});
+  EXPECT_FALSE(contains(lastLine(c.err), "seq/depth/")) << c.err;
+
+  // online: an image or a scan entry that is a folder is named as one, not "missing".
+  simulateForest(d, 3, "fseq");
+  fs::remove(d / "fseq/image_2/000001.png");
+  fs::create_directories(d / "fseq/image_2/000001.png");
+  const CliRun i = runShell(d, exe() + " online --sequence fseq --output-dir out");
+  expectRefused(i, d, "online", {"fseq/image_2/000001.png", "is a folder", "frame 000001"});
+  EXPECT_FALSE(contains(lastLine(i.err), "missing")) << i.err;
+  fs::remove_all(d / "fseq/image_2/000001.png");
+  fs::remove(d / "fseq/velodyne/000001.bin");
+  fs::remove(d / "fseq/gt_2/000001.png");
+  fs::copy_file(d / "fseq/image_2/000000.png", d / "fseq/image_2/000001.png");
+  fs::remove(d / "fseq/velodyne/000002.bin");
+  fs::create_directories(d / "fseq/velodyne/000002.bin");
+  const CliRun v = runShell(d, exe() + " online --sequence fseq --output-dir out --lidar-every 2");
+  expectRefused(v, d, "online", {"fseq/velodyne/000002.bin", "is a folder", "frame 000002 needs a scan"});
+  EXPECT_FALSE(contains(lastLine(v.err), "missing")) << v.err;
 }
 
 }  // namespace

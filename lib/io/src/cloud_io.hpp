@@ -14,6 +14,11 @@ namespace terramap::io::detail {
 /// bytes. (Defined in io.cpp.)
 uint64_t checkReadable(const std::string& path);
 
+/// Writes `size` bytes to `path` atomically (a temporary beside it, renamed on success). A failed
+/// write or close throws FileError(path, "write error: <strerror>") (a full disk: "No space left
+/// on device"), the temporary removed. (Defined in io.cpp.)
+void writeFileAtomically(const std::string& path, const void* data, size_t size);
+
 /// x, y, z (and intensity when present) of a .pcd / .ply file, in point order, as stored
 /// (float32 and float64 fields both converted exactly to double).
 struct RawCloud {

@@ -19,6 +19,7 @@
 
 #include "terramap/core/error.hpp"
 #include "terramap/io/io.hpp"
+#include "cloud_io.hpp"  // detail::writeFileAtomically
 
 namespace terramap::io {
 
@@ -308,15 +309,9 @@ bool decodePng16(const std::vector<unsigned char>& bytes, cv::Mat& m, std::strin
   return true;
 }
 
+/// A failed write names its reason (strerror: a full disk, a file size limit).
 void writeBytesAtomically(const std::string& path, const unsigned char* data, size_t size) {
-  AtomicFile out(path);
-  {
-    std::ofstream f(out.tmpPath(), std::ios::binary);
-    if (!f) throw FileError(path, "cannot open for writing");
-    f.write(reinterpret_cast<const char*>(data), std::streamsize(size));
-    if (!f) throw FileError(path, "write failed");
-  }
-  out.commit();
+  detail::writeFileAtomically(path, data, size);
 }
 
 }  // namespace

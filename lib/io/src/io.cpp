@@ -376,6 +376,16 @@ std::string readTextFile(const std::string& path) {
 // ---------------------------------------------------------------------------------------------
 // Writing
 
+namespace detail {
+
+void writeFileAtomically(const std::string& path, const void* data, size_t size) {
+  AtomicWriter w(path);
+  w.write(data, size);
+  w.commit();
+}
+
+}  // namespace detail
+
 void writeTextFile(const std::string& path, const std::string& text) {
   AtomicWriter w(path);
   w.write(text);

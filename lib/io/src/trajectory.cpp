@@ -72,8 +72,8 @@ std::vector<StampedPose> readTumTrajectory(const std::string& path) {
   return out;
 }
 
-void writeTumTrajectory(const std::string& path, const std::vector<StampedPose>& poses) {
-  std::string s = "# ground truth trajectory\n# timestamp tx ty tz qx qy qz qw\n";
+void writeTumTrajectory(const std::string& path, const std::vector<StampedPose>& poses, const std::string& title) {
+  std::string s = "# " + cleanText(title) + "\n# timestamp tx ty tz qx qy qz qw\n";
   char b[256];
   for (const StampedPose& p : poses) {
     const Eigen::Quaterniond q(p.T_world_cam.linear());

@@ -27,9 +27,11 @@ constexpr double kMaxTrajectoryCoordinate = 1e9;
 /// (a file cut inside its last number).
 std::vector<StampedPose> readTumTrajectory(const std::string& path);
 
-/// Writes a TUM trajectory atomically (header comment, 9 significant digits for poses, 6 decimals
-/// for stamps).
-void writeTumTrajectory(const std::string& path, const std::vector<StampedPose>& poses);
+/// Writes a TUM trajectory atomically (header comment "# TITLE", 9 significant digits for poses,
+/// 6 decimals for stamps). `title` says what the poses are: "ground truth trajectory" (a
+/// simulator's truth) or e.g. "estimated trajectory" (an odometry's output).
+void writeTumTrajectory(const std::string& path, const std::vector<StampedPose>& poses,
+                        const std::string& title = "trajectory");
 
 /// Reads a Redwood `.log` trajectory: blocks of a header line of 3 integers ("i j k"; the stamp
 /// is the first, the frame index) and 4 lines of 4 numbers, the camera-to-world matrix. Errors
