@@ -111,8 +111,8 @@ RgbdSequence openTum(const std::string& dir, const RgbdSequenceOptions& o) {
   seq.layout = RgbdLayout::kTum;
   seq.depth_scale = o.depth_scale > 0 ? o.depth_scale : 5000.0;
   const fs::path rgb_txt = fs::path(dir) / "rgb.txt", depth_txt = fs::path(dir) / "depth.txt";
-  if (!isRegular(rgb_txt)) throw FileError(rgb_txt.string(), "missing (a TUM RGB-D folder has rgb.txt and depth.txt)");
-  if (!isRegular(depth_txt)) throw FileError(depth_txt.string(), "missing (a TUM RGB-D folder has rgb.txt and depth.txt)");
+  for (const fs::path& list : {rgb_txt, depth_txt})  // a folder of the name is named as one
+    if (!optionalFile(list)) throw FileError(list.string(), "missing (a TUM RGB-D folder has rgb.txt and depth.txt)");
   const std::vector<ListEntry> rgb = readTumList(rgb_txt), depth = readTumList(depth_txt);
   // Association as the benchmark's associate.py: every (colour, depth) pair within max_dt, the
   // closest first, each image used once; then in colour time order.
