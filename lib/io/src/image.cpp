@@ -20,6 +20,7 @@
 
 #include "terramap/core/error.hpp"
 #include "terramap/io/io.hpp"
+#include "cloud_io.hpp"  // detail::writeFileAtomically
 
 namespace terramap::io {
 
@@ -391,16 +392,9 @@ bool decodePng16(const std::vector<unsigned char>& bytes, cv::Mat& m, std::strin
   return true;
 }
 
+/// A failed write names its reason (strerror: a full disk, a file size limit).
 void writeBytesAtomically(const std::string& path, const unsigned char* data, size_t size) {
-  AtomicFile out(path);
-  std::FILE* f = std::fopen(out.tmpPath().c_str(), "wb");
-  if (!f) throw FileError(path, std::string("cannot open for writing: ") + std::strerror(errno));
-  const bool wrote = size == 0 || std::fwrite(data, 1, size, f) == size;
-  const int write_errno = errno;
-  // fclose() flushes: a full disk or a file-size limit may show only here.
-  if (std::fclose(f) != 0 || !wrote)
-    throw FileError(path, std::string("write error: ") + std::strerror(wrote ? errno : write_errno));
-  out.commit();
+  detail::writeFileAtomically(path, data, size);
 }
 
 }  // namespace

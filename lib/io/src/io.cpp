@@ -323,6 +323,7 @@ Scan readScan(const std::string& path, const ReadOptions& opt) {
     if (raw.size() == 0) throw FileError(path, "no points");
     Scan scan = scanFromXyz(raw.x, raw.y, raw.z, raw.has_intensity ? raw.intensity : std::vector<float>{}, opt);
     scan.origin += readOriginComment(path, ext);
+    scan.rows = size_t(raw.rows);
     return scan;
   }
   checkReadable(path);
@@ -389,6 +390,16 @@ std::string readTextFile(const std::string& path) {
 
 // ---------------------------------------------------------------------------------------------
 // Writing
+
+namespace detail {
+
+void writeFileAtomically(const std::string& path, const void* data, size_t size) {
+  AtomicWriter w(path);
+  w.write(data, size);
+  w.commit();
+}
+
+}  // namespace detail
 
 void writeTextFile(const std::string& path, const std::string& text) {
   AtomicWriter w(path);
