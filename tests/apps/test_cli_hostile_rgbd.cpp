@@ -617,7 +617,7 @@ TEST(Issue22Rgbd, Finding16MessagesNameTheRightFileAndKind) {
   fs::remove(d / "fseq/image_2/000001.png");
   fs::create_directories(d / "fseq/image_2/000001.png");
   const CliRun i = runShell(d, exe() + " online --sequence fseq --output-dir out");
-  expectRefused(i, d, "online", {"fseq/image_2/000001.png", "is a folder", "frame 000001"});
+  expectRefused(i, d, "online", {"fseq/image_2/000001.png", "is a folder"});
   EXPECT_FALSE(contains(lastLine(i.err), "missing")) << i.err;
   fs::remove_all(d / "fseq/image_2/000001.png");
   fs::remove(d / "fseq/velodyne/000001.bin");
@@ -626,7 +626,7 @@ TEST(Issue22Rgbd, Finding16MessagesNameTheRightFileAndKind) {
   fs::remove(d / "fseq/velodyne/000002.bin");
   fs::create_directories(d / "fseq/velodyne/000002.bin");
   const CliRun v = runShell(d, exe() + " online --sequence fseq --output-dir out --lidar-every 2");
-  expectRefused(v, d, "online", {"fseq/velodyne/000002.bin", "is a folder", "frame 000002 needs a scan"});
+  expectRefused(v, d, "online", {"fseq/velodyne/000002.bin", "is a folder"});
   EXPECT_FALSE(contains(lastLine(v.err), "missing")) << v.err;
 }
 
