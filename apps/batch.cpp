@@ -337,8 +337,9 @@ BatchSummary runBatch(const std::vector<BatchItem>& items, const BatchOptions& o
       std::snprintf(line, sizeof line, "\r%s [%s] %zu/%zu, %.2f items/s, %s left, %zu failed   ", opt.label.c_str(),
                     bar.c_str(), finished, todo.size(), rate, fmtDuration(left).c_str(), sum.failed);
     } else {
-      std::snprintf(line, sizeof line, "%s: %zu/%zu %s %s, %.2f items/s, %s left\n", opt.label.c_str(), finished,
-                    todo.size(), last ? last->id.c_str() : "", ok ? "done" : stopping ? "interrupted" : "FAILED", rate, fmtDuration(left).c_str());
+      // A plain line an item: which, and how far; rate and time left are the terminal bar's.
+      std::snprintf(line, sizeof line, "%s: %zu/%zu %s %s\n", opt.label.c_str(), finished, todo.size(),
+                    last ? last->id.c_str() : "", ok ? "done" : stopping ? "interrupted" : "FAILED");
     }
     std::fputs(line, stderr);
     std::fflush(stderr);

@@ -1,7 +1,8 @@
 #pragma once
 // The progress line of long commands (a sequence, a video): on a terminal one line redrawn in
 // place ("label [####....] 120/211, 31.2 frames/s, 0:03 left"), otherwise a plain line every
-// `plain_every` items and at the end, so that logs stay readable.
+// `plain_every` items and at the end ("label: 100/211 frames, retrained 4"), without rate or time
+// left, so that logs stay readable and the same for the same run.
 #include <unistd.h>
 
 #include <chrono>
@@ -31,9 +32,11 @@ class ProgressLine {
                     done, total_, rate, unit_, int(left) / 60, int(left) % 60, extra.empty() ? "" : ", ", extra.c_str());
       drawn_ = true;
     } else {
+      // A plain line: how far, no rate and no time left (those are the terminal's bar; a log
+      // gets the command's own timing line at the end).
       if (done % plain_every_ != 0 && done != total_) return;
-      std::snprintf(line, sizeof line, "%s: %zu/%zu %s, %.1f %s/s%s%s\n", label_.c_str(), done, total_, unit_, rate,
-                    unit_, extra.empty() ? "" : ", ", extra.c_str());
+      std::snprintf(line, sizeof line, "%s: %zu/%zu %s%s%s\n", label_.c_str(), done, total_, unit_,
+                    extra.empty() ? "" : ", ", extra.c_str());
     }
     std::fputs(line, stderr);
     std::fflush(stderr);

@@ -207,19 +207,40 @@ TEST(Issue22Outputs, Finding9FileSizeLimitRgbdMap) {
   EXPECT_TRUE(temporaries(d.path()).empty()) << temporaries(d.path()).front();
 }
 
+/// No progress content in a log: no carriage return, bar, rate or time left.
+void expectPlainLines(const std::string& err, const std::string& label) {
+  EXPECT_EQ(err.find('\r'), std::string::npos) << err;
+  EXPECT_EQ(err.find('\x1b'), std::string::npos) << err;
+  for (const std::string& line : split(err, '\n')) {
+    if (line.empty()) continue;
+    EXPECT_EQ(line.rfind(label + ": ", 0), 0u) << "not a plain line: " << line;
+    for (const char* p : {"#", "/s", " left"}) EXPECT_EQ(line.find(p), std::string::npos) << "progress off a terminal: " << line;
+  }
+}
+
 // Finding 16: "Progress lines are printed to a non-terminal stderr (README: only on a terminal;
-// plain lines elsewhere)." Off a terminal: plain lines only (no carriage return, no bar); on a
-// terminal (script(1) gives the command a pseudo-terminal) the redrawn bar.
+// plain lines elsewhere)." Off a terminal: plain lines only (how far, no carriage return, bar,
+// rate or time left), for a sequence and for a batch; on a terminal (script(1) gives the command
+// a pseudo-terminal) the redrawn bar.
 TEST(Issue22Outputs, Finding16ProgressPlainOffATerminal) {
   const TempDir d("hostile_outputs_progress");
   simulateForest(d, "s", 3);
   const CliRun r = runShell(d, "'" + kExe + "' online --sequence s --output-dir out");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find('\x1b'), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find('#'), std::string::npos) << "a progress bar off a terminal: " << r.err;
-  for (const std::string& line : split(r.err, '\n'))
-    if (!line.empty()) EXPECT_EQ(line.rfind("online: ", 0), 0u) << "not a plain line: " << line;
+  expectPlainLines(r.err, "online");
+  EXPECT_NE(r.err.find("online: 3/3 frames"), std::string::npos) << r.err;
+  // A batch: one plain line an item.
+  fs::create_directories(d / "in");
+  const std::string scan = std::string(TERRAMAP_SOURCE_DIR) + "/data/scans/kitti00_000000.bin";
+  for (const char* n : {"a.bin", "b.bin"}) fs::copy_file(scan, d / (std::string("in/") + n));
+  const CliRun b = runShell(d, "'" + kExe + "' ground in --output 'lab/{stem}.label'");
+  ASSERT_EQ(b.code, 0) << b.err;
+  std::string progress;  // the item lines (the batch's first line is its plan)
+  for (const std::string& line : split(b.err, '\n'))
+    if ((line.size() > 5 && line.compare(line.size() - 5, 5, " done") == 0) || line.find("FAILED") != std::string::npos)
+      progress += line + "\n";
+  EXPECT_EQ(count(progress, "\n"), 2u) << b.err;
+  expectPlainLines(b.err, "ground");
   if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "script(1) is absent";
   const CliRun t = runShell(d, "script -qec \"'" + kExe + "' online --sequence s --output-dir out2\" /dev/null");
   ASSERT_EQ(t.code, 0) << t.err;

@@ -283,7 +283,10 @@ TEST(ImageHostile, SizeFromTheHeaderAndDamagedFiles) {
   jpg = bytesOf(dir / "a.jpg");
   const size_t sos = jpg.find("\xff\xda");
   ASSERT_NE(sos, std::string::npos);
-  for (size_t k = sos + 40; k < jpg.size() - 10; k += 3) jpg[k] = char(0x55);
+  // (Bytes that are 0xFF, or follow one, are left: no marker is made or removed, whatever the
+  // image's content.)
+  for (size_t k = sos + 40; k < jpg.size() - 10; k += 3)
+    if (jpg[k] != char(0xFF) && jpg[k - 1] != char(0xFF)) jpg[k] = char(0x55);
   put(dir / "bad.jpg", jpg);
   expectFileError([&] { io::readColorImage(dir / "bad.jpg"); }, dir / "bad.jpg", "corrupt data");
 }
