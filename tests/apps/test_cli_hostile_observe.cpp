@@ -23,6 +23,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "camera_test_util.hpp"
 #include "cli_util.hpp"
 #include "terramap/io/image.hpp"
 
@@ -79,22 +80,6 @@ void writeBombPng(const std::string& path) {
   io::writeImage(path, cv::Mat::zeros(10000, 10000, CV_8UC1));
 }
 
-/// n synthetic crops of a class: tall bright bars (0, person) or wide boxes with bands (1, vehicle).
-void writeCrops(const std::string& dir, int cls, int n, unsigned seed) {
-  fs::create_directories(dir);
-  std::mt19937 rng(seed);
-  for (int k = 0; k < n; ++k) {
-    const int w = cls == 0 ? 40 + int(rng() % 20) : 64, h = cls == 0 ? 100 + int(rng() % 20) : 56 + int(rng() % 10);
-    cv::Mat m(h, w, CV_8UC3, cv::Scalar(90, 90, 90));
-    if (cls == 0) cv::rectangle(m, cv::Rect(w / 3, h / 10, w / 3, h * 8 / 10), cv::Scalar(230, 220, 210), cv::FILLED);
-    else
-      for (int y = h / 5; y < h * 4 / 5; y += 7) cv::rectangle(m, cv::Rect(2, y, w - 4, 3), cv::Scalar(10, 10, 10), cv::FILLED);
-    cv::Mat noise(h, w, CV_8UC3);
-    cv::randu(noise, 0, 20);
-    m += noise;
-    io::writeImage(dir + "/crop" + std::to_string(k) + ".png", m);
-  }
-}
 
 /// A non-zero exit (not a timeout's), one error line `terramap CMD: ...` last on stderr holding
 /// every one of `names`.

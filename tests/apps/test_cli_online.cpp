@@ -14,6 +14,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "camera_test_util.hpp"
 #include "cli_util.hpp"
 #include "terramap/io/calibration.hpp"
 #include "terramap/io/image.hpp"
@@ -71,14 +72,7 @@ TEST(OnlineCli, FrameWithoutCalibration) {
   const CameraModel cam = io::readCalibrationYaml(d / "seq/calib.yaml");
   fs::remove(d / "seq/calib.yaml");
   fs::create_directories(d / "seq/calib");
-  char text[2048];
-  const Eigen::Matrix3d& R = cam.R_cam_lidar;
-  const Eigen::Vector3d& t = cam.t_cam_lidar;
-  std::snprintf(text, sizeof text,
-                "P2: %.17g %.17g %.17g 0 0 %.17g %.17g 0 0 0 1 0\nR0_rect: 1 0 0 0 1 0 0 0 1\n"
-                "Tr_velo_to_cam: %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
-                cam.fx, cam.skew, cam.cx, cam.fy, cam.cy, R(0, 0), R(0, 1), R(0, 2), t(0), R(1, 0), R(1, 1), R(1, 2),
-                t(1), R(2, 0), R(2, 1), R(2, 2), t(2));
+  const std::string text = kittiCalibText(cam);
   for (const char* n : {"000000.txt", "000002.txt"}) std::ofstream(d / ("seq/calib/" + std::string(n))) << text;
   // A valid KITTI object calibration (the simulator's pinhole and pose; KITTI has no distortion).
   const CameraModel k = io::readKittiCalib(d / "seq/calib/000000.txt", cam.width, cam.height);
