@@ -550,7 +550,9 @@ TEST(Issue22Rgbd, Finding15ViewShowsAMeshOrATrajectoryAlone) {
     const CliRun g = runShell(d, exe() + " ground seq/velodyne/000000.bin --output g.label --tin tin.ply");
     ASSERT_EQ(g.code, 0) << g.err;
   }
-  const std::string xvfb = "xvfb-run -a -n " + std::to_string(100 + getpid() % 3000) + " ";
+  // Without leak checks in a sanitizer build: Mesa's GL driver leaks (as in test_view).
+  const std::string xvfb = "ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" xvfb-run -a -n " +
+                           std::to_string(100 + getpid() % 3000) + " ";
   const CliRun m = runShell(d, xvfb + exe() + " view tin.ply --screenshot mesh.png --size 320x200");
   EXPECT_EQ(m.code, 0) << m.err;
   EXPECT_TRUE(fs::exists(d / "mesh.png"));
