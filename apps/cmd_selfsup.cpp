@@ -157,8 +157,9 @@ int cameraSelfSup(int argc, char** argv) {
 
   Timer t;
   const GroundModel gm = loadGroundModel(model_path);
+  // The image's size from its header, checked against the calibration before it is decoded.
+  const CameraModel cam = loadCamera(a.str("calib"), io::readImageSize(a.str("image")), a.str("image"));
   const cv::Mat img = io::readColorImage(a.str("image"));
-  const CameraModel cam = loadCamera(a.str("calib"), img, a.str("image"));
   const Scan scan = io::readScan(a.str("scan"));
   if (scan.empty()) throw FileError(a.str("scan"), "scan has no points");
   const double read_ms = t.lap();

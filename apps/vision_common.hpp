@@ -10,6 +10,7 @@
 
 #include "terramap/core/error.hpp"
 #include "terramap/geometry/camera.hpp"
+#include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
 #include "terramap/vision/terrain_classifier.hpp"
 #include "terramap/vision/visual_classifier.hpp"
@@ -17,8 +18,9 @@
 namespace terramap::app {
 
 /// Reads a calibration: .yaml/.yml terramap format, .txt KITTI object calib (the image gives
-/// the size). Checks that the image size equals the calibration's; errors name the file.
-CameraModel loadCamera(const std::string& calib_path, const cv::Mat& image,
+/// the size). Checks that the image size (from its header: io::readImageSize, before the image
+/// is decoded) equals the calibration's; errors name the file.
+CameraModel loadCamera(const std::string& calib_path, const io::ImageSize& image,
                        const std::string& image_path);
 
 /// Reads a model file with M::deserialize; its errors become FileError naming the file.

@@ -207,6 +207,20 @@ TEST(Issue22Observe, Finding10OnlineBombRefusedOnHeader) {
   EXPECT_FALSE(fs::exists(d / "out"));
 }
 
+// The same kind, beyond the commands the finding names: selfsup's image against its calibration.
+TEST(Issue22Observe, Finding10SelfsupBombRefusedOnHeader) {
+  const TempDir d("h22obs_Finding10SelfsupBombRefusedOnHeader");
+  CliRun r = runShell(d, exe() + " simulate forest --frames 1 --seed 1 --output-dir seq");
+  ASSERT_EQ(r.code, 0) << r.err;
+  writeBombPng(d / "bomb.png");
+  long peak = 0;
+  r = runMeasured(d, exe() + " selfsup --scan seq/velodyne/000000.bin --image bomb.png --calib seq/calib.yaml --output-dir out",
+                  peak);
+  expectOneError(r, "selfsup", {"bomb.png", "10000x10000", "640x480"});
+  EXPECT_LT(peak, kBombPeakKb) << "the image was decoded before its size was checked";
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
 TEST(Issue22Observe, Finding10RgbdMapBombRefusedOnHeader) {
   const TempDir d("h22obs_Finding10RgbdMapBombRefusedOnHeader");
   CliRun r = runShell(d, exe() + " simulate rgbd --frames 3 --seed 1 --output-dir seq");
