@@ -62,18 +62,6 @@ std::string fingerprintOf(const std::string& s) {
 
 namespace {
 
-/// Absolute, normalised, symbolic links of the existing part resolved; no trailing '/'.
-std::string canonicalOf(const std::string& p) {
-  std::error_code ec;
-  fs::path a = fs::absolute(p, ec);
-  if (ec) a = fs::path(p);
-  fs::path c = fs::weakly_canonical(a, ec);
-  if (ec) c = a.lexically_normal();
-  std::string s = c.lexically_normal().string();
-  while (s.size() > 1 && s.back() == '/') s.pop_back();
-  return s;
-}
-
 /// "dev:inode" of an existing file or folder, "" otherwise.
 std::string identityOf(const std::string& p) {
   struct stat st;
@@ -85,17 +73,17 @@ std::string identityOf(const std::string& p) {
 }  // namespace
 
 void PathPlan::output(size_t item, const std::string& path, const std::string& what, bool tree, int line) {
-  const std::string c = canonicalOf(path);
+  const std::string c = io::resolvedPath(path);
   out_at_[c].push_back(outs_.size());
   outs_.push_back({item, c, what, tree, line});
 }
 
 void PathPlan::input(size_t item, const std::string& path, const std::string& what, int line) {
-  ins_.push_back({item, canonicalOf(path), what, false, line});
+  ins_.push_back({item, io::resolvedPath(path), what, false, line});
 }
 
 bool PathPlan::writes(size_t item, const std::string& path) const {
-  const fs::path c(canonicalOf(path));
+  const fs::path c(io::resolvedPath(path));
   for (fs::path p = c; !p.empty(); p = p.parent_path()) {
     const auto it = out_at_.find(p.string());
     if (it != out_at_.end())
@@ -178,7 +166,7 @@ std::string outsideReason(const std::string& name, const std::string& base) {
   for (const fs::path& part : n)
     if (part == "..") return "a '..' part";
   // A symbolic link on the way (in the folders of the name) that leads outside.
-  const fs::path b(canonicalOf(base));
+  const fs::path b(io::resolvedPath(base));
   fs::path cur(base);
   const fs::path folders = n.parent_path();
   for (const fs::path& part : folders) {
@@ -186,7 +174,7 @@ std::string outsideReason(const std::string& name, const std::string& base) {
     cur /= part;
     std::error_code ec;
     if (!fs::is_symlink(cur, ec)) continue;
-    const fs::path target(canonicalOf(cur.string()));
+    const fs::path target(io::resolvedPath(cur.string()));
     const auto rel = target.lexically_relative(b);
     if (rel.empty() || *rel.begin() == "..") return "the symbolic link " + cur.string();
   }

@@ -45,7 +45,7 @@ int cameraObjectEval(int argc, char** argv) {
   for (const char* f : {"person", "vehicle", "other", "model", "json"})
     if (a.has(f) && a.str(f).empty()) throw cli::UsageError(std::string("--") + f + " is empty");
   const std::string model_path =
-      a.str("model").empty() ? (fs::path(cli::dataDir()) / "models" / "object.model").string() : a.str("model");
+      objectModelPath(a.str("model"));
 
   std::vector<ClassFolder> dirs;
   if (a.has("person")) dirs.push_back({"person", kObjectPerson, a.str("person")});

@@ -288,7 +288,7 @@ int cameraObserve(int argc, char** argv) {
     throw cli::UsageError(e.what());
   }
   const std::string model_path =
-      a.str("object-model").empty() ? (fs::path(cli::dataDir()) / "models" / "object.model").string() : a.str("object-model");
+      objectModelPath(a.str("object-model"));
 
   // The inputs first (a FIFO, a folder of bad entries, a video of too large frames are refused
   // before the output folder is made).

@@ -12,7 +12,6 @@
 #include <map>
 #include <set>
 #include <sstream>
-#include <tuple>
 
 #include "batch.hpp"
 #include "batch_args.hpp"
@@ -403,6 +402,14 @@ int cmdRun(int argc, char** argv) {
   plan.output(PathPlan::kNone, (fs::path(P.output_dir) / "run.yaml").string(), "the run's run.yaml (effective configuration)");
   plan.output(PathPlan::kNone, (fs::path(P.output_dir) / ".batch").string(), "the run's marker folder", true);
   plan.output(PathPlan::kNone, (fs::path(P.output_dir) / "logs").string(), "the run's log folder", true);
+  std::vector<cli::Args> stage_args;  // each stage's flag table, built once
+  for (const Stage& st : P.stages) stage_args.push_back(st.cmd->args());
+  /// An output key's value, placed once the stage's inputs are known.
+  struct PendingOutput {
+    const OutputKey* key;
+    std::string what, value;
+    int line;
+  };
   for (const std::string& f : files) {
     const size_t item = items.size();
     std::map<std::string, std::string> vars = {{P.item_name, f},
@@ -426,8 +433,8 @@ int cmdRun(int argc, char** argv) {
     }
     for (size_t k = 0; k < P.stages.size(); ++k) {
       const Stage& st = P.stages[k];
-      const cli::Args args = st.cmd->args();
-      std::vector<std::tuple<const OutputKey*, std::string, std::string, int>> outs;  // key, yaml key, value, line
+      const cli::Args& args = stage_args[k];
+      std::vector<PendingOutput> outs;
       for (const auto& kv : st.keys) {
         std::string yaml_key = kv.first;
         for (char& c : yaml_key)
@@ -440,7 +447,7 @@ int cmdRun(int argc, char** argv) {
         for (const std::string& raw : kv.second.values) {
           const std::string v = substitute(raw, vars);
           if (ok) {
-            outs.emplace_back(ok, what, v, kv.second.line);
+            outs.push_back({ok, what, v, kv.second.line});
             continue;
           }
           // An input: what an earlier stage of this item wrote is its result, not an input.
@@ -453,11 +460,11 @@ int cmdRun(int argc, char** argv) {
           if (fs::exists(in, ec) && std::find(inputs.begin(), inputs.end(), in) == inputs.end()) inputs.push_back(in);
         }
       }
-      for (const auto& o : outs) {
-        const OutputKey* ok = std::get<0>(o);
-        const std::string& what = std::get<1>(o);
-        const std::string& v = std::get<2>(o);
-        const int line = std::get<3>(o);
+      for (const PendingOutput& o : outs) {
+        const OutputKey* ok = o.key;
+        const std::string& what = o.what;
+        const std::string& v = o.value;
+        const int line = o.line;
         if (v.empty()) continue;  // the command says so
         const std::string at = absoluteFrom(P.output_dir, v);
         const std::string why = outsideReason(v, P.output_dir);

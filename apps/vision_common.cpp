@@ -25,6 +25,10 @@ CameraModel loadCamera(const std::string& calib_path, const io::ImageSize& image
   return cam;
 }
 
+std::string objectModelPath(const std::string& given) {
+  return given.empty() ? (std::filesystem::path(cli::dataDir()) / "models" / "object.model").string() : given;
+}
+
 VisualModel loadVisualModel(const std::string& path) { return readModelFile<VisualModel>(path); }
 
 TerrainModel loadTerrainModelFile(const std::string& path) { return readModelFile<TerrainModel>(path); }

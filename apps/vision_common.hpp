@@ -36,6 +36,9 @@ M readModelFile(const std::string& path) {
 }
 
 /// Reads a visual.model file; errors name the file.
+/// The object classifier file: `given`, or the shipped <data>/models/object.model when empty.
+std::string objectModelPath(const std::string& given);
+
 VisualModel loadVisualModel(const std::string& path);
 
 /// Reads a terrain model file (terramap terrain-train); errors name the file.

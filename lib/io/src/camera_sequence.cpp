@@ -32,18 +32,10 @@ bool isFile(const fs::path& p) {
 
 std::string stemOf(const std::string& name) { return fs::path(name).stem().string(); }
 
-/// What `p` is when it is neither absent nor a folder ("a regular file", "a FIFO"...).
+/// What `p` is ("a file", "a FIFO (named pipe)"... io::pathKind), for a message.
 std::string kindOf(const fs::path& p) {
-  std::error_code ec;
-  switch (fs::status(p, ec).type()) {
-    case fs::file_type::regular: return "a file";
-    case fs::file_type::directory: return "a folder";
-    case fs::file_type::fifo: return "a FIFO (named pipe)";
-    case fs::file_type::socket: return "a socket";
-    case fs::file_type::character:
-    case fs::file_type::block: return "a device";
-    default: return "not a folder";
-  }
+  const std::string k = pathKind(p.string());
+  return k.empty() ? "unreadable" : k;
 }
 
 /// The entry of `folder` for frame `stem` (the first of `exts` that exists, else the first) and

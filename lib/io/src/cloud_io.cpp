@@ -843,7 +843,7 @@ PlyHeader parsePlyHeader(const std::string& path, const std::string& file) {
   std::unordered_set<std::string> element_names, prop_names;  // prop_names: of the last element
   while (pos < file.size()) {
     const size_t nl_pos = file.find('\n', pos);
-    if (nl_pos == std::string::npos) break;  // every header line ends with '\n''
+    if (nl_pos == std::string::npos) break;  // every header line ends with '\n'
     const size_t end = nl_pos;
     ++line_no;
     const std::string_view line(file.data() + pos, end - pos);

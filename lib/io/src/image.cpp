@@ -69,14 +69,17 @@ constexpr uint32_t kPngMaxSide = 1000000;
 
 /// The size in a PNG's IHDR chunk (it must be the first chunk), checked against the limits
 /// before libpng sees the file. A file without a complete IHDR is left to libpng to refuse.
-void checkPngHeader(const std::string& path, const std::vector<unsigned char>& b, const ImageReadOptions& options) {
-  if (b.size() < 24 || std::memcmp(b.data() + 12, "IHDR", 4) != 0) return;
-  const uint32_t w = be32(b.data() + 16), h = be32(b.data() + 20);
+void checkPngSize(const std::string& path, uint32_t w, uint32_t h, const ImageReadOptions& options) {
   checkPixels(path, w, h, options);
   if (w > kPngMaxSide || h > kPngMaxSide)
     throw FileError(path, "image is " + std::to_string(w) + " x " + std::to_string(h) +
                               ": PNG images wider or taller than " + std::to_string(kPngMaxSide) +
                               " pixels are not read");
+}
+
+void checkPngHeader(const std::string& path, const std::vector<unsigned char>& b, const ImageReadOptions& options) {
+  if (b.size() < 24 || std::memcmp(b.data() + 12, "IHDR", 4) != 0) return;
+  checkPngSize(path, be32(b.data() + 16), be32(b.data() + 20), options);
 }
 
 /// A PNG's chunks walked by their lengths (8-byte signature, then length, type, data, CRC): the
@@ -282,10 +285,8 @@ ImageSize readImageSize(const std::string& path, const ImageReadOptions& options
   }
   std::fclose(f);
   if (!ok) throw FileError(path, why);
-  checkPixels(path, w, h, options);
-  if (w > kPngMaxSide || h > kPngMaxSide)
-    throw FileError(path, "image is " + std::to_string(w) + " x " + std::to_string(h) + ": images wider or taller than " +
-                              std::to_string(kPngMaxSide) + " pixels are not read");
+  if (isPng(head)) checkPngSize(path, w, h, options);
+  else checkPixels(path, w, h, options);  // a JPEG's sides are 16-bit
   return ImageSize{int(w), int(h)};
 }
 

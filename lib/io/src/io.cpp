@@ -29,6 +29,32 @@ namespace terramap::io {
 
 namespace fs = std::filesystem;
 
+std::string resolvedPath(const std::string& path) {
+  std::error_code ec;
+  fs::path a = fs::absolute(path, ec);
+  if (ec) a = fs::path(path);
+  fs::path c = fs::weakly_canonical(a, ec);
+  if (ec) c = a;
+  std::string s = c.lexically_normal().string();
+  while (s.size() > 1 && s.back() == '/') s.pop_back();
+  return s;
+}
+
+std::string pathKind(const std::string& path) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (st.type() == fs::file_type::not_found || ec) return "";
+  switch (st.type()) {
+    case fs::file_type::regular: return "a file";
+    case fs::file_type::directory: return "a folder";
+    case fs::file_type::fifo: return "a FIFO (named pipe)";
+    case fs::file_type::socket: return "a socket";
+    case fs::file_type::character:
+    case fs::file_type::block: return "a device";
+    default: return "not a regular file";
+  }
+}
+
 std::string notRegularFileReason(const std::string& path) {
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);
@@ -38,15 +64,11 @@ std::string notRegularFileReason(const std::string& path) {
                                                           : "cannot open: no such file";
   }
   if (ec) return "cannot open: " + ec.message();
-  switch (st.type()) {
-    case fs::file_type::regular: return "";
-    case fs::file_type::directory: return "is a folder, not a file";
-    case fs::file_type::fifo: return "is a FIFO (named pipe), not a regular file";
-    case fs::file_type::socket: return "is a socket, not a regular file";
-    case fs::file_type::character:
-    case fs::file_type::block: return "is a device, not a regular file";
-    default: return "cannot open: not a regular file";
-  }
+  const std::string kind = pathKind(path);
+  if (kind == "a file") return "";
+  if (kind == "a folder") return "is a folder, not a file";
+  if (kind == "not a regular file") return "cannot open: not a regular file";
+  return "is " + kind + ", not a regular file";
 }
 
 void requireRegularFile(const std::string& path) {

@@ -78,17 +78,7 @@ long pidOfTemporary(const std::string& name) {
 
 std::string sysMessage(const std::error_code& ec) { return ec.message(); }
 
-/// Absolute, normal form with every link of the existing part resolved.
-fs::path resolved(const fs::path& p) {
-  std::error_code ec;
-  fs::path a = fs::absolute(p, ec);
-  if (ec) a = p;
-  fs::path c = fs::weakly_canonical(a, ec);
-  if (ec) c = a;
-  c = c.lexically_normal();
-  while (c.has_relative_path() && c.filename().empty()) c = c.parent_path();  // "out/" -> "out"
-  return c;
-}
+fs::path resolved(const fs::path& p) { return fs::path(resolvedPath(p.string())); }
 
 /// True when `inner` is `outer` or lies below it (whole components compared).
 bool within(const fs::path& inner, const fs::path& outer) {

@@ -10,8 +10,6 @@ namespace terramap::io {
 
 namespace {
 
-std::string sizeText(const cv::Mat& m) { return std::to_string(m.cols) + "x" + std::to_string(m.rows); }
-
 /// Runs read(); its FileError "<path>: <problem>" becomes "<path>: frame N: <what> <problem>".
 template <class F>
 auto readNamed(const std::string& path, const std::string& frame, const char* what, F&& read) {
@@ -45,20 +43,10 @@ RgbdImages readRgbdFrame(const RgbdSequence& seq, size_t k, int expect_width, in
   const ImageSize ds = readNamed(f.depth, frame, "depth image", [&] { return readImageSize(f.depth); });
   if (ds != cs)
     throw FileError(f.depth, frame + "colour " + sizeText(cs) + " but depth " + sizeText(ds) + " (" + f.color + ")");
+  // (The decoded sizes are the headers' sizes checked above.)
   out.color = readNamed(f.color, frame, "colour image", [&] { return readColorImage(f.color); });
   const cv::Mat raw = readNamed(f.depth, frame, "depth image", [&] { return readDepthImage(f.depth); });
   if (raw.type() != CV_16UC1) throw FileError(f.depth, frame + "depth image is not 16-bit single-channel");
-  // Against the expected size (the intrinsics') when given, so that the file of the wrong size is
-  // the one named; else colour and depth must agree (the depth file named, the colour's in brackets).
-  const bool expect = expect_width > 0 && expect_height > 0;
-  const std::string expected = std::to_string(expect_width) + "x" + std::to_string(expect_height);
-  if (expect && (out.color.cols != expect_width || out.color.rows != expect_height))
-    throw FileError(f.color, frame + "colour image is " + sizeText(out.color) + " but the intrinsics are for " + expected);
-  if (expect && (raw.cols != expect_width || raw.rows != expect_height))
-    throw FileError(f.depth, frame + "depth image is " + sizeText(raw) + " but the intrinsics (and the colour image) are for " +
-                                 expected);
-  if (raw.size() != out.color.size())
-    throw FileError(f.depth, frame + "colour " + sizeText(out.color) + " but depth " + sizeText(raw) + " (" + f.color + ")");
   raw.convertTo(out.depth, CV_32FC1, 1.0 / seq.depth_scale);
   return out;
 }

@@ -68,6 +68,20 @@ void rotateScan(const Scan& in, const Eigen::Matrix3f& R, Scan& out) {
   out.has_intensity = in.has_intensity;
 }
 
+/// The scan the pipeline works on: `in` itself with z up, else `in` rotated into z-up in `buf`.
+const Scan& uprightScan(const Scan& in, UpAxis up, Scan& buf) {
+  if (up == UpAxis::kPlusZ) return in;
+  rotateScan(in, upRotation(up), buf);
+  return buf;
+}
+
+/// The feature settings with the sensor origin in the z-up frame.
+GroundFeatureParams uprightFeatures(const GroundParams& P) {
+  GroundFeatureParams f = P.features;
+  f.sensor_origin = upRotation(P.up) * P.features.sensor_origin;
+  return f;
+}
+
 }  // namespace
 
 void GroundParams::validate() const {
@@ -218,8 +232,7 @@ size_t dropSeeds(const std::vector<uint8_t>& keep, std::vector<float>& seed_z) {
 GroundEstimator::GroundEstimator(GroundModel model) : model_(std::move(model)) {
   const GroundParams& P = model_.params;
   P.validate();
-  feature_params_ = P.features;
-  feature_params_.sensor_origin = upRotation(P.up) * P.features.sensor_origin;
+  feature_params_ = uprightFeatures(P);
   require(model_.svm.trained(), "ground model holds no trained SVM");
   require(model_.svm.dims() == P.features.numEnabled(),
           "ground model SVM has " + std::to_string(model_.svm.dims()) + " features, parameters enable " +
@@ -228,8 +241,7 @@ GroundEstimator::GroundEstimator(GroundModel model) : model_(std::move(model)) {
 
 const GroundResult& GroundEstimator::run(const Scan& input) {
   const GroundParams& P = model_.params;
-  if (P.up != UpAxis::kPlusZ) rotateScan(input, upRotation(P.up), upright_);
-  const Scan& scan = P.up == UpAxis::kPlusZ ? input : upright_;
+  const Scan& scan = uprightScan(input, P.up, upright_);
   GroundResult& r = result_;
   labels_buf_.swap(r.labels);  // keep the per-point buffers across the reset
   height_buf_.swap(r.height);
@@ -407,12 +419,9 @@ void appendGroundSamples(const Scan& input, const std::vector<uint32_t>& truth,
   params.validate();
   require(truth.size() == input.size(), std::to_string(truth.size()) + " labels, scan has " +
                                             std::to_string(input.size()) + " points");
-  const Eigen::Matrix3f R = upRotation(params.up);
-  Scan upright;
-  if (params.up != UpAxis::kPlusZ) rotateScan(input, R, upright);
-  const Scan& scan = params.up == UpAxis::kPlusZ ? input : upright;
-  GroundFeatureParams fp = params.features;
-  fp.sensor_origin = R * params.features.sensor_origin;
+  Scan buf;
+  const Scan& scan = uprightScan(input, params.up, buf);
+  const GroundFeatureParams fp = uprightFeatures(params);
   ColumnGrid grid;
   grid.build(scan, params.grid);
   GroundFeatureMatrix F;

@@ -174,6 +174,15 @@ std::string normalizeFolder(const std::string& path);
 /// zeros ignored), then plain order.
 bool naturalLess(const std::string& a, const std::string& b);
 
+/// Absolute, normal form of `path` with every symbolic link of its existing part resolved and no
+/// trailing '/': two spellings of one file or folder ("out/", "./out", a link to it) compare equal.
+std::string resolvedPath(const std::string& path);
+
+/// What `path` names, links followed: "a file" (regular), "a folder", "a FIFO (named pipe)", "a
+/// socket", "a device", "" when nothing is there (or it cannot be looked at), else "not a
+/// regular file".
+std::string pathKind(const std::string& path);
+
 /// Why `path` cannot be read as a file, "" when it is a regular file (links followed). Nothing
 /// is opened, so a FIFO never blocks. The words every reader uses: "cannot open: no such file",
 /// "is a folder, not a file", "is a FIFO (named pipe), not a regular file", "is a socket, not a
