@@ -59,6 +59,7 @@ TEST(OnlineLearner, FirstFrameNeedsAScanThenTrainsFromTheLidar) {
   const Traverse& t = traverse();
   OnlineParams p = quick();
   p.compare_fixed = true;
+  p.lidar_labels = false;  // scans are then wanted only when a training is due
   OnlineLearner L(vehicleModel(), t.sim->camera(), p);
   EXPECT_FALSE(L.trained());
   EXPECT_TRUE(L.wantsScan());
@@ -125,6 +126,7 @@ cv::Mat withHole(const cv::Mat& image, const cv::Mat& mask, cv::Rect& patch) {
 TEST(OnlineLearner, AHoleInTheGroundTriggersARetrainingOnItsPixels) {
   const Traverse& t = traverse();
   OnlineParams p = quick();
+  p.guard = false;  // the paper's mechanism alone (the guard is tested below)
   OnlineLearner L(vehicleModel(), t.sim->camera(), p);
   const OnlineStepResult r0 = L.step(t.frames[0].image, &t.frames[0].scan);
   ASSERT_EQ(r0.status, Status::kOk);
@@ -163,6 +165,7 @@ TEST(OnlineLearner, FixedNeverRetrainsAndLidarRefreshIsDue) {
   const Traverse& t = traverse();
   OnlineParams p = quick();
   p.fixed = true;
+  p.lidar_labels = false;
   OnlineLearner F(vehicleModel(), t.sim->camera(), p);
   const OnlineStepResult f0 = F.step(t.frames[0].image, &t.frames[0].scan);
   ASSERT_EQ(f0.status, Status::kOk);
@@ -176,6 +179,7 @@ TEST(OnlineLearner, FixedNeverRetrainsAndLidarRefreshIsDue) {
 
   OnlineParams q = quick();
   q.lidar_every = 2;
+  q.lidar_labels = false;
   OnlineLearner L(vehicleModel(), t.sim->camera(), q);
   ASSERT_EQ(L.step(t.frames[0].image, &t.frames[0].scan).status, Status::kOk);
   EXPECT_FALSE(L.wantsScan());
@@ -187,6 +191,116 @@ TEST(OnlineLearner, FixedNeverRetrainsAndLidarRefreshIsDue) {
   EXPECT_EQ(r2.trigger, "lidar");
   EXPECT_FALSE(L.wantsScan());
   EXPECT_GT(accuracy(r2.mask, t.frames[2].truth), 0.8);
+}
+
+TEST(OnlineLearner, GuardUndoesARetrainingThatMakesTheSelfEvaluationWorse) {
+  // The sky patch on the ground: its pixels become ground candidates, and the retrained classifier
+  // calls the real sky ground too (islands the morphology removes): EAF rises, so the guard puts
+  // the database and the classifier back as they were.
+  const Traverse& t = traverse();
+  OnlineParams p = quick();
+  ASSERT_TRUE(p.guard);
+  OnlineLearner L(vehicleModel(), t.sim->camera(), p);
+  const OnlineStepResult r0 = L.step(t.frames[0].image, &t.frames[0].scan);
+  ASSERT_EQ(r0.status, Status::kOk);
+  cv::Rect patch;
+  const cv::Mat img = withHole(t.frames[0].image, r0.mask, patch);
+  ASSERT_FALSE(img.empty());
+  const size_t before = L.trainingSize();
+  const size_t svs = L.model().svm.supportVectors().size();
+  const OnlineStepResult r = L.step(img);
+  ASSERT_EQ(r.status, Status::kOk);
+  EXPECT_EQ(r.trigger, "EAFP");
+  EXPECT_GT(r.update.added, 0u);
+  EXPECT_TRUE(r.rejected);
+  EXPECT_FALSE(r.retrained);
+  EXPECT_EQ(L.retrainings(), 0u);
+  EXPECT_EQ(L.rejections(), 1u);
+  EXPECT_EQ(L.trainingSize(), before);
+  EXPECT_EQ(L.model().svm.supportVectors().size(), svs);
+  // The frame keeps the classification made before the retraining.
+  for (const SelfEvalCandidate& c : r.eval.candidates) ASSERT_EQ(r.decision.at<float>(c.v, c.u), c.decision);
+}
+
+TEST(OnlineLearner, LidarLabelsOverrideTheMaskWhereTheScanHits) {
+  const Traverse& t = traverse();
+  OnlineParams p = quick();
+  p.lidar_label_radius = 1;
+  OnlineLearner L(vehicleModel(), t.sim->camera(), p);
+  ASSERT_EQ(L.step(t.frames[0].image, &t.frames[0].scan).status, Status::kOk);
+  EXPECT_TRUE(L.wantsScan());  // every frame, for its labels
+  const OnlineStepResult r = L.step(t.frames[1].image, &t.frames[1].scan);
+  ASSERT_EQ(r.status, Status::kOk);
+  EXPECT_FALSE(r.lidar_trained);
+  ASSERT_GT(r.lidar_pixels, 100u);
+  EXPECT_GE(r.lidar_agreement, 0.0);
+  EXPECT_LE(r.lidar_agreement, 1.0);
+  // The same labels as the learner computes (ground stage + eq. 16 on the frame's scan).
+  const SelfSupParams used = scaledSelfSupParams(p.selfsup, t.frames[1].image.cols);
+  const GroundResult g = runGround(t.frames[1].scan, selfSupGroundModel(vehicleModel(), used));
+  ASSERT_EQ(g.status, Status::kOk);
+  const TrainingSetResult ts = makeTrainingSet(t.frames[1].scan, g.height, t.sim->camera(), used.training);
+  ASSERT_EQ(ts.pixels.size(), r.lidar_pixels);
+  size_t non_ground = 0;
+  for (const TrainingPixel& px : ts.pixels)
+    if (px.label < 0) {
+      ++non_ground;
+      ASSERT_EQ(r.mask.at<uint8_t>(px.v, px.u), 0) << px.u << "," << px.v;  // an obstacle point always wins
+    }
+  EXPECT_GT(non_ground, 0u);
+  // Ground points away from every obstacle point are ground.
+  cv::Mat obstacle(r.mask.size(), CV_8UC1, cv::Scalar(0));
+  for (const TrainingPixel& px : ts.pixels)
+    if (px.label < 0) cv::rectangle(obstacle, cv::Rect(px.u - 1, px.v - 1, 3, 3), cv::Scalar(255), cv::FILLED);
+  size_t ground = 0;
+  for (const TrainingPixel& px : ts.pixels)
+    if (px.label > 0 && !obstacle.at<uint8_t>(px.v, px.u)) {
+      ++ground;
+      ASSERT_EQ(r.mask.at<uint8_t>(px.v, px.u), 255);
+    }
+  EXPECT_GT(ground, 0u);
+}
+
+TEST(OnlineLearner, AReselectingRefreshIsAFreshSelfSupervisedRun) {
+  // A refresh runs the whole chain on its frame: its mask, features and horizon are those of
+  // runSelfSupervised on the same scan and image (with the refresh's boosting / CV subsets).
+  const Traverse& t = traverse();
+  OnlineParams p = quick();
+  p.lidar_every = 2;
+  p.lidar_labels = false;
+  ASSERT_EQ(p.refresh, OnlineRefresh::kReselect);
+  OnlineLearner L(vehicleModel(), t.sim->camera(), p);
+  ASSERT_EQ(L.step(t.frames[0].image, &t.frames[0].scan).status, Status::kOk);
+  ASSERT_EQ(L.step(t.frames[1].image).status, Status::kOk);
+  const OnlineStepResult r2 = L.step(t.frames[2].image, &t.frames[2].scan);
+  ASSERT_EQ(r2.status, Status::kOk);
+  ASSERT_TRUE(r2.lidar_trained) << r2.message;
+  ASSERT_TRUE(r2.selfsup);
+  SelfSupParams sp = p.selfsup;
+  sp.visual.selection.max_samples = std::min(sp.visual.selection.max_samples, p.refresh_samples);
+  sp.visual.cv_max_samples = std::min(sp.visual.cv_max_samples, p.refresh_samples);
+  const SelfSupResult fresh = runSelfSupervised(t.frames[2].scan, vehicleModel(), t.sim->camera(), t.frames[2].image, sp);
+  ASSERT_EQ(fresh.status, Status::kOk);
+  EXPECT_EQ(L.model().selected, fresh.model.selected);
+  EXPECT_EQ(cv::countNonZero(r2.mask != fresh.mask), 0);
+  EXPECT_EQ(L.evalParams().morphology.use_horizon, fresh.have_horizon);
+  EXPECT_EQ(r2.training_size, L.trainingSize());
+}
+
+TEST(OnlineParams, PaperConfiguration) {
+  const OnlineParams p = OnlineParams::paper();
+  EXPECT_NO_THROW(p.validate());
+  EXPECT_EQ(p.lidar_every, 0);
+  EXPECT_TRUE(p.eval.island_candidates);
+  EXPECT_FALSE(p.lidar_labels);
+  EXPECT_FALSE(p.guard);
+  EXPECT_EQ(p.refresh, OnlineRefresh::kKeepFeatures);
+  OnlineParams q;
+  q.refresh_samples = 10;
+  EXPECT_THROW(q.validate(), Error);
+  q = OnlineParams{};
+  q.lidar_label_radius = 65;
+  EXPECT_THROW(q.validate(), Error);
 }
 
 TEST(OnlineParams, Validate) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "terramap/core/error.hpp"
 #include "terramap/core/interrupt.hpp"
@@ -16,13 +17,53 @@ OnlineParams::OnlineParams() {
   eval.island_candidates = false;  // see the header: the paper's true, measured worse
 }
 
+OnlineParams OnlineParams::paper() {
+  OnlineParams p;
+  p.eval.island_candidates = true;  // §7.1.2: both kinds of disagreement
+  p.lidar_every = 0;                // the LIDAR trains once, at the first frame
+  p.refresh = OnlineRefresh::kKeepFeatures;
+  p.lidar_labels = false;
+  p.guard = false;
+  return p;
+}
+
 void OnlineParams::validate() const {
   selfsup.validate();
   eval.validate();
   database.validate();
   require(margin >= 0 && margin <= 1, "online: margin must be in [0, 1]");
   require(lidar_every >= 0 && lidar_every <= 1000000, "online: lidar_every must be in [0, 1000000]");
+  require(refresh_samples >= 50 && refresh_samples <= 100000, "online: refresh_samples must be in [50, 100000]");
+  require(lidar_label_radius >= -1 && lidar_label_radius <= 64, "online: lidar_label_radius must be in [-1, 64] px");
 }
+
+namespace {
+
+/// Paints the scan's training pixels over `mask` (255 ground, 0 non-ground): a (2r+1)^2 square
+/// each, ground first, then non-ground (an obstacle point wins). Returns the pixels painted.
+size_t paintLidarLabels(const std::vector<TrainingPixel>& px, int r, cv::Mat& mask) {
+  for (int pass = 0; pass < 2; ++pass) {
+    const int8_t label = pass == 0 ? 1 : -1;
+    const uint8_t value = pass == 0 ? 255 : 0;
+    for (const TrainingPixel& p : px) {
+      if (p.label != label) continue;
+      const int x0 = std::max(0, p.u - r), x1 = std::min(mask.cols - 1, p.u + r);
+      const int y0 = std::max(0, p.v - r), y1 = std::min(mask.rows - 1, p.v + r);
+      for (int y = y0; y <= y1; ++y) std::memset(mask.ptr<uint8_t>(y) + x0, value, size_t(x1 - x0 + 1));
+    }
+  }
+  return px.size();
+}
+
+/// Share of the training pixels whose label `mask` agrees with (-1 when there are none).
+double lidarAgreement(const std::vector<TrainingPixel>& px, const cv::Mat& mask) {
+  if (px.empty()) return -1;
+  size_t right = 0;
+  for (const TrainingPixel& p : px) right += ((mask.at<uint8_t>(p.v, p.u) > 127) == (p.label > 0)) ? 1 : 0;
+  return double(right) / double(px.size());
+}
+
+}  // namespace
 
 struct OnlineLearner::Impl {
   GroundModel ground_model;
@@ -31,19 +72,23 @@ struct OnlineLearner::Impl {
   SelfSupParams used;         // selfsup after scaling to the image
   SelfEvalParams eval;        // with the morphology in force
   VisualModel model, first;
-  std::unique_ptr<DenseClassifier> dense, fixed;
+  std::shared_ptr<DenseClassifier> dense, fixed;
   std::unique_ptr<TrainingDatabase> db;
   double t_afp = 0, t_afn = 0, t_af = 0;
-  size_t frames = 0, since_lidar = 0, retrainings = 0;
+  size_t frames = 0, since_lidar = 0, retrainings = 0, rejections = 0;
   bool trained = false;
-  std::vector<cv::Mat> maps, selected;
+  std::vector<cv::Mat> maps, selected, fixed_maps, fixed_selected;
 
-  /// The selected feature maps of `bgr8` (SVM column order) into `selected`.
-  void features(const cv::Mat& bgr8) {
-    computeVisualFeatures(bgr8, model.features, visualFeatureMask(model.selected), maps);
-    selected.resize(model.selected.size());
-    for (size_t i = 0; i < model.selected.size(); ++i) selected[i] = maps[size_t(model.selected[i])];
+  int labelRadius() const {
+    return params.lidar_label_radius >= 0 ? params.lidar_label_radius : used.training.purity_radius;
   }
+  /// The selected feature maps of `bgr8` for model `vm` (SVM column order) into `sel`.
+  void features(const cv::Mat& bgr8, const VisualModel& vm, std::vector<cv::Mat>& all, std::vector<cv::Mat>& sel) {
+    computeVisualFeatures(bgr8, vm.features, visualFeatureMask(vm.selected), all);
+    sel.resize(vm.selected.size());
+    for (size_t i = 0; i < vm.selected.size(); ++i) sel[i] = all[size_t(vm.selected[i])];
+  }
+  void features(const cv::Mat& bgr8) { features(bgr8, model, maps, selected); }
   /// Feature rows of the given pixels from `selected`.
   template <class P>
   void rows(const std::vector<P>& px, std::vector<float>& X) const {
@@ -63,7 +108,37 @@ struct OnlineLearner::Impl {
   }
   void retrain() {
     model.svm = fit();
-    dense = std::make_unique<DenseClassifier>(model, used.dense);
+    dense = std::make_shared<DenseClassifier>(model, used.dense);
+  }
+  /// Adopts a self-supervised run on `bgr8` (first frame, kReselect refresh): its classifier,
+  /// morphology (horizon included) and training pixels as the new database.
+  void adopt(const SelfSupResult& ss, const cv::Mat& bgr8) {
+    used = ss.used;
+    if (!params.own_morphology) eval.morphology = ss.used.refine_mask ? ss.used.refine : MaskRefineParams{};
+    if (!params.keep_horizon) eval.morphology.use_horizon = false;
+    model = ss.model;
+    dense = ss.classifier ? ss.classifier : std::make_shared<DenseClassifier>(model, used.dense);
+    features(bgr8);
+    std::vector<float> X;
+    std::vector<int8_t> y;
+    rows(ss.training.pixels, X);
+    for (const TrainingPixel& p : ss.training.pixels) y.push_back(p.label);
+    TrainingDatabaseParams dbp = params.database;
+    dbp.balance_classes = used.visual.balance_classes;  // the rows mirror the SVM's training
+    db = std::make_unique<TrainingDatabase>(int(selected.size()), dbp);
+    db->reset(X, y);
+  }
+  void rebase(const SelfEvalResult& e) {
+    t_afp = e.eafp + params.margin;
+    t_afn = e.eafn + params.margin;
+    t_af = e.eaf + params.margin;
+  }
+  /// The selfsup parameters of a refresh: boosting and CV on refresh_samples pixels.
+  SelfSupParams refreshParams() const {
+    SelfSupParams p = params.selfsup;
+    p.visual.selection.max_samples = std::min(p.visual.selection.max_samples, params.refresh_samples);
+    p.visual.cv_max_samples = std::min(p.visual.cv_max_samples, params.refresh_samples);
+    return p;
   }
 };
 
@@ -81,7 +156,9 @@ OnlineLearner::OnlineLearner(const GroundModel& ground_model, const CameraModel&
 OnlineLearner::~OnlineLearner() = default;
 
 bool OnlineLearner::wantsScan() const {
-  return !impl_->trained || (impl_->params.lidar_every > 0 && impl_->since_lidar >= size_t(impl_->params.lidar_every));
+  const Impl& m = *impl_;
+  return !m.trained || m.params.lidar_labels ||
+         (!m.params.fixed && m.params.lidar_every > 0 && m.since_lidar >= size_t(m.params.lidar_every));
 }
 void OnlineLearner::retrain() {
   require(impl_->trained, "online: no classifier yet");
@@ -91,6 +168,7 @@ size_t OnlineLearner::trainingSize() const { return impl_->db ? impl_->db->size(
 bool OnlineLearner::trained() const { return impl_->trained; }
 size_t OnlineLearner::frames() const { return impl_->frames; }
 size_t OnlineLearner::retrainings() const { return impl_->retrainings; }
+size_t OnlineLearner::rejections() const { return impl_->rejections; }
 const OnlineParams& OnlineLearner::params() const { return impl_->params; }
 const SelfEvalParams& OnlineLearner::evalParams() const {
   require(impl_->trained, "online: no classifier yet");
@@ -122,6 +200,8 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
   Timer total;
   OnlineStepResult r;
   r.frame = m.frames++;
+  const bool refresh_due =
+      m.trained && !m.params.fixed && m.params.lidar_every > 0 && m.since_lidar >= size_t(m.params.lidar_every);
   const bool lidar = scan != nullptr && wantsScan();
 
   if (!m.trained) {
@@ -140,34 +220,21 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
       r.total_ms = total.ms();
       return r;
     }
-    m.used = ss->used;
-    if (!m.params.own_morphology) m.eval.morphology = ss->used.refine_mask ? ss->used.refine : MaskRefineParams{};
-    if (!m.params.keep_horizon) m.eval.morphology.use_horizon = false;
-    m.model = ss->model;
-    m.first = ss->model;
     Timer t;
-    m.dense = std::make_unique<DenseClassifier>(m.model, m.used.dense);
-    if (m.params.compare_fixed) m.fixed = std::make_unique<DenseClassifier>(m.first, m.used.dense);
-    m.features(bgr8);
+    m.adopt(*ss, bgr8);
+    m.first = ss->model;
+    if (m.params.compare_fixed) m.fixed = m.dense;  // the same classifier, never retrained
     r.features_ms = t.lap();
-    std::vector<float> X;
-    std::vector<int8_t> y;
-    m.rows(ss->training.pixels, X);
-    for (const TrainingPixel& p : ss->training.pixels) y.push_back(p.label);
-    TrainingDatabaseParams dbp = m.params.database;
-    dbp.balance_classes = m.used.visual.balance_classes;  // the rows mirror the first SVM's training
-    m.db = std::make_unique<TrainingDatabase>(int(m.selected.size()), dbp);
-    m.db->reset(X, y);
     r.decision = ss->decision;
     r.mask_raw = ss->mask_raw;
     // E0 is judged as later frames are (no LIDAR support); the frame's mask is selfsup's.
     cv::Mat morph;
     r.eval = selfEvaluate(ss->decision, m.eval, morph);
     r.eval_ms = r.eval.ms;
-    r.mask = ss->mask;
-    m.t_afp = r.eval.eafp + m.params.margin;
-    m.t_afn = r.eval.eafn + m.params.margin;
-    m.t_af = r.eval.eaf + m.params.margin;
+    r.mask = ss->mask.clone();
+    m.rebase(r.eval);
+    r.lidar_agreement = lidarAgreement(ss->training.pixels, r.mask);
+    if (m.params.lidar_labels) r.lidar_pixels = paintLidarLabels(ss->training.pixels, m.labelRadius(), r.mask);
     if (m.params.compare_fixed) r.fixed_mask = r.mask.clone();
     m.trained = true;
     m.since_lidar = 1;
@@ -195,72 +262,145 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
   r.t_af = m.t_af;
   if (m.params.compare_fixed && m.fixed) {
     cv::Mat dec;
-    m.fixed->predictMaps(m.selected, dec);
+    if (m.first.selected == m.model.selected) {
+      m.fixed->predictMaps(m.selected, dec);
+    } else {  // a reselecting refresh changed the features: the first classifier's own maps
+      m.features(bgr8, m.first, m.fixed_maps, m.fixed_selected);
+      m.fixed->predictMaps(m.fixed_selected, dec);
+    }
     selfEvaluate(dec, m.eval, r.fixed_mask);
     r.fixed_ms = t.lap();
   }
 
-  bool rebase = false;
-  if (lidar && !m.params.fixed) {
-    // LIDAR refresh: the scan's training pixels (§6.1) join the database, trusted as they are.
+  // The scan's training pixels on this frame (refresh, LIDAR labels, guard).
+  std::vector<TrainingPixel> lidar_px;
+  bool have_lidar_px = false;
+  auto lidarPixels = [&]() -> bool {
     const GroundResult g = runGround(*scan, selfSupGroundModel(m.ground_model, m.used));
     if (g.status != Status::kOk) {
-      r.message = "LIDAR refresh skipped: ground estimation failed: " + g.message;
+      r.message = "LIDAR skipped: ground estimation failed: " + g.message;
+      return false;
+    }
+    TrainingSetResult ts = makeTrainingSet(*scan, g.height, m.camera, m.used.training);
+    if (ts.status != Status::kOk) {
+      r.message = "LIDAR skipped: " + ts.message;
+      return false;
+    }
+    lidar_px = std::move(ts.pixels);
+    return true;
+  };
+
+  if (lidar && refresh_due && m.params.refresh == OnlineRefresh::kReselect) {
+    // LIDAR refresh, the whole chain on this frame: features reselected, C and gamma by CV, the
+    // horizon fitted on this scan; the database restarts from the scan's pixels.
+    auto ss = std::make_shared<SelfSupResult>(runSelfSupervised(*scan, m.ground_model, m.camera, bgr8, m.refreshParams()));
+    if (ss->status != Status::kOk) {
+      r.message = "LIDAR refresh skipped: " + ss->message;
     } else {
-      const TrainingSetResult ts = makeTrainingSet(*scan, g.height, m.camera, m.used.training);
-      if (ts.status != Status::kOk) {
-        r.message = "LIDAR refresh skipped: " + ts.message;
-      } else if (ts.ground < m.used.visual.min_class_pixels || ts.non_ground < m.used.visual.min_class_pixels) {
-        r.message = "LIDAR refresh skipped: too few training pixels (" + std::to_string(ts.ground) + " ground, " +
-                    std::to_string(ts.non_ground) + " non-ground)";
+      r.selfsup = ss;
+      r.update.candidates = ss->training.pixels.size();
+      m.adopt(*ss, bgr8);
+      r.update.added = r.update.size = m.db->size();
+      r.update.ground = m.db->count(1);
+      r.update.non_ground = m.db->count(-1);
+      r.decision = ss->decision;
+      cv::Mat morph;
+      m.rebase(selfEvaluate(ss->decision, m.eval, morph));
+      r.mask = ss->mask.clone();
+      lidar_px = ss->training.pixels;
+      have_lidar_px = true;
+      r.lidar_trained = true;
+      r.trigger = "lidar";
+      m.since_lidar = 0;
+      r.retrain_ms = t.lap();
+    }
+  } else if (lidar && refresh_due) {
+    // LIDAR refresh keeping the features: the scan's training pixels (§6.1) replace the database,
+    // trusted as they are, and the thresholds restart from this frame.
+    if (lidarPixels()) {
+      have_lidar_px = true;
+      size_t ground = 0;
+      for (const TrainingPixel& p : lidar_px) ground += p.label > 0 ? 1 : 0;
+      const size_t non_ground = lidar_px.size() - ground;
+      if (ground < m.used.visual.min_class_pixels || non_ground < m.used.visual.min_class_pixels) {
+        r.message = "LIDAR refresh skipped: too few training pixels (" + std::to_string(ground) + " ground, " +
+                    std::to_string(non_ground) + " non-ground)";
       } else {
         std::vector<float> X;
         std::vector<int8_t> y;
-        m.rows(ts.pixels, X);
-        for (const TrainingPixel& p : ts.pixels) y.push_back(p.label);
-        // "Retrain from a LIDAR scan": the scan's pixels are trusted, so they replace the database
-        // (the frame's appearance is what counts), and the thresholds restart from this frame.
+        m.rows(lidar_px, X);
+        for (const TrainingPixel& p : lidar_px) y.push_back(p.label);
         r.update.candidates = y.size();
         m.db->reset(X, y);
-        r.update.added = m.db->size();
-        r.update.size = m.db->size();
+        r.update.added = r.update.size = m.db->size();
         r.update.ground = m.db->count(1);
         r.update.non_ground = m.db->count(-1);
         m.retrain();
-        rebase = true;
+        m.dense->predictMaps(m.selected, r.decision);
+        m.rebase(selfEvaluate(r.decision, m.eval, r.mask));
         r.lidar_trained = true;
         r.trigger = "lidar";
         m.since_lidar = 0;
+        r.retrain_ms = t.lap();
       }
     }
-  } else if (!m.params.fixed) {
+  } else {
+    if (lidar && (m.params.lidar_labels || m.params.guard)) have_lidar_px = lidarPixels();
+    if (have_lidar_px) r.lidar_agreement = lidarAgreement(lidar_px, r.mask);
     const char* trig = r.eval.eafp > m.t_afp ? "EAFP" : r.eval.eafn > m.t_afn ? "EAFN" : r.eval.eaf > m.t_af ? "EAF" : nullptr;
-    if (trig && !r.eval.candidates.empty()) {
+    if (!m.params.fixed && trig && !r.eval.candidates.empty()) {
       std::vector<float> X;
       std::vector<int8_t> y;
       m.rows(r.eval.candidates, X);
       for (const SelfEvalCandidate& c : r.eval.candidates) y.push_back(c.label);
+      // What the guard restores when the retraining makes the frame worse.
+      const TrainingDatabase old_db = *m.db;
+      const SvmModel old_svm = m.model.svm;
+      const std::shared_ptr<DenseClassifier> old_dense = m.dense;
       r.update = m.db->update(X, y, m.model.svm);
       if (r.update.added > 0 && r.update.ground > 0 && r.update.non_ground > 0) {
         m.retrain();
-        r.retrained = true;
         r.trigger = trig;
-        ++m.retrainings;
+        if (m.params.reclassify || m.params.guard) {
+          cv::Mat dec, mask;
+          const SelfEvalResult e = selfEvaluate([&] {
+            m.dense->predictMaps(m.selected, dec);
+            return dec;
+          }(), m.eval, mask);
+          bool worse = false;
+          if (m.params.guard) {
+            if (have_lidar_px && r.lidar_agreement >= 0)
+              worse = lidarAgreement(lidar_px, mask) < r.lidar_agreement;
+            else
+              worse = e.eaf > r.eval.eaf;
+          }
+          if (worse) {
+            *m.db = old_db;
+            m.model.svm = old_svm;
+            m.dense = old_dense;
+            r.rejected = true;
+            ++m.rejections;
+          } else {
+            r.retrained = true;
+            ++m.retrainings;
+            if (m.params.reclassify) {
+              r.decision = dec;
+              r.mask = mask;
+              if (have_lidar_px) r.lidar_agreement = lidarAgreement(lidar_px, r.mask);
+            }
+          }
+        } else {
+          r.retrained = true;
+          ++m.retrainings;
+        }
+        r.retrain_ms = t.lap();
       }
     }
   }
-  if (r.retrained || r.lidar_trained) {
-    r.retrain_ms = t.lap();
-    if (m.params.reclassify || rebase) {
-      m.dense->predictMaps(m.selected, r.decision);
-      const SelfEvalResult e = selfEvaluate(r.decision, m.eval, r.mask);
-      if (rebase) {
-        m.t_afp = e.eafp + m.params.margin;
-        m.t_afn = e.eafn + m.params.margin;
-        m.t_af = e.eaf + m.params.margin;
-      }
-      r.classify_ms += t.lap();
-    }
+  if (have_lidar_px && r.lidar_agreement < 0) r.lidar_agreement = lidarAgreement(lidar_px, r.mask);
+  if (have_lidar_px && m.params.lidar_labels) {
+    r.lidar_pixels = paintLidarLabels(lidar_px, m.labelRadius(), r.mask);
+    if (!r.fixed_mask.empty()) paintLidarLabels(lidar_px, m.labelRadius(), r.fixed_mask);
   }
   ++m.since_lidar;
   r.mask_raw = r.decision > 0.f;

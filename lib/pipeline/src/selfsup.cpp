@@ -125,9 +125,9 @@ SelfSupResult runSelfSupervised(const Scan& scan, const GroundModel& ground_mode
   throwIfInterrupted();
   if (r.visual.status != Status::kOk) return fail(r.visual.message);
   Timer t;
-  DenseClassifier dense(r.model, used.dense);
+  r.classifier = std::make_shared<DenseClassifier>(r.model, used.dense);
   r.table_ms = t.ms();
-  r.dense = dense.classify(bgr8, r.mask_raw, &r.decision);
+  r.dense = r.classifier->classify(bgr8, r.mask_raw, &r.decision);
   if (used.refine_mask) {
     MaskRefineParams rp = used.refine;
     if (used.horizon_margin >= 0 && groundHorizon(scan, r.training.pixels, camera, r.horizon)) {

@@ -1,5 +1,7 @@
 #include "terramap/vision/dense_classifier.hpp"
 
+#include <Eigen/Core>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -96,48 +98,32 @@ DenseClassifier::DenseClassifier(const VisualModel& model, const DenseClassifier
         const double e = double(edges_[d * K + k]) - sv[i][d];
         E[d][i * K + k] = std::exp(-gamma * e * e);
       }
-  // Table = bias + sum_i coef_i prod_d E[d][i][k_d], one dimension at a time, dropping terms
-  // below tol (their total stays below nsv * tol).
-  double cmax = 0;
-  for (double c : coef) cmax = std::max(cmax, std::abs(c));
-  const double tol = 1e-9 * std::max(cmax, 1e-12);
-  struct Term { uint32_t i; double p; };
-  std::vector<std::vector<Term>> level(D + 1);
-  level[0].reserve(nsv);
-  for (size_t i = 0; i < nsv; ++i) level[0].push_back({uint32_t(i), coef[i]});
-  for (size_t d = 1; d <= D; ++d) level[d].reserve(nsv);
-  const double bias = model.svm.bias();
-  // Iterative odometer over vertices of dimensions D-1 .. 1; the innermost (d = 0) is a loop.
-  std::vector<size_t> k(D, 0);
-  auto expand = [&](size_t d) {  // level[D - d] from level[D - d - 1] at k[d]
-    const auto& in = level[D - 1 - d];
-    auto& out = level[D - d];
-    out.clear();
-    const double* e = E[d].data();
-    for (const Term& t : in) {
-      const double q = t.p * e[size_t(t.i) * K + k[d]];
-      if (std::abs(q) > tol) out.push_back({t.i, q});
+  // Table = bias + sum_i coef_i prod_d E[d][i][k_d]. The vertices split into the first
+  // min(2, D) dimensions (rows) and the others (columns): with A[row][i] = coef_i E[0][i][k_0]
+  // E[1][i][k_1] and B[i][col] = prod_{d >= 2} E[d][i][k_d], the table is bias + A B, one matrix
+  // product (Eigen's GEMM, double) instead of a sum over the support vectors at every vertex.
+  const size_t Dr = std::min<size_t>(2, D);
+  size_t rows = 1, cols = 1;
+  for (size_t d = 0; d < D; ++d) (d < Dr ? rows : cols) *= K;
+  Eigen::MatrixXd A(rows, nsv), B(nsv, cols);
+  for (size_t i = 0; i < nsv; ++i) {
+    for (size_t r = 0; r < rows; ++r) {
+      double v = coef[i];
+      size_t rem = r;
+      for (size_t d = 0; d < Dr; ++d, rem /= K) v *= E[d][i * K + rem % K];
+      A(Eigen::Index(r), Eigen::Index(i)) = v;
     }
-  };
-  // Dimensions are expanded from D-1 (outermost) down to 1; level[D-1-d] holds the terms after
-  // dimensions D-1..d+1.
-  for (size_t d = D - 1; d >= 1; --d) expand(d);
-  while (true) {
-    size_t base = 0;
-    for (size_t d = 1; d < D; ++d) base += k[d] * stride_[d];
-    const auto& in = level[D - 1];
-    const double* e0 = E[0].data();
-    for (size_t k0 = 0; k0 < K; ++k0) {
-      double s = bias;
-      for (const Term& t : in) s += t.p * e0[size_t(t.i) * K + k0];
-      table_[base + k0] = float(s);
+    for (size_t c = 0; c < cols; ++c) {
+      double v = 1;
+      size_t rem = c;
+      for (size_t d = Dr; d < D; ++d, rem /= K) v *= E[d][i * K + rem % K];
+      B(Eigen::Index(i), Eigen::Index(c)) = v;
     }
-    // Next vertex of dimensions 1..D-1.
-    size_t d = 1;
-    while (d < D && ++k[d] == K) { k[d] = 0; ++d; }
-    if (d >= D) break;
-    for (size_t e = d; e >= 1; --e) expand(e);
   }
+  const Eigen::MatrixXd T = A * B;  // rows x cols; vertex index = row + rows * col (stride_)
+  const double bias = model.svm.bias();
+  for (size_t c = 0; c < cols; ++c)
+    for (size_t r = 0; r < rows; ++r) table_[r + rows * c] = float(T(Eigen::Index(r), Eigen::Index(c)) + bias);
 
   // Measured interpolation error at probe points: every support vector and two jittered copies.
   std::mt19937 rng(7);

@@ -5,9 +5,9 @@
 // eq. 17-20, self_eval.hpp) and, when EAFP, EAFN or EAF exceeds the first frame's value plus a
 // margin (0.02, §7.1.3), retrained (§7.2) on a bounded training database (training_database.hpp)
 // updated with the potentially misclassified pixels farther than 20 px from the morphological
-// boundary. The selected features and the SVM's C and gamma of the first frame are kept; a
-// retraining is one SVM fit on the database plus the dense table. A LIDAR scan, when given on
-// a frame where one is due (lidar_every), retrains from its training pixels instead.
+// boundary. A vision retraining keeps the features, C and gamma of the last LIDAR training: it is
+// one SVM fit on the database plus the dense table. A LIDAR scan, when given on a frame where
+// one is due (lidar_every), retrains from its training pixels instead (OnlineParams::refresh).
 // No file I/O, no printing: a robot's loop calls step() frame after frame.
 #include <cstddef>
 #include <memory>
@@ -24,26 +24,33 @@
 
 namespace terramap {
 
-/// Defaults beyond the paper, chosen on simulated forest traverses (scripts/online_eval, seeds 1-4
-/// and the tilting scanner, 120 frames; the paper's setting is eval.island_candidates = true,
-/// lidar_every = 0): only the filled holes are retraining candidates, and the LIDAR retrains the
-/// classifier every 10 frames. With the paper's setting the removed ground regions, labelled
-/// non-ground, were mostly real ground cut off by shadows or obstacles, and online learning fell
-/// below the fixed classifier on every seed; holes alone without the LIDAR drifted towards calling
-/// obstacles ground (obstacle recall 0.07-0.80).
+/// What a LIDAR refresh does with the classifier (see OnlineParams::refresh).
+enum class OnlineRefresh {
+  kKeepFeatures,  ///< the first frame's features, C, gamma and horizon; one SVM fit on the scan's pixels
+  kReselect,      ///< the whole self-supervised chain on the refresh frame (features, C, gamma, horizon)
+};
+
+/// Defaults beyond the paper (its configuration is OnlineParams::paper()): only the filled holes
+/// are retraining candidates, the LIDAR refreshes the classifier every 10 frames with the whole
+/// self-supervised chain, the scan's own labels override the mask wherever it hits, and a vision
+/// retraining is kept only when it does not make the frame's classification worse. Measured on
+/// simulated forests and the real KITTI traverse (README, "Online learning"; issue 21).
 struct OnlineParams {
   OnlineParams();
+  /// The paper's configuration (Zhou et al. 2012 §7): the LIDAR trains at the first frame only,
+  /// both kinds of disagreement are retraining candidates (§7.1.2), no LIDAR labels on later
+  /// frames, every retraining kept. The self-supervised chain keeps terramap's defaults.
+  static OnlineParams paper();
   /// The first frame (and LIDAR refresh frames): the whole self-supervised chain.
   SelfSupParams selfsup;
   /// The self-evaluation (default here: island_candidates = false, see above); its morphology is
-  /// the selfsup refinement (set from selfsup.refine
-  /// after scaling to the image, with the horizon of the last LIDAR frame) unless
-  /// own_morphology is true.
+  /// the selfsup refinement (set from selfsup.refine after scaling to the image, with the horizon
+  /// of the last LIDAR training) unless own_morphology is true.
   SelfEvalParams eval;
   bool own_morphology = false;
-  /// The morphology of later frames keeps the first frame's horizon constraint
-  /// (selfsup.horizon_margin): the camera is fixed on the robot, but the horizon moves when the
-  /// robot pitches (a LIDAR refresh does not fit it again). false: no horizon after frame 0.
+  /// The morphology of later frames keeps the last LIDAR training's horizon constraint
+  /// (selfsup.horizon_margin; a kReselect refresh fits it again on its frame). false: no horizon
+  /// after frame 0.
   bool keep_horizon = true;
   /// Thresholds T = E0 + margin for EAFP, EAFN and EAF, E0 the LIDAR-trained frame's values
   /// (§7.1.3: 0.02, "the margin of error tolerance"); [0, 1].
@@ -53,10 +60,32 @@ struct OnlineParams {
   /// LIDAR refresh: retrain from a scan every lidar_every frames (0 = the first frame only, the
   /// paper); [0, 1000000]. Frames are counted from the last LIDAR training. Default 10.
   int lidar_every = 10;
+  /// What a refresh does. kReselect (default): runSelfSupervised on the frame, its boosting and
+  /// cross-validation on refresh_samples pixels (the first frame uses selfsup's own counts), so
+  /// that a refresh is as good as a fresh `selfsup` and fits in about a second; kKeepFeatures:
+  /// terramap before issue 21 (a refresh then lost to a fresh selfsup on a real traverse).
+  OnlineRefresh refresh = OnlineRefresh::kReselect;
+  /// Pixels the refresh's AdaBoost selection and its CV run on, [50, 100000].
+  size_t refresh_samples = 400;
+  /// LIDAR labels (beyond the paper): on every frame given a scan, the scan's training pixels
+  /// (eq. 16 labels, occlusion-tested) override the mask in a square of lidar_label_radius px
+  /// around each (non-ground painted last: an obstacle point wins over a nearby ground point).
+  /// The classifier decides the rest of the image, beyond the scan's reach. wantsScan() is then
+  /// true on every frame.
+  bool lidar_labels = true;
+  /// Half-size of the square (px); -1 = the training set's purity radius (width / 160, the
+  /// spacing of a 64-beam scanner's rings in the image at that width); [-1, 64].
+  int lidar_label_radius = -1;
+  /// Retraining guard (beyond the paper): a vision retraining is undone when the frame, classified
+  /// again with the new classifier, agrees less with the frame's LIDAR labels (when a scan is
+  /// given) or, without a scan, has a larger EAF than before: the self-evaluation's own measure.
+  /// The classifier then cannot drift frame after frame (e.g. shrink the ground region).
+  bool guard = true;
   /// Never retrain after the first frame (the paper's "nononline" classifier).
   bool fixed = false;
   /// After a retraining, classify the frame again with the new classifier (the frame's mask
-  /// then comes from it); false: the new classifier is used from the next frame on.
+  /// then comes from it); false: the new classifier is used from the next frame on. The guard
+  /// needs it (guard implies reclassify).
   bool reclassify = true;
   /// Also classify every frame with the first frame's classifier (result.fixed_mask), to
   /// compare the two on the same frames at the cost of a second classification.
@@ -70,7 +99,11 @@ struct OnlineStepResult {
                          ///< due LIDAR refresh was skipped (status kOk, lidar_trained false)
   size_t frame = 0;      ///< 0-based count of step() calls
   bool lidar_trained = false;  ///< trained from a LIDAR scan on this frame
-  bool retrained = false;      ///< retrained from the self-evaluation on this frame
+  bool retrained = false;      ///< retrained from the self-evaluation on this frame (and kept)
+  bool rejected = false;       ///< a retraining was tried and undone by the guard
+  double lidar_agreement = -1; ///< share of the frame's LIDAR training pixels the classifier's own
+                               ///< morphological mask agrees with (-1: no scan used on this frame)
+  size_t lidar_pixels = 0;     ///< LIDAR training pixels painted over the mask (lidar_labels)
   std::string trigger;         ///< "EAFP", "EAFN", "EAF" (the first exceeded), "lidar", or empty
   SelfEvalResult eval;         ///< self-evaluation of the classification before any retraining
   double t_afp = 0, t_afn = 0, t_af = 0;  ///< thresholds in force
@@ -113,7 +146,8 @@ class OnlineLearner {
 
   bool trained() const;
   size_t frames() const;       ///< step() calls so far
-  size_t retrainings() const;  ///< vision retrainings so far (LIDAR trainings not counted)
+  size_t retrainings() const;  ///< vision retrainings kept so far (LIDAR trainings not counted)
+  size_t rejections() const;   ///< vision retrainings undone by the guard so far
   const VisualModel& model() const;       ///< the classifier in force (throws when untrained)
   const VisualModel& firstModel() const;  ///< the first frame's (throws when untrained)
   const OnlineParams& params() const;     ///< as given (selfsup unscaled)

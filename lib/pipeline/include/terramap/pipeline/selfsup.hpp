@@ -3,6 +3,7 @@
 // heights -> eq. (16) three-way labels projected into the camera image (training pixels) ->
 // AdaBoost + fuzzy-SVM feature selection -> RBF SVM -> dense classification of every pixel.
 // No file I/O: the caller reads the scan, image and calibration and writes the outputs.
+#include <memory>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -40,7 +41,7 @@ struct SelfSupParams {
   /// Defaults 3 m and 1 m (the airborne model's values). Radius in [0, 50] m (0 = the model's
   /// setting is used as it is), depth > 0.
   double low_outlier_radius = 3.0;
-  double low_outlier_depth = 1.0;
+  double low_outlier_depth = 0.25;
   /// Visual training. Default beyond the paper: visual.balance_classes = true (the SVM trains on
   /// as many ground as non-ground pixels; a scene with two to three times more non-ground than ground
   /// training pixels otherwise pulls the decision onto the ground's rarer looks, e.g. shade).
@@ -80,6 +81,9 @@ struct SelfSupResult {
   cv::Mat mask;      ///< CV_8UC1, image size: 255 ground, 0 non-ground (refined when asked)
   cv::Mat mask_raw;  ///< the classifier's own per-pixel mask (decision > 0)
   cv::Mat decision;  ///< CV_32F decision values (> 0 ground)
+  /// The dense classifier built for `model` (its table): online learning keeps it instead of
+  /// building the same table again.
+  std::shared_ptr<DenseClassifier> classifier;
   double table_ms = 0;  ///< building the dense classifier's table
   double total_ms = 0;
 };
