@@ -285,6 +285,17 @@ cli::Args onlineArgs() {
   a.option("select", "N", "features to select at the first frame, 1..15 (paper 5)", "5");
   a.option("max-train", "N", "pixels the first frame's SVM is trained on (at most; as many ground as non-ground)", "3000");
   a.option("horizon-margin", "F", "refinement: no ground above the ground plane's horizon by more than F x image height (negative = off)", "0.03");
+  a.option("config", "NAME", "terramap (the defaults below) or paper (Zhou et al. sec. 7 as published: the LIDAR at\n"
+           "frame 0 only, --candidates both, --refresh keep, --lidar-labels off, --guard off); flags given\n"
+           "explicitly override it", "terramap");
+  a.option("refresh", "KIND", "what a LIDAR refresh does: reselect (the whole selfsup chain on the frame: features,\n"
+           "C and gamma, horizon) or keep (frame 0's features, C, gamma and horizon; one SVM fit)", "reselect");
+  a.option("refresh-samples", "N", "pixels a reselecting refresh's AdaBoost selection and cross-validation run on", "400");
+  a.option("lidar-labels", "on|off", "on every frame with a scan, the scan's labels override the mask where it hits\n"
+           "(velodyne/ files of those frames are then read)", "on");
+  a.option("lidar-label-radius", "PX", "half-size of the square each LIDAR label paints (-1 = image width / 160)", "-1");
+  a.option("guard", "on|off", "undo a retraining that makes the frame worse (less agreement with its scan's labels,\n"
+           "or a larger EAF without a scan)", "on");
   return a;
 }
 

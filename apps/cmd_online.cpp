@@ -140,15 +140,40 @@ int cameraOnline(int argc, char** argv) {
   if (max_frames < 0) throw cli::UsageError("--max-frames must be >= 0, got " + a.str("max-frames"));
   const bool fixed = a.has("fixed");
 
-  OnlineParams p;
+  const std::string config = a.str("config");
+  if (config != "terramap" && config != "paper")
+    throw cli::UsageError("--config must be terramap or paper, got '" + config + "'");
+  OnlineParams p = config == "paper" ? OnlineParams::paper() : OnlineParams{};
+  auto onOff = [&](const char* flag, bool& v) {
+    if (config == "paper" && !a.has(flag)) return;  // the preset's value
+    const std::string s = a.str(flag);
+    if (s != "on" && s != "off") throw cli::UsageError(std::string("--") + flag + " must be on or off, got '" + s + "'");
+    v = s == "on";
+  };
   p.fixed = fixed;
   p.compare_fixed = !fixed;  // the fixed classifier measured on the same frames
-  p.lidar_every = a.integer("lidar-every");
+  if (config != "paper" || a.has("lidar-every")) p.lidar_every = a.integer("lidar-every");
   p.margin = a.num("margin");
   p.eval.boundary_px = a.integer("boundary-px");
-  const std::string kind = a.str("candidates");
-  if (kind != "both" && kind != "holes") throw cli::UsageError("--candidates must be both or holes, got '" + kind + "'");
-  p.eval.island_candidates = kind == "both";
+  if (config != "paper" || a.has("candidates")) {
+    const std::string kind = a.str("candidates");
+    if (kind != "both" && kind != "holes") throw cli::UsageError("--candidates must be both or holes, got '" + kind + "'");
+    p.eval.island_candidates = kind == "both";
+  }
+  if (config != "paper" || a.has("refresh")) {
+    const std::string kind = a.str("refresh");
+    if (kind != "reselect" && kind != "keep")
+      throw cli::UsageError("--refresh must be reselect or keep, got '" + kind + "'");
+    p.refresh = kind == "keep" ? OnlineRefresh::kKeepFeatures : OnlineRefresh::kReselect;
+  }
+  {
+    const int n = a.integer("refresh-samples");
+    if (n < 50 || n > 100000) throw cli::UsageError("--refresh-samples must be in [50, 100000], got " + a.str("refresh-samples"));
+    p.refresh_samples = size_t(n);
+  }
+  onOff("lidar-labels", p.lidar_labels);
+  onOff("guard", p.guard);
+  p.lidar_label_radius = a.integer("lidar-label-radius");
   p.selfsup.visual.selection.select = a.integer("select");
   const int max_train = a.integer("max-train");
   if (max_train < 1) throw cli::UsageError("--max-train must be >= 1, got " + a.str("max-train"));
@@ -204,8 +229,8 @@ int cameraOnline(int argc, char** argv) {
   OnlineLearner learner(gm, camera, p);  // params validated above; the camera by readFrameCalibration
 
   std::string csv = "frame,eafp,eafn,eaf,t_afp,t_afn,t_af,retrained,trigger,training_size,support_vectors,accuracy,"
-                    "fixed_accuracy,obstacle_recall,fixed_obstacle_recall,horizon_accuracy,ms\n";
-  std::string events = "frame,trigger,candidates,added,removed,size,retrain_ms\n";
+                    "fixed_accuracy,obstacle_recall,fixed_obstacle_recall,horizon_accuracy,ms,rejected,lidar_agreement,lidar_pixels\n";
+  std::string events = "frame,trigger,candidates,added,removed,size,retrain_ms,kept\n";
   std::vector<double> xs, acc, facc, obs, fobs, hz, eafs, step_ms, all_ms, retrain_ms, fixed_ms;
   std::optional<OnlineStepResult> first_result;
   std::vector<double> t_afs;  // the EAF threshold in force, a frame
@@ -272,21 +297,22 @@ int cameraOnline(int argc, char** argv) {
     const bool trained_here = i > 0 && (r.retrained || r.lidar_trained);
     if (r.lidar_trained) ++lidar_trainings;
     char row[512];
-    std::snprintf(row, sizeof row, "%zu,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%s,%zu,%zu,%s,%s,%s,%s,%s,%.2f\n", i, r.eval.eafp,
-                  r.eval.eafn, r.eval.eaf, r.t_afp, r.t_afn, r.t_af, trained_here ? 1 : 0, r.trigger.c_str(),
+    std::snprintf(row, sizeof row, "%zu,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%s,%zu,%zu,%s,%s,%s,%s,%s,%.2f,%d,%s,%zu\n", i,
+                  r.eval.eafp, r.eval.eafn, r.eval.eaf, r.t_afp, r.t_afn, r.t_af, trained_here ? 1 : 0, r.trigger.c_str(),
                   r.training_size, r.support_vectors, cell(accuracy).c_str(), cell(fixed_accuracy).c_str(),
-                  cell(obstacles).c_str(), cell(fixed_obstacles).c_str(), cell(horizon_accuracy).c_str(), r.total_ms);
+                  cell(obstacles).c_str(), cell(fixed_obstacles).c_str(), cell(horizon_accuracy).c_str(), r.total_ms,
+                  r.rejected ? 1 : 0, cell(r.lidar_agreement < 0 ? kNaN : r.lidar_agreement).c_str(), r.lidar_pixels);
     csv += row;
-    if (trained_here) {
-      std::snprintf(row, sizeof row, "%zu,%s,%zu,%zu,%zu,%zu,%.2f\n", i, r.trigger.c_str(), r.update.candidates,
-                    r.update.added, r.update.removed, r.update.size, r.retrain_ms);
+    if (trained_here || r.rejected) {
+      std::snprintf(row, sizeof row, "%zu,%s,%zu,%zu,%zu,%zu,%.2f,%d\n", i, r.trigger.c_str(), r.update.candidates,
+                    r.update.added, r.update.removed, r.update.size, r.retrain_ms, r.rejected ? 0 : 1);
       events += row;
       ++events_n;
       retrain_ms.push_back(r.retrain_ms);
     }
     if (i > 0) {
       all_ms.push_back(r.total_ms);
-      if (!trained_here) step_ms.push_back(r.total_ms - r.fixed_ms);
+      if (!trained_here && !r.rejected) step_ms.push_back(r.total_ms - r.fixed_ms);
       if (!fixed) fixed_ms.push_back(r.fixed_ms);
     }
     xs.push_back(double(i));
@@ -350,7 +376,8 @@ int cameraOnline(int argc, char** argv) {
   j.kv("frames", n_frames).kv("frames_in_sequence", seq.total_frames).kv("scans", seq.scans)
       .kv("truth_frames", seq.truths);
   j.key("image_size").beginArray().value(first.cols).value(first.rows).endArray();
-  j.kv("fixed", fixed).kv("retrainings", learner.retrainings()).kv("lidar_trainings", lidar_trainings)
+  j.kv("fixed", fixed).kv("config", config).kv("retrainings", learner.retrainings())
+      .kv("retrainings_undone", learner.rejections()).kv("lidar_trainings", lidar_trainings)
       .kv("events", events_n);
   // Table III of the paper: the whole traverse, frames 1-40 and 41 on (1-based, as the paper).
   auto part = [](const std::vector<double>& v, size_t a, size_t b) {
@@ -401,6 +428,12 @@ int cameraOnline(int argc, char** argv) {
   y.add("select", p.selfsup.visual.selection.select);
   y.add("max_train_samples", double(p.selfsup.visual.max_train_samples));
   y.add("horizon_margin", p.selfsup.horizon_margin);
+  y.add("config", config);
+  y.add("refresh", p.refresh == OnlineRefresh::kReselect ? "reselect" : "keep");
+  y.add("refresh_samples", double(p.refresh_samples));
+  y.add("lidar_labels", p.lidar_labels ? "on" : "off");
+  y.add("lidar_label_radius", p.lidar_label_radius);
+  y.add("guard", p.guard ? "on" : "off");
   if (r0.selfsup) {
     y.add("C", r0.selfsup->visual.C);
     y.add("gamma", r0.selfsup->visual.gamma);
@@ -417,8 +450,10 @@ int cameraOnline(int argc, char** argv) {
                         " fixed " + fixedText(mean(fobs), "%.4f");
   const std::string refreshes =
       lidar_trainings > 1 ? " (+" + std::to_string(lidar_trainings - 1) + " from the LIDAR)" : std::string();
-  std::printf("online: %zu frames %s, %zu retrainings%s, %s; step median %s, retrain median %s\n", n_frames,
-              sizeText(first).c_str(), learner.retrainings(), refreshes.c_str(), accuracy_text.c_str(),
+  const std::string undone =
+      learner.rejections() ? ", " + std::to_string(learner.rejections()) + " undone by the guard" : std::string();
+  std::printf("online: %zu frames %s, %zu retrainings%s%s, %s; step median %s, retrain median %s\n", n_frames,
+              sizeText(first).c_str(), learner.retrainings(), refreshes.c_str(), undone.c_str(), accuracy_text.c_str(),
               fixedText(step_med, "%.1f ms").c_str(), fixedText(retrain_med, "%.0f ms").c_str());
   return 0;
 }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <opencv2/imgproc.hpp>
+
 #include "terramap/core/error.hpp"
 #include "terramap/core/interrupt.hpp"
 #include "terramap/core/timer.hpp"
@@ -35,24 +37,59 @@ void OnlineParams::validate() const {
   require(lidar_every >= 0 && lidar_every <= 1000000, "online: lidar_every must be in [0, 1000000]");
   require(refresh_samples >= 50 && refresh_samples <= 100000, "online: refresh_samples must be in [50, 100000]");
   require(lidar_label_radius >= -1 && lidar_label_radius <= 64, "online: lidar_label_radius must be in [-1, 64] px");
+  require(lidar_label_t1 > 0 && lidar_label_t1 <= 2, "online: lidar_label_t1 must be in (0, 2] m");
 }
 
 namespace {
 
-/// Paints the scan's training pixels over `mask` (255 ground, 0 non-ground): a (2r+1)^2 square
-/// each, ground first, then non-ground (an obstacle point wins). Returns the pixels painted.
-size_t paintLidarLabels(const std::vector<TrainingPixel>& px, int r, cv::Mat& mask) {
-  for (int pass = 0; pass < 2; ++pass) {
-    const int8_t label = pass == 0 ? 1 : -1;
-    const uint8_t value = pass == 0 ? 255 : 0;
-    for (const TrainingPixel& p : px) {
-      if (p.label != label) continue;
-      const int x0 = std::max(0, p.u - r), x1 = std::min(mask.cols - 1, p.u + r);
-      const int y0 = std::max(0, p.v - r), y1 = std::min(mask.rows - 1, p.v + r);
-      for (int y = y0; y <= y1; ++y) std::memset(mask.ptr<uint8_t>(y) + x0, value, size_t(x1 - x0 + 1));
+/// Paints the scan's training pixels over `mask` (255 ground, 0 non-ground), as the scanner
+/// samples the scene: each labelled pixel widened by `r` px along its row (the azimuth step),
+/// then, in each column, the gap between two labelled pixels at most `gap` px apart filled by the
+/// nearer one's label (the rings' spacing: the same label across the gap, or the upper half the
+/// upper label and the lower half the lower one); between two non-ground pixels of a column up to
+/// `obstacle_gap` px apart, all is non-ground (ground visible to the camera there would have been
+/// sampled by the rings between them: the gap is the obstacle's dark glass, or its paint that
+/// returned nothing). A non-ground point wins a pixel over a ground
+/// one. Pixels farther from the scan keep the classifier's mask. Returns the labelled pixels.
+size_t paintLidarLabels(const std::vector<TrainingPixel>& px, int r, int gap, int obstacle_gap, cv::Mat& mask) {
+  cv::Mat ground(mask.size(), CV_8UC1, cv::Scalar(0)), obstacle(mask.size(), CV_8UC1, cv::Scalar(0));
+  for (const TrainingPixel& p : px) (p.label > 0 ? ground : obstacle).at<uint8_t>(p.v, p.u) = 255;
+  if (r > 0) {
+    const cv::Mat row = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 1));
+    cv::dilate(ground, ground, row);
+    cv::dilate(obstacle, obstacle, row);
+  }
+  // 0 none, 1 ground, 2 non-ground
+  cv::Mat label(mask.size(), CV_8UC1, cv::Scalar(0));
+  label.setTo(1, ground);
+  label.setTo(2, obstacle);
+  std::vector<int> last_v(size_t(mask.cols), -1);
+  std::vector<uint8_t> last_l(size_t(mask.cols), 0);
+  for (int v = 0; v < mask.rows; ++v) {
+    const uint8_t* l = label.ptr<uint8_t>(v);
+    for (int u = 0; u < mask.cols; ++u) {
+      if (!l[u]) continue;
+      const int v0 = last_v[size_t(u)];
+      const int limit = l[u] == 2 && last_l[size_t(u)] == 2 ? obstacle_gap : gap;
+      if (v0 >= 0 && v - v0 > 1 && v - v0 <= limit) {
+        const int mid = l[u] == last_l[size_t(u)] ? v : (v0 + v + 1) / 2;
+        for (int y = v0 + 1; y < v; ++y) label.at<uint8_t>(y, u) = y < mid ? last_l[size_t(u)] : l[u];
+      }
+      last_v[size_t(u)] = v;
+      last_l[size_t(u)] = l[u];
     }
   }
-  return px.size();
+  size_t painted = 0;
+  for (int v = 0; v < mask.rows; ++v) {
+    const uint8_t* l = label.ptr<uint8_t>(v);
+    uint8_t* m = mask.ptr<uint8_t>(v);
+    for (int u = 0; u < mask.cols; ++u)
+      if (l[u]) {
+        m[u] = l[u] == 1 ? 255 : 0;
+        ++painted;
+      }
+  }
+  return painted;
 }
 
 /// Share of the training pixels whose label `mask` agrees with (-1 when there are none).
@@ -80,7 +117,28 @@ struct OnlineLearner::Impl {
   std::vector<cv::Mat> maps, selected, fixed_maps, fixed_selected;
 
   int labelRadius() const {
-    return params.lidar_label_radius >= 0 ? params.lidar_label_radius : used.training.purity_radius;
+    return params.lidar_label_radius >= 0 ? params.lidar_label_radius : std::max(1, used.training.purity_radius / 4);
+  }
+  /// Largest vertical gap between two rings' pixels that the LIDAR labels bridge: 3 purity
+  /// radii (width / 53 px: about 4 ring spacings of a 64-beam scanner).
+  int labelGap() const { return 3 * used.training.purity_radius; }
+  /// The pixels the LIDAR labels paint: every in-view point's eq. (16) label, without the purity
+  /// test (which keeps the training pixels away from the boundaries between ground and obstacles,
+  /// exactly where the labels are wanted), with T1 = lidar_label_t1 and the occlusion test over
+  /// the purity radius instead (the scanner sees the ground just past an obstacle's edge that the
+  /// camera, lower and to the side, sees as the obstacle: on KITTI raw frame 0, ground labels on
+  /// the cars' sides).
+  std::vector<TrainingPixel> labelPixels(const Scan& scan, const GroundResult& g) const {
+    TrainingSetParams tp = used.training;
+    tp.min_purity = 0;
+    tp.tin.t1 = std::min(tp.tin.t1, params.lidar_label_t1);
+    tp.tin.t2 = std::min(tp.tin.t2, tp.tin.t1);
+    tp.occlusion_radius = std::max(tp.occlusion_radius, tp.purity_radius);
+    TrainingSetResult ts = makeTrainingSet(scan, g.height, camera, tp);
+    return ts.status == Status::kOk ? std::move(ts.pixels) : std::vector<TrainingPixel>{};
+  }
+  size_t paint(const std::vector<TrainingPixel>& px, cv::Mat& mask) const {
+    return paintLidarLabels(px, labelRadius(), labelGap(), 8 * used.training.purity_radius, mask);
   }
   /// The selected feature maps of `bgr8` for model `vm` (SVM column order) into `sel`.
   void features(const cv::Mat& bgr8, const VisualModel& vm, std::vector<cv::Mat>& all, std::vector<cv::Mat>& sel) {
@@ -234,7 +292,7 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
     r.mask = ss->mask.clone();
     m.rebase(r.eval);
     r.lidar_agreement = lidarAgreement(ss->training.pixels, r.mask);
-    if (m.params.lidar_labels) r.lidar_pixels = paintLidarLabels(ss->training.pixels, m.labelRadius(), r.mask);
+    if (m.params.lidar_labels) r.lidar_pixels = m.paint(m.labelPixels(*scan, ss->ground), r.mask);
     if (m.params.compare_fixed) r.fixed_mask = r.mask.clone();
     m.trained = true;
     m.since_lidar = 1;
@@ -273,7 +331,7 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
   }
 
   // The scan's training pixels on this frame (refresh, LIDAR labels, guard).
-  std::vector<TrainingPixel> lidar_px;
+  std::vector<TrainingPixel> lidar_px, paint_px;
   bool have_lidar_px = false;
   auto lidarPixels = [&]() -> bool {
     const GroundResult g = runGround(*scan, selfSupGroundModel(m.ground_model, m.used));
@@ -287,6 +345,7 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
       return false;
     }
     lidar_px = std::move(ts.pixels);
+    if (m.params.lidar_labels) paint_px = m.labelPixels(*scan, g);
     return true;
   };
 
@@ -308,6 +367,7 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
       m.rebase(selfEvaluate(ss->decision, m.eval, morph));
       r.mask = ss->mask.clone();
       lidar_px = ss->training.pixels;
+      if (m.params.lidar_labels) paint_px = m.labelPixels(*scan, ss->ground);
       have_lidar_px = true;
       r.lidar_trained = true;
       r.trigger = "lidar";
@@ -348,11 +408,13 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
     if (lidar && (m.params.lidar_labels || m.params.guard)) have_lidar_px = lidarPixels();
     if (have_lidar_px) r.lidar_agreement = lidarAgreement(lidar_px, r.mask);
     const char* trig = r.eval.eafp > m.t_afp ? "EAFP" : r.eval.eafn > m.t_afn ? "EAFN" : r.eval.eaf > m.t_af ? "EAF" : nullptr;
-    if (!m.params.fixed && trig && !r.eval.candidates.empty()) {
-      std::vector<float> X;
-      std::vector<int8_t> y;
+    std::vector<float> X;
+    std::vector<int8_t> y;
+    if (!m.params.fixed && trig) {
       m.rows(r.eval.candidates, X);
       for (const SelfEvalCandidate& c : r.eval.candidates) y.push_back(c.label);
+    }
+    if (!y.empty()) {
       // What the guard restores when the retraining makes the frame worse.
       const TrainingDatabase old_db = *m.db;
       const SvmModel old_svm = m.model.svm;
@@ -399,8 +461,8 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
   }
   if (have_lidar_px && r.lidar_agreement < 0) r.lidar_agreement = lidarAgreement(lidar_px, r.mask);
   if (have_lidar_px && m.params.lidar_labels) {
-    r.lidar_pixels = paintLidarLabels(lidar_px, m.labelRadius(), r.mask);
-    if (!r.fixed_mask.empty()) paintLidarLabels(lidar_px, m.labelRadius(), r.fixed_mask);
+    r.lidar_pixels = m.paint(paint_px, r.mask);
+    if (!r.fixed_mask.empty()) m.paint(paint_px, r.fixed_mask);
   }
   ++m.since_lidar;
   r.mask_raw = r.decision > 0.f;

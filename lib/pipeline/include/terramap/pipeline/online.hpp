@@ -67,15 +67,20 @@ struct OnlineParams {
   OnlineRefresh refresh = OnlineRefresh::kReselect;
   /// Pixels the refresh's AdaBoost selection and its CV run on, [50, 100000].
   size_t refresh_samples = 400;
-  /// LIDAR labels (beyond the paper): on every frame given a scan, the scan's training pixels
-  /// (eq. 16 labels, occlusion-tested) override the mask in a square of lidar_label_radius px
-  /// around each (non-ground painted last: an obstacle point wins over a nearby ground point).
+  /// LIDAR labels (beyond the paper): on every frame given a scan, the scan's eq. (16) labels
+  /// (occlusion-tested) override the mask where the scan samples the scene (an obstacle point
+  /// wins over a nearby ground point).
   /// The classifier decides the rest of the image, beyond the scan's reach. wantsScan() is then
   /// true on every frame.
   bool lidar_labels = true;
-  /// Half-size of the square (px); -1 = the training set's purity radius (width / 160, the
-  /// spacing of a 64-beam scanner's rings in the image at that width); [-1, 64].
+  /// How far along its row each labelled pixel is widened (px, the scanner's azimuth step);
+  /// -1 = a quarter of the training set's purity radius (width / 640); [-1, 64]. Along a column
+  /// the gap between two rings is bridged (see paintLidarLabels in online.cpp).
   int lidar_label_radius = -1;
+  /// T1 of the painted labels (m, (0, 2]): a point more than this above the TIN is an obstacle
+  /// there (the training pixels keep selfsup's T1 = 0.3 m, whose uncertain band 0.03-0.3 m holds
+  /// the cars' bumpers and wheels). 0.15 m: a kerb is ground, a bumper is not.
+  double lidar_label_t1 = 0.15;
   /// Retraining guard (beyond the paper): a vision retraining is undone when the frame, classified
   /// again with the new classifier, agrees less with the frame's LIDAR labels (when a scan is
   /// given) or, without a scan, has a larger EAF than before: the self-evaluation's own measure.
