@@ -23,6 +23,83 @@ BinaryMetrics binaryMetrics(const std::vector<uint32_t>& pred, const std::vector
   return m;
 }
 
+namespace {
+
+void checkImage(const ByteImage& m, const char* what) {
+  require(m.width >= 0 && m.height >= 0, std::string(what) + " has a negative size");
+  if (m.width == 0 || m.height == 0) return;
+  require(m.data != nullptr, std::string(what) + " has no data");
+  require(m.stride >= size_t(m.width), std::string(what) + ": row stride " + std::to_string(m.stride) +
+                                           " is below the width " + std::to_string(m.width));
+}
+
+}  // namespace
+
+BinaryMetrics maskMetrics(const ByteImage& mask, const ByteImage& truth) {
+  checkImage(mask, "mask");
+  checkImage(truth, "truth");
+  require(mask.width == truth.width && mask.height == truth.height,
+          "mask is " + std::to_string(mask.width) + "x" + std::to_string(mask.height) + ", truth " +
+              std::to_string(truth.width) + "x" + std::to_string(truth.height));
+  BinaryMetrics m;
+  for (int y = 0; y < truth.height; ++y) {
+    const uint8_t* t = truth.data + size_t(y) * truth.stride;
+    const uint8_t* p = mask.data + size_t(y) * mask.stride;
+    for (int x = 0; x < truth.width; ++x) {
+      if (t[x] > 1) { ++m.ignored; continue; }
+      const bool g = p[x] > 127;
+      if (t[x] == 1) (g ? m.tp : m.fn)++;
+      else (g ? m.fp : m.tn)++;
+    }
+  }
+  return m;
+}
+
+BestRowResult bestRowOracle(const ByteImage& truth) {
+  checkImage(truth, "truth");
+  const size_t H = size_t(truth.height);
+  std::vector<size_t> ground(H, 0), non_ground(H, 0);
+  size_t ignored = 0;
+  for (size_t y = 0; y < H; ++y) {
+    const uint8_t* t = truth.data + y * truth.stride;
+    size_t g = 0, n = 0;
+    for (int x = 0; x < truth.width; ++x) {
+      g += t[x] == 1;
+      n += t[x] == 0;
+    }
+    ground[y] = g;
+    non_ground[y] = n;
+    ignored += size_t(truth.width) - g - n;
+  }
+  const size_t all_ground = std::accumulate(ground.begin(), ground.end(), size_t(0));
+  const size_t all_non_ground = std::accumulate(non_ground.begin(), non_ground.end(), size_t(0));
+  BestRowResult best;
+  best.metrics.ignored = ignored;
+  if (all_ground + all_non_ground == 0) return best;
+  // Row r: rows < r predicted non-ground (their ground pixels false negatives), rows >= r ground.
+  size_t g_above = 0, n_above = 0;
+  double best_miou = -1;
+  for (size_t r = 0; r <= H; ++r) {
+    BinaryMetrics m;
+    m.ignored = ignored;
+    m.fn = g_above;
+    m.tn = n_above;
+    m.tp = all_ground - g_above;
+    m.fp = all_non_ground - n_above;
+    const double v = m.miou();
+    if (v > best_miou) {
+      best_miou = v;
+      best.row = int(r);
+      best.metrics = m;
+    }
+    if (r < H) {
+      g_above += ground[r];
+      n_above += non_ground[r];
+    }
+  }
+  return best;
+}
+
 std::vector<uint32_t> groundTruthFromClasses(const std::vector<uint32_t>& classes,
                                              const std::vector<uint32_t>& ground,
                                              const std::vector<uint32_t>& ignore) {

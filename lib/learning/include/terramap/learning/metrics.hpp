@@ -24,7 +24,47 @@ struct BinaryMetrics {
   double totalError() const { return total() ? double(fn + fp) / double(total()) : 0.0; }
   /// Intersection over union of the ground class: tp / (tp + fp + fn).
   double iou() const { return tp + fp + fn ? double(tp) / double(tp + fp + fn) : 0.0; }
+  /// Intersection over union of the non-ground class: tn / (tn + fn + fp).
+  double nonGroundIou() const { return tn + fp + fn ? double(tn) / double(tn + fp + fn) : 0.0; }
+  /// Mean IoU: the mean of the ground and the non-ground IoU, over the classes whose union is not
+  /// empty (a truth and a prediction both all ground score 1, not 0.5); 0 when nothing counts.
+  /// Unlike accuracy(), a horizon line cannot reach a high mIoU by calling the big ground region
+  /// ground: every obstacle pixel below it costs the non-ground IoU.
+  double miou() const {
+    const bool g = tp + fp + fn > 0, n = tn + fp + fn > 0;
+    return g && n ? 0.5 * (iou() + nonGroundIou()) : g ? iou() : n ? nonGroundIou() : 0.0;
+  }
+  /// Share of the counted pixels the prediction calls ground, and the truth's ground share.
+  double predictedGroundShare() const { return total() ? double(tp + fp) / double(total()) : 0.0; }
+  double truthGroundShare() const { return total() ? double(tp + fn) / double(total()) : 0.0; }
 };
+
+/// An 8-bit image as plain memory, row y at data + y * stride (e.g. a cv::Mat's data and step):
+/// the metrics below take no OpenCV type.
+struct ByteImage {
+  const uint8_t* data = nullptr;
+  int width = 0, height = 0;
+  size_t stride = 0;  ///< bytes from one row's start to the next's, >= width
+};
+
+/// Pixel metrics of a ground mask against pixel truth. mask: ground where > 127 (the 255 masks of
+/// the camera commands), else non-ground. truth: 1 ground, 0 non-ground, any other value ignored
+/// (counted in `ignored`). Throws terramap::Error when the sizes differ, a size is negative, the
+/// data is null for a non-empty image or a stride is below the width.
+BinaryMetrics maskMetrics(const ByteImage& mask, const ByteImage& truth);
+
+/// The best-row oracle: of the height + 1 masks "every pixel at row >= r is ground, every pixel
+/// above it non-ground" (r = 0: all ground, r = height: none), the one of the highest mIoU against
+/// the truth. The baseline a ground classifier must beat: a horizon line chosen with the truth.
+struct BestRowResult {
+  int row = -1;            ///< r in [0, height]; the smallest of equal mIoUs; -1: nothing counted
+  BinaryMetrics metrics;   ///< of that mask (miou(), accuracy(), iou() ...)
+};
+
+/// truth as maskMetrics's (1 ground, 0 non-ground, others ignored). O(width x height): the
+/// ground and non-ground counts of each row, then one pass over the rows with running sums.
+/// Throws as maskMetrics on a bad image.
+BestRowResult bestRowOracle(const ByteImage& truth);
 
 /// One operating point of a ROC curve: predicting positive when score > threshold.
 struct RocPoint {
