@@ -165,7 +165,7 @@ cv::Mat drawLinePlot(const std::vector<PlotSeries>& series, const LinePlotParams
         cv::line(im, {p.x - 4, yb}, {p.x + 4, yb}, c, 1, cv::LINE_AA);
       }
     }
-    if (pts.size() > 1) cv::polylines(im, pts, false, c, 2, cv::LINE_AA);
+    if (ser.line && pts.size() > 1) cv::polylines(im, pts, false, c, 2, cv::LINE_AA);
     for (const cv::Point& p : pts) drawMarker(im, p, int(s), c);
   }
 
@@ -180,7 +180,7 @@ cv::Mat drawLinePlot(const std::vector<PlotSeries>& series, const LinePlotParams
   cv::rectangle(im, box, cv::Scalar(160, 160, 160), 1);
   for (size_t s = 0; s < series.size(); ++s) {
     const int y = box.y + 14 + int(s) * 20;
-    cv::line(im, {box.x + 6, y}, {box.x + 34, y}, colours[s % 8], 2, cv::LINE_AA);
+    if (series[s].line) cv::line(im, {box.x + 6, y}, {box.x + 34, y}, colours[s % 8], 2, cv::LINE_AA);
     drawMarker(im, {box.x + 20, y}, int(s), colours[s % 8]);
     cv::putText(im, series[s].name, {box.x + 42, y + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, cv::LINE_AA);
   }

@@ -16,6 +16,7 @@ struct PlotSeries {
   std::vector<double> x;   ///< a NaN x or y leaves the point out
   std::vector<double> y;   ///< same length as x
   std::vector<double> err; ///< empty, or a half error bar per point (NaN: none there)
+  bool line = true;        ///< false: markers only (events, e.g. the frames of a retraining)
 };
 
 struct LinePlotParams {
