@@ -70,7 +70,9 @@ cli::Args visualEvalArgs() {
   cli::Args a("visual-eval", "--mask M --truth T [options] [--image I --training CSV --model M --roc PREFIX]",
               "Scores a ground mask (255 ground) against pixel truth: a label image with --ground-classes\n"
               "(e.g. RELLIS 1,3,10,23,31,33 with --ignore-classes 0,7), or a mask (> 127 ground).\n"
-              "Prints pixel accuracy, precision, recall, F1 and IoU of the ground class.\n"
+              "Prints pixel accuracy, precision, recall, F1 and IoU of the ground class, the non-ground IoU,\n"
+              "their mean (mIoU), and the best-row oracle's (the one row, chosen with the truth, below which\n"
+              "everything is called ground: the baseline a classifier must beat).\n"
               "With --image, --training (training.csv of selfsup), --model (its visual.model) and --roc,\n"
               "also trains the paper's Fig. 14 comparison classifiers on the same training pixels (the\n"
               "selected features, all 15, the remaining ones), evaluates each exactly on a regular\n"
@@ -268,7 +270,8 @@ cli::Args onlineArgs() {
               "out), and a calibration: calib.yaml (terramap), calib.txt (KITTI odometry or object style) or\n"
               "calib/NNNNNN.txt (KITTI object, a file a frame). 'terramap simulate forest' writes this layout.\n"
               "Writes into O: masks/NNNNNN.png (255 ground), frames.csv, events.csv (retrainings), accuracy.png\n"
-              "(accuracy against frame, online and fixed; EAF when there is no gt_2), summary.json, params.yaml.\n"
+              "(accuracy against frame, online and fixed; EAF when there is no gt_2), iou.png (mIoU against frame,\n"
+              "with the horizon line and the best-row oracle; with truth only), summary.json, params.yaml.\n"
               "Nothing is written on failure.");
   a.option("sequence", "D", "sequence folder");
   a.option("output-dir", "O", "output folder (created when absent)");
@@ -285,6 +288,8 @@ cli::Args onlineArgs() {
   a.option("select", "N", "features to select at the first frame, 1..15 (paper 5)", "5");
   a.option("max-train", "N", "pixels the first frame's SVM is trained on (at most; as many ground as non-ground)", "3000");
   a.option("horizon-margin", "F", "refinement: no ground above the ground plane's horizon by more than F x image height (negative = off)", "0.03");
+  a.option("truth", "DIR", "score against hand-drawn masks instead of gt_2: DIR/ground_truth_NAME.png or DIR/NAME.png\n"
+           "(8-bit, > 127 ground; NAME the frame's name); frames without a mask are not scored");
   return a;
 }
 

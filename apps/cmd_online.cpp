@@ -2,7 +2,9 @@
 // sec. 7, 8.3). The frames of a sequence folder (io::openCameraSequence) go through
 // terramap::OnlineLearner one by one; each frame's mask, self-evaluation and accuracy against the
 // folder's truth are written, with the retraining events, the accuracy-against-frame plot of the
-// online and the fixed classifier (the paper's Fig. 15), summary.json and params.yaml.
+// online and the fixed classifier (the paper's Fig. 15), the mIoU-against-frame plot (with the
+// horizon line and the best-row oracle), summary.json and params.yaml. The truth is the folder's
+// gt_2/ (ForestClass ids) or, with --truth DIR, hand-drawn binary masks of some of the frames.
 // Part of the camera module libterramap_camera.so (camera_module.hpp); the flags are in camera_args.cpp.
 #include <algorithm>
 #include <cmath>
@@ -10,6 +12,7 @@
 #include <filesystem>
 #include <limits>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -26,6 +29,7 @@
 #include "terramap/io/camera_sequence.hpp"
 #include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
+#include "terramap/learning/metrics.hpp"
 #include "terramap/pipeline/online.hpp"
 #include "terramap/vision/line_plot.hpp"
 #include "terramap/vision/visual_features.hpp"
@@ -62,26 +66,42 @@ auto forFrame(const std::string& path, const std::string& name, F&& f) -> declty
   }
 }
 
-/// Pixel accuracy of `mask` (255 ground) against ForestClass truth: drivable = 1 soil, 2 grass;
-/// class 0 (unknown / no return) left out. NaN when no pixel counts.
-double maskAccuracy(const cv::Mat& mask, const cv::Mat& truth) {
-  size_t n = 0, right = 0;
-  for (int y = 0; y < truth.rows; ++y) {
-    const uint8_t* t = truth.ptr<uint8_t>(y);
-    const uint8_t* m = mask.ptr<uint8_t>(y);
-    for (int x = 0; x < truth.cols; ++x) {
-      if (t[x] == 0) continue;
-      ++n;
-      right += ((t[x] == 1 || t[x] == 2) == (m[x] > 127)) ? 1 : 0;
+/// A frame's truth as metric codes (1 ground, 0 non-ground, 2 left out; learning/metrics.hpp), in
+/// two views. `accuracy` leaves out what the pixel accuracy always left out (gt_2: class 0 only,
+/// so sky counts as non-ground and the figures stay comparable with earlier runs); `iou` what the
+/// IoUs leave out (gt_2: 0 unknown and 7 sky). gt_2 ids: drivable = 1 soil, 2 grass; every other
+/// id (trunk, canopy, bush, log, rock, tall grass, ...) is non-ground. Hand-drawn masks (> 127
+/// ground) leave nothing out: both views are the same.
+struct FrameTruth {
+  cv::Mat accuracy, iou;  ///< CV_8UC1 codes
+};
+
+FrameTruth forestTruth(const cv::Mat& ids) {
+  FrameTruth t{cv::Mat(ids.size(), CV_8UC1), cv::Mat(ids.size(), CV_8UC1)};
+  for (int y = 0; y < ids.rows; ++y) {
+    const uint8_t* c = ids.ptr<uint8_t>(y);
+    uint8_t* a = t.accuracy.ptr<uint8_t>(y);
+    uint8_t* u = t.iou.ptr<uint8_t>(y);
+    for (int x = 0; x < ids.cols; ++x) {
+      const uint8_t ground = (c[x] == 1 || c[x] == 2) ? 1 : 0;
+      a[x] = c[x] == 0 ? 2 : ground;
+      u[x] = (c[x] == 0 || c[x] == 7) ? 2 : ground;
     }
   }
-  return n ? double(right) / double(n) : kNaN;
+  return t;
 }
 
-/// Of the truth's obstacle pixels (ForestClass 3 trunk .. 6 log) below the horizon line (where
-/// `below` is non-zero), the share `mask` calls non-ground: what accuracy alone hides when a
-/// classifier calls too much ground (above the line the morphology alone removes them). NaN
-/// when there are none.
+FrameTruth maskTruth(const cv::Mat& mask) {
+  cv::Mat t = (mask > 127) / 255;  // 0 / 1
+  return {t, t};
+}
+
+ByteImage view(const cv::Mat& m) { return {m.data, m.cols, m.rows, m.step[0]}; }
+
+/// Of the truth's non-ground pixels (gt_2: every id but 0 unknown, 1 soil, 2 grass, 7 sky) below
+/// the horizon line (where `below` is non-zero), the share `mask` calls non-ground: what accuracy
+/// alone hides when a classifier calls too much ground (above the line the morphology alone
+/// removes them). `truth` holds FrameTruth::iou codes. NaN when there are none.
 double obstacleRecall(const cv::Mat& mask, const cv::Mat& truth, const cv::Mat& below) {
   size_t n = 0, right = 0;
   for (int y = 0; y < truth.rows; ++y) {
@@ -89,12 +109,45 @@ double obstacleRecall(const cv::Mat& mask, const cv::Mat& truth, const cv::Mat& 
     const uint8_t* m = mask.ptr<uint8_t>(y);
     const uint8_t* b = below.ptr<uint8_t>(y);
     for (int x = 0; x < truth.cols; ++x)
-      if (t[x] >= 3 && t[x] <= 6 && b[x]) {
+      if (t[x] == 0 && b[x]) {
         ++n;
         right += m[x] <= 127 ? 1 : 0;
       }
   }
   return n ? double(right) / double(n) : kNaN;
+}
+
+/// Share of all pixels `mask` calls ground (> 127). NaN for an empty mask.
+double groundShare(const cv::Mat& mask) {
+  return mask.empty() ? kNaN : double(cv::countNonZero(mask > 127)) / double(mask.total());
+}
+
+/// The --truth DIR mask of each frame ("" for a frame without one): DIR/ground_truth_NAME.png or
+/// DIR/NAME.png. FileError naming DIR when it is not a folder or no mask matches a frame, naming
+/// the mask when a frame has two.
+std::vector<std::string> truthMasks(const std::string& dir, const io::CameraSequence& seq) {
+  const std::string kind = io::pathKind(dir);
+  if (kind.empty()) throw FileError(dir, "no such folder (--truth: a folder of masks ground_truth_NAME.png or NAME.png)");
+  if (kind != "a folder") throw FileError(dir, "is " + kind + ", not a folder (--truth: a folder of masks)");
+  const std::vector<std::string> files = io::listFiles(dir, {".png"});
+  const std::set<std::string> have(files.begin(), files.end());
+  std::vector<std::string> out(seq.frames.size());
+  size_t found = 0;
+  for (size_t i = 0; i < seq.frames.size(); ++i) {
+    const std::string& n = seq.frames[i].name;
+    const std::string long_name = "ground_truth_" + n + ".png", short_name = n + ".png";
+    const bool l = have.count(long_name) > 0, s = have.count(short_name) > 0;
+    if (l && s)
+      throw FileError((fs::path(dir) / short_name).string(),
+                      "frame " + n + " has two truth masks: " + long_name + " and " + short_name + "; keep one");
+    if (!l && !s) continue;
+    out[i] = (fs::path(dir) / (l ? long_name : short_name)).string();
+    ++found;
+  }
+  if (found == 0)
+    throw FileError(dir, "no truth mask matches a frame of " + seq.dir + " (expected ground_truth_NAME.png or "
+                         "NAME.png, NAME a frame's name, e.g. ground_truth_" + seq.frames.front().name + ".png)");
+  return out;
 }
 
 double median(std::vector<double> v) {
@@ -175,15 +228,29 @@ int cameraOnline(int argc, char** argv) {
   so.max_frames = size_t(max_frames);
   const io::CameraSequence seq = io::openCameraSequence(seq_dir, so);
   const size_t n_frames = seq.frames.size();
-  const bool have_truth = seq.truths > 0;
+  // The truth: gt_2/ of the folder, or with --truth the hand-drawn masks (gt_2/ then unused).
+  const bool mask_truth = a.has("truth");
+  const std::string truth_dir = mask_truth ? a.str("truth") : std::string();
+  if (mask_truth && truth_dir.empty()) throw cli::UsageError("--truth is empty");
+  std::vector<std::string> truth_paths;
+  if (mask_truth) {
+    truth_paths = truthMasks(truth_dir, seq);
+  } else {
+    for (const io::CameraSequenceFrame& f : seq.frames) truth_paths.push_back(f.truth);
+  }
+  const size_t truth_frames = size_t(std::count_if(truth_paths.begin(), truth_paths.end(),
+                                                   [](const std::string& t) { return !t.empty(); }));
+  const bool have_truth = truth_frames > 0;
 
   io::OutputSet outs;
   outs.protect(seq_dir);
   outs.protect(model_path);
+  if (mask_truth) outs.protect(truth_dir);
   outs.outputFolder(out_dir);
   const fs::path d(out_dir);
   auto target = [&](const char* n) { return (d / n).string(); };
   for (const char* n : {"frames.csv", "events.csv", "accuracy.png", "summary.json", "params.yaml"}) outs.stage(target(n));
+  if (have_truth) outs.stage(target("iou.png"));
   const fs::path masks_tmp = outs.stageFolder(target("masks"));
 
   Timer t_all;
@@ -193,6 +260,16 @@ int cameraOnline(int argc, char** argv) {
   // (a YAML one names its image size), every later frame's against frame 0's.
   const io::ImageSize size0 = forFrame(f0.image, f0.name, [&] { return io::readImageSize(f0.image); });
   const CameraModel camera = io::readFrameCalibration(seq, 0, size0.width, size0.height);
+  // Hand-drawn masks: every one's size from its header before the first step.
+  if (mask_truth)
+    for (size_t i = 0; i < n_frames; ++i) {
+      if (truth_paths[i].empty()) continue;
+      const std::string& name = seq.frames[i].name;
+      const io::ImageSize st = forFrame(truth_paths[i], name, [&] { return io::readImageSize(truth_paths[i]); });
+      if (st.width != size0.width || st.height != size0.height)
+        throw FileError(truth_paths[i], "frame " + name + ": truth mask is " + io::sizeText(st) + ", the images " +
+                                            io::sizeText(size0));
+    }
   cv::Mat first = forFrame(f0.image, f0.name, [&] { return io::readColorImage(f0.image); });
   // KITTI object folders (calib/NNNNNN.txt a frame): every frame's calibration is read and checked
   // here, before the first step, also those of frames that never train from the LIDAR (all images
@@ -204,9 +281,15 @@ int cameraOnline(int argc, char** argv) {
   OnlineLearner learner(gm, camera, p);  // params validated above; the camera by readFrameCalibration
 
   std::string csv = "frame,eafp,eafn,eaf,t_afp,t_afn,t_af,retrained,trigger,training_size,support_vectors,accuracy,"
-                    "fixed_accuracy,obstacle_recall,fixed_obstacle_recall,horizon_accuracy,ms\n";
+                    "fixed_accuracy,obstacle_recall,fixed_obstacle_recall,horizon_accuracy,ms,ground_iou,non_ground_iou,"
+                    "miou,fixed_ground_iou,fixed_non_ground_iou,fixed_miou,horizon_miou,oracle_miou,oracle_row,"
+                    "ground_share,fixed_ground_share,truth_ground_share\n";
   std::string events = "frame,trigger,candidates,added,removed,size,retrain_ms\n";
   std::vector<double> xs, acc, facc, obs, fobs, hz, eafs, step_ms, all_ms, retrain_ms, fixed_ms;
+  // The IoUs (ground, non-ground, mean) of online, fixed, the horizon line and the best-row oracle,
+  // the oracle's row and the ground shares of the masks and the truth, a frame (NaN: not scored).
+  std::vector<double> giou, ngiou, miou, fgiou, fngiou, fmiou, hmiou, omiou, orow, gshare, fgshare, tgshare;
+  std::vector<double> vision_events, lidar_events;  // frames of the retrainings (the plot's markers)
   std::optional<OnlineStepResult> first_result;
   std::vector<double> t_afs;  // the EAF threshold in force, a frame
   size_t lidar_trainings = 0, events_n = 0;
@@ -244,39 +327,75 @@ int cameraOnline(int argc, char** argv) {
                                                              (r.message.empty() ? "the online step failed" : r.message));
 
     double accuracy = kNaN, fixed_accuracy = kNaN, obstacles = kNaN, fixed_obstacles = kNaN, horizon_accuracy = kNaN;
-    if (!f.truth.empty()) {
-      const io::ImageSize st = forFrame(f.truth, f.name, [&] { return io::readImageSize(f.truth); });
+    BinaryMetrics on_m, fx_m, hz_m;  // against the IoU truth; total() 0: not scored
+    BestRowResult oracle;
+    double truth_share = kNaN;
+    const std::string& truth_path = truth_paths[i];
+    if (!truth_path.empty()) {
+      const io::ImageSize st = forFrame(truth_path, f.name, [&] { return io::readImageSize(truth_path); });
       if (st.width != img.cols || st.height != img.rows)
-        throw FileError(f.truth, "frame " + f.name + ": truth is " + io::sizeText(st) + ", the image " + sizeText(img));
-      const cv::Mat truth = forFrame(f.truth, f.name, [&] { return io::readGrayImage(f.truth); });
-      if (truth.size() != img.size())
-        throw FileError(f.truth, "frame " + f.name + ": truth is " + sizeText(truth) + ", the image " + sizeText(img));
+        throw FileError(truth_path, "frame " + f.name + ": truth is " + io::sizeText(st) + ", the image " + sizeText(img));
+      const cv::Mat raw = forFrame(truth_path, f.name, [&] { return io::readGrayImage(truth_path); });
+      if (raw.size() != img.size())
+        throw FileError(truth_path, "frame " + f.name + ": truth is " + sizeText(raw) + ", the image " + sizeText(img));
+      const FrameTruth truth = mask_truth ? maskTruth(raw) : forestTruth(raw);
       // The baseline a classifier must beat: every pixel ground, through the same morphology
       // (so everything below the first frame's horizon line). The morphology does not change
       // after frame 0, so the line is drawn once.
       if (line_mask.empty())
         selfEvaluate(cv::Mat(img.size(), CV_32F, cv::Scalar(1.f)), learner.evalParams(), line_mask);
-      accuracy = maskAccuracy(r.mask, truth);
-      obstacles = obstacleRecall(r.mask, truth, line_mask);
+      auto accuracyOf = [&](const cv::Mat& mask) {
+        const BinaryMetrics m = maskMetrics(view(mask), view(truth.accuracy));
+        return m.total() ? m.accuracy() : kNaN;
+      };
+      accuracy = accuracyOf(r.mask);
+      obstacles = obstacleRecall(r.mask, truth.iou, line_mask);
+      on_m = maskMetrics(view(r.mask), view(truth.iou));
       if (fixed) {
         fixed_accuracy = accuracy;
         fixed_obstacles = obstacles;
+        fx_m = on_m;
       } else if (!r.fixed_mask.empty()) {
-        fixed_accuracy = maskAccuracy(r.fixed_mask, truth);
-        fixed_obstacles = obstacleRecall(r.fixed_mask, truth, line_mask);
+        fixed_accuracy = accuracyOf(r.fixed_mask);
+        fixed_obstacles = obstacleRecall(r.fixed_mask, truth.iou, line_mask);
+        fx_m = maskMetrics(view(r.fixed_mask), view(truth.iou));
       }
-      horizon_accuracy = maskAccuracy(line_mask, truth);
+      horizon_accuracy = accuracyOf(line_mask);
+      hz_m = maskMetrics(view(line_mask), view(truth.iou));
+      oracle = bestRowOracle(view(truth.iou));
+      truth_share = double(cv::countNonZero(truth.iou == 1)) / double(truth.iou.total());
     }
+    auto scored = [](const BinaryMetrics& m, double (BinaryMetrics::*f)() const) {
+      return m.total() ? (m.*f)() : kNaN;
+    };
+    giou.push_back(scored(on_m, &BinaryMetrics::iou));
+    ngiou.push_back(scored(on_m, &BinaryMetrics::nonGroundIou));
+    miou.push_back(scored(on_m, &BinaryMetrics::miou));
+    fgiou.push_back(scored(fx_m, &BinaryMetrics::iou));
+    fngiou.push_back(scored(fx_m, &BinaryMetrics::nonGroundIou));
+    fmiou.push_back(scored(fx_m, &BinaryMetrics::miou));
+    hmiou.push_back(scored(hz_m, &BinaryMetrics::miou));
+    omiou.push_back(oracle.row >= 0 ? oracle.metrics.miou() : kNaN);
+    orow.push_back(oracle.row >= 0 ? double(oracle.row) : kNaN);
+    gshare.push_back(groundShare(r.mask));
+    fgshare.push_back(fixed ? gshare.back() : groundShare(r.fixed_mask));
+    tgshare.push_back(truth_share);
     io::writeImage((masks_tmp / (f.name + ".png")).string(), r.mask);
 
     const bool trained_here = i > 0 && (r.retrained || r.lidar_trained);
     if (r.lidar_trained) ++lidar_trainings;
+    if (trained_here) (r.lidar_trained ? lidar_events : vision_events).push_back(double(i));
     char row[512];
-    std::snprintf(row, sizeof row, "%zu,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%s,%zu,%zu,%s,%s,%s,%s,%s,%.2f\n", i, r.eval.eafp,
+    std::snprintf(row, sizeof row, "%zu,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%s,%zu,%zu,%s,%s,%s,%s,%s,%.2f", i, r.eval.eafp,
                   r.eval.eafn, r.eval.eaf, r.t_afp, r.t_afn, r.t_af, trained_here ? 1 : 0, r.trigger.c_str(),
                   r.training_size, r.support_vectors, cell(accuracy).c_str(), cell(fixed_accuracy).c_str(),
                   cell(obstacles).c_str(), cell(fixed_obstacles).c_str(), cell(horizon_accuracy).c_str(), r.total_ms);
-    csv += row;
+    csv += row;  // the IoU columns follow
+    for (const std::vector<double>* v : {&giou, &ngiou, &miou, &fgiou, &fngiou, &fmiou, &hmiou, &omiou})
+      csv += "," + cell(v->back());
+    csv += "," + cell(orow.back(), "%.0f");
+    for (const std::vector<double>* v : {&gshare, &fgshare, &tgshare}) csv += "," + cell(v->back());
+    csv += "\n";
     if (trained_here) {
       std::snprintf(row, sizeof row, "%zu,%s,%zu,%zu,%zu,%zu,%.2f\n", i, r.trigger.c_str(), r.update.candidates,
                     r.update.added, r.update.removed, r.update.size, r.retrain_ms);
@@ -326,7 +445,7 @@ int cameraOnline(int argc, char** argv) {
     if (!fixed) series.push_back({"online", xs, acc, {}});
     series.push_back({fixed ? "fixed (--fixed)" : "fixed (frame 0)", xs, facc, {}});
     series.push_back({"horizon line (all ground below it)", xs, hz, {}});
-    lp.ylabel = "pixel accuracy (drivable = soil, grass)";
+    lp.ylabel = mask_truth ? "pixel accuracy (hand-drawn masks)" : "pixel accuracy (drivable = soil, grass)";
     lp.title = "Accuracy against frame: online and fixed classifier (Zhou et al. 2012 Fig. 15)";
   } else {
     series.push_back({fixed ? "EAF (fixed)" : "EAF (online)", xs, eafs, {}});
@@ -335,12 +454,36 @@ int cameraOnline(int argc, char** argv) {
     lp.title = "EAF against frame (no gt_2 truth in the sequence: accuracy not measured)";
   }
   const cv::Mat plot = drawLinePlot(series, lp);
+  // mIoU against frame: online, fixed, the horizon line, the best-row oracle (the baseline to
+  // beat), with the frames of the retrainings as markers in a row under the curves.
+  cv::Mat iou_plot;
+  if (have_truth) {
+    std::vector<PlotSeries> is;
+    if (!fixed) is.push_back({"online", xs, miou, {}});
+    is.push_back({fixed ? "fixed (--fixed)" : "fixed (frame 0)", xs, fmiou, {}});
+    is.push_back({"horizon line (all ground below it)", xs, hmiou, {}});
+    is.push_back({"best-row oracle (chosen with the truth)", xs, omiou, {}});
+    double lo = std::numeric_limits<double>::infinity();
+    for (const PlotSeries& ps : is)
+      for (double v : ps.y)
+        if (!std::isnan(v)) lo = std::min(lo, v);
+    const double mark_y = std::isfinite(lo) ? lo - 0.02 : 0.0;
+    if (!vision_events.empty())
+      is.push_back({"retraining (self-evaluation)", vision_events, std::vector<double>(vision_events.size(), mark_y), {}, false});
+    if (!lidar_events.empty())
+      is.push_back({"LIDAR refresh", lidar_events, std::vector<double>(lidar_events.size(), mark_y - 0.015), {}, false});
+    LinePlotParams ip = lp;
+    ip.ylabel = mask_truth ? "mIoU (ground, non-ground; hand-drawn masks)" : "mIoU (ground, non-ground; sky, unknown left out)";
+    ip.title = "mIoU against frame: online, fixed, horizon line, best-row oracle";
+    iou_plot = drawLinePlot(is, ip);
+  }
 
   const double acc_mean = mean(acc), facc_mean = mean(facc);
   const double step_med = median(step_ms), retrain_med = median(retrain_ms);
   outs.write(target("frames.csv"), [&](const std::string& f) { io::writeTextFile(f, csv); });
   outs.write(target("events.csv"), [&](const std::string& f) { io::writeTextFile(f, events); });
   outs.write(target("accuracy.png"), [&](const std::string& f) { io::writeImage(f, plot); });
+  if (have_truth) outs.write(target("iou.png"), [&](const std::string& f) { io::writeImage(f, iou_plot); });
 
   const OnlineStepResult& r0 = *first_result;
   Json j;
@@ -348,7 +491,7 @@ int cameraOnline(int argc, char** argv) {
   j.kv("command", "online").kv("sequence", seq_dir).kv("ground_model", model_path)
       .kv("calibration", std::string(io::toString(seq.calibration)) + " " + seq.calib_path);
   j.kv("frames", n_frames).kv("frames_in_sequence", seq.total_frames).kv("scans", seq.scans)
-      .kv("truth_frames", seq.truths);
+      .kv("truth_frames", truth_frames).kv("truth", mask_truth ? "masks " + truth_dir : std::string("gt_2"));
   j.key("image_size").beginArray().value(first.cols).value(first.rows).endArray();
   j.kv("fixed", fixed).kv("retrainings", learner.retrainings()).kv("lidar_trainings", lidar_trainings)
       .kv("events", events_n);
@@ -363,6 +506,35 @@ int cameraOnline(int argc, char** argv) {
       .kv("horizon_line", mean(hz))
       .kv("obstacle_recall_online", fixed ? kNaN : mean(obs)).kv("obstacle_recall_fixed", mean(fobs))
       .kv("measured", have_truth).endObject();
+  // The IoUs, the oracle and the ground shares: the means over the scored frames of the whole
+  // traverse, frames 1-40 and 41 on.
+  auto split = [&](const char* k, const std::vector<double>& v) {
+    j.key(k).beginObject().kv("all", mean(v)).kv("frames_1_40", part(v, 0, 40))
+        .kv("frames_41_on", part(v, 40, v.size())).endObject();
+  };
+  const std::vector<double> none(n_frames, kNaN);  // --fixed: no online classifier
+  j.key("iou").beginObject();
+  j.key("miou").beginObject();
+  split("online", fixed ? none : miou);
+  split("fixed", fmiou);
+  split("horizon_line", hmiou);
+  split("oracle", omiou);
+  j.endObject();
+  j.key("ground_iou").beginObject();
+  split("online", fixed ? none : giou);
+  split("fixed", fgiou);
+  j.endObject();
+  j.key("non_ground_iou").beginObject();
+  split("online", fixed ? none : ngiou);
+  split("fixed", fngiou);
+  j.endObject();
+  split("oracle_row", orow);
+  j.key("ground_share").beginObject();
+  split("online", fixed ? none : gshare);
+  split("fixed", fgshare);
+  split("truth", tgshare);
+  j.endObject();
+  j.kv("measured", have_truth).endObject();
   j.key("first_frame").beginObject();
   if (r0.selfsup) {
     const SelfSupResult& s = *r0.selfsup;
@@ -405,7 +577,14 @@ int cameraOnline(int argc, char** argv) {
     y.add("C", r0.selfsup->visual.C);
     y.add("gamma", r0.selfsup->visual.gamma);
   }
-  y.add("accuracy_classes", "{drivable: [1, 2], left_out: [0]}");
+  y.add("truth", mask_truth ? truth_dir : std::string("gt_2"));
+  if (mask_truth) {
+    y.add("accuracy_classes", "{ground: mask > 127}");
+    y.add("iou_classes", "{ground: mask > 127}");
+  } else {
+    y.add("accuracy_classes", "{drivable: [1, 2], left_out: [0]}");
+    y.add("iou_classes", "{drivable: [1, 2], left_out: [0, 7], non_ground: every other id}");
+  }
   outs.write(target("params.yaml"), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
   outs.commit();
 
@@ -414,7 +593,10 @@ int cameraOnline(int argc, char** argv) {
                   : "accuracy online " + (fixed ? std::string("n/a") : fixedText(acc_mean, "%.4f")) + " fixed " +
                         fixedText(facc_mean, "%.4f") + " (horizon line " + fixedText(mean(hz), "%.4f") +
                         "), obstacle recall online " + (fixed ? std::string("n/a") : fixedText(mean(obs), "%.4f")) +
-                        " fixed " + fixedText(mean(fobs), "%.4f");
+                        " fixed " + fixedText(mean(fobs), "%.4f") + ", mIoU online " +
+                        (fixed ? std::string("n/a") : fixedText(mean(miou), "%.4f")) + " fixed " +
+                        fixedText(mean(fmiou), "%.4f") + " (horizon line " + fixedText(mean(hmiou), "%.4f") +
+                        ", best-row oracle " + fixedText(mean(omiou), "%.4f") + ")";
   const std::string refreshes =
       lidar_trainings > 1 ? " (+" + std::to_string(lidar_trainings - 1) + " from the LIDAR)" : std::string();
   std::printf("online: %zu frames %s, %zu retrainings%s, %s; step median %s, retrain median %s\n", n_frames,

@@ -1,4 +1,5 @@
-// terramap visual-eval --mask M --truth T: pixel metrics of a ground mask; ROC curves of the
+// terramap visual-eval --mask M --truth T: pixel metrics of a ground mask (accuracy, precision,
+// recall, F1, the ground and non-ground IoU and their mean, and the best-row oracle's); ROC curves of the
 // selected / all / remaining-feature classifiers (Zhou et al. 2012 Fig. 14).
 // Part of the camera module libterramap_camera.so (camera_module.hpp); the flags are in camera_args.cpp.
 #include <cstdio>
@@ -130,15 +131,8 @@ int cameraVisualEval(int argc, char** argv) {
     throw FileError(a.str("truth"), "truth is " + std::to_string(truth_raw.cols) + "x" + std::to_string(truth_raw.rows) +
                                         ", the mask is " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows));
   const cv::Mat truth = truthMask(truth_raw, a);
-  BinaryMetrics m;
-  for (int y = 0; y < mask.rows; ++y)
-    for (int x = 0; x < mask.cols; ++x) {
-      const uint8_t t = truth.at<uint8_t>(y, x);
-      const bool p = mask.at<uint8_t>(y, x) > 127;
-      if (t == 2) { ++m.ignored; continue; }
-      if (t == 1) (p ? m.tp : m.fn)++;
-      else (p ? m.fp : m.tn)++;
-    }
+  const BinaryMetrics m = maskMetrics({mask.data, mask.cols, mask.rows, mask.step[0]},
+                                      {truth.data, truth.cols, truth.rows, truth.step[0]});
   std::printf("pixels %zu, evaluated %zu, ignored %zu\n", size_t(mask.total()), m.total(), m.ignored);
   if (m.total() == 0)
     throw FileError(a.str("truth"), "every pixel is ignored (--ignore-classes " + a.str("ignore-classes") +
@@ -146,6 +140,12 @@ int cameraVisualEval(int argc, char** argv) {
   std::printf("TP %zu  FP %zu  TN %zu  FN %zu\n", m.tp, m.fp, m.tn, m.fn);
   std::printf("accuracy %.4f  precision %.4f  recall %.4f  F1 %.4f  IoU %.4f\n", m.accuracy(), m.precision(),
               m.recall(), m.f1(), m.iou());
+  std::printf("ground IoU %.4f  non-ground IoU %.4f  mIoU %.4f\n", m.iou(), m.nonGroundIou(), m.miou());
+  // The baseline a classifier must beat: the one row, chosen with the truth, below which all is ground.
+  const BestRowResult oracle = bestRowOracle({truth.data, truth.cols, truth.rows, truth.step[0]});
+  std::printf("best-row oracle: row %d of %d (ground from it down), mIoU %.4f  accuracy %.4f  ground IoU %.4f  "
+              "non-ground IoU %.4f\n", oracle.row, truth.rows, oracle.metrics.miou(), oracle.metrics.accuracy(),
+              oracle.metrics.iou(), oracle.metrics.nonGroundIou());
   if (!roc) return 0;
 
   const io::ImageSize image_size = io::readImageSize(a.str("image"));

@@ -480,6 +480,24 @@ TEST(CliVisual, BadInputs) {
   EXPECT_EQ(r.code, 2);
 }
 
+TEST(CliVisual, IouAndBestRowOracle) {
+  // Issue 21: the non-ground IoU, the mIoU and the best-row oracle, hand-computed. Truth (255
+  // ground) per row: 000, 001, 101, 111; the mask calls the bottom two rows ground:
+  // TP 5 FP 1 TN 5 FN 1, both IoUs 5/7. The best row is 2 (the mask itself): mIoU 5/7, accuracy 10/12.
+  TempDir dir("cli_visual_iou");
+  cv::Mat truth(4, 3, CV_8UC1, cv::Scalar(0)), mask(4, 3, CV_8UC1, cv::Scalar(0));
+  for (const cv::Point p : {cv::Point(2, 1), cv::Point(0, 2), cv::Point(2, 2), cv::Point(0, 3), cv::Point(1, 3), cv::Point(2, 3)})
+    truth.at<uint8_t>(p) = 255;
+  mask.rowRange(2, 4).setTo(255);
+  io::writeImage(dir / "t.png", truth);
+  io::writeImage(dir / "m.png", mask);
+  const CliRun r = run(dir, "visual-eval --mask m.png --truth t.png");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "TP 5  FP 1  TN 5  FN 1")) << r.out;
+  EXPECT_TRUE(contains(r.out, "ground IoU 0.7143  non-ground IoU 0.7143  mIoU 0.7143")) << r.out;
+  EXPECT_TRUE(contains(r.out, "best-row oracle: row 2 of 4 (ground from it down), mIoU 0.7143  accuracy 0.8333")) << r.out;
+}
+
 /// Value after `key` in a line of `text` ("accuracy 0.9355 ..."), NaN when absent.
 double metric(const std::string& text, const std::string& key) {
   const size_t at = text.find(key + " ");

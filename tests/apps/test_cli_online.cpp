@@ -1,8 +1,10 @@
 // terramap online as a user runs it (issue 8 part 4): a simulated 6-frame forest traverse end to
 // end (masks, frames.csv, events.csv, accuracy.png, summary.json; --fixed never retrains), and bad
 // input on small simulated sequences: a missing image, images of different sizes, a frame without
-// calibration, an empty folder, a missing scan, an unreadable image. Each failure gives one line
-// naming the frame, a non-zero exit and no output folder.
+// calibration, a calibration of another image size, an empty folder, a missing scan, an
+// unreadable image. Each failure gives one line naming the frame, a non-zero exit and no output
+// folder. Issue 21: the IoU columns of frames.csv, iou.png, and --truth DIR (hand-drawn masks of
+// some frames: those frames scored, a mask of the wrong size, a folder matching no frame).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -88,6 +90,28 @@ TEST(OnlineCli, ImagesOfDifferentSizes) {
   expectFailedCleanly(online(d), d, {"image_2/000001.png: frame 000001 is 320x240, frame 000000 is 640x480"});
 }
 
+TEST(OnlineCli, CalibrationOfAnotherImageSize) {
+  // Images of 320x240 with calibrations made for other sizes: named in one line, nothing written.
+  const TempDir d("cli_online_CalibrationOfAnotherImageSize");
+  simulateSequence(d);
+  for (const char* n : {"000000.png", "000001.png", "000002.png"})
+    io::writeImage(d / ("seq/image_2/" + std::string(n)), cv::Mat(240, 320, CV_8UC3, cv::Scalar(40, 90, 60)));
+  // The terramap calibration names its size (640x480).
+  expectFailedCleanly(online(d), d, {"seq/calib.yaml: is for 640x480 images, frame 000000 is 320x240"});
+  // A KITTI calib.txt of the 1242x375 camera of kitti_raw_0926: its principal point (609.6, 172.9)
+  // lies outside a 320x240 image.
+  fs::remove(d / "seq/calib.yaml");
+  std::ofstream(d / "seq/calib.txt")
+      << "P2: 7.215377e+02 0.000000e+00 6.095593e+02 4.485728e+01 0.000000e+00 7.215377e+02 1.728540e+02 "
+         "2.163791e-01 0.000000e+00 0.000000e+00 1.000000e+00 2.745884e-03\n"
+         "R0_rect: 9.999239e-01 9.837760e-03 -7.445048e-03 -9.869795e-03 9.999421e-01 -4.278459e-03 7.402527e-03 "
+         "4.351614e-03 9.999631e-01\n"
+         "Tr_velo_to_cam: 7.533745e-03 -9.999714e-01 -6.166020e-04 -4.069766e-03 1.480249e-02 7.280733e-04 "
+         "-9.998902e-01 -7.631618e-02 9.998621e-01 7.523790e-03 1.480755e-02 -2.717806e-01\n";
+  const CliRun r = online(d);
+  expectFailedCleanly(r, d, {"seq/calib.txt: frame 000000: ", "principal point", "outside the 320x240"});
+}
+
 TEST(OnlineCli, MissingScanAndUnreadableImage) {
   const TempDir d("cli_online_MissingScanAndUnreadableImage");
   simulateSequence(d);
@@ -143,7 +167,10 @@ TEST(OnlineCli, SimulatedTraverse) {
   const std::vector<std::string> header = {"frame", "eafp", "eafn", "eaf", "t_afp", "t_afn", "t_af", "retrained",
                                            "trigger", "training_size", "support_vectors", "accuracy",
                                            "fixed_accuracy", "obstacle_recall", "fixed_obstacle_recall",
-                                           "horizon_accuracy", "ms"};
+                                           "horizon_accuracy", "ms", "ground_iou", "non_ground_iou", "miou",
+                                           "fixed_ground_iou", "fixed_non_ground_iou", "fixed_miou", "horizon_miou",
+                                           "oracle_miou", "oracle_row", "ground_share", "fixed_ground_share",
+                                           "truth_ground_share"};
   EXPECT_EQ(rows[0], header);
   for (size_t i = 1; i < rows.size(); ++i) {
     ASSERT_EQ(rows[i].size(), header.size()) << i;
@@ -153,22 +180,38 @@ TEST(OnlineCli, SimulatedTraverse) {
     EXPECT_LE(acc, 1.0) << i;
     EXPECT_GT(facc, 0.5) << i;
     EXPECT_LE(facc, 1.0) << i;
-    for (size_t c : {13, 14, 15}) {  // obstacle recall (online, fixed), the horizon line's accuracy
+    // obstacle recall (online, fixed), the horizon line's accuracy; the IoUs, the oracle's mIoU,
+    // the ground shares
+    for (size_t c : {13, 14, 15, 17, 18, 19, 20, 21, 22, 23, 24, 26, 27, 28}) {
+      ASSERT_FALSE(rows[i][c].empty()) << i << " " << header[c];
       const double v = std::stod(rows[i][c]);
-      EXPECT_GE(v, 0.0) << i << " " << c;
-      EXPECT_LE(v, 1.0) << i << " " << c;
+      EXPECT_GE(v, 0.0) << i << " " << header[c];
+      EXPECT_LE(v, 1.0) << i << " " << header[c];
     }
+    // mIoU is the mean of the two IoUs (the simulated frames hold both classes).
+    EXPECT_NEAR(std::stod(rows[i][19]), 0.5 * (std::stod(rows[i][17]) + std::stod(rows[i][18])), 2e-6) << i;
+    const int row = std::stoi(rows[i][25]);  // the oracle's row: a real line, not all / no ground
+    EXPECT_GT(row, 0) << i;
+    EXPECT_LT(row, 480) << i;
+    // The truth's ground (soil, grass) fills a real share of the picture.
+    EXPECT_GT(std::stod(rows[i][28]), 0.05) << i;
   }
   EXPECT_EQ(rows[1][8], "lidar");  // frame 0 trains from the LIDAR
   EXPECT_EQ(slurp(d / "out/events.csv").rfind("frame,trigger,candidates,added,removed,size,retrain_ms\n", 0), 0u);
   const cv::Mat plot = io::readColorImage(d / "out/accuracy.png");
   EXPECT_EQ(plot.size(), cv::Size(800, 560));
+  EXPECT_EQ(io::readColorImage(d / "out/iou.png").size(), cv::Size(800, 560));
   const std::string summary = slurp(d / "out/summary.json");
   EXPECT_NE(summary.find("\"frames\": 6"), std::string::npos) << summary;
   EXPECT_NE(summary.find("\"retrainings\": "), std::string::npos) << summary;
   EXPECT_NE(summary.find("\"step_median\": "), std::string::npos) << summary;
   EXPECT_NE(summary.find("\"horizon_line\": 0."), std::string::npos) << summary;
   EXPECT_NE(summary.find("\"online_frames_1_40\": 0."), std::string::npos) << summary;
+  for (const char* k : {"\"iou\": {", "\"miou\": {", "\"oracle\": {", "\"frames_1_40\": 0.", "\"ground_share\": {",
+                        "\"oracle_row\": {", "\"truth\": \"gt_2\""})
+    EXPECT_NE(summary.find(k), std::string::npos) << k << "\n" << summary;
+  EXPECT_NE(r.out.find(", mIoU online 0."), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("best-row oracle 0."), std::string::npos) << r.out;
   EXPECT_NE(slurp(d / "out/params.yaml").find("command: online"), std::string::npos);
 }
 
@@ -183,15 +226,83 @@ TEST(OnlineCli, FixedNeverRetrains) {
   const auto rows = readCsv(d / "out/frames.csv");
   ASSERT_EQ(rows.size(), 4u);
   for (size_t i = 1; i < rows.size(); ++i) {
-    ASSERT_EQ(rows[i].size(), 17u) << i;
+    ASSERT_EQ(rows[i].size(), 29u) << i;
     EXPECT_EQ(rows[i][7], "0") << i;
     EXPECT_EQ(rows[i][8], i == 1 ? "lidar" : "") << i;
     EXPECT_EQ(rows[i][11], rows[i][12]) << i;  // the mask is the fixed classifier's
     EXPECT_EQ(rows[i][13], rows[i][14]) << i;
+    for (size_t c : {17, 18, 19, 26}) EXPECT_EQ(rows[i][c], rows[i][c + (c == 26 ? 1 : 3)]) << i << " " << c;
     EXPECT_GT(std::stod(rows[i][11]), 0.5) << i;
   }
   EXPECT_EQ(slurp(d / "out/events.csv"), "frame,trigger,candidates,added,removed,size,retrain_ms\n");
   EXPECT_NE(slurp(d / "out/summary.json").find("\"retrainings\": 0"), std::string::npos);
+}
+
+/// gt_2 of frame `name` as a hand-drawn mask would be (255 soil or grass, else 0).
+cv::Mat maskFromTruth(const TempDir& d, const std::string& name) {
+  const cv::Mat ids = io::readGrayImage(d / ("seq/gt_2/" + name + ".png"));
+  return (ids == 1) | (ids == 2);
+}
+
+TEST(OnlineCli, TruthMasks) {
+  // --truth DIR: masks of frames 000001 (ground_truth_NAME.png) and 000004 (NAME.png), and one of
+  // a frame the sequence does not have (passed over). The sequence's gt_2/ is then unused.
+  const TempDir d("cli_online_TruthMasks");
+  simulateSequence(d, 6);
+  fs::create_directories(d / "masks");
+  io::writeImage(d / "masks/ground_truth_000001.png", maskFromTruth(d, "000001"));
+  io::writeImage(d / "masks/000004.png", maskFromTruth(d, "000004"));
+  io::writeImage(d / "masks/ground_truth_000777.png", maskFromTruth(d, "000002"));
+  CliRun r = online(d, "--truth masks", "out_masks");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("accuracy online 0."), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("mIoU online 0."), std::string::npos) << r.out;
+  r = online(d, "", "out_gt2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto m = readCsv(d / "out_masks/frames.csv"), g = readCsv(d / "out_gt2/frames.csv");
+  ASSERT_EQ(m.size(), 7u);
+  ASSERT_EQ(g.size(), 7u);
+  EXPECT_EQ(m[0], g[0]);
+  for (size_t i = 1; i < m.size(); ++i) {
+    ASSERT_EQ(m[i].size(), 29u) << i;
+    const bool scored = i == 2 || i == 5;  // frames 000001 and 000004
+    for (size_t c : {11, 12, 15, 17, 18, 19, 23, 24, 25, 28})
+      EXPECT_EQ(m[i][c].empty(), !scored) << i << " " << m[0][c];
+    EXPECT_FALSE(m[i][26].empty()) << i;  // the mask's ground share: every frame
+    if (!scored) continue;
+    // The simulated truth has no class-0 pixel, so the pixel accuracy is gt_2's (sky counted
+    // as non-ground in both); the IoUs differ (gt_2 leaves the sky out of them).
+    EXPECT_EQ(m[i][11], g[i][11]) << i;
+    EXPECT_EQ(m[i][12], g[i][12]) << i;
+    for (size_t c : {17, 18, 19, 23, 24}) {
+      const double v = std::stod(m[i][c]);
+      EXPECT_GE(v, 0.0) << i << " " << m[0][c];
+      EXPECT_LE(v, 1.0) << i << " " << m[0][c];
+    }
+  }
+  const std::string summary = slurp(d / "out_masks/summary.json");
+  EXPECT_NE(summary.find("\"truth_frames\": 2"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"truth\": \"masks masks\""), std::string::npos) << summary;
+  EXPECT_TRUE(fs::exists(d / "out_masks/iou.png"));
+  EXPECT_NE(slurp(d / "out_masks/params.yaml").find("truth: masks"), std::string::npos);
+
+  // A mask of the wrong size: one line naming it, before any output.
+  io::writeImage(d / "masks/000004.png", cv::Mat(240, 320, CV_8UC1, cv::Scalar(255)));
+  expectFailedCleanly(online(d, "--truth masks"), d,
+                      {"masks/000004.png: frame 000004: truth mask is 320x240, the images 640x480"});
+  // Two masks of one frame.
+  io::writeImage(d / "masks/000001.png", maskFromTruth(d, "000001"));
+  fs::remove(d / "masks/000004.png");
+  expectFailedCleanly(online(d, "--truth masks"), d, {"masks/000001.png: frame 000001 has two truth masks"});
+  // A folder whose masks match no frame, a missing folder, a file.
+  fs::create_directories(d / "other");
+  io::writeImage(d / "other/ground_truth_000777.png", maskFromTruth(d, "000001"));
+  expectFailedCleanly(online(d, "--truth other"), d, {"terramap online: other: no truth mask matches a frame of seq"});
+  expectFailedCleanly(online(d, "--truth nowhere"), d, {"nowhere: no such folder"});
+  expectFailedCleanly(online(d, "--truth seq/calib.yaml"), d, {"seq/calib.yaml: is a file, not a folder"});
+  // The truth folder is an input: no output inside it or over it.
+  expectFailedCleanly(online(d, "--truth other", "other"), d, {"other"});
+  EXPECT_TRUE(fs::exists(d / "other/ground_truth_000777.png"));
 }
 
 }  // namespace
