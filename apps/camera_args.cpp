@@ -293,6 +293,9 @@ cli::Args onlineArgs() {
            "explicitly override it", "terramap");
   a.option("refresh", "KIND", "what a LIDAR refresh does: reselect (the whole selfsup chain on the frame: features,\n"
            "C and gamma, horizon) or keep (frame 0's features, C, gamma and horizon; one SVM fit)", "reselect");
+  a.option("refresh-drop", "F", "also refresh when the classifier agrees with the scan's training pixels by more than F\n"
+           "less than on the last LIDAR training frame, 0..1 (0 = off)", "0.1");
+  a.option("refresh-min-gap", "N", "frames between such a refresh and the last LIDAR training, at least", "3");
   a.option("refresh-samples", "N", "pixels a reselecting refresh's AdaBoost selection and cross-validation run on", "400");
   a.option("lidar-labels", "on|off", "on every frame with a scan, the scan's labels override the mask where it hits\n"
            "(velodyne/ files of those frames are then read)", "on");

@@ -224,6 +224,8 @@ int cameraOnline(int argc, char** argv) {
     if (n < 50 || n > 100000) throw cli::UsageError("--refresh-samples must be in [50, 100000], got " + a.str("refresh-samples"));
     p.refresh_samples = size_t(n);
   }
+  if (config != "paper" || a.has("refresh-drop")) p.refresh_drop = a.num("refresh-drop");
+  p.refresh_min_gap = a.integer("refresh-min-gap");
   onOff("lidar-labels", p.lidar_labels);
   onOff("guard", p.guard);
   p.lidar_label_radius = a.integer("lidar-label-radius");
@@ -608,6 +610,8 @@ int cameraOnline(int argc, char** argv) {
   y.add("config", config);
   y.add("refresh", p.refresh == OnlineRefresh::kReselect ? "reselect" : "keep");
   y.add("refresh_samples", double(p.refresh_samples));
+  y.add("refresh_drop", p.refresh_drop);
+  y.add("refresh_min_gap", p.refresh_min_gap);
   y.add("lidar_labels", p.lidar_labels ? "on" : "off");
   y.add("lidar_label_radius", p.lidar_label_radius);
   y.add("guard", p.guard ? "on" : "off");

@@ -170,7 +170,7 @@ TEST(OnlineCli, SimulatedTraverse) {
                                            "horizon_accuracy", "ms", "ground_iou", "non_ground_iou", "miou",
                                            "fixed_ground_iou", "fixed_non_ground_iou", "fixed_miou", "horizon_miou",
                                            "oracle_miou", "oracle_row", "ground_share", "fixed_ground_share",
-                                           "truth_ground_share"};
+                                           "truth_ground_share", "rejected", "lidar_agreement", "lidar_pixels"};
   EXPECT_EQ(rows[0], header);
   for (size_t i = 1; i < rows.size(); ++i) {
     ASSERT_EQ(rows[i].size(), header.size()) << i;
@@ -195,9 +195,16 @@ TEST(OnlineCli, SimulatedTraverse) {
     EXPECT_LT(row, 480) << i;
     // The truth's ground (soil, grass) fills a real share of the picture.
     EXPECT_GT(std::stod(rows[i][28]), 0.05) << i;
+    // Every frame has its scan here: the LIDAR labels are painted, and the classifier's own mask
+    // agrees with most of the scan's training pixels.
+    EXPECT_TRUE(rows[i][29] == "0" || rows[i][29] == "1") << i;
+    ASSERT_FALSE(rows[i][30].empty()) << i;
+    EXPECT_GT(std::stod(rows[i][30]), 0.5) << i;
+    EXPECT_LE(std::stod(rows[i][30]), 1.0) << i;
+    EXPECT_GT(std::stol(rows[i][31]), 1000) << i;
   }
   EXPECT_EQ(rows[1][8], "lidar");  // frame 0 trains from the LIDAR
-  EXPECT_EQ(slurp(d / "out/events.csv").rfind("frame,trigger,candidates,added,removed,size,retrain_ms\n", 0), 0u);
+  EXPECT_EQ(slurp(d / "out/events.csv").rfind("frame,trigger,candidates,added,removed,size,retrain_ms,kept\n", 0), 0u);
   const cv::Mat plot = io::readColorImage(d / "out/accuracy.png");
   EXPECT_EQ(plot.size(), cv::Size(800, 560));
   EXPECT_EQ(io::readColorImage(d / "out/iou.png").size(), cv::Size(800, 560));
@@ -226,7 +233,7 @@ TEST(OnlineCli, FixedNeverRetrains) {
   const auto rows = readCsv(d / "out/frames.csv");
   ASSERT_EQ(rows.size(), 4u);
   for (size_t i = 1; i < rows.size(); ++i) {
-    ASSERT_EQ(rows[i].size(), 29u) << i;
+    ASSERT_EQ(rows[i].size(), 32u) << i;
     EXPECT_EQ(rows[i][7], "0") << i;
     EXPECT_EQ(rows[i][8], i == 1 ? "lidar" : "") << i;
     EXPECT_EQ(rows[i][11], rows[i][12]) << i;  // the mask is the fixed classifier's
@@ -234,7 +241,7 @@ TEST(OnlineCli, FixedNeverRetrains) {
     for (size_t c : {17, 18, 19, 26}) EXPECT_EQ(rows[i][c], rows[i][c + (c == 26 ? 1 : 3)]) << i << " " << c;
     EXPECT_GT(std::stod(rows[i][11]), 0.5) << i;
   }
-  EXPECT_EQ(slurp(d / "out/events.csv"), "frame,trigger,candidates,added,removed,size,retrain_ms\n");
+  EXPECT_EQ(slurp(d / "out/events.csv"), "frame,trigger,candidates,added,removed,size,retrain_ms,kept\n");
   EXPECT_NE(slurp(d / "out/summary.json").find("\"retrainings\": 0"), std::string::npos);
 }
 
@@ -264,7 +271,7 @@ TEST(OnlineCli, TruthMasks) {
   ASSERT_EQ(g.size(), 7u);
   EXPECT_EQ(m[0], g[0]);
   for (size_t i = 1; i < m.size(); ++i) {
-    ASSERT_EQ(m[i].size(), 29u) << i;
+    ASSERT_EQ(m[i].size(), 32u) << i;
     const bool scored = i == 2 || i == 5;  // frames 000001 and 000004
     for (size_t c : {11, 12, 15, 17, 18, 19, 23, 24, 25, 28})
       EXPECT_EQ(m[i][c].empty(), !scored) << i << " " << m[0][c];

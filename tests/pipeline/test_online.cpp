@@ -232,33 +232,42 @@ TEST(OnlineLearner, LidarLabelsOverrideTheMaskWhereTheScanHits) {
   const OnlineStepResult r = L.step(t.frames[1].image, &t.frames[1].scan);
   ASSERT_EQ(r.status, Status::kOk);
   EXPECT_FALSE(r.lidar_trained);
-  ASSERT_GT(r.lidar_pixels, 100u);
   EXPECT_GE(r.lidar_agreement, 0.0);
   EXPECT_LE(r.lidar_agreement, 1.0);
-  // The same labels as the learner computes (ground stage + eq. 16 on the frame's scan).
+  // The labels the learner paints: eq. (16) on the frame's scan, no purity test, the occlusion test
+  // over the purity radius.
   const SelfSupParams used = scaledSelfSupParams(p.selfsup, t.frames[1].image.cols);
   const GroundResult g = runGround(t.frames[1].scan, selfSupGroundModel(vehicleModel(), used));
   ASSERT_EQ(g.status, Status::kOk);
-  const TrainingSetResult ts = makeTrainingSet(t.frames[1].scan, g.height, t.sim->camera(), used.training);
-  ASSERT_EQ(ts.pixels.size(), r.lidar_pixels);
-  size_t non_ground = 0;
+  TrainingSetParams tp = used.training;
+  tp.min_purity = 0;
+  tp.occlusion_radius = std::max(tp.occlusion_radius, tp.purity_radius);
+  const TrainingSetResult ts = makeTrainingSet(t.frames[1].scan, g.height, t.sim->camera(), tp);
+  ASSERT_EQ(ts.status, Status::kOk);
+  // Painted: the labelled pixels, widened along rows and bridged along columns.
+  EXPECT_GT(r.lidar_pixels, ts.pixels.size() / 2);
+  size_t non_ground = 0, ground = 0, ground_kept = 0;
   for (const TrainingPixel& px : ts.pixels)
     if (px.label < 0) {
       ++non_ground;
       ASSERT_EQ(r.mask.at<uint8_t>(px.v, px.u), 0) << px.u << "," << px.v;  // an obstacle point always wins
+    } else {
+      ++ground;
+      ground_kept += r.mask.at<uint8_t>(px.v, px.u) == 255 ? 1 : 0;
     }
   EXPECT_GT(non_ground, 0u);
-  // Ground points away from every obstacle point are ground.
-  cv::Mat obstacle(r.mask.size(), CV_8UC1, cv::Scalar(0));
-  for (const TrainingPixel& px : ts.pixels)
-    if (px.label < 0) cv::rectangle(obstacle, cv::Rect(px.u - 1, px.v - 1, 3, 3), cv::Scalar(255), cv::FILLED);
-  size_t ground = 0;
-  for (const TrainingPixel& px : ts.pixels)
-    if (px.label > 0 && !obstacle.at<uint8_t>(px.v, px.u)) {
-      ++ground;
-      ASSERT_EQ(r.mask.at<uint8_t>(px.v, px.u), 255);
-    }
-  EXPECT_GT(ground, 0u);
+  ASSERT_GT(ground, 100u);
+  // Ground points are ground, but where an obstacle gap of a column is bridged over them.
+  EXPECT_GT(double(ground_kept) / double(ground), 0.9);
+  // Off: the classifier's mask alone (the same classifier and frame).
+  OnlineParams q = p;
+  q.lidar_labels = false;
+  OnlineLearner M(vehicleModel(), t.sim->camera(), q);
+  ASSERT_EQ(M.step(t.frames[0].image, &t.frames[0].scan).status, Status::kOk);
+  const OnlineStepResult m = M.step(t.frames[1].image, &t.frames[1].scan);
+  ASSERT_EQ(m.status, Status::kOk);
+  EXPECT_EQ(m.lidar_pixels, 0u);
+  EXPECT_GT(cv::countNonZero(m.mask != r.mask), 0);
 }
 
 TEST(OnlineLearner, AReselectingRefreshIsAFreshSelfSupervisedRun) {

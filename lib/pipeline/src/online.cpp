@@ -25,6 +25,7 @@ OnlineParams OnlineParams::paper() {
   p.lidar_every = 0;                // the LIDAR trains once, at the first frame
   p.refresh = OnlineRefresh::kKeepFeatures;
   p.lidar_labels = false;
+  p.refresh_drop = 0;
   p.guard = false;
   return p;
 }
@@ -37,7 +38,8 @@ void OnlineParams::validate() const {
   require(lidar_every >= 0 && lidar_every <= 1000000, "online: lidar_every must be in [0, 1000000]");
   require(refresh_samples >= 50 && refresh_samples <= 100000, "online: refresh_samples must be in [50, 100000]");
   require(lidar_label_radius >= -1 && lidar_label_radius <= 64, "online: lidar_label_radius must be in [-1, 64] px");
-  require(lidar_label_t1 > 0 && lidar_label_t1 <= 2, "online: lidar_label_t1 must be in (0, 2] m");
+  require(refresh_drop >= 0 && refresh_drop <= 1, "online: refresh_drop must be in [0, 1]");
+  require(refresh_min_gap >= 1 && refresh_min_gap <= 1000000, "online: refresh_min_gap must be in [1, 1000000]");
 }
 
 namespace {
@@ -112,6 +114,7 @@ struct OnlineLearner::Impl {
   std::shared_ptr<DenseClassifier> dense, fixed;
   std::unique_ptr<TrainingDatabase> db;
   double t_afp = 0, t_afn = 0, t_af = 0;
+  double lidar_ref = -1;  // the classifier's agreement with its own training pixels at the last LIDAR training
   size_t frames = 0, since_lidar = 0, retrainings = 0, rejections = 0;
   bool trained = false;
   std::vector<cv::Mat> maps, selected, fixed_maps, fixed_selected;
@@ -124,15 +127,12 @@ struct OnlineLearner::Impl {
   int labelGap() const { return 3 * used.training.purity_radius; }
   /// The pixels the LIDAR labels paint: every in-view point's eq. (16) label, without the purity
   /// test (which keeps the training pixels away from the boundaries between ground and obstacles,
-  /// exactly where the labels are wanted), with T1 = lidar_label_t1 and the occlusion test over
-  /// the purity radius instead (the scanner sees the ground just past an obstacle's edge that the
+  /// exactly where the labels are wanted), with the occlusion test over the purity radius instead (the scanner sees the ground just past an obstacle's edge that the
   /// camera, lower and to the side, sees as the obstacle: on KITTI raw frame 0, ground labels on
   /// the cars' sides).
   std::vector<TrainingPixel> labelPixels(const Scan& scan, const GroundResult& g) const {
     TrainingSetParams tp = used.training;
     tp.min_purity = 0;
-    tp.tin.t1 = std::min(tp.tin.t1, params.lidar_label_t1);
-    tp.tin.t2 = std::min(tp.tin.t2, tp.tin.t1);
     tp.occlusion_radius = std::max(tp.occlusion_radius, tp.purity_radius);
     TrainingSetResult ts = makeTrainingSet(scan, g.height, camera, tp);
     return ts.status == Status::kOk ? std::move(ts.pixels) : std::vector<TrainingPixel>{};
@@ -215,7 +215,7 @@ OnlineLearner::~OnlineLearner() = default;
 
 bool OnlineLearner::wantsScan() const {
   const Impl& m = *impl_;
-  return !m.trained || m.params.lidar_labels ||
+  return !m.trained || m.params.lidar_labels || (!m.params.fixed && m.params.refresh_drop > 0) ||
          (!m.params.fixed && m.params.lidar_every > 0 && m.since_lidar >= size_t(m.params.lidar_every));
 }
 void OnlineLearner::retrain() {
@@ -291,7 +291,7 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
     r.eval_ms = r.eval.ms;
     r.mask = ss->mask.clone();
     m.rebase(r.eval);
-    r.lidar_agreement = lidarAgreement(ss->training.pixels, r.mask);
+    r.lidar_agreement = m.lidar_ref = lidarAgreement(ss->training.pixels, r.mask);
     if (m.params.lidar_labels) r.lidar_pixels = m.paint(m.labelPixels(*scan, ss->ground), r.mask);
     if (m.params.compare_fixed) r.fixed_mask = r.mask.clone();
     m.trained = true;
@@ -349,7 +349,18 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
     return true;
   };
 
-  if (lidar && refresh_due && m.params.refresh == OnlineRefresh::kReselect) {
+  // The scan's verdict on the classifier, where it reaches: a refresh is also due when the
+  // classifier's own mask agrees with the scan's training pixels by more than refresh_drop less
+  // than on the last LIDAR training frame (at least refresh_min_gap frames after it).
+  bool due = refresh_due;
+  if (lidar && !refresh_due && (m.params.lidar_labels || m.params.guard || m.params.refresh_drop > 0)) {
+    have_lidar_px = lidarPixels();
+    if (have_lidar_px) r.lidar_agreement = lidarAgreement(lidar_px, r.mask);
+    due = !m.params.fixed && m.params.refresh_drop > 0 && m.lidar_ref >= 0 && r.lidar_agreement >= 0 &&
+          m.since_lidar >= size_t(m.params.refresh_min_gap) && r.lidar_agreement < m.lidar_ref - m.params.refresh_drop;
+    if (due) r.message.clear();
+  }
+  if (lidar && due && m.params.refresh == OnlineRefresh::kReselect) {
     // LIDAR refresh, the whole chain on this frame: features reselected, C and gamma by CV, the
     // horizon fitted on this scan; the database restarts from the scan's pixels.
     auto ss = std::make_shared<SelfSupResult>(runSelfSupervised(*scan, m.ground_model, m.camera, bgr8, m.refreshParams()));
@@ -366,6 +377,7 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
       cv::Mat morph;
       m.rebase(selfEvaluate(ss->decision, m.eval, morph));
       r.mask = ss->mask.clone();
+      r.lidar_agreement = m.lidar_ref = lidarAgreement(ss->training.pixels, r.mask);
       lidar_px = ss->training.pixels;
       if (m.params.lidar_labels) paint_px = m.labelPixels(*scan, ss->ground);
       have_lidar_px = true;
@@ -374,7 +386,7 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
       m.since_lidar = 0;
       r.retrain_ms = t.lap();
     }
-  } else if (lidar && refresh_due) {
+  } else if (lidar && due) {
     // LIDAR refresh keeping the features: the scan's training pixels (§6.1) replace the database,
     // trusted as they are, and the thresholds restart from this frame.
     if (lidarPixels()) {
@@ -398,6 +410,7 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
         m.retrain();
         m.dense->predictMaps(m.selected, r.decision);
         m.rebase(selfEvaluate(r.decision, m.eval, r.mask));
+        r.lidar_agreement = m.lidar_ref = lidarAgreement(lidar_px, r.mask);
         r.lidar_trained = true;
         r.trigger = "lidar";
         m.since_lidar = 0;
@@ -405,8 +418,6 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
       }
     }
   } else {
-    if (lidar && (m.params.lidar_labels || m.params.guard)) have_lidar_px = lidarPixels();
-    if (have_lidar_px) r.lidar_agreement = lidarAgreement(lidar_px, r.mask);
     const char* trig = r.eval.eafp > m.t_afp ? "EAFP" : r.eval.eafn > m.t_afn ? "EAFN" : r.eval.eaf > m.t_af ? "EAF" : nullptr;
     std::vector<float> X;
     std::vector<int8_t> y;

@@ -65,6 +65,13 @@ struct OnlineParams {
   /// that a refresh is as good as a fresh `selfsup` and fits in about a second; kKeepFeatures:
   /// terramap before issue 21 (a refresh then lost to a fresh selfsup on a real traverse).
   OnlineRefresh refresh = OnlineRefresh::kReselect;
+  /// A refresh is also due, on a frame given a scan, when the classifier's own mask agrees with
+  /// the scan's training pixels by more than refresh_drop ([0, 1], 0 = off) less than it did on
+  /// the last LIDAR training frame, refresh_min_gap frames after it at the earliest ([1, 1e6]):
+  /// where the scan reaches, it judges the classifier better than the morphology can, and a
+  /// classifier that has drifted (light, scenery) is trained again on the frame itself.
+  double refresh_drop = 0.1;
+  int refresh_min_gap = 3;
   /// Pixels the refresh's AdaBoost selection and its CV run on, [50, 100000].
   size_t refresh_samples = 400;
   /// LIDAR labels (beyond the paper): on every frame given a scan, the scan's eq. (16) labels
@@ -77,10 +84,6 @@ struct OnlineParams {
   /// -1 = a quarter of the training set's purity radius (width / 640); [-1, 64]. Along a column
   /// the gap between two rings is bridged (see paintLidarLabels in online.cpp).
   int lidar_label_radius = -1;
-  /// T1 of the painted labels (m, (0, 2]): a point more than this above the TIN is an obstacle
-  /// there (the training pixels keep selfsup's T1 = 0.3 m, whose uncertain band 0.03-0.3 m holds
-  /// the cars' bumpers and wheels). 0.15 m: a kerb is ground, a bumper is not.
-  double lidar_label_t1 = 0.15;
   /// Retraining guard (beyond the paper): a vision retraining is undone when the frame, classified
   /// again with the new classifier, agrees less with the frame's LIDAR labels (when a scan is
   /// given) or, without a scan, has a larger EAF than before: the self-evaluation's own measure.
