@@ -1,6 +1,8 @@
 // selfsup's first-frame ground mask on real images (issue 8 part 6): the three shared KITTI
 // object frames against the ground masks drawn by hand for this project
-// (data/kitti_object/ground_polygons_*.txt, rasterised to ground_truth_*.png).
+// (data/kitti_object/ground_polygons_*.txt, rasterised to ground_truth_*.png). Also the masks
+// drawn for frames of the KITTI raw traverse (issue 21, data/kitti_raw_0926/): each PNG is its
+// polygons.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -65,6 +67,30 @@ TEST(KittiGroundMasks, TruthPngsAreTheirPolygons) {
     const double share = double(cv::countNonZero(truth > 127)) / double(truth.total());
     EXPECT_GT(share, 0.15) << f;
     EXPECT_LT(share, 0.45) << f;
+  }
+}
+
+// The frames of ../shared/data/kitti_raw_0926 with a hand-drawn mask, and the ground share of
+// each (the polygons' rasterised share, 255 pixels over all; a slip moves it).
+struct RawFrame {
+  const char* frame;
+  double share;
+};
+const RawFrame kRawFrames[] = {{"000000", 0.1646}, {"000020", 0.1787}};
+
+TEST(KittiRawGroundMasks, TruthPngsAreTheirPolygons) {
+  const std::string dir = std::string(TERRAMAP_SOURCE_DIR) + "/data/kitti_raw_0926/";
+  for (const RawFrame& f : kRawFrames) {
+    const std::string png = dir + "ground_truth_" + f.frame + ".png";
+    const cv::Mat truth = cv::imread(png, cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(truth.empty()) << png;
+    ASSERT_EQ(truth.type(), CV_8UC1) << png;
+    EXPECT_EQ(truth.size(), cv::Size(1242, 375)) << png;
+    EXPECT_EQ(cv::countNonZero((truth != 0) & (truth != 255)), 0) << png << ": only 0 and 255";
+    const cv::Mat drawn = rasterise(dir + "ground_polygons_" + f.frame + ".txt", truth.size());
+    EXPECT_EQ(cv::countNonZero(drawn != truth), 0) << f.frame << ": redraw with terramap_mask_eval draw";
+    const double share = double(cv::countNonZero(truth == 255)) / double(truth.total());
+    EXPECT_NEAR(share, f.share, 0.0001) << f.frame;
   }
 }
 
