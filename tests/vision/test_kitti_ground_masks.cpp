@@ -77,8 +77,8 @@ struct RawFrame {
   double share;
 };
 const RawFrame kRawFrames[] = {{"000000", 0.1646}, {"000005", 0.1353}, {"000010", 0.1443},
-                                 {"000015", 0.1600}, {"000020", 0.1787}, {"000025", 0.1865},
-                                 {"000030", 0.1564}, {"000038", 0.1094}};
+                               {"000015", 0.1600}, {"000020", 0.1787}, {"000025", 0.1865},
+                               {"000030", 0.1564}, {"000034", 0.1431}, {"000038", 0.1094}};
 
 TEST(KittiRawGroundMasks, TruthPngsAreTheirPolygons) {
   const std::string dir = std::string(TERRAMAP_SOURCE_DIR) + "/data/kitti_raw_0926/";
