@@ -60,6 +60,7 @@ TEST(OnlineLearner, FirstFrameNeedsAScanThenTrainsFromTheLidar) {
   OnlineParams p = quick();
   p.compare_fixed = true;
   p.lidar_labels = false;  // scans are then wanted only when a training is due
+  p.refresh_drop = 0;
   OnlineLearner L(vehicleModel(), t.sim->camera(), p);
   EXPECT_FALSE(L.trained());
   EXPECT_TRUE(L.wantsScan());
@@ -166,6 +167,7 @@ TEST(OnlineLearner, FixedNeverRetrainsAndLidarRefreshIsDue) {
   OnlineParams p = quick();
   p.fixed = true;
   p.lidar_labels = false;
+  p.refresh_drop = 0;
   OnlineLearner F(vehicleModel(), t.sim->camera(), p);
   const OnlineStepResult f0 = F.step(t.frames[0].image, &t.frames[0].scan);
   ASSERT_EQ(f0.status, Status::kOk);
@@ -180,6 +182,7 @@ TEST(OnlineLearner, FixedNeverRetrainsAndLidarRefreshIsDue) {
   OnlineParams q = quick();
   q.lidar_every = 2;
   q.lidar_labels = false;
+  q.refresh_drop = 0;
   OnlineLearner L(vehicleModel(), t.sim->camera(), q);
   ASSERT_EQ(L.step(t.frames[0].image, &t.frames[0].scan).status, Status::kOk);
   EXPECT_FALSE(L.wantsScan());
