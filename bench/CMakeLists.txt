@@ -18,7 +18,7 @@ if(benchmark_FOUND)
   target_compile_definitions(bench_rgbd PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   # Online learning along a simulated forest traverse (issue 8: step <= 30 ms, retraining <= 1 s).
   add_executable(bench_online bench_online.cpp)
-  target_link_libraries(bench_online PRIVATE terramap_selfsup terramap_sim terramap_io benchmark::benchmark)
+  target_link_libraries(bench_online PRIVATE terramap_selfsup terramap_sim terramap_io terramap_image benchmark::benchmark)
   target_compile_definitions(bench_online PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   # Moving-object detection + tracking on PETS 2009 vtest.avi (issue 9: >= 100 frames/s).
   find_package(OpenCV REQUIRED COMPONENTS core videoio)

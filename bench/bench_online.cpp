@@ -1,9 +1,16 @@
-// Online learning (Zhou et al. 2012 §7) on a simulated 640x480 forest traverse (seed 1), one
-// thread: the learner is trained from the LIDAR at frame 0 outside the timed loops, then
-//   BM_OnlineStep     one step() without retraining (selected features, dense table,
-//                     morphological self-evaluation), frames 1-30 in turn; issue 8: <= 30 ms;
-//   BM_OnlineRetrain  one retraining (SVM fit on the bounded training database + the dense
-//                     table) after 30 frames of online learning; issue 8: <= 1 s.
+// Online learning (Zhou et al. 2012 §7), one thread, on two traverses: a simulated 640x480 forest
+// (seed 1, a scan every frame) and the real KITTI raw traverse ../shared/data/kitti_raw_0926
+// (1242x375, frames 0-30; skipped with a message when the data is absent). The learner is trained
+// from the LIDAR at frame 0 outside the timed loops, then
+//   BM_OnlineStep/<scene>       one step() without retraining, with the frame's scan: features,
+//                               dense table, self-evaluation and the scan's labels (ground
+//                               stage, eq. 16, painting); frames 1-30 in turn. Issue 21: <= 30 ms
+//                               at 640x480, <= 45 ms at 1242x375 (median);
+//   BM_OnlineStepNoScan/<scene> the same without scans (the classifier alone, as between scans);
+//   BM_OnlineRefresh/<scene>    one LIDAR refresh (the whole selfsup chain on the frame: ground,
+//                               training pixels, AdaBoost reselection and CV on refresh_samples
+//                               pixels, SVM, dense table, refinement), frames 1-30; issue 21: <= 1 s;
+//   BM_OnlineRetrain/<scene>    one vision retraining (SVM fit on the bounded database + table).
 // `bench_online --first-call` instead prints one line for a fresh process: the first frame
 // (construct + selfsup: ground, training set, AdaBoost selection, CV, SVM, table) and the first
 // vision step after it (first touch of the buffers), for scripts/bench to take medians of.
@@ -11,12 +18,15 @@
 
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "terramap/core/timer.hpp"
+#include "terramap/io/camera_sequence.hpp"
+#include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
 #include "terramap/pipeline/online.hpp"
 #include "terramap/sim/forest.hpp"
@@ -31,73 +41,137 @@ GroundModel groundModel() {
   return GroundModel::deserialize(io::readTextFile(std::string(TERRAMAP_SOURCE_DIR) + "/data/models/vehicle.model"));
 }
 
-struct Fixture {
+struct Scene {
   bool ok = false;
-  std::unique_ptr<sim::ForestSimulator> sim;
+  std::string why;  // when not ok
+  CameraModel camera;
   std::vector<cv::Mat> images;
-  Scan scan0;
-  Fixture() {
+  std::vector<Scan> scans;
+};
+
+Scene& simScene() {
+  static Scene s = [] {
+    Scene s;
     cv::setNumThreads(1);
     sim::ForestParams fp;
     fp.seed = 1;
-    sim = std::make_unique<sim::ForestSimulator>(fp, kFrames);
+    const sim::ForestSimulator sim(fp, kFrames);
+    s.camera = sim.camera();
     for (int k = 0; k < kFrames; ++k) {
-      sim::ForestFrame f = sim->frame(k);
-      images.push_back(f.image);
-      if (k == 0) scan0 = f.scan;
+      sim::ForestFrame f = sim.frame(k);
+      s.images.push_back(f.image);
+      s.scans.push_back(std::move(f.scan));
     }
-    ok = true;
-  }
-};
-
-Fixture& fixture() {
-  static Fixture f;
-  return f;
+    s.ok = true;
+    return s;
+  }();
+  return s;
 }
 
-void BM_OnlineStep(benchmark::State& state) {
-  Fixture& f = fixture();
-  OnlineParams p;
-  p.margin = 1.0;  // never triggers: the step alone
-  OnlineLearner learner(groundModel(), f.sim->camera(), p);
-  if (learner.step(f.images[0], &f.scan0).status != Status::kOk) {
-    state.SkipWithError("first frame failed");
-    return;
+Scene& kittiScene() {
+  static Scene s = [] {
+    Scene s;
+    cv::setNumThreads(1);
+    const std::string dir = std::string(TERRAMAP_SOURCE_DIR) + "/../shared/data/kitti_raw_0926";
+    if (!std::filesystem::exists(dir)) {
+      s.why = dir + " is absent";
+      return s;
+    }
+    io::CameraSequenceOptions o;
+    o.max_frames = kFrames;
+    const io::CameraSequence seq = io::openCameraSequence(dir, o);
+    for (const io::CameraSequenceFrame& f : seq.frames) {
+      s.images.push_back(io::readColorImage(f.image));
+      s.scans.push_back(io::readScan(f.scan));
+    }
+    s.camera = io::readFrameCalibration(seq, 0, s.images[0].cols, s.images[0].rows);
+    s.ok = s.images.size() == size_t(kFrames);
+    if (!s.ok) s.why = "fewer than 31 frames";
+    return s;
+  }();
+  return s;
+}
+
+Scene& scene(const benchmark::State& state) { return state.range(0) == 0 ? simScene() : kittiScene(); }
+
+/// A learner trained at frame 0 of `s`; nullptr (and the benchmark skipped) when it cannot be.
+std::unique_ptr<OnlineLearner> trained(benchmark::State& state, Scene& s, const OnlineParams& p) {
+  if (!s.ok) {
+    state.SkipWithError(s.why.c_str());
+    return nullptr;
   }
+  auto learner = std::make_unique<OnlineLearner>(groundModel(), s.camera, p);
+  if (learner->step(s.images[0], &s.scans[0]).status != Status::kOk) {
+    state.SkipWithError("first frame failed");
+    return nullptr;
+  }
+  return learner;
+}
+
+void stepBench(benchmark::State& state, bool scans) {
+  Scene& s = scene(state);
+  OnlineParams p;
+  p.margin = 1.0;        // never triggers: the step alone
+  p.lidar_every = 0;     // no refresh
+  p.refresh_drop = 0;
+  p.lidar_labels = scans;
+  auto learner = trained(state, s, p);
+  if (!learner) return;
   size_t k = 1;
   double feat = 0, cls = 0, ev = 0;
   size_t n = 0;
   for (auto _ : state) {
-    OnlineStepResult r = learner.step(f.images[k], nullptr);
+    OnlineStepResult r = learner->step(s.images[k], scans ? &s.scans[k] : nullptr);
     benchmark::DoNotOptimize(r.mask.data);
     feat += r.features_ms;
     cls += r.classify_ms;
     ev += r.eval_ms;
     ++n;
-    k = k + 1 < f.images.size() ? k + 1 : 1;
+    k = k + 1 < s.images.size() ? k + 1 : 1;
   }
   state.counters["features_ms"] = feat / double(n);
   state.counters["classify_ms"] = cls / double(n);
   state.counters["eval_ms"] = ev / double(n);
-  state.counters["svs"] = double(learner.model().svm.supportVectors().size());
+  state.counters["svs"] = double(learner->model().svm.supportVectors().size());
 }
-BENCHMARK(BM_OnlineStep)->Unit(benchmark::kMillisecond)->Iterations(30);
+
+void BM_OnlineStep(benchmark::State& state) { stepBench(state, true); }
+void BM_OnlineStepNoScan(benchmark::State& state) { stepBench(state, false); }
+
+void BM_OnlineRefresh(benchmark::State& state) {
+  Scene& s = scene(state);
+  OnlineParams p;
+  p.lidar_every = 1;  // every step refreshes from its scan
+  auto learner = trained(state, s, p);
+  if (!learner) return;
+  size_t k = 1, refreshed = 0;
+  for (auto _ : state) {
+    OnlineStepResult r = learner->step(s.images[k], &s.scans[k]);
+    refreshed += r.lidar_trained ? 1 : 0;
+    k = k + 1 < s.images.size() ? k + 1 : 1;
+  }
+  state.counters["refreshed"] = double(refreshed);
+  state.counters["svs"] = double(learner->model().svm.supportVectors().size());
+}
 
 void BM_OnlineRetrain(benchmark::State& state) {
-  Fixture& f = fixture();
-  OnlineLearner learner(groundModel(), f.sim->camera(), OnlineParams{});
-  if (learner.step(f.images[0], &f.scan0).status != Status::kOk) {
-    state.SkipWithError("first frame failed");
-    return;
-  }
+  Scene& s = scene(state);
+  OnlineParams p;
+  auto learner = trained(state, s, p);
+  if (!learner) return;
   size_t retrained = 0;
-  for (size_t k = 1; k < f.images.size(); ++k) retrained += learner.step(f.images[k], nullptr).retrained;
-  for (auto _ : state) learner.retrain();
-  state.counters["rows"] = double(learner.trainingSize());
-  state.counters["svs"] = double(learner.model().svm.supportVectors().size());
+  for (size_t k = 1; k < s.images.size(); ++k) retrained += learner->step(s.images[k], nullptr).retrained;
+  for (auto _ : state) learner->retrain();
+  state.counters["rows"] = double(learner->trainingSize());
+  state.counters["svs"] = double(learner->model().svm.supportVectors().size());
   state.counters["retrainings_before"] = double(retrained);
 }
-BENCHMARK(BM_OnlineRetrain)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// range(0): 0 the simulated 640x480 forest, 1 KITTI raw 1242x375.
+BENCHMARK(BM_OnlineStep)->ArgName("kitti")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(30);
+BENCHMARK(BM_OnlineStepNoScan)->ArgName("kitti")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(30);
+BENCHMARK(BM_OnlineRefresh)->ArgName("kitti")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_OnlineRetrain)->ArgName("kitti")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 int firstCall() {
   cv::setNumThreads(1);
