@@ -94,8 +94,11 @@ cli::Args simulateArgs() {
               "forest: a robot traverse through procedural forest (slopes up to 15 degrees, trees, bushes,\n"
               "logs, soil and grass, changing light), one frame a second at 1 m/s: D/velodyne/NNNNNN.bin,\n"
               "D/labels/NNNNNN.label and D/gt_2/NNNNNN.png (ids 0 unknown/no return, 1 soil, 2 grass,\n"
-              "3 trunk, 4 canopy, 5 bush, 6 log, 7 sky; drivable = 1, 2), D/image_2/NNNNNN.png, D/calib.yaml\n"
-              "(terramap calibration), D/poses.txt (KITTI: T_world_lidar, 12 numbers a line), D/params.yaml.\n"
+              "3 trunk, 4 canopy, 5 bush, 6 log, 7 sky, 8 rock, 9 tall grass; drivable = 1, 2; obstacles = all\n"
+              "but 0, 1, 2, 7), D/image_2/NNNNNN.png, D/calib.yaml (terramap calibration), D/poses.txt\n"
+              "(KITTI: T_world_lidar, 12 numbers a line), D/params.yaml. --undergrowth dense adds tall grass\n"
+              "(0.3-1 m, grass-coloured), bushes, logs and rocks (soil-coloured) over at least a quarter of\n"
+              "the image below the horizon, a 2.5 m wide strip along the path kept clear.\n"
               "The same seed gives the same bytes. An existing non-empty D needs --force (it is replaced).\n"
               "rgbd: a Kinect-like RGB-D camera (640x480, fx = fy = 525) driven along a street (road, raised\n"
               "sidewalks, walls, parked cars, bins, poles) at 1 m/s, 30 Hz, in the TUM RGB-D layout: D/rgb/,\n"
@@ -110,6 +113,7 @@ cli::Args simulateArgs() {
   a.option("seed", "S", "random seed", "1");
   a.option("output-dir", "D", "output folder");
   a.option("lidar", "spinning|tilting", "64-beam spinning scanner, or the paper's tilting 2D scanner (eq. 1)", "spinning");
+  a.option("undergrowth", "none|dense", "forest: no undergrowth (the default scene), or dense undergrowth", "none");
   a.flag("force", "replace an existing non-empty output folder");
   return a;
 }

@@ -139,6 +139,10 @@ int simulateForest(const cli::Args& a, int frames, const std::string& dir) {
   const std::string lidar = a.str("lidar");
   if (lidar == "tilting") p.lidar = sim::ForestParams::Lidar::kTilting2D;
   else if (lidar != "spinning") throw cli::UsageError("--lidar must be spinning or tilting, got '" + lidar + "'");
+  const std::string undergrowth = a.str("undergrowth");
+  if (undergrowth == "dense") p.undergrowth = sim::ForestParams::Undergrowth::kDense;
+  else if (undergrowth != "none") throw cli::UsageError("--undergrowth must be none or dense, got '" + undergrowth + "'");
+  const bool dense = p.undergrowth == sim::ForestParams::Undergrowth::kDense;
   try {
     p.validate();
   } catch (const Error& e) {
@@ -173,7 +177,10 @@ int simulateForest(const cli::Args& a, int frames, const std::string& dir) {
     y.add("speed", p.speed);
     y.add("frame_period", p.frame_period);
     y.add("max_slope_deg", p.max_slope_deg);
-    y.add("classes", "{0: unknown/no return, 1: soil, 2: grass, 3: trunk, 4: canopy, 5: bush, 6: log, 7: sky}");
+    // The default scene's params.yaml stays as it was (no undergrowth line, its classes only).
+    if (dense) y.add("undergrowth", undergrowth);
+    y.add("classes", std::string("{0: unknown/no return, 1: soil, 2: grass, 3: trunk, 4: canopy, 5: bush, 6: log, 7: sky") +
+                         (dense ? ", 8: rock, 9: tall grass}" : "}"));
     y.add("drivable", "[1, 2]");
     io::writeTextFile((tmp / "params.yaml").string(), y.text());
   });
@@ -207,6 +214,8 @@ int cameraSimulate(int argc, char** argv) {
       throw FileError(dir_arg, "exists and is not empty (use --force to replace it)");
   }
   if (scene == "forest") return simulateForest(a, frames, dir);
+  if (a.has("undergrowth") && (scene == "rgbd" || scene == "street"))
+    throw cli::UsageError("--undergrowth is for the forest scene, not " + scene);
   if (scene == "rgbd") return simulateRgbd(a, frames, dir);
   if (scene == "street") return simulateStreet(a, frames, dir);
   throw cli::UsageError("unknown scene '" + scene + "' (forest, street, rgbd)");

@@ -71,8 +71,8 @@ endforeach()
 terramap_test(test_online pipeline/test_online.cpp)
 target_link_libraries(test_online PRIVATE terramap_selfsup terramap_sim terramap_io)
 
-terramap_test(test_sim sim/test_forest.cpp)
-target_link_libraries(test_sim PRIVATE terramap_sim terramap_io)
+terramap_test(test_sim sim/test_forest.cpp sim/test_forest_undergrowth.cpp)
+target_link_libraries(test_sim PRIVATE terramap_sim terramap_io terramap_image)
 
 # io::OutputSet / AtomicFile (all-or-nothing outputs) and the strict number parser.
 terramap_test(test_output_set io/test_output_set.cpp)
@@ -174,6 +174,13 @@ terramap_test(test_cli_online apps/test_cli_online.cpp)
 target_link_libraries(test_cli_online PRIVATE terramap_io terramap_image)
 target_compile_definitions(test_cli_online PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
 add_dependencies(test_cli_online terramap)
+
+# Issue 21 part 5: terramap simulate forest --undergrowth (an unknown value refused cleanly, none =
+# the default scene byte for byte, dense recorded with its classes).
+terramap_test(test_cli_simulate apps/test_cli_simulate.cpp)
+target_link_libraries(test_cli_simulate PRIVATE terramap_io terramap_image)
+target_compile_definitions(test_cli_simulate PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
+add_dependencies(test_cli_simulate terramap)
 
 # Issue 22 (second hostile-input probe): one file a group of findings, each test reproducing one
 # finding. Every test runs the executable TERRAMAP_TEST_EXE names when set (cli_util.hpp

@@ -18,6 +18,11 @@ constexpr double kCorridor = 2.5;   // m kept clear on each side of the path
 constexpr double kGrid = 0.1;       // terrain sample spacing (m)
 constexpr double kCell = 4.0;       // object grid cell (m)
 constexpr double kLidarHeight = 1.6;
+// Dense undergrowth: the half width of the strip kept clear along the path (the robot's own
+// path), and the cell of the undergrowth's own object grid (small objects, a low top).
+constexpr double kUnderCorridor = 1.25;
+constexpr double kUCell = 2.0;
+constexpr double kTallGrassDensity = 0.20, kUnderBushDensity = 0.06, kRockDensity = 0.05, kUnderLogDensity = 0.02;
 
 using detail::hash01;
 
@@ -61,6 +66,8 @@ void ForestParams::validate() const {
   require(dropout >= 0 && dropout <= 0.5, "forest: dropout must be in [0, 0.5]");
   require(max_range >= 5 && max_range <= 200, "forest: max_range must be in [5, 200] m");
   require(azimuth_steps >= 64 && azimuth_steps <= 8192, "forest: azimuth_steps must be in [64, 8192]");
+  require(undergrowth == Undergrowth::kNone || undergrowth == Undergrowth::kDense,
+          "forest: undergrowth must be none or dense");
 }
 
 struct ForestSimulator::World {
@@ -75,11 +82,27 @@ struct ForestSimulator::World {
   int cx = 0, cy = 0;
   std::vector<std::vector<int>> cells;    // object ids: >= 0 ellipsoid, < 0 trunk -(i+1)
   double objects_top = 0;
+  // Dense undergrowth (empty without): ellipsoids ell[i], i >= first_under, in a grid of their own
+  // with the highest top of each cell.
+  size_t first_under = 0;
+  int ucx = 0, ucy = 0;
+  std::vector<std::vector<int>> ucells;
+  std::vector<double> ucell_top;
+  double under_top = -kInf;
   CameraModel cam;
   std::vector<Eigen::Vector3d> pixel_dirs;  // camera-frame unit rays, row-major
 
   double pathY(double x) const { return 3.0 * std::sin(2 * kPi * x / 80.0); }
   double pathSlope(double x) const { return 3.0 * 2 * kPi / 80.0 * std::cos(2 * kPi * x / 80.0); }
+  /// Distance from (x, y) to the path curve, sampled every 0.05 m within 6 m along x: the curve's
+  /// slope is at most 0.24, so for a point within 11 m of it in y its nearest point is less than
+  /// 3 m away along x.
+  double pathDistance(double x, double y) const {
+    double best = kInf;
+    for (double xs = x - 6.0; xs <= x + 6.0; xs += 0.05) best = std::min(best, std::hypot(x - xs, y - pathY(xs)));
+    return best;
+  }
+  void addUndergrowth();
 
   double height(double x, double y) const {
     const double gx = std::clamp((x - x0) / kGrid, 0.0, double(nx - 1) - 1e-9);
@@ -163,6 +186,34 @@ struct ForestSimulator::World {
     if (detail::rayCylinder(o, d, c.x, c.y, c.radius, c.z0, c.z1, hit.t, hit.t, hit.n)) hit.label = kTrunk;
   }
 
+  /// The undergrowth along the ray up to tend: a 2D DDA over its grid, a cell skipped when the ray
+  /// passes above its highest object.
+  void undergrowth(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double tend, Hit& hit) const {
+    const double gx = (o.x() - x0) / kUCell, gy = (o.y() - y0) / kUCell;
+    int ix = int(std::floor(gx)), iy = int(std::floor(gy));
+    const int sx = d.x() > 0 ? 1 : -1, sy = d.y() > 0 ? 1 : -1;
+    const double tdx = std::abs(d.x()) > 1e-12 ? kUCell / std::abs(d.x()) : kInf;
+    const double tdy = std::abs(d.y()) > 1e-12 ? kUCell / std::abs(d.y()) : kInf;
+    double tx = std::abs(d.x()) > 1e-12 ? ((sx > 0 ? (ix + 1 - gx) : (gx - ix)) * kUCell) / std::abs(d.x()) : kInf;
+    double ty = std::abs(d.y()) > 1e-12 ? ((sy > 0 ? (iy + 1 - gy) : (gy - iy)) * kUCell) / std::abs(d.y()) : kInf;
+    double tcell = 0;
+    for (;;) {
+      const double tlim = std::min(tend, hit.t);
+      if (tcell > tlim) break;
+      const double zin = o.z() + tcell * d.z();
+      if (d.z() >= 0 && zin > under_top) break;  // above all undergrowth, rising
+      if (ix >= 0 && iy >= 0 && ix < ucx && iy < ucy) {
+        const size_t c = size_t(iy) * size_t(ucx) + size_t(ix);
+        const double zout = o.z() + std::min(std::min(tx, ty), tlim) * d.z();
+        if (std::min(zin, zout) <= ucell_top[c])
+          for (int id : ucells[c]) ellipsoid(ell[size_t(id)], o, d, hit);
+      }
+      if ((ix < 0 && sx < 0) || (ix >= ucx && sx > 0) || (iy < 0 && sy < 0) || (iy >= ucy && sy > 0)) break;
+      if (tx < ty) { tcell = tx; tx += tdx; ix += sx; }
+      else { tcell = ty; ty += tdy; iy += sy; }
+    }
+  }
+
   /// The nearest surface along a unit ray, up to tmax.
   Hit cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double tmax) const {
     Hit hit;
@@ -191,6 +242,7 @@ struct ForestSimulator::World {
       if (tx < ty) { tcell = tx; tx += tdx; ix += sx; }
       else { tcell = ty; ty += tdy; iy += sy; }
     }
+    if (!ucells.empty()) undergrowth(o, d, tend, hit);
     if (hit.t > tmax) hit = Hit{};
     return hit;
   }
@@ -213,6 +265,72 @@ struct ForestSimulator::World {
     return T;
   }
 };
+
+/// Dense undergrowth from a random stream of its own (the default world's draws are untouched):
+/// Poisson-scattered tall grass clumps, bushes, rocks and logs off the path's clear strip, in a
+/// grid of their own.
+void ForestSimulator::World::addUndergrowth() {
+  World& w = *this;
+  std::seed_seq seq{w.p.seed, 0x756e6465u, 21u};  // "unde", issue 21
+  std::mt19937 rng(seq);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const double area = (w.x1 - w.x0) * (w.y1 - w.y0);
+  auto poisson = [&](double density) { return std::poisson_distribution<int>(density * area)(rng); };
+  // Per m^2: tall grass, bushes, rocks, logs.
+  const int ngrass = poisson(kTallGrassDensity), nbush = poisson(kUnderBushDensity), nrock = poisson(kRockDensity),
+            nlog = poisson(kUnderLogDensity);
+  w.first_under = w.ell.size();
+  auto site = [&](double clearance, double& x, double& y) {
+    x = w.x0 + (w.x1 - w.x0) * u01(rng);
+    y = w.y0 + (w.y1 - w.y0) * u01(rng);
+    // Far off in y the site is clear for sure (the distance is at least 0.97 |y - pathY(x)|).
+    return std::abs(y - w.pathY(x)) > kUnderCorridor + clearance + 7.0 || w.pathDistance(x, y) > kUnderCorridor + clearance;
+  };
+  auto add = [&](double x, double y, double zc, double rx, double ry, double rz, uint8_t label) {
+    const double yaw = 2 * kPi * u01(rng);
+    w.ell.push_back({Eigen::Vector3d(x, y, zc), Eigen::Vector3d(rx, ry, rz), std::cos(yaw), std::sin(yaw), label});
+  };
+  for (int i = 0; i < ngrass; ++i) {  // clumps 0.3-1 m high
+    const double r = 0.35 + 0.65 * u01(rng), ry = r * (0.6 + 0.5 * u01(rng)), hz = 0.3 + 0.7 * u01(rng);
+    double x, y;
+    if (site(r, x, y)) add(x, y, w.height(x, y), r, ry, hz, kTallGrass);
+  }
+  for (int i = 0; i < nbush; ++i) {  // as the default bushes
+    const double r = 0.4 + 0.8 * u01(rng), ry = r * (0.7 + 0.5 * u01(rng)), hz = 0.3 + 0.6 * u01(rng);
+    double x, y;
+    if (site(r, x, y)) add(x, y, w.height(x, y) + 0.6 * hz, r, ry, hz, kBush);
+  }
+  for (int i = 0; i < nrock; ++i) {  // 0.25-0.6 m above the ground
+    const double r = 0.25 + 0.5 * u01(rng), ry = r * (0.6 + 0.4 * u01(rng)), hz = 0.3 + 0.4 * u01(rng);
+    double x, y;
+    if (site(r, x, y)) add(x, y, w.height(x, y) - 0.15 * hz, r, ry, std::min(hz, 1.2 * r), kRock);
+  }
+  for (int i = 0; i < nlog; ++i) {  // 0.3-0.7 m thick
+    const double len = 0.8 + 1.7 * u01(rng), r = 0.15 + 0.2 * u01(rng);
+    double x, y;
+    if (site(len, x, y)) add(x, y, w.height(x, y) + 0.6 * r, len, r, r, kLog);
+  }
+  // Their grid.
+  w.ucx = int(std::ceil((w.x1 - w.x0) / kUCell)) + 1;
+  w.ucy = int(std::ceil((w.y1 - w.y0) / kUCell)) + 1;
+  w.ucells.assign(size_t(w.ucx) * size_t(w.ucy), {});
+  w.ucell_top.assign(w.ucells.size(), -kInf);
+  for (size_t i = w.first_under; i < w.ell.size(); ++i) {
+    const Ellipsoid& e = w.ell[i];
+    const double r = std::max(e.r.x(), e.r.y()), top = e.c.z() + e.r.z();
+    w.under_top = std::max(w.under_top, top);
+    const int ax = std::max(0, int(std::floor((e.c.x() - r - w.x0) / kUCell))),
+              bx = std::min(w.ucx - 1, int(std::floor((e.c.x() + r - w.x0) / kUCell)));
+    const int ay = std::max(0, int(std::floor((e.c.y() - r - w.y0) / kUCell))),
+              by = std::min(w.ucy - 1, int(std::floor((e.c.y() + r - w.y0) / kUCell)));
+    for (int iy = ay; iy <= by; ++iy)
+      for (int ix = ax; ix <= bx; ++ix) {
+        const size_t c = size_t(iy) * size_t(w.ucx) + size_t(ix);
+        w.ucells[c].push_back(int(i));
+        w.ucell_top[c] = std::max(w.ucell_top[c], top);
+      }
+  }
+}
 
 ForestSimulator::ForestSimulator(const ForestParams& params, int frames) : w_(std::make_unique<World>()) {
   params.validate();
@@ -320,8 +438,10 @@ ForestSimulator::ForestSimulator(const ForestParams& params, int frames) : w_(st
   }
   for (size_t i = 0; i < w.trunks.size(); ++i)
     insert(-int(i) - 1, w.trunks[i].x, w.trunks[i].y, w.trunks[i].radius, w.trunks[i].z1);
+  if (params.undergrowth == ForestParams::Undergrowth::kDense) w.addUndergrowth();
 
-  // Camera: 0.3 m below and 0.1 m ahead of the LIDAR, looking forward, 12 degrees down.
+  // Camera: 0.3 m below and 0.1 m ahead of the LIDAR, looking forward, 12 degrees up (the rotation
+  // below puts the horizon about 90 px below the image centre).
   CameraModel& c = w.cam;
   c.width = params.image_width;
   c.height = params.image_height;
@@ -356,6 +476,11 @@ ForestSimulator::ForestSimulator(const ForestParams& params, int frames) : w_(st
 ForestSimulator::~ForestSimulator() = default;
 
 const CameraModel& ForestSimulator::camera() const { return w_->cam; }
+
+Eigen::Isometry3d ForestSimulator::pose(int k) const {
+  require(k >= 0 && k < w_->frames, "forest: frame " + std::to_string(k) + " out of range");
+  return w_->pose(k);
+}
 
 ForestFrame ForestSimulator::frame(int k) const {
   const World& w = *w_;
@@ -402,7 +527,7 @@ ForestFrame ForestSimulator::frame(int k) const {
     }
     const double r = std::max(0.05, h.t + w.p.range_noise * nz);
     const Eigen::Vector3d pl = r * dl;
-    static const float kRefl[8] = {0.f, 0.35f, 0.45f, 0.25f, 0.5f, 0.5f, 0.3f, 0.f};
+    static const float kRefl[kForestClasses] = {0.f, 0.35f, 0.45f, 0.25f, 0.5f, 0.5f, 0.3f, 0.f, 0.35f, 0.45f};
     const float inten = kRefl[h.label] * float(std::abs(h.n.dot(Rwl * dl)));
     f.scan.points.push_back({float(pl.x()), float(pl.y()), float(pl.z()), inten});
     f.labels.push_back(h.label);
@@ -442,6 +567,14 @@ ForestFrame ForestSimulator::frame(int k) const {
           case kTrunk: rgb = Eigen::Vector3d(0.30, 0.22, 0.16) * (0.7 + 0.4 * noise2(q.z(), std::atan2(q.y(), q.x()), 0.05, ts + 2)); break;
           case kCanopy: rgb = Eigen::Vector3d(0.16, 0.38, 0.14) * (0.6 + 0.7 * n2); break;
           case kBush: rgb = Eigen::Vector3d(0.22, 0.36, 0.12) * (0.65 + 0.6 * n2); break;
+          case kRock:  // soil-like, a little greyer and speckled
+            rgb = Eigen::Vector3d(0.44, 0.35, 0.27) * (0.72 + 0.5 * n1) + Eigen::Vector3d::Constant(0.10 * (n2 - 0.5));
+            break;
+          case kTallGrass: {  // the ground grass's colour, in vertical blades
+            const double nb = noise2(17.0 * q.x() + 23.0 * q.y(), 3.0 * q.z(), 1.0, ts + 9);
+            rgb = Eigen::Vector3d(0.28, 0.52, 0.18) * (0.7 + 0.45 * nb) + Eigen::Vector3d(0.05, 0.05, 0) * n1;
+            break;
+          }
           default: rgb = Eigen::Vector3d(0.40, 0.30, 0.20) * (0.7 + 0.4 * n1); break;  // log
         }
         const double shade = 0.35 + strength * std::max(0.0, h.n.dot(sun));

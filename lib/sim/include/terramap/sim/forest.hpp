@@ -17,7 +17,12 @@
 //     up to occlusion between the two viewpoints and pixel rounding;
 //   - light that changes along the traverse: sun direction and strength, a colour cast, and
 //     static shadow patches on the ground and objects.
-// Class ids (points and pixels): ForestClass. Drivable ground = {kSoil, kGrass}.
+// Undergrowth::kDense adds, from a random stream of its own (the rest of the world is the default
+// world, bit for bit): tall grass clumps (0.3-1 m high, the ground grass's colour), bushes, logs
+// and rocks (soil-like colours), dense enough to cover at least a quarter of the image below the
+// horizon, with only a 2.5 m wide strip along the path kept clear (the robot's path, and the
+// ground the LIDAR trains the camera on).
+// Class ids (points and pixels): ForestClass.
 // Deterministic: the same params (seed included) give the same frames, bit for bit, on a build.
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -31,6 +36,9 @@
 
 namespace terramap::sim {
 
+/// Drivable ground = {1 soil, 2 grass}; left out of metrics = {0 unknown, 7 sky}; obstacles =
+/// every other id (3 trunk, 4 canopy, 5 bush, 6 log, 8 rock, 9 tall grass, and any id added later).
+/// Ids are never renumbered: new classes go after the last one.
 enum ForestClass : uint8_t {
   kUnknown = 0,  ///< no return (points only)
   kSoil = 1,
@@ -39,8 +47,16 @@ enum ForestClass : uint8_t {
   kCanopy = 4,
   kBush = 5,
   kLog = 6,
-  kSky = 7,      ///< pixels only
+  kSky = 7,        ///< pixels only
+  kRock = 8,       ///< undergrowth kDense only
+  kTallGrass = 9,  ///< undergrowth kDense only
 };
+/// The number of ForestClass ids (the largest + 1).
+constexpr int kForestClasses = 10;
+/// Drivable ground (soil, grass).
+constexpr bool isForestGround(uint32_t id) { return id == kSoil || id == kGrass; }
+/// An obstacle: neither ground nor left out (unknown, sky).
+constexpr bool isForestObstacle(uint32_t id) { return id != kUnknown && id != kSky && !isForestGround(id); }
 
 struct ForestParams {
   unsigned seed = 1;
@@ -60,6 +76,10 @@ struct ForestParams {
   double dropout = 0.01;                      ///< share of returns lost, [0, 0.5]
   double max_range = 60;                      ///< m, [5, 200]
   int azimuth_steps = 1024;                   ///< spinning scanner columns, [64, 8192]
+  /// kNone: the scene above (the default). kDense: tall grass, bushes, logs and rocks added below
+  /// the horizon (see the top of this file).
+  enum class Undergrowth { kNone, kDense };
+  Undergrowth undergrowth = Undergrowth::kNone;
   void validate() const;
 };
 
@@ -81,6 +101,9 @@ class ForestSimulator {
   const CameraModel& camera() const;
   /// Frame k in [0, frames).
   ForestFrame frame(int k) const;
+  /// Frame k's T_world_lidar alone (as frame(k) gives it, without casting a ray); the robot's
+  /// ground point is 1.6 m down its z axis.
+  Eigen::Isometry3d pose(int k) const;
 
  private:
   struct World;
