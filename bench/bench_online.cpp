@@ -118,7 +118,7 @@ void stepBench(benchmark::State& state, bool scans) {
   auto learner = trained(state, s, p);
   if (!learner) return;
   size_t k = 1;
-  double feat = 0, cls = 0, ev = 0;
+  double feat = 0, cls = 0, ev = 0, lg = 0, ll = 0, lp = 0;
   size_t n = 0;
   for (auto _ : state) {
     OnlineStepResult r = learner->step(s.images[k], scans ? &s.scans[k] : nullptr);
@@ -126,12 +126,20 @@ void stepBench(benchmark::State& state, bool scans) {
     feat += r.features_ms;
     cls += r.classify_ms;
     ev += r.eval_ms;
+    lg += r.lidar_ground_ms;
+    ll += r.lidar_labels_ms;
+    lp += r.lidar_paint_ms;
     ++n;
     k = k + 1 < s.images.size() ? k + 1 : 1;
   }
   state.counters["features_ms"] = feat / double(n);
   state.counters["classify_ms"] = cls / double(n);
   state.counters["eval_ms"] = ev / double(n);
+  if (scans) {
+    state.counters["ground_ms"] = lg / double(n);
+    state.counters["labels_ms"] = ll / double(n);
+    state.counters["paint_ms"] = lp / double(n);
+  }
   state.counters["svs"] = double(learner->model().svm.supportVectors().size());
 }
 

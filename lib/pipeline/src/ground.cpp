@@ -196,23 +196,32 @@ void markLowOutliers(const Scan& scan, const ColumnGrid& grid, const GroundParam
   const int R = int(std::ceil(P.low_outlier_radius / grid.cellSize()));
   const int nx = grid.nx(), ny = grid.ny();
   const float depth = float(P.low_outlier_depth);
-  std::vector<float> zs;
   const auto& cells = grid.minimaCells();
   const auto& minima = grid.minima();
+  // The column minima's heights on the dense cell grid (NaN: no column), so that the window below
+  // reads contiguous rows instead of looking each cell up and then its point.
+  std::vector<float> zgrid(size_t(nx) * size_t(ny), std::numeric_limits<float>::quiet_NaN());
+  for (size_t k = 0; k < cells.size(); ++k) zgrid[size_t(cells[k])] = scan.points[size_t(minima[k])].z;
   for (size_t k = 0; k < cells.size(); ++k) {
     if (seed_z && !((*seed_z)[k + 1] < std::numeric_limits<float>::infinity())) continue;
     const int64_t c = cells[k];
     const int ix = int(c % nx), iy = int(c / nx);
-    zs.clear();
-    for (int yy = std::max(0, iy - R); yy <= std::min(ny - 1, iy + R); ++yy)
+    const float z = zgrid[size_t(c)];
+    // z < median - depth, the median being the element at n / 2 of the sorted neighbours: as
+    // z < v - depth is monotone in v, it holds exactly when at least n - n / 2 neighbours v
+    // satisfy it (a count instead of a partial sort).
+    size_t n = 0, below = 0;
+    for (int yy = std::max(0, iy - R); yy <= std::min(ny - 1, iy + R); ++yy) {
+      const float* row = &zgrid[size_t(yy) * size_t(nx)];
       for (int xx = std::max(0, ix - R); xx <= std::min(nx - 1, ix + R); ++xx) {
-        const int32_t m = grid.minAt(xx, yy);
-        if (m >= 0 && !(xx == ix && yy == iy)) zs.push_back(scan.points[size_t(m)].z);
+        const float v = row[xx];
+        if (std::isnan(v) || (xx == ix && yy == iy)) continue;
+        ++n;
+        below += z < v - depth ? 1 : 0;
       }
-    if (zs.size() < 3) continue;
-    auto mid = zs.begin() + long(zs.size() / 2);
-    std::nth_element(zs.begin(), mid, zs.end());
-    if (scan.points[size_t(minima[k])].z < *mid - depth) low[k] = 1;
+    }
+    if (n < 3) continue;
+    if (below >= n - n / 2) low[k] = 1;
   }
 }
 

@@ -291,8 +291,9 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
     r.eval_ms = r.eval.ms;
     r.mask = ss->mask.clone();
     m.rebase(r.eval);
-    r.lidar_agreement = m.lidar_ref = lidarAgreement(ss->training.pixels, r.mask);
-    if (m.params.lidar_labels) r.lidar_pixels = m.paint(m.labelPixels(*scan, ss->ground), r.mask);
+    const std::vector<TrainingPixel> labels = m.labelPixels(*scan, ss->ground);
+    r.lidar_agreement = m.lidar_ref = lidarAgreement(labels, r.mask);
+    if (m.params.lidar_labels) r.lidar_pixels = m.paint(labels, r.mask);
     if (m.params.compare_fixed) r.fixed_mask = r.mask.clone();
     m.trained = true;
     m.since_lidar = 1;
@@ -330,22 +331,25 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
     r.fixed_ms = t.lap();
   }
 
-  // The scan's training pixels on this frame (refresh, LIDAR labels, guard).
-  std::vector<TrainingPixel> lidar_px, paint_px;
+  // The scan's labels on this frame (labelPixels: for the agreement, the guard and the painting)
+  // and its ground stage (a refresh keeping the features trains on its training pixels).
+  std::vector<TrainingPixel> lidar_px;
+  GroundResult lidar_ground;
   bool have_lidar_px = false;
   auto lidarPixels = [&]() -> bool {
-    const GroundResult g = runGround(*scan, selfSupGroundModel(m.ground_model, m.used));
-    if (g.status != Status::kOk) {
-      r.message = "LIDAR skipped: ground estimation failed: " + g.message;
+    Timer lt;
+    lidar_ground = runGround(*scan, selfSupGroundModel(m.ground_model, m.used));
+    r.lidar_ground_ms = lt.lap();
+    if (lidar_ground.status != Status::kOk) {
+      r.message = "LIDAR skipped: ground estimation failed: " + lidar_ground.message;
       return false;
     }
-    TrainingSetResult ts = makeTrainingSet(*scan, g.height, m.camera, m.used.training);
-    if (ts.status != Status::kOk) {
-      r.message = "LIDAR skipped: " + ts.message;
+    lidar_px = m.labelPixels(*scan, lidar_ground);
+    r.lidar_labels_ms = lt.lap();
+    if (lidar_px.empty()) {
+      r.message = "LIDAR skipped: no labelled point in view";
       return false;
     }
-    lidar_px = std::move(ts.pixels);
-    if (m.params.lidar_labels) paint_px = m.labelPixels(*scan, g);
     return true;
   };
 
@@ -377,9 +381,8 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
       cv::Mat morph;
       m.rebase(selfEvaluate(ss->decision, m.eval, morph));
       r.mask = ss->mask.clone();
-      r.lidar_agreement = m.lidar_ref = lidarAgreement(ss->training.pixels, r.mask);
-      lidar_px = ss->training.pixels;
-      if (m.params.lidar_labels) paint_px = m.labelPixels(*scan, ss->ground);
+      lidar_px = m.labelPixels(*scan, ss->ground);
+      r.lidar_agreement = m.lidar_ref = lidarAgreement(lidar_px, r.mask);
       have_lidar_px = true;
       r.lidar_trained = true;
       r.trigger = "lidar";
@@ -389,19 +392,21 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
   } else if (lidar && due) {
     // LIDAR refresh keeping the features: the scan's training pixels (§6.1) replace the database,
     // trusted as they are, and the thresholds restart from this frame.
-    if (lidarPixels()) {
-      have_lidar_px = true;
-      size_t ground = 0;
-      for (const TrainingPixel& p : lidar_px) ground += p.label > 0 ? 1 : 0;
-      const size_t non_ground = lidar_px.size() - ground;
+    if (!have_lidar_px) have_lidar_px = lidarPixels();
+    TrainingSetResult ts;
+    if (have_lidar_px) ts = makeTrainingSet(*scan, lidar_ground.height, m.camera, m.used.training);
+    if (have_lidar_px && ts.status != Status::kOk) {
+      r.message = "LIDAR refresh skipped: " + ts.message;
+    } else if (have_lidar_px) {
+      const size_t ground = ts.ground, non_ground = ts.non_ground;
       if (ground < m.used.visual.min_class_pixels || non_ground < m.used.visual.min_class_pixels) {
         r.message = "LIDAR refresh skipped: too few training pixels (" + std::to_string(ground) + " ground, " +
                     std::to_string(non_ground) + " non-ground)";
       } else {
         std::vector<float> X;
         std::vector<int8_t> y;
-        m.rows(lidar_px, X);
-        for (const TrainingPixel& p : lidar_px) y.push_back(p.label);
+        m.rows(ts.pixels, X);
+        for (const TrainingPixel& p : ts.pixels) y.push_back(p.label);
         r.update.candidates = y.size();
         m.db->reset(X, y);
         r.update.added = r.update.size = m.db->size();
@@ -472,8 +477,10 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
   }
   if (have_lidar_px && r.lidar_agreement < 0) r.lidar_agreement = lidarAgreement(lidar_px, r.mask);
   if (have_lidar_px && m.params.lidar_labels) {
-    r.lidar_pixels = m.paint(paint_px, r.mask);
-    if (!r.fixed_mask.empty()) m.paint(paint_px, r.fixed_mask);
+    Timer pt;
+    r.lidar_pixels = m.paint(lidar_px, r.mask);
+    r.lidar_paint_ms = pt.lap();
+    if (!r.fixed_mask.empty()) m.paint(lidar_px, r.fixed_mask);
   }
   ++m.since_lidar;
   r.mask_raw = r.decision > 0.f;

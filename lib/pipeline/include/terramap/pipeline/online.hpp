@@ -125,6 +125,8 @@ struct OnlineStepResult {
   /// first frame / LIDAR frames: the self-supervised run (training pixels, selection, ...)
   std::shared_ptr<const SelfSupResult> selfsup;
   double features_ms = 0, classify_ms = 0, eval_ms = 0, retrain_ms = 0, fixed_ms = 0, total_ms = 0;
+  /// The scan's labels on a frame without a refresh: ground stage, eq. (16) labels, painting.
+  double lidar_ground_ms = 0, lidar_labels_ms = 0, lidar_paint_ms = 0;
 };
 
 class OnlineLearner {
