@@ -291,9 +291,8 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
     r.eval_ms = r.eval.ms;
     r.mask = ss->mask.clone();
     m.rebase(r.eval);
-    const std::vector<TrainingPixel> labels = m.labelPixels(*scan, ss->ground);
-    r.lidar_agreement = m.lidar_ref = lidarAgreement(labels, r.mask);
-    if (m.params.lidar_labels) r.lidar_pixels = m.paint(labels, r.mask);
+    r.lidar_agreement = m.lidar_ref = lidarAgreement(ss->training.pixels, r.mask);
+    if (m.params.lidar_labels) r.lidar_pixels = m.paint(m.labelPixels(*scan, ss->ground), r.mask);
     if (m.params.compare_fixed) r.fixed_mask = r.mask.clone();
     m.trained = true;
     m.since_lidar = 1;
@@ -333,7 +332,7 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
 
   // The scan's labels on this frame (labelPixels: for the agreement, the guard and the painting)
   // and its ground stage (a refresh keeping the features trains on its training pixels).
-  std::vector<TrainingPixel> lidar_px;
+  std::vector<TrainingPixel> lidar_px, agree_px;  // painted labels; the training pixels judged
   GroundResult lidar_ground;
   bool have_lidar_px = false;
   auto lidarPixels = [&]() -> bool {
@@ -345,8 +344,10 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
       return false;
     }
     lidar_px = m.labelPixels(*scan, lidar_ground);
+    TrainingSetResult ts = makeTrainingSet(*scan, lidar_ground.height, m.camera, m.used.training);
+    if (ts.status == Status::kOk) agree_px = std::move(ts.pixels);
     r.lidar_labels_ms = lt.lap();
-    if (lidar_px.empty()) {
+    if (lidar_px.empty() || agree_px.empty()) {
       r.message = "LIDAR skipped: no labelled point in view";
       return false;
     }
@@ -359,7 +360,7 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
   bool due = refresh_due;
   if (lidar && !refresh_due && (m.params.lidar_labels || m.params.guard || m.params.refresh_drop > 0)) {
     have_lidar_px = lidarPixels();
-    if (have_lidar_px) r.lidar_agreement = lidarAgreement(lidar_px, r.mask);
+    if (have_lidar_px) r.lidar_agreement = lidarAgreement(agree_px, r.mask);
     due = !m.params.fixed && m.params.refresh_drop > 0 && m.lidar_ref >= 0 && r.lidar_agreement >= 0 &&
           m.since_lidar >= size_t(m.params.refresh_min_gap) && r.lidar_agreement < m.lidar_ref - m.params.refresh_drop;
     if (due) r.message.clear();
@@ -382,7 +383,8 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
       m.rebase(selfEvaluate(ss->decision, m.eval, morph));
       r.mask = ss->mask.clone();
       lidar_px = m.labelPixels(*scan, ss->ground);
-      r.lidar_agreement = m.lidar_ref = lidarAgreement(lidar_px, r.mask);
+      agree_px = ss->training.pixels;
+      r.lidar_agreement = m.lidar_ref = lidarAgreement(agree_px, r.mask);
       have_lidar_px = true;
       r.lidar_trained = true;
       r.trigger = "lidar";
@@ -393,20 +395,18 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
     // LIDAR refresh keeping the features: the scan's training pixels (§6.1) replace the database,
     // trusted as they are, and the thresholds restart from this frame.
     if (!have_lidar_px) have_lidar_px = lidarPixels();
-    TrainingSetResult ts;
-    if (have_lidar_px) ts = makeTrainingSet(*scan, lidar_ground.height, m.camera, m.used.training);
-    if (have_lidar_px && ts.status != Status::kOk) {
-      r.message = "LIDAR refresh skipped: " + ts.message;
-    } else if (have_lidar_px) {
-      const size_t ground = ts.ground, non_ground = ts.non_ground;
+    if (have_lidar_px) {
+      size_t ground = 0;
+      for (const TrainingPixel& p : agree_px) ground += p.label > 0 ? 1 : 0;
+      const size_t non_ground = agree_px.size() - ground;
       if (ground < m.used.visual.min_class_pixels || non_ground < m.used.visual.min_class_pixels) {
         r.message = "LIDAR refresh skipped: too few training pixels (" + std::to_string(ground) + " ground, " +
                     std::to_string(non_ground) + " non-ground)";
       } else {
         std::vector<float> X;
         std::vector<int8_t> y;
-        m.rows(ts.pixels, X);
-        for (const TrainingPixel& p : ts.pixels) y.push_back(p.label);
+        m.rows(agree_px, X);
+        for (const TrainingPixel& p : agree_px) y.push_back(p.label);
         r.update.candidates = y.size();
         m.db->reset(X, y);
         r.update.added = r.update.size = m.db->size();
@@ -415,7 +415,7 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
         m.retrain();
         m.dense->predictMaps(m.selected, r.decision);
         m.rebase(selfEvaluate(r.decision, m.eval, r.mask));
-        r.lidar_agreement = m.lidar_ref = lidarAgreement(lidar_px, r.mask);
+        r.lidar_agreement = m.lidar_ref = lidarAgreement(agree_px, r.mask);
         r.lidar_trained = true;
         r.trigger = "lidar";
         m.since_lidar = 0;
@@ -448,7 +448,7 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
           bool worse = false;
           if (m.params.guard) {
             if (have_lidar_px && r.lidar_agreement >= 0)
-              worse = lidarAgreement(lidar_px, mask) < r.lidar_agreement;
+              worse = lidarAgreement(agree_px, mask) < r.lidar_agreement;
             else
               worse = e.eaf > r.eval.eaf;
           }
@@ -464,7 +464,7 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
             if (m.params.reclassify) {
               r.decision = dec;
               r.mask = mask;
-              if (have_lidar_px) r.lidar_agreement = lidarAgreement(lidar_px, r.mask);
+              if (have_lidar_px) r.lidar_agreement = lidarAgreement(agree_px, r.mask);
             }
           }
         } else {
@@ -475,7 +475,7 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
       }
     }
   }
-  if (have_lidar_px && r.lidar_agreement < 0) r.lidar_agreement = lidarAgreement(lidar_px, r.mask);
+  if (have_lidar_px && r.lidar_agreement < 0) r.lidar_agreement = lidarAgreement(agree_px, r.mask);
   if (have_lidar_px && m.params.lidar_labels) {
     Timer pt;
     r.lidar_pixels = m.paint(lidar_px, r.mask);
