@@ -278,6 +278,7 @@ int cameraOnline(int argc, char** argv) {
   auto target = [&](const char* n) { return (d / n).string(); };
   for (const char* n : {"frames.csv", "events.csv", "accuracy.png", "summary.json", "params.yaml"}) outs.stage(target(n));
   if (have_truth) outs.stage(target("iou.png"));
+  outs.stage(target("drift.png"));
   const fs::path masks_tmp = outs.stageFolder(target("masks"));
 
   Timer t_all;
@@ -317,6 +318,7 @@ int cameraOnline(int argc, char** argv) {
   // the oracle's row and the ground shares of the masks and the truth, a frame (NaN: not scored).
   std::vector<double> giou, ngiou, miou, fgiou, fngiou, fmiou, hmiou, omiou, orow, gshare, fgshare, tgshare;
   std::vector<double> vision_events, lidar_events;  // frames of the retrainings (the plot's markers)
+  std::vector<double> undone_events, agreement;      // retrainings the guard undid; lidar_agreement a frame
   std::optional<OnlineStepResult> first_result;
   std::vector<double> t_afs;  // the EAF threshold in force, a frame
   size_t lidar_trainings = 0, events_n = 0;
@@ -416,6 +418,8 @@ int cameraOnline(int argc, char** argv) {
     const bool trained_here = i > 0 && (r.retrained || r.lidar_trained);
     if (r.lidar_trained) ++lidar_trainings;
     if (trained_here) (r.lidar_trained ? lidar_events : vision_events).push_back(double(i));
+    if (r.rejected) undone_events.push_back(double(i));
+    agreement.push_back(r.lidar_agreement < 0 ? kNaN : r.lidar_agreement);
     char row[512];
     std::snprintf(row, sizeof row, "%zu,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%s,%zu,%zu,%s,%s,%s,%s,%s,%.2f", i, r.eval.eafp,
                   r.eval.eafn, r.eval.eaf, r.t_afp, r.t_afn, r.t_af, trained_here ? 1 : 0, r.trigger.c_str(),
@@ -511,12 +515,35 @@ int cameraOnline(int argc, char** argv) {
     iou_plot = drawLinePlot(is, ip);
   }
 
+  // Drift (issue 21, part 3): the share of the picture each mask calls ground, the truth's, and the
+  // classifier's own agreement with the scan's training pixels (what triggers a refresh when it
+  // drops), with the retrainings, the refreshes and the retrainings the guard undid.
+  cv::Mat drift_plot;
+  {
+    std::vector<PlotSeries> ds;
+    if (!fixed) ds.push_back({"ground share, online mask", xs, gshare, {}});
+    ds.push_back({fixed ? "ground share, fixed (--fixed)" : "ground share, fixed (frame 0)", xs, fgshare, {}});
+    if (have_truth) ds.push_back({"ground share, truth", xs, tgshare, {}});
+    ds.push_back({"classifier's agreement with the scan's labels", xs, agreement, {}});
+    if (!vision_events.empty())
+      ds.push_back({"retraining kept", vision_events, std::vector<double>(vision_events.size(), 0.03), {}, false});
+    if (!undone_events.empty())
+      ds.push_back({"retraining undone (guard)", undone_events, std::vector<double>(undone_events.size(), 0.06), {}, false});
+    if (!lidar_events.empty())
+      ds.push_back({"LIDAR refresh", lidar_events, std::vector<double>(lidar_events.size(), 0.0), {}, false});
+    LinePlotParams dp = lp;
+    dp.ylabel = "share of the picture / of the scan's training pixels";
+    dp.title = "Drift: ground called, and the classifier judged by the scan, against frame";
+    drift_plot = drawLinePlot(ds, dp);
+  }
+
   const double acc_mean = mean(acc), facc_mean = mean(facc);
   const double step_med = median(step_ms), retrain_med = median(retrain_ms);
   outs.write(target("frames.csv"), [&](const std::string& f) { io::writeTextFile(f, csv); });
   outs.write(target("events.csv"), [&](const std::string& f) { io::writeTextFile(f, events); });
   outs.write(target("accuracy.png"), [&](const std::string& f) { io::writeImage(f, plot); });
   if (have_truth) outs.write(target("iou.png"), [&](const std::string& f) { io::writeImage(f, iou_plot); });
+  outs.write(target("drift.png"), [&](const std::string& f) { io::writeImage(f, drift_plot); });
 
   const OnlineStepResult& r0 = *first_result;
   Json j;

@@ -192,3 +192,31 @@ TEST(TrainingDatabase, RejectsBadParams) {
 
 }  // namespace
 }  // namespace terramap
+
+namespace terramap {
+namespace {
+
+TEST(SelfEval, MorphologyIsTheRefinementOfTheSameDecision) {
+  // The self-evaluation's morphological mask is refineGroundMask's on the same decision map,
+  // parameters and support (smoothing, horizon, supported regions besides the largest).
+  cv::Mat d(120, 200, CV_32F, cv::Scalar(-1.f));
+  d(cv::Rect(10, 60, 80, 50)).setTo(1.f);    // the largest region
+  d(cv::Rect(120, 70, 40, 30)).setTo(1.f);   // a smaller one, supported
+  d(cv::Rect(170, 20, 20, 20)).setTo(1.f);   // above the horizon
+  SelfEvalParams p;
+  p.morphology.decision_smoothing = 9;
+  p.morphology.min_support = 5;
+  p.morphology.use_horizon = true;
+  p.morphology.horizon = {0.0, 1.0, -50.0};  // v > 50 is the ground side
+  p.morphology.horizon_margin = 2;
+  std::vector<cv::Point> support;
+  for (int k = 0; k < 10; ++k) support.emplace_back(130 + k, 85);
+  cv::Mat morph, refined;
+  selfEvaluate(d, p, morph, support);
+  refineGroundMask(d, p.morphology, refined, support);
+  EXPECT_EQ(cv::countNonZero(morph != refined), 0);
+  EXPECT_GT(cv::countNonZero(refined(cv::Rect(120, 70, 40, 30))), 0);
+}
+
+}  // namespace
+}  // namespace terramap

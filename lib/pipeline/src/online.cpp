@@ -308,28 +308,6 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
     return r;
   }
 
-  Timer t;
-  m.features(bgr8);
-  r.features_ms = t.lap();
-  m.dense->predictMaps(m.selected, r.decision);
-  r.classify_ms = t.lap();
-  r.eval = selfEvaluate(r.decision, m.eval, r.mask);
-  r.eval_ms = t.lap();
-  r.t_afp = m.t_afp;
-  r.t_afn = m.t_afn;
-  r.t_af = m.t_af;
-  if (m.params.compare_fixed && m.fixed) {
-    cv::Mat dec;
-    if (m.first.selected == m.model.selected) {
-      m.fixed->predictMaps(m.selected, dec);
-    } else {  // a reselecting refresh changed the features: the first classifier's own maps
-      m.features(bgr8, m.first, m.fixed_maps, m.fixed_selected);
-      m.fixed->predictMaps(m.fixed_selected, dec);
-    }
-    selfEvaluate(dec, m.eval, r.fixed_mask);
-    r.fixed_ms = t.lap();
-  }
-
   // The scan's labels on this frame (labelPixels: for the agreement, the guard and the painting)
   // and its ground stage (a refresh keeping the features trains on its training pixels).
   std::vector<TrainingPixel> lidar_px, agree_px;  // painted labels; the training pixels judged
@@ -354,13 +332,45 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
     return true;
   };
 
+  // The scan first (when one is given and no refresh is due): its ground training pixels support
+  // the ground regions they fall in, which the morphology then keeps besides the largest (as
+  // selfsup's refinement does: lanes cut apart by vehicles), and its labels judge the classifier.
+  Timer t;
+  std::vector<cv::Point> support;
+  if (lidar && !refresh_due && (m.params.lidar_labels || m.params.guard || m.params.refresh_drop > 0)) {
+    have_lidar_px = lidarPixels();
+    if (have_lidar_px)
+      for (const TrainingPixel& p : agree_px)
+        if (p.label > 0) support.emplace_back(p.u, p.v);
+  }
+  t.lap();
+  m.features(bgr8);
+  r.features_ms = t.lap();
+  m.dense->predictMaps(m.selected, r.decision);
+  r.classify_ms = t.lap();
+  r.eval = selfEvaluate(r.decision, m.eval, r.mask, support);
+  r.eval_ms = t.lap();
+  r.t_afp = m.t_afp;
+  r.t_afn = m.t_afn;
+  r.t_af = m.t_af;
+  if (m.params.compare_fixed && m.fixed) {
+    cv::Mat dec;
+    if (m.first.selected == m.model.selected) {
+      m.fixed->predictMaps(m.selected, dec);
+    } else {  // a reselecting refresh changed the features: the first classifier's own maps
+      m.features(bgr8, m.first, m.fixed_maps, m.fixed_selected);
+      m.fixed->predictMaps(m.fixed_selected, dec);
+    }
+    selfEvaluate(dec, m.eval, r.fixed_mask, support);
+    r.fixed_ms = t.lap();
+  }
+
   // The scan's verdict on the classifier, where it reaches: a refresh is also due when the
   // classifier's own mask agrees with the scan's training pixels by more than refresh_drop less
   // than on the last LIDAR training frame (at least refresh_min_gap frames after it).
   bool due = refresh_due;
-  if (lidar && !refresh_due && (m.params.lidar_labels || m.params.guard || m.params.refresh_drop > 0)) {
-    have_lidar_px = lidarPixels();
-    if (have_lidar_px) r.lidar_agreement = lidarAgreement(agree_px, r.mask);
+  if (have_lidar_px) {
+    r.lidar_agreement = lidarAgreement(agree_px, r.mask);
     due = !m.params.fixed && m.params.refresh_drop > 0 && m.lidar_ref >= 0 && r.lidar_agreement >= 0 &&
           m.since_lidar >= size_t(m.params.refresh_min_gap) && r.lidar_agreement < m.lidar_ref - m.params.refresh_drop;
     if (due) r.message.clear();
@@ -444,7 +454,7 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
           const SelfEvalResult e = selfEvaluate([&] {
             m.dense->predictMaps(m.selected, dec);
             return dec;
-          }(), m.eval, mask);
+          }(), m.eval, mask, support);
           bool worse = false;
           if (m.params.guard) {
             if (have_lidar_px && r.lidar_agreement >= 0)

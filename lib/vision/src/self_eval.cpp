@@ -54,11 +54,18 @@ SelfEvalResult selfEvaluate(const cv::Mat& decision, const SelfEvalParams& param
   // §7.2 item 3: candidates farther than boundary_px from the morphological boundary (both
   // regions eroded by a (2b+1) square: Chebyshev distance), sampled on a grid.
   if (r.filled + r.removed > 0) {
-    cv::Mat inner_g = morph, inner_n = morph == 0;
+    // Eroded into their own buffers: `inner_g = morph` would share morph's pixels, and erode()
+    // would then write the eroded region into the frame's mask itself (every online frame's
+    // ground region shrank by boundary_px around its boundary before issue 21).
+    cv::Mat inner_g, inner_n = morph == 0;
     if (params.boundary_px > 0) {
       const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * params.boundary_px + 1, 2 * params.boundary_px + 1));
       cv::erode(morph, inner_g, k);
-      cv::erode(morph == 0, inner_n, k);
+      cv::Mat n = inner_n;
+      inner_n = cv::Mat();
+      cv::erode(n, inner_n, k);
+    } else {
+      inner_g = morph;
     }
     const int step = params.candidate_step;
     for (int y = step / 2; y < rows; y += step) {
