@@ -38,10 +38,15 @@ struct SelfSupParams {
   /// above that TIN, is labelled non-ground: on KITTI object frame 000000 seeds 2.8-3.6 m
   /// below the paving put 10.4 % of the non-ground training pixels on ground (hand-drawn
   /// masks; 0.35 % with the check), on frame 000002 9.0 % (0.0 %).
-  /// Defaults 3 m and 1 m (the airborne model's values). Radius in [0, 50] m (0 = the model's
+  /// The mirror images of the car ahead lie 0.3-1.3 m below the road in the KITTI raw traverse
+  /// (../shared/data/kitti_raw_0926; the deeper ones as the queue closes up are the shallower):
+  /// with a 1 m depth the road behind them was labelled non-ground (road IoU 0.50 at frame 20
+  /// against the hand-drawn masks). Defaults 3 m (the airborne model's radius) and 0.35 m
+  /// (issue 21; 0.25 m cost KITTI object frame 000000 0.5 % of its mask accuracy, 0.35 m keeps
+  /// the three object frames at 0.9611, 0.9655, 0.9528). Radius in [0, 50] m (0 = the model's
   /// setting is used as it is), depth > 0.
   double low_outlier_radius = 3.0;
-  double low_outlier_depth = 0.25;
+  double low_outlier_depth = 0.35;
   /// Visual training. Default beyond the paper: visual.balance_classes = true (the SVM trains on
   /// as many ground as non-ground pixels; a scene with two to three times more non-ground than ground
   /// training pixels otherwise pulls the decision onto the ground's rarer looks, e.g. shade).
