@@ -94,6 +94,23 @@ size_t paintLidarLabels(const std::vector<TrainingPixel>& px, int r, int gap, in
   return painted;
 }
 
+/// The points of `scan` in front of the camera that project within the image widened by a
+/// quarter of its width on each side (the ground stage's neighbourhood for the pixels at the
+/// image's edges): a frame's labels are needed in the picture only, and a spinning scanner sees
+/// four to five times more than a camera.
+Scan pointsInView(const Scan& scan, const CameraModel& cam) {
+  Scan out;
+  out.origin = scan.origin;
+  out.has_intensity = scan.has_intensity;
+  out.points.reserve(scan.points.size() / 2);
+  const double lo = -0.25 * cam.width, hi = 1.25 * cam.width;
+  Eigen::Vector2d px;
+  double depth = 0;
+  for (const Point& p : scan.points)
+    if (cam.project(Eigen::Vector3d(p.x, p.y, p.z), px, depth) && px.x() >= lo && px.x() <= hi) out.points.push_back(p);
+  return out;
+}
+
 /// Share of the training pixels whose label `mask` agrees with (-1 when there are none).
 double lidarAgreement(const std::vector<TrainingPixel>& px, const cv::Mat& mask) {
   if (px.empty()) return -1;
@@ -312,17 +329,19 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
   // and its ground stage (a refresh keeping the features trains on its training pixels).
   std::vector<TrainingPixel> lidar_px, agree_px;  // painted labels; the training pixels judged
   GroundResult lidar_ground;
+  Scan in_view;  // the frame's scan cropped to the camera's view (lidarPixels)
   bool have_lidar_px = false;
   auto lidarPixels = [&]() -> bool {
     Timer lt;
-    lidar_ground = runGround(*scan, selfSupGroundModel(m.ground_model, m.used));
+    in_view = pointsInView(*scan, m.camera);
+    lidar_ground = runGround(in_view, selfSupGroundModel(m.ground_model, m.used));
     r.lidar_ground_ms = lt.lap();
     if (lidar_ground.status != Status::kOk) {
       r.message = "LIDAR skipped: ground estimation failed: " + lidar_ground.message;
       return false;
     }
-    lidar_px = m.labelPixels(*scan, lidar_ground);
-    TrainingSetResult ts = makeTrainingSet(*scan, lidar_ground.height, m.camera, m.used.training);
+    lidar_px = m.labelPixels(in_view, lidar_ground);
+    TrainingSetResult ts = makeTrainingSet(in_view, lidar_ground.height, m.camera, m.used.training);
     if (ts.status == Status::kOk) agree_px = std::move(ts.pixels);
     r.lidar_labels_ms = lt.lap();
     if (lidar_px.empty() || agree_px.empty()) {
