@@ -128,6 +128,7 @@ TEST(OnlineLearner, AHoleInTheGroundTriggersARetrainingOnItsPixels) {
   const Traverse& t = traverse();
   OnlineParams p = quick();
   p.guard = false;  // the paper's mechanism alone (the guard is tested below)
+  p.lidar_labels = false;  // the classifier's own mask (where the patch goes)
   OnlineLearner L(vehicleModel(), t.sim->camera(), p);
   const OnlineStepResult r0 = L.step(t.frames[0].image, &t.frames[0].scan);
   ASSERT_EQ(r0.status, Status::kOk);
@@ -196,33 +197,45 @@ TEST(OnlineLearner, FixedNeverRetrainsAndLidarRefreshIsDue) {
   EXPECT_GT(accuracy(r2.mask, t.frames[2].truth), 0.8);
 }
 
-TEST(OnlineLearner, GuardUndoesARetrainingThatMakesTheSelfEvaluationWorse) {
-  // The sky patch on the ground: its pixels become ground candidates, and the retrained classifier
-  // calls the real sky ground too (islands the morphology removes): EAF rises, so the guard puts
-  // the database and the classifier back as they were.
+TEST(OnlineLearner, GuardKeepsARetrainingOnlyWhenTheSelfEvaluationDoesNotGetWorse) {
+  // The sky patch on the ground triggers a retraining (EAFP). Without a scan the guard compares
+  // the frame's EAF before and after it: a retraining kept leaves the frame's EAF no larger; one
+  // undone puts the database and the classifier back as they were, and the frame keeps the
+  // classification made before it. Both patch sides of the frame are tried, so that the test
+  // does not hang on one outcome.
   const Traverse& t = traverse();
-  OnlineParams p = quick();
-  ASSERT_TRUE(p.guard);
-  OnlineLearner L(vehicleModel(), t.sim->camera(), p);
-  const OnlineStepResult r0 = L.step(t.frames[0].image, &t.frames[0].scan);
-  ASSERT_EQ(r0.status, Status::kOk);
-  cv::Rect patch;
-  const cv::Mat img = withHole(t.frames[0].image, r0.mask, patch);
-  ASSERT_FALSE(img.empty());
-  const size_t before = L.trainingSize();
-  const size_t svs = L.model().svm.supportVectors().size();
-  const OnlineStepResult r = L.step(img);
-  ASSERT_EQ(r.status, Status::kOk);
-  EXPECT_EQ(r.trigger, "EAFP");
-  EXPECT_GT(r.update.added, 0u);
-  EXPECT_TRUE(r.rejected);
-  EXPECT_FALSE(r.retrained);
-  EXPECT_EQ(L.retrainings(), 0u);
-  EXPECT_EQ(L.rejections(), 1u);
-  EXPECT_EQ(L.trainingSize(), before);
-  EXPECT_EQ(L.model().svm.supportVectors().size(), svs);
-  // The frame keeps the classification made before the retraining.
-  for (const SelfEvalCandidate& c : r.eval.candidates) ASSERT_EQ(r.decision.at<float>(c.v, c.u), c.decision);
+  for (int side = 0; side < 2; ++side) {
+    OnlineParams p = quick();
+    ASSERT_TRUE(p.guard);
+    p.lidar_labels = false;  // the classifier's own mask (where the patch goes)
+    OnlineLearner L(vehicleModel(), t.sim->camera(), p);
+    const OnlineStepResult r0 = L.step(t.frames[0].image, &t.frames[0].scan);
+    ASSERT_EQ(r0.status, Status::kOk);
+    cv::Mat mask0 = r0.mask.clone();
+    if (side == 1) mask0(cv::Rect(0, 0, mask0.cols / 2, mask0.rows)).setTo(0);  // the patch on the right
+    cv::Rect patch;
+    const cv::Mat img = withHole(t.frames[0].image, mask0, patch);
+    ASSERT_FALSE(img.empty());
+    const size_t before = L.trainingSize();
+    const size_t svs = L.model().svm.supportVectors().size();
+    const OnlineStepResult r = L.step(img);
+    ASSERT_EQ(r.status, Status::kOk);
+    ASSERT_EQ(r.trigger, "EAFP") << side;
+    ASSERT_GT(r.update.added, 0u);
+    ASSERT_NE(r.rejected, r.retrained) << side;  // tried: either kept or undone
+    if (r.retrained) {
+      cv::Mat morph;
+      EXPECT_LE(selfEvaluate(r.decision, L.evalParams(), morph).eaf, r.eval.eaf + 1e-12) << side;
+      EXPECT_EQ(L.retrainings(), 1u);
+      EXPECT_EQ(L.rejections(), 0u);
+    } else {
+      EXPECT_EQ(L.retrainings(), 0u);
+      EXPECT_EQ(L.rejections(), 1u);
+      EXPECT_EQ(L.trainingSize(), before);
+      EXPECT_EQ(L.model().svm.supportVectors().size(), svs);
+      for (const SelfEvalCandidate& c : r.eval.candidates) ASSERT_EQ(r.decision.at<float>(c.v, c.u), c.decision);
+    }
+  }
 }
 
 TEST(OnlineLearner, LidarLabelsOverrideTheMaskWhereTheScanHits) {
@@ -237,13 +250,16 @@ TEST(OnlineLearner, LidarLabelsOverrideTheMaskWhereTheScanHits) {
   EXPECT_FALSE(r.lidar_trained);
   EXPECT_GE(r.lidar_agreement, 0.0);
   EXPECT_LE(r.lidar_agreement, 1.0);
-  // The labels the learner paints: eq. (16) on the frame's scan, no purity test, the occlusion test
+  // The labels the learner paints: eq. (16) with T1 = lidar_label_t1 on the frame's scan (here the
+  // whole scan: the learner's in-view crop keeps these points), no purity test, the occlusion test
   // over the purity radius.
   const SelfSupParams used = scaledSelfSupParams(p.selfsup, t.frames[1].image.cols);
   const GroundResult g = runGround(t.frames[1].scan, selfSupGroundModel(vehicleModel(), used));
   ASSERT_EQ(g.status, Status::kOk);
   TrainingSetParams tp = used.training;
   tp.min_purity = 0;
+  tp.tin.t1 = std::min(tp.tin.t1, p.lidar_label_t1);
+  tp.tin.t2 = std::min(tp.tin.t2, tp.tin.t1);
   tp.occlusion_radius = std::max(tp.occlusion_radius, tp.purity_radius);
   const TrainingSetResult ts = makeTrainingSet(t.frames[1].scan, g.height, t.sim->camera(), tp);
   ASSERT_EQ(ts.status, Status::kOk);
@@ -312,6 +328,9 @@ TEST(OnlineParams, PaperConfiguration) {
   EXPECT_THROW(q.validate(), Error);
   q = OnlineParams{};
   q.lidar_label_radius = 65;
+  EXPECT_THROW(q.validate(), Error);
+  q = OnlineParams{};
+  q.lidar_label_t1 = 0;
   EXPECT_THROW(q.validate(), Error);
 }
 

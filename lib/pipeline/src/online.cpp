@@ -38,6 +38,7 @@ void OnlineParams::validate() const {
   require(lidar_every >= 0 && lidar_every <= 1000000, "online: lidar_every must be in [0, 1000000]");
   require(refresh_samples >= 50 && refresh_samples <= 100000, "online: refresh_samples must be in [50, 100000]");
   require(lidar_label_radius >= -1 && lidar_label_radius <= 64, "online: lidar_label_radius must be in [-1, 64] px");
+  require(lidar_label_t1 > 0 && lidar_label_t1 <= 2, "online: lidar_label_t1 must be in (0, 2] m");
   require(refresh_drop >= 0 && refresh_drop <= 1, "online: refresh_drop must be in [0, 1]");
   require(refresh_min_gap >= 1 && refresh_min_gap <= 1000000, "online: refresh_min_gap must be in [1, 1000000]");
 }
@@ -144,12 +145,15 @@ struct OnlineLearner::Impl {
   int labelGap() const { return 3 * used.training.purity_radius; }
   /// The pixels the LIDAR labels paint: every in-view point's eq. (16) label, without the purity
   /// test (which keeps the training pixels away from the boundaries between ground and obstacles,
-  /// exactly where the labels are wanted), with the occlusion test over the purity radius instead (the scanner sees the ground just past an obstacle's edge that the
+  /// exactly where the labels are wanted), with T1 = lidar_label_t1 and the occlusion test over the
+  /// purity radius instead (the scanner sees the ground just past an obstacle's edge that the
   /// camera, lower and to the side, sees as the obstacle: on KITTI raw frame 0, ground labels on
   /// the cars' sides).
   std::vector<TrainingPixel> labelPixels(const Scan& scan, const GroundResult& g) const {
     TrainingSetParams tp = used.training;
     tp.min_purity = 0;
+    tp.tin.t1 = std::min(tp.tin.t1, params.lidar_label_t1);
+    tp.tin.t2 = std::min(tp.tin.t2, tp.tin.t1);
     tp.occlusion_radius = std::max(tp.occlusion_radius, tp.purity_radius);
     TrainingSetResult ts = makeTrainingSet(scan, g.height, camera, tp);
     return ts.status == Status::kOk ? std::move(ts.pixels) : std::vector<TrainingPixel>{};
