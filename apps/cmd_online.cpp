@@ -197,23 +197,25 @@ int cameraOnline(int argc, char** argv) {
   if (config != "terramap" && config != "paper")
     throw cli::UsageError("--config must be terramap or paper, got '" + config + "'");
   OnlineParams p = config == "paper" ? OnlineParams::paper() : OnlineParams{};
+  // A flag's default is terramap's: with --config paper only a flag given explicitly overrides it.
+  auto takes = [&](const char* flag) { return config != "paper" || a.has(flag); };
   auto onOff = [&](const char* flag, bool& v) {
-    if (config == "paper" && !a.has(flag)) return;  // the preset's value
+    if (!takes(flag)) return;
     const std::string s = a.str(flag);
     if (s != "on" && s != "off") throw cli::UsageError(std::string("--") + flag + " must be on or off, got '" + s + "'");
     v = s == "on";
   };
   p.fixed = fixed;
   p.compare_fixed = !fixed;  // the fixed classifier measured on the same frames
-  if (config != "paper" || a.has("lidar-every")) p.lidar_every = a.integer("lidar-every");
+  if (takes("lidar-every")) p.lidar_every = a.integer("lidar-every");
   p.margin = a.num("margin");
   p.eval.boundary_px = a.integer("boundary-px");
-  if (config != "paper" || a.has("candidates")) {
+  if (takes("candidates")) {
     const std::string kind = a.str("candidates");
     if (kind != "both" && kind != "holes") throw cli::UsageError("--candidates must be both or holes, got '" + kind + "'");
     p.eval.island_candidates = kind == "both";
   }
-  if (config != "paper" || a.has("refresh")) {
+  if (takes("refresh")) {
     const std::string kind = a.str("refresh");
     if (kind != "reselect" && kind != "keep")
       throw cli::UsageError("--refresh must be reselect or keep, got '" + kind + "'");
@@ -224,7 +226,7 @@ int cameraOnline(int argc, char** argv) {
     if (n < 50 || n > 100000) throw cli::UsageError("--refresh-samples must be in [50, 100000], got " + a.str("refresh-samples"));
     p.refresh_samples = size_t(n);
   }
-  if (config != "paper" || a.has("refresh-drop")) p.refresh_drop = a.num("refresh-drop");
+  if (takes("refresh-drop")) p.refresh_drop = a.num("refresh-drop");
   p.refresh_min_gap = a.integer("refresh-min-gap");
   onOff("lidar-labels", p.lidar_labels);
   onOff("guard", p.guard);

@@ -61,6 +61,7 @@ TEST(OnlineLearner, FirstFrameNeedsAScanThenTrainsFromTheLidar) {
   p.compare_fixed = true;
   p.lidar_labels = false;  // scans are then wanted only when a training is due
   p.refresh_drop = 0;
+  p.guard = false;
   OnlineLearner L(vehicleModel(), t.sim->camera(), p);
   EXPECT_FALSE(L.trained());
   EXPECT_TRUE(L.wantsScan());
@@ -184,6 +185,7 @@ TEST(OnlineLearner, FixedNeverRetrainsAndLidarRefreshIsDue) {
   q.lidar_every = 2;
   q.lidar_labels = false;
   q.refresh_drop = 0;
+  q.guard = false;  // the guard too judges by the frame's scan
   OnlineLearner L(vehicleModel(), t.sim->camera(), q);
   ASSERT_EQ(L.step(t.frames[0].image, &t.frames[0].scan).status, Status::kOk);
   EXPECT_FALSE(L.wantsScan());

@@ -63,11 +63,12 @@ struct Coverage {
 };
 
 /// Below the horizon: pixels whose ray points below the horizontal plane of the world (the
-/// camera's rays undistorted as the simulator casts them: eq. (4) inverted by fixed-point iteration).
-Coverage coverage(const ForestSimulator& s, const ForestFrame& f) {
+/// camera's rays undistorted as the simulator casts them: eq. (4) inverted by fixed-point
+/// iteration). CV_8UC1, 1 below.
+cv::Mat belowHorizon(const ForestSimulator& s, const ForestFrame& f) {
   const CameraModel& c = s.camera();
   const Eigen::Matrix3d Rwc = f.T_world_lidar.linear() * c.R_cam_lidar.transpose();
-  size_t below = 0, under = 0, obst = 0;
+  cv::Mat below(c.height, c.width, CV_8UC1, cv::Scalar(0));
   for (int v = 0; v < c.height; ++v)
     for (int u = 0; u < c.width; ++u) {
       const double xd = (u - c.cx) / c.fx, yd = (v - c.cy) / c.fy;
@@ -77,7 +78,17 @@ Coverage coverage(const ForestSimulator& s, const ForestFrame& f) {
         x = xd / g;
         y = yd / g;
       }
-      if ((Rwc * Eigen::Vector3d(x, y, 1)).z() >= 0) continue;
+      below.at<uint8_t>(v, u) = (Rwc * Eigen::Vector3d(x, y, 1)).z() < 0 ? 1 : 0;
+    }
+  return below;
+}
+
+Coverage coverage(const ForestSimulator& s, const ForestFrame& f) {
+  const cv::Mat mask = belowHorizon(s, f);
+  size_t below = 0, under = 0, obst = 0;
+  for (int v = 0; v < mask.rows; ++v)
+    for (int u = 0; u < mask.cols; ++u) {
+      if (!mask.at<uint8_t>(v, u)) continue;
       ++below;
       const int id = f.truth.at<uint8_t>(v, u);
       under += undergrowthClass(id);
@@ -256,18 +267,10 @@ double bestRowMiou(const cv::Mat& truth) {
 struct ColourHistogram {
   std::vector<size_t> ground = std::vector<size_t>(32 * 32 * 32, 0), obstacle = std::vector<size_t>(32 * 32 * 32, 0);
   void add(const ForestSimulator& s, const ForestFrame& f) {
-    const CameraModel& c = s.camera();
-    const Eigen::Matrix3d Rwc = f.T_world_lidar.linear() * c.R_cam_lidar.transpose();
-    for (int v = 0; v < c.height; ++v)
-      for (int u = 0; u < c.width; ++u) {
-        const double xd = (u - c.cx) / c.fx, yd = (v - c.cy) / c.fy;
-        double x = xd, y = yd;
-        for (int it = 0; it < 30; ++it) {
-          const double r2 = x * x + y * y, g = 1 + c.k1 * r2 + c.k2 * r2 * r2;
-          x = xd / g;
-          y = yd / g;
-        }
-        if ((Rwc * Eigen::Vector3d(x, y, 1)).z() >= 0) continue;
+    const cv::Mat below = belowHorizon(s, f);
+    for (int v = 0; v < below.rows; ++v)
+      for (int u = 0; u < below.cols; ++u) {
+        if (!below.at<uint8_t>(v, u)) continue;
         const uint32_t id = f.truth.at<uint8_t>(v, u);
         const cv::Vec3b p = f.image.at<cv::Vec3b>(v, u);
         const size_t bin = size_t(p[0] >> 3) * 1024 + size_t(p[1] >> 3) * 32 + size_t(p[2] >> 3);

@@ -148,6 +148,24 @@ TEST(VisualModelFile, RoundTripAndRejects) {
   EXPECT_THROW(VisualModel::deserialize(text.substr(0, text.size() - 40)), Error);
 }
 
+TEST(DenseClassifier, TableOfEveryWidthMatchesTheExactDecision) {
+  // The table is one matrix product over the first D / 2 dimensions (rows) and the others
+  // (columns): for models of 1 to 6 features its values at the support vectors and near them
+  // (the measured interpolation error) stay those of the exact decision function.
+  const cv::Mat img = twoRegionImage(1);
+  const std::vector<TrainingPixel> px = samplePixels(150, 3);
+  const std::vector<int> all = {kFeatR, kFeatG, kFeatB, kFeatH, kFeatS, kFeatV};
+  for (size_t d = 1; d <= all.size(); ++d) {
+    VisualModel m;
+    VisualTrainParams p;
+    const VisualTrainResult r = trainVisualModelOn(img, px, p, std::vector<int>(all.begin(), all.begin() + long(d)), m);
+    ASSERT_EQ(r.status, Status::kOk) << d;
+    DenseClassifier fast(m);
+    ASSERT_GT(fast.tableEntries(), 0u) << d;
+    EXPECT_LT(fast.maxTableError(), 0.25) << d << " features";
+  }
+}
+
 TEST(DenseClassifier, TableAgreesWithExactAndLibsvm) {
   const Trained& t = trained();
   const cv::Mat img = twoRegionImage(5);

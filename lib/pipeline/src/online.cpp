@@ -45,17 +45,16 @@ void OnlineParams::validate() const {
 
 namespace {
 
-/// Paints the scan's training pixels over `mask` (255 ground, 0 non-ground), as the scanner
-/// samples the scene: each labelled pixel widened by `r` px along its row (the azimuth step),
+/// The scan's labelled pixels spread as the scanner samples the scene: each labelled pixel widened by `r` px along its row (the azimuth step),
 /// then, in each column, the gap between two labelled pixels at most `gap` px apart filled by the
 /// nearer one's label (the rings' spacing: the same label across the gap, or the upper half the
 /// upper label and the lower half the lower one); between two non-ground pixels of a column up to
 /// `obstacle_gap` px apart, all is non-ground (ground visible to the camera there would have been
 /// sampled by the rings between them: the gap is the obstacle's dark glass, or its paint that
 /// returned nothing). A non-ground point wins a pixel over a ground
-/// one. Pixels farther from the scan keep the classifier's mask. Returns the labelled pixels.
-size_t paintLidarLabels(const std::vector<TrainingPixel>& px, int r, int gap, int obstacle_gap, cv::Mat& mask) {
-  cv::Mat ground(mask.size(), CV_8UC1, cv::Scalar(0)), obstacle(mask.size(), CV_8UC1, cv::Scalar(0));
+/// one. The label image: 0 unlabelled (the classifier's mask stays there), 1 ground, 2 non-ground.
+cv::Mat lidarLabelImage(const std::vector<TrainingPixel>& px, int r, int gap, int obstacle_gap, cv::Size size) {
+  cv::Mat ground(size, CV_8UC1, cv::Scalar(0)), obstacle(size, CV_8UC1, cv::Scalar(0));
   for (const TrainingPixel& p : px) (p.label > 0 ? ground : obstacle).at<uint8_t>(p.v, p.u) = 255;
   if (r > 0) {
     const cv::Mat row = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 1));
@@ -63,14 +62,14 @@ size_t paintLidarLabels(const std::vector<TrainingPixel>& px, int r, int gap, in
     cv::dilate(obstacle, obstacle, row);
   }
   // 0 none, 1 ground, 2 non-ground
-  cv::Mat label(mask.size(), CV_8UC1, cv::Scalar(0));
+  cv::Mat label(size, CV_8UC1, cv::Scalar(0));
   label.setTo(1, ground);
   label.setTo(2, obstacle);
-  std::vector<int> last_v(size_t(mask.cols), -1);
-  std::vector<uint8_t> last_l(size_t(mask.cols), 0);
-  for (int v = 0; v < mask.rows; ++v) {
+  std::vector<int> last_v(size_t(size.width), -1);
+  std::vector<uint8_t> last_l(size_t(size.width), 0);
+  for (int v = 0; v < size.height; ++v) {
     const uint8_t* l = label.ptr<uint8_t>(v);
-    for (int u = 0; u < mask.cols; ++u) {
+    for (int u = 0; u < size.width; ++u) {
       if (!l[u]) continue;
       const int v0 = last_v[size_t(u)];
       const int limit = l[u] == 2 && last_l[size_t(u)] == 2 ? obstacle_gap : gap;
@@ -82,6 +81,11 @@ size_t paintLidarLabels(const std::vector<TrainingPixel>& px, int r, int gap, in
       last_l[size_t(u)] = l[u];
     }
   }
+  return label;
+}
+
+/// Paints a lidarLabelImage over `mask` (255 ground, 0 non-ground); returns the pixels painted.
+size_t paintLabels(const cv::Mat& label, cv::Mat& mask) {
   size_t painted = 0;
   for (int v = 0; v < mask.rows; ++v) {
     const uint8_t* l = label.ptr<uint8_t>(v);
@@ -158,8 +162,30 @@ struct OnlineLearner::Impl {
     TrainingSetResult ts = makeTrainingSet(scan, g.height, camera, tp);
     return ts.status == Status::kOk ? std::move(ts.pixels) : std::vector<TrainingPixel>{};
   }
-  size_t paint(const std::vector<TrainingPixel>& px, cv::Mat& mask) const {
-    return paintLidarLabels(px, labelRadius(), labelGap(), 8 * used.training.purity_radius, mask);
+  cv::Mat labelImage(const std::vector<TrainingPixel>& px, cv::Size size) const {
+    return lidarLabelImage(px, labelRadius(), labelGap(), 8 * used.training.purity_radius, size);
+  }
+  /// Whether later frames use their scans (labels, guard, agreement refresh): then the scan's
+  /// ground pixels also support the morphology's regions, on every frame alike.
+  bool scanEachFrame() const { return params.lidar_labels || (!params.fixed && (params.guard || params.refresh_drop > 0)); }
+  /// The support of the morphology: the ground training pixels, when scanEachFrame().
+  std::vector<cv::Point> supportOf(const std::vector<TrainingPixel>& px) const {
+    std::vector<cv::Point> support;
+    if (scanEachFrame())
+      for (const TrainingPixel& p : px)
+        if (p.label > 0) support.emplace_back(p.u, p.v);
+    return support;
+  }
+  /// Bookkeeping of a LIDAR training on frame result `r` (the database just restarted from
+  /// `candidates` rows offered).
+  void lidarTrained(OnlineStepResult& r, size_t candidates) {
+    r.update.candidates = candidates;
+    r.update.added = r.update.size = db->size();
+    r.update.ground = db->count(1);
+    r.update.non_ground = db->count(-1);
+    r.lidar_trained = true;
+    r.trigger = "lidar";
+    since_lidar = 0;
   }
   /// The selected feature maps of `bgr8` for model `vm` (SVM column order) into `sel`.
   void features(const cv::Mat& bgr8, const VisualModel& vm, std::vector<cv::Mat>& all, std::vector<cv::Mat>& sel) {
@@ -236,7 +262,7 @@ OnlineLearner::~OnlineLearner() = default;
 
 bool OnlineLearner::wantsScan() const {
   const Impl& m = *impl_;
-  return !m.trained || m.params.lidar_labels || (!m.params.fixed && m.params.refresh_drop > 0) ||
+  return !m.trained || m.scanEachFrame() ||
          (!m.params.fixed && m.params.lidar_every > 0 && m.since_lidar >= size_t(m.params.lidar_every));
 }
 void OnlineLearner::retrain() {
@@ -306,14 +332,15 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
     r.features_ms = t.lap();
     r.decision = ss->decision;
     r.mask_raw = ss->mask_raw;
-    // E0 is judged as later frames are (no LIDAR support); the frame's mask is selfsup's.
+    // E0 is judged as later frames are (with the scan's support when they have one); the frame's
+    // mask is selfsup's.
     cv::Mat morph;
-    r.eval = selfEvaluate(ss->decision, m.eval, morph);
+    r.eval = selfEvaluate(ss->decision, m.eval, morph, m.supportOf(ss->training.pixels));
     r.eval_ms = r.eval.ms;
     r.mask = ss->mask.clone();
     m.rebase(r.eval);
     r.lidar_agreement = m.lidar_ref = lidarAgreement(ss->training.pixels, r.mask);
-    if (m.params.lidar_labels) r.lidar_pixels = m.paint(m.labelPixels(*scan, ss->ground), r.mask);
+    if (m.params.lidar_labels) r.lidar_pixels = paintLabels(m.labelImage(m.labelPixels(*scan, ss->ground), r.mask.size()), r.mask);
     if (m.params.compare_fixed) r.fixed_mask = r.mask.clone();
     m.trained = true;
     m.since_lidar = 1;
@@ -360,11 +387,9 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
   // selfsup's refinement does: lanes cut apart by vehicles), and its labels judge the classifier.
   Timer t;
   std::vector<cv::Point> support;
-  if (lidar && !refresh_due && (m.params.lidar_labels || m.params.guard || m.params.refresh_drop > 0)) {
+  if (lidar && !refresh_due && m.scanEachFrame()) {
     have_lidar_px = lidarPixels();
-    if (have_lidar_px)
-      for (const TrainingPixel& p : agree_px)
-        if (p.label > 0) support.emplace_back(p.u, p.v);
+    if (have_lidar_px) support = m.supportOf(agree_px);
   }
   t.lap();
   m.features(bgr8);
@@ -406,22 +431,16 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
       r.message = "LIDAR refresh skipped: " + ss->message;
     } else {
       r.selfsup = ss;
-      r.update.candidates = ss->training.pixels.size();
       m.adopt(*ss, bgr8);
-      r.update.added = r.update.size = m.db->size();
-      r.update.ground = m.db->count(1);
-      r.update.non_ground = m.db->count(-1);
+      m.lidarTrained(r, ss->training.pixels.size());
       r.decision = ss->decision;
       cv::Mat morph;
-      m.rebase(selfEvaluate(ss->decision, m.eval, morph));
+      m.rebase(selfEvaluate(ss->decision, m.eval, morph, m.supportOf(ss->training.pixels)));
       r.mask = ss->mask.clone();
       lidar_px = m.labelPixels(*scan, ss->ground);
       agree_px = ss->training.pixels;
       r.lidar_agreement = m.lidar_ref = lidarAgreement(agree_px, r.mask);
       have_lidar_px = true;
-      r.lidar_trained = true;
-      r.trigger = "lidar";
-      m.since_lidar = 0;
       r.retrain_ms = t.lap();
     }
   } else if (lidar && due) {
@@ -440,18 +459,12 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
         std::vector<int8_t> y;
         m.rows(agree_px, X);
         for (const TrainingPixel& p : agree_px) y.push_back(p.label);
-        r.update.candidates = y.size();
         m.db->reset(X, y);
-        r.update.added = r.update.size = m.db->size();
-        r.update.ground = m.db->count(1);
-        r.update.non_ground = m.db->count(-1);
+        m.lidarTrained(r, y.size());
         m.retrain();
         m.dense->predictMaps(m.selected, r.decision);
-        m.rebase(selfEvaluate(r.decision, m.eval, r.mask));
+        m.rebase(selfEvaluate(r.decision, m.eval, r.mask, m.supportOf(agree_px)));
         r.lidar_agreement = m.lidar_ref = lidarAgreement(agree_px, r.mask);
-        r.lidar_trained = true;
-        r.trigger = "lidar";
-        m.since_lidar = 0;
         r.retrain_ms = t.lap();
       }
     }
@@ -511,9 +524,10 @@ OnlineStepResult OnlineLearner::step(const cv::Mat& bgr8, const Scan* scan, cons
   if (have_lidar_px && r.lidar_agreement < 0) r.lidar_agreement = lidarAgreement(agree_px, r.mask);
   if (have_lidar_px && m.params.lidar_labels) {
     Timer pt;
-    r.lidar_pixels = m.paint(lidar_px, r.mask);
+    const cv::Mat labels = m.labelImage(lidar_px, r.mask.size());
+    r.lidar_pixels = paintLabels(labels, r.mask);
     r.lidar_paint_ms = pt.lap();
-    if (!r.fixed_mask.empty()) m.paint(lidar_px, r.fixed_mask);
+    if (!r.fixed_mask.empty()) paintLabels(labels, r.fixed_mask);
   }
   ++m.since_lidar;
   r.mask_raw = r.decision > 0.f;

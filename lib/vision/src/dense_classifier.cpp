@@ -98,11 +98,13 @@ DenseClassifier::DenseClassifier(const VisualModel& model, const DenseClassifier
         const double e = double(edges_[d * K + k]) - sv[i][d];
         E[d][i * K + k] = std::exp(-gamma * e * e);
       }
-  // Table = bias + sum_i coef_i prod_d E[d][i][k_d]. The vertices split into the first
-  // min(2, D) dimensions (rows) and the others (columns): with A[row][i] = coef_i E[0][i][k_0]
-  // E[1][i][k_1] and B[i][col] = prod_{d >= 2} E[d][i][k_d], the table is bias + A B, one matrix
-  // product (Eigen's GEMM, double) instead of a sum over the support vectors at every vertex.
-  const size_t Dr = std::min<size_t>(2, D);
+  // Table = bias + sum_i coef_i prod_d E[d][i][k_d]. The vertices split into the first D / 2
+  // dimensions (rows) and the others (columns): with A[row][i] = coef_i prod_{d < D/2}
+  // E[d][i][k_d] and B[i][col] = prod_{d >= D/2} E[d][i][k_d], the table is bias + A B, one matrix
+  // product (Eigen's GEMM, double) instead of a sum over the support vectors at every vertex. The
+  // even split keeps A and B near the square root of the table's size (6 features, 13 vertices a
+  // dimension: 2197 rows and columns).
+  const size_t Dr = D / 2;
   size_t rows = 1, cols = 1;
   for (size_t d = 0; d < D; ++d) (d < Dr ? rows : cols) *= K;
   Eigen::MatrixXd A(rows, nsv), B(nsv, cols);
