@@ -36,6 +36,8 @@ cli::Args selfSupArgs() {
   a.option("output-dir", "D", "output folder (created when absent)");
   a.option("model", "NAME|FILE", "ground model for the LIDAR step", "vehicle");
   a.option("select", "N", "features to select, 1..15 (paper 5)", "5");
+  a.option("texture", "on|off", "texture candidates beyond the paper: the local standard deviations std3, std7 and\n"
+           "std11 join the 15 colour and Haar features AdaBoost selects from", "off");
   a.option("occlusion-radius", "PX", "occlusion test neighbourhood (pixels)", "2");
   a.option("max-train", "N", "pixels the final SVM is trained on (at most; as many ground as non-ground)", "3000");
   a.option("t1", "M", "eq. (16) T1: points this far above the TIN are non-ground training pixels", "0.3");
@@ -290,11 +292,13 @@ cli::Args onlineArgs() {
            "removed ground regions, as non-ground: the paper's sec. 7.1.2)", "holes");
   a.option("model", "NAME|FILE", "ground model for the LIDAR step", "vehicle");
   a.option("select", "N", "features to select at the first frame, 1..15 (paper 5)", "5");
+  a.option("texture", "on|off", "texture candidates beyond the paper (as selfsup's --texture), at the first frame\n"
+           "and every reselecting refresh", "off");
   a.option("max-train", "N", "pixels the first frame's SVM is trained on (at most; as many ground as non-ground)", "3000");
   a.option("horizon-margin", "F", "refinement: no ground above the ground plane's horizon by more than F x image height (negative = off)", "0.03");
   a.option("config", "NAME", "terramap (the defaults below) or paper (Zhou et al. sec. 7 as published: the LIDAR at\n"
-           "frame 0 only, --candidates both, --refresh keep, --lidar-labels off, --guard off); flags given\n"
-           "explicitly override it", "terramap");
+           "frame 0 only, --candidates both, --refresh keep, --lidar-labels off, --guard off, --texture off);\n"
+           "flags given explicitly override it", "terramap");
   a.option("refresh", "KIND", "what a LIDAR refresh does: reselect (the whole selfsup chain on the frame: features,\n"
            "C and gamma, horizon) or keep (frame 0's features, C, gamma and horizon; one SVM fit)", "reselect");
   a.option("refresh-drop", "F", "also refresh when the classifier agrees with the scan's training pixels by more than F\n"

@@ -230,6 +230,7 @@ int cameraOnline(int argc, char** argv) {
   p.refresh_min_gap = a.integer("refresh-min-gap");
   onOff("lidar-labels", p.lidar_labels);
   onOff("guard", p.guard);
+  onOff("texture", p.selfsup.visual.texture);
   p.lidar_label_radius = a.integer("lidar-label-radius");
   p.selfsup.visual.selection.select = a.integer("select");
   const int max_train = a.integer("max-train");
@@ -634,6 +635,8 @@ int cameraOnline(int argc, char** argv) {
   y.add("reclassify", p.reclassify ? "true" : "false");
   y.add("compare_fixed", p.compare_fixed ? "true" : "false");
   y.add("select", p.selfsup.visual.selection.select);
+  y.add("texture", p.selfsup.visual.texture ? "on" : "off");
+  y.add("scan_label_t1", p.selfsup.scan_label_t1);
   y.add("max_train_samples", double(p.selfsup.visual.max_train_samples));
   y.add("horizon_margin", p.selfsup.horizon_margin);
   y.add("config", config);

@@ -103,6 +103,8 @@ cli::ParamsYaml paramsYaml(const cli::Args& a, const SelfSupResult& r) {
                           std::to_string(u.visual.features.haar_sizes[2]) + "]");
   y.add("smoothing", u.visual.features.smoothing);
   y.add("select", u.visual.selection.select);
+  y.add("texture", u.visual.texture ? "on" : "off");
+  y.add("scan_label_t1", u.scan_label_t1);
   y.add("weak_C", u.visual.selection.weak.C);
   y.add("weak_gamma", u.visual.selection.weak.gamma);
   y.add("boost_samples", double(u.visual.selection.max_samples));
@@ -130,6 +132,11 @@ int cameraSelfSup(int argc, char** argv) {
     if (!a.has(f)) throw cli::UsageError(std::string("--") + f + " is required");
   SelfSupParams p;
   p.visual.selection.select = a.integer("select");
+  {
+    const std::string t = a.str("texture");
+    if (t != "on" && t != "off") throw cli::UsageError("--texture must be on or off, got '" + t + "'");
+    p.visual.texture = t == "on";
+  }
   p.training.occlusion_radius = a.integer("occlusion-radius");
   p.visual.max_train_samples = size_t(std::max(0, a.integer("max-train")));
   if (a.has("exact")) p.dense.mode = DenseClassifierParams::Mode::kExact;

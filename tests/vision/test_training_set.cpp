@@ -125,6 +125,34 @@ TEST(TrainingSet, OcclusionRadiusAndMargin) {
   EXPECT_EQ(r.ground, 2u);
 }
 
+TEST(TrainingSet, GroundOccludedByObstaclesOnly) {
+  // A road seen ahead: ground points 1 px apart in the image, each farther than the one below.
+  // The plain test drops all but the nearest; by obstacles only, all are kept. A bumper (a
+  // nearer non-ground point) still hides the ground beside it, and a non-ground point behind a
+  // nearer ground point is still hidden.
+  Case c;
+  for (int k = 0; k < 6; ++k) {
+    const float z = 10.f + 2.f * float(k);  // v = 50 + 100 * y / z = 70 - k
+    c.add(0.f, (20.f - float(k)) * z / 100.f, z, 0.f);
+  }
+  c.add(-0.5f, 0.2f * 4.f, 4.f, 1.f);       // non-ground at (87.5 -> 88, 70) d 4
+  c.add(-1.2f, 0.2f * 10.f, 10.f, 0.f);     // ground at (88, 70) d 10: behind the bumper
+  c.add(0.4f, 0.21f * 16.f, 16.f, 2.f);     // non-ground at (102.5 -> 103, 71) d 16
+  TrainingSetParams p;
+  p.occlusion_radius = 3;
+  TrainingSetResult r = makeTrainingSet(c.scan, c.height, syntheticCamera(), p);
+  ASSERT_EQ(r.status, Status::kOk);
+  const size_t plain_ground = r.ground;
+  EXPECT_LE(plain_ground, 2u);
+  p.ground_occluded_by_obstacles_only = true;
+  r = makeTrainingSet(c.scan, c.height, syntheticCamera(), p);
+  ASSERT_EQ(r.status, Status::kOk);
+  EXPECT_EQ(r.ground, 6u);        // the road, all of it; not the point behind the bumper
+  EXPECT_EQ(r.non_ground, 1u);    // the bumper; the far obstacle is behind the nearer road
+  EXPECT_EQ(r.occluded, 2u);
+  for (const TrainingPixel& px : r.pixels) EXPECT_NE(px.point, 7) << "behind the bumper";
+}
+
 TEST(TrainingSet, ThresholdsFollowEq16) {
   Case c;
   c.add(0.f, 0.f, 5.f, 0.01f);   // = T2: ground
@@ -191,7 +219,7 @@ TEST(TrainingSet, ValidateRejects) {
   EXPECT_NO_THROW(bad([](TrainingSetParams& p) { p.occlusion_radius = 0; }).validate());
   EXPECT_THROW(bad([](TrainingSetParams& p) { p.occlusion_depth_margin = -0.1; }).validate(), Error);
   EXPECT_THROW(bad([](TrainingSetParams& p) { p.occlusion_depth_margin = kNaN; }).validate(), Error);
-  EXPECT_THROW(bad([](TrainingSetParams& p) { p.tin.t1 = 0.01; }).validate(), Error);
+  EXPECT_THROW(bad([](TrainingSetParams& p) { p.tin.t1 = 0.005; }).validate(), Error);  // below T2
   EXPECT_THROW(bad([](TrainingSetParams& p) { p.tin.t2 = kNaN; }).validate(), Error);
   // makeTrainingSet validates too.
   const Case c = syntheticCase();

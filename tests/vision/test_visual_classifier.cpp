@@ -96,6 +96,37 @@ TEST(VisualClassifier, TrainsSelectsAndClassifies) {
   EXPECT_GT(maskAccuracy(mask), 0.9);
 }
 
+TEST(VisualClassifier, TextureCandidatesOnlyWhenAsked) {
+  // Ground and non-ground of the same mean grey: smooth paint (rows < 60) against a grainy
+  // surface (rows >= 60, +-40 grey levels). The colours cannot tell them apart; the local standard
+  // deviation can.
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> grain(-40, 40);
+  cv::Mat img(120, 160, CV_8UC3);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      const int g = y >= 60 ? 120 + grain(rng) : 120;
+      img.at<cv::Vec3b>(y, x) = cv::Vec3b(uchar(g), uchar(g), uchar(g));
+    }
+  const std::vector<TrainingPixel> px = samplePixels(200, 6);
+  VisualTrainParams p;  // the paper's 15 candidates
+  VisualModel m;
+  ASSERT_EQ(trainVisualModel(img, px, p, m).status, Status::kOk);
+  for (int f : m.selected) EXPECT_LT(f, terramap::kNumPaperVisualFeatures) << f;
+  p.texture = true;
+  p.selection.select = 1;
+  const VisualTrainResult r = trainVisualModel(img, px, p, m);
+  ASSERT_EQ(r.status, Status::kOk);
+  ASSERT_EQ(m.selected.size(), 1u);
+  EXPECT_GE(m.selected[0], terramap::kFeatStd0) << terramap::visualFeatureNames()[size_t(m.selected[0])];
+  EXPECT_GT(r.cv_accuracy, 0.95);
+  // select is bounded by the pool.
+  p.selection.select = 16;
+  EXPECT_NO_THROW(p.validate());
+  p.texture = false;
+  EXPECT_THROW(p.validate(), Error);
+}
+
 TEST(VisualClassifier, GivenFeaturesAndTooFewPixels) {
   VisualTrainParams p;
   VisualModel m;
@@ -104,7 +135,11 @@ TEST(VisualClassifier, GivenFeaturesAndTooFewPixels) {
   EXPECT_EQ(m.selected, (std::vector<int>{0, 1, 2}));
   EXPECT_TRUE(r.selection.selected.empty());
   EXPECT_THROW(trainVisualModelOn(twoRegionImage(1), samplePixels(100, 4), p, {0, 0}, m), Error);
-  EXPECT_THROW(trainVisualModelOn(twoRegionImage(1), samplePixels(100, 4), p, {15}, m), Error);
+  EXPECT_THROW(trainVisualModelOn(twoRegionImage(1), samplePixels(100, 4), p, {18}, m), Error);
+  // A texture feature may be given even when the texture candidates are off (the pool is for
+  // the selection only).
+  ASSERT_EQ(trainVisualModelOn(twoRegionImage(1), samplePixels(100, 4), p, {terramap::kFeatStd1, 0}, m).status, Status::kOk);
+  EXPECT_EQ(m.selected, (std::vector<int>{terramap::kFeatStd1, 0}));
 
   std::vector<TrainingPixel> px = samplePixels(100, 4);
   std::vector<TrainingPixel> mostly_ground;
@@ -292,7 +327,7 @@ TEST(VisualFeatureScaling, SizesAndSmoothing) {
   EXPECT_EQ(b.smoothing, 31);
   EXPECT_EQ(c.haar_sizes, (std::array<int, 3>{5, 13, 21}));
   EXPECT_EQ(c.smoothing, 19);
-  // smoothing = the features of the box-filtered image.
+  // smoothing = the paper's features of the box-filtered image; the texture is the image's own.
   const cv::Mat img = twoRegionImage(9);
   VisualFeatureParams p;
   p.smoothing = 5;
@@ -301,7 +336,10 @@ TEST(VisualFeatureScaling, SizesAndSmoothing) {
   cv::Mat blurred;
   cv::blur(img, blurred, cv::Size(5, 5), cv::Point(-1, -1), cv::BORDER_REPLICATE);
   computeVisualFeatures(blurred, VisualFeatureParams{}, ref);
-  for (int f = 0; f < kNumVisualFeatures; ++f) EXPECT_EQ(cv::norm(s[size_t(f)], ref[size_t(f)], cv::NORM_INF), 0.0) << f;
+  std::vector<cv::Mat> raw;
+  computeVisualFeatures(img, VisualFeatureParams{}, raw);
+  for (int f = 0; f < kNumVisualFeatures; ++f)
+    EXPECT_EQ(cv::norm(s[size_t(f)], (f < kNumPaperVisualFeatures ? ref : raw)[size_t(f)], cv::NORM_INF), 0.0) << f;
   p.smoothing = 4;
   EXPECT_THROW(p.validate(), Error);
 }

@@ -1,5 +1,6 @@
-// Visual features (Zhou et al. 2012 §6.2): names, colour scaling, Haar responses against a
-// brute-force window sum with replicated borders, edges, constants, errors.
+// Visual features (Zhou et al. 2012 §6.2): names, colour scaling, Haar responses and the texture
+// features (local standard deviations) against brute-force window sums with replicated borders,
+// edges, constants, errors.
 #include "terramap/vision/visual_features.hpp"
 
 #include <gtest/gtest.h>
@@ -68,15 +69,16 @@ double bruteHaar(const cv::Mat& g, int y, int x, int n, int orient) {
 }  // namespace
 
 TEST(VisualFeatures, NamesAndCount) {
-  EXPECT_EQ(kNumVisualFeatures, 15);
+  EXPECT_EQ(kNumVisualFeatures, 18);
+  EXPECT_EQ(terramap::kNumPaperVisualFeatures, 15);
   const auto& names = terramap::visualFeatureNames();
-  ASSERT_EQ(names.size(), 15u);
-  const std::array<std::string, 15> expected{{"R", "G", "B", "H", "S", "V", "haar_v3", "haar_h3",
+  ASSERT_EQ(names.size(), 18u);
+  const std::array<std::string, 18> expected{{"R", "G", "B", "H", "S", "V", "haar_v3", "haar_h3",
                                               "haar_d3", "haar_v7", "haar_h7", "haar_d7",
-                                              "haar_v11", "haar_h11", "haar_d11"}};
+                                              "haar_v11", "haar_h11", "haar_d11", "std3", "std7", "std11"}};
   EXPECT_EQ(names, expected);
-  EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), 15u);
-  for (int i = 0; i < 15; ++i) EXPECT_EQ(terramap::visualFeatureIndex(names[i]), i);
+  EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), 18u);
+  for (int i = 0; i < 18; ++i) EXPECT_EQ(terramap::visualFeatureIndex(names[i]), i);
   EXPECT_THROW(terramap::visualFeatureIndex("haar_x5"), terramap::Error);
 }
 
@@ -84,7 +86,7 @@ TEST(VisualFeatures, AllMapsFloatImageSize) {
   const cv::Mat img = randomImage(13, 17, 3);
   std::vector<cv::Mat> out;
   computeVisualFeatures(img, VisualFeatureParams{}, out);
-  ASSERT_EQ(out.size(), 15u);
+  ASSERT_EQ(out.size(), 18u);
   for (const auto& m : out) {
     EXPECT_EQ(m.type(), CV_32F);
     EXPECT_EQ(m.rows, 13);
@@ -105,6 +107,11 @@ TEST(VisualFeatures, AllMapsFloatImageSize) {
     cv::minMaxLoc(out[i], &lo, &hi);
     EXPECT_GE(lo, -1.0) << i;
     EXPECT_LE(hi, 1.0) << i;
+  }
+  for (int i = terramap::kFeatStd0; i <= terramap::kFeatStd2; ++i) {  // std in [0, 0.5]
+    cv::minMaxLoc(out[i], &lo, &hi);
+    EXPECT_GE(lo, 0.0) << i;
+    EXPECT_LE(hi, 0.5 + 1e-6) << i;
   }
 }
 
@@ -179,7 +186,7 @@ TEST(VisualFeatures, ReusesOutputBuffers) {
   }
   // A failing call leaves out untouched.
   EXPECT_THROW(computeVisualFeatures(cv::Mat(), VisualFeatureParams{}, out), terramap::Error);
-  EXPECT_EQ(out.size(), 15u);
+  EXPECT_EQ(out.size(), 18u);
   EXPECT_EQ(out[0].size(), cv::Size(9, 8));
 }
 
@@ -292,7 +299,7 @@ TEST(VisualFeatures, SelectedEqualsFull) {
                              terramap::kFeatHaarV0, terramap::kFeatHaarH1};
   const auto mask = terramap::visualFeatureMask(idx);
   computeVisualFeatures(img, VisualFeatureParams{}, mask, sel);
-  ASSERT_EQ(sel.size(), 15u);
+  ASSERT_EQ(sel.size(), 18u);
   for (int i = 0; i < kNumVisualFeatures; ++i) {
     if (!mask[i]) {
       EXPECT_TRUE(sel[i].empty()) << i;
@@ -306,8 +313,56 @@ TEST(VisualFeatures, SelectedEqualsFull) {
   computeVisualFeatures(img, VisualFeatureParams{}, small, sel);
   EXPECT_EQ(cv::norm(sel[terramap::kFeatHaarV0], full[terramap::kFeatHaarV0], cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::norm(sel[terramap::kFeatHaarD0], full[terramap::kFeatHaarD0], cv::NORM_INF), 0.0);
-  EXPECT_THROW(terramap::visualFeatureMask({15}), terramap::Error);
+  EXPECT_THROW(terramap::visualFeatureMask({18}), terramap::Error);
   EXPECT_THROW(terramap::visualFeatureMask({-1}), terramap::Error);
+}
+
+/// Brute-force standard deviation of g over the n x n window at (y, x), replicated borders.
+double bruteStd(const cv::Mat& g, int y, int x, int n) {
+  const int h = n / 2;
+  const double m = boxMean(g, y - h, y + h, x - h, x + h);
+  double s = 0;
+  for (int r = y - h; r <= y + h; ++r)
+    for (int c = x - h; c <= x + h; ++c) s += (at(g, r, c) - m) * (at(g, r, c) - m);
+  return std::sqrt(s / (n * n));
+}
+
+TEST(VisualFeatures, TextureEqualsBruteForceOfTheUnsmoothedImage) {
+  const cv::Mat img = randomImage(24, 33, 17);
+  const cv::Mat g = greyOf(img);
+  for (int smoothing : {1, 5}) {
+    VisualFeatureParams params;
+    params.haar_sizes = {{3, 9, 25}};  // 25: wider than the image is high
+    params.smoothing = smoothing;      // the texture ignores the box pre-filter
+    std::vector<cv::Mat> out;
+    computeVisualFeatures(img, params, out);
+    for (int s = 0; s < 3; ++s) {
+      const int idx = terramap::kFeatStd0 + s;
+      ASSERT_EQ(out[idx].type(), CV_32F);
+      for (int y = 0; y < img.rows; ++y)
+        for (int x = 0; x < img.cols; ++x)
+          ASSERT_NEAR(out[idx].at<float>(y, x), bruteStd(g, y, x, params.haar_sizes[s]), 1e-5)
+              << "smoothing " << smoothing << " size " << params.haar_sizes[s] << " at " << y << "," << x;
+    }
+    // Only a texture map asked for: the same values, the rest not computed.
+    std::vector<cv::Mat> one;
+    computeVisualFeatures(img, params, terramap::visualFeatureMask({terramap::kFeatStd1}), one);
+    for (int i = 0; i < kNumVisualFeatures; ++i) EXPECT_EQ(one[i].empty(), i != terramap::kFeatStd1) << i;
+    EXPECT_EQ(cv::norm(one[terramap::kFeatStd1], out[terramap::kFeatStd1], cv::NORM_INF), 0.0);
+    // Called again with the same vector: the texture maps keep their buffers.
+    const uchar* buf = out[terramap::kFeatStd2].data;
+    computeVisualFeatures(img, params, out);
+    EXPECT_EQ(out[terramap::kFeatStd2].data, buf) << smoothing;
+  }
+  // A flat image has no texture; a checkerboard of 0 / 255 has the largest, 0.5.
+  std::vector<cv::Mat> flat, board;
+  computeVisualFeatures(cv::Mat(10, 10, CV_8UC3, cv::Scalar(90, 120, 30)), VisualFeatureParams{}, flat);
+  for (int s = 0; s < 3; ++s) EXPECT_LT(cv::norm(flat[terramap::kFeatStd0 + s], cv::NORM_INF), 1e-6);
+  cv::Mat chk(12, 12, CV_8UC3);
+  for (int y = 0; y < 12; ++y)
+    for (int x = 0; x < 12; ++x) chk.at<cv::Vec3b>(y, x) = (x + y) % 2 ? cv::Vec3b(255, 255, 255) : cv::Vec3b(0, 0, 0);
+  computeVisualFeatures(chk, VisualFeatureParams{}, board);
+  EXPECT_NEAR(board[terramap::kFeatStd0].at<float>(6, 6), std::sqrt(0.25 - 1.0 / 324), 1e-5);  // 3x3: 4 or 5 of 9 white
 }
 
 TEST(VisualFeatures, NonContinuousInput) {

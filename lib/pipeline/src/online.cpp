@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include <opencv2/imgproc.hpp>
 
@@ -10,6 +11,7 @@
 #include "terramap/core/interrupt.hpp"
 #include "terramap/core/timer.hpp"
 #include "terramap/vision/dense_classifier.hpp"
+#include "terramap/vision/scan_labels.hpp"
 #include "terramap/vision/visual_features.hpp"
 
 namespace terramap {
@@ -27,6 +29,7 @@ OnlineParams OnlineParams::paper() {
   p.lidar_labels = false;
   p.refresh_drop = 0;
   p.guard = false;
+  p.selfsup.visual.texture = false;  // the paper's 15 candidate features
   return p;
 }
 
@@ -38,51 +41,11 @@ void OnlineParams::validate() const {
   require(lidar_every >= 0 && lidar_every <= 1000000, "online: lidar_every must be in [0, 1000000]");
   require(refresh_samples >= 50 && refresh_samples <= 100000, "online: refresh_samples must be in [50, 100000]");
   require(lidar_label_radius >= -1 && lidar_label_radius <= 64, "online: lidar_label_radius must be in [-1, 64] px");
-  require(lidar_label_t1 > 0 && lidar_label_t1 <= 2, "online: lidar_label_t1 must be in (0, 2] m");
   require(refresh_drop >= 0 && refresh_drop <= 1, "online: refresh_drop must be in [0, 1]");
   require(refresh_min_gap >= 1 && refresh_min_gap <= 1000000, "online: refresh_min_gap must be in [1, 1000000]");
 }
 
 namespace {
-
-/// The scan's labelled pixels spread as the scanner samples the scene: each labelled pixel widened by `r` px along its row (the azimuth step),
-/// then, in each column, the gap between two labelled pixels at most `gap` px apart filled by the
-/// nearer one's label (the rings' spacing: the same label across the gap, or the upper half the
-/// upper label and the lower half the lower one); between two non-ground pixels of a column up to
-/// `obstacle_gap` px apart, all is non-ground (ground visible to the camera there would have been
-/// sampled by the rings between them: the gap is the obstacle's dark glass, or its paint that
-/// returned nothing). A non-ground point wins a pixel over a ground
-/// one. The label image: 0 unlabelled (the classifier's mask stays there), 1 ground, 2 non-ground.
-cv::Mat lidarLabelImage(const std::vector<TrainingPixel>& px, int r, int gap, int obstacle_gap, cv::Size size) {
-  cv::Mat ground(size, CV_8UC1, cv::Scalar(0)), obstacle(size, CV_8UC1, cv::Scalar(0));
-  for (const TrainingPixel& p : px) (p.label > 0 ? ground : obstacle).at<uint8_t>(p.v, p.u) = 255;
-  if (r > 0) {
-    const cv::Mat row = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 1));
-    cv::dilate(ground, ground, row);
-    cv::dilate(obstacle, obstacle, row);
-  }
-  // 0 none, 1 ground, 2 non-ground
-  cv::Mat label(size, CV_8UC1, cv::Scalar(0));
-  label.setTo(1, ground);
-  label.setTo(2, obstacle);
-  std::vector<int> last_v(size_t(size.width), -1);
-  std::vector<uint8_t> last_l(size_t(size.width), 0);
-  for (int v = 0; v < size.height; ++v) {
-    const uint8_t* l = label.ptr<uint8_t>(v);
-    for (int u = 0; u < size.width; ++u) {
-      if (!l[u]) continue;
-      const int v0 = last_v[size_t(u)];
-      const int limit = l[u] == 2 && last_l[size_t(u)] == 2 ? obstacle_gap : gap;
-      if (v0 >= 0 && v - v0 > 1 && v - v0 <= limit) {
-        const int mid = l[u] == last_l[size_t(u)] ? v : (v0 + v + 1) / 2;
-        for (int y = v0 + 1; y < v; ++y) label.at<uint8_t>(y, u) = y < mid ? last_l[size_t(u)] : l[u];
-      }
-      last_v[size_t(u)] = v;
-      last_l[size_t(u)] = l[u];
-    }
-  }
-  return label;
-}
 
 /// Paints a lidarLabelImage over `mask` (255 ground, 0 non-ground); returns the pixels painted.
 size_t paintLabels(const cv::Mat& label, cv::Mat& mask) {
@@ -141,29 +104,13 @@ struct OnlineLearner::Impl {
   bool trained = false;
   std::vector<cv::Mat> maps, selected, fixed_maps, fixed_selected;
 
-  int labelRadius() const {
-    return params.lidar_label_radius >= 0 ? params.lidar_label_radius : std::max(1, used.training.purity_radius / 4);
-  }
-  /// Largest vertical gap between two rings' pixels that the LIDAR labels bridge: 3 purity
-  /// radii (width / 53 px: about 4 ring spacings of a 64-beam scanner).
-  int labelGap() const { return 3 * used.training.purity_radius; }
-  /// The pixels the LIDAR labels paint: every in-view point's eq. (16) label, without the purity
-  /// test (which keeps the training pixels away from the boundaries between ground and obstacles,
-  /// exactly where the labels are wanted), with T1 = lidar_label_t1 and the occlusion test over the
-  /// purity radius instead (the scanner sees the ground just past an obstacle's edge that the
-  /// camera, lower and to the side, sees as the obstacle: on KITTI raw frame 0, ground labels on
-  /// the cars' sides).
+  /// The pixels the LIDAR labels paint (scanLabelParams, with selfsup's scan_label_t1).
   std::vector<TrainingPixel> labelPixels(const Scan& scan, const GroundResult& g) const {
-    TrainingSetParams tp = used.training;
-    tp.min_purity = 0;
-    tp.tin.t1 = std::min(tp.tin.t1, params.lidar_label_t1);
-    tp.tin.t2 = std::min(tp.tin.t2, tp.tin.t1);
-    tp.occlusion_radius = std::max(tp.occlusion_radius, tp.purity_radius);
-    TrainingSetResult ts = makeTrainingSet(scan, g.height, camera, tp);
+    TrainingSetResult ts = makeTrainingSet(scan, g.height, camera, scanLabelParams(used.training, used.scan_label_t1));
     return ts.status == Status::kOk ? std::move(ts.pixels) : std::vector<TrainingPixel>{};
   }
   cv::Mat labelImage(const std::vector<TrainingPixel>& px, cv::Size size) const {
-    return lidarLabelImage(px, labelRadius(), labelGap(), 8 * used.training.purity_radius, size);
+    return scanLabelImage(px, used, size, params.lidar_label_radius);
   }
   /// Whether later frames use their scans (labels, guard, agreement refresh): then the scan's
   /// ground pixels also support the morphology's regions, on every frame alike.

@@ -55,29 +55,38 @@ TrainingSetResult makeTrainingSet(const Scan& scan, const std::vector<float>& he
     pv[k] = std::clamp(static_cast<int>(std::lround(proj.pixel[k].y())), 0, H - 1);
   }
 
-  // Depth buffer: minimum depth per pixel over every in-view point.
-  constexpr float kInf = std::numeric_limits<float>::infinity();
-  cv::Mat zbuf(H, W, CV_32F, cv::Scalar(kInf));
-  for (size_t k = 0; k < proj.size(); ++k) {
-    float& z = zbuf.at<float>(pv[k], pu[k]);
-    z = std::min(z, proj.depth[k]);
-  }
-  // Minimum over the (2r+1)^2 neighbourhood: erosion by a square is exactly that; pixels
-  // outside the image count as +inf (no point there).
-  const int r = params.occlusion_radius;
-  cv::Mat zmin;
-  if (r > 0) {
-    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1));
-    cv::erode(zbuf, zmin, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(kInf));
-  } else {
-    zmin = zbuf;
-  }
-
   // Eq. (16) label of every in-view point (2 = no height).
   std::vector<int8_t> lab(proj.size());
   for (size_t k = 0; k < proj.size(); ++k) {
     const float h = height_above_tin[static_cast<size_t>(proj.point_index[k])];
     lab[k] = std::isnan(h) ? int8_t(2) : int8_t(tinThreeWay(h, params.tin));
+  }
+
+  // Depth buffer: minimum depth per pixel over every in-view point (and, for
+  // ground_occluded_by_obstacles_only, over the non-ground points alone).
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  const bool split = params.ground_occluded_by_obstacles_only;
+  cv::Mat zbuf(H, W, CV_32F, cv::Scalar(kInf)), zbuf_n;
+  if (split) zbuf_n = zbuf.clone();
+  for (size_t k = 0; k < proj.size(); ++k) {
+    float& z = zbuf.at<float>(pv[k], pu[k]);
+    z = std::min(z, proj.depth[k]);
+    if (split && lab[k] == -1) {
+      float& zn = zbuf_n.at<float>(pv[k], pu[k]);
+      zn = std::min(zn, proj.depth[k]);
+    }
+  }
+  // Minimum over the (2r+1)^2 neighbourhood: erosion by a square is exactly that; pixels
+  // outside the image count as +inf (no point there).
+  const int r = params.occlusion_radius;
+  cv::Mat zmin, zmin_n;
+  if (r > 0) {
+    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1));
+    cv::erode(zbuf, zmin, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(kInf));
+    if (split) cv::erode(zbuf_n, zmin_n, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(kInf));
+  } else {
+    zmin = zbuf;
+    zmin_n = zbuf_n;
   }
   // Purity: integral images of the counts of all, ground and non-ground points per pixel.
   const int pr = params.purity_radius;
@@ -119,7 +128,8 @@ TrainingSetResult makeTrainingSet(const Scan& scan, const std::vector<float>& he
       continue;
     }
     const float d = proj.depth[k];
-    if (d > zmin.at<float>(pv[k], pu[k]) + margin) {
+    const cv::Mat& near = split && label > 0 ? zmin_n : zmin;
+    if (d > near.at<float>(pv[k], pu[k]) + margin) {
       ++out.occluded;
       continue;
     }

@@ -23,7 +23,8 @@ constexpr int kVisualModelVersion = 1;
 void VisualTrainParams::validate() const {
   features.validate();
   selection.validate();
-  require(selection.select <= kNumVisualFeatures, "visual training: select must be <= 15");
+  require(selection.select <= (texture ? kNumVisualFeatures : kNumPaperVisualFeatures),
+          "visual training: select must be <= " + std::to_string(texture ? kNumVisualFeatures : kNumPaperVisualFeatures));
   require(!C_grid.empty() && !gamma_grid.empty(), "visual training: empty C or gamma grid");
   for (double c : C_grid) require(c > 0 && std::isfinite(c), "visual training: C values must be > 0");
   for (double g : gamma_grid)
@@ -37,17 +38,26 @@ void VisualTrainParams::validate() const {
 
 void sampleVisualFeatures(const std::vector<cv::Mat>& maps, const std::vector<TrainingPixel>& pixels,
                           std::vector<float>& X, std::vector<int8_t>& y) {
-  require(maps.size() == size_t(kNumVisualFeatures), "sampleVisualFeatures needs all 15 maps");
-  for (const cv::Mat& m : maps) require(!m.empty() && m.type() == CV_32F, "sampleVisualFeatures: a map is missing");
+  require(maps.size() == size_t(kNumVisualFeatures), "sampleVisualFeatures needs all " + std::to_string(kNumVisualFeatures) + " maps");
+  const cv::Mat* first = nullptr;
+  for (const cv::Mat& m : maps) {
+    if (m.empty()) continue;
+    require(m.type() == CV_32F, "sampleVisualFeatures: a map is not CV_32F");
+    require(!first || m.size() == first->size(), "sampleVisualFeatures: the maps differ in size");
+    if (!first) first = &m;
+  }
+  require(first != nullptr, "sampleVisualFeatures: no map was computed");
   X.resize(pixels.size() * size_t(kNumVisualFeatures));
   y.resize(pixels.size());
   for (size_t k = 0; k < pixels.size(); ++k) {
     const TrainingPixel& p = pixels[k];
-    require(p.u >= 0 && p.v >= 0 && p.u < maps[0].cols && p.v < maps[0].rows,
+    require(p.u >= 0 && p.v >= 0 && p.u < first->cols && p.v < first->rows,
             "training pixel (" + std::to_string(p.u) + ", " + std::to_string(p.v) +
                 ") is outside the image");
-    for (int f = 0; f < kNumVisualFeatures; ++f)
-      X[k * size_t(kNumVisualFeatures) + size_t(f)] = maps[size_t(f)].at<float>(p.v, p.u);
+    for (int f = 0; f < kNumVisualFeatures; ++f) {
+      const cv::Mat& m = maps[size_t(f)];
+      X[k * size_t(kNumVisualFeatures) + size_t(f)] = m.empty() ? 0.f : m.at<float>(p.v, p.u);
+    }
     y[k] = p.label > 0 ? 1 : -1;
   }
 }
@@ -103,8 +113,17 @@ VisualTrainResult train(const cv::Mat& bgr8, const std::vector<TrainingPixel>& p
     r.total_ms = total.ms();
     return r;
   }
+  // The candidates: the paper's 15, and the texture features with params.texture (and those of
+  // a given list).
+  VisualFeatureMask candidates;
+  candidates.fill(false);
+  const int pool = params.texture ? kNumVisualFeatures : kNumPaperVisualFeatures;
+  for (int i = 0; i < pool; ++i) candidates[i] = true;
+  if (given)
+    for (int i : *given)
+      if (i >= 0 && i < kNumVisualFeatures) candidates[i] = true;
   std::vector<cv::Mat> maps;
-  computeVisualFeatures(bgr8, params.features, maps);
+  computeVisualFeatures(bgr8, params.features, candidates, maps);
   std::vector<float> X;
   std::vector<int8_t> y;
   sampleVisualFeatures(maps, pixels, X, y);
@@ -120,7 +139,18 @@ VisualTrainResult train(const cv::Mat& bgr8, const std::vector<TrainingPixel>& p
     require(!sel.empty() && std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end(),
             "visual training: the feature list is empty or repeats a feature");
   } else {
-    r.selection = selectFeaturesAdaBoost(X, y, kNumVisualFeatures, params.selection);
+    if (pool == kNumVisualFeatures) {
+      r.selection = selectFeaturesAdaBoost(X, y, kNumVisualFeatures, params.selection);
+    } else {
+      std::vector<int> cols(static_cast<size_t>(pool));
+      for (int i = 0; i < pool; ++i) cols[size_t(i)] = i;
+      std::vector<size_t> all(y.size());
+      for (size_t i = 0; i < all.size(); ++i) all[i] = i;
+      std::vector<float> Xp;
+      std::vector<int8_t> yp;
+      gather(X, y, kNumVisualFeatures, all, cols, Xp, yp);
+      r.selection = selectFeaturesAdaBoost(Xp, yp, pool, params.selection);
+    }
     sel = r.selection.selected;
   }
   r.selection_ms = lap.lap();

@@ -13,7 +13,7 @@ namespace terramap {
 const std::array<std::string, kNumVisualFeatures>& visualFeatureNames() {
   static const std::array<std::string, kNumVisualFeatures> names{
       {"R", "G", "B", "H", "S", "V", "haar_v3", "haar_h3", "haar_d3", "haar_v7", "haar_h7",
-       "haar_d7", "haar_v11", "haar_h11", "haar_d11"}};
+       "haar_d7", "haar_v11", "haar_h11", "haar_d11", "std3", "std7", "std11"}};
   return names;
 }
 
@@ -61,7 +61,7 @@ VisualFeatureMask visualFeatureMask(const std::vector<int>& indices) {
   m.fill(false);
   for (int i : indices) {
     require(i >= 0 && i < kNumVisualFeatures,
-            "visual feature index " + std::to_string(i) + " out of [0, 15)");
+            "visual feature index " + std::to_string(i) + " out of [0, " + std::to_string(kNumVisualFeatures) + ")");
     m[i] = true;
   }
   return m;
@@ -111,6 +111,27 @@ void haarMaps(const cv::Mat& ii, int pad, int rows, int cols, int n, cv::Mat* v,
   }
 }
 
+/// Local standard deviations of one window size from the integral image `ii` and the integral of
+/// squares `sq` (CV_64F) of the grey image padded by `pad` on every side.
+void stdMap(const cv::Mat& ii, const cv::Mat& sq, int pad, int rows, int cols, int n, cv::Mat& out) {
+  const int half = n / 2;
+  const double inv_area = 1.0 / (static_cast<double>(n) * n);
+  for (int y = 0; y < rows; ++y) {
+    const int yp = y + pad;
+    const double* sa = ii.ptr<double>(yp - half);
+    const double* sb = ii.ptr<double>(yp + half + 1);
+    const double* qa = sq.ptr<double>(yp - half);
+    const double* qb = sq.ptr<double>(yp + half + 1);
+    float* o = out.ptr<float>(y);
+    for (int x = 0; x < cols; ++x) {
+      const int A = x + pad - half, D = x + pad + half + 1;
+      const double mean = (sb[D] - sa[D] - sb[A] + sa[A]) * inv_area;
+      const double mean2 = (qb[D] - qa[D] - qb[A] + qa[A]) * inv_area;
+      o[x] = static_cast<float>(std::sqrt(std::max(0.0, mean2 - mean * mean)));
+    }
+  }
+}
+
 }  // namespace
 
 void computeVisualFeatures(const cv::Mat& bgr8, const VisualFeatureParams& params,
@@ -124,13 +145,28 @@ void computeVisualFeatures(const cv::Mat& bgr8, const VisualFeatureParams& param
   require(bgr8.type() == CV_8UC3, "visual features: image type must be CV_8UC3 (8-bit BGR), got " +
                                       cv::typeToString(bgr8.type()));
   params.validate();
+  bool any_texture = false;
+  for (int i = kFeatStd0; i <= kFeatStd2; ++i) any_texture = any_texture || enabled[i];
   if (params.smoothing > 1) {
+    // The paper's features of the smoothed image, the texture of the image itself.
     cv::Mat smoothed;
     cv::blur(bgr8, smoothed, cv::Size(params.smoothing, params.smoothing), cv::Point(-1, -1),
              cv::BORDER_REPLICATE);
     VisualFeatureParams unsmoothed = params;
     unsmoothed.smoothing = 1;
-    computeVisualFeatures(smoothed, unsmoothed, enabled, out);
+    VisualFeatureMask paper = enabled, texture;
+    texture.fill(false);
+    std::vector<cv::Mat> t(kNumVisualFeatures);  // shares out's texture buffers, reused below
+    for (int i = kFeatStd0; i <= kFeatStd2; ++i) {
+      paper[i] = false;
+      texture[i] = enabled[i];
+      if (out.size() > size_t(i)) t[i] = out[i];
+    }
+    computeVisualFeatures(smoothed, unsmoothed, paper, out);
+    if (any_texture) {
+      computeVisualFeatures(bgr8, unsmoothed, texture, t);
+      for (int i = kFeatStd0; i <= kFeatStd2; ++i) out[i] = t[i];
+    }
     return;
   }
 
@@ -145,7 +181,7 @@ void computeVisualFeatures(const cv::Mat& bgr8, const VisualFeatureParams& param
 
   bool any_colour = false, any_haar = false;
   for (int i = kFeatR; i <= kFeatV; ++i) any_colour = any_colour || enabled[i];
-  for (int i = kFeatHaarV0; i < kNumVisualFeatures; ++i) any_haar = any_haar || enabled[i];
+  for (int i = kFeatHaarV0; i <= kFeatHaarD2; ++i) any_haar = any_haar || enabled[i];
 
   // Colour channels straight from the 8-bit pixels (no float or HSV temporaries).
   if (any_colour) {
@@ -191,12 +227,12 @@ void computeVisualFeatures(const cv::Mat& bgr8, const VisualFeatureParams& param
     }
   }
 
-  if (!any_haar) return;
+  if (!any_haar && !any_texture) return;
 
   int pad = 0;
   for (int s = 0; s < 3; ++s) {
     const int base = kFeatHaarV0 + 3 * s;
-    if (enabled[base] || enabled[base + 1] || enabled[base + 2])
+    if (enabled[base] || enabled[base + 1] || enabled[base + 2] || enabled[kFeatStd0 + s])
       pad = std::max(pad, params.haar_sizes[s] / 2);
   }
 
@@ -218,8 +254,13 @@ void computeVisualFeatures(const cv::Mat& bgr8, const VisualFeatureParams& param
     padded.row(pad).copyTo(padded.row(k));
     padded.row(pad + rows - 1).copyTo(padded.row(pad + rows + k));
   }
-  cv::Mat ii;
-  cv::integral(padded, ii, CV_64F);
+  cv::Mat ii, sq;
+  if (any_texture)
+    cv::integral(padded, ii, sq, CV_64F, CV_64F);
+  else
+    cv::integral(padded, ii, CV_64F);
+  for (int s = 0; s < 3; ++s)
+    if (enabled[kFeatStd0 + s]) stdMap(ii, sq, pad, rows, cols, params.haar_sizes[s], out[kFeatStd0 + s]);
 
   for (int s = 0; s < 3; ++s) {
     const int base = kFeatHaarV0 + 3 * s;

@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -21,6 +22,7 @@
 #include "terramap/pipeline/selfsup.hpp"
 #include "terramap/vision/self_eval.hpp"
 #include "terramap/vision/training_database.hpp"
+#include "terramap/vision/training_set.hpp"
 
 namespace terramap {
 
@@ -81,15 +83,10 @@ struct OnlineParams {
   /// true on every frame.
   bool lidar_labels = true;
   /// How far along its row each labelled pixel is widened (px, the scanner's azimuth step);
-  /// -1 = a quarter of the training set's purity radius (width / 640); [-1, 64]. Along a column
-  /// the gap between two rings is bridged (see paintLidarLabels in online.cpp).
+  /// -1 = selfsup's (a quarter of the training set's purity radius, width / 640); [-1, 64].
+  /// The labels and the rest of their geometry: scanLabelImage (selfsup.hpp), with selfsup's
+  /// scan_label_t1.
   int lidar_label_radius = -1;
-  /// T1 of the painted labels (m, (0, 2]): a point more than this above the TIN is an obstacle
-  /// there. The training pixels keep selfsup's T1 = 0.3 m, whose uncertain band 0.03-0.3 m holds
-  /// the bottoms of cars and bushes, which the classifier then called ground; 0.15 m: a kerb is
-  /// ground, a bumper is not (on the KITTI raw traverse and three unseen forest seeds, mIoU
-  /// +0.002 to +0.008 over 0.3 m).
-  double lidar_label_t1 = 0.15;
   /// Retraining guard (beyond the paper): a vision retraining is undone when the frame, classified
   /// again with the new classifier, agrees less with the frame's LIDAR labels (when a scan is
   /// given) or, without a scan, has a larger EAF than before: the self-evaluation's own measure.

@@ -24,6 +24,12 @@ struct TrainingSetParams {
   int occlusion_radius = 2;
   /// m, >= 0 (finite).
   double occlusion_depth_margin = 0.5;
+  /// Beyond the paper: a ground point is occluded only by a nearer non-ground point (labelled
+  /// so by eq. 16). A nearer ground point within the radius is the same surface seen at a grazing
+  /// angle (the road ahead, whose nearer part projects just below it): with a radius of a few
+  /// pixels the plain test drops every road point beyond 15-20 m. Non-ground points are tested
+  /// against every nearer point, as in the plain test. false = the plain test (default).
+  bool ground_occluded_by_obstacles_only = false;
   /// Label purity test (beyond the paper): a labelled point is kept only when at least
   /// min_purity of ALL in-view points projecting within purity_radius pixels (Chebyshev) carry
   /// its label (uncertain, no-height and occluded points count against it). Ground seen by

@@ -45,6 +45,10 @@ struct VisualTrainParams {
   /// decision then does not lean to whichever class the scan happened to label more pixels of.
   /// false = stratified (this struct's default); SelfSupParams turns it on.
   bool balance_classes = false;
+  /// Texture candidates (beyond the paper): Algorithm 1 also weighs the three local standard
+  /// deviations (std3, std7, std11: visual_features.hpp) beside the paper's 15 features. false =
+  /// the paper's 15 candidates (this struct's default); SelfSupParams turns it on.
+  bool texture = false;
   /// Fewer training pixels of either class than this fails the training ("too few"); >= 5.
   size_t min_class_pixels = 30;
   unsigned seed = 1;
@@ -83,8 +87,9 @@ struct VisualTrainResult {
   double features_ms = 0, selection_ms = 0, cv_ms = 0, train_ms = 0, total_ms = 0;
 };
 
-/// The 15 feature values of every training pixel: row k = maps[f].at(pixels[k].v, pixels[k].u),
-/// f = 0..14 (maps as computeVisualFeatures gives them, all 15 present). Labels in `y`.
+/// The 18 feature values of every training pixel: row k = maps[f].at(pixels[k].v, pixels[k].u),
+/// f = 0..17 (maps as computeVisualFeatures gives them, 18 entries; a map not computed, empty,
+/// samples as 0, and at least one map must be present). Labels in `y`.
 void sampleVisualFeatures(const std::vector<cv::Mat>& maps, const std::vector<TrainingPixel>& pixels,
                           std::vector<float>& X, std::vector<int8_t>& y);
 

@@ -1,7 +1,9 @@
 #pragma once
-// Dense visual features of an image (Zhou et al. 2012 §6.2): the 15 candidate features
+// Dense visual features of an image (Zhou et al. 2012 §6.2): the paper's 15 candidate features
 // [R, G, B, H, S, V] and nine Haar responses on the grey image (vertical, horizontal, diagonal at
-// three window sizes, 3x3, 7x7, 11x11 by default), one CV_32F map per feature, image size.
+// three window sizes, 3x3, 7x7, 11x11 by default), then three texture features beyond the paper
+// (the grey image's local standard deviation at the three window sizes), one CV_32F map per
+// feature, image size.
 //
 // Scaling (every map is float, one value per pixel, no pixel left undefined):
 //   R, G, B  value / 255, in [0, 1].
@@ -24,10 +26,17 @@
 //            in [-1, 1]. A left-dark / right-bright step gives a negative vertical response, a
 //            top-dark / bottom-bright step a negative horizontal one.
 //            Outside the image the grey value is that of the nearest border pixel (replicated).
+//   std      (texture, beyond the paper) for the window size n: the standard deviation of the
+//            grey over the n x n window centred at the pixel, sqrt(max(0, E[g^2] - E[g]^2)), in
+//            [0, 0.5]; border replicated. Always of the unsmoothed image (the box pre-filter,
+//            VisualFeatureParams::smoothing, would erase the texture it measures): asphalt's
+//            grain against a car's smooth paint and glass, which the colours and the
+//            antisymmetric Haar responses do not separate.
 //
 // Cost: one cv::integral (CV_64F sums) of the grey image padded by the largest enabled
 // half-window; every Haar response is a fixed number of integral-image lookups (6 for vertical or
-// horizontal, 16 for diagonal), independent of the window size. Single-threaded.
+// horizontal, 16 for diagonal), independent of the window size; the texture features add the
+// squared sums (8 lookups each). Single-threaded.
 #include <array>
 #include <string>
 #include <vector>
@@ -36,8 +45,10 @@
 
 namespace terramap {
 
-/// Number of candidate visual features.
-constexpr int kNumVisualFeatures = 15;
+/// Number of candidate visual features: the paper's 15, then the 3 texture features.
+constexpr int kNumVisualFeatures = 18;
+/// Number of the paper's candidate features (Zhou et al. 2012 §6.2): the first 15 indices.
+constexpr int kNumPaperVisualFeatures = 15;
 
 /// Indices of the features in visualFeatureNames() order.
 enum VisualFeature : int {
@@ -45,10 +56,11 @@ enum VisualFeature : int {
   kFeatHaarV0, kFeatHaarH0, kFeatHaarD0,   ///< haar_sizes[0] (3x3)
   kFeatHaarV1, kFeatHaarH1, kFeatHaarD1,   ///< haar_sizes[1] (7x7)
   kFeatHaarV2, kFeatHaarH2, kFeatHaarD2,   ///< haar_sizes[2] (11x11)
+  kFeatStd0, kFeatStd1, kFeatStd2,         ///< texture: local standard deviation, haar_sizes[0..2]
 };
 
 /// {"R","G","B","H","S","V","haar_v3","haar_h3","haar_d3","haar_v7","haar_h7","haar_d7",
-///  "haar_v11","haar_h11","haar_d11"}. The numbers are those of the default sizes: the names are
+///  "haar_v11","haar_h11","haar_d11","std3","std7","std11"}. The numbers are those of the default sizes: the names are
 /// fixed even when VisualFeatureParams::haar_sizes differ (the index is what counts).
 const std::array<std::string, kNumVisualFeatures>& visualFeatureNames();
 
@@ -80,11 +92,11 @@ using VisualFeatureMask = std::array<bool, kNumVisualFeatures>;
 /// A mask with every feature enabled.
 VisualFeatureMask allVisualFeatures();
 
-/// A mask with only the given indices enabled; throws terramap::Error on an index out of [0, 15).
+/// A mask with only the given indices enabled; throws terramap::Error on an index out of [0, 18).
 VisualFeatureMask visualFeatureMask(const std::vector<int>& indices);
 
-/// Computes all 15 maps of a CV_8UC3 BGR image (as cv::imread loads it; any stride). `out` is
-/// resized to 15; out[i] is a CV_32F map of the image's size. As with cv::Mat::create, a map
+/// Computes all 18 maps of a CV_8UC3 BGR image (as cv::imread loads it; any stride). `out` is
+/// resized to 18; out[i] is a CV_32F map of the image's size. As with cv::Mat::create, a map
 /// already of that size and type keeps its buffer and is overwritten (calling again with the
 /// same `out` allocates nothing for the outputs, frame after frame): clone() a map to keep it,
 /// since a Mat header sharing its buffer sees the new values. Throws terramap::Error on an empty
@@ -92,7 +104,7 @@ VisualFeatureMask visualFeatureMask(const std::vector<int>& indices);
 void computeVisualFeatures(const cv::Mat& bgr8, const VisualFeatureParams& params,
                            std::vector<cv::Mat>& out);
 
-/// As above, computing only the enabled features: out has 15 entries and out[i] is released
+/// As above, computing only the enabled features: out has 18 entries and out[i] is released
 /// (empty) for a disabled feature. The grey integral image is built only when a Haar feature is
 /// enabled, and only up to the largest enabled window. Values equal those of the full version.
 void computeVisualFeatures(const cv::Mat& bgr8, const VisualFeatureParams& params,
