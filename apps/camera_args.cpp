@@ -282,8 +282,8 @@ cli::Args onlineArgs() {
   a.option("sequence", "D", "sequence folder");
   a.option("output-dir", "O", "output folder (created when absent)");
   a.flag("fixed", "train once at the first frame and never retrain (the paper's fixed classifier)");
-  a.option("lidar-every", "K", "also retrain from the LIDAR scan every K frames (0 = the first frame only, the\n"
-           "paper's setting)", "10");
+  a.option("lidar-every", "K", "also retrain from the LIDAR scan every K frames (0 = at the first frame, then only\n"
+           "when --refresh-drop finds the classifier worse; with --refresh-drop 0 the paper's setting)", "0");
   a.option("max-frames", "N", "use the first N frames only (0 = all)", "0");
   a.option("margin", "F", "retrain when EAFP, EAFN or EAF exceeds the first frame's value + F, 0..1 (paper 0.02)", "0.02");
   a.option("capacity", "N", "training database rows at most (default: --max-train)");

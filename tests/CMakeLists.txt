@@ -60,7 +60,7 @@ target_link_libraries(test_camera PRIVATE terramap_io terramap_geometry ${OpenCV
 target_include_directories(test_camera SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # lib/vision tests: one executable per file present.
-foreach(vt visual_features training_set visual_classifier self_eval kitti_ground_masks line_plot)
+foreach(vt visual_features training_set scan_labels visual_classifier self_eval kitti_ground_masks line_plot)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/vision/test_${vt}.cpp)
     terramap_test(test_${vt} vision/test_${vt}.cpp)
     find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)

@@ -284,10 +284,7 @@ TEST(TinThreeWay, Eq16Thresholds) {
 TEST(TinThreeWay, ValidateRejectsT1NotAboveT2) {
   EXPECT_NO_THROW(TinLabelParams{}.validate());
   EXPECT_NO_THROW((TinLabelParams{0.02, 0.01}.validate()));
-  EXPECT_NO_THROW((TinLabelParams{0.5, 0.5}.validate()));  // no uncertain band
-  EXPECT_EQ(tinThreeWay(0.5f, TinLabelParams{0.5, 0.5}), 1);
-  EXPECT_EQ(tinThreeWay(0.5001f, TinLabelParams{0.5, 0.5}), -1);
-  EXPECT_THROW((TinLabelParams{0.5, 0.5001}.validate()), Error);
+  EXPECT_THROW((TinLabelParams{0.5, 0.5}.validate()), Error);
   EXPECT_THROW((TinLabelParams{0.01, 1.0}.validate()), Error);
   EXPECT_THROW((TinLabelParams{std::numeric_limits<double>::quiet_NaN(), 0.01}.validate()), Error);
   EXPECT_THROW((TinLabelParams{std::numeric_limits<double>::infinity(), 0.01}.validate()), Error);

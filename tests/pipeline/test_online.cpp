@@ -253,7 +253,7 @@ TEST(OnlineLearner, LidarLabelsOverrideTheMaskWhereTheScanHits) {
   EXPECT_FALSE(r.lidar_trained);
   EXPECT_GE(r.lidar_agreement, 0.0);
   EXPECT_LE(r.lidar_agreement, 1.0);
-  // The labels the learner paints: eq. (16) with T1 = T2 = lidar_label_t1 on the frame's scan (here
+  // The labels the learner paints: eq. (16) with T1 = scan_label_t1 on the frame's scan (here
   // the whole scan: the learner's in-view crop keeps these points), no purity test, the occlusion
   // test over the purity radius, by obstacle points only for ground points.
   const SelfSupParams used = scaledSelfSupParams(p.selfsup, t.frames[1].image.cols);
@@ -261,7 +261,7 @@ TEST(OnlineLearner, LidarLabelsOverrideTheMaskWhereTheScanHits) {
   ASSERT_EQ(g.status, Status::kOk);
   const TrainingSetParams tp = scanLabelParams(used.training, used.scan_label_t1);
   EXPECT_EQ(tp.tin.t1, 0.15);
-  EXPECT_EQ(tp.tin.t2, 0.15);
+  EXPECT_EQ(tp.tin.t2, used.training.tin.t2);
   EXPECT_EQ(tp.min_purity, 0.0);
   EXPECT_EQ(tp.occlusion_radius, used.training.purity_radius);
   EXPECT_TRUE(tp.ground_occluded_by_obstacles_only);
@@ -350,98 +350,6 @@ TEST(OnlineParams, Validate) {
   p = OnlineParams{};
   p.database.max_new = 0;
   EXPECT_THROW(p.validate(), Error);
-}
-
-namespace {
-/// Non-ground pixels of a vertical strip (columns u .. u+1, rows v0 .. v1) at depth d.
-void strip(std::vector<TrainingPixel>& px, int u, int v0, int v1, float d, int8_t label = -1) {
-  for (int v = v0; v <= v1; ++v)
-    for (int x = u; x <= u + 1; ++x) px.push_back({x, v, label, d, int32_t(px.size())});
-}
-}  // namespace
-
-TEST(LidarLabelImage, RowsBridgeOneSurfaceOnly) {
-  // A car's side seen across its window: the pillars return (columns 10 and 40, depth 3 m), the
-  // glass between them returns nothing. The row bridge makes the window non-ground.
-  const cv::Size size(100, 60);
-  std::vector<TrainingPixel> px;
-  strip(px, 10, 20, 30, 3.f);
-  strip(px, 40, 20, 30, 3.2f);
-  cv::Mat l = lidarLabelImage(px, 0, 5, 30, size);
-  EXPECT_EQ(l.at<uint8_t>(25, 25), 2);
-  EXPECT_EQ(l.at<uint8_t>(25, 41), 2);
-  EXPECT_EQ(l.at<uint8_t>(25, 60), 0);  // beyond the last pillar: nothing
-  EXPECT_EQ(l.at<uint8_t>(35, 25), 0);  // below the strips: nothing
-  // Two surfaces at different depths (a pillar at 3 m, a wall at 10 m): the gap is not bridged.
-  px.clear();
-  strip(px, 10, 20, 30, 3.f);
-  strip(px, 40, 20, 30, 10.f);
-  l = lidarLabelImage(px, 0, 5, 30, size);
-  EXPECT_EQ(l.at<uint8_t>(25, 25), 0);
-  // A ground return between them at their depth (the ground seen in the gap between two
-  // objects): no bridge across it.
-  px.clear();
-  strip(px, 10, 20, 30, 3.f);
-  strip(px, 40, 20, 30, 3.f);
-  strip(px, 25, 20, 30, 3.4f, 1);
-  l = lidarLabelImage(px, 0, 5, 30, size);
-  EXPECT_EQ(l.at<uint8_t>(25, 18), 0);
-  EXPECT_EQ(l.at<uint8_t>(25, 25), 1);
-  EXPECT_EQ(l.at<uint8_t>(25, 33), 0);
-  // Farther than the surface on both sides (8 m behind pillars at 3 m): seen through its glass,
-  // the window is the obstacle.
-  px.clear();
-  strip(px, 10, 20, 30, 3.f);
-  strip(px, 40, 20, 30, 3.f);
-  strip(px, 25, 20, 30, 8.f, 1);
-  l = lidarLabelImage(px, 0, 5, 30, size);
-  EXPECT_EQ(l.at<uint8_t>(25, 18), 2);
-  EXPECT_EQ(l.at<uint8_t>(25, 25), 2);
-  EXPECT_EQ(l.at<uint8_t>(25, 33), 2);
-  // Farther apart than obstacle_gap: not bridged (the pillars' inner columns are 11 and 40).
-  px.clear();
-  strip(px, 10, 20, 30, 3.f);
-  strip(px, 40, 20, 30, 3.f);
-  l = lidarLabelImage(px, 0, 5, 28, size);
-  EXPECT_EQ(l.at<uint8_t>(25, 25), 0);
-  l = lidarLabelImage(px, 0, 5, 29, size);
-  EXPECT_EQ(l.at<uint8_t>(25, 25), 2);
-}
-
-TEST(LidarLabelImage, ColumnsBridgeRingsAndObstacleGaps) {
-  const cv::Size size(50, 80);
-  std::vector<TrainingPixel> px;
-  // Ground rings 6 rows apart in column 5 (gap 8 bridges them), an obstacle above ground in column
-  // 20 with a gap of 7 (split half and half), two obstacle returns 15 rows apart in column 30
-  // (bridged by obstacle_gap 20, not by gap 8).
-  for (int v : {50, 56, 62}) px.push_back({5, v, 1, 10.f, 0});
-  px.push_back({20, 40, -1, 5.f, 0});
-  px.push_back({20, 47, 1, 5.f, 0});
-  px.push_back({30, 20, -1, 4.f, 0});
-  px.push_back({30, 35, -1, 4.f, 0});
-  const cv::Mat l = lidarLabelImage(px, 0, 8, 20, size);
-  for (int v = 50; v <= 62; ++v) EXPECT_EQ(l.at<uint8_t>(v, 5), 1) << v;
-  EXPECT_EQ(l.at<uint8_t>(49, 5), 0);
-  EXPECT_EQ(l.at<uint8_t>(42, 20), 2);
-  EXPECT_EQ(l.at<uint8_t>(45, 20), 1);
-  for (int v = 20; v <= 35; ++v) EXPECT_EQ(l.at<uint8_t>(v, 30), 2) << v;
-  // A column with ground seen between two obstacle returns: bridged when the ground lies behind
-  // both (a window: the door below, the roof above), not when it is nearer (the road in front of a
-  // wall, under a bumper).
-  {
-    std::vector<TrainingPixel> q{{40, 20, -1, 4.f, 0}, {40, 28, 1, 12.f, 0}, {40, 36, -1, 4.2f, 0},
-                                 {45, 20, -1, 9.f, 0}, {45, 28, 1, 6.f, 0}, {45, 36, -1, 4.f, 0}};
-    const cv::Mat c = lidarLabelImage(q, 0, 3, 20, size);
-    for (int v = 20; v <= 36; ++v) EXPECT_EQ(c.at<uint8_t>(v, 40), 2) << v;
-    EXPECT_EQ(c.at<uint8_t>(28, 45), 1);
-    EXPECT_EQ(c.at<uint8_t>(24, 45), 0);  // more than gap 3 from either label
-  }
-  // Widened by r along rows; an obstacle wins the pixel over ground.
-  px.push_back({6, 56, -1, 3.f, 0});
-  const cv::Mat w = lidarLabelImage(px, 2, 8, 20, size);
-  EXPECT_EQ(w.at<uint8_t>(56, 8), 2);
-  EXPECT_EQ(w.at<uint8_t>(56, 3), 1);
-  EXPECT_EQ(w.at<uint8_t>(50, 7), 1);
 }
 
 }  // namespace

@@ -219,7 +219,7 @@ TEST(TrainingSet, ValidateRejects) {
   EXPECT_NO_THROW(bad([](TrainingSetParams& p) { p.occlusion_radius = 0; }).validate());
   EXPECT_THROW(bad([](TrainingSetParams& p) { p.occlusion_depth_margin = -0.1; }).validate(), Error);
   EXPECT_THROW(bad([](TrainingSetParams& p) { p.occlusion_depth_margin = kNaN; }).validate(), Error);
-  EXPECT_THROW(bad([](TrainingSetParams& p) { p.tin.t1 = 0.005; }).validate(), Error);  // below T2
+  EXPECT_THROW(bad([](TrainingSetParams& p) { p.tin.t1 = 0.01; }).validate(), Error);
   EXPECT_THROW(bad([](TrainingSetParams& p) { p.tin.t2 = kNaN; }).validate(), Error);
   // makeTrainingSet validates too.
   const Case c = syntheticCase();

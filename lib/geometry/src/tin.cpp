@@ -103,8 +103,8 @@ Tin::Tin(Tin&&) noexcept = default;
 Tin& Tin::operator=(Tin&&) noexcept = default;
 
 void TinLabelParams::validate() const {
-  require(std::isfinite(t1) && std::isfinite(t2) && t1 >= t2 && t2 >= 0,
-          "TIN thresholds need T1 >= T2 >= 0 (got T1 " + std::to_string(t1) + " m, T2 " +
+  require(std::isfinite(t1) && std::isfinite(t2) && t1 > t2 && t2 >= 0,
+          "TIN thresholds need T1 > T2 >= 0 (got T1 " + std::to_string(t1) + " m, T2 " +
               std::to_string(t2) + " m)");
 }
 

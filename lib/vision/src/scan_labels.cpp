@@ -14,32 +14,15 @@ namespace {
 /// Depth tolerance of two returns of one surface: 0.5 m + 10 % of the nearer.
 float sameSurface(float a, float b) { return 0.5f + 0.1f * std::min(a, b); }
 
-/// One line of a label image (a column or a row: n pixels `step` apart) with the obstacle and
-/// ground depths of its pixels: between two non-ground pixels at most `obstacle_gap` apart, all
-/// becomes non-ground when no ground pixel lies between them nearer than the surface they span
-/// (the farther of the two + sameSurface): a ground return farther than an obstacle's returns on
-/// both sides was seen through it (its glass). With `same_depth` the two must also be one surface.
-void bridgeObstacles(uint8_t* l, float* od, const float* gd, int n, int step, int obstacle_gap, bool same_depth) {
-  constexpr float kNone = std::numeric_limits<float>::infinity();
-  int last = -1;
-  float ground_min = kNone;
-  for (int i = 0; i < n; ++i) {
-    const size_t k = size_t(i) * size_t(step);
-    if (l[k] == 1) ground_min = std::min(ground_min, gd[k]);
-    if (l[k] != 2) continue;
-    if (last >= 0 && i - last > 1 && i - last <= obstacle_gap) {
-      const size_t k0 = size_t(last) * size_t(step);
-      const float near = std::min(od[k], od[k0]), far = std::max(od[k], od[k0]);
-      const bool one_surface = !same_depth || far - near <= sameSurface(near, far);
-      if (one_surface && (ground_min == kNone || ground_min > far + sameSurface(far, ground_min)))
-        for (int j = last + 1; j < i; ++j) {
-          l[size_t(j) * size_t(step)] = 2;
-          od[size_t(j) * size_t(step)] = near;
-        }
-    }
-    last = i;
-    ground_min = kNone;
-  }
+/// Whether the non-ground pixels at depths `a` and `b` bridge the gap between them: one surface
+/// when `same_depth` asks for it, and no ground between them (`ground_min`, the nearest ground
+/// depth between; infinity for none) nearer than the surface they span (the farther of the two +
+/// sameSurface): a ground return farther than an obstacle's returns on both sides was seen
+/// through it (its glass).
+bool bridges(float a, float b, float ground_min, bool same_depth) {
+  const float near = std::min(a, b), far = std::max(a, b);
+  if (same_depth && far - near > sameSurface(near, far)) return false;
+  return ground_min == std::numeric_limits<float>::infinity() || ground_min > far + sameSurface(far, ground_min);
 }
 
 }  // namespace
@@ -66,9 +49,30 @@ cv::Mat lidarLabelImage(const std::vector<TrainingPixel>& px, int r, int gap, in
   label.setTo(1, ground);
   label.setTo(2, obstacle);
   const int W = size.width, H = size.height;
-  // Columns: obstacle gaps bridged, then the rings' gaps filled.
-  for (int u = 0; u < W; ++u)
-    bridgeObstacles(label.ptr<uint8_t>() + u, od.ptr<float>() + u, gd.ptr<float>() + u, H, W, obstacle_gap, false);
+  // Columns, row by row (the state of each column carried along): obstacle gaps bridged.
+  {
+    std::vector<int> last(size_t(W), -1);
+    std::vector<float> ground_min(size_t(W), kNone);
+    for (int v = 0; v < H; ++v) {
+      uint8_t* l = label.ptr<uint8_t>(v);
+      const float* o = od.ptr<float>(v);
+      const float* g = gd.ptr<float>(v);
+      for (int u = 0; u < W; ++u) {
+        if (l[u] == 1) ground_min[size_t(u)] = std::min(ground_min[size_t(u)], g[u]);
+        if (l[u] != 2) continue;
+        const int v0 = last[size_t(u)];
+        if (v0 >= 0 && v - v0 > 1 && v - v0 <= obstacle_gap && bridges(o[u], od.at<float>(v0, u), ground_min[size_t(u)], false)) {
+          const float near = std::min(o[u], od.at<float>(v0, u));
+          for (int y = v0 + 1; y < v; ++y) {
+            label.at<uint8_t>(y, u) = 2;
+            od.at<float>(y, u) = near;
+          }
+        }
+        last[size_t(u)] = v;
+        ground_min[size_t(u)] = kNone;
+      }
+    }
+  }
   std::vector<int> last_v(size_t(W), -1);
   std::vector<uint8_t> last_l(size_t(W), 0);
   for (int v = 0; v < H; ++v) {
@@ -91,8 +95,26 @@ cv::Mat lidarLabelImage(const std::vector<TrainingPixel>& px, int r, int gap, in
     }
   }
   // Rows: obstacle gaps of one surface bridged.
-  for (int v = 0; v < H; ++v)
-    bridgeObstacles(label.ptr<uint8_t>(v), od.ptr<float>(v), gd.ptr<float>(v), W, 1, obstacle_gap, true);
+  for (int v = 0; v < H; ++v) {
+    uint8_t* l = label.ptr<uint8_t>(v);
+    float* o = od.ptr<float>(v);
+    const float* g = gd.ptr<float>(v);
+    int last = -1;
+    float ground_min = kNone;
+    for (int u = 0; u < W; ++u) {
+      if (l[u] == 1) ground_min = std::min(ground_min, g[u]);
+      if (l[u] != 2) continue;
+      if (last >= 0 && u - last > 1 && u - last <= obstacle_gap && bridges(o[u], o[last], ground_min, true)) {
+        const float near = std::min(o[u], o[last]);
+        for (int x = last + 1; x < u; ++x) {
+          l[x] = 2;
+          o[x] = near;
+        }
+      }
+      last = u;
+      ground_min = kNone;
+    }
+  }
   return label;
 }
 
@@ -100,7 +122,7 @@ TrainingSetParams scanLabelParams(const TrainingSetParams& training, double t1) 
   TrainingSetParams tp = training;
   tp.min_purity = 0;
   tp.tin.t1 = std::min(tp.tin.t1, t1);
-  tp.tin.t2 = tp.tin.t1;
+  tp.tin.t2 = std::min(tp.tin.t2, 0.5 * tp.tin.t1);
   tp.occlusion_radius = std::max(tp.occlusion_radius, tp.purity_radius);
   tp.ground_occluded_by_obstacles_only = true;
   return tp;

@@ -80,8 +80,7 @@ struct TinDensifyParams {
 std::vector<uint8_t> densifyTin(const std::vector<Point>& initial,
                                 const std::vector<Point>& candidates, const TinDensifyParams& p);
 
-/// Eq. (16): three-way training label from the height above the TIN. T1 >= T2 >= 0 (T1 = T2:
-/// every point decided, no uncertain band).
+/// Eq. (16): three-way training label from the height above the TIN. T1 > T2.
 struct TinLabelParams {
   double t1 = 1.0;   ///< T1 (m): at or above zQ + T1 a point is non-ground; paper 1000 mm
   double t2 = 0.01;  ///< T2 (m): at or below zQ + T2 a point is ground; paper 10 mm

@@ -60,8 +60,13 @@ struct OnlineParams {
   /// The bounded training database (§7.2).
   TrainingDatabaseParams database;
   /// LIDAR refresh: retrain from a scan every lidar_every frames (0 = the first frame only, the
-  /// paper); [0, 1000000]. Frames are counted from the last LIDAR training. Default 10.
-  int lidar_every = 10;
+  /// paper); [0, 1000000]. Frames are counted from the last LIDAR training. Default 0: a refresh
+  /// comes when the scan finds the classifier worse (refresh_drop), not by the clock. A refresh
+  /// every 10 frames gained nothing on 16 simulated forest traverses (mIoU 0.9319 against 0.9323)
+  /// and cost the KITTI raw traverse 0.008 ground IoU (0.808 against 0.817): it replaced a good
+  /// classifier by one trained on whichever frame the clock fell on (frame 10: a car alongside
+  /// fills a third of the picture).
+  int lidar_every = 0;
   /// What a refresh does. kReselect (default): runSelfSupervised on the frame, its boosting and
   /// cross-validation on refresh_samples pixels (the first frame uses selfsup's own counts), so
   /// that a refresh is as good as a fresh `selfsup` and fits in about a second; kKeepFeatures:
@@ -76,11 +81,11 @@ struct OnlineParams {
   int refresh_min_gap = 3;
   /// Pixels the refresh's AdaBoost selection and its CV run on, [50, 100000].
   size_t refresh_samples = 400;
-  /// LIDAR labels (beyond the paper): on every frame given a scan, the scan's eq. (16) labels
-  /// (occlusion-tested) override the mask where the scan samples the scene (an obstacle point
-  /// wins over a nearby ground point).
-  /// The classifier decides the rest of the image, beyond the scan's reach. wantsScan() is then
-  /// true on every frame.
+  /// LIDAR labels (beyond the paper): on every frame given a scan, the scan's label image
+  /// (selfsup.hpp scanLabelImage: eq. 16 labels of every in-view point, occlusion-tested, spread
+  /// over the pixels the scanner sampled, obstacle gaps and glass bridged) overrides the mask
+  /// where the scan samples the scene. The classifier decides the rest of the image, beyond the
+  /// scan's reach. wantsScan() is then true on every frame.
   bool lidar_labels = true;
   /// How far along its row each labelled pixel is widened (px, the scanner's azimuth step);
   /// -1 = selfsup's (a quarter of the training set's purity radius, width / 640); [-1, 64].

@@ -30,8 +30,9 @@ namespace terramap {
 cv::Mat lidarLabelImage(const std::vector<TrainingPixel>& px, int r, int gap, int obstacle_gap, cv::Size size);
 
 /// The training-set parameters of the scan's labels, from a training set's `training`: every
-/// in-view point's eq. (16) label with T1 = T2 = min(training T1, t1) (every point decided: a point
-/// 5 cm above the TIN 30 m ahead is the road, whose TIN is a few cm off there), no purity test
+/// in-view point's eq. (16) label with T1 = min(training T1, t1) and T2 = min(training T2, T1 / 2)
+/// (the points between, e.g. the bases of tall grass and bushes, stay unlabelled: calling them
+/// ground cost 0.04 mIoU on the dense simulated forests), no purity test
 /// (it keeps training pixels away from the boundaries between ground and obstacles, exactly where
 /// these labels are wanted), the occlusion test over the purity radius (the scanner sees the
 /// ground just past an obstacle's edge that the camera, lower and to the side, sees as the
