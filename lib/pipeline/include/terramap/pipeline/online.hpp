@@ -33,8 +33,8 @@ enum class OnlineRefresh {
 };
 
 /// Defaults beyond the paper (its configuration is OnlineParams::paper()): only the filled holes
-/// are retraining candidates, the LIDAR refreshes the classifier every 10 frames with the whole
-/// self-supervised chain, the scan's own labels override the mask wherever it hits, and a vision
+/// are retraining candidates, the LIDAR refreshes the classifier with the whole self-supervised
+/// chain when the scan finds it worse, the scan's own labels override the mask wherever it hits, and a vision
 /// retraining is kept only when it does not make the frame's classification worse. Measured on
 /// simulated forests and the real KITTI traverse (README, "Online learning"; issue 21).
 struct OnlineParams {
