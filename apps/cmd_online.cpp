@@ -636,7 +636,7 @@ int cameraOnline(int argc, char** argv) {
   y.add("compare_fixed", p.compare_fixed ? "true" : "false");
   y.add("select", p.selfsup.visual.selection.select);
   y.add("texture", p.selfsup.visual.texture ? "on" : "off");
-  y.add("scan_label_t1", p.selfsup.scan_label_t1);
+  y.add("lidar_label_t1", p.lidar_label_t1);
   y.add("max_train_samples", double(p.selfsup.visual.max_train_samples));
   y.add("horizon_margin", p.selfsup.horizon_margin);
   y.add("config", config);

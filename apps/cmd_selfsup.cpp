@@ -104,7 +104,6 @@ cli::ParamsYaml paramsYaml(const cli::Args& a, const SelfSupResult& r) {
   y.add("smoothing", u.visual.features.smoothing);
   y.add("select", u.visual.selection.select);
   y.add("texture", u.visual.texture ? "on" : "off");
-  y.add("scan_label_t1", u.scan_label_t1);
   y.add("weak_C", u.visual.selection.weak.C);
   y.add("weak_gamma", u.visual.selection.weak.gamma);
   y.add("boost_samples", double(u.visual.selection.max_samples));

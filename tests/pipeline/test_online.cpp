@@ -253,13 +253,13 @@ TEST(OnlineLearner, LidarLabelsOverrideTheMaskWhereTheScanHits) {
   EXPECT_FALSE(r.lidar_trained);
   EXPECT_GE(r.lidar_agreement, 0.0);
   EXPECT_LE(r.lidar_agreement, 1.0);
-  // The labels the learner paints: eq. (16) with T1 = scan_label_t1 on the frame's scan (here
+  // The labels the learner paints: eq. (16) with T1 = lidar_label_t1 on the frame's scan (here
   // the whole scan: the learner's in-view crop keeps these points), no purity test, the occlusion
   // test over the purity radius, by obstacle points only for ground points.
   const SelfSupParams used = scaledSelfSupParams(p.selfsup, t.frames[1].image.cols);
   const GroundResult g = runGround(t.frames[1].scan, selfSupGroundModel(vehicleModel(), used));
   ASSERT_EQ(g.status, Status::kOk);
-  const TrainingSetParams tp = scanLabelParams(used.training, used.scan_label_t1);
+  const TrainingSetParams tp = scanLabelParams(used.training, p.lidar_label_t1);
   EXPECT_EQ(tp.tin.t1, 0.15);
   EXPECT_EQ(tp.tin.t2, used.training.tin.t2);
   EXPECT_EQ(tp.min_purity, 0.0);
@@ -335,7 +335,7 @@ TEST(OnlineParams, PaperConfiguration) {
   q.lidar_label_radius = 65;
   EXPECT_THROW(q.validate(), Error);
   q = OnlineParams{};
-  q.selfsup.scan_label_t1 = 0;
+  q.lidar_label_t1 = 0;
   EXPECT_THROW(q.validate(), Error);
 }
 

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <limits>
 
 #include <opencv2/imgproc.hpp>
 
@@ -41,6 +40,7 @@ void OnlineParams::validate() const {
   require(lidar_every >= 0 && lidar_every <= 1000000, "online: lidar_every must be in [0, 1000000]");
   require(refresh_samples >= 50 && refresh_samples <= 100000, "online: refresh_samples must be in [50, 100000]");
   require(lidar_label_radius >= -1 && lidar_label_radius <= 64, "online: lidar_label_radius must be in [-1, 64] px");
+  require(lidar_label_t1 > 0 && lidar_label_t1 <= 2, "online: lidar_label_t1 must be in (0, 2] m");
   require(refresh_drop >= 0 && refresh_drop <= 1, "online: refresh_drop must be in [0, 1]");
   require(refresh_min_gap >= 1 && refresh_min_gap <= 1000000, "online: refresh_min_gap must be in [1, 1000000]");
 }
@@ -104,13 +104,18 @@ struct OnlineLearner::Impl {
   bool trained = false;
   std::vector<cv::Mat> maps, selected, fixed_maps, fixed_selected;
 
-  /// The pixels the LIDAR labels paint (scanLabelParams, with selfsup's scan_label_t1).
+  /// The pixels the LIDAR labels paint (scanLabelParams with lidar_label_t1).
   std::vector<TrainingPixel> labelPixels(const Scan& scan, const GroundResult& g) const {
-    TrainingSetResult ts = makeTrainingSet(scan, g.height, camera, scanLabelParams(used.training, used.scan_label_t1));
+    TrainingSetResult ts = makeTrainingSet(scan, g.height, camera, scanLabelParams(used.training, params.lidar_label_t1));
     return ts.status == Status::kOk ? std::move(ts.pixels) : std::vector<TrainingPixel>{};
   }
+  /// Their label image: rows widened by lidar_label_radius (-1: a quarter of the purity radius),
+  /// rings bridged up to 3 purity radii apart (width / 53 px: about 4 ring spacings of a 64-beam
+  /// scanner), obstacle gaps up to 8.
   cv::Mat labelImage(const std::vector<TrainingPixel>& px, cv::Size size) const {
-    return scanLabelImage(px, used, size, params.lidar_label_radius);
+    const int pr = used.training.purity_radius;
+    const int r = params.lidar_label_radius >= 0 ? params.lidar_label_radius : std::max(1, pr / 4);
+    return lidarLabelImage(px, r, 3 * pr, 8 * pr, size);
   }
   /// Whether later frames use their scans (labels, guard, agreement refresh): then the scan's
   /// ground pixels also support the morphology's regions, on every frame alike.

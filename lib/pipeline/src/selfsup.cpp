@@ -9,7 +9,6 @@
 #include "terramap/core/error.hpp"
 #include "terramap/core/interrupt.hpp"
 #include "terramap/core/timer.hpp"
-#include "terramap/vision/scan_labels.hpp"
 
 namespace terramap {
 
@@ -30,7 +29,6 @@ void SelfSupParams::validate() const {
   require(low_outlier_radius >= 0 && low_outlier_radius <= 50, "selfsup: low_outlier_radius must be in [0, 50] m");
   require(low_outlier_depth > 0 && std::isfinite(low_outlier_depth), "selfsup: low_outlier_depth must be > 0 m");
   require(horizon_margin <= 1 && std::isfinite(horizon_margin), "selfsup: horizon_margin must be <= 1 (negative = off)");
-  require(scan_label_t1 > 0 && scan_label_t1 <= 2, "selfsup: scan_label_t1 must be in (0, 2] m");
 }
 
 namespace {
@@ -75,11 +73,6 @@ GroundModel selfSupGroundModel(const GroundModel& model, const SelfSupParams& pa
     checked.params.low_outlier_depth = params.low_outlier_depth;
   }
   return checked;
-}
-
-cv::Mat scanLabelImage(const std::vector<TrainingPixel>& px, const SelfSupParams& used, cv::Size size, int radius) {
-  const int pr = used.training.purity_radius;
-  return lidarLabelImage(px, radius >= 0 ? radius : std::max(1, pr / 4), 3 * pr, 8 * pr, size);
 }
 
 SelfSupParams scaledSelfSupParams(SelfSupParams p, int width) {

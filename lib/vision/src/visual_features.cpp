@@ -156,11 +156,12 @@ void computeVisualFeatures(const cv::Mat& bgr8, const VisualFeatureParams& param
     unsmoothed.smoothing = 1;
     VisualFeatureMask paper = enabled, texture;
     texture.fill(false);
-    std::vector<cv::Mat> t(kNumVisualFeatures);  // shares out's texture buffers, reused below
+    std::vector<cv::Mat> t;  // with texture: shares out's texture buffers, reused below
+    if (any_texture) t.resize(kNumVisualFeatures);
     for (int i = kFeatStd0; i <= kFeatStd2; ++i) {
       paper[i] = false;
       texture[i] = enabled[i];
-      if (out.size() > size_t(i)) t[i] = out[i];
+      if (any_texture && out.size() > size_t(i)) t[i] = out[i];
     }
     computeVisualFeatures(smoothed, unsmoothed, paper, out);
     if (any_texture) {

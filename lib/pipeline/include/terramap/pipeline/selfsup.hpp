@@ -61,12 +61,6 @@ struct SelfSupParams {
   /// training pixels; no pixel more than horizon_margin x image height above its horizon is
   /// ground. Negative = off. [0, 1] otherwise.
   double horizon_margin = 0.03;
-  /// T1 of the scan's own labels (m, (0, 2]; scanLabelParams): a point more than this above the
-  /// TIN is an obstacle there. The training pixels keep T1 = training.tin.t1 (0.3 m), whose
-  /// uncertain band 0.03-0.3 m holds the bottoms of cars and bushes; 0.15 m: a kerb is ground, a
-  /// bumper is not (on the KITTI raw traverse and three unseen forest seeds, mIoU +0.002 to
-  /// +0.008 over 0.3 m as online learning's painted labels).
-  double scan_label_t1 = 0.15;
   /// Scale the pixel sizes to the image width (640-pixel reference): visual.features by
   /// scaledVisualFeatureParams, training.purity_radius = width / 160, refine.decision_smoothing
   /// by scaledDecisionSmoothing. false: the values set here are used as they are.
@@ -76,13 +70,6 @@ struct SelfSupParams {
 
 /// The pixel sizes scale_to_image picks for an image `width` pixels wide (applied to a copy).
 SelfSupParams scaledSelfSupParams(SelfSupParams p, int width);
-
-/// The scan's label image (lidarLabelImage, scan_labels.hpp) for `used` (selfsup's parameters
-/// after scaling, e.g. SelfSupResult::used), from pixels labelled with scanLabelParams(
-/// used.training, used.scan_label_t1): rows widened by `radius` px (-1 = a quarter of the purity
-/// radius, at least 1), rings bridged up to 3 purity radii (width / 53 px: about 4 ring spacings
-/// of a 64-beam scanner), obstacle gaps up to 8 purity radii.
-cv::Mat scanLabelImage(const std::vector<TrainingPixel>& px, const SelfSupParams& used, cv::Size size, int radius = -1);
 
 struct SelfSupResult {
   Status status = Status::kNotRun;
