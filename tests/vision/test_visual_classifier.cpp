@@ -318,6 +318,69 @@ TEST(MaskRefine, LargestRegionAndHoles) {
   EXPECT_EQ(scaledDecisionSmoothing(640), 21);
 }
 
+// The refinement as the paper states it, written with OpenCV's labelling: the reference the
+// run-based labelling of mask_refine.cpp must equal pixel for pixel.
+cv::Mat referenceRefine(const cv::Mat& d, const MaskRefineParams& p, const std::vector<cv::Point>& support,
+                        size_t& regions, size_t& holes) {
+  cv::Mat ground = d > 0.f, labels, stats, c;
+  const int n = cv::connectedComponentsWithStats(ground, labels, stats, c, 4, CV_32S);
+  regions = size_t(n - 1);
+  std::vector<size_t> hits(size_t(n), 0);
+  for (const cv::Point& q : support) ++hits[size_t(labels.at<int>(q))];
+  int best = 1;
+  for (int i = 2; i < n; ++i)
+    if (stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = i;
+  cv::Mat out(d.size(), CV_8UC1, cv::Scalar(0));
+  for (int y = 0; y < d.rows; ++y)
+    for (int x = 0; x < d.cols; ++x) {
+      const int l = labels.at<int>(y, x);
+      if (l > 0 && (l == best || (p.min_support > 0 && hits[size_t(l)] >= p.min_support))) out.at<uint8_t>(y, x) = 255;
+    }
+  cv::Mat other = out == 0;
+  const int m = cv::connectedComponentsWithStats(other, labels, stats, c, 4, CV_32S);
+  holes = 0;
+  for (int i = 1; i < m; ++i) {
+    const int x = stats.at<int>(i, cv::CC_STAT_LEFT), y = stats.at<int>(i, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(i, cv::CC_STAT_WIDTH), h = stats.at<int>(i, cv::CC_STAT_HEIGHT);
+    if (x == 0 || y == 0 || x + w == d.cols || y + h == d.rows) continue;
+    if (double(stats.at<int>(i, cv::CC_STAT_AREA)) > p.max_hole_fraction * double(d.total())) continue;
+    ++holes;
+    out.setTo(255, labels == i);
+  }
+  return out;
+}
+
+TEST(MaskRefine, RunLabellingEqualsOpenCvsOnRandomMasks) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 60; ++trial) {
+    const int rows = 8 + int(rng() % 60), cols = 8 + int(rng() % 90);
+    // Blobs, noise and stripes: diagonal touches (8- but not 4-connected), border regions,
+    // nested holes, one-pixel runs.
+    cv::Mat d(rows, cols, CV_32F, cv::Scalar(trial % 3 == 0 ? 1.f : -1.f));
+    for (int k = 0; k < 12; ++k) {
+      const cv::Point c(int(rng() % unsigned(cols)), int(rng() % unsigned(rows)));
+      cv::circle(d, c, 1 + int(rng() % 12), cv::Scalar(rng() % 2 ? 1.f : -1.f), -1);
+    }
+    const int speckle = trial % 4;
+    for (int k = 0; k < speckle * rows * cols / 20; ++k)
+      d.at<float>(int(rng() % unsigned(rows)), int(rng() % unsigned(cols))) *= -1.f;
+    MaskRefineParams p;
+    p.max_hole_fraction = (trial % 5) / 40.0;
+    if (trial % 2) p.min_support = 1 + rng() % 3;
+    std::vector<cv::Point> support;
+    for (int k = 0; k < 20; ++k) support.push_back({int(rng() % unsigned(cols)), int(rng() % unsigned(rows))});
+    cv::Mat m;
+    const MaskRefineResult r = refineGroundMask(d, p, m, support);
+    if (r.ground_before == 0) continue;
+    size_t regions = 0, holes = 0;
+    const cv::Mat ref = referenceRefine(d, p, support, regions, holes);
+    ASSERT_EQ(cv::countNonZero(m != ref), 0) << "trial " << trial << " (" << rows << "x" << cols << ")";
+    EXPECT_EQ(r.regions, regions) << "trial " << trial;
+    EXPECT_EQ(r.holes_filled, holes) << "trial " << trial;
+    EXPECT_EQ(r.ground_after, size_t(cv::countNonZero(ref)));
+  }
+}
+
 TEST(VisualFeatureScaling, SizesAndSmoothing) {
   const VisualFeatureParams a = scaledVisualFeatureParams(640), b = scaledVisualFeatureParams(1920),
                             c = scaledVisualFeatureParams(1242);
