@@ -150,13 +150,9 @@ cli::Args rgbdMapArgs() {
   a.option("map-format", "ply|pcd", "map file format (map.ply or map.pcd: PCL PointXYZRGBL)", "ply");
   a.flag("true-color", "colour the map by the images instead of the classes");
   // The odometry's settings (RgbdOdometryParams::settings(), defaults from the struct).
-  RgbdOdometryParams op;
-  for (const auto& s : op.settings()) {
-    char def[32];
-    if (s.d) std::snprintf(def, sizeof def, "%g", *s.d);
-    else std::snprintf(def, sizeof def, "%d", *s.i);
-    a.option(flagName(s.key), s.d ? "V" : "N", std::string("odometry: ") + s.help, def);
-  }
+  const RgbdOdometryParams op;
+  for (const auto& s : RgbdOdometryParams::settings())
+    a.option(s.flag(), s.metavar(), "odometry: " + s.describe(), formatSetting(s, s.get(op), 6));
   return a;
 }
 

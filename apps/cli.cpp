@@ -6,6 +6,8 @@
 #include <iostream>
 #include <sstream>
 
+#include <yaml-cpp/yaml.h>
+
 #include "terramap/core/error.hpp"
 #include "terramap/core/parse.hpp"
 
@@ -131,17 +133,6 @@ std::string Args::help() const {
   return o.str();
 }
 
-std::vector<std::string> splitCommas(const std::string& s) {
-  std::vector<std::string> items;
-  size_t start = 0;
-  while (true) {
-    const size_t c = s.find(',', start);
-    items.push_back(s.substr(start, c == std::string::npos ? std::string::npos : c - start));
-    if (c == std::string::npos) break;
-    start = c + 1;
-  }
-  return items;  // "a,b," -> {a, b, ""}: empty items are the caller's error
-}
 
 std::vector<uint32_t> parseUintList(const std::string& flag, const std::string& s) {
   std::vector<uint32_t> v;
@@ -205,17 +196,68 @@ std::string dataDir() {
   return TERRAMAP_DEFAULT_DATA_DIR;
 }
 
-void ParamsYaml::add(const std::string& key, double v) {
+struct ParamsYaml::Impl {
+  std::vector<std::pair<std::string, YAML::Node>> entries;
+};
+
+ParamsYaml::ParamsYaml() : impl_(std::make_unique<Impl>()) {}
+ParamsYaml::~ParamsYaml() = default;
+ParamsYaml::ParamsYaml(ParamsYaml&&) noexcept = default;
+ParamsYaml& ParamsYaml::operator=(ParamsYaml&&) noexcept = default;
+
+namespace {
+
+std::string realText(double v) {
   std::ostringstream o;
   o.precision(10);
   o << v;
-  add(key, o.str());
+  return o.str();
+}
+
+}  // namespace
+
+void ParamsYaml::add(const std::string& key, const std::string& value) {
+  impl_->entries.emplace_back(key, YAML::Node(value));
+}
+
+void ParamsYaml::add(const std::string& key, double v) { add(key, realText(v)); }
+
+void ParamsYaml::addBool(const std::string& key, bool v) { add(key, v ? "true" : "false"); }
+
+void ParamsYaml::addList(const std::string& key, const std::vector<std::string>& items) {
+  YAML::Node n(YAML::NodeType::Sequence);
+  for (const auto& i : items) n.push_back(i);
+  n.SetStyle(YAML::EmitterStyle::Flow);
+  impl_->entries.emplace_back(key, n);
+}
+
+void ParamsYaml::addList(const std::string& key, const std::vector<double>& items) {
+  std::vector<std::string> t;
+  for (double v : items) t.push_back(realText(v));
+  addList(key, t);
+}
+
+void ParamsYaml::addYaml(const std::string& key, const std::string& flow) {
+  YAML::Node n = YAML::Load(flow);
+  n.SetStyle(YAML::EmitterStyle::Flow);
+  impl_->entries.emplace_back(key, n);
+}
+
+void ParamsYaml::add(const SettingInfo& s, const SettingValue& v) {
+  if (const auto* b = std::get_if<bool>(&v)) addBool(s.key, *b);
+  else if (const auto* i = std::get_if<int64_t>(&v)) add(s.key, std::to_string(*i));
+  else if (const auto* d = std::get_if<double>(&v)) add(s.key, *d);
+  else if (const auto* c = std::get_if<std::string>(&v)) add(s.key, *c);
+  else if (const auto* r = std::get_if<std::vector<double>>(&v)) addList(s.key, *r);
+  else if (const auto* n = std::get_if<std::vector<std::string>>(&v)) addList(s.key, *n);
 }
 
 std::string ParamsYaml::text() const {
-  std::string s;
-  for (const auto& l : lines_) s += l + "\n";
-  return s;
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  for (const auto& [k, n] : impl_->entries) e << YAML::Key << k << YAML::Value << n;
+  e << YAML::EndMap;
+  return impl_->entries.empty() ? std::string() : std::string(e.c_str()) + "\n";
 }
 
 }  // namespace terramap::cli

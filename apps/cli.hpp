@@ -6,8 +6,12 @@
 #include <functional>
 #include <stdexcept>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "terramap/core/parse.hpp"
+#include "terramap/core/settings.hpp"
 
 namespace terramap::cli {
 
@@ -64,8 +68,8 @@ class Args {
 
 /// "1,3,10" -> {1,3,10}; throws UsageError naming the flag.
 std::vector<uint32_t> parseUintList(const std::string& flag, const std::string& s);
-/// "a,b,c" -> items, empty items kept ("a,," -> a, "", "").
-std::vector<std::string> splitCommas(const std::string& s);
+/// "a,b,c" -> items, empty items kept ("a,," -> a, "", "") (terramap/core/parse.hpp).
+using ::terramap::splitCommas;
 /// "0.1,0.2" -> doubles (at least one; strict decimal numbers, no empty items).
 std::vector<double> parseDoubleList(const std::string& flag, const std::string& s);
 /// "x,y,z" -> three doubles.
@@ -79,15 +83,32 @@ std::string exeDir();
 /// tree's data/ (a build-tree binary).
 std::string dataDir();
 
-/// Lines of a params.yaml, in order.
+/// A params.yaml: its keys in the order added, written through yaml-cpp's emitter (a string
+/// that YAML would read as something else, a path with ": " or a leading '[', is quoted).
 class ParamsYaml {
  public:
-  void add(const std::string& key, const std::string& value) { lines_.push_back(key + ": " + value); }
+  ParamsYaml();
+  ~ParamsYaml();
+  ParamsYaml(ParamsYaml&&) noexcept;
+  ParamsYaml& operator=(ParamsYaml&&) noexcept;
+  /// A string: written plain when YAML reads it back as that text, else quoted ("true" and
+  /// "0.6" stay plain, so callers may pass preformatted booleans and numbers).
+  void add(const std::string& key, const std::string& value);
+  void add(const std::string& key, const char* value) { add(key, std::string(value)); }
+  /// A number, with 10 significant digits.
   void add(const std::string& key, double v);
+  void addBool(const std::string& key, bool v);
+  void addList(const std::string& key, const std::vector<std::string>& items);
+  void addList(const std::string& key, const std::vector<double>& items);
+  /// A YAML value given as flow text ("{0: background, 1: road}", "[1, 2]"), written inline.
+  void addYaml(const std::string& key, const std::string& flow);
+  /// A setting of a settings table (terramap/core/settings.hpp), typed.
+  void add(const SettingInfo& s, const SettingValue& v);
   std::string text() const;
 
  private:
-  std::vector<std::string> lines_;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace terramap::cli

@@ -77,7 +77,7 @@ cli::Args groundArgs() {
   a.option("output", "OUT", "output labels (.label, .pcd, .ply, or .las: the input's points with ASPRS classification 2 ground / 1 other); in batch mode a name with {stem}, e.g. out/{stem}.label");
   a.option("model", "NAME|FILE", "ground model: shipped name (vehicle, airborne) or a model file", "vehicle");
   a.option("tin", "MESH.ply", "also write the TIN of the ground seeds as a PLY mesh");
-  addGroundOverrideOptions(a);
+  addGroundOverrideOptions(a, false);
   addBatchOptions(a);
   return a;
 }

@@ -27,13 +27,11 @@ cli::Args groundTrainArgs() {
   addTruthOptions(a, "");
   a.option("output", "MODEL", "model file to write");
   a.option("name", "NAME", "model name stored in the file", "custom");
-  a.option("features", "LIST", "features to use", "f1,f2,f3,f4,f5,f6,f7,f8");
-  a.option("ray-model", "origin|vertical", "f8 rays from the sensor origin, or vertical (airborne)", "origin");
   a.option("C", "C", "SVM cost", "100");
   a.option("folds", "K", "k-fold cross-validation on the training columns (0 = skip)", "5");
   a.option("max-samples", "N", "train on at most N column minima, drawn at random", "20000");
   a.option("seed", "N", "random seed for sampling", "1");
-  addGroundOverrideOptions(a);  // pipeline settings stored in the model (defaults: GroundParams)
+  addGroundOverrideOptions(a, true);  // the settings stored in the model (defaults: GroundParams)
   a.option("tune-height", "LIST", "choose ground-above from these values (m) by the mean F1 of the whole pipeline on the training scans");
   return a;
 }
@@ -51,15 +49,6 @@ int cmdGroundTrain(int argc, char** argv) {
   GroundModel model;
   model.name = a.str("name");
   GroundParams& P = model.params;
-  const std::string rm = a.str("ray-model");
-  if (rm != "origin" && rm != "vertical") throw cli::UsageError("--ray-model must be origin or vertical");
-  P.features.ray_model = rm == "origin" ? GroundFeatureParams::RayModel::kOrigin : GroundFeatureParams::RayModel::kVertical;
-  {
-    const std::vector<std::string> names = cli::splitCommas(a.str("features"));
-    for (const auto& n : names)
-      if (n.empty()) throw cli::UsageError("--features has an empty item: '" + a.str("features") + "'");
-    try { P.features.setEnabled(names); } catch (const Error& e) { throw cli::UsageError(e.what()); }
-  }
   applyGroundOverrides(a, P);
   SvmParams sp;
   sp.C = a.num("C");

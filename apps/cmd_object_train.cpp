@@ -128,7 +128,7 @@ int cameraObjectTrain(int argc, char** argv) {
   cli::ParamsYaml y;
   y.add("command", "object-train");
   for (const ClassFolder& d : dirs) y.add(d.flag, d.dir);
-  y.add("crops", "{person: " + std::to_string(r.samples[0]) + ", vehicle: " + std::to_string(r.samples[1]) +
+  y.addYaml("crops", "{person: " + std::to_string(r.samples[0]) + ", vehicle: " + std::to_string(r.samples[1]) +
                      ", other: " + std::to_string(r.samples[2]) + "}");
   y.add("edge_threshold", fp.edge_threshold);
   y.add("width", fp.width);
@@ -139,8 +139,8 @@ int cameraObjectTrain(int argc, char** argv) {
   y.add("folds", tp.folds);
   y.add("group_size", group_size);
   y.add("seed", double(tp.seed));
-  y.add("C_grid", listText(tp.C_grid));
-  y.add("gamma_grid", listText(tp.gamma_grid));
+  y.addYaml("C_grid", listText(tp.C_grid));
+  y.addYaml("gamma_grid", listText(tp.gamma_grid));
   y.add("cv_tolerance", tp.cv_tolerance);
   y.add("weight_by_count", tp.weight_by_count ? "true" : "false");
   y.add("C", r.C);

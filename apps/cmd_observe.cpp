@@ -421,23 +421,23 @@ int cameraObserve(int argc, char** argv) {
   y.add("object_model", model_path);
   y.add("max_frames", double(max_frames));
   y.add("seed", double(p.data.seed));
-  y.add("motion", "{scale: " + std::to_string(p.motion.scale) + ", history: " + std::to_string(p.motion.history) +
+  y.addYaml("motion", "{scale: " + std::to_string(p.motion.scale) + ", history: " + std::to_string(p.motion.history) +
                       ", var_threshold: " + std::to_string(p.motion.var_threshold) + ", detect_shadows: " +
                       (p.motion.detect_shadows ? "true" : "false") + ", min_area: " + std::to_string(p.motion.min_area) +
                       ", warmup: " + std::to_string(p.motion.warmup) + "}");
-  y.add("tracker", "{max_centre_distance: " + std::to_string(p.tracker.max_centre_distance) + ", max_size_ratio: " +
+  y.addYaml("tracker", "{max_centre_distance: " + std::to_string(p.tracker.max_centre_distance) + ", max_size_ratio: " +
                        std::to_string(p.tracker.max_size_ratio) + ", max_missed: " + std::to_string(p.tracker.max_missed) +
                        ", extract_every: " + std::to_string(p.tracker.extract_every) + "}");
   y.add("min_observations", p.path.min_observations);
   y.add("min_span", p.path.min_span);
-  y.add("patches", "{background: " + std::to_string(p.data.background) + ", sidewalk: " + std::to_string(p.data.sidewalk) +
+  y.addYaml("patches", "{background: " + std::to_string(p.data.background) + ", sidewalk: " + std::to_string(p.data.sidewalk) +
                        ", road: " + std::to_string(p.data.road) + "}");
   y.add("lambda", p.data.lambda);
   y.add("gap_weight", p.data.gap_weight);
   y.add("spread", p.data.robust_spread ? "robust" : "sd");
   y.add("min_feature_sd", p.data.min_feature_sd);
   y.add("crop_margin", p.crop_margin);
-  y.add("terrain_classes", "{0: background, 1: sidewalk, 2: road}");
+  y.addYaml("terrain_classes", "{0: background, 1: sidewalk, 2: road}");
   outs.write(target("params.yaml"), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
   outs.commit();
 

@@ -653,11 +653,11 @@ int cameraOnline(int argc, char** argv) {
   }
   y.add("truth", mask_truth ? truth_dir : std::string("gt_2"));
   if (mask_truth) {
-    y.add("accuracy_classes", "{ground: mask > 127}");
-    y.add("iou_classes", "{ground: mask > 127}");
+    y.addYaml("accuracy_classes", "{ground: mask > 127}");
+    y.addYaml("iou_classes", "{ground: mask > 127}");
   } else {
-    y.add("accuracy_classes", "{drivable: [1, 2], left_out: [0]}");
-    y.add("iou_classes", "{drivable: [1, 2], left_out: [0, 7], non_ground: every other id}");
+    y.addYaml("accuracy_classes", "{drivable: [1, 2], left_out: [0]}");
+    y.addYaml("iou_classes", "{drivable: [1, 2], left_out: [0, 7], non_ground: every other id}");
   }
   outs.write(target("params.yaml"), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
   outs.commit();

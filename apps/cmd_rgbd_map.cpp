@@ -122,12 +122,8 @@ int cameraRgbdMap(int argc, char** argv) {
   const std::string format = a.str("map-format");
   if (format != "ply" && format != "pcd") throw cli::UsageError("--map-format must be ply or pcd, got " + format);
   RgbdOdometryParams op;
-  for (auto& s : op.settings()) {
-    const std::string f = flagName(s.key);
-    if (!a.has(f)) continue;
-    if (s.d) *s.d = a.num(f);
-    else *s.i = a.integer(f);
-  }
+  for (const auto& s : RgbdOdometryParams::settings())
+    applySettingFlag(a, s, [&](const SettingValue& v) { s.set(op, v); });
   try {
     op.validate();
   } catch (const Error& e) {
@@ -370,7 +366,7 @@ int cameraRgbdMap(int argc, char** argv) {
   y.add("label_every", label_every);
   y.add("map_every", map_every);
   y.add("max_frames", max_frames);
-  for (auto& s : op.settings()) y.add(s.key, s.d ? *s.d : double(*s.i));
+  for (const auto& s : RgbdOdometryParams::settings()) y.add(s, s.get(op));
   outs.write(target("params.yaml"), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
   outs.commit();
 

@@ -98,7 +98,7 @@ cli::ParamsYaml paramsYaml(const cli::Args& a, const SelfSupResult& r) {
   y.add("occlusion_depth_margin", u.training.occlusion_depth_margin);
   y.add("purity_radius", u.training.purity_radius);
   y.add("min_purity", u.training.min_purity);
-  y.add("haar_sizes", "[" + std::to_string(u.visual.features.haar_sizes[0]) + ", " +
+  y.addYaml("haar_sizes", "[" + std::to_string(u.visual.features.haar_sizes[0]) + ", " +
                           std::to_string(u.visual.features.haar_sizes[1]) + ", " +
                           std::to_string(u.visual.features.haar_sizes[2]) + "]");
   y.add("smoothing", u.visual.features.smoothing);

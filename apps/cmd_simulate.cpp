@@ -87,9 +87,9 @@ int simulateRgbd(const cli::Args& a, int frames, const std::string& dir) {
     y.add("seed", double(p.seed));
     y.add("rate_hz", p.rate);
     y.add("speed", p.speed);
-    y.add("intrinsics", "{fx: 525, fy: 525, cx: 319.5, cy: 239.5, width: 640, height: 480}");
+    y.addYaml("intrinsics", "{fx: 525, fy: 525, cx: 319.5, cy: 239.5, width: 640, height: 480}");
     y.add("depth_factor", sim::RgbdSimulator::kDepthFactor);
-    y.add("terrain_classes", "{0: background, 1: sidewalk, 2: road}");
+    y.addYaml("terrain_classes", "{0: background, 1: sidewalk, 2: road}");
     io::writeTextFile((tmp / "params.yaml").string(), y.text());
   });
   std::printf("simulate rgbd: %d frames, 640x480 RGB-D -> %s; %.0f ms\n", frames, dir.c_str(), t.ms());
@@ -126,7 +126,7 @@ int simulateStreet(const cli::Args& a, int frames, const std::string& dir) {
     y.add("seed", double(p.seed));
     y.add("fps", p.fps);
     y.add("image", std::to_string(simulator.width()) + "x" + std::to_string(simulator.height()));
-    y.add("terrain_classes", "{0: background, 1: sidewalk, 2: road}");
+    y.addYaml("terrain_classes", "{0: background, 1: sidewalk, 2: road}");
     io::writeTextFile((tmp / "params.yaml").string(), y.text());
   });
   std::printf("simulate street: %d frames, %zu object boxes -> %s; %.0f ms\n", frames, objects, dir.c_str(), t.ms());
@@ -179,9 +179,9 @@ int simulateForest(const cli::Args& a, int frames, const std::string& dir) {
     y.add("max_slope_deg", p.max_slope_deg);
     // The default scene's params.yaml stays as it was (no undergrowth line, its classes only).
     if (dense) y.add("undergrowth", undergrowth);
-    y.add("classes", std::string("{0: unknown/no return, 1: soil, 2: grass, 3: trunk, 4: canopy, 5: bush, 6: log, 7: sky") +
+    y.addYaml("classes", std::string("{0: unknown/no return, 1: soil, 2: grass, 3: trunk, 4: canopy, 5: bush, 6: log, 7: sky") +
                          (dense ? ", 8: rock, 9: tall grass}" : "}"));
-    y.add("drivable", "[1, 2]");
+    y.addYaml("drivable", "[1, 2]");
     io::writeTextFile((tmp / "params.yaml").string(), y.text());
   });
   std::printf("simulate forest: %d frames, %zu points, %dx%d images -> %s; %.0f ms (world %.0f ms)\n", frames, points,

@@ -104,9 +104,9 @@ int cameraTerrainTrain(int argc, char** argv) {
   y.add("image", a.str("image"));
   y.add("truth", a.str("truth"));
   y.add("patch", p.patch);
-  y.add("per_class", "{background: " + std::to_string(sp.per_class[0]) + ", sidewalk: " +
+  y.addYaml("per_class", "{background: " + std::to_string(sp.per_class[0]) + ", sidewalk: " +
                          std::to_string(sp.per_class[1]) + ", road: " + std::to_string(sp.per_class[2]) + "}");
-  y.add("sampled", "{background: " + std::to_string(sr.sampled[0]) + ", sidewalk: " + std::to_string(sr.sampled[1]) +
+  y.addYaml("sampled", "{background: " + std::to_string(sr.sampled[0]) + ", sidewalk: " + std::to_string(sr.sampled[1]) +
                        ", road: " + std::to_string(sr.sampled[2]) + "}");
   y.add("seed", double(p.seed));
   y.add("edge_threshold", p.edge_threshold);
@@ -115,7 +115,7 @@ int cameraTerrainTrain(int argc, char** argv) {
   y.add("cv_folds", p.cv_folds);
   y.add("cv_tolerance", p.cv_tolerance);
   y.add("weight_by_count", p.weight_by_count ? "true" : "false");
-  y.add("classes", "[" + classList(r.classes) + "]");
+  y.addYaml("classes", "[" + classList(r.classes) + "]");
   y.add("C", r.C);
   y.add("gamma", r.gamma);
   y.add("cv_accuracy", r.cv_accuracy);
@@ -217,7 +217,7 @@ int cameraTerrainEval(int argc, char** argv) {
   y.add("edge_threshold", model.edge_threshold);
   y.add("stride", tc.stride());
   y.add("fill", fillName(a.has("fill") ? parseFill(a.str("fill")) : model.fill));
-  y.add("classes", "[" + classList(model.classes) + "]");
+  y.addYaml("classes", "[" + classList(model.classes) + "]");
   outs.write(target("terrain.png"), [&](const std::string& f) { io::writeImage(f, labels); });
   outs.write(target("terrain_color.png"), [&](const std::string& f) { io::writeImage(f, terrainColorImage(labels)); });
   outs.write(target("summary.json"), [&](const std::string& f) { io::writeTextFile(f, j.text()); });

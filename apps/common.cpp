@@ -78,37 +78,24 @@ GroundModel loadGroundModel(const std::string& v) {
   }
 }
 
-std::string flagName(const char* key) {
-  std::string f = key;
-  for (auto& c : f) if (c == '_') c = '-';
-  return f;
+void addGroundOverrideOptions(cli::Args& a, bool training) {
+  for (const auto& s : GroundParams::settings())
+    if (training || !s.learned) a.option(s.flag(), s.metavar(), s.describe(), s.key == "up" ? "z" : "");
 }
 
-void addGroundOverrideOptions(cli::Args& a) {
-  GroundParams p;
-  a.option("column-size", "M", "column edge (m; the model's features were computed with its own value)");
-  a.option("voxel-size", "M", "voxel edge for f7/f8 (m)");
-  a.option("pyramid-levels", "N", "f7 pyramid depth (voxels)");
-  for (const auto& s : p.scalars()) a.option(flagName(s.key), "V", s.help);
-  a.option("sensor-origin", "X,Y,Z", "sensor position in the scan frame for the ray-tracing feature f8");
-  a.option("up", "x|y|z|-x|-y|-z",
-           "the clouds' up axis, rotated into z-up before the pipeline (a depth camera's frame, y down: -y); "
-           "not stored in model files",
-           "z");
+void applySettingFlag(const cli::Args& a, const SettingInfo& s, const std::function<void(const SettingValue&)>& set) {
+  const std::string f = s.flag();
+  if (!a.knows(f) || !a.has(f)) return;
+  try {
+    set(parseSettingFlag(s, a.str(f)));
+  } catch (const Error& e) {
+    throw cli::UsageError(e.what());
+  }
 }
 
 void applyGroundOverrides(const cli::Args& a, GroundParams& p) {
-  if (a.has("column-size")) p.grid.cell_size = a.num("column-size");
-  if (a.has("voxel-size")) p.features.voxel_size = a.num("voxel-size");
-  if (a.has("pyramid-levels")) p.features.pyramid_levels = a.integer("pyramid-levels");
-  for (auto& s : p.scalars())
-    if (a.has(flagName(s.key))) *s.value = a.num(flagName(s.key));
-  if (a.has("up") && !parseUpAxis(a.str("up"), p.up))
-    throw cli::UsageError("--up must be x, y, z, -x, -y or -z, got '" + a.str("up") + "'");
-  if (a.has("sensor-origin")) {
-    auto o = cli::parseDoubles("sensor-origin", a.str("sensor-origin"), 3);
-    p.features.sensor_origin = Eigen::Vector3f(float(o[0]), float(o[1]), float(o[2]));
-  }
+  for (const auto& s : GroundParams::settings())
+    applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
   try {
     p.validate();
   } catch (const Error& e) {
@@ -117,20 +104,7 @@ void applyGroundOverrides(const cli::Args& a, GroundParams& p) {
 }
 
 void describeGroundParams(const GroundParams& p, cli::ParamsYaml& y) {
-  y.add("column_size", p.grid.cell_size);
-  y.add("voxel_size", p.features.voxel_size);
-  y.add("pyramid_levels", p.features.pyramid_levels);
-  y.add("ray_model", p.features.ray_model == GroundFeatureParams::RayModel::kOrigin ? "origin" : "vertical");
-  std::ostringstream o;
-  o << "[" << p.features.sensor_origin.x() << ", " << p.features.sensor_origin.y() << ", "
-    << p.features.sensor_origin.z() << "]";
-  y.add("sensor_origin", o.str());
-  y.add("up", toString(p.up));
-  y.add("rays_to_all_points", p.features.rays_to_all_points ? "true" : "false");
-  std::string f;
-  for (const auto& n : p.features.enabledNames()) f += (f.empty() ? "" : ", ") + n;
-  y.add("features", "[" + f + "]");
-  for (const auto& kv : p.scalars()) y.add(kv.first, kv.second);
+  for (const auto& s : GroundParams::settings()) y.add(s, s.get(p));
 }
 
 std::string paramsYamlPath(const std::string& output_path) { return output_path + ".params.yaml"; }

@@ -1,5 +1,6 @@
 #pragma once
 // What several commands share: truth loading, model lookup, parameter flags and params.yaml.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -24,14 +25,15 @@ std::vector<uint32_t> loadTruth(const cli::Args& a, const std::string& spec,
 std::string resolveModelPath(const std::string& name_or_file);
 GroundModel loadGroundModel(const std::string& name_or_file);
 
-/// The flag of a settings-table key: '_' -> '-' ("ground_above" -> "ground-above").
-std::string flagName(const char* key);
-
-/// Declares the ground-pipeline override flags (TIN thresholds, sensor origin).
-void addGroundOverrideOptions(cli::Args& a);
-/// Applies the given overrides onto params.
+/// Declares a flag for every ground setting (GroundParams::settings()); without `training`, not
+/// for those a trained model fixes (its features).
+void addGroundOverrideOptions(cli::Args& a, bool training);
+/// The setting's flag, when declared and given, parsed strictly and passed to `set`; an error
+/// is a UsageError naming the flag.
+void applySettingFlag(const cli::Args& a, const SettingInfo& s, const std::function<void(const SettingValue&)>& set);
+/// Applies the given overrides onto params, then validates them.
 void applyGroundOverrides(const cli::Args& a, GroundParams& p);
-/// Effective parameters as params.yaml lines.
+/// Every ground setting into params.yaml.
 void describeGroundParams(const GroundParams& p, cli::ParamsYaml& y);
 
 /// `path` + ".params.yaml" (stage it in the command's io::OutputSet).

@@ -23,6 +23,9 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 # PCL only to compare the reader with pcl::PCDReader / PLYReader (io/test_cloud_reader.cpp).
 target_link_libraries(test_io PRIVATE terramap_io terramap_image opencv_imgcodecs opencv_videoio terramap_pcl)
 
+terramap_test(test_core core/test_settings.cpp)
+target_link_libraries(test_core PRIVATE terramap_core)
+
 terramap_test(test_geometry geometry/test_column_grid.cpp geometry/test_ground_features.cpp geometry/test_tin.cpp geometry/test_smrf.cpp)
 target_link_libraries(test_geometry PRIVATE terramap_geometry terramap_filters terramap_features)
 
@@ -34,7 +37,7 @@ target_link_libraries(test_pipeline PRIVATE terramap_pipeline terramap_io)
 
 # Runs the terramap executable as a user would (bad input, exit codes, no partial outputs).
 terramap_test(test_cli apps/test_cli.cpp)
-target_link_libraries(test_cli PRIVATE terramap_io terramap_image)
+target_link_libraries(test_cli PRIVATE terramap_io terramap_image terramap_pipeline yaml-cpp)
 target_compile_definitions(test_cli PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
 add_dependencies(test_cli terramap)
 # The data folder of an installed / build-tree executable, --version, a missing TERRAMAP_DATA.

@@ -20,11 +20,15 @@
 #include <string>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
+
 #include "terramap/core/types.hpp"
 #include "terramap/io/calibration.hpp"
 #include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
 #include "terramap/io/trajectory.hpp"
+#include "terramap/io/yaml.hpp"
+#include "terramap/pipeline/ground.hpp"
 #include "cli_util.hpp"
 #include "test_util.hpp"
 
@@ -879,6 +883,42 @@ TEST(CliReliability, SignalCleansUpAndStaleTemporariesAreSwept) {
   EXPECT_FALSE(fs::exists(stale));
   EXPECT_TRUE(fs::exists(live));
   fs::remove(live);
+}
+
+TEST(CliSettings, FlagsAndParamsYamlComeFromTheSettingsTable) {
+  TempDir dir("cli_settings");
+  writeSynthetic(dir, "s", 8);
+  // Every ground setting is a flag of ground-train; of ground all but those a model fixes.
+  const CliRun train_help = run(dir, "ground-train --help");
+  const CliRun ground_help = run(dir, "ground --help");
+  ASSERT_EQ(train_help.code, 0);
+  ASSERT_EQ(ground_help.code, 0);
+  for (const auto& st : GroundParams::settings()) {
+    EXPECT_TRUE(contains(train_help.out, "--" + st.flag() + " ")) << st.key;
+    EXPECT_EQ(contains(ground_help.out, "--" + st.flag() + " "), !st.learned) << st.key;
+  }
+  const CliRun fixed = run(dir, groundArgs("s.bin", "o.label") + " --features f1,f2");
+  EXPECT_EQ(fixed.code, 2) << fixed.err;
+  // params.yaml is YAML: a path YAML would misread is quoted, lists are lists, every setting
+  // is there with its effective value.
+  const std::string out = dir / "a: b #c.label";
+  const CliRun r = run(dir, groundArgs("s.bin", out) + " --ground-above 0.25 --sensor-origin 1,2,3 --up z");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string text = slurp(out + ".params.yaml");
+  const YAML::Node y = io::loadYaml(text, out + ".params.yaml");
+  EXPECT_EQ(y["output"].as<std::string>(), out) << text;
+  EXPECT_EQ(y["ground_above"].as<double>(), 0.25);
+  EXPECT_EQ(y["up"].as<std::string>(), "z");
+  ASSERT_TRUE(y["sensor_origin"].IsSequence()) << text;
+  EXPECT_EQ(y["sensor_origin"][2].as<double>(), 3.0);
+  ASSERT_TRUE(y["features"].IsSequence()) << text;
+  EXPECT_EQ(y["features"].size(), 8u);
+  EXPECT_FALSE(y["rays_to_all_points"].as<bool>());
+  for (const auto& st : GroundParams::settings()) EXPECT_TRUE(y[st.key].IsDefined()) << st.key << "\n" << text;
+  // A value out of its range is named by its flag.
+  const CliRun bad = run(dir, groundArgs("s.bin", "o.label") + " --densify-cell 0.5");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_TRUE(contains(bad.err, "--densify-cell must be 0 or in [1, 500] m, got 0.5")) << bad.err;
 }
 
 TEST(CliReliability, StrictFlags) {

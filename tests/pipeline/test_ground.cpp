@@ -11,6 +11,7 @@
 #include <limits>
 #include <map>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -205,12 +206,8 @@ TEST(GroundModelFile, RoundTripKeepsEverything) {
   EXPECT_EQ(b.features.sensor_origin, a.features.sensor_origin);
   EXPECT_EQ(b.features.rays_to_all_points, a.features.rays_to_all_points);
   EXPECT_EQ(b.features.enabled, a.features.enabled);
-  const auto sa = a.scalars(), sb = b.scalars();
-  ASSERT_EQ(sa.size(), sb.size());
-  for (size_t k = 0; k < sa.size(); ++k) {
-    EXPECT_STREQ(sa[k].first, sb[k].first);
-    EXPECT_EQ(sa[k].second, sb[k].second) << sa[k].first;
-  }
+  for (const auto& s : GroundParams::settings())
+    if (s.in_model) EXPECT_EQ(s.get(a), s.get(b)) << s.key;
   EXPECT_EQ(b.low_outlier_radius, 3.0);
   EXPECT_EQ(b.densify_max_angle, 12.0);
   EXPECT_EQ(r.svm.dims(), 5);
@@ -251,7 +248,7 @@ TEST(GroundModelFile, RayMaxLengthKeyDefaultAndValidation) {
   EXPECT_EQ(GroundModel::deserialize(without).params.features.ray_max_length, 120.0);
   EXPECT_EQ(GroundModel::deserialize(replaceLine(text, "ray_max_length ", "ray_max_length 0")).params.features.ray_max_length, 0.0);
   EXPECT_NE(errorOf([&] { GroundModel::deserialize(replaceLine(text, "ray_max_length ", "ray_max_length 0.5")); })
-                .find("ray_max_length must be 0 (no cap) or in [1, 1e5] m"),
+                .find("ray_max_length must be 0 or in [1, 100000] m, got 0.5"),
             std::string::npos);
   EXPECT_NE(errorOf([&] { GroundModel::deserialize(replaceLine(text, "ray_max_length ", "ray_max_length -3")); })
                 .find("ray_max_length"),
@@ -259,9 +256,7 @@ TEST(GroundModelFile, RayMaxLengthKeyDefaultAndValidation) {
   GroundParams p;
   p.features.ray_max_length = 2e5;
   EXPECT_THROW(p.validate(), Error);
-  bool listed = false;
-  for (const auto& s : p.scalars()) listed |= std::string(s.key) == "ray_max_length";
-  EXPECT_TRUE(listed);
+  EXPECT_NE(findSetting(GroundParams::settings(), "ray_max_length"), nullptr);
   // The shipped models carry no such key: they load with the default.
   for (const char* name : {"vehicle", "airborne"})
     EXPECT_EQ(GroundModel::deserialize(io::readTextFile(std::string(TERRAMAP_SOURCE_DIR "/data/models/") + name + ".model"))
@@ -383,6 +378,23 @@ TEST(GroundModelHostile, ShippedModelsAndWrittenModelsLoad) {
     EXPECT_NO_THROW(GroundEstimator{m});
     // What serialize() writes ends with a newline and reads back to the same text.
     const std::string again = m.serialize();
+    // The shipped file byte for byte, with the keys added since it was written (at their
+    // defaults): the settings table writes the keys, their order and their numbers as the
+    // hand-written writer did.
+    {
+      std::istringstream want(io::readTextFile(path)), got(again);
+      std::string w, g;
+      size_t added = 0;
+      while (std::getline(want, w)) {
+        while (std::getline(got, g) && g != w) {
+          EXPECT_NE(findSetting(GroundParams::settings(), g.substr(0, g.find(' '))), nullptr) << f << ": " << g;
+          ++added;
+        }
+        EXPECT_EQ(g, w) << f;
+      }
+      EXPECT_FALSE(std::getline(got, g)) << f << ": " << g;
+      EXPECT_LE(added, 3u) << f;  // smrf_window, smrf_slope, ray_max_length
+    }
     EXPECT_EQ(again.back(), '\n');
     EXPECT_EQ(GroundModel::deserialize(again).serialize(), again);
   }
@@ -400,7 +412,7 @@ TEST(GroundModelHostile, DuplicateKeysAreAnError) {
   expectMsg(replaceLine(good, "features ", "features f1 f2 f3 f5 f7\nfeatures f1 f2 f3 f5 f7"), "duplicate key 'features'");
   expectMsg(replaceLine(good, "column_size ", "column_size 0.4\ncolumn_size 0.8"), "duplicate key 'column_size'");
   expectMsg(replaceLine(good, "svm_C ", "svm_C 100\nsvm_C 1"), "duplicate key 'svm_C'");
-  expectMsg(replaceLine(good, "features ", "features f1 f2 f3 f5 f5 f7"), "feature 'f5' listed twice");
+  expectMsg(replaceLine(good, "features ", "features f1 f2 f3 f5 f5 f7"), "features: 'f5' listed twice");
 }
 
 TEST(GroundModelHostile, NumbersAreStrictAndValuesValidated) {

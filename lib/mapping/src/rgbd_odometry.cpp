@@ -606,6 +606,11 @@ double angleDeg(const Eigen::Isometry3d& T) {
 }  // namespace
 
 void RgbdOdometryParams::validate() const {
+  try {
+    checkSettings(settings(), *this);
+  } catch (const Error& e) {
+    throw Error(std::string("rgbd odometry: ") + e.what());
+  }
   auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
   require(max_features >= 3 && max_features <= 10000, "rgbd odometry: max_features must be in [3, 10000]");
   require(feature_level == 0 || feature_level == 1, "rgbd odometry: feature_level must be 0 or 1");

@@ -84,50 +84,106 @@ GroundFeatureParams uprightFeatures(const GroundParams& P) {
 
 }  // namespace
 
+const Settings<GroundParams>& GroundParams::settings() {
+  using P = GroundParams;
+  using setting::number;
+  static const Settings<P> t = [] {
+    Settings<P> v = {
+        number<P>("column_size", [](auto& p) -> auto& { return p.grid.cell_size; }, "m", range::leftOpen(0.01, 100),
+                  "column edge (a model's features were computed with its own value)"),
+        number<P>("voxel_size", [](auto& p) -> auto& { return p.features.voxel_size; }, "m", range::leftOpen(0.01, 100),
+                  "voxel edge of f7 and f8"),
+        number<P>("pyramid_levels", [](auto& p) -> auto& { return p.features.pyramid_levels; }, "", range::closed(1, 50),
+                  "f7 pyramid depth (voxels)"),
+        setting::choice<P>("ray_model", [](auto& p) -> auto& { return p.features.ray_model; },
+                           std::vector<std::pair<std::string, GroundFeatureParams::RayModel>>{
+                               {"origin", GroundFeatureParams::RayModel::kOrigin},
+                               {"vertical", GroundFeatureParams::RayModel::kVertical}},
+                           "f8 rays from the sensor origin, or vertical (airborne)"),
+        setting::custom<P>(
+            {"sensor_origin", SettingType::kReals, "m", range::any(), {}, 3,
+             "sensor position in the scan frame, the start of the f8 rays"},
+            [](const P& p) -> SettingValue {
+              const auto& o = p.features.sensor_origin;
+              return std::vector<double>{o.x(), o.y(), o.z()};
+            },
+            [](P& p, const SettingValue& v) {
+              const auto& o = std::get<std::vector<double>>(v);
+              p.features.sensor_origin = Eigen::Vector3f(float(o[0]), float(o[1]), float(o[2]));
+            }),
+        setting::boolean<P>("rays_to_all_points", [](auto& p) -> auto& { return p.features.rays_to_all_points; },
+                            "f8 rays to every valid point, not only to the column minima"),
+        setting::custom<P>(
+            {"features", SettingType::kNames, "", range::any(),
+             std::vector<std::string>(groundFeatureNames().begin(), groundFeatureNames().end()), 0,
+             "the features f1..f8 the SVM uses"},
+            [](const P& p) -> SettingValue { return p.features.enabledNames(); },
+            [](P& p, const SettingValue& v) { p.features.setEnabled(std::get<std::vector<std::string>>(v)); }),
+        number<P>("ground_above", [](auto& p) -> auto& { return p.ground_above; }, "m", range::closed(0, 10),
+                  "points at most this far above the TIN are ground"),
+        number<P>("ground_above_slope", [](auto& p) -> auto& { return p.ground_above_slope; }, "m", range::closed(0, 10),
+                  "extra ground_above per unit gradient of the TIN triangle under the point"),
+        number<P>("ground_below", [](auto& p) -> auto& { return p.ground_below; }, "m", range::closed(0, 100),
+                  "points at most this far below the TIN are ground"),
+        number<P>("hull_max_dist", [](auto& p) -> auto& { return p.hull_max_dist; }, "m", range::closed(0, 1e4),
+                  "outside the TIN hull, judge points against the nearest TIN vertex within this distance; farther: not classified"),
+        number<P>("decision_threshold", [](auto& p) -> auto& { return p.decision_threshold; }, "", range::any(),
+                  "SVM decision value above which a column minimum is a ground seed"),
+        number<P>("seed_radius", [](auto& p) -> auto& { return p.seed_radius; }, "m", range::closed(0, 50),
+                  "seed check radius, 0 = off"),
+        number<P>("seed_max_slope", [](auto& p) -> auto& { return p.seed_max_slope; }, "degrees", range::closed(0, 89),
+                  "seed check: steepest ground slope"),
+        number<P>("seed_tolerance", [](auto& p) -> auto& { return p.seed_tolerance; }, "m", range::closed(0, 10),
+                  "seed check: allowed step"),
+        number<P>("low_outlier_radius", [](auto& p) -> auto& { return p.low_outlier_radius; }, "m", range::closed(0, 50),
+                  "low-outlier check radius, 0 = off"),
+        number<P>("low_outlier_depth", [](auto& p) -> auto& { return p.low_outlier_depth; }, "m", range::above(0),
+                  "a seed this far below the median of the column minima around it is dropped"),
+        number<P>("densify_cell", [](auto& p) -> auto& { return p.densify_cell; }, "m", range::closed(1, 500).orOff(0),
+                  "seed vetting by TIN densification: start cell, 0 = off"),
+        number<P>("densify_max_dist", [](auto& p) -> auto& { return p.densify_max_dist; }, "m", range::above(0),
+                  "TIN densification: largest distance to the TIN"),
+        number<P>("densify_max_angle", [](auto& p) -> auto& { return p.densify_max_angle; }, "degrees", range::open(0, 90),
+                  "TIN densification: largest angle to the facet corners"),
+        number<P>("smrf_window", [](auto& p) -> auto& { return p.smrf_window; }, "m", range::closed(0, 500),
+                  "seed vetting by the simple morphological filter: largest opening radius (at least the column size), 0 = off"),
+        number<P>("smrf_slope", [](auto& p) -> auto& { return p.smrf_slope; }, "", range::closed(0.01, 10),
+                  "simple morphological filter: slope threshold (rise over run)"),
+        number<P>("structure_low", [](auto& p) -> auto& { return p.structure_low; }, "m", range::closed(0, 10),
+                  "vertical-structure columns: lowest structure height above the TIN"),
+        number<P>("structure_high", [](auto& p) -> auto& { return p.structure_high; }, "m", range::above(0),
+                  "vertical-structure columns: highest structure height above the TIN (above structure_low)"),
+        number<P>("structure_ground_above", [](auto& p) -> auto& { return p.structure_ground_above; }, "m", range::atLeast(0),
+                  "ground threshold in vertical-structure columns; >= ground_above = off"),
+        number<P>("ray_max_length", [](auto& p) -> auto& { return p.features.ray_max_length; }, "m",
+                  range::closed(1, 1e5).orOff(0), "f8: targets farther than this from the sensor origin cast no ray, 0 = no cap"),
+    };
+    Setting<P> up = setting::choice<P>("up", [](auto& p) -> auto& { return p.up; },
+                                       std::vector<std::pair<std::string, UpAxis>>{{"x", UpAxis::kPlusX},
+                                                                                  {"y", UpAxis::kPlusY},
+                                                                                  {"z", UpAxis::kPlusZ},
+                                                                                  {"-x", UpAxis::kMinusX},
+                                                                                  {"-y", UpAxis::kMinusY},
+                                                                                  {"-z", UpAxis::kMinusZ}},
+                                       "the clouds' up axis, rotated into z-up before the pipeline (a depth camera's "
+                                       "frame, y down: -y); not stored in model files");
+    up.in_model = false;
+    v.push_back(std::move(up));
+    for (auto& s : v) s.learned = s.key == "features" || s.key == "ray_model" || s.key == "rays_to_all_points";
+    return v;
+  }();
+  return t;
+}
+
 void GroundParams::validate() const {
   grid.validate();
   features.validate();
-  require(ground_above >= 0 && ground_above <= 10, "ground_above must be in [0, 10] m");
-  require(ground_above_slope >= 0 && ground_above_slope <= 10, "ground_above_slope must be in [0, 10] m");
-  require(ground_below >= 0 && ground_below <= 100, "ground_below must be in [0, 100] m");
-  require(hull_max_dist >= 0 && hull_max_dist <= 1e4, "hull_max_dist must be in [0, 1e4] m");
-  require(std::isfinite(decision_threshold), "decision_threshold must be finite");
-  require(seed_radius >= 0 && seed_radius <= 50, "seed_radius must be in [0, 50] m");
-  require(seed_max_slope >= 0 && seed_max_slope <= 89, "seed_max_slope must be in [0, 89] degrees");
-  require(seed_tolerance >= 0 && seed_tolerance <= 10, "seed_tolerance must be in [0, 10] m");
-  require(low_outlier_radius >= 0 && low_outlier_radius <= 50, "low_outlier_radius must be in [0, 50] m");
-  require(low_outlier_depth > 0, "low_outlier_depth must be > 0");
-  require(densify_cell == 0 || (densify_cell >= 1 && densify_cell <= 500), "densify_cell must be 0 or in [1, 500] m");
+  checkSettings(settings(), *this);
+  // What one setting's range cannot say.
   if (densify_cell > 0) TinDensifyParams{densify_max_dist, densify_max_angle, 30}.validate();
   require(smrf_window == 0 || smrf_window >= grid.cell_size, "smrf_window must be 0 or at least the column size");
   if (smrf_window > 0) smrfParams().validate();
-  require(structure_low >= 0 && structure_low <= 10, "structure_low must be in [0, 10] m");
   require(structure_high > structure_low, "structure_high must be above structure_low");
-  require(structure_ground_above >= 0, "structure_ground_above must be >= 0");
-}
-
-std::vector<GroundParams::Scalar> GroundParams::scalars() {
-  return {
-      {"ground_above", &ground_above, "points at most this far above the TIN are ground (m)"},
-      {"ground_above_slope", &ground_above_slope, "extra ground_above per unit gradient of the TIN triangle under the point (m)"},
-      {"ground_below", &ground_below, "points at most this far below the TIN are ground (m)"},
-      {"hull_max_dist", &hull_max_dist, "outside the TIN hull, judge points against the nearest TIN vertex within this distance (m); farther: not classified"},
-      {"decision_threshold", &decision_threshold, "SVM decision value above which a column minimum is a ground seed"},
-      {"seed_radius", &seed_radius, "seed check radius (m), 0 = off"},
-      {"seed_max_slope", &seed_max_slope, "seed check: steepest ground slope (degrees)"},
-      {"seed_tolerance", &seed_tolerance, "seed check: allowed step (m)"},
-      {"low_outlier_radius", &low_outlier_radius, "low-outlier check radius (m), 0 = off"},
-      {"low_outlier_depth", &low_outlier_depth, "a seed this far below the median of the column minima around it is dropped (m)"},
-      {"densify_cell", &densify_cell, "seed vetting by TIN densification: start cell (m), 0 = off"},
-      {"densify_max_dist", &densify_max_dist, "TIN densification: largest distance to the TIN (m)"},
-      {"densify_max_angle", &densify_max_angle, "TIN densification: largest angle to the facet corners (degrees)"},
-      {"smrf_window", &smrf_window, "seed vetting by the simple morphological filter: largest opening radius (m), 0 = off"},
-      {"smrf_slope", &smrf_slope, "simple morphological filter: slope threshold (rise over run)"},
-      {"structure_low", &structure_low, "vertical-structure columns: lowest structure height above the TIN (m)"},
-      {"structure_high", &structure_high, "vertical-structure columns: highest structure height above the TIN (m)"},
-      {"structure_ground_above", &structure_ground_above, "ground threshold in vertical-structure columns (m); >= ground_above = off"},
-      {"ray_max_length", &features.ray_max_length, "f8: targets farther than this from the sensor origin cast no ray (m), 0 = no cap"},
-  };
 }
 
 SmrfParams GroundParams::smrfParams() const {
@@ -138,11 +194,6 @@ SmrfParams GroundParams::smrfParams() const {
   return s;
 }
 
-std::vector<std::pair<const char*, double>> GroundParams::scalars() const {
-  std::vector<std::pair<const char*, double>> v;
-  for (const auto& s : const_cast<GroundParams*>(this)->scalars()) v.emplace_back(s.key, *s.value);
-  return v;
-}
 
 namespace {
 
@@ -507,17 +558,8 @@ std::string GroundModel::serialize() const {
   o << "name " << (name.empty() ? std::string("custom") : oneLine(name)) << "\n";
   o << "trained_on " << (trained_on.empty() ? std::string("-") : oneLine(trained_on)) << "\n";
   o << "cv_accuracy " << cv_accuracy << "\n";
-  o << "column_size " << p.grid.cell_size << "\n";
-  o << "voxel_size " << p.features.voxel_size << "\n";
-  o << "pyramid_levels " << p.features.pyramid_levels << "\n";
-  o << "ray_model " << (p.features.ray_model == GroundFeatureParams::RayModel::kOrigin ? "origin" : "vertical") << "\n";
-  o << "sensor_origin " << p.features.sensor_origin.x() << ' ' << p.features.sensor_origin.y() << ' '
-    << p.features.sensor_origin.z() << "\n";
-  o << "rays_to_all_points " << (p.features.rays_to_all_points ? 1 : 0) << "\n";
-  o << "features";
-  for (const auto& n : p.features.enabledNames()) o << ' ' << n;
-  o << "\n";
-  for (const auto& kv : p.scalars()) o << kv.first << ' ' << kv.second << "\n";
+  for (const auto& st : GroundParams::settings())
+    if (st.in_model) o << st.key << ' ' << formatSetting(st, st.get(p)) << "\n";
   o << "svm\n" << svm.serialize();
   return o.str();
 }
@@ -599,48 +641,15 @@ static GroundModel deserializeGroundUnchecked(const std::string& text) {
       real(1, m.cv_accuracy);
       if (!(m.cv_accuracy == -1 || (m.cv_accuracy >= 0 && m.cv_accuracy <= 1)))
         throw Error("ground model: cv_accuracy must be in [0, 1] (or -1: not run)");
-    } else if (key == "column_size") {
-      values(1);
-      real(1, p.grid.cell_size);
-    } else if (key == "voxel_size") {
-      values(1);
-      real(1, p.features.voxel_size);
-    } else if (key == "pyramid_levels") {
-      values(1);
-      int64_t v = 0;
-      if (!parseInt64(t[1], v, 1, 50)) throw Error("ground model: pyramid_levels must be an integer in [1, 50], got " + describeBadNumber(t[1]));
-      p.features.pyramid_levels = int(v);
-    } else if (key == "ray_model") {
-      values(1);
-      if (t[1] != "origin" && t[1] != "vertical") throw Error("ground model: ray_model must be origin or vertical");
-      p.features.ray_model = t[1] == "origin" ? GroundFeatureParams::RayModel::kOrigin
-                                              : GroundFeatureParams::RayModel::kVertical;
-    } else if (key == "sensor_origin") {
-      values(3);
-      real(1, p.features.sensor_origin.x());
-      real(2, p.features.sensor_origin.y());
-      real(3, p.features.sensor_origin.z());
-    } else if (key == "rays_to_all_points") {
-      values(1);
-      if (t[1] != "0" && t[1] != "1") throw Error("ground model: rays_to_all_points must be 0 or 1");
-      p.features.rays_to_all_points = t[1] == "1";
-    } else if (key == "features") {
-      const std::vector<std::string> names(t.begin() + 1, t.end());
-      for (size_t k = 0; k < names.size(); ++k)
-        for (size_t j = 0; j < k; ++j)
-          if (names[j] == names[k]) throw Error("ground model: feature '" + names[k] + "' listed twice");
-      p.features.setEnabled(names);
-      have_features = true;
+    } else if (const Setting<GroundParams>* st = findSetting(GroundParams::settings(), key); st && st->in_model) {
+      try {
+        st->set(p, parseSettingTokens(*st, std::vector<std::string>(t.begin() + 1, t.end())));
+      } catch (const Error& e) {
+        throw Error(std::string("ground model: ") + e.what());
+      }
+      have_features |= key == "features";
     } else {
-      bool found = false;
-      for (auto& sc : p.scalars())
-        if (key == sc.key) {
-          values(1);
-          real(1, *sc.value);
-          found = true;
-          break;
-        }
-      if (!found) throw Error("ground model: unknown key '" + key.substr(0, 40) + "'");
+      throw Error("ground model: unknown key '" + key.substr(0, 40) + "'");
     }
   }
   if (!have_features) throw Error("ground model: no 'features' line");

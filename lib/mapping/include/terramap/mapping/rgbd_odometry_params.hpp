@@ -3,6 +3,8 @@
 // builds rgbd-map's flag table from settings() without loading the camera module.
 #include <vector>
 
+#include "terramap/core/settings.hpp"
+
 namespace terramap {
 
 struct RgbdOdometryParams {
@@ -62,35 +64,49 @@ struct RgbdOdometryParams {
   /// Throws terramap::Error naming the first field out of its range.
   void validate() const;
 
-  /// The settings `terramap rgbd-map` takes as flags (key with '_' -> '-') and writes to
-  /// params.yaml: one table, so flags and params.yaml cannot drift apart. Exactly one of
-  /// `d` / `i` is set. Inline: the executable's flag table needs no OpenCV.
-  struct Setting {
-    const char* key;
-    double* d;
-    int* i;
-    const char* help;
-  };
-  std::vector<Setting> settings() {
-    return {
-        {"max_features", nullptr, &max_features, "Harris corners per frame"},
-        {"harris_quality", &harris_quality, nullptr, "corner response relative to the best one"},
-        {"match_ratio", &match_ratio, nullptr, "Lowe ratio of best to second ORB distance"},
-        {"ransac_iterations", nullptr, &ransac_iterations, "RANSAC hypotheses of three matches"},
-        {"ransac_inlier_m", &ransac_inlier_m, nullptr, "RANSAC feature inlier distance (m)"},
-        {"min_inliers", nullptr, &min_inliers, "fewer RANSAC inliers: motion-model fallback"},
-        {"alpha", &alpha, nullptr, "weight of the feature term against the dense point-to-plane term, 0..1"},
-        {"pyramid_levels", nullptr, &pyramid_levels, "depth pyramid levels of the dense ICP"},
-        {"dense_stride", nullptr, &dense_stride, "dense ICP: every n-th pixel in each direction"},
-        {"max_correspondence_m", &max_correspondence_m, nullptr, "dense ICP association distance at full size (m)"},
-        {"huber_m", &huber_m, nullptr, "Huber threshold of the point-to-plane residual (m)"},
-        {"min_depth_m", &min_depth_m, nullptr, "nearer depths are no measurement (m)"},
-        {"max_depth_m", &max_depth_m, nullptr, "farther depths are no measurement for the odometry (m)"},
-        {"max_motion_m", &max_motion_m, nullptr, "an alignment farther than this from the prediction is rejected (m)"},
-        {"keyframe_translation_m", &keyframe_translation_m, nullptr, "new keyframe after this motion (m); 0 = frame to frame"},
-        {"keyframe_rotation_deg", &keyframe_rotation_deg, nullptr, "new keyframe after this rotation (degrees)"},
-        {"keyframe_min_overlap", &keyframe_min_overlap, nullptr, "new keyframe when fewer dense samples match, 0..1"},
+  /// The settings `terramap rgbd-map` takes as flags and writes to params.yaml, described once
+  /// (terramap/core/settings.hpp); validate() checks their ranges from it. Inline: the
+  /// executable's flag table needs no OpenCV.
+  static const Settings<RgbdOdometryParams>& settings() {
+    using P = RgbdOdometryParams;
+    using setting::number;
+    static const Settings<P> t = {
+        number<P>("max_features", [](auto& p) -> auto& { return p.max_features; }, "", range::closed(3, 10000),
+                  "Harris corners per frame"),
+        number<P>("harris_quality", [](auto& p) -> auto& { return p.harris_quality; }, "", range::open(0, 1),
+                  "corner response relative to the best one"),
+        number<P>("match_ratio", [](auto& p) -> auto& { return p.match_ratio; }, "", range::leftOpen(0, 1),
+                  "Lowe ratio of best to second ORB distance"),
+        number<P>("ransac_iterations", [](auto& p) -> auto& { return p.ransac_iterations; }, "", range::closed(1, 100000),
+                  "RANSAC hypotheses of three matches"),
+        number<P>("ransac_inlier_m", [](auto& p) -> auto& { return p.ransac_inlier_m; }, "m", range::leftOpen(0, 1),
+                  "RANSAC feature inlier distance"),
+        number<P>("min_inliers", [](auto& p) -> auto& { return p.min_inliers; }, "", range::closed(3, 10000),
+                  "fewer RANSAC inliers: motion-model fallback"),
+        number<P>("alpha", [](auto& p) -> auto& { return p.alpha; }, "", range::closed(0, 1),
+                  "weight of the feature term against the dense point-to-plane term"),
+        number<P>("pyramid_levels", [](auto& p) -> auto& { return p.pyramid_levels; }, "", range::closed(1, 6),
+                  "depth pyramid levels of the dense ICP"),
+        number<P>("dense_stride", [](auto& p) -> auto& { return p.dense_stride; }, "", range::closed(1, 16),
+                  "dense ICP: every n-th pixel in each direction"),
+        number<P>("max_correspondence_m", [](auto& p) -> auto& { return p.max_correspondence_m; }, "m",
+                  range::leftOpen(0, 1), "dense ICP association distance at full size"),
+        number<P>("huber_m", [](auto& p) -> auto& { return p.huber_m; }, "m", range::above(0),
+                  "Huber threshold of the point-to-plane residual"),
+        number<P>("min_depth_m", [](auto& p) -> auto& { return p.min_depth_m; }, "m", range::closed(0, 100),
+                  "nearer depths are no measurement (below max_depth_m)"),
+        number<P>("max_depth_m", [](auto& p) -> auto& { return p.max_depth_m; }, "m", range::closed(0, 100),
+                  "farther depths are no measurement for the odometry"),
+        number<P>("max_motion_m", [](auto& p) -> auto& { return p.max_motion_m; }, "m", range::leftOpen(0, 100),
+                  "an alignment farther than this from the prediction is rejected"),
+        number<P>("keyframe_translation_m", [](auto& p) -> auto& { return p.keyframe_translation_m; }, "m",
+                  range::closed(0, 10), "new keyframe after this motion; 0 = frame to frame"),
+        number<P>("keyframe_rotation_deg", [](auto& p) -> auto& { return p.keyframe_rotation_deg; }, "degrees",
+                  range::closed(0, 180), "new keyframe after this rotation"),
+        number<P>("keyframe_min_overlap", [](auto& p) -> auto& { return p.keyframe_min_overlap; }, "",
+                  range::closed(0, 1), "new keyframe when fewer dense samples match"),
     };
+    return t;
   }
 };
 

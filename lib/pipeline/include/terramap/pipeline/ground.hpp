@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/geometry/column_grid.hpp"
 #include "terramap/geometry/ground_features.hpp"
@@ -81,15 +82,10 @@ struct GroundParams {
   /// The morphological filter's settings (its cell is the column size).
   SmrfParams smrfParams() const;
 
-  /// The scalar settings by name (model-file key, CLI flag with '_' -> '-', params.yaml key):
-  /// one table, so file, flags and params.yaml cannot drift apart.
-  struct Scalar {
-    const char* key;
-    double* value;
-    const char* help;
-  };
-  std::vector<Scalar> scalars();
-  std::vector<std::pair<const char*, double>> scalars() const;
+  /// Every setting of the pipeline, described once (terramap/core/settings.hpp): model-file
+  /// keys and values (in this order), CLI flags, params.yaml and validate()'s ranges all come
+  /// from this table.
+  static const Settings<GroundParams>& settings();
 };
 
 /// The labelling rule (eq. 13-15 with the terramap slope and structure terms): a point `h` m

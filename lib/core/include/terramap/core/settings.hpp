@@ -1,0 +1,199 @@
+#pragma once
+// One description of a Params struct's settings, declared once beside the struct: key, type,
+// field, unit, valid range and help. Everything that names or checks a setting is derived from
+// it: the command-line flags (key with '_' -> '-'), validate()'s range checks, the model-file
+// keys and values, params.yaml, pipeline-file keys and (issue 24) Python keyword arguments.
+//
+//   const Settings<GroundParams>& GroundParams::settings() {
+//     static const Settings<GroundParams> t = {
+//         setting::number<GroundParams>("ground_above", [](auto& p) -> auto& { return p.ground_above; },
+//                                       "m", range::closed(0, 10), "points at most this far above the TIN are ground"),
+//         ...};
+//     return t;
+//   }
+//
+// Text forms are strict (terramap/core/parse.hpp): model files give a setting's values as
+// blank-separated tokens, flags as one word with list items separated by commas.
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "terramap/core/error.hpp"
+
+namespace terramap {
+
+enum class SettingType {
+  kBool,    ///< 0 / 1 in model files; flags also take true / false, on / off
+  kInt,     ///< a decimal integer within the range
+  kReal,    ///< a finite decimal real within the range
+  kChoice,  ///< one of `choices`
+  kReals,   ///< `count` reals (0: at least one), each within the range
+  kNames,   ///< one or more names, each one of `choices` when choices are given, none twice
+};
+
+/// A numeric range: lo .. hi with either end open or absent (infinite), plus optionally one
+/// value outside it that switches something off ("0 or [1, 500]"). Values must be finite.
+struct SettingRange {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false, hi_open = false;
+  bool has_off = false;
+  double off = 0;
+  bool contains(double v) const;
+  /// "[0, 10]", "(0.01, 100]", "> 0", ">= 0", "finite", "0 or [1, 500]".
+  std::string text() const;
+  /// This range, or exactly `v` ("0 = off").
+  SettingRange orOff(double v = 0) const {
+    SettingRange r = *this;
+    r.has_off = true;
+    r.off = v;
+    return r;
+  }
+};
+
+namespace range {
+inline SettingRange any() { return {}; }
+inline SettingRange closed(double lo, double hi) { return {lo, hi, false, false, false, 0}; }
+inline SettingRange leftOpen(double lo, double hi) { return {lo, hi, true, false, false, 0}; }
+inline SettingRange open(double lo, double hi) { return {lo, hi, true, true, false, 0}; }
+inline SettingRange atLeast(double lo) { return {lo, std::numeric_limits<double>::infinity(), false, false, false, 0}; }
+inline SettingRange above(double lo) { return {lo, std::numeric_limits<double>::infinity(), true, false, false, 0}; }
+}  // namespace range
+
+/// A setting's value, typed: bool (kBool), int64_t (kInt), double (kReal), string (kChoice),
+/// reals (kReals), names (kNames).
+using SettingValue = std::variant<bool, int64_t, double, std::string, std::vector<double>, std::vector<std::string>>;
+
+/// The description of one setting, without its field.
+struct SettingInfo {
+  std::string key;   ///< snake_case: model-file key, params.yaml key; the flag is flag()
+  SettingType type = SettingType::kReal;
+  std::string unit;  ///< "m", "degrees", "" (none)
+  SettingRange range;                ///< kInt, kReal and every item of kReals
+  std::vector<std::string> choices;  ///< kChoice; kNames: the allowed names (empty: any)
+  size_t count = 0;                  ///< kReals: the number of values (0: one or more)
+  std::string help;
+  bool in_model = true;  ///< stored in model files (false: a property of the input, e.g. its up axis)
+  bool learned = false;  ///< a trained model depends on it: fixed once trained, no run-time override
+
+  std::string flag() const;  ///< the key with '_' -> '-'
+  /// The flag's metavar: "V", "N", "0|1", "a|b", "X,Y,Z", "LIST".
+  std::string metavar() const;
+  /// The help with the unit and the range: "points ... ground (m, [0, 10])".
+  std::string describe() const;
+};
+
+/// Strict parsing of the model-file form (blank-separated tokens after the key). Throws Error
+/// naming the key: "'sensor_origin' needs 3 values, got 4", "bad value for 'ground_above':
+/// '0.3abc'", "pyramid_levels must be an integer in [1, 50], got '4.5'", and range errors.
+SettingValue parseSettingTokens(const SettingInfo& s, const std::vector<std::string>& tokens);
+/// Strict parsing of the flag form (one word; list items separated by commas). Messages name
+/// the flag ("--ground-above must be in [0, 10] m, got 11").
+SettingValue parseSettingFlag(const SettingInfo& s, const std::string& text);
+/// The model-file form: reals with `precision` significant digits (17: exact), lists joined by
+/// `sep`, bools as 0 / 1.
+std::string formatSetting(const SettingInfo& s, const SettingValue& v, int precision = 17, char sep = ' ');
+/// Throws Error("KEY must be in RANGE UNIT, got V") when the value is outside the description.
+void checkSetting(const SettingInfo& s, const SettingValue& v);
+
+/// A setting of a Params struct P: its description and how to read and write its field.
+template <class P>
+struct Setting : SettingInfo {
+  std::function<SettingValue(const P&)> get;
+  std::function<void(P&, const SettingValue&)> set;
+};
+
+template <class P>
+using Settings = std::vector<Setting<P>>;
+
+/// The setting of that key, or nullptr.
+template <class P>
+const Setting<P>* findSetting(const Settings<P>& t, std::string_view key) {
+  for (const auto& s : t)
+    if (s.key == key) return &s;
+  return nullptr;
+}
+
+/// Checks every setting's value against its description (the ranges of P::validate()).
+template <class P>
+void checkSettings(const Settings<P>& t, const P& p) {
+  for (const auto& s : t) checkSetting(s, s.get(p));
+}
+
+/// Builders of the common kinds. `field` is a generic accessor, [](auto& p) -> auto& { return
+/// p.grid.cell_size; }, so that one lambda serves reading and writing.
+namespace setting {
+
+template <class P, class F>
+Setting<P> number(std::string key, F field, std::string unit, SettingRange r, std::string help) {
+  using T = std::remove_cv_t<std::remove_reference_t<decltype(field(std::declval<P&>()))>>;
+  static_assert(std::is_arithmetic_v<T> && !std::is_same_v<T, bool>, "setting::number needs an int or a real field");
+  Setting<P> s;
+  s.key = std::move(key);
+  s.type = std::is_integral_v<T> ? SettingType::kInt : SettingType::kReal;
+  s.unit = std::move(unit);
+  s.range = r;
+  s.help = std::move(help);
+  s.get = [field](const P& p) -> SettingValue {
+    if constexpr (std::is_integral_v<T>) return int64_t(field(p));
+    else return double(field(p));
+  };
+  s.set = [field](P& p, const SettingValue& v) {
+    if constexpr (std::is_integral_v<T>) field(p) = T(std::get<int64_t>(v));
+    else field(p) = T(std::get<double>(v));
+  };
+  return s;
+}
+
+template <class P, class F>
+Setting<P> boolean(std::string key, F field, std::string help) {
+  Setting<P> s;
+  s.key = std::move(key);
+  s.type = SettingType::kBool;
+  s.help = std::move(help);
+  s.get = [field](const P& p) -> SettingValue { return bool(field(p)); };
+  s.set = [field](P& p, const SettingValue& v) { field(p) = std::get<bool>(v); };
+  return s;
+}
+
+/// An enum (or any field) shown by name: `names` pairs each name with its value.
+template <class P, class F, class E>
+Setting<P> choice(std::string key, F field, std::vector<std::pair<std::string, E>> names, std::string help) {
+  Setting<P> s;
+  s.key = std::move(key);
+  s.type = SettingType::kChoice;
+  for (const auto& n : names) s.choices.push_back(n.first);
+  s.help = std::move(help);
+  s.get = [field, names](const P& p) -> SettingValue {
+    for (const auto& n : names)
+      if (field(p) == n.second) return n.first;
+    return std::string("?");
+  };
+  s.set = [field, names](P& p, const SettingValue& v) {
+    for (const auto& n : names)
+      if (std::get<std::string>(v) == n.first) field(p) = n.second;
+  };
+  return s;
+}
+
+/// Any other kind: the description and a reader and a writer of the typed value.
+template <class P>
+Setting<P> custom(SettingInfo info, std::function<SettingValue(const P&)> get,
+                  std::function<void(P&, const SettingValue&)> set) {
+  Setting<P> s;
+  static_cast<SettingInfo&>(s) = std::move(info);
+  s.get = std::move(get);
+  s.set = std::move(set);
+  return s;
+}
+
+}  // namespace setting
+
+}  // namespace terramap
