@@ -2,7 +2,7 @@
 # loaded with dlopen() when that command runs (module.hpp), so that the one-shot commands
 # (ground, ground-train, ground-eval, report, run over ground stages, --version) load no more than
 # they use:
-#  - libterramap_camera.so (below): selfsup, visual-classify, visual-eval, simulate; OpenCV;
+#  - libterramap_camera.so (below): the camera commands (camera_module.cpp dispatches them); OpenCV;
 #  - libterramap_viewer.so (lib/viewer): view; PCL visualization, VTK.
 find_package(yaml-cpp REQUIRED)
 # The executable's commands without main(): also linked by the pipeline-file fuzz harness

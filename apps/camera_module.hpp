@@ -1,6 +1,6 @@
 #pragma once
-// The camera commands (selfsup, visual-classify, visual-eval, simulate) and everything of
-// terramap that needs OpenCV (lib/vision, lib/sim, terramap_image, terramap_selfsup) are the
+// The camera commands (those terramap_camera_main() in camera_module.cpp dispatches) and
+// everything of terramap that needs OpenCV (lib/vision, lib/sim, terramap_image, terramap_selfsup) are the
 // shared module libterramap_camera.so. The executable keeps their flag tables (camera_args.cpp:
 // `--help`, usage errors and `terramap run` stage checks need no OpenCV) and dlopen()s the module
 // when one of them runs, so that ground, ground-train, ground-eval, report, run over ground

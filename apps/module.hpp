@@ -1,8 +1,7 @@
 #pragma once
 // Shared modules that the terramap executable loads with dlopen() only when a command needs them,
 // so that every other command starts without their libraries: the viewer (PCL visualization,
-// VTK: `terramap view`) and the camera commands (OpenCV: selfsup, visual-classify, visual-eval,
-// simulate).
+// VTK: `terramap view`) and the camera commands (OpenCV: those camera_module.cpp dispatches).
 #include <string>
 
 namespace terramap::app {

@@ -26,7 +26,7 @@ struct Scan {
   bool empty() const { return points.empty(); }
 };
 
-/// Output label values (DESIGN.md): 1 ground, 0 non-ground, 2 not classified.
+/// Output label values: 1 ground, 0 non-ground, 2 not classified.
 enum Label : uint32_t { kNonGround = 0, kGround = 1, kUnclassified = 2 };
 
 /// True when a point cannot be classified: a NaN/inf coordinate or an exact (0,0,0) no-return.
@@ -35,7 +35,7 @@ inline bool isInvalid(const Point& p) {
   return !finite || (p.x == 0.f && p.y == 0.f && p.z == 0.f);
 }
 
-/// Per-run status; "not run" until an algorithm ran (STYLE.md: Ceres Summary sentinels).
+/// Per-run status; "not run" until an algorithm ran (as Ceres Summary sentinels).
 enum class Status { kNotRun, kOk, kFailed };
 inline const char* toString(Status s) {
   switch (s) {

@@ -105,7 +105,7 @@ class AtomicFile {
   int slot_ = -1;
 };
 
-/// A command's outputs, changed together or not at all (DESIGN.md):
+/// A command's outputs, changed together or not at all (the design rule: no partial output):
 ///   io::OutputSet out;
 ///   out.protect(input);                        // no output may be this input (links resolved)
 ///   const std::string m = out.stage("d/mask.png");  // temporary beside the target, same extension

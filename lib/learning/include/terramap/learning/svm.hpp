@@ -7,6 +7,12 @@
 
 namespace terramap {
 
+/// One (C, gamma) cell of a cross-validation grid (the visual, terrain and object classifiers'
+/// choice of C and gamma; parsimoniousCell() in ovo_svm.hpp picks one).
+struct CvCell {
+  double C = 0, gamma = 0, accuracy = 0;
+};
+
 struct SvmParams {
   enum class Kernel { kLinear, kRbf };
   Kernel kernel = Kernel::kLinear;  ///< Zhou et al. §5.4: linear for LIDAR ground

@@ -24,7 +24,6 @@
 #include "terramap/learning/ovo_svm.hpp"
 #include "terramap/learning/svm.hpp"
 #include "terramap/vision/float_rbf.hpp"
-#include "terramap/vision/visual_classifier.hpp"  // CvCell
 
 namespace terramap {
 

@@ -71,11 +71,6 @@ struct VisualModel {
   static VisualModel deserialize(const std::string& text);
 };
 
-/// One (C, gamma) cell of the cross-validation.
-struct CvCell {
-  double C = 0, gamma = 0, accuracy = 0;
-};
-
 struct VisualTrainResult {
   Status status = Status::kNotRun;
   std::string message;  ///< why status is kFailed
