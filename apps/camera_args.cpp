@@ -344,16 +344,12 @@ int forward(const char* name, cli::Args (*args)(), int argc, char** argv) {
 
 }  // namespace
 
-int cmdSelfSup(int argc, char** argv) { return forward("selfsup", selfSupArgs, argc, argv); }
-int cmdVisualClassify(int argc, char** argv) { return forward("visual-classify", visualClassifyArgs, argc, argv); }
-int cmdVisualEval(int argc, char** argv) { return forward("visual-eval", visualEvalArgs, argc, argv); }
-int cmdSimulate(int argc, char** argv) { return forward("simulate", simulateArgs, argc, argv); }
-int cmdRgbdMap(int argc, char** argv) { return forward("rgbd-map", rgbdMapArgs, argc, argv); }
-int cmdTerrainTrain(int argc, char** argv) { return forward("terrain-train", terrainTrainArgs, argc, argv); }
-int cmdTerrainEval(int argc, char** argv) { return forward("terrain-eval", terrainEvalArgs, argc, argv); }
-int cmdObjectTrain(int argc, char** argv) { return forward("object-train", objectTrainArgs, argc, argv); }
-int cmdObjectEval(int argc, char** argv) { return forward("object-eval", objectEvalArgs, argc, argv); }
-int cmdObserve(int argc, char** argv) { return forward("observe", observeArgs, argc, argv); }
-int cmdOnline(int argc, char** argv) { return forward("online", onlineArgs, argc, argv); }
+// Each camera command's run function in the executable: its flags, then the module's body.
+#define TERRAMAP_COMMAND(NAME, RUN, ARGS, STAGE, SUMMARY, ...)
+#define TERRAMAP_CAMERA_COMMAND(NAME, RUN, BODY, ARGS, STAGE, SUMMARY, ...) \
+  int RUN(int argc, char** argv) { return forward(NAME, ARGS, argc, argv); }
+#include "command_list.hpp"
+#undef TERRAMAP_COMMAND
+#undef TERRAMAP_CAMERA_COMMAND
 
 }  // namespace terramap::app

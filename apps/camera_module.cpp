@@ -9,16 +9,11 @@ extern "C" TERRAMAP_CAMERA_EXPORT const char* terramap_camera_version() { return
 
 extern "C" TERRAMAP_CAMERA_EXPORT int terramap_camera_main(const char* name, int argc, char** argv) {
   using namespace terramap::app;
-  if (std::strcmp(name, "selfsup") == 0) return cameraSelfSup(argc, argv);
-  if (std::strcmp(name, "visual-classify") == 0) return cameraVisualClassify(argc, argv);
-  if (std::strcmp(name, "visual-eval") == 0) return cameraVisualEval(argc, argv);
-  if (std::strcmp(name, "simulate") == 0) return cameraSimulate(argc, argv);
-  if (std::strcmp(name, "rgbd-map") == 0) return cameraRgbdMap(argc, argv);
-  if (std::strcmp(name, "terrain-train") == 0) return cameraTerrainTrain(argc, argv);
-  if (std::strcmp(name, "terrain-eval") == 0) return cameraTerrainEval(argc, argv);
-  if (std::strcmp(name, "object-train") == 0) return cameraObjectTrain(argc, argv);
-  if (std::strcmp(name, "object-eval") == 0) return cameraObjectEval(argc, argv);
-  if (std::strcmp(name, "observe") == 0) return cameraObserve(argc, argv);
-  if (std::strcmp(name, "online") == 0) return cameraOnline(argc, argv);
+#define TERRAMAP_COMMAND(NAME, RUN, ARGS, STAGE, SUMMARY, ...)
+#define TERRAMAP_CAMERA_COMMAND(NAME, RUN, BODY, ARGS, STAGE, SUMMARY, ...) \
+  if (std::strcmp(name, NAME) == 0) return BODY(argc, argv);
+#include "command_list.hpp"
+#undef TERRAMAP_COMMAND
+#undef TERRAMAP_CAMERA_COMMAND
   return -1;
 }

@@ -10,25 +10,19 @@
 // the log sink are the executable's.
 
 namespace terramap::app {
-/// The commands inside the module; the executable's cmdSelfSup & co. forward to them.
-int cameraSelfSup(int argc, char** argv);
-int cameraVisualClassify(int argc, char** argv);
-int cameraVisualEval(int argc, char** argv);
-int cameraSimulate(int argc, char** argv);
-int cameraRgbdMap(int argc, char** argv);
-int cameraTerrainTrain(int argc, char** argv);
-int cameraTerrainEval(int argc, char** argv);
-int cameraObjectTrain(int argc, char** argv);
-int cameraObjectEval(int argc, char** argv);
-int cameraObserve(int argc, char** argv);
-int cameraOnline(int argc, char** argv);
+/// The commands inside the module (command_list.hpp); the executable's cmdSelfSup & co. forward
+/// to them.
+#define TERRAMAP_COMMAND(NAME, RUN, ARGS, STAGE, SUMMARY, ...)
+#define TERRAMAP_CAMERA_COMMAND(NAME, RUN, BODY, ARGS, STAGE, SUMMARY, ...) int BODY(int argc, char** argv);
+#include "command_list.hpp"
+#undef TERRAMAP_COMMAND
+#undef TERRAMAP_CAMERA_COMMAND
 }  // namespace terramap::app
 
 extern "C" {
 /// The terramap version the module was built with: the executable refuses a module of another.
 const char* terramap_camera_version();
-/// Runs the camera command `name` ("selfsup", "visual-classify", "visual-eval", "simulate") on
-/// argv (the words after the command name); its exceptions reach the caller as the command's
+/// Runs the camera command `name` (a TERRAMAP_CAMERA_COMMAND of command_list.hpp) on argv (the words after the command name); its exceptions reach the caller as the command's
 /// own would. -1 for another name.
 int terramap_camera_main(const char* name, int argc, char** argv);
 }

@@ -29,7 +29,7 @@ std::string utcNow() {
 
 }  // namespace
 
-int cmdReport(int argc, char** argv) {
+cli::Args reportArgs() {
   cli::Args a("report", "DIR [--output REPORT.html] [options]",
               "Turns the outputs of a run folder into one self-contained HTML page that reads offline\n"
               "(no script, no network): every *.json becomes a section (key/value tables, arrays of numbers\n"
@@ -46,6 +46,11 @@ int cmdReport(int argc, char** argv) {
   a.option("max-depth", "N", "folder levels below DIR that are scanned", "3");
   a.option("max-picture-mb", "MB", "pictures larger than this are not embedded (a note says so)", "8");
   a.option("max-rows", "N", "rows shown of a CSV table", "200");
+  return a;
+}
+
+int cmdReport(int argc, char** argv) {
+  cli::Args a = reportArgs();
   if (!a.parse(argc, argv)) return 0;
 
   const std::string dir = a.positionals()[0];

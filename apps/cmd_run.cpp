@@ -28,63 +28,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct StageCommand {
-  const char* name;
-  int (*run)(int, char**);
-  cli::Args (*args)();
-};
-
-const StageCommand kStages[] = {
-    {"ground", cmdGround, groundArgs},
-    {"ground-train", cmdGroundTrain, groundTrainArgs},
-    {"ground-eval", cmdGroundEval, groundEvalArgs},
-    {"selfsup", cmdSelfSup, selfSupArgs},
-    {"visual-classify", cmdVisualClassify, visualClassifyArgs},
-    {"visual-eval", cmdVisualEval, visualEvalArgs},
-    {"simulate", cmdSimulate, simulateArgs},
-};
-
 /// Keys of a stage that belong to the run, not to one item's command (a pipeline file cannot
 /// give itself --allow-outside).
 const std::set<std::string> kRunOnly = {"jobs", "shard", "no-resume", "allow-outside", "help"};
 
-/// The keys of a stage that name what it writes, and the files each makes (the value followed
-/// by each suffix). `tree`: a folder replaced whole (simulate). Checked, for every item, against
-/// every item's inputs and the other outputs before anything runs.
-struct OutputKey {
-  const char* stage;
-  const char* key;  ///< flag name
-  bool tree;
-  std::vector<std::string> suffixes;
-};
-
-const std::vector<OutputKey>& outputKeys() {
-  static const std::vector<OutputKey> keys = [] {
-    std::vector<std::string> selfsup;
-    for (const std::string& n : selfSupOutputNames()) selfsup.push_back("/" + n);
-    return std::vector<OutputKey>{
-        {"ground", "output", false, {"", ".params.yaml"}},
-        {"ground", "tin", false, {""}},
-        {"ground-train", "output", false, {"", ".params.yaml"}},
-        {"selfsup", "output-dir", false, selfsup},
-        {"visual-classify", "output", false, {"", ".params.yaml"}},
-        {"visual-eval", "roc", false, {".csv", ".png", ".params.yaml"}},
-        {"simulate", "output-dir", true, {""}},
-    };
-  }();
-  return keys;
-}
-
-const OutputKey* outputKey(const std::string& stage, const std::string& key) {
-  for (const OutputKey& k : outputKeys())
-    if (stage == k.stage && key == k.key) return &k;
+/// The output flag `key` of a stage's command (command_list.hpp), or nullptr: an input.
+const CommandOutput* outputKey(const CommandSpec& stage, const std::string& key) {
+  for (const CommandOutput& k : stage.outputs)
+    if (key == k.flag) return &k;
   return nullptr;
 }
 
-/// Keys that take a shipped model name as well as a file (resolveModelPath).
-bool isModelNameKey(const std::string& stage, const std::string& key) {
-  return key == "model" && (stage == "ground" || stage == "selfsup");
-}
+/// A `model` key may name a shipped model as well as a file (resolveModelPath).
+bool isModelNameKey(const std::string& key) { return key == "model"; }
 
 struct Value {
   std::vector<std::string> values;  ///< one, or several for a repeatable option
@@ -92,7 +48,7 @@ struct Value {
 };
 
 struct Stage {
-  const StageCommand* cmd = nullptr;
+  const CommandSpec* cmd = nullptr;
   int line = 0;
   std::vector<std::pair<std::string, Value>> keys;  ///< flag name (with '-') -> value, in file order
   std::vector<std::string> positional_keys;          ///< key names of the command's positionals
@@ -164,7 +120,8 @@ std::string absoluteFrom(const std::string& folder, const std::string& p) {
 
 std::string stageNames() {
   std::string s;
-  for (const auto& c : kStages) s += (s.empty() ? "" : ", ") + std::string(c.name);
+  for (const auto& c : commands())
+    if (c.stage) s += (s.empty() ? "" : ", ") + std::string(c.name);
   return s;
 }
 
@@ -211,8 +168,8 @@ Pipeline parsePipeline(const std::string& path, const std::string& output_overri
         Stage st;
         st.line = lineOf(se[0].first);
         const std::string name = se[0].first.Scalar();
-        for (const auto& c : kStages)
-          if (name == c.name) st.cmd = &c;
+        st.cmd = findCommand(name);
+        if (st.cmd && !st.cmd->stage) st.cmd = nullptr;
         if (!st.cmd) fail(path, st.line, "unknown stage '" + name + "' (stages: " + stageNames() + ")");
         const cli::Args args = st.cmd->args();
         for (const auto& p : args.positionalNames()) {
@@ -406,7 +363,7 @@ int cmdRun(int argc, char** argv) {
   for (const Stage& st : P.stages) stage_args.push_back(st.cmd->args());
   /// An output key's value, placed once the stage's inputs are known.
   struct PendingOutput {
-    const OutputKey* key;
+    const CommandOutput* key;
     std::string what, value;
     int line;
   };
@@ -443,7 +400,7 @@ int cmdRun(int argc, char** argv) {
         const bool positional =
             std::find(st.positional_keys.begin(), st.positional_keys.end(), kv.first) != st.positional_keys.end();
         if (!positional && args.isFlag(kv.first)) continue;
-        const OutputKey* ok = positional ? nullptr : outputKey(st.cmd->name, kv.first);
+        const CommandOutput* ok = positional ? nullptr : outputKey(*st.cmd, kv.first);
         for (const std::string& raw : kv.second.values) {
           const std::string v = substitute(raw, vars);
           if (ok) {
@@ -452,7 +409,7 @@ int cmdRun(int argc, char** argv) {
           }
           // An input: what an earlier stage of this item wrote is its result, not an input.
           std::string in = absoluteFrom(P.output_dir, v);
-          if (isModelNameKey(st.cmd->name, kv.first) && v.find('/') == std::string::npos && !fs::exists(in))
+          if (isModelNameKey(kv.first) && v.find('/') == std::string::npos && !fs::exists(in))
             in = (fs::path(cli::dataDir()) / "models" / (v + ".model")).string();
           if (v.empty() || plan.writes(item, in)) continue;
           plan.input(item, in, what, kv.second.line);
@@ -461,7 +418,7 @@ int cmdRun(int argc, char** argv) {
         }
       }
       for (const PendingOutput& o : outs) {
-        const OutputKey* ok = o.key;
+        const CommandOutput* ok = o.key;
         const std::string& what = o.what;
         const std::string& v = o.value;
         const int line = o.line;
@@ -483,8 +440,8 @@ int cmdRun(int argc, char** argv) {
     for (const auto& w : words)
       for (const auto& x : w) fp += '\0' + x;
     words_of.push_back(words);
-    const std::vector<const StageCommand*> cmds = [&] {
-      std::vector<const StageCommand*> c;
+    const std::vector<const CommandSpec*> cmds = [&] {
+      std::vector<const CommandSpec*> c;
       for (const Stage& st : P.stages) c.push_back(st.cmd);
       return c;
     }();

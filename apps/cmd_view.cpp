@@ -47,7 +47,7 @@ RunFn loadViewer() {
 
 }  // namespace
 
-int cmdView(int argc, char** argv) {
+cli::Args viewArgs() {
   cli::Args a("view", "FILE... [--labels FILE.label ...] [--screenshot OUT.png] [options]",
               "Shows clouds, TIN meshes and trajectories in a PCL viewer window, or renders them off\n"
               "screen to a PNG (--screenshot; needs an X display, e.g. xvfb-run -a terramap view ...).\n"
@@ -70,6 +70,11 @@ int cmdView(int argc, char** argv) {
   a.flag("wireframe", "draw meshes as wireframe (w toggles)");
   a.option("keys", "KEYS", "keys pressed before the first frame, in order (of 1234twplhcr; e.g. 3t: height, TIN off)");
   a.option("screenshot", "OUT.png", "render off screen to OUT.png and exit (no window)");
+  return a;
+}
+
+int cmdView(int argc, char** argv) {
+  cli::Args a = viewArgs();
 
   // FILE... : every argument that is neither a flag nor a flag's value (Args takes a fixed
   // number of positionals).

@@ -1,48 +1,52 @@
 #pragma once
-// Every command: its run function, and its flag declarations (the key table `terramap run`
-// pipeline stages share with the command line).
+// Every command (command_list.hpp): its run function, its flag table (the key table `terramap
+// run` pipeline stages share with the command line), and the registry main() and `terramap
+// run` read.
 #include <string>
 #include <vector>
 
 #include "cli.hpp"
 
 namespace terramap::app {
-int cmdGround(int argc, char** argv);
-int cmdGroundTrain(int argc, char** argv);
-int cmdGroundEval(int argc, char** argv);
-int cmdTrajEval(int argc, char** argv);
-int cmdSelfSup(int argc, char** argv);
-int cmdVisualClassify(int argc, char** argv);
-int cmdVisualEval(int argc, char** argv);
-int cmdSimulate(int argc, char** argv);
-int cmdRgbdMap(int argc, char** argv);
-int cmdTerrainTrain(int argc, char** argv);
-int cmdTerrainEval(int argc, char** argv);
-int cmdObjectTrain(int argc, char** argv);
-int cmdObjectEval(int argc, char** argv);
-int cmdObserve(int argc, char** argv);
-int cmdOnline(int argc, char** argv);
-int cmdView(int argc, char** argv);
-int cmdRun(int argc, char** argv);
-int cmdReport(int argc, char** argv);
 
-cli::Args groundArgs();
-cli::Args groundEvalArgs();
-cli::Args trajEvalArgs();
-cli::Args groundTrainArgs();
-cli::Args selfSupArgs();
+#define TERRAMAP_COMMAND(NAME, RUN, ARGS, STAGE, SUMMARY, ...) \
+  int RUN(int argc, char** argv);                              \
+  cli::Args ARGS();
+#define TERRAMAP_CAMERA_COMMAND(NAME, RUN, BODY, ARGS, STAGE, SUMMARY, ...) \
+  int RUN(int argc, char** argv);                                           \
+  cli::Args ARGS();
+#include "command_list.hpp"
+#undef TERRAMAP_COMMAND
+#undef TERRAMAP_CAMERA_COMMAND
+
 /// The files selfsup writes in its --output-dir (also checked by `terramap run` against the
 /// other items' files).
 const std::vector<std::string>& selfSupOutputNames();
-cli::Args simulateArgs();
-cli::Args rgbdMapArgs();
-cli::Args terrainTrainArgs();
-cli::Args terrainEvalArgs();
-cli::Args objectTrainArgs();
-cli::Args objectEvalArgs();
-cli::Args observeArgs();
-cli::Args onlineArgs();
-cli::Args visualClassifyArgs();
-cli::Args visualEvalArgs();
-cli::Args runArgs();
+/// The same as suffixes of --output-dir ("/mask.png", ...).
+std::vector<std::string> selfSupOutputSuffixes();
+
+/// A flag naming what a command writes: the flag's value followed by each suffix; `tree`: a
+/// folder that is wholly the command's.
+struct CommandOutput {
+  const char* flag;
+  bool tree;
+  std::vector<std::string> suffixes;
+};
+
+/// One command of the registry.
+struct CommandSpec {
+  const char* name;
+  int (*run)(int, char**);  ///< in the executable (a camera command's forwards to the module)
+  cli::Args (*args)();      ///< its flag table
+  bool stage;               ///< usable as a `terramap run` stage
+  const char* summary;      ///< one line for `terramap --help`
+  bool camera;              ///< its body is in the camera module
+  std::vector<CommandOutput> outputs;
+};
+
+/// Every command, in command_list.hpp's order.
+const std::vector<CommandSpec>& commands();
+/// The command of that name, or nullptr.
+const CommandSpec* findCommand(const std::string& name);
+
 }  // namespace terramap::app

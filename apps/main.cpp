@@ -14,36 +14,9 @@
 
 namespace {
 
-struct Command {
-  const char* name;
-  int (*run)(int, char**);
-  const char* summary;
-};
-
-const Command kCommands[] = {
-    {"ground", terramap::app::cmdGround, "label every point of a LIDAR scan ground / non-ground"},
-    {"ground-train", terramap::app::cmdGroundTrain, "train a ground model from labelled scans"},
-    {"ground-eval", terramap::app::cmdGroundEval, "score ground labels against truth (precision, recall, Type I/II, Table I)"},
-    {"selfsup", terramap::app::cmdSelfSup, "LIDAR labels train a camera classifier; classify every pixel"},
-    {"visual-classify", terramap::app::cmdVisualClassify, "apply a visual model to an image (ground mask)"},
-    {"visual-eval", terramap::app::cmdVisualEval, "score a ground mask against pixel labels; ROC curves"},
-    {"run", terramap::app::cmdRun, "run a pipeline file: stages over a set of items (batch, --jobs, --shard, resume)"},
-    {"simulate", terramap::app::cmdSimulate, "write a synthetic recording with exact truth (forest, street, rgbd)"},
-    {"rgbd-map", terramap::app::cmdRgbdMap, "RGB-D frames to a trajectory and a 3D semantic voxel map (ICP, V-disparity ground)"},
-    {"terrain-train", terramap::app::cmdTerrainTrain, "train the terrain classifier (background / sidewalk / road) from a truth image"},
-    {"terrain-eval", terramap::app::cmdTerrainEval, "classify an image's terrain with a model; error rate and confusion against truth"},
-    {"object-train", terramap::app::cmdObjectTrain, "train the human / vehicle classifier of terrain-by-watching from image crops"},
-    {"object-eval", terramap::app::cmdObjectEval, "score a human / vehicle classifier on folders of crops: accuracy a folder, confusion"},
-    {"observe", terramap::app::cmdObserve, "learn sidewalk / road / background from people and vehicles seen by a still camera"},
-    {"online", terramap::app::cmdOnline, "online learning along a traverse: self-evaluated, retrained visual ground classifier"},
-    {"traj-eval", terramap::app::cmdTrajEval, "ATE (Horn/Umeyama) and RPE of a camera trajectory against a reference (TUM, Redwood .log)"},
-    {"view", terramap::app::cmdView, "show clouds, TIN meshes, trajectories in a PCL viewer (or --screenshot a PNG)"},
-    {"report", terramap::app::cmdReport, "one self-contained HTML page (plots, tables, pictures) from a run folder's outputs"},
-};
-
 void usage(std::FILE* f) {
   std::fprintf(f, "usage: terramap <command> [options]   (terramap <command> --help)\n\ncommands:\n");
-  for (const auto& c : kCommands) std::fprintf(f, "  %-14s %s\n", c.name, c.summary);
+  for (const auto& c : terramap::app::commands()) std::fprintf(f, "  %-14s %s\n", c.name, c.summary);
 }
 
 }  // namespace
@@ -67,8 +40,8 @@ int main(int argc, char** argv) {
     std::printf("terramap %s\ndata: %s%s\n", TERRAMAP_VERSION, data.c_str(), present ? "" : " (missing)");
     return 0;
   }
-  for (const auto& c : kCommands) {
-    if (cmd != c.name) continue;
+  if (const terramap::app::CommandSpec* found = terramap::app::findCommand(cmd)) {
+    const terramap::app::CommandSpec& c = *found;
     // SIGINT / SIGTERM / SIGHUP: the command stops at its next checkpoint and unwinds, which
     // removes every temporary; outputs are left as they were.
     terramap::installInterruptHandlers();

@@ -185,6 +185,12 @@ target_link_libraries(test_cli_simulate PRIVATE terramap_io terramap_image)
 target_compile_definitions(test_cli_simulate PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
 add_dependencies(test_cli_simulate terramap)
 
+# The command registry (apps/command_list.hpp) and what is expanded from it.
+terramap_test(test_registry apps/test_registry.cpp)
+target_link_libraries(test_registry PRIVATE terramap_cli_objects)
+target_compile_definitions(test_registry PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
+add_dependencies(test_registry terramap terramap_camera)
+
 # Issue 22 (second hostile-input probe): one file a group of findings, each test reproducing one
 # finding. Every test runs the executable TERRAMAP_TEST_EXE names when set (cli_util.hpp
 # terramapExe()), so the same tests can be run against an earlier build.
