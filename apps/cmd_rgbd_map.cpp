@@ -3,9 +3,10 @@
 // model is given, and the frames fused into a semantic voxel map (sec. 5.3).
 // Part of the camera module libterramap_camera.so (camera_module.hpp); the flags are in camera_args.cpp.
 //
-// Two threads: while the odometry registers frame k and fuses it into the map, a worker reads
-// frame k + 1, prepares it for the odometry (depth pyramid, normals, features) and labels it
-// (ground plane, terrain): none of that needs a pose.
+// The pipeline is RgbdMapper (terramap/pipeline/rgbd_mapper.hpp); this file parses, reads and
+// writes. Two threads: while the mapper registers frame k and fuses it into the map, a worker
+// reads frame k + 1 and prepares it (RgbdMapper::prepare: odometry features, ground plane,
+// terrain), none of which needs a pose.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -30,10 +31,7 @@
 #include "terramap/io/rgbd_sequence.hpp"
 #include "terramap/io/trajectory.hpp"
 #include "terramap/mapping/map_render.hpp"
-#include "terramap/mapping/rgbd_odometry.hpp"
-#include "terramap/mapping/semantic_map.hpp"
-#include "terramap/vision/terrain_classifier.hpp"
-#include "terramap/vision/vdisparity.hpp"
+#include "terramap/pipeline/rgbd_mapper.hpp"
 #include "vision_common.hpp"
 
 namespace terramap::app {
@@ -42,14 +40,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// One frame read and labelled by the worker thread.
-struct PreparedFrame {
-  io::RgbdImages images;
-  cv::Mat labels;             ///< CV_8UC1 MapClass per pixel; empty = no class votes
-  bool labelled = false;
-  GroundPlaneResult plane;
-  double read_ms = 0, label_ms = 0, terrain_ms = 0;
-  bool usable_depth = false;  ///< a depth pixel in (0, max_depth_m] m (what the map fuses)
+/// One frame read and prepared by the worker thread.
+struct ReadFrame {
+  RgbdMapperPrepared prepared;
+  double read_ms = 0;
 };
 
 /// "frames 0, 3 and 7" (at most 8 named, then "and N more").
@@ -65,39 +59,6 @@ double median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
   return v[v.size() / 2];
-}
-
-/// Per-pixel map classes of one frame: the ground plane splits ground from obstacles; with a
-/// terrain model each ground region takes its majority terrain class (MaxWins).
-cv::Mat frameLabels(const cv::Mat& color, const cv::Mat& depth, const PinholeIntrinsics& K,
-                    const VDisparityParams& vp, TerrainClassifier* terrain, PreparedFrame& out) {
-  cv::Mat pixel_class;
-  Timer t;
-  out.plane = estimateGroundPlane(depth, K, vp, &pixel_class);
-  if (out.plane.status != Status::kOk) {
-    // No ground plane in view: obstacles cannot be told from ground; colour only.
-    out.label_ms = t.ms();
-    return cv::Mat();
-  }
-  cv::Mat terrain_px;
-  if (terrain) {
-    Timer tt;
-    terrain->classify(color, terrain_px);
-    out.terrain_ms = tt.ms();
-    terrain_px = maxWinsTerrain(pixel_class, terrain_px);
-  }
-  cv::Mat labels(depth.size(), CV_8UC1, cv::Scalar(kMapUnknown));
-  for (int y = 0; y < labels.rows; ++y) {
-    const uint8_t* pc = pixel_class.ptr<uint8_t>(y);
-    const uint8_t* tp = terrain ? terrain_px.ptr<uint8_t>(y) : nullptr;
-    uint8_t* l = labels.ptr<uint8_t>(y);
-    for (int x = 0; x < labels.cols; ++x) {
-      if (pc[x] == kPixelObstacle) l[x] = kMapObstacle;
-      else if (pc[x] == kPixelGround) l[x] = tp ? (tp[x] <= kMapRoad ? tp[x] : uint8_t(kMapGround)) : uint8_t(kMapGround);
-    }
-  }
-  out.label_ms = t.ms();
-  return labels;
 }
 
 }  // namespace
@@ -121,18 +82,20 @@ int cameraRgbdMap(int argc, char** argv) {
   if (map_every < 1) throw cli::UsageError("--map-every must be >= 1, got " + a.str("map-every"));
   const std::string format = a.str("map-format");
   if (format != "ply" && format != "pcd") throw cli::UsageError("--map-format must be ply or pcd, got " + format);
-  RgbdOdometryParams op;
+  RgbdMapperParams params;
+  RgbdOdometryParams& op = params.odometry;
   for (const auto& s : RgbdOdometryParams::settings())
     applySettingFlag(a, s, [&](const SettingValue& v) { s.set(op, v); });
+  SemanticMapParams& mp = params.map;
+  mp.voxel_m = a.num("voxel");
+  mp.max_depth_m = a.num("map-max-depth");
+  params.map_every = map_every;
+  params.label_every = label_every;
   try {
-    op.validate();
+    params.validate();
   } catch (const Error& e) {
     throw cli::UsageError(e.what());
   }
-  SemanticMapParams mp;
-  mp.voxel_m = a.num("voxel");
-  mp.max_depth_m = a.num("map-max-depth");
-  mp.validate();
 
   Timer t_all;
   const io::RgbdSequence seq = io::openRgbdSequence(seq_dir, so);
@@ -160,10 +123,11 @@ int cameraRgbdMap(int argc, char** argv) {
                                              std::to_string(first.color.rows) + " but the intrinsics (" + k_source +
                                              ") are for " + std::to_string(K.width) + "x" + std::to_string(K.height));
   K.validate();
-  std::unique_ptr<TerrainClassifier> terrain;  // used by the worker thread only, one frame at a time
+  std::unique_ptr<TerrainClassifier> terrain;  // the mapper's: used by prepare(), one frame at a time
   if (a.has("terrain-model")) {
     terrain = std::make_unique<TerrainClassifier>(loadTerrainModelFile(a.str("terrain-model")));
   }
+  const bool have_terrain = terrain != nullptr;
 
   // The truth in the folder, read before the frames: a bad file is found before the work.
   const std::vector<TrajectoryPose> truth = seq.truth.empty() ? std::vector<TrajectoryPose>() : io::readTrajectory(seq.truth);
@@ -180,28 +144,18 @@ int cameraRgbdMap(int argc, char** argv) {
   for (const auto& nm : names) outs.stage((d / nm).string());
   auto target = [&](const std::string& nm) { return (d / nm).string(); };
 
-  RgbdOdometry odometry(K, op);
-  SemanticVoxelMap map(mp);
-  const VDisparityParams vp;
-  PreparedRgbdFrame slots[2];  // frame k in slots[k % 2]: the worker fills one while step() reads the other
+  RgbdMapper mapper(K, params, std::move(terrain));
+  // The worker reads frame k + 1 and prepares it (odometry features, ground plane, terrain)
+  // while the mapper registers and fuses frame k.
   auto prepare = [&](size_t k) {
-    PreparedFrame f;
+    ReadFrame f;
     Timer t;
-    f.images = k == 0 ? first : io::readRgbdFrame(seq, k, K.width, K.height);
+    const io::RgbdImages images = k == 0 ? first : io::readRgbdFrame(seq, k, K.width, K.height);
     f.read_ms = t.lap();
-    {
-      const cv::Mat& z = f.images.depth;  // NaN and infinity compare false
-      f.usable_depth = cv::countNonZero((z > 0.f) & (z <= float(mp.max_depth_m))) > 0;
-    }
-    blameFile(seq.frames[k].color, [&] { odometry.prepare(f.images.color, f.images.depth, slots[k % 2]); });
-    if (k % size_t(map_every) == 0 && (k / size_t(map_every)) % size_t(label_every) == 0) {
-      f.labels = frameLabels(f.images.color, f.images.depth, K, vp, terrain.get(), f);
-      f.labelled = true;
-    }
+    f.prepared = blameFile(seq.frames[k].color, [&] { return mapper.prepare(images.color, images.depth, seq.frames[k].stamp); });
     return f;
   };
 
-  std::vector<TrajectoryPose> poses;
   std::vector<size_t> no_depth;  // frames without a usable depth pixel
   int ok = 0, motion = 0, keyframes = 0;
   std::vector<double> read_ms, label_ms, terrain_ms, odo_ms, prep_ms, fuse_ms;
@@ -210,41 +164,38 @@ int cameraRgbdMap(int argc, char** argv) {
                     "keyframe,ground_plane,camera_height_m,odometry_ms,prepare_ms,read_ms,label_ms\n";
   ProgressLine progress("rgbd-map", n);
   Timer t_loop;
-  std::future<PreparedFrame> next = std::async(std::launch::async, prepare, size_t(0));
+  std::future<ReadFrame> next = std::async(std::launch::async, prepare, size_t(0));
   for (size_t k = 0; k < n; ++k) {
-    PreparedFrame f = next.get();
+    ReadFrame f = next.get();
     throwIfInterrupted();
+    const double read = f.read_ms;
     if (k + 1 < n) next = std::async(std::launch::async, prepare, k + 1);
-    RgbdOdometryResult r = blameFile(seq.frames[k].color, [&] { return odometry.step(slots[k % 2]); });
-    if (r.status == Status::kFailed) throw FileError(seq.frames[k].color, "frame " + std::to_string(k) + ": " + r.message);
-    Timer tf;
-    if (k % size_t(map_every) == 0) {
-      map.integrate(f.images.color, f.images.depth, f.labels, K, r.T_world_cam);
-      ++fused;
-    }
-    fuse_ms.push_back(tf.ms());
-    poses.push_back({seq.frames[k].stamp, r.T_world_cam});
-    if (!f.usable_depth) no_depth.push_back(k);
-    read_ms.push_back(f.read_ms);
-    odo_ms.push_back(r.total_ms);
-    prep_ms.push_back(r.features_ms);
-    if (f.labelled) {
+    const RgbdMapperFrame r = blameFile(seq.frames[k].color, [&] { return mapper.commit(std::move(f.prepared)); });
+    const RgbdOdometryResult& o = r.odometry;
+    if (o.status == Status::kFailed) throw FileError(seq.frames[k].color, "frame " + std::to_string(k) + ": " + o.message);
+    fused += r.fused;
+    fuse_ms.push_back(r.fuse_ms);
+    if (!r.usable_depth) no_depth.push_back(k);
+    read_ms.push_back(read);
+    odo_ms.push_back(o.total_ms);
+    prep_ms.push_back(o.features_ms);
+    if (r.labelled) {
       ++labelled;
-      label_ms.push_back(f.label_ms);
-      if (terrain) terrain_ms.push_back(f.terrain_ms);
-      if (f.plane.status == Status::kOk) ++planes;
+      label_ms.push_back(r.label_ms);
+      if (have_terrain) terrain_ms.push_back(r.terrain_ms);
+      if (r.plane.status == Status::kOk) ++planes;
     }
     char row[512];
     std::snprintf(row, sizeof row, "%zu,%.6f,%s,%d,%d,%d,%d,%.6f,%.6f,%d,%s,%.4f,%.3f,%.3f,%.3f,%.3f\n", k,
-                  seq.frames[k].stamp, toString(r.tracking), r.features, r.matches, r.ransac_inliers,
-                  r.icp_iterations, r.feature_rms_m, r.dense_rms_m, r.keyframe ? 1 : 0,
-                  !f.labelled ? "" : f.plane.status == Status::kOk ? "ok" : "none",
-                  f.labelled && f.plane.status == Status::kOk ? f.plane.d : 0.0, r.total_ms, r.features_ms, f.read_ms,
-                  f.label_ms);
+                  seq.frames[k].stamp, toString(o.tracking), o.features, o.matches, o.ransac_inliers,
+                  o.icp_iterations, o.feature_rms_m, o.dense_rms_m, o.keyframe ? 1 : 0,
+                  !r.labelled ? "" : r.plane.status == Status::kOk ? "ok" : "none",
+                  r.labelled && r.plane.status == Status::kOk ? r.plane.d : 0.0, o.total_ms, o.features_ms, read,
+                  r.label_ms);
     csv += row;
-    ok += r.tracking == RgbdOdometryResult::Tracking::kOk;
-    motion += r.tracking == RgbdOdometryResult::Tracking::kMotionModel;
-    keyframes += r.keyframe;
+    ok += o.tracking == RgbdOdometryResult::Tracking::kOk;
+    motion += o.tracking == RgbdOdometryResult::Tracking::kMotionModel;
+    keyframes += o.keyframe;
     progress.update(k + 1, "motion model " + std::to_string(motion));
   }
   progress.finish();
@@ -264,6 +215,7 @@ int cameraRgbdMap(int argc, char** argv) {
                  seq.frames[no_depth[0]].depth.c_str(), why);
   }
 
+  const std::vector<TrajectoryPose>& poses = mapper.trajectory();
   double path = 0;
   for (size_t k = 1; k < poses.size(); ++k)
     path += (poses[k].T_world_cam.translation() - poses[k - 1].T_world_cam.translation()).norm();
@@ -288,7 +240,7 @@ int cameraRgbdMap(int argc, char** argv) {
   }
 
   // Map points, class counts, picture.
-  const std::vector<MapPoint> pts = map.points();
+  const std::vector<MapPoint> pts = mapper.map().points();
   size_t per_class[256] = {};
   for (const auto& p : pts) ++per_class[p.label];
   std::vector<io::ColorLabelPoint> cloud;

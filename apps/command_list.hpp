@@ -14,13 +14,18 @@
 //   OUTPUTS  the flags that name what it writes, {flag, tree, suffixes} (app::CommandOutput):
 //            the files are the flag's value followed by each suffix; `tree`: a folder wholly the
 //            command's. `terramap run` checks them against every item's inputs and outputs.
+//            TERRAMAP_NO_OUTPUTS: none.
+
+#ifndef TERRAMAP_NO_OUTPUTS
+#define TERRAMAP_NO_OUTPUTS
+#endif
 
 TERRAMAP_COMMAND("ground", cmdGround, groundArgs, true, "label every point of a LIDAR scan ground / non-ground",
                  {"output", false, {"", ".params.yaml"}}, {"tin", false, {""}})
 TERRAMAP_COMMAND("ground-train", cmdGroundTrain, groundTrainArgs, true, "train a ground model from labelled scans",
                  {"output", false, {"", ".params.yaml"}})
 TERRAMAP_COMMAND("ground-eval", cmdGroundEval, groundEvalArgs, true,
-                 "score ground labels against truth (precision, recall, Type I/II, Table I)")
+                 "score ground labels against truth (precision, recall, Type I/II, Table I)", TERRAMAP_NO_OUTPUTS)
 TERRAMAP_CAMERA_COMMAND("selfsup", cmdSelfSup, cameraSelfSup, selfSupArgs, true,
                         "LIDAR labels train a camera classifier; classify every pixel",
                         {"output-dir", false, selfSupOutputSuffixes()})
@@ -30,7 +35,7 @@ TERRAMAP_CAMERA_COMMAND("visual-eval", cmdVisualEval, cameraVisualEval, visualEv
                         "score a ground mask against pixel labels; ROC curves",
                         {"roc", false, {".csv", ".png", ".params.yaml"}})
 TERRAMAP_COMMAND("run", cmdRun, runArgs, false,
-                 "run a pipeline file: stages over a set of items (batch, --jobs, --shard, resume)")
+                 "run a pipeline file: stages over a set of items (batch, --jobs, --shard, resume)", TERRAMAP_NO_OUTPUTS)
 TERRAMAP_CAMERA_COMMAND("simulate", cmdSimulate, cameraSimulate, simulateArgs, true,
                         "write a synthetic recording with exact truth (forest, street, rgbd)", {"output-dir", true, {""}})
 TERRAMAP_CAMERA_COMMAND("rgbd-map", cmdRgbdMap, cameraRgbdMap, rgbdMapArgs, true,
@@ -58,7 +63,7 @@ TERRAMAP_COMMAND("traj-eval", cmdTrajEval, trajEvalArgs, true,
                  "ATE (Horn/Umeyama) and RPE of a camera trajectory against a reference (TUM, Redwood .log)",
                  {"json", false, {""}})
 TERRAMAP_COMMAND("view", cmdView, viewArgs, false,
-                 "show clouds, TIN meshes, trajectories in a PCL viewer (or --screenshot a PNG)")
+                 "show clouds, TIN meshes, trajectories in a PCL viewer (or --screenshot a PNG)", TERRAMAP_NO_OUTPUTS)
 TERRAMAP_COMMAND("report", cmdReport, reportArgs, true,
                  "one self-contained HTML page (plots, tables, pictures) from a run folder's outputs",
                  {"output", false, {""}})

@@ -8,3 +8,10 @@ target_link_libraries(terramap_pipeline PUBLIC terramap_geometry terramap_learni
 add_library(terramap_selfsup src/selfsup.cpp src/online.cpp)
 target_link_libraries(terramap_selfsup PUBLIC terramap_pipeline terramap_vision)
 set_target_properties(terramap_selfsup PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# terramap_rgbd: the RGB-D semantic mapping pipeline (rgbd_mapper.hpp: odometry, V-disparity
+# ground, terrain, voxel map). Position-independent: linked into the camera module.
+add_library(terramap_rgbd src/rgbd_mapper.cpp)
+target_include_directories(terramap_rgbd PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(terramap_rgbd PUBLIC terramap_mapping terramap_vision)
+set_target_properties(terramap_rgbd PROPERTIES POSITION_INDEPENDENT_CODE ON)

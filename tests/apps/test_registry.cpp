@@ -44,8 +44,7 @@ TEST(CommandRegistry, EveryCommandOnceWithItsFlagTableAndOutputFlags) {
   EXPECT_EQ(app::findCommand("no-such-command"), nullptr);
   EXPECT_GE(names.size(), 18u);
   // Every command that writes outputs from inputs is a stage; run and view are not.
-  for (const CommandSpec& c : commands())
-    if (!c.outputs.empty()) EXPECT_TRUE(c.stage) << c.name;
+  for (const CommandSpec& c : commands()) EXPECT_TRUE(c.outputs.empty() || c.stage) << c.name;
   EXPECT_FALSE(app::findCommand("run")->stage);
   EXPECT_FALSE(app::findCommand("view")->stage);
 }
