@@ -30,6 +30,7 @@ extern "C" {
 #include "terramap/core/error.hpp"
 #include "terramap/core/interrupt.hpp"
 #include "terramap/core/timer.hpp"
+#include "terramap/io/frame_source.hpp"
 #include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
 #include "terramap/io/video_header.hpp"
@@ -46,16 +47,6 @@ using namespace terramap::observe;
 std::string sizeText(const cv::Mat& m) { return std::to_string(m.cols) + "x" + std::to_string(m.rows); }
 
 /// Frames of a video file or of a folder of images, in order.
-class FrameSource {
- public:
-  virtual ~FrameSource() = default;
-  /// The next frame (CV_8UC3); false at the end.
-  virtual bool next(cv::Mat& frame) = 0;
-  /// Frames expected (0 = unknown).
-  virtual size_t expected() const = 0;
-  /// What to name in an error about the frame last read.
-  virtual std::string where() const = 0;
-};
 
 /// FFmpeg's log while a video is read (libavutil's, the one OpenCV's videoio uses): no line of it
 /// reaches stderr (a damaged file gave 40 - 60 of them); messages of error level are counted and
@@ -126,7 +117,7 @@ std::string mpxText(uint64_t pixels) {
   return b;
 }
 
-class VideoSource : public FrameSource {
+class VideoSource : public io::FrameSource {
  public:
   /// Opens the video, refusing what is not a regular file (a FIFO would block open() for ever)
   /// and frames of more than `max_pixels` as the container declares them (before any is decoded).
@@ -157,7 +148,13 @@ class VideoSource : public FrameSource {
     const double n = cap_.get(cv::CAP_PROP_FRAME_COUNT);
     expected_ = n > 0 && n < 1e9 ? size_t(n) : 0;
   }
-  bool next(cv::Mat& frame) override {
+  bool next(io::Frame& f, const io::FrameParts&) override {
+    f = io::Frame{};
+    f.index = read_;
+    f.stamp = double(read_);
+    f.name = std::to_string(read_);
+    f.image_path = path_;
+    cv::Mat& frame = f.image;
     const bool got = cap_.read(frame) && !frame.empty();
     std::string first;
     const size_t errors = log_.take(first);
@@ -182,7 +179,7 @@ class VideoSource : public FrameSource {
     }
     return true;
   }
-  size_t expected() const override { return expected_; }
+  size_t size() const override { return expected_; }
   std::string where() const override { return path_; }
   /// Warnings about damaged data FFmpeg decoded with concealment: the container's header, the
   /// first damaged frame and how many were ("" when none).
@@ -204,39 +201,6 @@ class VideoSource : public FrameSource {
   cv::VideoCapture cap_;
   size_t expected_ = 0, read_ = 0, damaged_ = 0, first_damaged_ = 0;
   std::string header_damage_, first_damage_;
-};
-
-class FolderSource : public FrameSource {
- public:
-  explicit FolderSource(const std::string& dir) {
-    std::error_code ec;
-    if (!fs::is_directory(dir, ec)) throw FileError(dir, "not a folder of frames");
-    // io::listFiles reports a FIFO, folder, device or broken link named like a frame.
-    for (const std::string& name : io::listFiles(dir, {".png", ".jpg", ".jpeg"}))
-      files_.push_back((fs::path(dir) / name).string());
-    if (files_.empty()) throw FileError(dir, "no frame images (.png, .jpg, .jpeg)");
-  }
-  bool next(cv::Mat& frame) override {
-    if (k_ >= files_.size()) return false;
-    const std::string& f = files_[k_];
-    // The size from the header first: a small file declaring a huge image is refused before
-    // anything is decoded.
-    const io::ImageSize s = io::readImageSize(f);
-    if (k_ > 0 && s != first_)
-      throw FileError(f, "frame " + std::to_string(k_) + " is " + io::sizeText(s) + ", frame 0 is " +
-                             io::sizeText(first_));
-    frame = io::readColorImage(f);
-    if (k_ == 0) first_ = io::ImageSize{frame.cols, frame.rows};
-    ++k_;
-    return true;
-  }
-  size_t expected() const override { return files_.size(); }
-  std::string where() const override { return k_ ? files_[k_ - 1] : files_.front(); }
-
- private:
-  std::vector<std::string> files_;
-  size_t k_ = 0;
-  io::ImageSize first_;
 };
 
 const char* roleOf(const TrackedObject& o, const PathParams& p) {
@@ -294,14 +258,14 @@ int cameraObserve(int argc, char** argv) {
   // before the output folder is made).
   Timer t_all;
   const ObjectModel objects = readModelFile<ObjectModel>(model_path);
-  std::unique_ptr<FrameSource> src;
+  std::unique_ptr<io::FrameSource> src;
   VideoSource* video = nullptr;
   if (a.has("video")) {
     auto v = std::make_unique<VideoSource>(input, io::kDefaultMaxImagePixels);
     video = v.get();
     src = std::move(v);
   } else {
-    src = std::make_unique<FolderSource>(input);
+    src = io::openImageFolderSource(input);
   }
 
   io::OutputSet outs;
@@ -314,27 +278,29 @@ int cameraObserve(int argc, char** argv) {
                         "summary.json", "params.yaml"})
     outs.stage(target(n));
 
-  size_t total = src->expected();
+  size_t total = src->size();
   if (max_frames > 0 && (total == 0 || total > size_t(max_frames))) total = size_t(max_frames);
 
   Observer obs(p, objects);
   ProgressLine progress("observe", total);
-  cv::Mat frame, first;
+  io::Frame f;
+  cv::Mat first;
   size_t n = 0;
   Timer t_loop;
   if (video && !video->headerDamage().empty()) progress.note("warning: " + video->headerDamage());
   size_t damage_noted = 0;
-  while ((max_frames == 0 || n < size_t(max_frames)) && src->next(frame)) {
+  while ((max_frames == 0 || n < size_t(max_frames)) && src->next(f)) {
     throwIfInterrupted();
+    const cv::Mat& frame = f.image;
     if (video && video->damagedFrames() > 0 && damage_noted == 0) {
       progress.note("warning: " + video->firstDamage());
       damage_noted = 1;
     }
     if (n == 0) first = frame.clone();
     else if (frame.size() != first.size())
-      throw FileError(src->where(), "frame " + std::to_string(n) + " is " + sizeText(frame) + ", frame 0 is " +
+      throw FileError(f.image_path, "frame " + std::to_string(n) + " is " + sizeText(frame) + ", frame 0 is " +
                                         sizeText(first));
-    blameFile(src->where(), [&] { obs.feed(frame); });
+    blameFile(f.image_path, [&] { obs.feed(frame); });
     ++n;
     if (n % 10 == 0 || n == total) {
       const PathMaps& pm = obs.paths();
@@ -351,8 +317,8 @@ int cameraObserve(int argc, char** argv) {
   const double loop_ms = t_loop.ms();
   if (n == 0) throw FileError(input, "no frame could be read");
   // A video that ends early is cut short (a truncated file), unless fewer frames were asked for.
-  if (a.has("video") && src->expected() > 0 && n < total && double(n) < 0.99 * double(total))
-    throw FileError(input, "truncated: " + std::to_string(n) + " of the " + std::to_string(src->expected()) +
+  if (a.has("video") && src->size() > 0 && n < total && double(n) < 0.99 * double(total))
+    throw FileError(input, "truncated: " + std::to_string(n) + " of the " + std::to_string(src->size()) +
                                " frames its header announces could be decoded (--max-frames " + std::to_string(n) +
                                " uses those)");
   if (first.cols < p.terrain.patch || first.rows < p.terrain.patch)

@@ -24,9 +24,11 @@
 #include "common.hpp"
 #include "progress.hpp"
 #include "terramap/core/error.hpp"
+#include "terramap/core/error_context.hpp"
 #include "terramap/core/interrupt.hpp"
 #include "terramap/core/timer.hpp"
 #include "terramap/io/camera_sequence.hpp"
+#include "terramap/io/frame_source.hpp"
 #include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
 #include "terramap/learning/metrics.hpp"
@@ -44,27 +46,6 @@ namespace fs = std::filesystem;
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string sizeText(const cv::Mat& m) { return std::to_string(m.cols) + "x" + std::to_string(m.rows); }
-
-/// The problem part of a FileError ("path: problem").
-std::string problemOf(const FileError& e) {
-  const std::string w = e.what();
-  const std::string prefix = e.path() + ": ";
-  return w.rfind(prefix, 0) == 0 ? w.substr(prefix.size()) : w;
-}
-
-/// Runs f(); a FileError (or an Error, blamed on `path`) gets "frame NAME: " in front of its problem.
-template <class F>
-auto forFrame(const std::string& path, const std::string& name, F&& f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const Interrupted&) {
-    throw;
-  } catch (const FileError& e) {
-    throw FileError(e.path(), "frame " + name + ": " + problemOf(e));
-  } catch (const Error& e) {
-    throw FileError(path, "frame " + name + ": " + e.what());
-  }
-}
 
 /// A frame's truth as metric codes (1 ground, 0 non-ground, 2 left out; learning/metrics.hpp), in
 /// two views. `accuracy` leaves out what the pixel accuracy always left out (gt_2: class 0 only,
@@ -286,29 +267,22 @@ int cameraOnline(int argc, char** argv) {
 
   Timer t_all;
   const GroundModel gm = loadGroundModel(model_path);
-  const io::CameraSequenceFrame& f0 = seq.frames.front();
-  // Sizes from the images' headers before any is decoded: frame 0's against its calibration
-  // (a YAML one names its image size), every later frame's against frame 0's.
-  const io::ImageSize size0 = forFrame(f0.image, f0.name, [&] { return io::readImageSize(f0.image); });
-  const CameraModel camera = io::readFrameCalibration(seq, 0, size0.width, size0.height);
+  // The frames: sizes from the images' headers before any is decoded, frame 0's calibration
+  // checked against its size (with calib/NNNNNN.txt every frame's), here, before the first step.
+  const std::unique_ptr<io::FrameSource> source = io::openCameraSequenceSource(seq);
+  const io::ImageSize size0 = *source->imageSize();
+  const CameraModel camera = *source->calibration();
+  const bool per_frame_calibration = seq.calibration == io::SequenceCalibration::kKittiFrames;
   // Hand-drawn masks: every one's size from its header before the first step.
   if (mask_truth)
     for (size_t i = 0; i < n_frames; ++i) {
       if (truth_paths[i].empty()) continue;
       const std::string& name = seq.frames[i].name;
-      const io::ImageSize st = forFrame(truth_paths[i], name, [&] { return io::readImageSize(truth_paths[i]); });
+      const io::ImageSize st = withContext(truth_paths[i], "frame " + name + ": ", [&] { return io::readImageSize(truth_paths[i]); });
       if (st.width != size0.width || st.height != size0.height)
         throw FileError(truth_paths[i], "frame " + name + ": truth mask is " + io::sizeText(st) + ", the images " +
                                             io::sizeText(size0));
     }
-  cv::Mat first = forFrame(f0.image, f0.name, [&] { return io::readColorImage(f0.image); });
-  // KITTI object folders (calib/NNNNNN.txt a frame): every frame's calibration is read and checked
-  // here, before the first step, also those of frames that never train from the LIDAR (all images
-  // have frame 0's size, checked frame by frame below).
-  std::vector<CameraModel> frame_cameras;
-  if (seq.calibration == io::SequenceCalibration::kKittiFrames)
-    for (size_t i = 0; i < n_frames; ++i)
-      frame_cameras.push_back(i == 0 ? camera : io::readFrameCalibration(seq, i, size0.width, size0.height));
   OnlineLearner learner(gm, camera, p);  // params validated above; the camera by readFrameCalibration
 
   std::string csv = "frame,eafp,eafn,eaf,t_afp,t_afn,t_af,retrained,trigger,training_size,support_vectors,accuracy,"
@@ -330,34 +304,21 @@ int cameraOnline(int argc, char** argv) {
   ProgressLine progress("online", n_frames);
   for (size_t i = 0; i < n_frames; ++i) {
     throwIfInterrupted();
-    const io::CameraSequenceFrame& f = seq.frames[i];
-    if (i > 0) {
-      const io::ImageSize si = forFrame(f.image, f.name, [&] { return io::readImageSize(f.image); });
-      if (si.width != first.cols || si.height != first.rows)
-        throw FileError(f.image, "frame " + f.name + " is " + io::sizeText(si) + ", frame " + f0.name + " is " +
-                                     sizeText(first) + " (all images of a sequence have one size)");
-    }
-    cv::Mat img = i == 0 ? first : forFrame(f.image, f.name, [&] { return io::readColorImage(f.image); });
-    if (img.size() != first.size())
-      throw FileError(f.image, "frame " + f.name + " is " + sizeText(img) + ", frame " + f0.name + " is " +
-                                   sizeText(first) + " (all images of a sequence have one size)");
-    std::optional<Scan> scan;
-    const CameraModel* frame_camera = nullptr;  // KITTI object folders: a calibration a frame
-    if (learner.wantsScan() && !f.scan.empty()) {
-      if (i > 0 && !frame_cameras.empty()) frame_camera = &frame_cameras[i];
-      scan = forFrame(f.scan, f.name, [&] {
-        Scan s = io::readScan(f.scan);
-        if (s.empty()) throw FileError(f.scan, "scan has no points");
-        return s;
-      });
-    }
-    OnlineStepResult r = forFrame(f.scan.empty() ? f.image : f.scan, f.name, [&] {
+    io::Frame f;
+    io::FrameParts parts;
+    parts.scan = learner.wantsScan();
+    if (!source->next(f, parts)) throw FileError(seq.dir, "frame " + std::to_string(i) + " could not be read");
+    const cv::Mat& img = f.image;
+    const std::optional<Scan>& scan = f.scan;
+    // KITTI object folders: a calibration a frame (frame 0's is the learner's).
+    const CameraModel* frame_camera = scan && i > 0 && per_frame_calibration ? &*f.calibration : nullptr;
+    OnlineStepResult r = withContext(f.scan_path.empty() ? f.image_path : f.scan_path, "frame " + f.name + ": ", [&] {
       return learner.step(img, scan ? &*scan : nullptr, frame_camera);
     });
     if (r.lidar_trained) line_stale = true;
     if (r.status == Status::kOk && !r.message.empty()) progress.note("frame " + f.name + ": " + r.message);
     if (r.status != Status::kOk)
-      throw FileError(f.scan.empty() ? f.image : f.scan, "frame " + f.name + ": " +
+      throw FileError(f.scan_path.empty() ? f.image_path : f.scan_path, "frame " + f.name + ": " +
                                                              (r.message.empty() ? "the online step failed" : r.message));
 
     double accuracy = kNaN, fixed_accuracy = kNaN, obstacles = kNaN, fixed_obstacles = kNaN, horizon_accuracy = kNaN;
@@ -366,10 +327,10 @@ int cameraOnline(int argc, char** argv) {
     double truth_share = kNaN;
     const std::string& truth_path = truth_paths[i];
     if (!truth_path.empty()) {
-      const io::ImageSize st = forFrame(truth_path, f.name, [&] { return io::readImageSize(truth_path); });
+      const io::ImageSize st = withContext(truth_path, "frame " + f.name + ": ", [&] { return io::readImageSize(truth_path); });
       if (st.width != img.cols || st.height != img.rows)
         throw FileError(truth_path, "frame " + f.name + ": truth is " + io::sizeText(st) + ", the image " + sizeText(img));
-      const cv::Mat raw = forFrame(truth_path, f.name, [&] { return io::readGrayImage(truth_path); });
+      const cv::Mat raw = withContext(truth_path, "frame " + f.name + ": ", [&] { return io::readGrayImage(truth_path); });
       if (raw.size() != img.size())
         throw FileError(truth_path, "frame " + f.name + ": truth is " + sizeText(raw) + ", the image " + sizeText(img));
       const FrameTruth truth = mask_truth ? maskTruth(raw) : forestTruth(raw);
@@ -555,7 +516,7 @@ int cameraOnline(int argc, char** argv) {
       .kv("calibration", std::string(io::toString(seq.calibration)) + " " + seq.calib_path);
   j.kv("frames", n_frames).kv("frames_in_sequence", seq.total_frames).kv("scans", seq.scans)
       .kv("truth_frames", truth_frames).kv("truth", mask_truth ? "masks " + truth_dir : std::string("gt_2"));
-  j.key("image_size").beginArray().value(first.cols).value(first.rows).endArray();
+  j.key("image_size").beginArray().value(size0.width).value(size0.height).endArray();
   j.kv("fixed", fixed).kv("config", config).kv("retrainings", learner.retrainings())
       .kv("retrainings_undone", learner.rejections()).kv("lidar_trainings", lidar_trainings)
       .kv("events", events_n);
@@ -676,7 +637,7 @@ int cameraOnline(int argc, char** argv) {
   const std::string undone =
       learner.rejections() ? ", " + std::to_string(learner.rejections()) + " undone by the guard" : std::string();
   std::printf("online: %zu frames %s, %zu retrainings%s%s, %s; step median %s, retrain median %s\n", n_frames,
-              sizeText(first).c_str(), learner.retrainings(), refreshes.c_str(), undone.c_str(), accuracy_text.c_str(),
+              io::sizeText(size0).c_str(), learner.retrainings(), refreshes.c_str(), undone.c_str(), accuracy_text.c_str(),
               fixedText(step_med, "%.1f ms").c_str(), fixedText(retrain_med, "%.0f ms").c_str());
   return 0;
 }

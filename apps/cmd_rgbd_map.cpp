@@ -27,7 +27,7 @@
 #include "terramap/io/color_cloud.hpp"
 #include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
-#include "terramap/io/rgbd_frames.hpp"
+#include "terramap/io/frame_source.hpp"
 #include "terramap/io/rgbd_sequence.hpp"
 #include "terramap/io/trajectory.hpp"
 #include "terramap/mapping/map_render.hpp"
@@ -43,6 +43,7 @@ namespace fs = std::filesystem;
 /// One frame read and prepared by the worker thread.
 struct ReadFrame {
   RgbdMapperPrepared prepared;
+  std::string path;  ///< its colour image
   double read_ms = 0;
 };
 
@@ -104,23 +105,25 @@ int cameraRgbdMap(int argc, char** argv) {
   // With the folder's camera.json (and no --intrinsics) its size is checked on frame 0's header,
   // before the frame is decoded.
   const bool json_k = !a.has("intrinsics") && seq.intrinsics;
-  const io::RgbdImages first = io::readRgbdFrame(seq, 0, json_k ? seq.intrinsics->width : 0,
-                                                 json_k ? seq.intrinsics->height : 0);  // the loop's frame 0
+  const std::unique_ptr<io::FrameSource> source =
+      io::openRgbdSource(seq, json_k ? seq.intrinsics->width : 0, json_k ? seq.intrinsics->height : 0);
+  io::Frame first;  // the loop's frame 0
+  source->next(first);
   PinholeIntrinsics K;
   std::string k_source = "default";
   if (a.has("intrinsics")) {
-    K = io::parseIntrinsics(a.str("intrinsics"), first.color.cols, first.color.rows);
+    K = io::parseIntrinsics(a.str("intrinsics"), first.image.cols, first.image.rows);
     k_source = "--intrinsics";
   } else if (seq.intrinsics) {
     K = *seq.intrinsics;
     k_source = "camera.json";
   } else {
-    K.width = first.color.cols;
-    K.height = first.color.rows;
+    K.width = first.image.cols;
+    K.height = first.image.rows;
   }
-  if (K.width != first.color.cols || K.height != first.color.rows)
-    throw FileError(seq.frames[0].color, "image is " + std::to_string(first.color.cols) + "x" +
-                                             std::to_string(first.color.rows) + " but the intrinsics (" + k_source +
+  if (K.width != first.image.cols || K.height != first.image.rows)
+    throw FileError(first.image_path, "image is " + std::to_string(first.image.cols) + "x" +
+                                             std::to_string(first.image.rows) + " but the intrinsics (" + k_source +
                                              ") are for " + std::to_string(K.width) + "x" + std::to_string(K.height));
   K.validate();
   std::unique_ptr<TerrainClassifier> terrain;  // the mapper's: used by prepare(), one frame at a time
@@ -150,9 +153,12 @@ int cameraRgbdMap(int argc, char** argv) {
   auto prepare = [&](size_t k) {
     ReadFrame f;
     Timer t;
-    const io::RgbdImages images = k == 0 ? first : io::readRgbdFrame(seq, k, K.width, K.height);
+    io::Frame frame;
+    if (k == 0) frame = std::move(first);
+    else if (!source->next(frame)) throw FileError(seq_dir, "frame " + std::to_string(k) + " could not be read");
     f.read_ms = t.lap();
-    f.prepared = blameFile(seq.frames[k].color, [&] { return mapper.prepare(images.color, images.depth, seq.frames[k].stamp); });
+    f.path = frame.image_path;
+    f.prepared = blameFile(frame.image_path, [&] { return mapper.prepare(frame.image, frame.depth, frame.stamp); });
     return f;
   };
 
@@ -170,9 +176,10 @@ int cameraRgbdMap(int argc, char** argv) {
     throwIfInterrupted();
     const double read = f.read_ms;
     if (k + 1 < n) next = std::async(std::launch::async, prepare, k + 1);
-    const RgbdMapperFrame r = blameFile(seq.frames[k].color, [&] { return mapper.commit(std::move(f.prepared)); });
+    const std::string path = f.path;
+    const RgbdMapperFrame r = blameFile(path, [&] { return mapper.commit(std::move(f.prepared)); });
     const RgbdOdometryResult& o = r.odometry;
-    if (o.status == Status::kFailed) throw FileError(seq.frames[k].color, "frame " + std::to_string(k) + ": " + o.message);
+    if (o.status == Status::kFailed) throw FileError(path, "frame " + std::to_string(k) + ": " + o.message);
     fused += r.fused;
     fuse_ms.push_back(r.fuse_ms);
     if (!r.usable_depth) no_depth.push_back(k);
@@ -187,7 +194,7 @@ int cameraRgbdMap(int argc, char** argv) {
     }
     char row[512];
     std::snprintf(row, sizeof row, "%zu,%.6f,%s,%d,%d,%d,%d,%.6f,%.6f,%d,%s,%.4f,%.3f,%.3f,%.3f,%.3f\n", k,
-                  seq.frames[k].stamp, toString(o.tracking), o.features, o.matches, o.ransac_inliers,
+                  r.stamp, toString(o.tracking), o.features, o.matches, o.ransac_inliers,
                   o.icp_iterations, o.feature_rms_m, o.dense_rms_m, o.keyframe ? 1 : 0,
                   !r.labelled ? "" : r.plane.status == Status::kOk ? "ok" : "none",
                   r.labelled && r.plane.status == Status::kOk ? r.plane.d : 0.0, o.total_ms, o.features_ms, read,

@@ -116,6 +116,10 @@ endif()
 terramap_test(test_rgbd_io io/test_rgbd_sequence.cpp)
 target_link_libraries(test_rgbd_io PRIVATE terramap_io terramap_image)
 
+# The frame source every camera command reads through (io/frame_source.hpp).
+terramap_test(test_frame_source io/test_frame_source.cpp)
+target_link_libraries(test_frame_source PRIVATE terramap_image)
+
 terramap_test(test_trajectory_metrics geometry/test_trajectory_metrics.cpp)
 target_link_libraries(test_trajectory_metrics PRIVATE terramap_geometry terramap_io)
 

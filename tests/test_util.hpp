@@ -2,6 +2,7 @@
 // Helpers shared by the tests: paths to shared data and scratch directories.
 #include <gtest/gtest.h>
 
+#include <exception>
 #include <filesystem>
 #include <string>
 
@@ -28,6 +29,17 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+/// The message of the exception f() throws ("" when it throws none).
+template <class F>
+std::string errorOf(F&& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
 
 }  // namespace terramap::testing
 

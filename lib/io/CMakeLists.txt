@@ -15,7 +15,7 @@ target_link_libraries(terramap_io PUBLIC terramap_core terramap_geometry PRIVATE
 # src/image.cpp, not imgcodecs (see there). Position-independent: it is also linked into the
 # camera module of the terramap executable (apps/CMakeLists.txt).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
-add_library(terramap_image src/image.cpp src/rgbd_frames.cpp)
+add_library(terramap_image src/image.cpp src/rgbd_frames.cpp src/frame_source.cpp)
 target_include_directories(terramap_image SYSTEM PUBLIC "$<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>")  # opencv_* carry them when installed
 target_link_libraries(terramap_image PUBLIC terramap_io opencv_core opencv_imgproc PRIVATE PNG::PNG JPEG::JPEG)
 set_target_properties(terramap_image PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -10,9 +10,12 @@
 #include <vector>
 
 #include "terramap/core/error.hpp"
+#include "test_util.hpp"
 
 namespace terramap {
 namespace {
+
+using testing::errorOf;
 
 enum class Mode { kA, kB };
 
@@ -48,15 +51,6 @@ struct Toy {
     return t;
   }
 };
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 const SettingInfo& info(const char* key) { return *findSetting(Toy::settings(), key); }
 

@@ -305,7 +305,9 @@ TEST(BestRowOracle, MatchesBruteForce) {
       }
     }
     EXPECT_EQ(best.row, brute_row) << trial;
-    if (brute_row >= 0) EXPECT_DOUBLE_EQ(best.metrics.miou(), brute) << trial;
+    if (brute_row >= 0) {
+      EXPECT_DOUBLE_EQ(best.metrics.miou(), brute) << trial;
+    }
   }
 }
 

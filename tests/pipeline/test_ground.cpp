@@ -206,8 +206,11 @@ TEST(GroundModelFile, RoundTripKeepsEverything) {
   EXPECT_EQ(b.features.sensor_origin, a.features.sensor_origin);
   EXPECT_EQ(b.features.rays_to_all_points, a.features.rays_to_all_points);
   EXPECT_EQ(b.features.enabled, a.features.enabled);
-  for (const auto& s : GroundParams::settings())
-    if (s.in_model) EXPECT_EQ(s.get(a), s.get(b)) << s.key;
+  for (const auto& s : GroundParams::settings()) {
+    if (s.in_model) {
+      EXPECT_EQ(s.get(a), s.get(b)) << s.key;
+    }
+  }
   EXPECT_EQ(b.low_outlier_radius, 3.0);
   EXPECT_EQ(b.densify_max_angle, 12.0);
   EXPECT_EQ(r.svm.dims(), 5);

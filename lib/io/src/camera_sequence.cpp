@@ -87,13 +87,6 @@ std::map<std::string, std::string> byStem(const fs::path& folder, const std::vec
   return out;
 }
 
-/// The problem part of a FileError's message ("path: problem").
-std::string problemOf(const FileError& e) {
-  const std::string w = e.what();
-  const std::string prefix = e.path() + ": ";
-  return w.rfind(prefix, 0) == 0 ? w.substr(prefix.size()) : w;
-}
-
 }  // namespace
 
 const char* toString(SequenceCalibration c) {
@@ -223,7 +216,7 @@ CameraModel readFrameCalibration(const CameraSequence& seq, size_t frame, int wi
     }
     return readKittiCalibAnyStyle(f.calib, width, height);
   } catch (const FileError& e) {
-    const std::string p = problemOf(e);
+    const std::string p = e.problem();
     if (p.find("frame " + f.name) != std::string::npos) throw;
     throw FileError(e.path(), "frame " + f.name + ": " + p);
   }

@@ -15,11 +15,13 @@ class Error : public std::runtime_error {
 class FileError : public Error {
  public:
   FileError(const std::string& path, const std::string& problem)
-      : Error(path + ": " + problem), path_(path) {}
+      : Error(path + ": " + problem), path_(path), problem_(problem) {}
   const std::string& path() const { return path_; }
+  /// The message without the path ("<problem>").
+  const std::string& problem() const { return problem_; }
 
  private:
-  std::string path_;
+  std::string path_, problem_;
 };
 
 /// Throws Error(msg) when cond is false. For Params::validate() and preconditions.
