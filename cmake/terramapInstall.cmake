@@ -15,8 +15,8 @@ mark_as_advanced(TERRAMAP_INSTALL_CMAKEDIR)
 
 # module target -> exported name terramap::<module>
 # image: image files (terramap/io/image.hpp, OpenCV); observe: terrain learned by watching (OpenCV video); mapping: RGB-D odometry and the voxel map (OpenCV); selfsup: terramap/pipeline/selfsup.hpp (OpenCV);
-# io and pipeline are OpenCV-free.
-set(TERRAMAP_MODULES core io image geometry learning vision observe mapping pipeline selfsup sim filters features registration)
+# rgbd: terramap/pipeline/rgbd_mapper.hpp (OpenCV); io and pipeline are OpenCV-free.
+set(TERRAMAP_MODULES core io image geometry learning vision observe mapping pipeline selfsup rgbd sim filters features registration)
 set(TERRAMAP_MODULE_TARGETS)
 foreach(m IN LISTS TERRAMAP_MODULES)
   set(t terramap_${m})

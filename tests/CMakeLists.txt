@@ -32,6 +32,10 @@ target_link_libraries(test_geometry PRIVATE terramap_geometry terramap_filters t
 terramap_test(test_learning learning/test_svm.cpp learning/test_metrics.cpp learning/test_fuzzy_svm.cpp)
 target_link_libraries(test_learning PRIVATE terramap_learning)
 
+# The PCL plugins (filters/): ColumnMinFilter of every point type without a copy, GroundSegmentation.
+terramap_test(test_pcl_plugins geometry/test_pcl_plugins.cpp)
+target_link_libraries(test_pcl_plugins PRIVATE terramap_filters terramap_io)
+
 terramap_test(test_pipeline pipeline/test_ground.cpp pipeline/test_ground_smrf.cpp)
 target_link_libraries(test_pipeline PRIVATE terramap_pipeline terramap_io)
 

@@ -43,7 +43,8 @@ std::vector<int32_t> ColumnGrid::cellOfPoint() const {
   return v;
 }
 
-void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& params) {
+template <class Get>
+void ColumnGrid::buildWith(Get xyz, size_t n, const ColumnGridParams& params) {
   params.validate();
   require(n < size_t(std::numeric_limits<int32_t>::max()), "scan too large for the column grid");
   cell_ = params.cell_size;
@@ -63,16 +64,16 @@ void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& param
   size_t valid = 0;
   int32_t* col_of = col_of_point_.data();
   for (size_t k = 0; k < n; ++k) {
-    const Point& p = pts[k];
-    if (isInvalid(p)) continue;
+    const float* p = xyz(k);
+    if (isInvalidXyz(p)) continue;
     col_of[k] = 0;
     ++valid;
-    xmin = std::min(xmin, p.x);
-    xmax = std::max(xmax, p.x);
-    ymin = std::min(ymin, p.y);
-    ymax = std::max(ymax, p.y);
-    zmin = std::min(zmin, p.z);
-    zmax = std::max(zmax, p.z);
+    xmin = std::min(xmin, p[0]);
+    xmax = std::max(xmax, p[0]);
+    ymin = std::min(ymin, p[1]);
+    ymax = std::max(ymax, p[1]);
+    zmin = std::min(zmin, p[2]);
+    zmax = std::max(zmax, p[2]);
   }
   n_valid_ = valid;
   if (n_valid_ == 0) return;
@@ -104,10 +105,10 @@ void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& param
   int32_t* cidx = col_of_cell_.data();
   for (size_t k = 0; k < n; ++k) {
     if (col_of[k] < 0) continue;
-    const Point& p = pts[k];
+    const float* p = xyz(k);
     // Clamped against float rounding at the far edge.
-    const int ix = std::min(std::max(int(fastFloor(p.x * inv) - i0), 0), nxi - 1);
-    const int iy = std::min(std::max(int(fastFloor(p.y * inv) - j0), 0), nyi - 1);
+    const int ix = std::min(std::max(int(fastFloor(p[0] * inv) - i0), 0), nxi - 1);
+    const int iy = std::min(std::max(int(fastFloor(p[1] * inv) - j0), 0), nyi - 1);
     const int32_t c = ix + iy * nxi;
     col_of[k] = c;
     cidx[c] = 0;
@@ -136,11 +137,26 @@ void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& param
     if (col_of[k] < 0) continue;
     const int32_t c = cidx[col_of[k]];
     col_of[k] = c;
-    const float z = pts[k].z;
+    const float z = xyz(k)[2];
     if (z < mz[c]) {
       mz[c] = z;
       cmin[c] = static_cast<int32_t>(k);
     }
+  }
+}
+
+void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& params) {
+  buildWith([pts](size_t k) { return &pts[k].x; }, n, params);
+}
+
+void ColumnGrid::build(const PointView& view, const ColumnGridParams& params) {
+  const unsigned char* base = view.base;
+  const size_t stride = view.stride;
+  if (view.index) {
+    const int32_t* index = view.index;
+    buildWith([=](size_t k) { return reinterpret_cast<const float*>(base + stride * size_t(index[k])); }, view.size(), params);
+  } else {
+    buildWith([=](size_t k) { return reinterpret_cast<const float*>(base + stride * k); }, view.size(), params);
   }
 }
 

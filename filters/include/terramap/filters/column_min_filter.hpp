@@ -1,7 +1,11 @@
 #pragma once
 // pcl::FilterIndices plugin over terramap::ColumnGrid: keeps the lowest point of every square
-// column (Zhou et al. 2012 §5.2; pcl::GridMinimum is the same shape). Instantiated for
-// pcl::PointXYZI only (see column_min_filter.cpp).
+// column (Zhou et al. 2012 §5.2; pcl::GridMinimum is the same shape). Any point type with x, y,
+// z (PCL_ADD_POINT4D) works, and the cloud is not copied: the grid reads the points in place
+// through a PointView over the cloud and its indices. Instantiated in the library for PointXYZ,
+// PointXYZI, PointXYZL, PointXYZRGB, PointXYZRGBA, PointXYZRGBL, PointXYZINormal and
+// PointNormal; for another type include terramap/filters/impl/column_min_filter.hpp and
+// instantiate it (template class terramap::ColumnMinFilter<MyPoint>;).
 #include <pcl/filters/filter_indices.h>
 #include <pcl/point_types.h>
 
@@ -26,7 +30,10 @@ class ColumnMinFilter : public pcl::FilterIndices<PointT> {
   /// The column grid of the last filter() call, over the points selected by setIndices()
   /// (grid point indices refer to that subset, in order; see getSubsetIndices()).
   const ColumnGrid& getGrid() const { return grid_; }
-  const pcl::Indices& getSubsetIndices() const { return subset_; }
+  const pcl::Indices& getSubsetIndices() const {
+    static const pcl::Indices kNone;
+    return subset_ ? *subset_ : kNone;
+  }
 
  protected:
   void applyFilter(pcl::Indices& indices) override;
@@ -34,9 +41,16 @@ class ColumnMinFilter : public pcl::FilterIndices<PointT> {
  private:
   ColumnGridParams params_;
   ColumnGrid grid_;
-  pcl::Indices subset_;
+  pcl::IndicesConstPtr subset_;  // the indices of the last filter() call (shared, not copied)
 };
 
+extern template class ColumnMinFilter<pcl::PointXYZ>;
 extern template class ColumnMinFilter<pcl::PointXYZI>;
+extern template class ColumnMinFilter<pcl::PointXYZL>;
+extern template class ColumnMinFilter<pcl::PointXYZRGB>;
+extern template class ColumnMinFilter<pcl::PointXYZRGBA>;
+extern template class ColumnMinFilter<pcl::PointXYZRGBL>;
+extern template class ColumnMinFilter<pcl::PointXYZINormal>;
+extern template class ColumnMinFilter<pcl::PointNormal>;
 
 }  // namespace terramap

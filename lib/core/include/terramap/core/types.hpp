@@ -35,6 +35,32 @@ inline bool isInvalid(const Point& p) {
   return !finite || (p.x == 0.f && p.y == 0.f && p.z == 0.f);
 }
 
+/// A read-only view of points whose x, y and z are three consecutive floats, `stride` bytes from
+/// one point to the next, optionally through an index list (point k is the index[k]-th): a Scan,
+/// a pcl::PointCloud of any point type with x, y, z (PCL_ADD_POINT4D), or a subset of one,
+/// without a copy.
+struct PointView {
+  const unsigned char* base = nullptr;  ///< the first point's x
+  size_t stride = sizeof(Point);        ///< bytes between points
+  size_t count = 0;                     ///< points in the view
+  const int32_t* index = nullptr;       ///< nullptr: points 0 .. count - 1
+  PointView() = default;
+  PointView(const float* first_x, size_t stride_bytes, size_t n, const int32_t* indices = nullptr)
+      : base(reinterpret_cast<const unsigned char*>(first_x)), stride(stride_bytes), count(n), index(indices) {}
+  explicit PointView(const Scan& s) : PointView(s.points.empty() ? nullptr : &s.points[0].x, sizeof(Point), s.size()) {}
+  size_t size() const { return count; }
+  /// x, y, z of point k of the view.
+  const float* xyz(size_t k) const {
+    return reinterpret_cast<const float*>(base + stride * (index ? size_t(index[k]) : k));
+  }
+};
+
+/// NaN or infinite coordinates, or the (0, 0, 0) no-return.
+inline bool isInvalidXyz(const float* p) {
+  const bool finite = (p[0] - p[0] == 0.f) && (p[1] - p[1] == 0.f) && (p[2] - p[2] == 0.f);
+  return !finite || (p[0] == 0.f && p[1] == 0.f && p[2] == 0.f);
+}
+
 /// Per-run status; "not run" until an algorithm ran (as Ceres Summary sentinels).
 enum class Status { kNotRun, kOk, kFailed };
 inline const char* toString(Status s) {

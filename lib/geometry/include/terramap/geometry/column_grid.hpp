@@ -23,6 +23,9 @@ class ColumnGrid {
   /// Builds the grid. Throws terramap::Error if params are invalid or the extent needs more
   /// than max_cells columns. An input with no valid point gives an empty grid (no columns).
   void build(const Point* points, size_t n, const ColumnGridParams& params);
+  /// The same over a view (a PCL cloud of any point type, a subset through indices), without a
+  /// copy: point indices below are positions in the view.
+  void build(const PointView& points, const ColumnGridParams& params);
   void build(const Scan& scan, const ColumnGridParams& params) {
     build(scan.points.data(), scan.size(), params);
   }
@@ -70,6 +73,8 @@ class ColumnGrid {
   size_t numValidPoints() const { return n_valid_; }
 
  private:
+  template <class Get>
+  void buildWith(Get xyz, size_t n, const ColumnGridParams& params);
   int nx_ = 0, ny_ = 0;
   int64_t i0_ = 0, j0_ = 0;
   double cell_ = 0.5;
