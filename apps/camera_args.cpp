@@ -11,6 +11,7 @@
 #include "module.hpp"
 #include "terramap/core/error.hpp"
 #include "terramap/mapping/rgbd_odometry_params.hpp"
+#include "terramap/pipeline/selfsup_settings.hpp"
 
 namespace terramap::app {
 
@@ -35,17 +36,9 @@ cli::Args selfSupArgs() {
   a.option("calib", "C", "calibration (.yaml terramap, .txt KITTI object)");
   a.option("output-dir", "D", "output folder (created when absent)");
   a.option("model", "NAME|FILE", "ground model for the LIDAR step", "vehicle");
-  a.option("select", "N", "features to select, 1..15 (paper 5)", "5");
-  a.option("texture", "on|off", "texture candidates beyond the paper: the local standard deviations std3, std7 and\n"
-           "std11 join the 15 colour and Haar features AdaBoost selects from", "off");
-  a.option("occlusion-radius", "PX", "occlusion test neighbourhood (pixels)", "2");
-  a.option("max-train", "N", "pixels the final SVM is trained on (at most; as many ground as non-ground)", "3000");
-  a.option("t1", "M", "eq. (16) T1: points this far above the TIN are non-ground training pixels", "0.3");
-  a.option("t2", "M", "eq. (16) T2: points at most this far above the TIN are ground training pixels", "0.03");
-  a.option("min-purity", "F", "label purity test: share of nearby projected points with the same label, 0..1 (0 = off)", "0.5");
+  addSettingOptions(a, selfSupSettingInfo());  // select, texture, max-train, horizon-margin, t1, t2, ...
   a.flag("exact", "classify every pixel exactly (slow) instead of through the interpolation table");
   a.flag("no-refine", "write the classifier's plain mask (no largest-region / hole-filling refinement)");
-  a.option("horizon-margin", "F", "refinement: no ground above the ground plane's horizon by more than F x image height (negative = off)", "0.03");
   return a;
 }
 
@@ -287,11 +280,9 @@ cli::Args onlineArgs() {
   a.option("candidates", "KIND", "retraining candidates: holes (the filled holes, as ground) or both (also the\n"
            "removed ground regions, as non-ground: the paper's sec. 7.1.2)", "holes");
   a.option("model", "NAME|FILE", "ground model for the LIDAR step", "vehicle");
-  a.option("select", "N", "features to select at the first frame, 1..15 (paper 5)", "5");
-  a.option("texture", "on|off", "texture candidates beyond the paper (as selfsup's --texture), at the first frame\n"
-           "and every reselecting refresh", "off");
-  a.option("max-train", "N", "pixels the first frame's SVM is trained on (at most; as many ground as non-ground)", "3000");
-  a.option("horizon-margin", "F", "refinement: no ground above the ground plane's horizon by more than F x image height (negative = off)", "0.03");
+  // The first frame's self-supervised chain (and every reselecting refresh): selfsup's flags.
+  addSettingOptions(a, selfSupSettingInfo(), {"select", "texture", "max_train", "horizon_margin"},
+                    "; at the first frame and every reselecting refresh");
   a.option("config", "NAME", "terramap (the defaults below) or paper (Zhou et al. sec. 7 as published: the LIDAR at\n"
            "frame 0 only, --candidates both, --refresh keep, --lidar-labels off, --guard off, --texture off);\n"
            "flags given explicitly override it", "terramap");

@@ -211,20 +211,17 @@ int cameraOnline(int argc, char** argv) {
   p.refresh_min_gap = a.integer("refresh-min-gap");
   onOff("lidar-labels", p.lidar_labels);
   onOff("guard", p.guard);
-  onOff("texture", p.selfsup.visual.texture);
   p.lidar_label_radius = a.integer("lidar-label-radius");
-  p.selfsup.visual.selection.select = a.integer("select");
-  const int max_train = a.integer("max-train");
-  if (max_train < 1) throw cli::UsageError("--max-train must be >= 1, got " + a.str("max-train"));
-  p.selfsup.visual.max_train_samples = size_t(max_train);
-  p.database.capacity = size_t(max_train);
+  // selfsup's flags (select, texture, max-train, horizon-margin): given ones override.
+  for (const auto& s : selfSupSettings())
+    applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p.selfsup, v); });
+  p.database.capacity = p.selfsup.visual.max_train_samples;
   if (a.has("capacity")) {
     const int c = a.integer("capacity");
     if (c < 1) throw cli::UsageError("--capacity must be >= 1, got " + a.str("capacity"));
     p.database.capacity = size_t(c);
   }
   p.database.max_new = std::min(p.database.max_new, p.database.capacity);
-  p.selfsup.horizon_margin = a.num("horizon-margin");
   try {
     p.validate();
   } catch (const Error& e) {

@@ -130,20 +130,9 @@ int cameraSelfSup(int argc, char** argv) {
   for (const char* f : {"scan", "image", "calib", "output-dir"})
     if (!a.has(f)) throw cli::UsageError(std::string("--") + f + " is required");
   SelfSupParams p;
-  p.visual.selection.select = a.integer("select");
-  {
-    const std::string t = a.str("texture");
-    if (t != "on" && t != "off") throw cli::UsageError("--texture must be on or off, got '" + t + "'");
-    p.visual.texture = t == "on";
-  }
-  p.training.occlusion_radius = a.integer("occlusion-radius");
-  p.visual.max_train_samples = size_t(std::max(0, a.integer("max-train")));
+  for (const auto& s : selfSupSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
   if (a.has("exact")) p.dense.mode = DenseClassifierParams::Mode::kExact;
-  p.training.tin.t1 = a.num("t1");
-  p.training.tin.t2 = a.num("t2");
-  p.training.min_purity = a.num("min-purity");
   p.refine_mask = !a.has("no-refine");
-  p.horizon_margin = a.num("horizon-margin");
   try {
     p.validate();
   } catch (const Error& e) {

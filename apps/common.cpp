@@ -1,5 +1,6 @@
 #include "common.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
@@ -81,6 +82,18 @@ GroundModel loadGroundModel(const std::string& v) {
 void addGroundOverrideOptions(cli::Args& a, bool training) {
   for (const auto& s : GroundParams::settings())
     if (training || !s.learned) a.option(s.flag(), s.metavar(), s.describe(), s.key == "up" ? "z" : "");
+}
+
+void addSettingOptions(cli::Args& a, const std::vector<SettingInfo>& infos, const std::vector<std::string>& keys,
+                       const std::string& help_suffix) {
+  for (const std::string& k : keys) {
+    bool found = false;
+    for (const SettingInfo& s : infos) found |= s.key == k;
+    if (!found) throw Error("addSettingOptions: no setting '" + k + "'");
+  }
+  for (const SettingInfo& s : infos)
+    if (keys.empty() || std::find(keys.begin(), keys.end(), s.key) != keys.end())
+      a.option(s.flag(), s.metavar(), s.describe() + help_suffix, s.default_text);
 }
 
 void applySettingFlag(const cli::Args& a, const SettingInfo& s, const std::function<void(const SettingValue&)>& set) {

@@ -31,6 +31,10 @@ void addGroundOverrideOptions(cli::Args& a, bool training);
 /// The setting's flag, when declared and given, parsed strictly and passed to `set`; an error
 /// is a UsageError naming the flag.
 void applySettingFlag(const cli::Args& a, const SettingInfo& s, const std::function<void(const SettingValue&)>& set);
+/// Declares a flag for each setting of `infos` whose key is in `keys` (all when empty), with its
+/// help, unit, range and default_text; `help_suffix` is added to each help.
+void addSettingOptions(cli::Args& a, const std::vector<SettingInfo>& infos, const std::vector<std::string>& keys = {},
+                       const std::string& help_suffix = "");
 /// Applies the given overrides onto params, then validates them.
 void applyGroundOverrides(const cli::Args& a, GroundParams& p);
 /// Every ground setting into params.yaml.

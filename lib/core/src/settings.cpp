@@ -12,7 +12,8 @@ namespace {
 
 std::string num(double v) {
   char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
+  if (v == std::floor(v) && std::fabs(v) < 1e15) std::snprintf(b, sizeof b, "%.0f", v);  // 100000, not 1e+05
+  else std::snprintf(b, sizeof b, "%g", v);
   return b;
 }
 

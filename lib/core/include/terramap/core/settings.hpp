@@ -82,6 +82,9 @@ struct SettingInfo {
   std::string help;
   bool in_model = true;  ///< stored in model files (false: a property of the input, e.g. its up axis)
   bool learned = false;  ///< a trained model depends on it: fixed once trained, no run-time override
+  /// The default in the flag form, for descriptions shown without the struct (the executable's
+  /// flag tables of the camera commands); "" = none shown. Tests check it against the struct.
+  std::string default_text{};
 
   std::string flag() const;  ///< the key with '_' -> '-'
   /// The flag's metavar: "V", "N", "0|1", "a|b", "X,Y,Z", "LIST".

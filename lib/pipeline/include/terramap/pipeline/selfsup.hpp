@@ -8,6 +8,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/geometry/camera.hpp"
 #include "terramap/pipeline/ground.hpp"
@@ -70,6 +71,10 @@ struct SelfSupParams {
 
 /// The pixel sizes scale_to_image picks for an image `width` pixels wide (applied to a copy).
 SelfSupParams scaledSelfSupParams(SelfSupParams p, int width);
+
+/// selfSupSettingInfo() (selfsup_settings.hpp) bound to the fields of SelfSupParams: the flags
+/// of `terramap selfsup` and `terramap online` are parsed through these.
+const Settings<SelfSupParams>& selfSupSettings();
 
 struct SelfSupResult {
   Status status = Status::kNotRun;
