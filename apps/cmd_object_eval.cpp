@@ -24,7 +24,7 @@
 namespace terramap::app {
 
 namespace fs = std::filesystem;
-using namespace terramap::observe;
+using namespace terramap;
 
 namespace {
 

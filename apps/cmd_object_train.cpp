@@ -20,7 +20,7 @@
 
 namespace terramap::app {
 
-using namespace terramap::observe;
+using namespace terramap;
 
 namespace {
 

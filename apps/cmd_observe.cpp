@@ -1,5 +1,5 @@
 // terramap observe --video V | --frames DIR --output-dir D: terrain learned by watching (Yi, Song &
-// Cho 2014 sec. 3). The frames go through terramap::observe::Observer (motion, object classifier,
+// Cho 2014 sec. 3). The frames go through terramap::Observer (motion, object classifier,
 // tracker); after the last one the paths, the terrain data and the terrain SVM, and the scene
 // (MOG2's background image) classified into background / sidewalk / road.
 // Part of the camera module libterramap_camera.so (camera_module.hpp); the flags are in camera_args.cpp.
@@ -42,7 +42,7 @@ namespace terramap::app {
 namespace {
 
 namespace fs = std::filesystem;
-using namespace terramap::observe;
+using namespace terramap;
 
 std::string sizeText(const cv::Mat& m) { return std::to_string(m.cols) + "x" + std::to_string(m.rows); }
 

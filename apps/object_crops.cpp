@@ -70,7 +70,7 @@ class CropWalk {
     visit(c.dir, root);
     if (by_.empty()) throw FileError(c.dir, "no crop images (.png, .jpg, .jpeg) in the folder or below it");
     std::vector<SourceFolder> out;
-    const std::string cls = observe::objectClassName(c.cls);
+    const std::string cls = objectClassName(c.cls);
     for (auto& [folder, files] : by_) {
       std::sort(files.begin(), files.end(), [](const std::string& a, const std::string& b) {
         return io::naturalLess(fs::path(a).filename().string(), fs::path(b).filename().string());

@@ -29,7 +29,7 @@
 namespace {
 
 using namespace terramap;
-using namespace terramap::observe;
+using namespace terramap;
 
 constexpr int kFrames = 200;
 

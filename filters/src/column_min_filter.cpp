@@ -1,15 +1,10 @@
-// Explicit instantiation of ColumnMinFilter for the common PCL point types.
+// Explicit instantiation of ColumnMinFilter for the point types of point_types.hpp.
 #include "terramap/filters/impl/column_min_filter.hpp"
 
 namespace terramap {
 
-template class ColumnMinFilter<pcl::PointXYZ>;
-template class ColumnMinFilter<pcl::PointXYZI>;
-template class ColumnMinFilter<pcl::PointXYZL>;
-template class ColumnMinFilter<pcl::PointXYZRGB>;
-template class ColumnMinFilter<pcl::PointXYZRGBA>;
-template class ColumnMinFilter<pcl::PointXYZRGBL>;
-template class ColumnMinFilter<pcl::PointXYZINormal>;
-template class ColumnMinFilter<pcl::PointNormal>;
+#define TERRAMAP_INSTANTIATE(T) template class ColumnMinFilter<T>;
+TERRAMAP_PCL_POINT_TYPES(TERRAMAP_INSTANTIATE)
+#undef TERRAMAP_INSTANTIATE
 
 }  // namespace terramap

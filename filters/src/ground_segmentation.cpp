@@ -1,15 +1,10 @@
-// Explicit instantiation of GroundSegmentation for the common PCL point types.
+// Explicit instantiation of GroundSegmentation for the point types of point_types.hpp.
 #include "terramap/filters/impl/ground_segmentation.hpp"
 
 namespace terramap {
 
-template class GroundSegmentation<pcl::PointXYZ>;
-template class GroundSegmentation<pcl::PointXYZI>;
-template class GroundSegmentation<pcl::PointXYZL>;
-template class GroundSegmentation<pcl::PointXYZRGB>;
-template class GroundSegmentation<pcl::PointXYZRGBA>;
-template class GroundSegmentation<pcl::PointXYZRGBL>;
-template class GroundSegmentation<pcl::PointXYZINormal>;
-template class GroundSegmentation<pcl::PointNormal>;
+#define TERRAMAP_INSTANTIATE(T) template class GroundSegmentation<T>;
+TERRAMAP_PCL_POINT_TYPES(TERRAMAP_INSTANTIATE)
+#undef TERRAMAP_INSTANTIATE
 
 }  // namespace terramap

@@ -19,7 +19,7 @@
 namespace {
 
 using namespace terramap;
-using namespace terramap::observe;
+using namespace terramap;
 
 /// A textured static background with a mover and its shadow.
 struct Scene {

@@ -19,7 +19,7 @@
 #include "terramap/vision/edge_histogram.hpp"
 #include "test_util.hpp"
 
-namespace terramap::observe {
+namespace terramap {
 namespace {
 
 cv::Mat verticalStripes(int w, int h, int period) {
@@ -474,4 +474,4 @@ TEST(ObjectModelFile, ShippedModelLoads) {
 }
 
 }  // namespace
-}  // namespace terramap::observe
+}  // namespace terramap

@@ -11,7 +11,7 @@
 #include "terramap/core/error.hpp"
 #include "terramap/observe/observer.hpp"
 
-namespace terramap::observe {
+namespace terramap {
 namespace {
 
 constexpr int kW = 320, kH = 240;
@@ -179,5 +179,5 @@ TEST(Observer, BadInput) {
 }
 
 }  // namespace
-}  // namespace terramap::observe
+}  // namespace terramap
 

@@ -18,7 +18,7 @@
 #include "terramap/sim/street.hpp"
 #include "terramap/vision/terrain_classifier.hpp"
 
-namespace terramap::observe {
+namespace terramap {
 namespace {
 
 // 320x240, bands by row: grass [0, 60), sidewalk [60, 110), road [110, 190), bricks [190, 240).
@@ -385,4 +385,4 @@ TEST(TerrainData, SimulatedStreetAgainstTruth) {
 }
 
 }  // namespace
-}  // namespace terramap::observe
+}  // namespace terramap

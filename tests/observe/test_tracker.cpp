@@ -11,7 +11,7 @@
 namespace {
 
 using namespace terramap;
-using namespace terramap::observe;
+using namespace terramap;
 
 Blob blob(int x, int y, int w = 20, int h = 40) {
   Blob b;

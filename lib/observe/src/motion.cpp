@@ -14,7 +14,7 @@
 #include "terramap/core/error.hpp"
 #include "terramap/core/timer.hpp"
 
-namespace terramap::observe {
+namespace terramap {
 
 namespace {
 
@@ -192,4 +192,4 @@ const MotionParams& MotionDetector::params() const { return impl_->p; }
 
 int MotionDetector::frames() const { return impl_->frames; }
 
-}  // namespace terramap::observe
+}  // namespace terramap

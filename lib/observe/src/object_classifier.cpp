@@ -23,7 +23,7 @@
 #include "terramap/core/timer.hpp"
 #include "terramap/vision/edge_histogram.hpp"
 
-namespace terramap::observe {
+namespace terramap {
 
 namespace {
 
@@ -456,4 +456,4 @@ ObjectTrainResult trainObjectModel(const ObjectSamples& s, const ObjectFeaturePa
   return r;
 }
 
-}  // namespace terramap::observe
+}  // namespace terramap

@@ -7,7 +7,7 @@
 #include "terramap/core/error.hpp"
 #include "terramap/core/timer.hpp"
 
-namespace terramap::observe {
+namespace terramap {
 
 void ObserveParams::validate() const {
   motion.validate();
@@ -132,4 +132,4 @@ ObserveResult Observer::finish(TerrainModel& model, cv::Mat& terrain) {
   return r;
 }
 
-}  // namespace terramap::observe
+}  // namespace terramap

@@ -12,7 +12,7 @@
 
 #include "terramap/core/error.hpp"
 
-namespace terramap::observe {
+namespace terramap {
 
 namespace {
 
@@ -89,4 +89,4 @@ cv::Mat drawPathMaps(const cv::Mat& bgr8, const PathMaps& maps) {
   return out;
 }
 
-}  // namespace terramap::observe
+}  // namespace terramap

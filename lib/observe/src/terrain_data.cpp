@@ -15,7 +15,7 @@
 #include "terramap/core/random.hpp"
 #include "terramap/core/timer.hpp"
 
-namespace terramap::observe {
+namespace terramap {
 
 void TerrainDataParams::validate() const {
   require(patch >= 4 && patch <= 64, "terrain data: patch must be in [4, 64] pixels");
@@ -251,4 +251,4 @@ std::vector<TerrainPatch> sampleTerrainData(const cv::Mat& scene, const PathMaps
   return out;
 }
 
-}  // namespace terramap::observe
+}  // namespace terramap

@@ -11,7 +11,7 @@
 #include "terramap/core/error.hpp"
 #include "terramap/core/timer.hpp"
 
-namespace terramap::observe {
+namespace terramap {
 
 namespace {
 
@@ -130,4 +130,4 @@ TrackerResult Tracker::update(int frame, const std::vector<Blob>& blobs, const s
   return r;
 }
 
-}  // namespace terramap::observe
+}  // namespace terramap

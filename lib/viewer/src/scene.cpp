@@ -429,14 +429,7 @@ CameraPose parseCamera(const std::string& spec_in, int* win_w, int* win_h) {
     check();
     return cam;
   }
-  std::vector<std::string> parts;
-  size_t start = 0;
-  while (true) {
-    const size_t e = spec.find('/', start);
-    parts.push_back(spec.substr(start, e == std::string::npos ? std::string::npos : e - start));
-    if (e == std::string::npos) break;
-    start = e + 1;
-  }
+  const std::vector<std::string> parts = splitOn(spec, '/');
   if (parts.size() < 4 || parts.size() > 7)
     throw Error("--camera: PCL syntax is near,far/focal/pos/up[/fovy[/w,h[/x,y]]], got " +
                 std::to_string(parts.size()) + " '/'-separated parts");

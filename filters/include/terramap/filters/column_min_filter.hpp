@@ -9,6 +9,7 @@
 #include <pcl/filters/filter_indices.h>
 #include <pcl/point_types.h>
 
+#include "terramap/filters/point_types.hpp"
 #include "terramap/geometry/column_grid.hpp"
 
 namespace terramap {
@@ -44,13 +45,8 @@ class ColumnMinFilter : public pcl::FilterIndices<PointT> {
   pcl::IndicesConstPtr subset_;  // the indices of the last filter() call (shared, not copied)
 };
 
-extern template class ColumnMinFilter<pcl::PointXYZ>;
-extern template class ColumnMinFilter<pcl::PointXYZI>;
-extern template class ColumnMinFilter<pcl::PointXYZL>;
-extern template class ColumnMinFilter<pcl::PointXYZRGB>;
-extern template class ColumnMinFilter<pcl::PointXYZRGBA>;
-extern template class ColumnMinFilter<pcl::PointXYZRGBL>;
-extern template class ColumnMinFilter<pcl::PointXYZINormal>;
-extern template class ColumnMinFilter<pcl::PointNormal>;
+#define TERRAMAP_EXTERN_COLUMN_MIN_FILTER(T) extern template class ColumnMinFilter<T>;
+TERRAMAP_PCL_POINT_TYPES(TERRAMAP_EXTERN_COLUMN_MIN_FILTER)
+#undef TERRAMAP_EXTERN_COLUMN_MIN_FILTER
 
 }  // namespace terramap

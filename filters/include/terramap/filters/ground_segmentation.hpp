@@ -21,6 +21,7 @@
 #include <pcl/pcl_base.h>
 #include <pcl/point_types.h>
 
+#include "terramap/filters/point_types.hpp"
 #include "terramap/pipeline/ground.hpp"
 
 namespace terramap {
@@ -56,13 +57,8 @@ class GroundSegmentation : public pcl::PCLBase<PointT> {
   const GroundResult* result_ = nullptr;
 };
 
-extern template class GroundSegmentation<pcl::PointXYZ>;
-extern template class GroundSegmentation<pcl::PointXYZI>;
-extern template class GroundSegmentation<pcl::PointXYZL>;
-extern template class GroundSegmentation<pcl::PointXYZRGB>;
-extern template class GroundSegmentation<pcl::PointXYZRGBA>;
-extern template class GroundSegmentation<pcl::PointXYZRGBL>;
-extern template class GroundSegmentation<pcl::PointXYZINormal>;
-extern template class GroundSegmentation<pcl::PointNormal>;
+#define TERRAMAP_EXTERN_GROUND_SEGMENTATION(T) extern template class GroundSegmentation<T>;
+TERRAMAP_PCL_POINT_TYPES(TERRAMAP_EXTERN_GROUND_SEGMENTATION)
+#undef TERRAMAP_EXTERN_GROUND_SEGMENTATION
 
 }  // namespace terramap

@@ -147,18 +147,22 @@ inline std::string describeBadNumber(std::string_view token) {
   return "'" + cleanText(token.substr(0, 40)) + (token.size() > 40 ? "..." : "") + "'";
 }
 
-/// "a,b,c" -> items, empty items kept ("a,," -> a, "", ""): empty items are the caller's error.
-inline std::vector<std::string> splitCommas(const std::string& s) {
+/// "a/b/c" split at `sep` -> items, empty items kept ("a//" -> a, "", ""): empty items are the
+/// caller's error.
+inline std::vector<std::string> splitOn(const std::string& s, char sep) {
   std::vector<std::string> items;
   size_t start = 0;
   while (true) {
-    const size_t c = s.find(',', start);
+    const size_t c = s.find(sep, start);
     items.push_back(s.substr(start, c == std::string::npos ? std::string::npos : c - start));
     if (c == std::string::npos) break;
     start = c + 1;
   }
   return items;
 }
+
+/// "a,b,c" -> items, empty items kept ("a,," -> a, "", "").
+inline std::vector<std::string> splitCommas(const std::string& s) { return splitOn(s, ','); }
 
 /// The blank-separated tokens of a text line (blanks: space, tab, CR), in order.
 inline std::vector<std::string> splitBlanks(const std::string& line) {

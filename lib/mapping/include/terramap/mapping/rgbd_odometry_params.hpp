@@ -27,9 +27,8 @@ struct RgbdOdometryParams {
   // --- lines (3)-(6): ICP, alpha * feature + (1 - alpha) * dense point-to-plane --------------
   /// Weight of the feature term in line (5), [0, 1]. The paper gives no value. Both terms are
   /// means, so a small alpha lets the dense term decide wherever the depth constrains the motion
-  /// and the features decide the directions it leaves free (a street seen as one ground plane).
-  /// Measured (ATE): ICL living room frames 0-4 0.0039 / 0.0075 / 0.031 cm and the simulated
-  /// street 1.28 / 1.31 / 1.59 cm for alpha 0.001 / 0.01 / 0.1; alpha 0 loses the street (8.2 cm).
+  /// and the features decide the directions it leaves free (a street seen as one ground plane);
+  /// the ATE that chose 0.001 is in docs/results/defaults.md.
   double alpha = 0.001;
   int pyramid_levels = 3;             ///< depth pyramid levels (each halves the size), [1, 6]
   /// Gauss-Newton iterations per pyramid level, index 0 the finest; size pyramid_levels (a
@@ -45,8 +44,8 @@ struct RgbdOdometryParams {
   int normal_smoothing_passes = 1;
   /// Depth noise model sigma(z) = k z^2 (m, z in m), [0, 1]: widens the feature inlier distance
   /// and the Huber threshold and down-weights far points (Kinect: about 0.0015, Khoshelham &
-  /// Elberink 2012). Default 0: measured better on ICL (exact depth) and on the simulated street
-  /// (Kinect-like noise) alike (street ATE 1.31 vs 1.88 cm for k 0 vs 0.0015, alpha 0.01).
+  /// Elberink 2012). Default 0: better on ICL and on the simulated street alike
+  /// (docs/results/defaults.md).
   double depth_sigma_k = 0.0;
   double converge_translation_m = 1e-5;  ///< stop a level when the update moves less (m), > 0
   double converge_rotation_rad = 1e-5;   ///< ... and rotates less (rad), > 0

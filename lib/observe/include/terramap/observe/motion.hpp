@@ -12,7 +12,7 @@
 
 #include "terramap/core/types.hpp"
 
-namespace terramap::observe {
+namespace terramap {
 
 struct MotionParams {
   /// Detection image scale: frames are resized by this factor before MOG2 (speed; boxes are
@@ -92,4 +92,4 @@ class MotionDetector {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace terramap::observe
+}  // namespace terramap

@@ -17,7 +17,7 @@
 #include "terramap/learning/svm.hpp"
 #include "terramap/vision/float_rbf.hpp"
 
-namespace terramap::observe {
+namespace terramap {
 
 enum ObjectClass : uint8_t { kObjectPerson = 0, kObjectVehicle = 1, kObjectOther = 2 };
 /// "person", "vehicle", "other" ("?" else).
@@ -171,4 +171,4 @@ class ObjectClassifier {
   std::vector<PairEval> evals_;
 };
 
-}  // namespace terramap::observe
+}  // namespace terramap

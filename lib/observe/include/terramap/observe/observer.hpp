@@ -21,7 +21,7 @@
 #include "terramap/observe/tracker.hpp"
 #include "terramap/vision/terrain_classifier.hpp"
 
-namespace terramap::observe {
+namespace terramap {
 
 struct ObserveParams {
   MotionParams motion;
@@ -95,4 +95,4 @@ class Observer {
   mutable bool paths_due_ = false;      // an object became due since paths_ was drawn
 };
 
-}  // namespace terramap::observe
+}  // namespace terramap

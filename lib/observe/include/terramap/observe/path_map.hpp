@@ -12,7 +12,7 @@
 #include "terramap/core/types.hpp"
 #include "terramap/observe/tracker.hpp"
 
-namespace terramap::observe {
+namespace terramap {
 
 struct PathParams {
   int min_observations = 30;       ///< M of Algorithm 2 line 2: paper 30; [1, 100000]
@@ -39,4 +39,4 @@ PathMaps extractPaths(const std::vector<TrackedObject>& objects, cv::Size size, 
 /// A picture of the path maps over an image (BGR): sidewalk paths blue, road paths green.
 cv::Mat drawPathMaps(const cv::Mat& bgr8, const PathMaps& maps);
 
-}  // namespace terramap::observe
+}  // namespace terramap

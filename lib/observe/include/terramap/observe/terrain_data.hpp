@@ -43,7 +43,7 @@
 #include "terramap/observe/path_map.hpp"
 #include "terramap/vision/terrain_classifier.hpp"  // TerrainPatch
 
-namespace terramap::observe {
+namespace terramap {
 
 struct TerrainDataParams {
   int patch = 12;                   ///< patch edge (pixels); paper 12; [4, 64]
@@ -99,4 +99,4 @@ struct TerrainDataResult {
 std::vector<TerrainPatch> sampleTerrainData(const cv::Mat& scene_bgr8, const PathMaps& maps, const PathParams& path_params,
                                             const TerrainDataParams& params, TerrainDataResult* result = nullptr);
 
-}  // namespace terramap::observe
+}  // namespace terramap

@@ -13,7 +13,7 @@
 #include "terramap/core/types.hpp"
 #include "terramap/observe/motion.hpp"
 
-namespace terramap::observe {
+namespace terramap {
 
 struct TrackerParams {
   /// A detection matches an object when its box centre is within this share of the object's box
@@ -74,4 +74,4 @@ class Tracker {
   int last_frame_ = -1;
 };
 
-}  // namespace terramap::observe
+}  // namespace terramap

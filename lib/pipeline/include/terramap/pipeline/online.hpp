@@ -59,11 +59,9 @@ struct OnlineParams {
   TrainingDatabaseParams database;
   /// LIDAR refresh: retrain from a scan every lidar_every frames (0 = the first frame only, the
   /// paper); [0, 1000000]. Frames are counted from the last LIDAR training. Default 0: a refresh
-  /// comes when the scan finds the classifier worse (refresh_drop), not by the clock. A refresh
-  /// every 10 frames gained nothing on 16 simulated forest traverses (mIoU 0.9319 against 0.9323)
-  /// and cost the KITTI raw traverse 0.008 ground IoU (0.808 against 0.817): it replaced a good
-  /// classifier by one trained on whichever frame the clock fell on (frame 10: a car alongside
-  /// fills a third of the picture).
+  /// comes when the scan finds the classifier worse (refresh_drop), not by the clock: a refresh
+  /// by the clock replaces a good classifier by one trained on whichever frame the clock falls
+  /// on (docs/results/defaults.md).
   int lidar_every = 0;
   /// What a refresh does. kReselect (default): runSelfSupervised on the frame, its boosting and
   /// cross-validation on refresh_samples pixels (the first frame uses selfsup's own counts), so
@@ -92,8 +90,7 @@ struct OnlineParams {
   /// T1 of the painted labels (m, (0, 2]; scanLabelParams): a point more than this above the TIN
   /// is an obstacle there. The training pixels keep selfsup's T1 = 0.3 m, whose uncertain band
   /// 0.03-0.3 m holds the bottoms of cars and bushes, which the classifier then called ground;
-  /// 0.15 m: a kerb is ground, a bumper is not (on the KITTI raw traverse and three unseen forest
-  /// seeds, mIoU +0.002 to +0.008 over 0.3 m).
+  /// 0.15 m: a kerb is ground, a bumper is not (docs/results/defaults.md).
   double lidar_label_t1 = 0.15;
   /// Retraining guard (beyond the paper): a vision retraining is undone when the frame, classified
   /// again with the new classifier, agrees less with the frame's LIDAR labels (when a scan is

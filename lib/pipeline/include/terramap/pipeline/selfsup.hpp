@@ -24,28 +24,18 @@ struct SelfSupParams {
   /// Training pixels. Defaults beyond the paper: T1 = 0.3 m (the vehicle ground model's
   /// ground_above: a bush 0.3-1 m tall is an obstacle, not "uncertain"; the paper's 1.0 m is
   /// TinLabelParams' default), T2 = 0.03 m (the paper's 0.01 m is below the range noise of the
-  /// scanners used here (HDL-64E: < 2 cm, 1 sigma; OS1-64: a few cm): the TIN runs through column
-  /// minima, so most ground returns lie 1-5 cm above it and were "uncertain"; on the three
-  /// KITTI object frames T2 0.01 -> 0.03 m gives 4877 -> 7149, 8372 -> 10494, 4992 -> 6493
-  /// ground training pixels at label precision 0.950 -> 0.936, 0.963 -> 0.964, 0.957 -> 0.957
-  /// against hand-drawn masks) and the label purity test at min_purity 0.5.
+  /// scanners used here: the TIN runs through column minima, so most ground returns lie 1-5 cm
+  /// above it) and the label purity test at min_purity 0.5. The figures: docs/results/defaults.md.
   TrainingSetParams training;
   /// Low-outlier seed check of the LIDAR stage (GroundParams::low_outlier_radius /
   /// low_outlier_depth, a terramap addition, not in the paper), applied to a copy of the ground
   /// model when the model's own check is off (radius 0, as in the shipped vehicle model): a
   /// seed more than low_outlier_depth below the median of the column minima within
-  /// low_outlier_radius is dropped. A return from below the ground surface (multipath)
-  /// otherwise becomes a TIN vertex metres too low, and the ground around it, standing metres
-  /// above that TIN, is labelled non-ground: on KITTI object frame 000000 seeds 2.8-3.6 m
-  /// below the paving put 10.4 % of the non-ground training pixels on ground (hand-drawn
-  /// masks; 0.35 % with the check), on frame 000002 9.0 % (0.0 %).
-  /// The mirror images of the car ahead lie 0.3-1.3 m below the road in the KITTI raw traverse
-  /// (../shared/data/kitti_raw_0926; the deeper ones as the queue closes up are the shallower):
-  /// with a 1 m depth the road behind them was labelled non-ground (road IoU 0.50 at frame 20
-  /// against the hand-drawn masks). Defaults 3 m (the airborne model's radius) and 0.35 m
-  /// (issue 21; 0.25 m cost KITTI object frame 000000 0.5 % of its mask accuracy, 0.35 m keeps
-  /// the three object frames at 0.9611, 0.9655, 0.9528). Radius in [0, 50] m (0 = the model's
-  /// setting is used as it is), depth > 0.
+  /// low_outlier_radius is dropped. A return from below the ground surface (multipath, the
+  /// mirror images of a car ahead) otherwise becomes a TIN vertex metres too low, and the ground
+  /// around it, standing metres above that TIN, is labelled non-ground. Defaults 3 m (the
+  /// airborne model's radius) and 0.35 m (docs/results/defaults.md). Radius in [0, 50] m (0 = the
+  /// model's setting is used as it is), depth > 0.
   double low_outlier_radius = 3.0;
   double low_outlier_depth = 0.35;
   /// Visual training. Default beyond the paper: visual.balance_classes = true (the SVM trains on
