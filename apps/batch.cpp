@@ -393,19 +393,8 @@ BatchSummary runBatch(const std::vector<BatchItem>& items, const BatchOptions& o
 namespace terramap::app {
 
 std::vector<std::string> filesIn(const std::string& folder, const std::vector<std::string>& exts) {
-  std::vector<std::string> out;
-  std::error_code ec;
-  fs::directory_iterator it(folder, ec), end;
-  if (ec) throw FileError(folder, "cannot list the folder: " + ec.message());
-  for (; it != end; it.increment(ec)) {
-    if (ec) throw FileError(folder, "cannot list the folder: " + ec.message());
-    if (!it->is_regular_file(ec)) continue;
-    std::string e = it->path().extension().string();
-    for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-    for (const auto& x : exts)
-      if (e == x) out.push_back(it->path().string());
-  }
-  std::sort(out.begin(), out.end());
+  std::vector<std::string> out;  // io::listFiles: natural order, hidden files left out
+  for (const std::string& name : io::listFiles(folder, exts)) out.push_back((fs::path(folder) / name).string());
   if (out.empty()) {
     std::string l;
     for (const auto& x : exts) l += (l.empty() ? "" : ", ") + x;

@@ -245,16 +245,19 @@ std::vector<std::string> matchItems(const Pipeline& P) {
   std::vector<std::string> out;
   std::error_code ec;
   if (fs::is_directory(P.item_pattern, ec)) {
-    for (const auto& e : fs::directory_iterator(P.item_pattern, ec))
-      if (e.is_regular_file()) out.push_back(e.path().string());
+    // Every file of the folder, in io::listFiles' order (natural, hidden files left out).
+    for (const std::string& name : io::listFiles(P.item_pattern, {})) out.push_back((fs::path(P.item_pattern) / name).string());
   } else {
     glob_t g;
     if (::glob(P.item_pattern.c_str(), 0, nullptr, &g) == 0)
       for (size_t i = 0; i < g.gl_pathc; ++i)
         if (fs::is_regular_file(g.gl_pathv[i], ec)) out.push_back(g.gl_pathv[i]);
     ::globfree(&g);
+    // The glob is in the file-name part: one folder, so the same order as a folder's.
+    std::sort(out.begin(), out.end(), [](const std::string& a, const std::string& b) {
+      return io::naturalLess(fs::path(a).filename().string(), fs::path(b).filename().string());
+    });
   }
-  std::sort(out.begin(), out.end());
   if (out.empty()) fail(P.path, P.item_line, "items: '" + P.item_pattern + "' matches no file");
   return out;
 }

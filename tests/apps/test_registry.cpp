@@ -1,6 +1,7 @@
 // The command registry (apps/command_list.hpp): every command is declared once, and main's
 // table, its --help, `terramap run`'s stages and the camera module's dispatch agree with it.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
@@ -95,6 +96,31 @@ TEST(CommandRegistry, EveryStageIsAcceptedByRunAndItsOutputsAreChecked) {
   EXPECT_NE(v.code, 0);
   EXPECT_TRUE(contains(v.err, "unknown stage 'view'")) << v.err;
   EXPECT_TRUE(contains(v.err, "online")) << v.err;
+}
+
+TEST(FolderLister, OneOrderForSequencesBatchesAndPipelineItems) {
+  // io::listFiles everywhere: natural order, hidden files and sub-folders left out, and a FIFO
+  // named like an input reported instead of dropped.
+  TempDir d("registry_lister");
+  for (const char* n : {"10", "2", "1"}) writeText(d.path() / "trajs" / (std::string(n) + ".txt"), "0 0 0 0 0 0 0 1\n");
+  writeText(d / "trajs/.hidden.txt", "x");
+  fs::create_directories(d.path() / "trajs/sub");
+  writeText(d / "ref.txt", "0 0 0 0 0 0 0 1\n");
+  writeText(d / "p.yaml", "terramap_pipeline: 1\nitems: {est: trajs}\noutput_dir: out\nstages:\n"
+                          "  - traj-eval: {est: \"{est}\", ref: ../ref.txt, json: \"{stem}.json\"}\n");
+  const CliRun dry = tm(d, "run p.yaml --dry-run");
+  ASSERT_EQ(dry.code, 0) << dry.err;
+  const size_t a = dry.out.find("1: terramap"), b = dry.out.find("2: terramap"), c = dry.out.find("10: terramap");
+  ASSERT_NE(a, std::string::npos) << dry.out;
+  ASSERT_NE(c, std::string::npos) << dry.out;
+  EXPECT_LT(a, b);
+  EXPECT_LT(b, c);  // natural order: 2 before 10
+  EXPECT_FALSE(contains(dry.out, "hidden")) << dry.out;
+  EXPECT_FALSE(contains(dry.out, "sub")) << dry.out;
+  ASSERT_EQ(::mkfifo((d / "trajs/3.txt").c_str(), 0644), 0);
+  const CliRun fifo = tm(d, "run p.yaml --dry-run");
+  EXPECT_NE(fifo.code, 0);
+  EXPECT_TRUE(contains(fifo.err, "3.txt")) << fifo.err;
 }
 
 }  // namespace

@@ -523,7 +523,9 @@ std::vector<std::string> listFiles(const std::string& folder, const std::vector<
     if (name.empty() || name[0] == '.') continue;
     std::string ext = it->path().extension().string();
     for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-    if (std::find(exts.begin(), exts.end(), ext) == exts.end()) continue;
+    if (!exts.empty() && std::find(exts.begin(), exts.end(), ext) == exts.end()) continue;
+    std::error_code dir_ec;
+    if (exts.empty() && fs::is_directory(it->path(), dir_ec)) continue;  // every file: not the sub-folders
     // A FIFO, folder, device, broken link or link loop named like a frame is reported, not
     // dropped (a sequence silently one frame short; opening a FIFO later would block).
     const std::string why = notRegularFileReason(it->path().string());

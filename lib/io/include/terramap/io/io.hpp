@@ -193,8 +193,10 @@ std::string notRegularFileReason(const std::string& path);
 /// Throws FileError("<path>: <notRegularFileReason>") unless `path` is a regular file.
 void requireRegularFile(const std::string& path);
 
-/// Names of the regular files in `folder` (not below it) whose extension is one of `exts`
-/// (lower case with the dot, matched case-insensitively), hidden files skipped, in natural order.
+/// The one folder lister of terramap (sequence folders, batches, pipeline items): the names of
+/// the regular files in `folder` (not below it) whose extension is one of `exts` (lower case with
+/// the dot, matched case-insensitively; empty: every file, sub-folders left out), hidden files
+/// skipped, in natural order (naturalLess: "2.png" before "10.png").
 /// FileError(folder, ...) when the folder cannot be listed. An entry with one of the extensions
 /// that is not a regular file (a FIFO, a folder, a device or a link to one, a broken link, a link
 /// loop) is not left out silently: FileError("<folder>/<name>: <notRegularFileReason>").
