@@ -70,13 +70,7 @@ std::string resolveModelPath(const std::string& v) {
 
 GroundModel loadGroundModel(const std::string& v) {
   const std::string path = resolveModelPath(v);
-  try {
-    return GroundModel::deserialize(io::readTextFile(path));
-  } catch (const FileError&) {
-    throw;
-  } catch (const Error& e) {
-    throw FileError(path, e.what());
-  }
+  return blameFile(path, [&] { return GroundModel::deserialize(io::readTextFile(path)); });
 }
 
 void addGroundOverrideOptions(cli::Args& a, bool training) {

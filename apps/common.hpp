@@ -2,10 +2,12 @@
 // What several commands share: truth loading, model lookup, parameter flags and params.yaml.
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cli.hpp"
 #include "terramap/core/error.hpp"
+#include "terramap/core/error_context.hpp"
 #include "terramap/core/interrupt.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/pipeline/ground.hpp"
@@ -47,15 +49,7 @@ std::string paramsYamlPath(const std::string& output_path);
 /// of an algorithm run on a file's content name that file.
 template <class F>
 auto blameFile(const std::string& path, F&& f) -> decltype(f()) {
-  try {
-    return f();
-  } catch (const FileError&) {
-    throw;
-  } catch (const Interrupted&) {
-    throw;
-  } catch (const Error& e) {
-    throw FileError(path, e.what());
-  }
+  return withContext(path, "", std::forward<F>(f));  // the one rethrow helper (core/error_context.hpp)
 }
 
 std::string lowerExt(const std::string& path);

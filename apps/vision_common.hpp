@@ -8,6 +8,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "common.hpp"
 #include "terramap/core/error.hpp"
 #include "terramap/geometry/camera.hpp"
 #include "terramap/io/image.hpp"
@@ -26,13 +27,7 @@ CameraModel loadCamera(const std::string& calib_path, const io::ImageSize& image
 /// Reads a model file with M::deserialize; its errors become FileError naming the file.
 template <class M>
 M readModelFile(const std::string& path) {
-  try {
-    return M::deserialize(io::readTextFile(path));
-  } catch (const FileError&) {
-    throw;
-  } catch (const Error& e) {
-    throw FileError(path, e.what());
-  }
+  return blameFile(path, [&] { return M::deserialize(io::readTextFile(path)); });
 }
 
 /// Reads a visual.model file; errors name the file.
