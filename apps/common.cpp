@@ -75,7 +75,7 @@ GroundModel loadGroundModel(const std::string& v) {
 
 void addGroundOverrideOptions(cli::Args& a, bool training) {
   for (const auto& s : GroundParams::settings())
-    if (training || !s.learned) a.option(s.flag(), s.metavar(), s.describe(), s.key == "up" ? "z" : "");
+    if (training || !s.learned) addSettingOption(a, s);
 }
 
 void addSettingOptions(cli::Args& a, const std::vector<SettingInfo>& infos, const std::vector<std::string>& keys,
@@ -86,8 +86,11 @@ void addSettingOptions(cli::Args& a, const std::vector<SettingInfo>& infos, cons
     if (!found) throw Error("addSettingOptions: no setting '" + k + "'");
   }
   for (const SettingInfo& s : infos)
-    if (keys.empty() || std::find(keys.begin(), keys.end(), s.key) != keys.end())
-      a.option(s.flag(), s.metavar(), s.describe() + help_suffix, s.default_text);
+    if (keys.empty() || std::find(keys.begin(), keys.end(), s.key) != keys.end()) addSettingOption(a, s, help_suffix);
+}
+
+void addSettingOption(cli::Args& a, const SettingInfo& s, const std::string& help_suffix) {
+  a.option(s.flag(), s.metavar(), s.describe() + help_suffix, s.default_text);
 }
 
 void applySettingFlag(const cli::Args& a, const SettingInfo& s, const std::function<void(const SettingValue&)>& set) {

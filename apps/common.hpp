@@ -33,6 +33,8 @@ void addGroundOverrideOptions(cli::Args& a, bool training);
 /// The setting's flag, when declared and given, parsed strictly and passed to `set`; an error
 /// is a UsageError naming the flag.
 void applySettingFlag(const cli::Args& a, const SettingInfo& s, const std::function<void(const SettingValue&)>& set);
+/// Declares the flag of one setting: its help, unit, range and default_text, plus `help_suffix`.
+void addSettingOption(cli::Args& a, const SettingInfo& s, const std::string& help_suffix = "");
 /// Declares a flag for each setting of `infos` whose key is in `keys` (all when empty), with its
 /// help, unit, range and default_text; `help_suffix` is added to each help.
 void addSettingOptions(cli::Args& a, const std::vector<SettingInfo>& infos, const std::vector<std::string>& keys = {},

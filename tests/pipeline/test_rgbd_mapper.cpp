@@ -103,8 +103,8 @@ TEST(RgbdMapper, EveryNthFrameRulesAndOrderChecks) {
   RgbdMapperPrepared p1 = o.prepare(f.color[1], f.depth[1], 1);
   EXPECT_THROW(o.prepare(f.color[2], f.depth[2], 2), Error);
   EXPECT_THROW(o.commit(std::move(p1)), Error);
+  RgbdMapperPrepared again = p0;  // the same frame, to commit twice
   o.commit(std::move(p0));
-  RgbdMapperPrepared again = p0;
   EXPECT_THROW(o.commit(std::move(again)), Error);
   // Bad input is named, not processed.
   RgbdMapper e(PinholeIntrinsics{});

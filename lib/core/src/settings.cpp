@@ -26,17 +26,17 @@ std::string joined(const std::vector<std::string>& v, const char* sep) {
 /// " m" or "".
 std::string unitSuffix(const SettingInfo& s) { return s.unit.empty() ? "" : " " + s.unit; }
 
+/// What a value must be: "in [0, 10] m", "> 0", "0 or in [1, 500] m", "finite".
+std::string mustBe(const SettingInfo& s) {
+  SettingRange plain = s.range;
+  plain.has_off = false;
+  const std::string r = plain.text();
+  const std::string p = r == "finite" ? r : (r[0] == '>' || r[0] == '<' ? "" : "in ") + r + unitSuffix(s);
+  return s.range.has_off ? num(s.range.off) + " or " + p : p;
+}
+
 [[noreturn]] void outOfRange(const SettingInfo& s, const std::string& got) {
-  const std::string r = s.range.text();
-  if (r == "finite") throw Error(s.key + " must be finite, got " + got);
-  const bool relation = r[0] == '>' || r[0] == '<';
-  if (s.range.has_off) {
-    SettingRange plain = s.range;
-    plain.has_off = false;
-    throw Error(s.key + " must be " + num(s.range.off) + " or " + (plain.text()[0] == '>' ? "" : "in ") + plain.text() +
-                unitSuffix(s) + ", got " + got);
-  }
-  throw Error(s.key + " must be " + (relation ? "" : "in ") + r + unitSuffix(s) + ", got " + got);
+  throw Error(s.key + " must be " + mustBe(s) + ", got " + got);
 }
 
 double parseReal(const SettingInfo& s, const std::string& t) {
@@ -46,13 +46,14 @@ double parseReal(const SettingInfo& s, const std::string& t) {
   return v;
 }
 
+[[noreturn]] void notAnInteger(const SettingInfo& s, const std::string& got) {
+  const std::string m = mustBe(s);
+  throw Error(s.key + " must be an integer" + (m == "finite" ? "" : " " + m) + ", got " + describeBadNumber(got));
+}
+
 int64_t parseInteger(const SettingInfo& s, const std::string& t) {
   int64_t v = 0;
-  if (!parseInt64(t, v) || !s.range.contains(double(v))) {
-    const std::string r = s.range.text();
-    throw Error(s.key + " must be an integer " + (r[0] == '>' || r == "finite" ? "" : "in ") +
-                (r == "finite" ? std::string() : r) + unitSuffix(s) + ", got " + describeBadNumber(t));
-  }
+  if (!parseInt64(t, v) || !s.range.contains(double(v))) notAnInteger(s, t);
   return v;
 }
 
@@ -187,7 +188,7 @@ SettingValue parseSettingFlag(const SettingInfo& setting, const std::string& tex
   return parseItems(s, items, true);
 }
 
-std::string formatSetting(const SettingInfo& s, const SettingValue& v, int precision, char sep) {
+std::string formatSetting(const SettingInfo&, const SettingValue& v, int precision, char sep) {
   std::ostringstream o;
   o.precision(precision);
   const std::string sp(1, sep);
@@ -200,7 +201,6 @@ std::string formatSetting(const SettingInfo& s, const SettingValue& v, int preci
   } else if (const auto* n = std::get_if<std::vector<std::string>>(&v)) {
     o << joined(*n, sp.c_str());
   }
-  (void)s;
   return o.str();
 }
 
@@ -209,7 +209,7 @@ void checkSetting(const SettingInfo& s, const SettingValue& v) {
     case SettingType::kBool: return;
     case SettingType::kInt: {
       const int64_t i = std::get<int64_t>(v);
-      if (!s.range.contains(double(i))) parseInteger(s, std::to_string(i));
+      if (!s.range.contains(double(i))) notAnInteger(s, std::to_string(i));
       return;
     }
     case SettingType::kReal: {

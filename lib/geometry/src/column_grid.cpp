@@ -146,7 +146,7 @@ void ColumnGrid::buildWith(Get xyz, size_t n, const ColumnGridParams& params) {
 }
 
 void ColumnGrid::build(const Point* pts, size_t n, const ColumnGridParams& params) {
-  buildWith([pts](size_t k) { return &pts[k].x; }, n, params);
+  build(PointView(n ? &pts[0].x : nullptr, sizeof(Point), n), params);
 }
 
 void ColumnGrid::build(const PointView& view, const ColumnGridParams& params) {

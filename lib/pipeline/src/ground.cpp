@@ -29,17 +29,6 @@ const char* toString(UpAxis up) {
   return "?";
 }
 
-bool parseUpAxis(const std::string& text, UpAxis& out) {
-  for (UpAxis a : {UpAxis::kPlusX, UpAxis::kPlusY, UpAxis::kPlusZ, UpAxis::kMinusX, UpAxis::kMinusY, UpAxis::kMinusZ}) {
-    const std::string n = toString(a);
-    if (text == n || (n[0] != '-' && text == "+" + n)) {
-      out = a;
-      return true;
-    }
-  }
-  return false;
-}
-
 Eigen::Matrix3f upRotation(UpAxis up) {
   Eigen::Matrix3f R;
   switch (up) {
@@ -95,11 +84,11 @@ const Settings<GroundParams>& GroundParams::settings() {
                   "voxel edge of f7 and f8"),
         number<P>("pyramid_levels", [](auto& p) -> auto& { return p.features.pyramid_levels; }, "", range::closed(1, 50),
                   "f7 pyramid depth (voxels)"),
-        setting::choice<P>("ray_model", [](auto& p) -> auto& { return p.features.ray_model; },
+        setting::learned(setting::choice<P>("ray_model", [](auto& p) -> auto& { return p.features.ray_model; },
                            std::vector<std::pair<std::string, GroundFeatureParams::RayModel>>{
                                {"origin", GroundFeatureParams::RayModel::kOrigin},
                                {"vertical", GroundFeatureParams::RayModel::kVertical}},
-                           "f8 rays from the sensor origin, or vertical (airborne)"),
+                           "f8 rays from the sensor origin, or vertical (airborne)")),
         setting::custom<P>(
             {"sensor_origin", SettingType::kReals, "m", range::any(), {}, 3,
              "sensor position in the scan frame, the start of the f8 rays"},
@@ -111,14 +100,14 @@ const Settings<GroundParams>& GroundParams::settings() {
               const auto& o = std::get<std::vector<double>>(v);
               p.features.sensor_origin = Eigen::Vector3f(float(o[0]), float(o[1]), float(o[2]));
             }),
-        setting::boolean<P>("rays_to_all_points", [](auto& p) -> auto& { return p.features.rays_to_all_points; },
-                            "f8 rays to every valid point, not only to the column minima"),
-        setting::custom<P>(
+        setting::learned(setting::boolean<P>("rays_to_all_points", [](auto& p) -> auto& { return p.features.rays_to_all_points; },
+                                             "f8 rays to every valid point, not only to the column minima")),
+        setting::learned(setting::custom<P>(
             {"features", SettingType::kNames, "", range::any(),
              std::vector<std::string>(groundFeatureNames().begin(), groundFeatureNames().end()), 0,
              "the features f1..f8 the SVM uses"},
             [](const P& p) -> SettingValue { return p.features.enabledNames(); },
-            [](P& p, const SettingValue& v) { p.features.setEnabled(std::get<std::vector<std::string>>(v)); }),
+            [](P& p, const SettingValue& v) { p.features.setEnabled(std::get<std::vector<std::string>>(v)); })),
         number<P>("ground_above", [](auto& p) -> auto& { return p.ground_above; }, "m", range::closed(0, 10),
                   "points at most this far above the TIN are ground"),
         number<P>("ground_above_slope", [](auto& p) -> auto& { return p.ground_above_slope; }, "m", range::closed(0, 10),
@@ -158,18 +147,16 @@ const Settings<GroundParams>& GroundParams::settings() {
         number<P>("ray_max_length", [](auto& p) -> auto& { return p.features.ray_max_length; }, "m",
                   range::closed(1, 1e5).orOff(0), "f8: targets farther than this from the sensor origin cast no ray, 0 = no cap"),
     };
-    Setting<P> up = setting::choice<P>("up", [](auto& p) -> auto& { return p.up; },
-                                       std::vector<std::pair<std::string, UpAxis>>{{"x", UpAxis::kPlusX},
-                                                                                  {"y", UpAxis::kPlusY},
-                                                                                  {"z", UpAxis::kPlusZ},
-                                                                                  {"-x", UpAxis::kMinusX},
-                                                                                  {"-y", UpAxis::kMinusY},
-                                                                                  {"-z", UpAxis::kMinusZ}},
+    // A property of the clouds, not of a model: not in model files; the flag's default is z.
+    std::vector<std::pair<std::string, UpAxis>> axes;
+    for (UpAxis a : {UpAxis::kPlusX, UpAxis::kPlusY, UpAxis::kPlusZ, UpAxis::kMinusX, UpAxis::kMinusY, UpAxis::kMinusZ})
+      axes.emplace_back(toString(a), a);
+    Setting<P> up = setting::choice<P>("up", [](auto& p) -> auto& { return p.up; }, axes,
                                        "the clouds' up axis, rotated into z-up before the pipeline (a depth camera's "
                                        "frame, y down: -y); not stored in model files");
     up.in_model = false;
+    up.default_text = "z";
     v.push_back(std::move(up));
-    for (auto& s : v) s.learned = s.key == "features" || s.key == "ray_model" || s.key == "rays_to_all_points";
     return v;
   }();
   return t;

@@ -197,6 +197,13 @@ Setting<P> custom(SettingInfo info, std::function<SettingValue(const P&)> get,
   return s;
 }
 
+/// The same setting marked `learned` (a trained model fixes it).
+template <class P>
+Setting<P> learned(Setting<P> s) {
+  s.learned = true;
+  return s;
+}
+
 }  // namespace setting
 
 }  // namespace terramap

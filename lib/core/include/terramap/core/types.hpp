@@ -29,12 +29,6 @@ struct Scan {
 /// Output label values: 1 ground, 0 non-ground, 2 not classified.
 enum Label : uint32_t { kNonGround = 0, kGround = 1, kUnclassified = 2 };
 
-/// True when a point cannot be classified: a NaN/inf coordinate or an exact (0,0,0) no-return.
-inline bool isInvalid(const Point& p) {
-  const bool finite = (p.x - p.x == 0.f) && (p.y - p.y == 0.f) && (p.z - p.z == 0.f);
-  return !finite || (p.x == 0.f && p.y == 0.f && p.z == 0.f);
-}
-
 /// A read-only view of points whose x, y and z are three consecutive floats, `stride` bytes from
 /// one point to the next, optionally through an index list (point k is the index[k]-th): a Scan,
 /// a pcl::PointCloud of any point type with x, y, z (PCL_ADD_POINT4D), or a subset of one,
@@ -55,11 +49,13 @@ struct PointView {
   }
 };
 
-/// NaN or infinite coordinates, or the (0, 0, 0) no-return.
+/// True when a point cannot be classified: a NaN/inf coordinate or an exact (0,0,0) no-return
+/// (x, y, z at p[0..2]).
 inline bool isInvalidXyz(const float* p) {
   const bool finite = (p[0] - p[0] == 0.f) && (p[1] - p[1] == 0.f) && (p[2] - p[2] == 0.f);
   return !finite || (p[0] == 0.f && p[1] == 0.f && p[2] == 0.f);
 }
+inline bool isInvalid(const Point& p) { return isInvalidXyz(&p.x); }
 
 /// Per-run status; "not run" until an algorithm ran (as Ceres Summary sentinels).
 enum class Status { kNotRun, kOk, kFailed };

@@ -20,8 +20,6 @@ namespace terramap {
 /// into z-up by upRotation() before anything else. The labels stay in input order.
 enum class UpAxis { kPlusX, kPlusY, kPlusZ, kMinusX, kMinusY, kMinusZ };
 const char* toString(UpAxis up);  ///< "x", "y", "z", "-x", "-y", "-z"
-/// Parses "x", "y", "z", "-x", "-y", "-z" ("+x" etc. too); false on anything else.
-bool parseUpAxis(const std::string& text, UpAxis& out);
 /// The proper rotation (a signed permutation of the axes, determinant +1) R with R * up = +z.
 /// Its transpose takes z-up coordinates back to the cloud's.
 Eigen::Matrix3f upRotation(UpAxis up);
