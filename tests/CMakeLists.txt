@@ -23,7 +23,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 # PCL only to compare the reader with pcl::PCDReader / PLYReader (io/test_cloud_reader.cpp).
 target_link_libraries(test_io PRIVATE terramap_io terramap_image opencv_imgcodecs opencv_videoio terramap_pcl)
 
-terramap_test(test_core core/test_settings.cpp)
+terramap_test(test_core core/test_settings.cpp core/test_key_value.cpp)
 target_link_libraries(test_core PRIVATE terramap_core)
 
 terramap_test(test_geometry geometry/test_column_grid.cpp geometry/test_ground_features.cpp geometry/test_tin.cpp geometry/test_smrf.cpp)

@@ -322,16 +322,16 @@ TEST(SvmHostile, DuplicateUnknownAndMalformedKeysNameTheKey) {
   };
   expectMsg(good + "svm_C 5\n", "duplicate key 'svm_C'");               // was: the second value silently won
   expectMsg(good + "scale_std 1 1\n", "duplicate key 'scale_std'");
-  expectMsg(replaceValue(good, "svm_C", "0x64"), "bad svm_C value '0x64'");  // hex
-  expectMsg(replaceValue(good, "svm_C", "inf"), "bad svm_C value 'inf'");
-  expectMsg(replaceValue(good, "svm_C", "100abc"), "bad svm_C value '100abc'");  // was: read as 100
-  expectMsg(replaceValue(good, "svm_bias", "1e999"), "bad svm_bias value '1e999'");
-  expectMsg(replaceValue(good, "svm_bias", "nan"), "bad svm_bias value 'nan'");
-  expectMsg(replaceValue(good, "svm_C", "1 2"), "svm_C needs exactly one value");
-  expectMsg(replaceValue(good, "svm_dims", "2.0"), "bad svm_dims '2.0'");
+  expectMsg(replaceValue(good, "svm_C", "0x64"), "bad value for 'svm_C': '0x64'");  // hex
+  expectMsg(replaceValue(good, "svm_C", "inf"), "bad value for 'svm_C': 'inf'");
+  expectMsg(replaceValue(good, "svm_C", "100abc"), "bad value for 'svm_C': '100abc'");  // was: read as 100
+  expectMsg(replaceValue(good, "svm_bias", "1e999"), "bad value for 'svm_bias': '1e999'");
+  expectMsg(replaceValue(good, "svm_bias", "nan"), "bad value for 'svm_bias': 'nan'");
+  expectMsg(replaceValue(good, "svm_C", "1 2"), "'svm_C' needs 1 value, got 2");
+  expectMsg(replaceValue(good, "svm_dims", "2.0"), "bad value for 'svm_dims': '2.0'");
   expectMsg(replaceValue(good, "scale_mean", "1 2 3"), "scale_mean has 3 values, svm_dims is 2");
   expectMsg(replaceValue(good, "svm_weights", "1"), "svm_weights has 1 values, svm_dims is 2");
-  expectMsg(replaceValue(good, "svm_weights", "1 nan"), "bad svm_weights value 'nan'");
+  expectMsg(replaceValue(good, "svm_weights", "1 nan"), "bad value for 'svm_weights': 'nan'");
   expectMsg(good + "svm_wieghts 1 2\n", "unknown key 'svm_wieghts'");
 }
 
@@ -353,7 +353,7 @@ TEST(SvmHostile, ModelValuesAreValidatedOnLoad) {
   expectMsg(replaceValue(good, "svm_C", "-3"), "svm_C must be > 0");
   expectMsg(replaceValue(good, "scale_std", "1 -1"), "scale_std values must be > 0");
   expectMsg(replaceValue(good, "svm_kernel", "linear"), "a linear model needs svm_weights");
-  expectMsg(replaceValue(good, "svm_support_vectors", "0"), "svm_support_vectors 0");
+  expectMsg(replaceValue(good, "svm_support_vectors", "0"), "bad value for 'svm_support_vectors': '0'");
   // A support vector row with a value missing, or a bad number in it.
   const size_t row = good.find('\n', good.find("svm_support_vectors")) + 1;
   const size_t row_end = good.find('\n', row);
@@ -367,7 +367,7 @@ TEST(SvmHostile, ModelValuesAreValidatedOnLoad) {
   for (const char* key : {"svm_kernel ", "svm_C ", "svm_gamma ", "svm_bias "}) {
     const size_t at = good.find(key);
     const std::string cut = good.substr(0, at) + good.substr(good.find('\n', at) + 1);
-    expectMsg(cut, "incomplete block");
+    expectMsg(cut, "incomplete (no '");
   }
 }
 

@@ -447,6 +447,7 @@ TEST(ObjectModelFile, ShippedModelLoads) {
   ASSERT_TRUE(f.good()) << path << " is missing (scripts/train_object_model rebuilds it)";
   const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   const ObjectModel m = ObjectModel::deserialize(text);
+  EXPECT_EQ(m.serialize(), text);  // read back byte for byte
   EXPECT_EQ(m.classes, (std::vector<int>{0, 1, 2}));
   EXPECT_FALSE(m.features.shape);  // crop aspect ratios are no object cue
   EXPECT_EQ(m.features.dims(), 85);

@@ -470,10 +470,10 @@ TEST(VisualModelHostile, ValuesAreValidatedOnLoad) {
   expectMsg(withLine(good, "svm_gamma ", "svm_gamma -1"), "svm_gamma must be > 0");
   expectMsg(withLine(good, "svm_gamma ", "svm_gamma 0"), "svm_gamma must be > 0");
   expectMsg(withLine(good, "svm_C ", "svm_C 0"), "svm_C must be > 0");
-  expectMsg(withLine(good, "svm_C ", "svm_C 0x10"), "bad svm_C value '0x10'");
-  expectMsg(withLine(good, "svm_bias ", "svm_bias inf"), "bad svm_bias value 'inf'");
+  expectMsg(withLine(good, "svm_C ", "svm_C 0x10"), "bad value for 'svm_C': '0x10'");
+  expectMsg(withLine(good, "svm_bias ", "svm_bias inf"), "bad value for 'svm_bias': 'inf'");
   expectMsg(withLine(good, "scale_std ", "scale_std 1 1 1 1 0"), "scale_std values must be > 0");
-  expectMsg(withLine(good, "scale_mean ", "scale_mean 1 1 1 1 nan"), "bad scale_mean value 'nan'");
+  expectMsg(withLine(good, "scale_mean ", "scale_mean 1 1 1 1 nan"), "bad value for 'scale_mean': 'nan'");
   expectMsg(withLine(good, "scale_mean ", "scale_mean 1 1 1 1"), "scale_mean has 4 values, svm_dims is 5");
   expectMsg(withLine(good, "smoothing ", "smoothing 0x3"), "bad value for 'smoothing': '0x3'");
   expectMsg(withLine(good, "smoothing ", "smoothing 3.5"), "bad value for 'smoothing': '3.5'");  // was read as 3

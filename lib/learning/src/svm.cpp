@@ -10,12 +10,12 @@
 #include <memory>
 #include <numeric>
 #include <random>
-#include <set>
 #include <sstream>
 #include <string_view>
 
 #include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
+#include "terramap/core/key_value.hpp"
 #include "terramap/core/parse.hpp"
 #include "terramap/core/timer.hpp"
 
@@ -257,30 +257,7 @@ std::string SvmModel::serialize() const {
   return o.str();
 }
 
-namespace {
-
-/// The whitespace-separated tokens of one line.
-std::vector<std::string_view> tokens(std::string_view line) {
-  std::vector<std::string_view> t;
-  size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
-    const size_t b = i;
-    while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') ++i;
-    if (i > b) t.push_back(line.substr(b, i - b));
-  }
-  return t;
-}
-
-double svmNumber(std::string_view tok, const std::string& what) {
-  double v = 0;
-  if (!parseDouble(tok, v)) throw Error("SVM: bad " + what + " value " + describeBadNumber(tok));
-  return v;
-}
-
-}  // namespace
-
-SvmModel SvmModel::deserialize(const std::string& text) {
+SvmModel SvmModel::deserialize(std::string_view text) {
   // Messages quote the file's own text (keys, tokens): control bytes become \xNN (one line).
   try {
     return deserializeUnchecked(text);
@@ -289,100 +266,76 @@ SvmModel SvmModel::deserialize(const std::string& text) {
   }
 }
 
-SvmModel SvmModel::deserializeUnchecked(const std::string& text) {
-  // A block cut inside its last number ("-0.77" of "-0.77115678") would be read with a changed
-  // value: the block, as serialize() writes it, ends with a newline.
-  if (!text.empty() && text.back() != '\n') throw Error("SVM: the block does not end with a newline (truncated?)");
+SvmModel SvmModel::deserializeUnchecked(std::string_view text) {
+  KeyValueReader in(text, "SVM");
   SvmModel m;
-  std::set<std::string> seen;
   int64_t dims = -1;
-  bool have_bias = false, have_C = false, have_gamma = false, have_kernel = false, have_sv = false;
-  const std::string_view all(text);
-  size_t pos = 0;
-  auto nextLine = [&](std::string_view& line) {
-    if (pos >= all.size()) return false;
-    const size_t end = all.find('\n', pos);
-    line = all.substr(pos, end - pos);  // end != npos: the text ends with '\n'
-    pos = end + 1;
-    return true;
-  };
-  auto readVec = [&](const std::vector<std::string_view>& t, std::vector<double>& v, const std::string& what) {
-    require(dims > 0, "SVM: " + what + " before svm_dims");
-    require(t.size() == size_t(dims) + 1, "SVM: " + what + " has " + std::to_string(t.size() - 1) +
-                                              " values, svm_dims is " + std::to_string(dims));
+  const auto readVec = [&](std::vector<double>& v) {
+    if (dims <= 0) in.fail(in.key() + " before svm_dims");
+    if (in.size() != size_t(dims))
+      in.fail(in.key() + " has " + std::to_string(in.size()) + " values, svm_dims is " + std::to_string(dims));
     v.resize(size_t(dims));
-    for (size_t k = 0; k < v.size(); ++k) v[k] = svmNumber(t[k + 1], what);
+    for (size_t k = 0; k < v.size(); ++k) v[k] = in.real(k);
   };
-  auto one = [&](const std::vector<std::string_view>& t, const std::string& key) {
-    require(t.size() == 2, "SVM: " + key + " needs exactly one value");
-    return t[1];
+  const auto number = [](std::string_view tok, const char* what) {
+    double v = 0;
+    if (!parseDouble(tok, v)) throw Error(std::string("SVM: bad ") + what + " value " + describeBadNumber(tok));
+    return v;
   };
-  std::string_view line;
-  while (nextLine(line)) {
-    const std::vector<std::string_view> t = tokens(line);
-    if (t.empty() || t[0][0] == '#') continue;
-    const std::string key(t[0]);
-    if (!seen.insert(key).second) throw Error("SVM: duplicate key '" + key + "'");
+  while (in.next()) {
+    const std::string& key = in.key();
     if (key == "svm_kernel") {
-      const std::string k(one(t, key));
-      require(k == "linear" || k == "rbf", "SVM: unknown svm_kernel '" + k.substr(0, 40) + "'");
+      in.expect(1);
+      const std::string_view k = in.value(0);
+      if (k != "linear" && k != "rbf") in.fail("unknown svm_kernel '" + std::string(k.substr(0, 40)) + "'");
       m.params_.kernel = k == "linear" ? SvmParams::Kernel::kLinear : SvmParams::Kernel::kRbf;
-      have_kernel = true;
     } else if (key == "svm_C") {
-      m.params_.C = svmNumber(one(t, key), "svm_C");
-      have_C = true;
+      m.params_.C = in.oneReal();
     } else if (key == "svm_gamma") {
-      m.params_.gamma = svmNumber(one(t, key), "svm_gamma");
-      have_gamma = true;
+      m.params_.gamma = in.oneReal();
     } else if (key == "svm_dims") {
-      const std::string_view d = one(t, key);
-      require(parseInt64(d, dims, 1, 100000), "SVM: bad svm_dims " + describeBadNumber(d) + " (1 to 100000)");
+      dims = in.oneInteger(1, 100000);
     } else if (key == "scale_mean") {
-      readVec(t, m.scaler_.mean, "scale_mean");
+      readVec(m.scaler_.mean);
     } else if (key == "scale_std") {
-      readVec(t, m.scaler_.scale, "scale_std");
+      readVec(m.scaler_.scale);
     } else if (key == "svm_bias") {
-      m.b_ = svmNumber(one(t, key), "svm_bias");
-      have_bias = true;
+      m.b_ = in.oneReal();
     } else if (key == "svm_weights") {
-      readVec(t, m.w_, "svm_weights");
+      readVec(m.w_);
     } else if (key == "svm_support_vectors") {
-      require(dims > 0, "SVM: svm_support_vectors before svm_dims");
-      uint64_t n = 0;
-      const std::string_view count = one(t, key);
-      require(parseUint64(count, n), "SVM: bad svm_support_vectors count " + describeBadNumber(count));
-      require(n >= 1 && n <= 10000000 && n * uint64_t(dims) <= 100000000,
-              "SVM: svm_support_vectors " + std::to_string(n) + " is not in [1, 1e7] (or too many values)");
+      if (dims <= 0) in.fail("svm_support_vectors before svm_dims");
+      const uint64_t n = uint64_t(in.oneInteger(1, 10000000));
+      if (n * uint64_t(dims) > 100000000)
+        in.fail("svm_support_vectors " + std::to_string(n) + " rows of " + std::to_string(dims) + " values is too many (1e8 at most)");
       // The declared count against what the text can hold, before anything is allocated: a row
       // of dims + 1 numbers takes at least 2 (dims + 1) bytes ("0 0 ... 0\n").
-      const uint64_t left = all.size() - std::min(pos, all.size());
-      require(n <= left / (2 * (uint64_t(dims) + 1)),
-              "SVM: svm_support_vectors says " + std::to_string(n) + " rows, the " + std::to_string(left) +
-                  " bytes left hold at most " + std::to_string(left / (2 * (uint64_t(dims) + 1))) + " (truncated?)");
+      const uint64_t left = in.bytesLeft();
+      if (n > left / (2 * (uint64_t(dims) + 1)))
+        in.fail("svm_support_vectors says " + std::to_string(n) + " rows, the " + std::to_string(left) +
+                " bytes left hold at most " + std::to_string(left / (2 * (uint64_t(dims) + 1))) + " (truncated?)");
       m.coef_.resize(size_t(n));
       m.sv_.assign(size_t(n), std::vector<float>(size_t(dims)));
       for (size_t i = 0; i < n; ++i) {
         std::string_view row;
-        require(nextLine(row), "SVM: truncated support vectors (" + std::to_string(i) + " of " + std::to_string(n) + ")");
-        const std::vector<std::string_view> r = tokens(row);
-        require(r.size() == size_t(dims) + 1, "SVM: support vector " + std::to_string(i + 1) + " has " +
-                                                  std::to_string(r.size()) + " values, expected " +
-                                                  std::to_string(dims + 1) + " (coefficient and svm_dims values)");
-        m.coef_[i] = svmNumber(r[0], "support vector coefficient");
+        if (!in.rawLine(row)) in.fail("truncated support vectors (" + std::to_string(i) + " of " + std::to_string(n) + ")");
+        const std::vector<std::string_view> r = splitBlankViews(row);
+        if (r.size() != size_t(dims) + 1)
+          in.fail("support vector " + std::to_string(i + 1) + " has " + std::to_string(r.size()) + " values, expected " +
+                  std::to_string(dims + 1) + " (coefficient and svm_dims values)");
+        m.coef_[i] = number(r[0], "support vector coefficient");
         for (size_t k = 0; k < size_t(dims); ++k) {
-          const double v = svmNumber(r[k + 1], "support vector");
-          require(std::fabs(v) <= double(std::numeric_limits<float>::max()), "SVM: support vector value out of float range");
+          const double v = number(r[k + 1], "support vector");
+          if (!(std::fabs(v) <= double(std::numeric_limits<float>::max()))) in.fail("support vector value out of float range");
           m.sv_[i][k] = float(v);
         }
       }
-      have_sv = true;
     } else {
-      throw Error("SVM: unknown key '" + key.substr(0, 40) + "'");
+      in.unknownKey();
     }
   }
-  require(have_kernel && have_C && have_gamma && dims > 0 && have_bias && m.scaler_.mean.size() == size_t(dims) &&
-              m.scaler_.scale.size() == size_t(dims),
-          "SVM: incomplete block (needs svm_kernel, svm_C, svm_gamma, svm_dims, scale_mean, scale_std, svm_bias)");
+  in.requireKeys({"svm_kernel", "svm_C", "svm_gamma", "svm_dims", "scale_mean", "scale_std", "svm_bias"});
+  const bool have_sv = in.seen("svm_support_vectors");
   require(!m.w_.empty() || have_sv, "SVM: the block has neither weights nor support vectors");
   if (m.params_.kernel == SvmParams::Kernel::kLinear)
     require(!m.w_.empty() && !have_sv, "SVM: a linear model needs svm_weights (and no support vectors)");

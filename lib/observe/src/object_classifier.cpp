@@ -10,7 +10,6 @@
 #include <map>
 #include <numeric>
 #include <random>
-#include <set>
 #include <sstream>
 
 #include <opencv2/imgproc.hpp>
@@ -18,8 +17,7 @@
 #include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
 #include "terramap/core/random.hpp"
-#include "terramap/core/parse.hpp"
-#include "terramap/core/text_format.hpp"
+#include "terramap/core/key_value.hpp"
 #include "terramap/core/timer.hpp"
 #include "terramap/vision/edge_histogram.hpp"
 
@@ -164,90 +162,57 @@ std::string ObjectModel::serialize() const {
 namespace {
 
 ObjectModel deserializeObjectUnchecked(const std::string& text) {
-  if (text.empty() || text.back() != '\n') throw Error("object model: the file does not end with a newline (truncated?)");
-  std::istringstream in(text);
-  readVersionLine(in, "terramap-object-model", kObjectModelVersion, kModelWhat);
+  KeyValueReader in(text, kModelWhat);
+  in.readVersion("terramap-object-model", kObjectModelVersion);
+  in.allowRepeated({"pair"});
   ObjectModel m;
-  std::set<std::string> seen;
   int dims = -1;
-  std::string line;
-  while (std::getline(in, line)) {
-    const std::vector<std::string> t = splitBlanks(line);
-    if (t.empty() || t[0][0] == '#') continue;
-    const std::string key = t[0];
-    if (key != "pair" && !seen.insert(key).second) throw Error("object model: duplicate key '" + key.substr(0, 40) + "'");
-    const auto values = [&](size_t n) {
-      if (t.size() != n + 1)
-        throw Error("object model: '" + key + "' needs " + std::to_string(n) + (n == 1 ? " value" : " values") + ", got " +
-                    std::to_string(t.size() - 1));
-    };
-    const auto integer = [&](size_t k, int64_t lo, int64_t hi) {
-      int64_t x = 0;
-      if (!parseInt64(t[k], x, lo, hi))
-        throw Error("object model: bad value for '" + key + "': " + describeBadNumber(t[k]) + " (" + std::to_string(lo) +
-                    " to " + std::to_string(hi) + ")");
-      return int(x);
-    };
-    const auto number = [&](size_t k) {
-      double v = 0;
-      if (!parseDouble(t[k], v)) throw Error("object model: bad value for '" + key + "': " + describeBadNumber(t[k]));
-      return v;
-    };
+  while (in.next()) {
+    const std::string& key = in.key();
     if (key == "edge_threshold") {
-      values(1);
-      m.features.edge_threshold = number(1);
-      if (!(m.features.edge_threshold > 0 && m.features.edge_threshold <= 1000))
-        throw Error("object model: edge_threshold must be in (0, 1000]");
+      m.features.edge_threshold = in.oneReal();
+      if (!(m.features.edge_threshold > 0 && m.features.edge_threshold <= 1000)) in.fail("edge_threshold must be in (0, 1000]");
     } else if (key == "width") {
-      values(1);
-      m.features.width = integer(1, 8, 512);
+      m.features.width = int(in.oneInteger(8, 512));
     } else if (key == "height") {
-      values(1);
-      m.features.height = integer(1, 8, 512);
+      m.features.height = int(in.oneInteger(8, 512));
     } else if (key == "grid") {
-      values(1);
-      m.features.grid = integer(1, 1, 8);
+      m.features.grid = int(in.oneInteger(1, 8));
     } else if (key == "fit") {
-      values(1);
-      m.features.fit = ObjectFeatureParams::Fit(integer(1, 0, 1));
+      m.features.fit = ObjectFeatureParams::Fit(in.oneInteger(0, 1));
     } else if (key == "shape") {
-      values(1);
-      m.features.shape = integer(1, 0, 1) == 1;
+      m.features.shape = in.oneInteger(0, 1) == 1;
     } else if (key == "dims") {
-      values(1);
-      dims = integer(1, 1, 100000);
+      dims = int(in.oneInteger(1, 100000));
     } else if (key == "classes") {
-      if (t.size() != 3 && t.size() != 4) throw Error("object model: 'classes' needs 2 or 3 class ids");
-      for (size_t k = 1; k < t.size(); ++k) m.classes.push_back(integer(k, 0, 2));
+      if (in.size() != 2 && in.size() != 3) in.fail("'classes' needs 2 or 3 class ids");
+      for (size_t k = 0; k < in.size(); ++k) m.classes.push_back(int(in.integer(k, 0, 2)));
       for (size_t k = 1; k < m.classes.size(); ++k)
-        if (m.classes[k] <= m.classes[k - 1]) throw Error("object model: 'classes' must be distinct and ascending");
+        if (m.classes[k] <= m.classes[k - 1]) in.fail("'classes' must be distinct and ascending");
     } else if (key == "C") {
-      values(1);
-      m.C = number(1);
+      m.C = in.oneReal();
     } else if (key == "gamma") {
-      values(1);
-      m.gamma = number(1);
+      m.gamma = in.oneReal();
     } else if (key == "pair") {
-      values(3);
-      if (m.classes.empty()) throw Error("object model: 'pair' before 'classes'");
-      if (dims < 0) throw Error("object model: 'pair' before 'dims'");
-      const int a = integer(1, 0, 2), b = integer(2, 0, 2), lines = integer(3, 1, 20000000);
-      m.pairs.push_back(readOvoPairBlock(in, a, b, lines, dims, kModelWhat));
+      in.expect(3);
+      if (!in.seen("classes")) in.fail("'pair' before 'classes'");
+      if (dims < 0) in.fail("'pair' before 'dims'");
+      const int a = int(in.integer(0, 0, 2)), b = int(in.integer(1, 0, 2)), lines = int(in.integer(2, 1, 20000000));
+      m.pairs.push_back(readOvoPairBlock(in, a, b, lines, dims));
     } else {
-      throw Error("object model: unknown key '" + key.substr(0, 40) + "'");
+      in.unknownKey();
     }
   }
-  for (const char* k : {"edge_threshold", "width", "height", "grid", "fit", "shape", "dims", "classes", "C", "gamma"})
-    if (!seen.count(k)) throw Error(std::string("object model: incomplete (no '") + k + "')");
+  in.requireKeys({"edge_threshold", "width", "height", "grid", "fit", "shape", "dims", "classes", "C", "gamma"});
   try {
     m.features.validate();
   } catch (const Error& e) {
-    throw Error(std::string("object model: ") + e.what());
+    in.fail(e.what());
   }
   if (dims != m.features.dims())
-    throw Error("object model: dims " + std::to_string(dims) + " does not match the feature settings (" +
-                std::to_string(m.features.dims()) + ")");
-  if (!(m.C > 0 && m.gamma > 0)) throw Error("object model: C and gamma must be > 0");
+    in.fail("dims " + std::to_string(dims) + " does not match the feature settings (" + std::to_string(m.features.dims()) +
+            ")");
+  if (!(m.C > 0 && m.gamma > 0)) in.fail("C and gamma must be > 0");
   checkOvoPairs(m.pairs, m.classes, kModelWhat);
   return m;
 }

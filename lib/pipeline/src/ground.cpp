@@ -5,14 +5,11 @@
 #include <numeric>
 #include <random>
 #include <iomanip>
-#include <set>
 #include <sstream>
-#include <type_traits>
 
 #include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
-#include "terramap/core/parse.hpp"
-#include "terramap/core/text_format.hpp"
+#include "terramap/core/key_value.hpp"
 #include "terramap/core/timer.hpp"
 
 namespace terramap {
@@ -551,27 +548,6 @@ std::string GroundModel::serialize() const {
   return o.str();
 }
 
-namespace {
-
-/// The whitespace-separated tokens of one line.
-std::vector<std::string> lineTokens(const std::string& line) {
-  std::vector<std::string> t;
-  std::istringstream ls(line);
-  std::string w;
-  while (ls >> w) t.push_back(w);
-  return t;
-}
-
-/// The text after the key, without surrounding blanks.
-std::string restOfLine(const std::string& line, const std::string& key) {
-  const size_t b = line.find_first_not_of(" \t\r", line.find(key) + key.size());
-  if (b == std::string::npos) return "";
-  const size_t e = line.find_last_not_of(" \t\r");
-  return line.substr(b, e + 1 - b);
-}
-
-}  // namespace
-
 static GroundModel deserializeGroundUnchecked(const std::string& text);
 
 GroundModel GroundModel::deserialize(const std::string& text) {
@@ -584,71 +560,45 @@ GroundModel GroundModel::deserialize(const std::string& text) {
 }
 
 static GroundModel deserializeGroundUnchecked(const std::string& text) {
-  std::istringstream in(text);
-  readVersionLine(in, "terramap-ground-model", GroundModel::kFormatVersion, "ground model");
-  // A file cut inside its last number (the last SVM weight -0.77 of -0.77115678...) would be
-  // read with a changed value: model files end with a newline.
-  if (text.empty() || text.back() != '\n')
-    throw Error("ground model: the file does not end with a newline (truncated?)");
+  KeyValueReader in(text, "ground model");
+  in.readVersion("terramap-ground-model", GroundModel::kFormatVersion);
   GroundModel m;
   GroundParams& p = m.params;
-  std::string line;
-  bool have_features = false, have_svm = false;
-  std::set<std::string> seen;
-  while (std::getline(in, line)) {
-    const std::vector<std::string> t = lineTokens(line);
-    if (t.empty() || t[0][0] == '#') continue;
-    const std::string& key = t[0];
-    if (!seen.insert(key).second) throw Error("ground model: duplicate key '" + key + "'");
-    const auto values = [&](size_t n) {
-      if (t.size() != n + 1)
-        throw Error("ground model: '" + key + "' needs " + std::to_string(n) + (n == 1 ? " value" : " values") +
-                    ", got " + std::to_string(t.size() - 1));
-    };
-    const auto real = [&](size_t k, auto& v) {
-      bool ok;
-      if constexpr (std::is_same_v<std::decay_t<decltype(v)>, float>) ok = parseFloat(t[k], v);
-      else ok = parseDouble(t[k], v);
-      if (!ok) throw Error("ground model: bad value for '" + key + "': " + describeBadNumber(t[k]));
-    };
+  while (in.next()) {
+    const std::string& key = in.key();
     if (key == "svm") {
-      values(0);
-      std::string rest((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      m.svm = SvmModel::deserialize(rest);
-      have_svm = true;
-      break;
+      in.expect(0);
+      m.svm = SvmModel::deserialize(in.takeRest());
     } else if (key == "name") {
-      m.name = restOfLine(line, key);
-      if (m.name.empty()) throw Error("ground model: empty name");
+      m.name = std::string(in.rest());
+      if (m.name.empty()) in.fail("empty name");
     } else if (key == "trained_on") {
-      m.trained_on = restOfLine(line, key);
+      m.trained_on = std::string(in.rest());
       if (m.trained_on == "-") m.trained_on.clear();
     } else if (key == "cv_accuracy") {
-      values(1);
-      real(1, m.cv_accuracy);
+      m.cv_accuracy = in.oneReal();
       if (!(m.cv_accuracy == -1 || (m.cv_accuracy >= 0 && m.cv_accuracy <= 1)))
-        throw Error("ground model: cv_accuracy must be in [0, 1] (or -1: not run)");
+        in.fail("cv_accuracy must be in [0, 1] (or -1: not run)");
     } else if (const Setting<GroundParams>* st = findSetting(GroundParams::settings(), key); st && st->in_model) {
       try {
-        st->set(p, parseSettingTokens(*st, std::vector<std::string>(t.begin() + 1, t.end())));
+        st->set(p, parseSettingTokens(*st, in.values()));
       } catch (const Error& e) {
-        throw Error(std::string("ground model: ") + e.what());
+        in.fail(e.what());
       }
-      have_features |= key == "features";
     } else {
-      throw Error("ground model: unknown key '" + key.substr(0, 40) + "'");
+      in.unknownKey();
     }
   }
-  if (!have_features) throw Error("ground model: no 'features' line");
-  if (!have_svm || !m.svm.trained()) throw Error("ground model: no 'svm' block");
+  if (!in.seen("features")) in.fail("no 'features' line");
+  if (!m.svm.trained()) in.fail("no 'svm' block");
   try {
     p.validate();
   } catch (const Error& e) {
-    throw Error(std::string("ground model: ") + e.what());
+    in.fail(e.what());
   }
   if (m.svm.dims() != p.features.numEnabled())
-    throw Error("ground model: SVM has " + std::to_string(m.svm.dims()) + " features, 'features' names " +
-                std::to_string(p.features.numEnabled()));
+    in.fail("SVM has " + std::to_string(m.svm.dims()) + " features, 'features' names " +
+            std::to_string(p.features.numEnabled()));
   return m;
 }
 

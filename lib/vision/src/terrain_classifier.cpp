@@ -8,7 +8,6 @@
 #include <iomanip>
 #include <numeric>
 #include <random>
-#include <set>
 #include <sstream>
 
 #include <opencv2/imgproc.hpp>
@@ -16,8 +15,7 @@
 #include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
 #include "terramap/core/random.hpp"
-#include "terramap/core/parse.hpp"
-#include "terramap/core/text_format.hpp"
+#include "terramap/core/key_value.hpp"
 #include "terramap/core/timer.hpp"
 #include "terramap/learning/ovo_svm.hpp"
 #include "terramap/vision/edge_histogram.hpp"
@@ -268,84 +266,46 @@ std::string TerrainModel::serialize() const {
 namespace {
 
 TerrainModel deserializeTerrainUnchecked(const std::string& text) {
-  if (text.empty() || text.back() != '\n')
-    throw Error("terrain model: the file does not end with a newline (truncated?)");
-  std::istringstream in(text);
-  readVersionLine(in, "terramap-terrain-model", kTerrainModelVersion, "terrain model");
+  KeyValueReader in(text, "terrain model");
+  in.readVersion("terramap-terrain-model", kTerrainModelVersion);
+  in.allowRepeated({"pair"});
   TerrainModel m;
-  std::set<std::string> seen;
-  bool have_patch = false, have_thr = false, have_stride = false, have_fill = false, have_classes = false,
-       have_features = false;
-  std::string line;
-  while (std::getline(in, line)) {
-    const std::vector<std::string> t = splitBlanks(line);
-    if (t.empty() || t[0][0] == '#') continue;
-    const std::string key = t[0];
-    if (key != "pair" && !seen.insert(key).second) throw Error("terrain model: duplicate key '" + key.substr(0, 40) + "'");
-    const auto values = [&](size_t n) {
-      if (t.size() != n + 1)
-        throw Error("terrain model: '" + key + "' needs " + std::to_string(n) + (n == 1 ? " value" : " values") +
-                    ", got " + std::to_string(t.size() - 1));
-    };
-    const auto integer = [&](size_t k, int64_t lo, int64_t hi) {
-      int64_t x = 0;
-      if (!parseInt64(t[k], x, lo, hi))
-        throw Error("terrain model: bad value for '" + key + "': " + describeBadNumber(t[k]) + " (" +
-                    std::to_string(lo) + " to " + std::to_string(hi) + ")");
-      return int(x);
-    };
-    const auto number = [&](size_t k) {
-      double v = 0;
-      if (!parseDouble(t[k], v)) throw Error("terrain model: bad value for '" + key + "': " + describeBadNumber(t[k]));
-      return v;
-    };
+  while (in.next()) {
+    const std::string& key = in.key();
     if (key == "patch") {
-      values(1);
-      m.patch = integer(1, 4, 64);
-      have_patch = true;
+      m.patch = int(in.oneInteger(4, 64));
     } else if (key == "edge_threshold") {
-      values(1);
-      m.edge_threshold = number(1);
-      if (!(m.edge_threshold > 0 && m.edge_threshold <= 1000)) throw Error("terrain model: edge_threshold must be in (0, 1000]");
-      have_thr = true;
+      m.edge_threshold = in.oneReal();
+      if (!(m.edge_threshold > 0 && m.edge_threshold <= 1000)) in.fail("edge_threshold must be in (0, 1000]");
     } else if (key == "stride") {
-      values(1);
-      m.stride = integer(1, 1, 64);
-      have_stride = true;
+      m.stride = int(in.oneInteger(1, 64));
     } else if (key == "fill") {
-      values(1);
-      if (t[1] == "nearest") m.fill = TerrainFill::kNearest;
-      else if (t[1] == "vote") m.fill = TerrainFill::kVote;
-      else throw Error("terrain model: fill must be nearest or vote, got '" + t[1].substr(0, 40) + "'");
-      have_fill = true;
+      in.expect(1);
+      if (in.value(0) == "nearest") m.fill = TerrainFill::kNearest;
+      else if (in.value(0) == "vote") m.fill = TerrainFill::kVote;
+      else in.fail("fill must be nearest or vote, got '" + std::string(in.value(0).substr(0, 40)) + "'");
     } else if (key == "features") {
-      if (std::vector<std::string>(t.begin() + 1, t.end()) != terrainFeatureNames())
-        throw Error("terrain model: features must be the eq. (8) list r g b L a bb v h d45 d135 non");
-      have_features = true;
+      if (in.values() != terrainFeatureNames()) in.fail("features must be the eq. (8) list r g b L a bb v h d45 d135 non");
     } else if (key == "classes") {
-      if (t.size() != 3 && t.size() != 4) throw Error("terrain model: 'classes' needs 2 or 3 class ids");
-      for (size_t k = 1; k < t.size(); ++k) m.classes.push_back(integer(k, 0, 2));
+      if (in.size() != 2 && in.size() != 3) in.fail("'classes' needs 2 or 3 class ids");
+      for (size_t k = 0; k < in.size(); ++k) m.classes.push_back(int(in.integer(k, 0, 2)));
       for (size_t k = 1; k < m.classes.size(); ++k)
-        if (m.classes[k] <= m.classes[k - 1]) throw Error("terrain model: 'classes' must be distinct and ascending");
-      have_classes = true;
+        if (m.classes[k] <= m.classes[k - 1]) in.fail("'classes' must be distinct and ascending");
     } else if (key == "C") {
-      values(1);
-      m.C = number(1);
+      m.C = in.oneReal();
     } else if (key == "gamma") {
-      values(1);
-      m.gamma = number(1);
+      m.gamma = in.oneReal();
     } else if (key == "pair") {
-      values(3);
-      if (!have_classes) throw Error("terrain model: 'pair' before 'classes'");
-      const int pa = integer(1, 0, 2), pb = integer(2, 0, 2), lines = integer(3, 1, 20000000);
-      m.pairs.push_back(readOvoPairBlock(in, pa, pb, lines, kTerrainFeatureDims, "terrain model"));
+      in.expect(3);
+      if (!in.seen("classes")) in.fail("'pair' before 'classes'");
+      const int pa = int(in.integer(0, 0, 2)), pb = int(in.integer(1, 0, 2)), lines = int(in.integer(2, 1, 20000000));
+      m.pairs.push_back(readOvoPairBlock(in, pa, pb, lines, kTerrainFeatureDims));
     } else {
-      throw Error("terrain model: unknown key '" + key.substr(0, 40) + "'");
+      in.unknownKey();
     }
   }
-  if (!(have_patch && have_thr && have_stride && have_fill && have_classes && have_features))
-    throw Error("terrain model: incomplete (needs patch, edge_threshold, stride, fill, features, classes)");
-  if (m.stride > m.patch) throw Error("terrain model: stride must be <= patch");
+  in.requireKeys({"patch", "edge_threshold", "stride", "fill", "features", "classes", "C", "gamma"});
+  if (m.stride > m.patch) in.fail("stride must be <= patch");
   checkOvoPairs(m.pairs, m.classes, "terrain model");
   return m;
 }

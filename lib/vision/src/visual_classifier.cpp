@@ -4,14 +4,12 @@
 #include <cmath>
 #include <iomanip>
 #include <random>
-#include <set>
 #include <sstream>
 
 #include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
 #include "terramap/core/random.hpp"
-#include "terramap/core/parse.hpp"
-#include "terramap/core/text_format.hpp"
+#include "terramap/core/key_value.hpp"
 #include "terramap/core/timer.hpp"
 
 namespace terramap {
@@ -243,73 +241,46 @@ VisualModel VisualModel::deserialize(const std::string& text) {
 }
 
 static VisualModel deserializeVisualUnchecked(const std::string& text) {
-  std::istringstream in(text);
-  readVersionLine(in, "terramap-visual-model", kVisualModelVersion, "visual model");
-  // A file cut inside its last number would be read with a changed value: model files end with
-  // a newline.
-  if (text.empty() || text.back() != '\n')
-    throw Error("visual model: the file does not end with a newline (truncated?)");
+  KeyValueReader in(text, "visual model");
+  in.readVersion("terramap-visual-model", kVisualModelVersion);
   VisualModel m;
-  std::string line;
-  bool have_features = false, have_svm = false;
-  std::set<std::string> seen;
-  while (std::getline(in, line)) {
-    const std::vector<std::string> t = splitBlanks(line);
-    if (t.empty() || t[0][0] == '#') continue;
-    const std::string& key = t[0];
-    if (!seen.insert(key).second) throw Error("visual model: duplicate key '" + key.substr(0, 40) + "'");
-    const auto integer = [&](size_t k, int& v) {
-      int64_t x = 0;
-      if (!parseInt64(t[k], x, 0, 1000000))
-        throw Error("visual model: bad value for '" + key + "': " + describeBadNumber(t[k]));
-      v = int(x);
-    };
-    const auto values = [&](size_t n) {
-      if (t.size() != n + 1)
-        throw Error("visual model: '" + key + "' needs " + std::to_string(n) + (n == 1 ? " value" : " values") +
-                    ", got " + std::to_string(t.size() - 1));
-    };
+  while (in.next()) {
+    const std::string& key = in.key();
     if (key == "svm") {
-      values(0);
-      std::string rest((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      m.svm = SvmModel::deserialize(rest);
-      have_svm = true;
-      break;
+      in.expect(0);
+      m.svm = SvmModel::deserialize(in.takeRest());
     } else if (key == "haar_sizes") {
-      values(3);
-      for (size_t k = 0; k < 3; ++k) integer(k + 1, m.features.haar_sizes[k]);
+      in.expect(3);
+      for (size_t k = 0; k < 3; ++k) m.features.haar_sizes[k] = int(in.integer(k, 0, 1000000));
     } else if (key == "smoothing") {
-      values(1);
-      integer(1, m.features.smoothing);
+      m.features.smoothing = int(in.oneInteger(0, 1000000));
     } else if (key == "features") {
-      for (size_t k = 1; k < t.size(); ++k) {
+      for (size_t k = 0; k < in.size(); ++k) {
         int idx = -1;
         try {
-          idx = visualFeatureIndex(t[k]);
+          idx = visualFeatureIndex(std::string(in.value(k)));
         } catch (const Error& e) {
-          throw Error(std::string("visual model: ") + e.what());
+          in.fail(e.what());
         }
         if (std::find(m.selected.begin(), m.selected.end(), idx) != m.selected.end())
-          throw Error("visual model: feature '" + t[k] + "' listed twice");
+          in.fail("feature '" + std::string(in.value(k)) + "' listed twice");
         m.selected.push_back(idx);
       }
-      have_features = true;
     } else {
-      throw Error("visual model: unknown key '" + key.substr(0, 40) + "'");
+      in.unknownKey();
     }
   }
   try {
     m.features.validate();
   } catch (const Error& e) {
-    throw Error(std::string("visual model: ") + e.what());
+    in.fail(e.what());
   }
-  if (!have_features || m.selected.empty()) throw Error("visual model: no 'features' line");
-  if (!have_svm || !m.svm.trained()) throw Error("visual model: no 'svm' block");
+  if (m.selected.empty()) in.fail("no 'features' line");
+  if (!m.svm.trained()) in.fail("no 'svm' block");
   if (m.svm.params().kernel != SvmParams::Kernel::kRbf)
-    throw Error("visual model: the SVM must be rbf (the visual classifier is an RBF SVM)");
+    in.fail("the SVM must be rbf (the visual classifier is an RBF SVM)");
   if (m.svm.dims() != int(m.selected.size()))
-    throw Error("visual model: SVM has " + std::to_string(m.svm.dims()) + " features, 'features' names " +
-                std::to_string(m.selected.size()));
+    in.fail("SVM has " + std::to_string(m.svm.dims()) + " features, 'features' names " + std::to_string(m.selected.size()));
   return m;
 }
 

@@ -164,15 +164,25 @@ inline std::vector<std::string> splitOn(const std::string& s, char sep) {
 /// "a,b,c" -> items, empty items kept ("a,," -> a, "", "").
 inline std::vector<std::string> splitCommas(const std::string& s) { return splitOn(s, ','); }
 
-/// The blank-separated tokens of a text line (blanks: space, tab, CR), in order.
-inline std::vector<std::string> splitBlanks(const std::string& line) {
-  std::vector<std::string> t;
-  size_t i = line.find_first_not_of(" \t\r");
-  while (i != std::string::npos) {
-    const size_t e = std::min(line.find_first_of(" \t\r", i), line.size());
-    t.push_back(line.substr(i, e - i));
-    i = line.find_first_not_of(" \t\r", e);
+/// The blank-separated tokens of a text line (blanks: space, tab, CR), in order, as views into
+/// `line` (which must outlive them).
+inline std::vector<std::string_view> splitBlankViews(std::string_view line) {
+  std::vector<std::string_view> t;
+  const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && blank(line[i])) ++i;
+    const size_t b = i;
+    while (i < line.size() && !blank(line[i])) ++i;
+    if (i > b) t.push_back(line.substr(b, i - b));
   }
+  return t;
+}
+
+/// splitBlankViews as strings.
+inline std::vector<std::string> splitBlanks(std::string_view line) {
+  std::vector<std::string> t;
+  for (std::string_view v : splitBlankViews(line)) t.emplace_back(v);
   return t;
 }
 

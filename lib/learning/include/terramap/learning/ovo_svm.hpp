@@ -8,12 +8,12 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <istream>
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include "terramap/core/error.hpp"
+#include "terramap/core/key_value.hpp"
 #include "terramap/learning/svm.hpp"
 
 namespace terramap {
@@ -112,25 +112,23 @@ inline void writeOvoPairs(std::ostream& o, const std::vector<OvoPair>& pairs) {
   }
 }
 
-/// Reads the `lines` lines of the SVM block after a "pair A B LINES" line and parses it (RBF
-/// required). Throws terramap::Error("<what>: pair A B is truncated (k of n lines)"), "<what>: the
-/// SVMs must be rbf", "<what>: an SVM has N features, expected D" (dims > 0) or SvmModel's errors.
-inline OvoPair readOvoPairBlock(std::istream& in, int a, int b, int lines, int dims, const std::string& what) {
+/// Reads the `lines` lines of the SVM block after a "pair A B LINES" line of `in` and parses it
+/// (RBF required). Throws terramap::Error("<what>: pair A B is truncated (k of n lines)"), "<what>:
+/// the SVMs must be rbf", "<what>: an SVM has N features, expected D" (dims > 0) or SvmModel's
+/// errors.
+inline OvoPair readOvoPairBlock(KeyValueReader& in, int a, int b, int lines, int dims) {
   OvoPair p;
   p.a = a;
   p.b = b;
-  std::string block;
-  for (int k = 0; k < lines; ++k) {
-    std::string l;
-    if (!std::getline(in, l))
-      throw Error(what + ": pair " + std::to_string(a) + " " + std::to_string(b) + " is truncated (" +
-                  std::to_string(k) + " of " + std::to_string(lines) + " lines)");
-    block += l + "\n";
-  }
+  size_t got = 0;
+  const std::string_view block = in.rawBlock(size_t(lines), got);
+  if (got < size_t(lines))
+    in.fail("pair " + std::to_string(a) + " " + std::to_string(b) + " is truncated (" + std::to_string(got) + " of " +
+            std::to_string(lines) + " lines)");
   p.svm = SvmModel::deserialize(block);
-  if (p.svm.params().kernel != SvmParams::Kernel::kRbf) throw Error(what + ": the SVMs must be rbf");
+  if (p.svm.params().kernel != SvmParams::Kernel::kRbf) in.fail("the SVMs must be rbf");
   if (dims > 0 && p.svm.dims() != dims)
-    throw Error(what + ": an SVM has " + std::to_string(p.svm.dims()) + " features, expected " + std::to_string(dims));
+    in.fail("an SVM has " + std::to_string(p.svm.dims()) + " features, expected " + std::to_string(dims));
   return p;
 }
 

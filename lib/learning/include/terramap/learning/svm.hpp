@@ -3,6 +3,7 @@
 // libsvm stays inside svm.cpp.
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace terramap {
@@ -74,10 +75,10 @@ class SvmModel {
   /// given twice, a number that is not a strict decimal (terramap/core/parse.hpp: no hex, inf,
   /// nan or overflow), sizes that disagree with svm_dims, svm_C or svm_gamma <= 0, a scale_std
   /// <= 0, a linear model without svm_weights or an rbf one without support vectors.
-  static SvmModel deserialize(const std::string& text);
+  static SvmModel deserialize(std::string_view text);
 
  private:
-  static SvmModel deserializeUnchecked(const std::string& text);  ///< deserialize() without cleaning messages
+  static SvmModel deserializeUnchecked(std::string_view text);  ///< deserialize() without cleaning messages
   SvmParams params_;
   Standardizer scaler_;
   std::vector<double> w_;             // linear: collapsed weights
