@@ -354,7 +354,7 @@ TEST(ViewerInputs, MeshPlyAsciiQuadsAndErrors) {
                   "more than the file holds");
   expectFileError("cloud.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n",
                   "no faces");
-  expectFileError("notply.ply", "hello\n", "not a PLY file");
+  expectFileError("notply.ply", "hello\n", "not a valid PLY file (first line is not 'ply')");
   // A labelled cloud .ply (no faces) is a cloud, not a mesh.
   Scan s = smallScan();
   io::writeLabeledCloud(d / "cloud_l.ply", s, {1, 1, 0, 2, 1});
@@ -406,7 +406,7 @@ TEST(ViewerInputs, MeshPlyHostileHeaderWordsAndEmptyElements) {
       ADD_FAILURE() << "no throw";
     } catch (const FileError& e) {
       const std::string msg = e.what();
-      EXPECT_NE(msg.find("unknown keyword '"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("unknown header line '"), std::string::npos) << msg;
       for (const char c : msg) EXPECT_FALSE(static_cast<unsigned char>(c) < 0x20 || c == 0x7f) << msg;
     }
   }
@@ -415,6 +415,44 @@ TEST(ViewerInputs, MeshPlyHostileHeaderWordsAndEmptyElements) {
   ASSERT_EQ(m.vertices.size(), 3u);
   ASSERT_EQ(m.triangles.size(), 1u);
   EXPECT_EQ(m.triangles[0], (std::array<uint32_t, 3>{{0, 1, 2}}));
+}
+
+// One PLY header parser: a header the cloud reader refuses, the mesh reader refuses with the same
+// message (they were two parsers that accepted different headers).
+TEST(ViewerInputs, MeshAndCloudReadersShareOnePlyHeaderParser) {
+  TempDir d("viewer_one_ply_header");
+  const std::string body = "element vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\n"
+                           "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const std::vector<std::pair<std::string, std::string>> headers = {
+      {"ply\nelement vertex 3\nformat ascii 1.0\n", "element before the format line"},
+      {"ply\nformat ascii 2.0\n", "is not '<type> 1.0'"},
+      {"ply\nformat ascii 1.0\nformat ascii 1.0\n", "two format lines"},
+      {"ply\nformat ascii 1.0\nelement face 0\nelement face 0\n", "two elements named 'face'"},
+      {"ply\nformat ascii 1.0\nobj_info num_cols 3\n", "num_cols and num_rows must come together"},
+  };
+  for (const auto& [head, why] : headers) {
+    const std::string f = d / "h.ply";
+    writeText(f, head + body);
+    std::string mesh_msg, cloud_msg;
+    try {
+      io::readMeshPly(f);
+    } catch (const FileError& e) {
+      mesh_msg = e.what();
+    }
+    try {
+      io::readScan(f);
+    } catch (const FileError& e) {
+      cloud_msg = e.what();
+    }
+    EXPECT_NE(mesh_msg.find("not a valid PLY file (" ), std::string::npos) << mesh_msg;
+    EXPECT_NE(mesh_msg.find(why), std::string::npos) << mesh_msg;
+    EXPECT_EQ(mesh_msg, cloud_msg);
+  }
+  // The origin comment writeMeshPly leaves is read back through the shared header.
+  io::writeMeshPly(d / "o.ply", {{0.f, 0.f, 0.f, 0.f}, {1.f, 0.f, 0.f, 0.f}, {0.f, 1.f, 0.f, 0.f}}, {{{0, 1, 2}}},
+                   Eigen::Vector3d(512000.25, 5403000.5, 300.0));
+  const io::Mesh m = io::readMeshPly(d / "o.ply");
+  EXPECT_EQ(m.origin, Eigen::Vector3d(512000.25, 5403000.5, 300.0));
 }
 
 TEST(ViewerInputs, TrajectoriesAndKinds) {

@@ -12,6 +12,7 @@
 // arithmetic; every text number goes through terramap/core/parse.hpp; the data must end exactly
 // where the header says (ascii: with a newline).
 #include "cloud_io.hpp"
+#include "ply_header.hpp"
 
 #include <cctype>
 #include <cerrno>
@@ -44,24 +45,6 @@ bool mulOk(u64 a, u64 b, u64& out) { return !__builtin_mul_overflow(a, b, &out);
 bool addOk(u64 a, u64 b, u64& out) { return !__builtin_add_overflow(a, b, &out); }
 
 std::string num(u64 v) { return std::to_string(v); }
-
-/// A token or line quoted for a one-line error message: cut at 40 characters, control and
-/// non-ASCII bytes shown as '?'.
-std::string quote(std::string_view s) {
-  std::string t = "'";
-  for (size_t i = 0; i < s.size() && i < 40; ++i) {
-    const unsigned char c = static_cast<unsigned char>(s[i]);
-    t += (c < 0x20 || c >= 0x7f) ? '?' : char(c);
-  }
-  if (s.size() > 40) t += "...";
-  return t + "'";
-}
-
-/// A name from the file for a message, unquoted: as quote() without the quotes.
-std::string printable(std::string_view s) {
-  const std::string q = quote(s);
-  return q.substr(1, q.size() - 2);
-}
 
 bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
 
@@ -104,61 +87,6 @@ std::string readWholeFile(const std::string& path, u64 size) {
   if (got != size) throw FileError(path, "read error: file shrank while reading");
   return data;
 }
-
-// ---- value types ------------------------------------------------------------------------------
-
-enum class Ty : uint8_t { Bool, I8, U8, I16, U16, I32, U32, I64, U64, F32, F64 };
-
-size_t tySize(Ty t) {
-  switch (t) {
-    case Ty::Bool:
-    case Ty::I8:
-    case Ty::U8:
-      return 1;
-    case Ty::I16:
-    case Ty::U16:
-      return 2;
-    case Ty::I32:
-    case Ty::U32:
-    case Ty::F32:
-      return 4;
-    case Ty::I64:
-    case Ty::U64:
-    case Ty::F64:
-      return 8;
-  }
-  return 0;
-}
-
-const char* tyName(Ty t) {
-  switch (t) {
-    case Ty::Bool:
-      return "bool";
-    case Ty::I8:
-      return "int8";
-    case Ty::U8:
-      return "uint8";
-    case Ty::I16:
-      return "int16";
-    case Ty::U16:
-      return "uint16";
-    case Ty::I32:
-      return "int32";
-    case Ty::U32:
-      return "uint32";
-    case Ty::I64:
-      return "int64";
-    case Ty::U64:
-      return "uint64";
-    case Ty::F32:
-      return "float32";
-    case Ty::F64:
-      return "float64";
-  }
-  return "?";
-}
-
-bool isFloatTy(Ty t) { return t == Ty::F32 || t == Ty::F64; }
 
 template <typename T>
 T loadAs(const uint8_t* p) {
@@ -789,151 +717,6 @@ void loadPcd(const std::string& path, const std::string& file, Loaded& L,
 }
 
 // ---- PLY --------------------------------------------------------------------------------------
-
-enum class PlyFormat { Ascii, BinaryLE, BinaryBE };
-
-struct PlyProperty {
-  std::string name;
-  Ty type = Ty::F32;
-  bool list = false;
-  Ty count_type = Ty::U8;
-};
-
-struct PlyElement {
-  std::string name;
-  u64 count = 0;
-  std::vector<PlyProperty> props;
-};
-
-struct PlyHeader {
-  PlyFormat format = PlyFormat::Ascii;
-  std::vector<PlyElement> elements;
-  bool have_cols = false, have_rows = false;
-  u64 cols = 0, rows = 0;  ///< obj_info num_cols / num_rows (PCL's organized clouds)
-  size_t data_idx = 0;
-  size_t header_lines = 0;
-};
-
-[[noreturn]] void badPly(const std::string& path, const std::string& why) {
-  throw FileError(path, "not a valid PLY file (" + why + ")");
-}
-
-bool plyType(std::string_view s, Ty& t) {
-  static const struct {
-    const char* name;
-    Ty t;
-  } kTypes[] = {
-      {"char", Ty::I8},   {"uchar", Ty::U8},   {"short", Ty::I16},   {"ushort", Ty::U16},
-      {"int", Ty::I32},   {"uint", Ty::U32},   {"float", Ty::F32},   {"double", Ty::F64},
-      {"int8", Ty::I8},   {"uint8", Ty::U8},   {"int16", Ty::I16},   {"uint16", Ty::U16},
-      {"int32", Ty::I32}, {"uint32", Ty::U32}, {"float32", Ty::F32}, {"float64", Ty::F64}};
-  for (const auto& k : kTypes)
-    if (s == k.name) {
-      t = k.t;
-      return true;
-    }
-  return false;
-}
-
-PlyHeader parsePlyHeader(const std::string& path, const std::string& file) {
-  PlyHeader h;
-  std::vector<std::string_view> tok;
-  size_t pos = 0, line_no = 0;
-  bool have_format = false, done = false;
-  std::unordered_set<std::string> element_names, prop_names;  // prop_names: of the last element
-  while (pos < file.size()) {
-    const size_t nl_pos = file.find('\n', pos);
-    if (nl_pos == std::string::npos) break;  // every header line ends with '\n'
-    const size_t end = nl_pos;
-    ++line_no;
-    const std::string_view line(file.data() + pos, end - pos);
-    pos = nl_pos + 1;
-    splitTokens(line.data(), line.data() + line.size(), tok);
-    if (line_no == 1) {
-      if (tok.size() != 1 || tok[0] != "ply" || line[0] != 'p')
-        badPly(path, "first line is not 'ply'");
-      continue;
-    }
-    if (tok.empty()) continue;
-    const std::string_view key = tok[0];
-    if (key == "format") {
-      if (have_format) badPly(path, "two format lines");
-      have_format = true;
-      if (tok.size() != 3 || tok[2] != "1.0")
-        badPly(path, "format line " + quote(line) + " is not '<type> 1.0'");
-      if (tok[1] == "ascii")
-        h.format = PlyFormat::Ascii;
-      else if (tok[1] == "binary_little_endian")
-        h.format = PlyFormat::BinaryLE;
-      else if (tok[1] == "binary_big_endian")
-        h.format = PlyFormat::BinaryBE;
-      else
-        badPly(path, "unknown format " + quote(tok[1]));
-    } else if (key == "comment") {
-    } else if (key == "obj_info") {
-      if (tok.size() >= 2 && (tok[1] == "num_cols" || tok[1] == "num_rows")) {
-        const bool c = tok[1] == "num_cols";
-        u64 v = 0;
-        if (tok.size() != 3 || !parseUint64(tok[2], v))
-          badPly(path, "obj_info " + std::string(tok[1]) + " needs one non-negative integer");
-        if (c ? h.have_cols : h.have_rows)
-          badPly(path, "two obj_info " + std::string(tok[1]) + " lines");
-        (c ? h.have_cols : h.have_rows) = true;
-        (c ? h.cols : h.rows) = v;
-      }
-    } else if (key == "element") {
-      if (!have_format) badPly(path, "element before the format line");
-      if (tok.size() != 3)
-        badPly(path, "element line " + quote(line) + " is not 'element <name> <count>'");
-      PlyElement e;
-      e.name = std::string(tok[1]);
-      if (!parseUint64(tok[2], e.count))
-        badPly(path, "element " + quote(e.name) + " count " + quote(tok[2]) +
-                         " is not a non-negative integer");
-      if (!element_names.insert(e.name).second) badPly(path, "two elements named " + quote(e.name));
-      prop_names.clear();
-      h.elements.push_back(std::move(e));
-    } else if (key == "property") {
-      if (h.elements.empty()) badPly(path, "property before any element");
-      PlyProperty p;
-      if (tok.size() == 5 && tok[1] == "list") {
-        p.list = true;
-        if (!plyType(tok[2], p.count_type)) badPly(path, "unknown property type " + quote(tok[2]));
-        if (!plyType(tok[3], p.type)) badPly(path, "unknown property type " + quote(tok[3]));
-        if (isFloatTy(p.count_type))
-          badPly(path, "list " + quote(tok[4]) + " has a float count type " + quote(tok[2]));
-        p.name = std::string(tok[4]);
-      } else if (tok.size() == 3 && tok[1] != "list") {
-        if (!plyType(tok[1], p.type)) badPly(path, "unknown property type " + quote(tok[1]));
-        p.name = std::string(tok[2]);
-      } else {
-        badPly(path,
-               "property line " + quote(line) +
-                   " is not 'property <type> <name>' or 'property list <type> <type> <name>'");
-      }
-      PlyElement& e = h.elements.back();
-      // Sets, not scans of the names so far: a header of 200 000 properties is refused in
-      // linear time.
-      if (!prop_names.insert(p.name).second)
-        badPly(path, "property " + quote(p.name) + " appears twice in element " + quote(e.name));
-      e.props.push_back(std::move(p));
-    } else if (key == "end_header") {
-      if (tok.size() != 1) badPly(path, "end_header line " + quote(line) + " has more on it");
-      done = true;
-      break;
-    } else {
-      badPly(path, "unknown header line " + quote(line));
-    }
-  }
-  if (line_no == 0)
-    badPly(path, file.compare(0, 3, "ply") == 0 ? "no end_header line" : "first line is not 'ply'");
-  if (!done) badPly(path, "no end_header line");
-  if (!have_format) badPly(path, "no format line");
-  if (h.have_cols != h.have_rows) badPly(path, "obj_info num_cols and num_rows must come together");
-  h.data_idx = pos;
-  h.header_lines = line_no;
-  return h;
-}
 
 /// What the walk of a PLY body keeps: the vertex columns and PCL's range grid.
 struct PlySinks {
