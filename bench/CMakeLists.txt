@@ -14,7 +14,7 @@ if(benchmark_FOUND)
   target_compile_definitions(bench_scaling PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   # The PCL plugins read the cloud in place (issue 23): 10 M points, view against copy.
   add_executable(bench_plugins bench_plugins.cpp)
-  target_link_libraries(bench_plugins PRIVATE terramap_filters benchmark::benchmark)
+  target_link_libraries(bench_plugins PRIVATE terramap_filters terramap_features benchmark::benchmark)
   # RGB-D odometry step() on ICL-NUIM living room 1 (issue 10).
   add_executable(bench_rgbd bench_rgbd.cpp)
   target_link_libraries(bench_rgbd PRIVATE terramap_mapping terramap_image benchmark::benchmark)

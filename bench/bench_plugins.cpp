@@ -3,8 +3,12 @@
 // same column grid), one thread.
 //   BM_ColumnMinima/view  the plugin: the grid reads the pcl::PointCloud through a PointView;
 //   BM_ColumnMinima/copy  the old adapter: copy to std::vector<terramap::Point>, then the grid.
-// `bench_plugins --peak view|copy` instead runs one filter in this fresh process and prints its
-// peak RSS beyond the cloud's (scripts/bench takes both), since a benchmark loop cannot show it.
+//   BM_GroundFeatures/view  GroundFeatureEstimation<PointXYZ> (a pcl::Feature): f1..f8 of the
+//                           column minima, the cloud read through a PointView;
+//   BM_GroundFeatures/copy  the old adapter: the cloud copied into a terramap::Scan, then the same.
+// `bench_plugins --peak view|copy|features-view|features-copy` instead runs one of them in this
+// fresh process and prints its peak RSS beyond the cloud's (scripts/bench takes all four), since a
+// benchmark loop cannot show it.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
@@ -13,9 +17,13 @@
 
 #include <cstdio>
 #include <cstring>
+#include <algorithm>
+#include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
+#include "terramap/features/ground_feature_estimation.hpp"
 #include "terramap/filters/column_min_filter.hpp"
 #include "terramap/geometry/column_grid.hpp"
 
@@ -71,6 +79,44 @@ void BM_ColumnMinima(benchmark::State& state) {
 }
 BENCHMARK(BM_ColumnMinima)->ArgName("copy")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
 
+size_t featuresViaView(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud) {
+  terramap::GroundFeatureEstimation<pcl::PointXYZ> est;
+  est.setInputCloud(cloud);
+  pcl::PointCloud<terramap::GroundFeatureSignature> out;  // one row per point: NaN off the minima
+  est.compute(out);
+  return est.getColumnMinima().size();
+}
+
+size_t featuresViaCopy(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud) {
+  // The adapter before issue 23: the cloud copied into a terramap::Scan, then the same features,
+  // scattered into the same per-point output.
+  terramap::Scan scan;
+  scan.points.resize(cloud->size());
+  for (size_t k = 0; k < cloud->size(); ++k) {
+    const auto& p = (*cloud)[k];
+    scan.points[k] = terramap::Point{p.x, p.y, p.z, 0.f};
+  }
+  terramap::ColumnGrid grid;
+  grid.build(scan, terramap::ColumnGridParams{});
+  terramap::GroundFeatureMatrix m;
+  computeGroundFeatures(scan, grid, terramap::GroundFeatureParams{}, m);
+  pcl::PointCloud<terramap::GroundFeatureSignature> out;
+  out.resize(cloud->size());
+  for (auto& o : out) std::fill(std::begin(o.features), std::end(o.features), std::nanf(""));
+  for (size_t r = 0; r < grid.minima().size(); ++r)
+    std::copy(m.row(r), m.row(r) + m.dims, out[size_t(grid.minima()[r])].features);
+  return grid.minima().size();
+}
+
+void BM_GroundFeatures(benchmark::State& state) {
+  const auto cloud = bigCloud();
+  size_t n = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(n = state.range(0) ? featuresViaCopy(cloud) : featuresViaView(cloud));
+  state.counters["minima"] = double(n);
+  state.counters["points"] = double(cloud->size());
+}
+BENCHMARK(BM_GroundFeatures)->ArgName("copy")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(3);
+
 long maxRssKb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -83,10 +129,18 @@ int main(int argc, char** argv) {
   if (argc == 3 && std::strcmp(argv[1], "--peak") == 0) {
     const auto cloud = bigCloud();
     const long before = maxRssKb();
-    const bool copy = std::strcmp(argv[2], "copy") == 0;
-    const size_t n = copy ? viaCopy(cloud) : viaView(cloud);
-    std::printf("%s %ld KB beyond the cloud's %ld KB (%zu points, %zu minima)\n", copy ? "copy" : "view",
-                maxRssKb() - before, before, cloud->size(), n);
+    const std::string kind = argv[2];
+    size_t n = 0;
+    if (kind == "view") n = viaView(cloud);
+    else if (kind == "copy") n = viaCopy(cloud);
+    else if (kind == "features-view") n = featuresViaView(cloud);
+    else if (kind == "features-copy") n = featuresViaCopy(cloud);
+    else {
+      std::fprintf(stderr, "bench_plugins: --peak view|copy|features-view|features-copy, not '%s'\n", argv[2]);
+      return 2;
+    }
+    std::printf("%s %ld KB beyond the cloud's %ld KB (%zu points, %zu minima)\n", kind.c_str(), maxRssKb() - before,
+                before, cloud->size(), n);
     return 0;
   }
   benchmark::Initialize(&argc, argv);

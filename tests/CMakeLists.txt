@@ -135,7 +135,7 @@ add_dependencies(test_cli_traj_eval terramap)
 # RGB-D odometry (lib/mapping, Algorithm 3) and its pcl::Registration-style wrapper (registration/).
 terramap_test(test_rgbd_odometry mapping/test_rgbd_odometry.cpp)
 target_link_libraries(test_rgbd_odometry PRIVATE terramap_mapping terramap_image)
-terramap_test(test_rgbd_icp registration/test_rgbd_icp.cpp)
+terramap_test(test_rgbd_icp registration/test_rgbd_icp.cpp registration/test_rgbd_registration.cpp)
 target_link_libraries(test_rgbd_icp PRIVATE terramap_registration)
 
 # Issue 10 parts 3-4: V-disparity ground plane + MaxWins, the semantic voxel map, its picture,

@@ -1,8 +1,11 @@
-// pcl_plugins CLOUD.pcd [MODEL]: a pcl::PointCloud<pcl::PointXYZ> read with pcl::io, then the two
-// PCL plugins of terramap on it, as a PCL user calls pcl::GridMinimum and
+// pcl_plugins CLOUD.pcd [MODEL]: a pcl::PointCloud<pcl::PointXYZ> read with pcl::io, then the
+// PCL plugins of terramap on it, as a PCL user calls pcl::GridMinimum, pcl::FPFHEstimation and
 // pcl::ProgressiveMorphologicalFilter:
-//   terramap::ColumnMinFilter<PointT>     (pcl::FilterIndices) the lowest point of every column;
-//   terramap::GroundSegmentation<PointT>  (pcl::PCLBase) the indices of the ground points.
+//   terramap::ColumnMinFilter<PointT>          (pcl::FilterIndices) the lowest point of every column;
+//   terramap::GroundFeatureEstimation<PointT>  (pcl::Feature) f1..f8 of those minima, a
+//                                              pcl::PointCloud<terramap::GroundFeatureSignature>;
+//   terramap::GroundSegmentation<PointT>       (pcl::PCLBase) the indices of the ground points.
+// (pcl_rgbd_registration, beside it, shows terramap::RgbdRegistration, a pcl::Registration.)
 // MODEL: a ground model file (default: the installed airborne model).
 #include <pcl/filters/extract_indices.h>
 #include <pcl/io/pcd_io.h>
@@ -13,6 +16,7 @@
 #include <exception>
 #include <string>
 
+#include "terramap/features/ground_feature_estimation.hpp"
 #include "terramap/filters/column_min_filter.hpp"
 #include "terramap/filters/ground_segmentation.hpp"
 #include "terramap/io/io.hpp"
@@ -43,6 +47,18 @@ int main(int argc, char** argv) {
     pcl::Indices minima;
     minima_filter.filter(minima);
 
+    // f1..f8 of those minima (pcl::Feature: one output point per index, NaN where not computed).
+    terramap::GroundFeatureEstimation<pcl::PointXYZ> features;
+    features.setInputCloud(cloud);
+    terramap::ColumnGridParams grid;
+    grid.cell_size = 1.0;
+    features.setColumnParams(grid);
+    features.setIndices(std::make_shared<pcl::Indices>(minima));
+    pcl::PointCloud<terramap::GroundFeatureSignature> f;
+    features.compute(f);
+    double f1_sum = 0;  // f1 (eq. 6): how many of a column's 8 neighbour columns hold points
+    for (const auto& row : f) f1_sum += row.features[0];
+
     terramap::GroundSegmentation<pcl::PointXYZ> seg;
     seg.setModel(terramap::GroundModel::deserialize(terramap::io::readTextFile(model_path)));
     seg.setInputCloud(cloud);
@@ -57,10 +73,11 @@ int main(int argc, char** argv) {
     extract.filter(ground_cloud);
 
     const terramap::GroundResult& r = seg.getResult();
-    std::printf("points: %zu\ncolumn minima (1 m): %zu\nground: %zu (%zu in the extracted cloud)\nnon-ground: %zu\n"
-                "not classified: %zu\nmodel: %s\n",
-                cloud->size(), minima.size(), ground.size(), ground_cloud.size(), r.non_ground, r.unclassified,
-                seg.getModel().name.c_str());
+    std::printf("points: %zu\ncolumn minima (1 m): %zu\nground features: %zu rows of %d (%s), mean f1 %.2f occupied neighbour columns\n"
+                "ground: %zu (%zu in the extracted cloud)\nnon-ground: %zu\nnot classified: %zu\nmodel: %s\n",
+                cloud->size(), minima.size(), f.size(), terramap::GroundFeatureSignature::descriptorSize(),
+                f.is_dense ? "dense" : "with NaN", f.empty() ? 0.0 : f1_sum / double(f.size()), ground.size(),
+                ground_cloud.size(), r.non_ground, r.unclassified, seg.getModel().name.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pcl_plugins: %s\n", e.what());

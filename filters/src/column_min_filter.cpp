@@ -1,4 +1,4 @@
-// Explicit instantiation of ColumnMinFilter for the point types of point_types.hpp.
+// Explicit instantiation of ColumnMinFilter for the point types of core/pcl_point_types.hpp.
 #include "terramap/filters/impl/column_min_filter.hpp"
 
 namespace terramap {

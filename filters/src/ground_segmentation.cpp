@@ -1,4 +1,4 @@
-// Explicit instantiation of GroundSegmentation for the point types of point_types.hpp.
+// Explicit instantiation of GroundSegmentation for the point types of core/pcl_point_types.hpp.
 #include "terramap/filters/impl/ground_segmentation.hpp"
 
 namespace terramap {

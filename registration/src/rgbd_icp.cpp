@@ -34,6 +34,13 @@ void toImages(const RgbdIcp::PointCloud& cloud, const PinholeIntrinsics& k, cons
 }  // namespace
 
 void RgbdIcp::align(PointCloud& output, const Eigen::Matrix4f& guess) {
+  estimate(guess);
+  // Output: the source moved into the target frame (pcl::Registration semantics).
+  output = *source_;
+  transform(output);
+}
+
+void RgbdIcp::estimate(const Eigen::Matrix4f& guess) {
   require(source_ != nullptr && target_ != nullptr, "RgbdIcp: set the source and target clouds before align()");
   cv::Mat sc, sd, tc, td;
   toImages(*source_, intrinsics_, "source", sc, sd);
@@ -43,8 +50,9 @@ void RgbdIcp::align(PointCloud& output, const Eigen::Matrix4f& guess) {
   g.makeAffine();
   result_ = alignRgbdPair(sc, sd, tc, td, intrinsics_, g, params_);
   final_ = result_.T_target_source.matrix().cast<float>();
-  // Output: the source moved into the target frame (pcl::Registration semantics).
-  output = *source_;
+}
+
+void RgbdIcp::transform(PointCloud& output) const {
   const Eigen::Matrix3f R = final_.topLeftCorner<3, 3>();
   const Eigen::Vector3f t = final_.topRightCorner<3, 1>();
   for (auto& p : output.points) {

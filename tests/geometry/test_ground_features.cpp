@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <pcl/conversions.h>
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <random>
@@ -692,7 +694,21 @@ TEST(GroundFeatures, WorkspaceReuseGivesSameRows) {
   }
 }
 
-TEST(GroundFeatureEstimation, SameRowsAsComputeGroundFeatures) {
+template <typename PointT>
+typename pcl::PointCloud<PointT>::Ptr toPcl(const std::vector<Point>& pts) {
+  auto cloud = std::make_shared<pcl::PointCloud<PointT>>();
+  for (const Point& p : pts) {
+    PointT q;
+    q.x = p.x;
+    q.y = p.y;
+    q.z = p.z;
+    if constexpr (pcl::traits::has_intensity_v<PointT>) q.intensity = p.intensity;
+    cloud->push_back(q);
+  }
+  return cloud;
+}
+
+TEST(GroundFeatureEstimation, IsAPclFeatureWithTheRowsOfComputeGroundFeatures) {
   const auto pts = randomScene(4000, 17);
   GroundFeatureParams fp = sceneParams();
   fp.rays_to_all_points = true;
@@ -704,54 +720,113 @@ TEST(GroundFeatureEstimation, SameRowsAsComputeGroundFeatures) {
   g.build(s, gp);
   GroundFeatureMatrix ref;
   computeGroundFeatures(s, g, fp, ref);
+  ASSERT_EQ(ref.dims, kNumGroundFeatures);
 
-  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZI>>();
-  for (const Point& p : pts) {
-    pcl::PointXYZI q;
-    q.x = p.x;
-    q.y = p.y;
-    q.z = p.z;
-    q.intensity = p.intensity;
-    cloud->push_back(q);
-  }
-  GroundFeatureEstimation est;
+  const auto cloud = toPcl<pcl::PointXYZI>(pts);
+  GroundFeatureEstimation<pcl::PointXYZI> est;
+  pcl::Feature<pcl::PointXYZI, GroundFeatureSignature>& base = est;  // usable where PCL wants a Feature
   est.setInputCloud(cloud);
   est.setColumnParams(gp);
   est.setFeatureParams(fp);
-  GroundFeatureMatrix out;
-  std::vector<int32_t> minima;
-  est.compute(out, minima);
-  EXPECT_EQ(out.dims, ref.dims);
-  EXPECT_EQ(out.values, ref.values);
-  EXPECT_EQ(minima, g.minima());
-  EXPECT_EQ(est.getGrid().numColumns(), g.numColumns());
+  pcl::PointCloud<GroundFeatureSignature> out;
+  base.compute(out);
+  // One output point per input point; the column minima carry their rows, the rest NaN.
+  ASSERT_EQ(out.size(), cloud->size());
+  EXPECT_FALSE(out.is_dense);
+  EXPECT_EQ(est.getFeatureMatrix().values, ref.values);
+  EXPECT_EQ(std::vector<int32_t>(est.getColumnMinima().begin(), est.getColumnMinima().end()), g.minima());
+  std::vector<int> row_of(cloud->size(), -1);
+  for (size_t r = 0; r < g.minima().size(); ++r) row_of[size_t(g.minima()[r])] = int(r);
+  size_t with = 0;
+  for (size_t i = 0; i < out.size(); ++i)
+    for (int f = 0; f < kNumGroundFeatures; ++f) {
+      if (row_of[i] < 0) {
+        ASSERT_TRUE(std::isnan(out[i].features[f])) << i;
+      } else {
+        ASSERT_EQ(out[i].features[f], ref.row(size_t(row_of[i]))[f]) << i;
+        ++with;
+      }
+    }
+  EXPECT_EQ(with, g.minima().size() * size_t(kNumGroundFeatures));
+
+  // setIndices(the minima): a dense cloud of their rows, in that order; PointXYZ the same rows
+  // (intensity plays no part), read through the same strided view.
+  const auto xyz = toPcl<pcl::PointXYZ>(pts);
+  GroundFeatureEstimation<pcl::PointXYZ> est2;
+  est2.setInputCloud(xyz);
+  est2.setColumnParams(gp);
+  est2.setFeatureParams(fp);
+  est2.setIndices(std::make_shared<pcl::Indices>(g.minima().begin(), g.minima().end()));
+  pcl::PointCloud<GroundFeatureSignature> dense;
+  est2.compute(dense);
+  ASSERT_EQ(dense.size(), g.minima().size());
+  EXPECT_TRUE(dense.is_dense);
+  for (size_t r = 0; r < dense.size(); ++r)
+    for (int f = 0; f < kNumGroundFeatures; ++f) ASSERT_EQ(dense[r].features[f], ref.row(r)[f]);
   // Twice on the same estimator: the same.
-  GroundFeatureMatrix again;
-  est.compute(again, minima);
-  EXPECT_EQ(again.values, ref.values);
+  pcl::PointCloud<GroundFeatureSignature> again;
+  est2.compute(again);
+  ASSERT_EQ(again.size(), dense.size());
+  EXPECT_EQ(std::memcmp(again.data(), dense.data(), dense.size() * sizeof(GroundFeatureSignature)), 0);
+
+  // A feature switched off is NaN in its slot; the others keep theirs.
+  GroundFeatureParams off = fp;
+  off.setEnabled({"f1", "f2", "f3", "f4", "f5", "f6", "f8"});
+  est2.setFeatureParams(off);
+  est2.compute(again);
+  ASSERT_EQ(again.size(), dense.size());
+  EXPECT_FALSE(again.is_dense);
+  for (size_t r = 0; r < again.size(); ++r) {
+    EXPECT_TRUE(std::isnan(again[r].features[6]));
+    EXPECT_EQ(again[r].features[0], dense[r].features[0]);
+    EXPECT_EQ(again[r].features[7], dense[r].features[7]);
+  }
 }
 
-TEST(GroundFeatureEstimation, NoInputOrBadParamsThrow) {
-  GroundFeatureEstimation est;
-  GroundFeatureMatrix out;
-  std::vector<int32_t> minima;
-  EXPECT_THROW(est.compute(out, minima), Error);
+TEST(GroundFeatureEstimation, SignatureIsARegisteredPointType) {
+  // pcl::io and every field-generic PCL tool see the eight features as one field of 8 floats.
+  std::vector<pcl::PCLPointField> fields;
+  pcl::for_each_type<typename pcl::traits::fieldList<GroundFeatureSignature>::type>(
+      pcl::detail::FieldAdder<GroundFeatureSignature>(fields));
+  ASSERT_EQ(fields.size(), 1u);
+  EXPECT_EQ(fields[0].name, "ground_features");
+  EXPECT_EQ(fields[0].count, uint32_t(kNumGroundFeatures));
+  EXPECT_EQ(fields[0].datatype, pcl::PCLPointField::FLOAT32);
+  EXPECT_EQ(GroundFeatureSignature::descriptorSize(), kNumGroundFeatures);
+}
+
+TEST(GroundFeatureEstimation, BadInputIsAnEmptyOutputAndBadParamsThrow) {
+  GroundFeatureEstimation<pcl::PointXYZI> est;
+  pcl::PointCloud<GroundFeatureSignature> out;
+  out.resize(3);
+  est.compute(out);  // no input: pcl::Feature's rule, an empty output
+  EXPECT_TRUE(out.empty());
   auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZI>>();
+  est.setInputCloud(cloud);
+  est.compute(out);  // an empty input
+  EXPECT_TRUE(out.empty());
   pcl::PointXYZI q;
   q.x = 1.f;
   q.y = 1.f;
   q.z = 1.f;
   cloud->push_back(q);
-  est.setInputCloud(cloud);
+  // A search surface other than the input: the features are the input's own.
+  auto other = std::make_shared<pcl::PointCloud<pcl::PointXYZI>>(*cloud);
+  est.setSearchSurface(other);
+  est.compute(out);
+  EXPECT_TRUE(out.empty());
+  est.setSearchSurface(nullptr);
+  est.compute(out);
+  EXPECT_EQ(out.size(), 1u);
   ColumnGridParams gp;
   gp.cell_size = -1;
   est.setColumnParams(gp);
-  EXPECT_THROW(est.compute(out, minima), Error);
+  EXPECT_THROW(est.compute(out), Error);
   est.setColumnParams(ColumnGridParams{});
   GroundFeatureParams fp;
   fp.pyramid_levels = 0;
   est.setFeatureParams(fp);
-  EXPECT_THROW(est.compute(out, minima), Error);
+  EXPECT_THROW(est.compute(out), Error);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <limits>
 
+#include "organised_cloud.hpp"
 #include "rgbd_synth.hpp"
 #include "terramap/core/error.hpp"
 #include "terramap/registration/rgbd_icp.hpp"
@@ -10,20 +11,7 @@
 namespace terramap {
 namespace {
 
-RgbdIcp::PointCloud::Ptr toCloud(const cv::Mat& color, const cv::Mat& depth, const PinholeIntrinsics& K) {
-  auto cloud = std::make_shared<RgbdIcp::PointCloud>(K.width, K.height);
-  for (int v = 0; v < K.height; ++v)
-    for (int u = 0; u < K.width; ++u) {
-      pcl::PointXYZRGB& p = cloud->at(u, v);
-      const float z = depth.at<float>(v, u);
-      p.x = static_cast<float>((u - K.cx) / K.fx * z);
-      p.y = static_cast<float>((v - K.cy) / K.fy * z);
-      p.z = z;
-      const cv::Vec3b c = color.at<cv::Vec3b>(v, u);
-      p.b = c[0]; p.g = c[1]; p.r = c[2];
-    }
-  return cloud;
-}
+using testing::organisedCloud;
 
 TEST(RgbdIcp, AlignsTwoViews) {
   const PinholeIntrinsics K;
@@ -33,8 +21,8 @@ TEST(RgbdIcp, AlignsTwoViews) {
   cv::Mat c0, d0, c1, d1;
   testing::renderSynthRgbd(K, Eigen::Isometry3d::Identity(), c0, d0);
   testing::renderSynthRgbd(K, T1, c1, d1);
-  auto tgt = toCloud(c0, d0, K);
-  auto src = toCloud(c1, d1, K);
+  auto tgt = organisedCloud(c0, d0, K);
+  auto src = organisedCloud(c1, d1, K);
   src->at(5, 5).z = std::numeric_limits<float>::quiet_NaN();  // a hole in the source
   src->at(5, 5).x = src->at(5, 5).y = std::numeric_limits<float>::quiet_NaN();
 

@@ -147,7 +147,7 @@ inline int64_t fastFloor(double v) {
   return i - (v < static_cast<double>(i));
 }
 
-void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
+void computeGroundFeatures(const PointView& P, const ColumnGrid& grid,
                            const GroundFeatureParams& params, GroundFeatureMatrix& out,
                            GroundFeatureWorkspace* workspace) {
   params.validate();
@@ -157,7 +157,6 @@ void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
   out.dims = params.numEnabled();
   out.values.assign(n * size_t(out.dims), 0.f);
   if (n == 0) return;
-  const auto& P = scan.points;
   const int nx = grid.nx();
   const auto& en = params.enabled;
   const double vox = params.voxel_size;
@@ -168,7 +167,10 @@ void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
   // The column minima, gathered once (the only random reads of the scan), in column order.
   std::vector<Point>& mins = ws.mins;
   mins.resize(n);
-  for (size_t r = 0; r < n; ++r) mins[r] = P[size_t(minima[r])];
+  for (size_t r = 0; r < n; ++r) {
+    const float* q = P.xyz(size_t(minima[r]));
+    mins[r] = Point{q[0], q[1], q[2], 0.f};
+  }
   // Voxel indices of every column minimum (f7) and the bottom of its voxel (f8), per column
   // at r + 1; entry 0 stands for an empty cell.
   std::vector<float>& score = ws.score;
@@ -208,8 +210,11 @@ void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
       return dx * dx + dy * dy + dz * dz <= cap2;
     };
     if (params.rays_to_all_points) {
-      for (const Point& p : P)
+      for (size_t k = 0; k < P.size(); ++k) {
+        const float* q = P.xyz(k);
+        const Point p{q[0], q[1], q[2], 0.f};
         if (!isInvalid(p) && inRange(p)) traceRay(grid, o, p, bottom.data(), ws.block_max, score.data());
+      }
     } else {
       for (size_t r = 0; r < n; ++r)
         if (inRange(mins[r])) traceRay(grid, o, mins[r], bottom.data(), ws.block_max, score.data());

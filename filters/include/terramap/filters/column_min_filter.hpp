@@ -9,7 +9,7 @@
 #include <pcl/filters/filter_indices.h>
 #include <pcl/point_types.h>
 
-#include "terramap/filters/point_types.hpp"
+#include "terramap/core/pcl_point_types.hpp"
 #include "terramap/geometry/column_grid.hpp"
 
 namespace terramap {

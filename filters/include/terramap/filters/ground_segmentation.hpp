@@ -21,7 +21,7 @@
 #include <pcl/pcl_base.h>
 #include <pcl/point_types.h>
 
-#include "terramap/filters/point_types.hpp"
+#include "terramap/core/pcl_point_types.hpp"
 #include "terramap/pipeline/ground.hpp"
 
 namespace terramap {

@@ -42,8 +42,15 @@ class RgbdIcp {
   /// Aligns source to target. `output` = the source cloud moved by the final transformation.
   /// Throws terramap::Error when an input is missing, unorganised or not of the image size.
   void align(PointCloud& output, const Eigen::Matrix4f& guess = Eigen::Matrix4f::Identity());
+  /// align() without the output: only the transformation and the result.
+  void estimate(const Eigen::Matrix4f& guess = Eigen::Matrix4f::Identity());
+  /// Moves the finite points of `cloud` by the final transformation, in place.
+  void transform(PointCloud& cloud) const;
 
-  bool hasConverged() const { return result_.status == Status::kOk && result_.converged; }
+  /// pcl::IterativeClosestPoint's meaning: the alignment ran (status ok), the ICP meeting its
+  /// thresholds or using all its iterations (getResult().converged says which); false when the
+  /// images did not constrain the motion.
+  bool hasConverged() const { return result_.status == Status::kOk; }
   /// T_target_source of the last align() (identity before).
   Eigen::Matrix4f getFinalTransformation() const { return final_; }
   /// Mean squared point-to-plane residual of the final dense correspondences (m^2), as

@@ -64,10 +64,13 @@ struct GroundFeatureWorkspace {
   std::vector<Point> mins;                   // the column minima, in minima() order
 };
 
-/// Computes f1..f8 for every column minimum of `grid` (built over `scan`).
-/// Throws terramap::Error on invalid params.
-void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid,
-                           const GroundFeatureParams& params, GroundFeatureMatrix& out,
-                           GroundFeatureWorkspace* workspace = nullptr);
+/// Computes f1..f8 for every column minimum of `grid` (built over `points`: the grid's minima
+/// are indices into the view). Throws terramap::Error on invalid params.
+void computeGroundFeatures(const PointView& points, const ColumnGrid& grid, const GroundFeatureParams& params,
+                           GroundFeatureMatrix& out, GroundFeatureWorkspace* workspace = nullptr);
+inline void computeGroundFeatures(const Scan& scan, const ColumnGrid& grid, const GroundFeatureParams& params,
+                                  GroundFeatureMatrix& out, GroundFeatureWorkspace* workspace = nullptr) {
+  computeGroundFeatures(PointView(scan), grid, params, out, workspace);
+}
 
 }  // namespace terramap
