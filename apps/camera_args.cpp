@@ -11,6 +11,7 @@
 #include "module.hpp"
 #include "terramap/core/error.hpp"
 #include "terramap/mapping/rgbd_odometry_params.hpp"
+#include "terramap/observe/observe_settings.hpp"
 #include "terramap/pipeline/selfsup_settings.hpp"
 
 namespace terramap::app {
@@ -241,16 +242,7 @@ cli::Args observeArgs() {
   a.option("output-dir", "D", "output folder (created when absent)");
   a.option("object-model", "M", "object classifier (terramap object-train); default <data>/models/object.model", "");
   a.option("max-frames", "N", "use at most N frames (0 = all)", "0");
-  a.option("sidewalk", "N", "sidewalk training patches (paper 200)", "200");
-  a.option("road", "N", "road training patches (paper 200)", "200");
-  a.option("background", "N", "background training patches (paper 400)", "400");
-  a.option("min-observations", "N", "M of Algorithm 2: observations that make an object a mover (paper 30)", "30");
-  a.option("min-span", "F", "a path class is usable when its pixels span F of the image diagonal (paper 0.4)", "0.4");
-  a.option("lambda", "L", "eq. (6): Dist is L standard deviations of a path class (paper 2)", "2");
-  a.option("gap-weight", "W", "eq. (5): weight w of a cluster's gap to a path class (paper 2)", "2");
-  a.option("spread", "robust|sd", "path class centre and spread: mean and standard deviation (paper), or median and MAD", "sd");
-  a.option("scale", "F", "detection image scale, (0, 1]", "0.5");
-  a.option("seed", "S", "random seed of the patch sampling and the folds", "1");
+  addSettingOptions(a, observeSettingInfo());  // detection, tracking, paths, terrain data (ObserveParams)
   return a;
 }
 
@@ -271,14 +263,8 @@ cli::Args onlineArgs() {
   a.option("sequence", "D", "sequence folder");
   a.option("output-dir", "O", "output folder (created when absent)");
   a.flag("fixed", "train once at the first frame and never retrain (the paper's fixed classifier)");
-  a.option("lidar-every", "K", "also retrain from the LIDAR scan every K frames (0 = at the first frame, then only\n"
-           "when --refresh-drop finds the classifier worse; with --refresh-drop 0 the paper's setting)", "0");
   a.option("max-frames", "N", "use the first N frames only (0 = all)", "0");
-  a.option("margin", "F", "retrain when EAFP, EAFN or EAF exceeds the first frame's value + F, 0..1 (paper 0.02)", "0.02");
-  a.option("capacity", "N", "training database rows at most (default: --max-train)");
-  a.option("boundary-px", "PX", "no retraining candidates nearer than PX to the morphological boundary (paper 20)", "20");
-  a.option("candidates", "KIND", "retraining candidates: holes (the filled holes, as ground) or both (also the\n"
-           "removed ground regions, as non-ground: the paper's sec. 7.1.2)", "holes");
+  addSettingOptions(a, onlineSettingInfo(), {"lidar_every", "margin", "capacity", "boundary_px", "candidates"});
   a.option("model", "NAME|FILE", "ground model for the LIDAR step", "vehicle");
   // The first frame's self-supervised chain (and every reselecting refresh): selfsup's flags.
   addSettingOptions(a, selfSupSettingInfo(), {"select", "texture", "max_train", "horizon_margin"},
@@ -286,17 +272,8 @@ cli::Args onlineArgs() {
   a.option("config", "NAME", "terramap (the defaults below) or paper (Zhou et al. sec. 7 as published: the LIDAR at\n"
            "frame 0 only, --candidates both, --refresh keep, --lidar-labels off, --guard off, --texture off);\n"
            "flags given explicitly override it", "terramap");
-  a.option("refresh", "KIND", "what a LIDAR refresh does: reselect (the whole selfsup chain on the frame: features,\n"
-           "C and gamma, horizon) or keep (frame 0's features, C, gamma and horizon; one SVM fit)", "reselect");
-  a.option("refresh-drop", "F", "also refresh when the classifier agrees with the scan's training pixels by more than F\n"
-           "less than on the last LIDAR training frame, 0..1 (0 = off)", "0.1");
-  a.option("refresh-min-gap", "N", "frames between such a refresh and the last LIDAR training, at least", "3");
-  a.option("refresh-samples", "N", "pixels a reselecting refresh's AdaBoost selection and cross-validation run on", "400");
-  a.option("lidar-labels", "on|off", "on every frame with a scan, the scan's labels override the mask where it hits\n"
-           "(velodyne/ files of those frames are then read)", "on");
-  a.option("lidar-label-radius", "PX", "how far each LIDAR label is widened along its image row (-1 = image width / 640)", "-1");
-  a.option("guard", "on|off", "undo a retraining that makes the frame worse (less agreement with its scan's labels,\n"
-           "or a larger EAF without a scan)", "on");
+  addSettingOptions(a, onlineSettingInfo(), {"refresh", "refresh_drop", "refresh_min_gap", "refresh_samples",
+                                              "lidar_labels", "lidar_label_radius", "lidar_label_t1", "guard"});
   a.option("truth", "DIR", "score against hand-drawn masks instead of gt_2: DIR/ground_truth_NAME.png or DIR/NAME.png\n"
            "(8-bit, > 127 ground; NAME the frame's name); frames without a mask are not scored");
   return a;

@@ -210,12 +210,6 @@ const char* roleOf(const TrackedObject& o, const PathParams& p) {
   return "undecided";
 }
 
-size_t sizeFlag(const cli::Args& a, const char* name) {
-  const long v = a.integer(name);
-  if (v < 0) throw cli::UsageError(std::string("--") + name + " must be >= 0, got " + a.str(name));
-  return size_t(v);
-}
-
 }  // namespace
 
 int cameraObserve(int argc, char** argv) {
@@ -230,21 +224,8 @@ int cameraObserve(int argc, char** argv) {
   const std::string input = a.has("video") ? a.str("video") : a.str("frames");
   const long max_frames = a.integer("max-frames");
   if (max_frames < 0) throw cli::UsageError("--max-frames must be >= 0, got " + a.str("max-frames"));
-  if (a.integer("seed") < 0) throw cli::UsageError("--seed must be >= 0");
-
   ObserveParams p;
-  p.data.sidewalk = sizeFlag(a, "sidewalk");
-  p.data.road = sizeFlag(a, "road");
-  p.data.background = sizeFlag(a, "background");
-  p.path.min_observations = a.integer("min-observations");
-  p.path.min_span = a.num("min-span");
-  p.motion.scale = a.num("scale");
-  p.data.lambda = a.num("lambda");
-  p.data.gap_weight = a.num("gap-weight");
-  if (a.str("spread") != "robust" && a.str("spread") != "sd")
-    throw cli::UsageError("--spread must be robust or sd, got '" + a.str("spread") + "'");
-  p.data.robust_spread = a.str("spread") == "robust";
-  p.data.seed = p.terrain.seed = unsigned(a.integer("seed"));
+  for (const auto& s : observeSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
   p.data.edge_threshold = p.terrain.edge_threshold;
   try {
     p.validate();
@@ -386,23 +367,7 @@ int cameraObserve(int argc, char** argv) {
   y.add(a.has("video") ? "video" : "frames", input);
   y.add("object_model", model_path);
   y.add("max_frames", double(max_frames));
-  y.add("seed", double(p.data.seed));
-  y.addYaml("motion", "{scale: " + std::to_string(p.motion.scale) + ", history: " + std::to_string(p.motion.history) +
-                      ", var_threshold: " + std::to_string(p.motion.var_threshold) + ", detect_shadows: " +
-                      (p.motion.detect_shadows ? "true" : "false") + ", min_area: " + std::to_string(p.motion.min_area) +
-                      ", warmup: " + std::to_string(p.motion.warmup) + "}");
-  y.addYaml("tracker", "{max_centre_distance: " + std::to_string(p.tracker.max_centre_distance) + ", max_size_ratio: " +
-                       std::to_string(p.tracker.max_size_ratio) + ", max_missed: " + std::to_string(p.tracker.max_missed) +
-                       ", extract_every: " + std::to_string(p.tracker.extract_every) + "}");
-  y.add("min_observations", p.path.min_observations);
-  y.add("min_span", p.path.min_span);
-  y.addYaml("patches", "{background: " + std::to_string(p.data.background) + ", sidewalk: " + std::to_string(p.data.sidewalk) +
-                       ", road: " + std::to_string(p.data.road) + "}");
-  y.add("lambda", p.data.lambda);
-  y.add("gap_weight", p.data.gap_weight);
-  y.add("spread", p.data.robust_spread ? "robust" : "sd");
-  y.add("min_feature_sd", p.data.min_feature_sd);
-  y.add("crop_margin", p.crop_margin);
+  for (const auto& s : observeSettings()) y.add(s, s.get(p));
   y.addYaml("terrain_classes", "{0: background, 1: sidewalk, 2: road}");
   outs.write(target("params.yaml"), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
   outs.commit();

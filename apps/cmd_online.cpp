@@ -177,50 +177,15 @@ int cameraOnline(int argc, char** argv) {
   const std::string config = a.str("config");
   if (config != "terramap" && config != "paper")
     throw cli::UsageError("--config must be terramap or paper, got '" + config + "'");
-  OnlineParams p = config == "paper" ? OnlineParams::paper() : OnlineParams{};
   // A flag's default is terramap's: with --config paper only a flag given explicitly overrides it.
-  auto takes = [&](const char* flag) { return config != "paper" || a.has(flag); };
-  auto onOff = [&](const char* flag, bool& v) {
-    if (!takes(flag)) return;
-    const std::string s = a.str(flag);
-    if (s != "on" && s != "off") throw cli::UsageError(std::string("--") + flag + " must be on or off, got '" + s + "'");
-    v = s == "on";
-  };
+  OnlineParams p = config == "paper" ? OnlineParams::paper() : OnlineParams{};
   p.fixed = fixed;
   p.compare_fixed = !fixed;  // the fixed classifier measured on the same frames
-  if (takes("lidar-every")) p.lidar_every = a.integer("lidar-every");
-  p.margin = a.num("margin");
-  p.eval.boundary_px = a.integer("boundary-px");
-  if (takes("candidates")) {
-    const std::string kind = a.str("candidates");
-    if (kind != "both" && kind != "holes") throw cli::UsageError("--candidates must be both or holes, got '" + kind + "'");
-    p.eval.island_candidates = kind == "both";
-  }
-  if (takes("refresh")) {
-    const std::string kind = a.str("refresh");
-    if (kind != "reselect" && kind != "keep")
-      throw cli::UsageError("--refresh must be reselect or keep, got '" + kind + "'");
-    p.refresh = kind == "keep" ? OnlineRefresh::kKeepFeatures : OnlineRefresh::kReselect;
-  }
-  {
-    const int n = a.integer("refresh-samples");
-    if (n < 50 || n > 100000) throw cli::UsageError("--refresh-samples must be in [50, 100000], got " + a.str("refresh-samples"));
-    p.refresh_samples = size_t(n);
-  }
-  if (takes("refresh-drop")) p.refresh_drop = a.num("refresh-drop");
-  p.refresh_min_gap = a.integer("refresh-min-gap");
-  onOff("lidar-labels", p.lidar_labels);
-  onOff("guard", p.guard);
-  p.lidar_label_radius = a.integer("lidar-label-radius");
+  for (const auto& s : onlineSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
   // selfsup's flags (select, texture, max-train, horizon-margin): given ones override.
   for (const auto& s : selfSupSettings())
     applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p.selfsup, v); });
-  p.database.capacity = p.selfsup.visual.max_train_samples;
-  if (a.has("capacity")) {
-    const int c = a.integer("capacity");
-    if (c < 1) throw cli::UsageError("--capacity must be >= 1, got " + a.str("capacity"));
-    p.database.capacity = size_t(c);
-  }
+  if (!a.has("capacity")) p.database.capacity = p.selfsup.visual.max_train_samples;
   p.database.max_new = std::min(p.database.max_new, p.database.capacity);
   try {
     p.validate();
@@ -582,29 +547,17 @@ int cameraOnline(int argc, char** argv) {
   y.add("calibration", std::string(io::toString(seq.calibration)));
   y.add("ground_model", model_path);
   y.add("fixed", fixed ? "true" : "false");
-  y.add("lidar_every", p.lidar_every);
   y.add("max_frames", double(max_frames));
-  y.add("margin", p.margin);
-  y.add("capacity", double(p.database.capacity));
+  y.add("config", config);
+  for (const auto& s : onlineSettings()) y.add(s, s.get(p));
+  for (const char* k : {"select", "texture", "max_train", "horizon_margin"}) {
+    const auto* s = findSetting(selfSupSettings(), k);
+    y.add(*s, s->get(p.selfsup));
+  }
   y.add("max_new", double(p.database.max_new));
-  y.add("boundary_px", p.eval.boundary_px);
-  y.add("candidates", p.eval.island_candidates ? "both" : "holes");
   y.add("candidate_step", p.eval.candidate_step);
   y.add("reclassify", p.reclassify ? "true" : "false");
   y.add("compare_fixed", p.compare_fixed ? "true" : "false");
-  y.add("select", p.selfsup.visual.selection.select);
-  y.add("texture", p.selfsup.visual.texture ? "on" : "off");
-  y.add("lidar_label_t1", p.lidar_label_t1);
-  y.add("max_train_samples", double(p.selfsup.visual.max_train_samples));
-  y.add("horizon_margin", p.selfsup.horizon_margin);
-  y.add("config", config);
-  y.add("refresh", p.refresh == OnlineRefresh::kReselect ? "reselect" : "keep");
-  y.add("refresh_samples", double(p.refresh_samples));
-  y.add("refresh_drop", p.refresh_drop);
-  y.add("refresh_min_gap", p.refresh_min_gap);
-  y.add("lidar_labels", p.lidar_labels ? "on" : "off");
-  y.add("lidar_label_radius", p.lidar_label_radius);
-  y.add("guard", p.guard ? "on" : "off");
   if (r0.selfsup) {
     y.add("C", r0.selfsup->visual.C);
     y.add("gamma", r0.selfsup->visual.gamma);

@@ -9,7 +9,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "terramap/core/error.hpp"
+#include "terramap/observe/observe_settings.hpp"
 #include "terramap/observe/observer.hpp"
+#include "settings_check.hpp"
+#include "test_util.hpp"
 
 namespace terramap {
 namespace {
@@ -160,6 +163,25 @@ TEST(Observer, NothingMovesIsNotEnoughPaths) {
   EXPECT_NE(r.message.find("not enough paths observed"), std::string::npos) << r.message;
   EXPECT_FALSE(model.trained());
   EXPECT_TRUE(terrain.empty());
+}
+
+TEST(ObserveParams, SettingsTableHasTheStructsDefaultsAndReachesEachField) {
+  // `seed` sets two fields (the patch sampling's and the folds'): checked apart.
+  Settings<ObserveParams> table = observeSettings();
+  const Setting<ObserveParams> seed = *findSetting(table, "seed");
+  std::vector<SettingInfo> described = observeSettingInfo();
+  table.pop_back();
+  described.pop_back();
+  ASSERT_EQ(seed.key, "seed");
+  testing::expectBoundToTheirFields(table, described, ObserveParams{});
+  ObserveParams p;
+  EXPECT_EQ(parseSettingFlag(seed, seed.default_text), seed.get(p));
+  seed.set(p, parseSettingFlag(seed, "7"));
+  EXPECT_EQ(p.data.seed, 7u);
+  EXPECT_EQ(p.terrain.seed, 7u);
+  EXPECT_NE(testing::errorOf([&] { parseSettingFlag(seed, "-1"); }), "");
+  // Every described value is one validate() accepts, at its default.
+  EXPECT_NO_THROW(ObserveParams{}.validate());
 }
 
 TEST(Observer, BadInput) {

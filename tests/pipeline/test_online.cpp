@@ -8,8 +8,10 @@
 #include "terramap/core/error.hpp"
 #include "terramap/io/io.hpp"
 #include "terramap/pipeline/online.hpp"
+#include "terramap/pipeline/selfsup_settings.hpp"
 #include "terramap/sim/forest.hpp"
 #include "terramap/vision/scan_labels.hpp"
+#include "settings_check.hpp"
 #include "test_util.hpp"
 
 namespace terramap {
@@ -317,6 +319,18 @@ TEST(OnlineLearner, AReselectingRefreshIsAFreshSelfSupervisedRun) {
   EXPECT_EQ(cv::countNonZero(r2.mask != fresh.mask), 0);
   EXPECT_EQ(L.evalParams().morphology.use_horizon, fresh.have_horizon);
   EXPECT_EQ(r2.training_size, L.trainingSize());
+}
+
+TEST(OnlineParams, SettingsTableHasTheStructsDefaultsAndReachesEachField) {
+  // The executable's flags (their defaults shown without OnlineParams, no OpenCV there), params.yaml
+  // and the future Python keyword arguments come from this one table.
+  testing::expectBoundToTheirFields(onlineSettings(), onlineSettingInfo(), OnlineParams{});
+  // The paper's configuration differs from terramap's in the settings it names, not elsewhere.
+  const OnlineParams def, paper = OnlineParams::paper();
+  std::vector<std::string> differ;
+  for (const auto& s : onlineSettings())
+    if (s.get(def) != s.get(paper)) differ.push_back(s.key);
+  EXPECT_EQ(differ, (std::vector<std::string>{"candidates", "refresh", "refresh_drop", "lidar_labels", "guard"}));
 }
 
 TEST(OnlineParams, PaperConfiguration) {

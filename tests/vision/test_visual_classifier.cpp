@@ -16,6 +16,7 @@
 #include "terramap/vision/dense_classifier.hpp"
 #include "terramap/vision/mask_refine.hpp"
 #include "terramap/vision/visual_classifier.hpp"
+#include "settings_check.hpp"
 #include "test_util.hpp"
 
 namespace terramap {
@@ -386,20 +387,7 @@ TEST(MaskRefine, RunLabellingEqualsOpenCvsOnRandomMasks) {
 TEST(SelfSupSettings, DescribedDefaultsAreTheStructsAndEachFlagSetsItsField) {
   // The executable shows default_text without SelfSupParams (no OpenCV there): it must be the
   // struct's default, and each setting must reach its own field.
-  const SelfSupParams def;
-  ASSERT_EQ(selfSupSettings().size(), selfSupSettingInfo().size());
-  for (const auto& s : selfSupSettings()) {
-    EXPECT_EQ(parseSettingFlag(s, s.default_text), s.get(def)) << s.key << " default " << s.default_text;
-    SelfSupParams p;
-    const SettingValue before = s.get(p);
-    SettingValue other = before;
-    if (auto* b = std::get_if<bool>(&other)) *b = !*b;
-    else if (auto* i = std::get_if<int64_t>(&other)) *i = *i == 1 ? 2 : 1;
-    else if (auto* d = std::get_if<double>(&other)) *d = *d + 0.125;
-    s.set(p, other);
-    EXPECT_EQ(s.get(p), other) << s.key;
-    for (const auto& t : selfSupSettings()) EXPECT_TRUE(t.key == s.key || t.get(p) == t.get(def)) << s.key << " changed " << t.key;
-  }
+  testing::expectBoundToTheirFields(selfSupSettings(), selfSupSettingInfo(), SelfSupParams{});
   EXPECT_NE(testing::errorOf([] { parseSettingFlag(*findSetting(selfSupSettings(), "min_purity"), "1.5"); }), "");
 }
 

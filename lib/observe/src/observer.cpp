@@ -1,4 +1,5 @@
 #include "terramap/observe/observer.hpp"
+#include "terramap/observe/observe_settings.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,6 +9,43 @@
 #include "terramap/core/timer.hpp"
 
 namespace terramap {
+
+const Settings<ObserveParams>& observeSettings() {
+  using P = ObserveParams;
+  static const Settings<P> t = [] {
+    const auto& d = observeSettingInfo();
+    Settings<P> v = {
+        setting::bound<P>(d, "scale", [](auto& p) -> auto& { return p.motion.scale; }),
+        setting::bound<P>(d, "history", [](auto& p) -> auto& { return p.motion.history; }),
+        setting::bound<P>(d, "var_threshold", [](auto& p) -> auto& { return p.motion.var_threshold; }),
+        setting::bound<P>(d, "detect_shadows", [](auto& p) -> auto& { return p.motion.detect_shadows; }),
+        setting::bound<P>(d, "min_area", [](auto& p) -> auto& { return p.motion.min_area; }),
+        setting::bound<P>(d, "warmup", [](auto& p) -> auto& { return p.motion.warmup; }),
+        setting::bound<P>(d, "max_centre_distance", [](auto& p) -> auto& { return p.tracker.max_centre_distance; }),
+        setting::bound<P>(d, "max_size_ratio", [](auto& p) -> auto& { return p.tracker.max_size_ratio; }),
+        setting::bound<P>(d, "max_missed", [](auto& p) -> auto& { return p.tracker.max_missed; }),
+        setting::bound<P>(d, "extract_every", [](auto& p) -> auto& { return p.tracker.extract_every; }),
+        setting::bound<P>(d, "crop_margin", [](auto& p) -> auto& { return p.crop_margin; }),
+        setting::bound<P>(d, "min_observations", [](auto& p) -> auto& { return p.path.min_observations; }),
+        setting::bound<P>(d, "min_span", [](auto& p) -> auto& { return p.path.min_span; }),
+        setting::bound<P>(d, "sidewalk", [](auto& p) -> auto& { return p.data.sidewalk; }),
+        setting::bound<P>(d, "road", [](auto& p) -> auto& { return p.data.road; }),
+        setting::bound<P>(d, "background", [](auto& p) -> auto& { return p.data.background; }),
+        setting::bound<P>(d, "lambda", [](auto& p) -> auto& { return p.data.lambda; }),
+        setting::bound<P>(d, "gap_weight", [](auto& p) -> auto& { return p.data.gap_weight; }),
+        setting::boundChoice<P>(d, "spread", [](auto& p) -> auto& { return p.data.robust_spread; },
+                                std::vector<std::pair<std::string, bool>>{{"sd", false}, {"robust", true}}),
+        setting::bound<P>(d, "min_feature_sd", [](auto& p) -> auto& { return p.data.min_feature_sd; }),
+    };
+    // One seed for the patch sampling and the terrain classifier's folds.
+    Setting<P> seed = setting::bound<P>(d, "seed", [](auto& p) -> auto& { return p.data.seed; });
+    seed.set = [](P& p, const SettingValue& x) { p.data.seed = p.terrain.seed = unsigned(std::get<int64_t>(x)); };
+    v.push_back(std::move(seed));
+    require(v.size() == d.size(), "observeSettings: a described setting has no field");
+    return v;
+  }();
+  return t;
+}
 
 void ObserveParams::validate() const {
   motion.validate();

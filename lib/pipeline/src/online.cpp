@@ -8,12 +8,42 @@
 
 #include "terramap/core/error.hpp"
 #include "terramap/core/interrupt.hpp"
+#include "terramap/core/settings.hpp"
+#include "terramap/pipeline/selfsup_settings.hpp"
 #include "terramap/core/timer.hpp"
 #include "terramap/vision/dense_classifier.hpp"
 #include "terramap/vision/scan_labels.hpp"
 #include "terramap/vision/visual_features.hpp"
 
 namespace terramap {
+
+const Settings<OnlineParams>& onlineSettings() {
+  using P = OnlineParams;
+  static const Settings<P> t = [] {
+    const auto& d = onlineSettingInfo();
+    Settings<P> v = {
+        setting::bound<P>(d, "lidar_every", [](auto& p) -> auto& { return p.lidar_every; }),
+        setting::bound<P>(d, "margin", [](auto& p) -> auto& { return p.margin; }),
+        setting::bound<P>(d, "capacity", [](auto& p) -> auto& { return p.database.capacity; }),
+        setting::bound<P>(d, "boundary_px", [](auto& p) -> auto& { return p.eval.boundary_px; }),
+        setting::boundChoice<P>(d, "candidates", [](auto& p) -> auto& { return p.eval.island_candidates; },
+                                std::vector<std::pair<std::string, bool>>{{"holes", false}, {"both", true}}),
+        setting::boundChoice<P>(d, "refresh", [](auto& p) -> auto& { return p.refresh; },
+                                std::vector<std::pair<std::string, OnlineRefresh>>{
+                                    {"reselect", OnlineRefresh::kReselect}, {"keep", OnlineRefresh::kKeepFeatures}}),
+        setting::bound<P>(d, "refresh_drop", [](auto& p) -> auto& { return p.refresh_drop; }),
+        setting::bound<P>(d, "refresh_min_gap", [](auto& p) -> auto& { return p.refresh_min_gap; }),
+        setting::bound<P>(d, "refresh_samples", [](auto& p) -> auto& { return p.refresh_samples; }),
+        setting::bound<P>(d, "lidar_labels", [](auto& p) -> auto& { return p.lidar_labels; }),
+        setting::bound<P>(d, "lidar_label_radius", [](auto& p) -> auto& { return p.lidar_label_radius; }),
+        setting::bound<P>(d, "lidar_label_t1", [](auto& p) -> auto& { return p.lidar_label_t1; }),
+        setting::bound<P>(d, "guard", [](auto& p) -> auto& { return p.guard; }),
+    };
+    require(v.size() == d.size(), "onlineSettings: a described setting has no field");
+    return v;
+  }();
+  return t;
+}
 
 OnlineParams::OnlineParams() {
   database.capacity = selfsup.visual.max_train_samples;

@@ -17,30 +17,18 @@ namespace terramap {
 const Settings<SelfSupParams>& selfSupSettings() {
   using P = SelfSupParams;
   static const Settings<P> t = [] {
-    Settings<P> v;
-    const auto bind = [&](const char* key, std::function<SettingValue(const P&)> get, std::function<void(P&, const SettingValue&)> set) {
-      for (const SettingInfo& info : selfSupSettingInfo())
-        if (info.key == key) v.push_back(setting::custom<P>(info, std::move(get), std::move(set)));
+    const auto& d = selfSupSettingInfo();
+    Settings<P> v = {
+        setting::bound<P>(d, "select", [](auto& p) -> auto& { return p.visual.selection.select; }),
+        setting::bound<P>(d, "texture", [](auto& p) -> auto& { return p.visual.texture; }),
+        setting::bound<P>(d, "max_train", [](auto& p) -> auto& { return p.visual.max_train_samples; }),
+        setting::bound<P>(d, "horizon_margin", [](auto& p) -> auto& { return p.horizon_margin; }),
+        setting::bound<P>(d, "occlusion_radius", [](auto& p) -> auto& { return p.training.occlusion_radius; }),
+        setting::bound<P>(d, "t1", [](auto& p) -> auto& { return p.training.tin.t1; }),
+        setting::bound<P>(d, "t2", [](auto& p) -> auto& { return p.training.tin.t2; }),
+        setting::bound<P>(d, "min_purity", [](auto& p) -> auto& { return p.training.min_purity; }),
     };
-    const auto i64 = [](const SettingValue& x) { return std::get<int64_t>(x); };
-    const auto real = [](const SettingValue& x) { return std::get<double>(x); };
-    bind("select", [](const P& p) -> SettingValue { return int64_t(p.visual.selection.select); },
-         [=](P& p, const SettingValue& x) { p.visual.selection.select = int(i64(x)); });
-    bind("texture", [](const P& p) -> SettingValue { return p.visual.texture; },
-         [](P& p, const SettingValue& x) { p.visual.texture = std::get<bool>(x); });
-    bind("max_train", [](const P& p) -> SettingValue { return int64_t(p.visual.max_train_samples); },
-         [=](P& p, const SettingValue& x) { p.visual.max_train_samples = size_t(i64(x)); });
-    bind("horizon_margin", [](const P& p) -> SettingValue { return p.horizon_margin; },
-         [=](P& p, const SettingValue& x) { p.horizon_margin = real(x); });
-    bind("occlusion_radius", [](const P& p) -> SettingValue { return int64_t(p.training.occlusion_radius); },
-         [=](P& p, const SettingValue& x) { p.training.occlusion_radius = int(i64(x)); });
-    bind("t1", [](const P& p) -> SettingValue { return p.training.tin.t1; },
-         [=](P& p, const SettingValue& x) { p.training.tin.t1 = real(x); });
-    bind("t2", [](const P& p) -> SettingValue { return p.training.tin.t2; },
-         [=](P& p, const SettingValue& x) { p.training.tin.t2 = real(x); });
-    bind("min_purity", [](const P& p) -> SettingValue { return p.training.min_purity; },
-         [=](P& p, const SettingValue& x) { p.training.min_purity = real(x); });
-    require(v.size() == selfSupSettingInfo().size(), "selfSupSettings: a described setting has no field");
+    require(v.size() == d.size(), "selfSupSettings: a described setting has no field");
     return v;
   }();
   return t;

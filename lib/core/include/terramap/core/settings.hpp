@@ -197,6 +197,44 @@ Setting<P> custom(SettingInfo info, std::function<SettingValue(const P&)> get,
   return s;
 }
 
+/// The setting `key` described in `infos` (a description kept apart from the struct, e.g. for the
+/// executable's flag tables, which must not need the struct's headers), bound to its field: a
+/// bool, integer or real field, read and written as the description's type says.
+template <class P, class F>
+Setting<P> bound(const std::vector<SettingInfo>& infos, std::string_view key, F field) {
+  using T = std::remove_cv_t<std::remove_reference_t<decltype(field(std::declval<P&>()))>>;
+  static_assert(std::is_arithmetic_v<T>, "setting::bound needs a bool, int or real field (bindChoice for names)");
+  Setting<P> s;
+  for (const SettingInfo& i : infos)
+    if (i.key == key) static_cast<SettingInfo&>(s) = i;
+  require(s.key == key, "setting::bound: no setting '" + std::string(key) + "' described");
+  s.get = [field](const P& p) -> SettingValue {
+    if constexpr (std::is_same_v<T, bool>) return bool(field(p));
+    else if constexpr (std::is_integral_v<T>) return int64_t(field(p));
+    else return double(field(p));
+  };
+  s.set = [field](P& p, const SettingValue& v) {
+    if constexpr (std::is_same_v<T, bool>) field(p) = std::get<bool>(v);
+    else if constexpr (std::is_integral_v<T>) field(p) = T(std::get<int64_t>(v));
+    else field(p) = T(std::get<double>(v));
+  };
+  return s;
+}
+
+/// bound() for a kChoice described in `infos`: each of its choices paired with a field value.
+template <class P, class F, class E>
+Setting<P> boundChoice(const std::vector<SettingInfo>& infos, std::string_view key, F field,
+                       std::vector<std::pair<std::string, E>> values) {
+  Setting<P> s = choice<P>(std::string(key), field, values, "");
+  for (const SettingInfo& i : infos)
+    if (i.key == key) static_cast<SettingInfo&>(s) = i;
+  require(s.type == SettingType::kChoice && s.choices.size() == values.size(),
+          "setting::boundChoice: '" + std::string(key) + "' is not a choice of those names");
+  for (size_t k = 0; k < values.size(); ++k)
+    require(s.choices[k] == values[k].first, "setting::boundChoice: '" + std::string(key) + "' names differ");
+  return s;
+}
+
 /// The same setting marked `learned` (a trained model fixes it).
 template <class P>
 Setting<P> learned(Setting<P> s) {

@@ -17,6 +17,7 @@
 #include "terramap/observe/motion.hpp"
 #include "terramap/observe/object_classifier.hpp"
 #include "terramap/observe/path_map.hpp"
+#include "terramap/core/settings.hpp"
 #include "terramap/observe/terrain_data.hpp"
 #include "terramap/observe/tracker.hpp"
 #include "terramap/vision/terrain_classifier.hpp"
@@ -37,6 +38,10 @@ struct ObserveParams {
   bool skip_border_blobs = true;
   void validate() const;
 };
+
+/// ObserveParams' settings (observeSettingInfo(), observe_settings.hpp) bound to their fields;
+/// `seed` sets both the patch sampling's and the terrain classifier's.
+const Settings<ObserveParams>& observeSettings();
 
 struct ObserveFrameResult {
   MotionResult motion;

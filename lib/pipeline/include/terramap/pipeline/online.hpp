@@ -109,6 +109,10 @@ struct OnlineParams {
   void validate() const;
 };
 
+/// OnlineParams' own settings (onlineSettingInfo(), selfsup_settings.hpp) bound to their fields;
+/// the first frame's chain has selfSupSettings() on `selfsup`.
+const Settings<OnlineParams>& onlineSettings();
+
 struct OnlineStepResult {
   Status status = Status::kNotRun;
   std::string message;   ///< why status is kFailed (first frame: selfsup's message), or why a
