@@ -2,22 +2,7 @@
 
 namespace terramap {
 
-namespace {
-
-SettingInfo info(const char* key, SettingType type, const char* unit, SettingRange r, const char* help,
-                 const char* def, std::vector<std::string> choices = {}) {
-  SettingInfo s;
-  s.key = key;
-  s.type = type;
-  s.unit = unit;
-  s.range = r;
-  s.help = help;
-  s.default_text = def;
-  s.choices = std::move(choices);
-  return s;
-}
-
-}  // namespace
+using setting::info;
 
 const std::vector<SettingInfo>& selfSupSettingInfo() {
   static const std::vector<SettingInfo> t = [] {

@@ -197,6 +197,20 @@ Setting<P> custom(SettingInfo info, std::function<SettingValue(const P&)> get,
   return s;
 }
 
+/// A description alone (no field): for tables the executable shows without the struct.
+inline SettingInfo info(std::string key, SettingType type, std::string unit, SettingRange r, std::string help,
+                        std::string default_text, std::vector<std::string> choices = {}) {
+  SettingInfo s;
+  s.key = std::move(key);
+  s.type = type;
+  s.unit = std::move(unit);
+  s.range = r;
+  s.help = std::move(help);
+  s.default_text = std::move(default_text);
+  s.choices = std::move(choices);
+  return s;
+}
+
 /// The setting `key` described in `infos` (a description kept apart from the struct, e.g. for the
 /// executable's flag tables, which must not need the struct's headers), bound to its field: a
 /// bool, integer or real field, read and written as the description's type says.

@@ -14,18 +14,7 @@ namespace terramap {
 inline const std::vector<SettingInfo>& observeSettingInfo() {
   static const std::vector<SettingInfo> t = [] {
     using T = SettingType;
-    const auto info = [](const char* key, T type, const char* unit, SettingRange r, const char* help, const char* def,
-                         std::vector<std::string> choices = {}) {
-      SettingInfo s;
-      s.key = key;
-      s.type = type;
-      s.unit = unit;
-      s.range = r;
-      s.help = help;
-      s.default_text = def;
-      s.choices = std::move(choices);
-      return s;
-    };
+    using setting::info;
     return std::vector<SettingInfo>{
         // Detection (MOG2, sec. 3.1)
         info("scale", T::kReal, "", range::leftOpen(0, 1), "detection image scale", "0.5"),
