@@ -12,6 +12,7 @@
 #include "terramap/core/error.hpp"
 #include "terramap/mapping/rgbd_odometry_params.hpp"
 #include "terramap/observe/observe_settings.hpp"
+#include "terramap/pipeline/rgbd_mapper_settings.hpp"
 #include "terramap/pipeline/selfsup_settings.hpp"
 
 namespace terramap::app {
@@ -136,11 +137,8 @@ cli::Args rgbdMapArgs() {
   a.option("intrinsics", "fx,fy,cx,cy|FILE", "camera intrinsics (default: the folder's camera.json, else 525,525,319.5,239.5)");
   a.option("depth-scale", "U", "depth units per metre (default: the layout's, TUM 5000, Redwood 1000)");
   a.option("terrain-model", "M", "terrain model of 'terramap terrain-train' (classes road / sidewalk / background)");
-  a.option("voxel", "M", "map voxel edge (m)", "0.02");
-  a.option("map-max-depth", "M", "depth beyond this is not fused into the map (m)", "6");
   a.option("max-frames", "N", "use the first N frames only (0 = all)", "0");
-  a.option("label-every", "K", "classify terrain and the ground plane on every K-th frame fused", "1");
-  a.option("map-every", "K", "fuse every K-th frame into the map (odometry uses every frame)", "1");
+  addSettingOptions(a, rgbdMapperSettingInfo());  // voxel, map-max-depth, pixel-stride, map-every, label-every
   a.option("map-format", "ply|pcd", "map file format (map.ply or map.pcd: PCL PointXYZRGBL)", "ply");
   a.flag("true-color", "colour the map by the images instead of the classes");
   // The odometry's settings (RgbdOdometryParams::settings(), defaults from the struct).

@@ -76,22 +76,15 @@ int cameraRgbdMap(int argc, char** argv) {
     if (!(so.depth_scale > 0)) throw cli::UsageError("--depth-scale must be > 0, got " + a.str("depth-scale"));
   }
   const int max_frames = a.integer("max-frames");
-  const int label_every = a.integer("label-every");
-  const int map_every = a.integer("map-every");
   if (max_frames < 0) throw cli::UsageError("--max-frames must be >= 0, got " + a.str("max-frames"));
-  if (label_every < 1) throw cli::UsageError("--label-every must be >= 1, got " + a.str("label-every"));
-  if (map_every < 1) throw cli::UsageError("--map-every must be >= 1, got " + a.str("map-every"));
   const std::string format = a.str("map-format");
   if (format != "ply" && format != "pcd") throw cli::UsageError("--map-format must be ply or pcd, got " + format);
   RgbdMapperParams params;
   RgbdOdometryParams& op = params.odometry;
   for (const auto& s : RgbdOdometryParams::settings())
     applySettingFlag(a, s, [&](const SettingValue& v) { s.set(op, v); });
-  SemanticMapParams& mp = params.map;
-  mp.voxel_m = a.num("voxel");
-  mp.max_depth_m = a.num("map-max-depth");
-  params.map_every = map_every;
-  params.label_every = label_every;
+  for (const auto& s : rgbdMapperSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(params, v); });
+  const SemanticMapParams& mp = params.map;
   try {
     params.validate();
   } catch (const Error& e) {
@@ -319,12 +312,8 @@ int cameraRgbdMap(int argc, char** argv) {
   y.add("intrinsics", kb);
   y.add("depth_scale", seq.depth_scale);
   y.add("terrain_model", a.has("terrain-model") ? a.str("terrain-model") : std::string("none"));
-  y.add("voxel_m", mp.voxel_m);
-  y.add("max_depth_m", mp.max_depth_m);
-  y.add("pixel_stride", mp.pixel_stride);
-  y.add("label_every", label_every);
-  y.add("map_every", map_every);
   y.add("max_frames", max_frames);
+  for (const auto& s : rgbdMapperSettings()) y.add(s, s.get(params));
   for (const auto& s : RgbdOdometryParams::settings()) y.add(s, s.get(op));
   outs.write(target("params.yaml"), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
   outs.commit();

@@ -2,6 +2,8 @@
 // synthetic room at known poses, the same map and trajectory whether a frame is stepped or
 // prepared ahead on another thread, the every-n-th rules, and its order checks.
 #include "terramap/pipeline/rgbd_mapper.hpp"
+#include "terramap/pipeline/rgbd_mapper_settings.hpp"
+#include "settings_check.hpp"
 
 #include <gtest/gtest.h>
 
@@ -39,6 +41,10 @@ const Frames& room() {
     return f;
   }();
   return f;
+}
+
+TEST(RgbdMapperParams, SettingsTableHasTheStructsDefaultsAndReachesEachField) {
+  testing::expectBoundToTheirFields(rgbdMapperSettings(), rgbdMapperSettingInfo(), RgbdMapperParams{});
 }
 
 TEST(RgbdMapper, StepTracksTheRoomAndFusesEveryFrame) {

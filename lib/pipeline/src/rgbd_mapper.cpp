@@ -1,4 +1,5 @@
 #include "terramap/pipeline/rgbd_mapper.hpp"
+#include "terramap/pipeline/rgbd_mapper_settings.hpp"
 
 #include <utility>
 
@@ -6,6 +7,23 @@
 #include "terramap/core/timer.hpp"
 
 namespace terramap {
+
+const Settings<RgbdMapperParams>& rgbdMapperSettings() {
+  using P = RgbdMapperParams;
+  static const Settings<P> t = [] {
+    const auto& d = rgbdMapperSettingInfo();
+    Settings<P> v = {
+        setting::bound<P>(d, "voxel", [](auto& p) -> auto& { return p.map.voxel_m; }),
+        setting::bound<P>(d, "map_max_depth", [](auto& p) -> auto& { return p.map.max_depth_m; }),
+        setting::bound<P>(d, "pixel_stride", [](auto& p) -> auto& { return p.map.pixel_stride; }),
+        setting::bound<P>(d, "map_every", [](auto& p) -> auto& { return p.map_every; }),
+        setting::bound<P>(d, "label_every", [](auto& p) -> auto& { return p.label_every; }),
+    };
+    require(v.size() == d.size(), "rgbdMapperSettings: a described setting has no field");
+    return v;
+  }();
+  return t;
+}
 
 void RgbdMapperParams::validate() const {
   odometry.validate();

@@ -33,6 +33,10 @@ struct RgbdMapperParams {
   void validate() const;
 };
 
+/// RgbdMapperParams' own settings (rgbdMapperSettingInfo(), rgbd_mapper_settings.hpp) bound to
+/// their fields; the odometry's are RgbdOdometryParams::settings() on `odometry`.
+const Settings<RgbdMapperParams>& rgbdMapperSettings();
+
 /// A frame prepare() made ready for commit(). Holds the images (shared, not copied).
 struct RgbdMapperPrepared {
   size_t index = 0;
