@@ -95,7 +95,7 @@ foreach(src IN LISTS TERRAMAP_FUZZ_HARNESS_SOURCES)
   string(REGEX REPLACE "^fuzz_" "terramap_fuzz_" entry ${name})
   set_source_files_properties(${src} PROPERTIES COMPILE_DEFINITIONS "LLVMFuzzerTestOneInput=${entry}")
 endforeach()
-target_link_libraries(test_fuzz_regress PRIVATE terramap_io terramap_image terramap_pipeline terramap_vision terramap_report
+target_link_libraries(test_fuzz_regress PRIVATE terramap_io terramap_image terramap_pipeline terramap_vision terramap_observe terramap_report
                       terramap_viewer_scene terramap_cli_objects)
 
 # terramap report: JSON / CSV parsers, HTML escaping, AUC, SVG plots, the page, the command, and

@@ -250,7 +250,9 @@ int main(int argc, char** argv) {
     for (const auto& e : fs::directory_iterator(data / "calib"))
       if (e.path().extension() == ".yaml") fs::copy_file(e.path(), dir("calib_yaml") / e.path().filename(), fs::copy_options::overwrite_existing);
     for (const auto& e : fs::directory_iterator(data / "models"))
-      if (e.path().extension() == ".model") fs::copy_file(e.path(), dir("ground_model") / e.path().filename(), fs::copy_options::overwrite_existing);
+      if (e.path().extension() == ".model")  // the shipped object classifier is an OvO model, the others ground models
+        fs::copy_file(e.path(), dir(e.path().stem() == "object" ? "ovo_models" : "ground_model") / e.path().filename(),
+                      fs::copy_options::overwrite_existing);
     visualModelSeed();
     tumSeed();
     meshSeed();

@@ -184,21 +184,9 @@ ObjectModel deserializeObjectUnchecked(const std::string& text) {
       m.features.shape = in.oneInteger(0, 1) == 1;
     } else if (key == "dims") {
       dims = int(in.oneInteger(1, 100000));
-    } else if (key == "classes") {
-      if (in.size() != 2 && in.size() != 3) in.fail("'classes' needs 2 or 3 class ids");
-      for (size_t k = 0; k < in.size(); ++k) m.classes.push_back(int(in.integer(k, 0, 2)));
-      for (size_t k = 1; k < m.classes.size(); ++k)
-        if (m.classes[k] <= m.classes[k - 1]) in.fail("'classes' must be distinct and ascending");
-    } else if (key == "C") {
-      m.C = in.oneReal();
-    } else if (key == "gamma") {
-      m.gamma = in.oneReal();
-    } else if (key == "pair") {
-      in.expect(3);
-      if (!in.seen("classes")) in.fail("'pair' before 'classes'");
-      if (dims < 0) in.fail("'pair' before 'dims'");
-      const int a = int(in.integer(0, 0, 2)), b = int(in.integer(1, 0, 2)), lines = int(in.integer(2, 1, 20000000));
-      m.pairs.push_back(readOvoPairBlock(in, a, b, lines, dims));
+    } else if (key == "pair" && dims < 0) {
+      in.fail("'pair' before 'dims'");
+    } else if (readOvoKey(in, m.classes, m.C, m.gamma, m.pairs, dims)) {
     } else {
       in.unknownKey();
     }

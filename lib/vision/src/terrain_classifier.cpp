@@ -286,20 +286,7 @@ TerrainModel deserializeTerrainUnchecked(const std::string& text) {
       else in.fail("fill must be nearest or vote, got '" + std::string(in.value(0).substr(0, 40)) + "'");
     } else if (key == "features") {
       if (in.values() != terrainFeatureNames()) in.fail("features must be the eq. (8) list r g b L a bb v h d45 d135 non");
-    } else if (key == "classes") {
-      if (in.size() != 2 && in.size() != 3) in.fail("'classes' needs 2 or 3 class ids");
-      for (size_t k = 0; k < in.size(); ++k) m.classes.push_back(int(in.integer(k, 0, 2)));
-      for (size_t k = 1; k < m.classes.size(); ++k)
-        if (m.classes[k] <= m.classes[k - 1]) in.fail("'classes' must be distinct and ascending");
-    } else if (key == "C") {
-      m.C = in.oneReal();
-    } else if (key == "gamma") {
-      m.gamma = in.oneReal();
-    } else if (key == "pair") {
-      in.expect(3);
-      if (!in.seen("classes")) in.fail("'pair' before 'classes'");
-      const int pa = int(in.integer(0, 0, 2)), pb = int(in.integer(1, 0, 2)), lines = int(in.integer(2, 1, 20000000));
-      m.pairs.push_back(readOvoPairBlock(in, pa, pb, lines, kTerrainFeatureDims));
+    } else if (readOvoKey(in, m.classes, m.C, m.gamma, m.pairs, kTerrainFeatureDims)) {
     } else {
       in.unknownKey();
     }

@@ -132,6 +132,32 @@ inline OvoPair readOvoPairBlock(KeyValueReader& in, int a, int b, int lines, int
   return p;
 }
 
+/// The keys both OvO model formats share, when `in` is on one of them: "classes A B [C]" (2 or 3
+/// ascending ids of 0..2), "C", "gamma", and "pair A B LINES" with its SVM block of `dims`
+/// features (readOvoPairBlock). False for any other key.
+inline bool readOvoKey(KeyValueReader& in, std::vector<int>& classes, double& C, double& gamma,
+                       std::vector<OvoPair>& pairs, int dims) {
+  const std::string& key = in.key();
+  if (key == "classes") {
+    if (in.size() != 2 && in.size() != 3) in.fail("'classes' needs 2 or 3 class ids");
+    for (size_t k = 0; k < in.size(); ++k) classes.push_back(int(in.integer(k, 0, 2)));
+    for (size_t k = 1; k < classes.size(); ++k)
+      if (classes[k] <= classes[k - 1]) in.fail("'classes' must be distinct and ascending");
+  } else if (key == "C") {
+    C = in.oneReal();
+  } else if (key == "gamma") {
+    gamma = in.oneReal();
+  } else if (key == "pair") {
+    in.expect(3);
+    if (!in.seen("classes")) in.fail("'pair' before 'classes'");
+    const int a = int(in.integer(0, 0, 2)), b = int(in.integer(1, 0, 2)), lines = int(in.integer(2, 1, 20000000));
+    pairs.push_back(readOvoPairBlock(in, a, b, lines, dims));
+  } else {
+    return false;
+  }
+  return true;
+}
+
 /// Checks that `pairs` are exactly (classes[i], classes[j]), i < j, in that order; throws
 /// terramap::Error("<what>: expected pair A B [(missing)]" / "more pairs than the classes make").
 inline void checkOvoPairs(const std::vector<OvoPair>& pairs, const std::vector<int>& classes, const std::string& what) {
