@@ -11,9 +11,11 @@ add_library(terramap_cli_objects OBJECT cli.cpp common.cpp module.cpp registry.c
   cmd_ground_eval.cpp cmd_run.cpp batch.cpp cmd_report.cpp cmd_view.cpp cmd_traj_eval.cpp)
 target_link_libraries(terramap_cli_objects PUBLIC terramap_pipeline terramap_io yaml-cpp terramap_report)
 target_include_directories(terramap_cli_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# rgbd-map's and observe's flag tables (camera_args.cpp) read the odometry's and the observer's
-# settings descriptions: headers without OpenCV, no library (both run in the camera module).
-target_include_directories(terramap_cli_objects PRIVATE ${CMAKE_SOURCE_DIR}/lib/mapping/include ${CMAKE_SOURCE_DIR}/lib/observe/include)
+# The camera commands' flag tables (camera_args.cpp) read the settings descriptions of the odometry,
+# the observer, the object and terrain classifiers: headers without OpenCV (terramap/core only),
+# no library (the commands run in the camera module).
+target_include_directories(terramap_cli_objects PRIVATE ${CMAKE_SOURCE_DIR}/lib/mapping/include ${CMAKE_SOURCE_DIR}/lib/observe/include
+  ${CMAKE_SOURCE_DIR}/lib/vision/include)
 # terramap view: scene building only; the viewer (VTK) is a module loaded with dlopen().
 target_link_libraries(terramap_cli_objects PUBLIC terramap_viewer_scene ${CMAKE_DL_LIBS})
 target_compile_definitions(terramap_cli_objects PRIVATE TERRAMAP_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/data")

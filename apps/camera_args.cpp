@@ -11,9 +11,11 @@
 #include "module.hpp"
 #include "terramap/core/error.hpp"
 #include "terramap/mapping/rgbd_odometry_params.hpp"
+#include "terramap/observe/object_settings.hpp"
 #include "terramap/observe/observe_settings.hpp"
 #include "terramap/pipeline/rgbd_mapper_settings.hpp"
 #include "terramap/pipeline/selfsup_settings.hpp"
+#include "terramap/vision/terrain_settings.hpp"
 
 namespace terramap::app {
 
@@ -160,12 +162,7 @@ cli::Args terrainTrainArgs() {
   a.option("truth", "T", "terrain truth of the image (8-bit class ids, same size)");
   a.option("output", "M", "model file to write");
   a.option("per-class", "N|B,S,R", "patches per class: N for each, or background,sidewalk,road (paper 400,200,200)", "400,200,200");
-  a.option("seed", "S", "random seed of the patch sampling and the folds", "1");
-  a.option("patch", "PX", "patch edge (pixels), 4..64 (paper 12)", "12");
-  a.option("stride", "PX", "patch grid step of dense classification stored in the model, 1..patch", "6");
-  a.option("fill", "vote|nearest", "pixel class from the grid: majority of the covering patches, or the nearest patch", "vote");
-  a.option("folds", "K", "cross-validation folds, 2..20", "5");
-  a.option("edge-threshold", "G", "eq. (3): a 2x2 block is an edge when its strongest filter response exceeds G grey levels", "24");
+  addSettingOptions(a, terrainClassifierSettingInfo());  // patch, stride, fill, edge-threshold, folds, grids, seed
   return a;
 }
 
@@ -201,13 +198,10 @@ cli::Args objectTrainArgs() {
   a.option("vehicle", "DIR", "folder of vehicle crops");
   a.option("other", "DIR", "folder of crops of neither class (optional third class)");
   a.option("output", "M", "model file to write");
-  a.option("folds", "K", "cross-validation folds, 2..50", "10");
   a.option("group-size", "N", "files per cross-validation group (a run of name-sorted files of one folder), >= 1", "20");
-  a.option("grid", "G", "sub-images per side of the local edge histograms (1 = only the global one), 1..8", "4");
-  a.option("edge-threshold", "T", "eq. (3): a 2x2 block is an edge when its strongest filter response exceeds T", "11");
-  a.flag("shape", "add the crop's aspect ratio as a feature (off: in crop sets it is the crop's, not the object's)");
+  addSettingOptions(a, objectFeatureSettingInfo());  // grid, edge-threshold, shape, width, height, fit
+  addSettingOptions(a, objectTrainSettingInfo());    // folds, c-grid, gamma-grid, cv-tolerance, seed
   a.flag("no-holdout", "skip the held-out-folder evaluation");
-  a.option("seed", "S", "random seed of the folds", "1");
   return a;
 }
 

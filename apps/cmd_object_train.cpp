@@ -22,20 +22,6 @@ namespace terramap::app {
 
 using namespace terramap;
 
-namespace {
-
-std::string listText(const std::vector<double>& v) {
-  std::string s;
-  char b[32];
-  for (double x : v) {
-    std::snprintf(b, sizeof b, "%g", x);
-    s += (s.empty() ? "" : ", ") + std::string(b);
-  }
-  return "[" + s + "]";
-}
-
-}  // namespace
-
 int cameraObjectTrain(int argc, char** argv) {
   cli::Args a = objectTrainArgs();
   if (!a.parse(argc, argv)) return 0;
@@ -46,13 +32,9 @@ int cameraObjectTrain(int argc, char** argv) {
   for (const char* f : {"person", "vehicle", "other"})
     if (a.has(f) && a.str(f).empty()) throw cli::UsageError(std::string("--") + f + " is empty");
   ObjectFeatureParams fp;
-  fp.grid = a.integer("grid");
-  fp.edge_threshold = a.num("edge-threshold");
-  fp.shape = a.on("shape");
+  for (const auto& s : objectFeatureSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(fp, v); });
   ObjectTrainParams tp;
-  tp.folds = a.integer("folds");
-  if (a.integer("seed") < 0) throw cli::UsageError("--seed must be >= 0");
-  tp.seed = unsigned(a.integer("seed"));
+  for (const auto& s : objectTrainSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(tp, v); });
   const int group_size = a.integer("group-size");
   if (group_size < 1) throw cli::UsageError("--group-size must be >= 1, got " + a.str("group-size"));
   try {
@@ -130,18 +112,10 @@ int cameraObjectTrain(int argc, char** argv) {
   for (const ClassFolder& d : dirs) y.add(d.flag, d.dir);
   y.addYaml("crops", "{person: " + std::to_string(r.samples[0]) + ", vehicle: " + std::to_string(r.samples[1]) +
                      ", other: " + std::to_string(r.samples[2]) + "}");
-  y.add("edge_threshold", fp.edge_threshold);
-  y.add("width", fp.width);
-  y.add("height", fp.height);
-  y.add("grid", fp.grid);
-  y.add("shape", fp.shape ? "true" : "false");
+  for (const auto& s : objectFeatureSettings()) y.add(s, s.get(fp));
   y.add("features", fp.dims());
-  y.add("folds", tp.folds);
   y.add("group_size", group_size);
-  y.add("seed", double(tp.seed));
-  y.addYaml("C_grid", listText(tp.C_grid));
-  y.addYaml("gamma_grid", listText(tp.gamma_grid));
-  y.add("cv_tolerance", tp.cv_tolerance);
+  for (const auto& s : objectTrainSettings()) y.add(s, s.get(tp));
   y.add("weight_by_count", tp.weight_by_count ? "true" : "false");
   y.add("C", r.C);
   y.add("gamma", r.gamma);

@@ -63,15 +63,10 @@ int cameraTerrainTrain(int argc, char** argv) {
   if (per.size() == 1) sp.per_class = {per[0], per[0], per[0]};
   else if (per.size() == 3) sp.per_class = {per[0], per[1], per[2]};
   else throw cli::UsageError("--per-class takes N or B,S,R (background, sidewalk, road), got '" + a.str("per-class") + "'");
-  if (a.integer("seed") < 0) throw cli::UsageError("--seed must be >= 0");
   TerrainClassifierParams p;
-  p.seed = unsigned(a.integer("seed"));
-  sp.seed = p.seed;
-  p.patch = sp.patch = a.integer("patch");
-  p.stride = a.integer("stride");
-  p.cv_folds = a.integer("folds");
-  p.fill = parseFill(a.str("fill"));
-  p.edge_threshold = a.num("edge-threshold");
+  for (const auto& s : terrainClassifierSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
+  sp.seed = p.seed;  // one seed for the patch sampling and the folds
+  sp.patch = p.patch;
   try {
     sp.validate();
     p.validate();
@@ -103,17 +98,11 @@ int cameraTerrainTrain(int argc, char** argv) {
   y.add("command", "terrain-train");
   y.add("image", a.str("image"));
   y.add("truth", a.str("truth"));
-  y.add("patch", p.patch);
   y.addYaml("per_class", "{background: " + std::to_string(sp.per_class[0]) + ", sidewalk: " +
                          std::to_string(sp.per_class[1]) + ", road: " + std::to_string(sp.per_class[2]) + "}");
   y.addYaml("sampled", "{background: " + std::to_string(sr.sampled[0]) + ", sidewalk: " + std::to_string(sr.sampled[1]) +
                        ", road: " + std::to_string(sr.sampled[2]) + "}");
-  y.add("seed", double(p.seed));
-  y.add("edge_threshold", p.edge_threshold);
-  y.add("stride", p.stride);
-  y.add("fill", fillName(p.fill));
-  y.add("cv_folds", p.cv_folds);
-  y.add("cv_tolerance", p.cv_tolerance);
+  for (const auto& s : terrainClassifierSettings()) y.add(s, s.get(p));
   y.add("weight_by_count", p.weight_by_count ? "true" : "false");
   y.addYaml("classes", "[" + classList(r.classes) + "]");
   y.add("C", r.C);

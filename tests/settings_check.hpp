@@ -19,12 +19,21 @@ void expectBoundToTheirFields(const Settings<P>& table, const std::vector<Settin
     EXPECT_EQ(parseSettingFlag(s, s.default_text), s.get(def)) << s.key << " default " << s.default_text;
     P p = def;
     SettingValue other = s.get(p);
-    // Another valid value: just above the range's low end (or the value's own, without one).
-    const auto base = [&](double v) { return std::isfinite(s.range.lo) ? s.range.lo : v; };
+    // Another valid value: a quarter (or half) into the range, or near the value without one.
+    const double lo = s.range.lo, hi = s.range.hi;
+    const auto pick = [&](double v, double step) {
+      if (std::isfinite(lo) && std::isfinite(hi)) {
+        const double a = lo + (hi - lo) * 0.25, b = lo + (hi - lo) * 0.5;
+        return v == a ? b : a;
+      }
+      const double base = std::isfinite(lo) ? lo : v;
+      return v == base + step ? base + 2 * step : base + step;
+    };
     if (auto* b = std::get_if<bool>(&other)) *b = !*b;
-    else if (auto* i = std::get_if<int64_t>(&other)) *i = int64_t(base(double(*i))) + (*i == int64_t(base(double(*i))) + 1 ? 2 : 1);
-    else if (auto* d = std::get_if<double>(&other)) *d = base(*d) + (*d == base(*d) + 0.125 ? 0.25 : 0.125);
+    else if (auto* i = std::get_if<int64_t>(&other)) *i = int64_t(std::llround(pick(double(*i), 1)));
+    else if (auto* d = std::get_if<double>(&other)) *d = pick(*d, 0.125);
     else if (auto* c = std::get_if<std::string>(&other)) *c = *c == s.choices.front() ? s.choices.back() : s.choices.front();
+    else if (auto* r = std::get_if<std::vector<double>>(&other)) r->push_back(r->empty() ? pick(0, 0.125) : r->back() * 2);
     checkSetting(s, other);  // the changed value is a valid one
     s.set(p, other);
     EXPECT_EQ(s.get(p), other) << s.key;

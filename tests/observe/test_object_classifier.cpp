@@ -16,6 +16,8 @@
 #include "terramap/core/error.hpp"
 #include "terramap/io/image.hpp"
 #include "terramap/observe/object_classifier.hpp"
+#include "terramap/observe/object_settings.hpp"
+#include "settings_check.hpp"
 #include "terramap/vision/edge_histogram.hpp"
 #include "test_util.hpp"
 
@@ -32,6 +34,11 @@ cv::Mat verticalStripes(int w, int h, int period) {
 /// Sum of features [from, from + 5).
 double binSum(const std::vector<float>& f, size_t from) {
   return std::accumulate(f.begin() + long(from), f.begin() + long(from + 5), 0.0);
+}
+
+TEST(ObjectClassifierParams, SettingsTablesHaveTheStructsDefaultsAndReachEachField) {
+  testing::expectBoundToTheirFields(objectFeatureSettings(), objectFeatureSettingInfo(), ObjectFeatureParams{});
+  testing::expectBoundToTheirFields(objectTrainSettings(), objectTrainSettingInfo(), ObjectTrainParams{});
 }
 
 TEST(ObjectFeatures, DimsAndNames) {

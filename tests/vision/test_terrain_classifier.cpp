@@ -9,6 +9,8 @@
 
 #include "terramap/core/error.hpp"
 #include "terramap/vision/terrain_classifier.hpp"
+#include "terramap/vision/terrain_settings.hpp"
+#include "settings_check.hpp"
 
 namespace terramap {
 namespace {
@@ -57,6 +59,10 @@ double interiorAccuracy(const cv::Mat& labels, const cv::Mat& truth) {
   cv::dilate(truth, hi, k);
   const cv::Mat interior = lo == hi;
   return double(cv::countNonZero((labels == truth) & interior)) / double(cv::countNonZero(interior));
+}
+
+TEST(TerrainClassifierParams, SettingsTableHasTheStructsDefaultsAndReachesEachField) {
+  testing::expectBoundToTheirFields(terrainClassifierSettings(), terrainClassifierSettingInfo(), TerrainClassifierParams{});
 }
 
 TEST(TerrainFeatures, UniformPatchGivesItsColourAndNoEdges) {

@@ -3,6 +3,7 @@
 // (terramap/learning/ovo_svm.hpp, shared with the terrain classifier) with C and gamma chosen by
 // grouped k-fold cross-validation.
 #include "terramap/observe/object_classifier.hpp"
+#include "terramap/observe/object_settings.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -53,6 +54,43 @@ void ObjectFeatureParams::validate() const {
   require(grid >= 1 && grid <= 8, "object features: grid must be in [1, 8]");
   require(fit <= kKeepAspect, "object features: fit must be 0 (stretch) or 1 (keep aspect)");
   require(width - 1 >= grid && height - 1 >= grid, "object features: grid is larger than the resized region");
+}
+
+const Settings<ObjectFeatureParams>& objectFeatureSettings() {
+  using P = ObjectFeatureParams;
+  static const Settings<P> t = [] {
+    const auto& d = objectFeatureSettingInfo();
+    Settings<P> v = {
+        setting::bound<P>(d, "grid", [](auto& p) -> auto& { return p.grid; }),
+        setting::bound<P>(d, "edge_threshold", [](auto& p) -> auto& { return p.edge_threshold; }),
+        setting::bound<P>(d, "shape", [](auto& p) -> auto& { return p.shape; }),
+        setting::bound<P>(d, "width", [](auto& p) -> auto& { return p.width; }),
+        setting::bound<P>(d, "height", [](auto& p) -> auto& { return p.height; }),
+        setting::boundChoice<P>(d, "fit", [](auto& p) -> auto& { return p.fit; },
+                                std::vector<std::pair<std::string, ObjectFeatureParams::Fit>>{
+                                    {"keep-aspect", ObjectFeatureParams::kKeepAspect}, {"stretch", ObjectFeatureParams::kStretch}}),
+    };
+    require(v.size() == d.size(), "objectFeatureSettings: a described setting has no field");
+    return v;
+  }();
+  return t;
+}
+
+const Settings<ObjectTrainParams>& objectTrainSettings() {
+  using P = ObjectTrainParams;
+  static const Settings<P> t = [] {
+    const auto& d = objectTrainSettingInfo();
+    Settings<P> v = {
+        setting::bound<P>(d, "folds", [](auto& p) -> auto& { return p.folds; }),
+        setting::bound<P>(d, "c_grid", [](auto& p) -> auto& { return p.C_grid; }),
+        setting::bound<P>(d, "gamma_grid", [](auto& p) -> auto& { return p.gamma_grid; }),
+        setting::bound<P>(d, "cv_tolerance", [](auto& p) -> auto& { return p.cv_tolerance; }),
+        setting::bound<P>(d, "seed", [](auto& p) -> auto& { return p.seed; }),
+    };
+    require(v.size() == d.size(), "objectTrainSettings: a described setting has no field");
+    return v;
+  }();
+  return t;
 }
 
 int ObjectFeatureParams::dims() const { return kEdgeBins * (grid > 1 ? 1 + grid * grid : 1) + (shape ? 1 : 0); }

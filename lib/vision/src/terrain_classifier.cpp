@@ -1,6 +1,7 @@
 // Yi, Song & Cho 2014 §3.4 - 3.5: eq. (8) patch features, the one-against-one RBF SVM over the
 // terrain classes, dense classification; patch sampling of the supervised baseline (§5.2).
 #include "terramap/vision/terrain_classifier.hpp"
+#include "terramap/vision/terrain_settings.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -55,6 +56,29 @@ std::array<uint8_t, 3> terrainClassColorBgr(int cls) {
     case kTerrainRoad: return {0, 200, 0};
   }
   return {0, 0, 0};
+}
+
+const Settings<TerrainClassifierParams>& terrainClassifierSettings() {
+  using P = TerrainClassifierParams;
+  static const Settings<P> t = [] {
+    const auto& d = terrainClassifierSettingInfo();
+    Settings<P> v = {
+        setting::bound<P>(d, "patch", [](auto& p) -> auto& { return p.patch; }),
+        setting::bound<P>(d, "stride", [](auto& p) -> auto& { return p.stride; }),
+        setting::boundChoice<P>(d, "fill", [](auto& p) -> auto& { return p.fill; },
+                                std::vector<std::pair<std::string, TerrainFill>>{{"vote", TerrainFill::kVote},
+                                                                                 {"nearest", TerrainFill::kNearest}}),
+        setting::bound<P>(d, "edge_threshold", [](auto& p) -> auto& { return p.edge_threshold; }),
+        setting::bound<P>(d, "folds", [](auto& p) -> auto& { return p.cv_folds; }),
+        setting::bound<P>(d, "c_grid", [](auto& p) -> auto& { return p.C_grid; }),
+        setting::bound<P>(d, "gamma_grid", [](auto& p) -> auto& { return p.gamma_grid; }),
+        setting::bound<P>(d, "cv_tolerance", [](auto& p) -> auto& { return p.cv_tolerance; }),
+        setting::bound<P>(d, "seed", [](auto& p) -> auto& { return p.seed; }),
+    };
+    require(v.size() == d.size(), "terrainClassifierSettings: a described setting has no field");
+    return v;
+  }();
+  return t;
 }
 
 void TerrainClassifierParams::validate() const {

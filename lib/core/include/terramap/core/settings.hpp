@@ -217,18 +217,22 @@ inline SettingInfo info(std::string key, SettingType type, std::string unit, Set
 template <class P, class F>
 Setting<P> bound(const std::vector<SettingInfo>& infos, std::string_view key, F field) {
   using T = std::remove_cv_t<std::remove_reference_t<decltype(field(std::declval<P&>()))>>;
-  static_assert(std::is_arithmetic_v<T>, "setting::bound needs a bool, int or real field (bindChoice for names)");
+  constexpr bool kList = std::is_same_v<T, std::vector<double>>;
+  static_assert(std::is_arithmetic_v<T> || kList,
+                "setting::bound needs a bool, int, real or std::vector<double> field (boundChoice for names)");
   Setting<P> s;
   for (const SettingInfo& i : infos)
     if (i.key == key) static_cast<SettingInfo&>(s) = i;
   require(s.key == key, "setting::bound: no setting '" + std::string(key) + "' described");
   s.get = [field](const P& p) -> SettingValue {
-    if constexpr (std::is_same_v<T, bool>) return bool(field(p));
+    if constexpr (kList) return field(p);
+    else if constexpr (std::is_same_v<T, bool>) return bool(field(p));
     else if constexpr (std::is_integral_v<T>) return int64_t(field(p));
     else return double(field(p));
   };
   s.set = [field](P& p, const SettingValue& v) {
-    if constexpr (std::is_same_v<T, bool>) field(p) = std::get<bool>(v);
+    if constexpr (kList) field(p) = std::get<std::vector<double>>(v);
+    else if constexpr (std::is_same_v<T, bool>) field(p) = std::get<bool>(v);
     else if constexpr (std::is_integral_v<T>) field(p) = T(std::get<int64_t>(v));
     else field(p) = T(std::get<double>(v));
   };

@@ -12,6 +12,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/learning/ovo_svm.hpp"
 #include "terramap/learning/svm.hpp"
@@ -82,6 +83,10 @@ struct ObjectTrainParams {
   unsigned seed = 1;
   void validate() const;
 };
+
+/// ObjectFeatureParams' and ObjectTrainParams' settings (object_settings.hpp) bound to their fields.
+const Settings<ObjectFeatureParams>& objectFeatureSettings();
+const Settings<ObjectTrainParams>& objectTrainSettings();
 
 /// A trained object classifier: feature settings, the classes and one RBF SVM per class pair
 /// (one-against-one, MaxWins).

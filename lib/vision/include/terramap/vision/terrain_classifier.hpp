@@ -20,6 +20,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/learning/ovo_svm.hpp"
 #include "terramap/learning/svm.hpp"
@@ -67,6 +68,10 @@ struct TerrainClassifierParams {
   unsigned seed = 1;             ///< fold split
   void validate() const;
 };
+
+/// TerrainClassifierParams' settings (terrainClassifierSettingInfo(), terrain_settings.hpp) bound
+/// to their fields.
+const Settings<TerrainClassifierParams>& terrainClassifierSettings();
 
 /// One training patch: its top-left corner and class.
 struct TerrainPatch {
