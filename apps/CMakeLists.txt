@@ -15,7 +15,7 @@ target_include_directories(terramap_cli_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 # the observer, the object and terrain classifiers: headers without OpenCV (terramap/core only),
 # no library (the commands run in the camera module).
 target_include_directories(terramap_cli_objects PRIVATE ${CMAKE_SOURCE_DIR}/lib/mapping/include ${CMAKE_SOURCE_DIR}/lib/observe/include
-  ${CMAKE_SOURCE_DIR}/lib/vision/include)
+  ${CMAKE_SOURCE_DIR}/lib/vision/include ${CMAKE_SOURCE_DIR}/lib/sim/include)
 # terramap view: scene building only; the viewer (VTK) is a module loaded with dlopen().
 target_link_libraries(terramap_cli_objects PUBLIC terramap_viewer_scene ${CMAKE_DL_LIBS})
 target_compile_definitions(terramap_cli_objects PRIVATE TERRAMAP_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/data")

@@ -15,6 +15,7 @@
 #include "terramap/observe/observe_settings.hpp"
 #include "terramap/pipeline/rgbd_mapper_settings.hpp"
 #include "terramap/pipeline/selfsup_settings.hpp"
+#include "terramap/sim/sim_settings.hpp"
 #include "terramap/vision/terrain_settings.hpp"
 
 namespace terramap::app {
@@ -111,10 +112,8 @@ cli::Args simulateArgs() {
               "2 road), D/objects.txt (per frame: id, class, box, visible pixels), D/params.yaml.");
   a.positional("SCENE", "forest, street or rgbd");
   a.option("frames", "N", "frames to write (>= 1)");
-  a.option("seed", "S", "random seed", "1");
   a.option("output-dir", "D", "output folder");
-  a.option("lidar", "spinning|tilting", "64-beam spinning scanner, or the paper's tilting 2D scanner (eq. 1)", "spinning");
-  a.option("undergrowth", "none|dense", "forest: no undergrowth (the default scene), or dense undergrowth", "none");
+  addSettingOptions(a, sim::simulateSettingInfo());  // seed; forest: lidar, undergrowth
   a.flag("force", "replace an existing non-empty output folder");
   return a;
 }

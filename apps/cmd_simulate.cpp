@@ -20,6 +20,7 @@
 #include "terramap/io/io.hpp"
 #include "terramap/io/trajectory.hpp"
 #include "terramap/sim/forest.hpp"
+#include "terramap/sim/sim_settings.hpp"
 #include "terramap/sim/rgbd.hpp"
 #include "terramap/sim/street.hpp"
 
@@ -58,7 +59,7 @@ void writeFolder(const std::string& dir, const std::function<void(const fs::path
 
 int simulateRgbd(const cli::Args& a, int frames, const std::string& dir) {
   sim::RgbdParams p;
-  p.seed = unsigned(a.integer("seed"));
+  for (const auto& s : sim::rgbdSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
   Timer t;
   const sim::RgbdSimulator simulator(p, frames);
   writeFolder(dir, [&](const fs::path& tmp) {
@@ -98,7 +99,7 @@ int simulateRgbd(const cli::Args& a, int frames, const std::string& dir) {
 
 int simulateStreet(const cli::Args& a, int frames, const std::string& dir) {
   sim::StreetParams p;
-  p.seed = unsigned(a.integer("seed"));
+  for (const auto& s : sim::streetSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
   Timer t;
   const sim::StreetSimulator simulator(p, frames);
   size_t objects = 0;
@@ -135,13 +136,7 @@ int simulateStreet(const cli::Args& a, int frames, const std::string& dir) {
 
 int simulateForest(const cli::Args& a, int frames, const std::string& dir) {
   sim::ForestParams p;
-  p.seed = unsigned(a.integer("seed"));
-  const std::string lidar = a.str("lidar");
-  if (lidar == "tilting") p.lidar = sim::ForestParams::Lidar::kTilting2D;
-  else if (lidar != "spinning") throw cli::UsageError("--lidar must be spinning or tilting, got '" + lidar + "'");
-  const std::string undergrowth = a.str("undergrowth");
-  if (undergrowth == "dense") p.undergrowth = sim::ForestParams::Undergrowth::kDense;
-  else if (undergrowth != "none") throw cli::UsageError("--undergrowth must be none or dense, got '" + undergrowth + "'");
+  for (const auto& s : sim::forestSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
   const bool dense = p.undergrowth == sim::ForestParams::Undergrowth::kDense;
   try {
     p.validate();
@@ -172,13 +167,13 @@ int simulateForest(const cli::Args& a, int frames, const std::string& dir) {
     y.add("command", "simulate forest");
     y.add("frames", frames);
     y.add("seed", double(p.seed));
-    y.add("lidar", lidar);
+    y.add("lidar", std::get<std::string>(findSetting(sim::forestSettings(), "lidar")->get(p)));
     y.add("image", std::to_string(p.image_width) + "x" + std::to_string(p.image_height));
     y.add("speed", p.speed);
     y.add("frame_period", p.frame_period);
     y.add("max_slope_deg", p.max_slope_deg);
     // The default scene's params.yaml stays as it was (no undergrowth line, its classes only).
-    if (dense) y.add("undergrowth", undergrowth);
+    if (dense) y.add("undergrowth", "dense");
     y.addYaml("classes", std::string("{0: unknown/no return, 1: soil, 2: grass, 3: trunk, 4: canopy, 5: bush, 6: log, 7: sky") +
                          (dense ? ", 8: rock, 9: tall grass}" : "}"));
     y.addYaml("drivable", "[1, 2]");
@@ -202,7 +197,12 @@ int cameraSimulate(int argc, char** argv) {
   constexpr int kMaxFrames = 100000;
   if (frames < 1 || frames > kMaxFrames)
     throw cli::UsageError("--frames must be in 1.." + std::to_string(kMaxFrames) + ", got " + std::to_string(frames));
-  if (a.integer("seed") < 0) throw cli::UsageError("--seed must be >= 0");
+  // Every setting checked before the disk is looked at (the scene's own are applied below), and
+  // a forest setting on another scene is a mistake, not a no-op.
+  for (const SettingInfo& s : sim::simulateSettingInfo()) applySettingFlag(a, s, [](const SettingValue&) {});
+  for (const char* f : {"lidar", "undergrowth"})
+    if (scene != "forest" && a.has(f))
+      throw cli::UsageError(std::string("--") + f + " is for the forest scene, not " + scene);
   const std::string dir_arg = a.str("output-dir");
   if (dir_arg.empty()) throw cli::UsageError("--output-dir is empty");
   const std::string dir = io::normalizeFolder(dir_arg);  // "out/" is "out", "." the current folder
@@ -214,8 +214,6 @@ int cameraSimulate(int argc, char** argv) {
       throw FileError(dir_arg, "exists and is not empty (use --force to replace it)");
   }
   if (scene == "forest") return simulateForest(a, frames, dir);
-  if (a.has("undergrowth") && (scene == "rgbd" || scene == "street"))
-    throw cli::UsageError("--undergrowth is for the forest scene, not " + scene);
   if (scene == "rgbd") return simulateRgbd(a, frames, dir);
   if (scene == "street") return simulateStreet(a, frames, dir);
   throw cli::UsageError("unknown scene '" + scene + "' (forest, street, rgbd)");

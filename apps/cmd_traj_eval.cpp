@@ -73,7 +73,8 @@ cli::Args trajEvalArgs() {
               "At least 3 matched poses are needed.");
   a.option("est", "E", "estimated trajectory (TUM or .log)");
   a.option("ref", "R", "reference (truth) trajectory (TUM or .log)");
-  a.option("max-dt", "S", "largest stamp difference of a matched pair (s), >= 0; frame indices match exactly", "0.02");
+  const TrajectoryMatchParams def;
+  for (const auto& s : TrajectoryMatchParams::settings()) a.option(s.flag(), s.metavar(), s.describe(), formatSetting(s, s.get(def), 6));
   a.option("delta", "N", "RPE: compare motions over N matched poses, >= 1", "1");
   a.option("json", "F", "also write the figures to this JSON file");
   return a;
@@ -84,8 +85,7 @@ int cmdTrajEval(int argc, char** argv) {
   if (!a.parse(argc, argv)) return 0;
   if (!a.has("est") || !a.has("ref")) throw cli::UsageError("--est and --ref are required");
   TrajectoryMatchParams mp;
-  mp.max_dt = a.num("max-dt");
-  try { mp.validate(); } catch (const Error& e) { throw cli::UsageError(std::string("--max-dt: ") + e.what()); }
+  for (const auto& s : TrajectoryMatchParams::settings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(mp, v); });
   const int delta = a.integer("delta");
   if (delta < 1) throw cli::UsageError("--delta must be >= 1, got " + std::to_string(delta));
   const std::string est_path = a.str("est"), ref_path = a.str("ref");

@@ -4,12 +4,17 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <set>
 
 #include "terramap/core/error.hpp"
 #include "terramap/io/calibration.hpp"
+#include "terramap/sim/rgbd.hpp"
+#include "terramap/sim/sim_settings.hpp"
+#include "terramap/sim/street.hpp"
+#include "settings_check.hpp"
 #include "test_util.hpp"
 
 namespace terramap {
@@ -34,6 +39,23 @@ bool sameFrame(const ForestFrame& a, const ForestFrame& b) {
          std::memcmp(a.scan.points.data(), b.scan.points.data(), a.scan.size() * sizeof(Point)) == 0 &&
          a.labels == b.labels && cv::countNonZero(a.truth != b.truth) == 0 &&
          cv::norm(a.image, b.image, cv::NORM_INF) == 0 && a.T_world_lidar.matrix() == b.T_world_lidar.matrix();
+}
+
+TEST(SimulateSettings, EachSceneBindsItsSettingsToItsFields) {
+  // simulate's flags come from one description; each scene binds the settings it takes.
+  const auto described = [](const auto& table) {
+    std::vector<SettingInfo> d;
+    for (const auto& s : table) d.push_back(*std::find_if(sim::simulateSettingInfo().begin(), sim::simulateSettingInfo().end(),
+                                                          [&](const SettingInfo& i) { return i.key == s.key; }));
+    return d;
+  };
+  EXPECT_EQ(sim::forestSettings().size(), sim::simulateSettingInfo().size());
+  testing::expectBoundToTheirFields(sim::forestSettings(), described(sim::forestSettings()), sim::ForestParams{});
+  testing::expectBoundToTheirFields(sim::streetSettings(), described(sim::streetSettings()), sim::StreetParams{});
+  testing::expectBoundToTheirFields(sim::rgbdSettings(), described(sim::rgbdSettings()), sim::RgbdParams{});
+  sim::ForestParams p;
+  findSetting(sim::forestSettings(), "lidar")->set(p, parseSettingFlag(*findSetting(sim::forestSettings(), "lidar"), "tilting"));
+  EXPECT_EQ(p.lidar, sim::ForestParams::Lidar::kTilting2D);
 }
 
 TEST(ForestSim, SameSeedSameFrames) {

@@ -15,6 +15,14 @@
 
 namespace terramap {
 
+const Settings<TrajectoryMatchParams>& TrajectoryMatchParams::settings() {
+  using P = TrajectoryMatchParams;
+  static const Settings<P> t = {setting::number<P>(
+      "max_dt", [](auto& p) -> auto& { return p.max_dt; }, "s", range::atLeast(0),
+      "largest stamp difference of a matched pair (frame indices match exactly)")};
+  return t;
+}
+
 void TrajectoryMatchParams::validate() const {
   require(std::isfinite(max_dt) && max_dt >= 0, "max_dt must be >= 0 s, got " + std::to_string(max_dt));
 }

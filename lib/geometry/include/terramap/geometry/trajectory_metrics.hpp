@@ -5,6 +5,8 @@
 #include <Eigen/Geometry>
 #include <vector>
 
+#include "terramap/core/settings.hpp"
+
 namespace terramap {
 
 struct TrajectoryPose {
@@ -14,6 +16,8 @@ struct TrajectoryPose {
 
 struct TrajectoryMatchParams {
   double max_dt = 0.02;   ///< association of estimate and reference by stamp: largest |dt| (s), >= 0
+  /// The description of each setting (flags, params.yaml, Python keyword arguments).
+  static const Settings<TrajectoryMatchParams>& settings();
   void validate() const;
 };
 

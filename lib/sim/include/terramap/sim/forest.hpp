@@ -31,6 +31,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/geometry/camera.hpp"
 
@@ -82,6 +83,9 @@ struct ForestParams {
   Undergrowth undergrowth = Undergrowth::kNone;
   void validate() const;
 };
+
+/// The settings of simulateSettingInfo() (sim_settings.hpp) this scene takes, bound to their fields.
+const Settings<ForestParams>& forestSettings();
 
 struct ForestFrame {
   Scan scan;                       ///< LIDAR frame (x forward, y left, z up)

@@ -15,6 +15,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
+
 namespace terramap::sim {
 
 struct RgbdParams {
@@ -25,6 +27,9 @@ struct RgbdParams {
   double obstacle_density = 0.08;  ///< obstacles per metre of street, [0, 1]
   void validate() const;
 };
+
+/// The settings of simulateSettingInfo() (sim_settings.hpp) this scene takes, bound to their fields.
+const Settings<RgbdParams>& rgbdSettings();
 
 struct RgbdFrame {
   double stamp = 0;          ///< s

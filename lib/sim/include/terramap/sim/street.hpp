@@ -23,6 +23,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
+
 namespace terramap::sim {
 
 struct StreetParams {
@@ -34,6 +36,9 @@ struct StreetParams {
   double noise = 0.02;          ///< image noise sigma (of 1), [0, 0.2]
   void validate() const;
 };
+
+/// The settings of simulateSettingInfo() (sim_settings.hpp) this scene takes, bound to their fields.
+const Settings<StreetParams>& streetSettings();
 
 struct StreetObject {
   int id = 0;
