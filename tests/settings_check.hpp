@@ -17,26 +17,67 @@ void expectBoundToTheirFields(const Settings<P>& table, const std::vector<Settin
   ASSERT_EQ(table.size(), described.size());
   for (const auto& s : table) {
     EXPECT_EQ(parseSettingFlag(s, s.default_text), s.get(def)) << s.key << " default " << s.default_text;
-    P p = def;
-    SettingValue other = s.get(p);
-    // Another valid value: a quarter (or half) into the range, or near the value without one.
+    // Another value the table takes and validate() takes with the other defaults (a setting may be
+    // bounded by another, as a stride by its patch): the first of a few candidates near the low end
+    // of the range, a quarter and half into it, or near the value without a range.
     const double lo = s.range.lo, hi = s.range.hi;
-    const auto pick = [&](double v, double step) {
-      if (std::isfinite(lo) && std::isfinite(hi)) {
-        const double a = lo + (hi - lo) * 0.25, b = lo + (hi - lo) * 0.5;
-        return v == a ? b : a;
+    const SettingValue current = s.get(def);
+    std::vector<SettingValue> candidates;
+    if (auto* b = std::get_if<bool>(&current)) candidates.push_back(!*b);
+    else if (auto* c = std::get_if<std::string>(&current))
+      for (const std::string& n : s.choices) candidates.push_back(n);
+    else {
+      std::vector<double> near;
+      const double base = std::isfinite(lo) ? lo : 0.0;
+      for (double step : {1.0, 2.0, 4.0, 8.0, 16.0, 64.0}) near.push_back(base + (std::get_if<int64_t>(&current) ? step : step / 8));
+      if (std::isfinite(lo) && std::isfinite(hi)) near.insert(near.end(), {lo + (hi - lo) * 0.25, lo + (hi - lo) * 0.5});
+      for (double v : near) {
+        if (std::get_if<int64_t>(&current)) candidates.push_back(int64_t(std::llround(v)));
+        else if (std::get_if<double>(&current)) candidates.push_back(v);
+        else if (auto* r = std::get_if<std::vector<double>>(&current)) {
+          std::vector<double> list = *r;
+          list.push_back(v > 0 ? v : 1.0);
+          candidates.push_back(list);
+        }
       }
-      const double base = std::isfinite(lo) ? lo : v;
-      return v == base + step ? base + 2 * step : base + step;
-    };
-    if (auto* b = std::get_if<bool>(&other)) *b = !*b;
-    else if (auto* i = std::get_if<int64_t>(&other)) *i = int64_t(std::llround(pick(double(*i), 1)));
-    else if (auto* d = std::get_if<double>(&other)) *d = pick(*d, 0.125);
-    else if (auto* c = std::get_if<std::string>(&other)) *c = *c == s.choices.front() ? s.choices.back() : s.choices.front();
-    else if (auto* r = std::get_if<std::vector<double>>(&other)) r->push_back(r->empty() ? pick(0, 0.125) : r->back() * 2);
-    checkSetting(s, other);  // the changed value is a valid one
+    }
+    P p = def;
+    bool found = false;
+    SettingValue other;
+    for (const SettingValue& c : candidates) {
+      if (c == current) continue;
+      try {
+        checkSetting(s, c);
+        P q = def;
+        s.set(q, c);
+        q.validate();
+      } catch (const Error&) {
+        continue;
+      }
+      other = c;
+      found = true;
+      break;
+    }
+    ASSERT_TRUE(found) << s.key << ": no other value in " << s.range.text() << " that validate() takes";
     s.set(p, other);
     EXPECT_EQ(s.get(p), other) << s.key;
+    // ... and refuses what it refuses: a value just outside each finite end of the range (one a
+    // field of the type can hold).
+    for (const bool low : {true, false}) {
+      const double end = low ? lo : hi;
+      if (!std::isfinite(end) || end >= 4294967295.0 || (s.range.has_off && s.range.off == end + (low ? -1 : 1))) continue;
+      P q = def;
+      SettingValue out = s.get(q);
+      if (auto* i = std::get_if<int64_t>(&out)) *i = int64_t(end) + (low ? -1 : 1);
+      else if (auto* d = std::get_if<double>(&out)) *d = (low ? s.range.lo_open : s.range.hi_open) ? end : end + (low ? -0.5 : 0.5);
+      else if (auto* r = std::get_if<std::vector<double>>(&out)) r->push_back((low ? s.range.lo_open : s.range.hi_open) ? end : end + (low ? -0.5 : 0.5));
+      else continue;
+      if (std::get_if<int64_t>(&out) && low && std::get<int64_t>(out) < 0 && std::get<int64_t>(s.get(def)) >= 0 &&
+          end == 0)
+        continue;  // an unsigned field cannot hold -1
+      s.set(q, out);
+      EXPECT_ANY_THROW(q.validate()) << s.key << " = " << formatSetting(s, out) << " outside " << s.range.text();
+    }
     for (const auto& t : table) EXPECT_TRUE(t.key == s.key || t.get(p) == t.get(def)) << s.key << " changed " << t.key;
   }
 }

@@ -222,6 +222,7 @@ void checkSetting(const SettingInfo& s, const SettingValue& v) {
       const auto& r = std::get<std::vector<double>>(v);
       if (s.count > 0 && r.size() != s.count)
         throw Error("'" + s.key + "' needs " + std::to_string(s.count) + " values, got " + std::to_string(r.size()));
+      if (s.count == 0 && r.empty()) throw Error("'" + s.key + "' needs at least one value");
       for (double d : r)
         if (!s.range.contains(d)) outOfRange(s, num(d));
       return;

@@ -24,7 +24,7 @@ const Settings<TrajectoryMatchParams>& TrajectoryMatchParams::settings() {
 }
 
 void TrajectoryMatchParams::validate() const {
-  require(std::isfinite(max_dt) && max_dt >= 0, "max_dt must be >= 0 s, got " + std::to_string(max_dt));
+  checkSettings(settings(), *this);
 }
 
 std::vector<std::pair<int, int>> matchByStamp(const std::vector<TrajectoryPose>& est,

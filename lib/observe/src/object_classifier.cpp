@@ -47,11 +47,7 @@ double objectVote(int cls) {
 }
 
 void ObjectFeatureParams::validate() const {
-  require(edge_threshold > 0 && edge_threshold <= 1000 && std::isfinite(edge_threshold),
-          "object features: edge_threshold must be in (0, 1000]");
-  require(width >= 8 && width <= 512 && height >= 8 && height <= 512,
-          "object features: width and height must be in [8, 512] pixels");
-  require(grid >= 1 && grid <= 8, "object features: grid must be in [1, 8]");
+  checkSettings(objectFeatureSettings(), *this);  // each setting's range, from its description
   require(fit <= kKeepAspect, "object features: fit must be 0 (stretch) or 1 (keep aspect)");
   require(width - 1 >= grid && height - 1 >= grid, "object features: grid is larger than the resized region");
 }
@@ -96,11 +92,7 @@ const Settings<ObjectTrainParams>& objectTrainSettings() {
 int ObjectFeatureParams::dims() const { return kEdgeBins * (grid > 1 ? 1 + grid * grid : 1) + (shape ? 1 : 0); }
 
 void ObjectTrainParams::validate() const {
-  require(!C_grid.empty() && !gamma_grid.empty(), "object training: empty C or gamma grid");
-  for (double c : C_grid) require(c > 0 && std::isfinite(c), "object training: C values must be > 0");
-  for (double g : gamma_grid) require(g > 0 && std::isfinite(g), "object training: gamma values must be > 0");
-  require(folds >= 2 && folds <= 50, "object training: folds must be in [2, 50]");
-  require(cv_tolerance >= 0 && cv_tolerance <= 0.1, "object training: cv_tolerance must be in [0, 0.1]");
+  checkSettings(objectTrainSettings(), *this);  // each setting's range, from its description
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -66,13 +66,7 @@ void OnlineParams::validate() const {
   selfsup.validate();
   eval.validate();
   database.validate();
-  require(margin >= 0 && margin <= 1, "online: margin must be in [0, 1]");
-  require(lidar_every >= 0 && lidar_every <= 1000000, "online: lidar_every must be in [0, 1000000]");
-  require(refresh_samples >= 50 && refresh_samples <= 100000, "online: refresh_samples must be in [50, 100000]");
-  require(lidar_label_radius >= -1 && lidar_label_radius <= 64, "online: lidar_label_radius must be in [-1, 64] px");
-  require(lidar_label_t1 > 0 && lidar_label_t1 <= 2, "online: lidar_label_t1 must be in (0, 2] m");
-  require(refresh_drop >= 0 && refresh_drop <= 1, "online: refresh_drop must be in [0, 1]");
-  require(refresh_min_gap >= 1 && refresh_min_gap <= 1000000, "online: refresh_min_gap must be in [1, 1000000]");
+  checkSettings(onlineSettings(), *this);  // the own settings' ranges, from their descriptions
 }
 
 namespace {

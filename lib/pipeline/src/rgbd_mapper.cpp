@@ -28,8 +28,7 @@ const Settings<RgbdMapperParams>& rgbdMapperSettings() {
 void RgbdMapperParams::validate() const {
   odometry.validate();
   map.validate();
-  require(map_every >= 1, "rgbd mapper: map_every must be >= 1, got " + std::to_string(map_every));
-  require(label_every >= 1, "rgbd mapper: label_every must be >= 1, got " + std::to_string(label_every));
+  checkSettings(rgbdMapperSettings(), *this);  // map_every, label_every (and the map's), from their descriptions
 }
 
 namespace {

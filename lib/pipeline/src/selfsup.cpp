@@ -44,6 +44,7 @@ SelfSupParams::SelfSupParams() {
 }
 
 void SelfSupParams::validate() const {
+  checkSettings(selfSupSettings(), *this);  // the chain's flags' ranges, from their descriptions
   training.validate();
   visual.validate();
   dense.validate();

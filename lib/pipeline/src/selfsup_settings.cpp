@@ -13,7 +13,7 @@ const std::vector<SettingInfo>& selfSupSettingInfo() {
              "texture candidates beyond the paper: the local standard deviations std3, std7 and std11 join the 15 "
              "colour and Haar features AdaBoost selects from",
              "off"),
-        info("max_train", SettingType::kInt, "", range::closed(1, 10000000),
+        info("max_train", SettingType::kInt, "", range::closed(50, 10000000),
              "pixels the SVM is trained on (at most; as many ground as non-ground)", "3000"),
         info("horizon_margin", SettingType::kReal, "", range::any(),
              "refinement: no ground above the ground plane's horizon by more than this x image height (negative = off)",

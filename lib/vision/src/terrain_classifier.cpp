@@ -82,14 +82,8 @@ const Settings<TerrainClassifierParams>& terrainClassifierSettings() {
 }
 
 void TerrainClassifierParams::validate() const {
-  require(patch >= 4 && patch <= 64, "terrain classifier: patch must be in [4, 64] pixels");
-  require(edge_threshold > 0 && edge_threshold <= 1000, "terrain classifier: edge_threshold must be in (0, 1000]");
-  require(stride >= 1 && stride <= patch, "terrain classifier: stride must be in [1, patch]");
-  require(!C_grid.empty() && !gamma_grid.empty(), "terrain classifier: empty C or gamma grid");
-  for (double c : C_grid) require(c > 0 && std::isfinite(c), "terrain classifier: C values must be > 0");
-  for (double g : gamma_grid) require(g > 0 && std::isfinite(g), "terrain classifier: gamma values must be > 0");
-  require(cv_folds >= 2 && cv_folds <= 20, "terrain classifier: cv_folds must be in [2, 20]");
-  require(cv_tolerance >= 0 && cv_tolerance <= 0.1, "terrain classifier: cv_tolerance must be in [0, 0.1]");
+  checkSettings(terrainClassifierSettings(), *this);  // each setting's range, from its description
+  require(stride <= patch, "terrain classifier: stride must be in [1, patch]");
   require(min_class_patches >= 2, "terrain classifier: min_class_patches must be >= 2");
 }
 
