@@ -288,8 +288,10 @@ TEST(Issue22Runs, Finding16InterruptedRunSaysWhatItKept) {
   for (int k = 0; k < 80; ++k) io::writeBin(d / ("s/s" + std::to_string(k) + ".bin"), plane(uint32_t(30 + k), 250));
   writeText(d / "r.yaml", std::string(kHead) + "s\noutput_dir: o\nstages:\n  - ground:\n      input: \"{scan}\"\n"
                                                "      output: \"{stem}.label\"\n");
-  // SIGTERM once the first item has finished (a hang guard of 60 s around it).
-  const CliRun r = runShell(d, "timeout 60 '" + terramapExe() + "' run r.yaml & P=$!; "
+  // SIGTERM once the first item has finished (a hang guard of 60 s around it). --foreground: the
+  // guard passes the signal on to terramap alone; without it, timeout also signals its process
+  // group, terramap gets SIGTERM twice and (rightly) exits at once on the second.
+  const CliRun r = runShell(d, "timeout --foreground 60 '" + terramapExe() + "' run r.yaml & P=$!; "
                                "for i in $(seq 1 2000); do ls o/.batch 2>/dev/null | grep -q done && break; sleep 0.01; done; "
                                "kill -TERM $P; wait $P");
   ASSERT_EQ(r.code, 143) << r.err;

@@ -165,6 +165,21 @@ TEST(Observer, NothingMovesIsNotEnoughPaths) {
   EXPECT_TRUE(terrain.empty());
 }
 
+TEST(ObserveParams, EachPartHasItsOwnTableThatItsValidateReads) {
+  testing::expectBoundToTheirFields(motionSettings(), motionSettingInfo(), MotionParams{});
+  testing::expectBoundToTheirFields(trackerSettings(), trackerSettingInfo(), TrackerParams{});
+  testing::expectBoundToTheirFields(pathSettings(), pathSettingInfo(), PathParams{});
+  testing::expectBoundToTheirFields(terrainDataSettings(), terrainDataSettingInfo(), TerrainDataParams{});
+  // observe's flags are the parts' own descriptions, not copies that could drift.
+  for (const SettingInfo& i : observeSettingInfo())
+    for (const auto* part : {&motionSettingInfo(), &trackerSettingInfo(), &pathSettingInfo(), &terrainDataSettingInfo()})
+      for (const SettingInfo& s : *part) {
+        if (s.key == i.key && i.key != "seed") {
+          EXPECT_EQ(s.describe(), i.describe()) << i.key;
+        }
+      }
+}
+
 TEST(ObserveParams, SettingsTableHasTheStructsDefaultsAndReachesEachField) {
   // `seed` sets two fields (the patch sampling's and the folds'): checked apart.
   Settings<ObserveParams> table = observeSettings();

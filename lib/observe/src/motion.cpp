@@ -3,6 +3,7 @@
 // foreground, a morphological opening (speckle) and closing (an object's parts), then connected
 // components with a size filter.
 #include "terramap/observe/motion.hpp"
+#include "terramap/observe/observe_settings.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -28,18 +29,32 @@ cv::Mat disk(int radius) {
 
 }  // namespace
 
+const Settings<MotionParams>& motionSettings() {
+  using P = MotionParams;
+  static const Settings<P> t = [] {
+    const auto& d = motionSettingInfo();
+    Settings<P> v = {
+        setting::bound<P>(d, "scale", [](auto& p) -> auto& { return p.scale; }),
+        setting::bound<P>(d, "history", [](auto& p) -> auto& { return p.history; }),
+        setting::bound<P>(d, "var_threshold", [](auto& p) -> auto& { return p.var_threshold; }),
+        setting::bound<P>(d, "detect_shadows", [](auto& p) -> auto& { return p.detect_shadows; }),
+        setting::bound<P>(d, "shadow_threshold", [](auto& p) -> auto& { return p.shadow_threshold; }),
+        setting::bound<P>(d, "learning_rate", [](auto& p) -> auto& { return p.learning_rate; }),
+        setting::bound<P>(d, "open_radius", [](auto& p) -> auto& { return p.open_radius; }),
+        setting::bound<P>(d, "close_radius", [](auto& p) -> auto& { return p.close_radius; }),
+        setting::bound<P>(d, "min_area", [](auto& p) -> auto& { return p.min_area; }),
+        setting::bound<P>(d, "max_box_fraction", [](auto& p) -> auto& { return p.max_box_fraction; }),
+        setting::bound<P>(d, "min_fill", [](auto& p) -> auto& { return p.min_fill; }),
+        setting::bound<P>(d, "warmup", [](auto& p) -> auto& { return p.warmup; }),
+    };
+    require(v.size() == d.size(), "motionSettings: a described setting has no field");
+    return v;
+  }();
+  return t;
+}
+
 void MotionParams::validate() const {
-  require(scale > 0 && scale <= 1, "motion: scale must be in (0, 1]");
-  require(history >= 1 && history <= 100000, "motion: history must be in [1, 100000]");
-  require(var_threshold > 0 && var_threshold <= 1000, "motion: var_threshold must be in (0, 1000]");
-  require(shadow_threshold > 0 && shadow_threshold < 1, "motion: shadow_threshold must be in (0, 1)");
-  require(learning_rate >= -1 && learning_rate <= 1, "motion: learning_rate must be in [-1, 1]");
-  require(open_radius >= 0 && open_radius <= 10, "motion: open_radius must be in [0, 10]");
-  require(close_radius >= 0 && close_radius <= 20, "motion: close_radius must be in [0, 20]");
-  require(min_area >= 1 && min_area <= 1e7, "motion: min_area must be in [1, 1e7]");
-  require(max_box_fraction > 0 && max_box_fraction <= 1, "motion: max_box_fraction must be in (0, 1]");
-  require(min_fill >= 0 && min_fill <= 1, "motion: min_fill must be in [0, 1]");
-  require(warmup >= 0 && warmup <= 100000, "motion: warmup must be in [0, 100000]");
+  checkSettings(motionSettings(), *this);  // each setting's range, from its description
 }
 
 struct MotionDetector::Impl {

@@ -13,35 +13,29 @@ namespace terramap {
 const Settings<ObserveParams>& observeSettings() {
   using P = ObserveParams;
   static const Settings<P> t = [] {
-    const auto& d = observeSettingInfo();
-    Settings<P> v = {
-        setting::bound<P>(d, "scale", [](auto& p) -> auto& { return p.motion.scale; }),
-        setting::bound<P>(d, "history", [](auto& p) -> auto& { return p.motion.history; }),
-        setting::bound<P>(d, "var_threshold", [](auto& p) -> auto& { return p.motion.var_threshold; }),
-        setting::bound<P>(d, "detect_shadows", [](auto& p) -> auto& { return p.motion.detect_shadows; }),
-        setting::bound<P>(d, "min_area", [](auto& p) -> auto& { return p.motion.min_area; }),
-        setting::bound<P>(d, "warmup", [](auto& p) -> auto& { return p.motion.warmup; }),
-        setting::bound<P>(d, "max_centre_distance", [](auto& p) -> auto& { return p.tracker.max_centre_distance; }),
-        setting::bound<P>(d, "max_size_ratio", [](auto& p) -> auto& { return p.tracker.max_size_ratio; }),
-        setting::bound<P>(d, "max_missed", [](auto& p) -> auto& { return p.tracker.max_missed; }),
-        setting::bound<P>(d, "extract_every", [](auto& p) -> auto& { return p.tracker.extract_every; }),
-        setting::bound<P>(d, "crop_margin", [](auto& p) -> auto& { return p.crop_margin; }),
-        setting::bound<P>(d, "min_observations", [](auto& p) -> auto& { return p.path.min_observations; }),
-        setting::bound<P>(d, "min_span", [](auto& p) -> auto& { return p.path.min_span; }),
-        setting::bound<P>(d, "sidewalk", [](auto& p) -> auto& { return p.data.sidewalk; }),
-        setting::bound<P>(d, "road", [](auto& p) -> auto& { return p.data.road; }),
-        setting::bound<P>(d, "background", [](auto& p) -> auto& { return p.data.background; }),
-        setting::bound<P>(d, "lambda", [](auto& p) -> auto& { return p.data.lambda; }),
-        setting::bound<P>(d, "gap_weight", [](auto& p) -> auto& { return p.data.gap_weight; }),
-        setting::boundChoice<P>(d, "spread", [](auto& p) -> auto& { return p.data.robust_spread; },
-                                std::vector<std::pair<std::string, bool>>{{"sd", false}, {"robust", true}}),
-        setting::bound<P>(d, "min_feature_sd", [](auto& p) -> auto& { return p.data.min_feature_sd; }),
+    // Each flag is a part's own setting (its description and field), reached through the part.
+    const auto part = [](const auto& table, const std::string& key, auto access) {
+      return setting::member<P>(*findSetting(table, key), access);
     };
-    // One seed for the patch sampling and the terrain classifier's folds.
-    Setting<P> seed = setting::bound<P>(d, "seed", [](auto& p) -> auto& { return p.data.seed; });
-    seed.set = [](P& p, const SettingValue& x) { p.data.seed = p.terrain.seed = unsigned(std::get<int64_t>(x)); };
-    v.push_back(std::move(seed));
-    require(v.size() == d.size(), "observeSettings: a described setting has no field");
+    const auto motion = [](auto& p) -> auto& { return p.motion; };
+    const auto tracker = [](auto& p) -> auto& { return p.tracker; };
+    const auto path = [](auto& p) -> auto& { return p.path; };
+    const auto data = [](auto& p) -> auto& { return p.data; };
+    Settings<P> v;
+    for (const SettingInfo& i : observeSettingInfo()) {
+      if (findSetting(motionSettings(), i.key)) v.push_back(part(motionSettings(), i.key, motion));
+      else if (findSetting(trackerSettings(), i.key)) v.push_back(part(trackerSettings(), i.key, tracker));
+      else if (findSetting(pathSettings(), i.key)) v.push_back(part(pathSettings(), i.key, path));
+      else if (i.key == "crop_margin")
+        v.push_back(setting::bound<P>(observeSettingInfo(), "crop_margin", [](auto& p) -> auto& { return p.crop_margin; }));
+      else if (i.key == "seed") {
+        // One seed for the patch sampling and the terrain classifier's folds.
+        Setting<P> seed = setting::bound<P>(observeSettingInfo(), "seed", [](auto& p) -> auto& { return p.data.seed; });
+        seed.set = [](P& p, const SettingValue& x) { p.data.seed = p.terrain.seed = unsigned(std::get<int64_t>(x)); };
+        v.push_back(std::move(seed));
+      } else if (findSetting(terrainDataSettings(), i.key)) v.push_back(part(terrainDataSettings(), i.key, data));
+    }
+    require(v.size() == observeSettingInfo().size(), "observeSettings: a described setting has no field");
     return v;
   }();
   return t;
@@ -53,7 +47,7 @@ void ObserveParams::validate() const {
   path.validate();
   data.validate();
   terrain.validate();
-  require(crop_margin >= 0 && crop_margin <= 1, "observe: crop_margin must be in [0, 1]");
+  checkSettings(observeSettings(), *this);  // crop_margin (the parts check their own above)
   require(data.patch == terrain.patch, "observe: the terrain data's patch must equal the terrain classifier's");
 }
 

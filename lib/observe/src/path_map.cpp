@@ -3,6 +3,7 @@
 // sidewalk map, lines 7-10) or vehicle (l < 0, road map, lines 11-14); lines join consecutive
 // path points (bottom centres, line 5); the non-zero map pixels are the path data (lines 18-21).
 #include "terramap/observe/path_map.hpp"
+#include "terramap/observe/observe_settings.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -41,11 +42,24 @@ double span(const cv::Mat& map, size_t pixels) {
 
 }  // namespace
 
+const Settings<PathParams>& pathSettings() {
+  using P = PathParams;
+  static const Settings<P> t = [] {
+    const auto& d = pathSettingInfo();
+    Settings<P> v = {
+        setting::bound<P>(d, "min_observations", [](auto& p) -> auto& { return p.min_observations; }),
+        setting::bound<P>(d, "line_thickness", [](auto& p) -> auto& { return p.line_thickness; }),
+        setting::bound<P>(d, "min_span", [](auto& p) -> auto& { return p.min_span; }),
+        setting::bound<P>(d, "min_vote_share", [](auto& p) -> auto& { return p.min_vote_share; }),
+    };
+    require(v.size() == d.size(), "pathSettings: a described setting has no field");
+    return v;
+  }();
+  return t;
+}
+
 void PathParams::validate() const {
-  require(min_observations >= 1 && min_observations <= 100000, "paths: min_observations must be in [1, 100000]");
-  require(line_thickness >= 1 && line_thickness <= 50, "paths: line_thickness must be in [1, 50]");
-  require(min_span >= 0 && min_span <= 1, "paths: min_span must be in [0, 1]");
-  require(min_vote_share >= 0 && min_vote_share <= 1, "paths: min_vote_share must be in [0, 1]");
+  checkSettings(pathSettings(), *this);  // each setting's range, from its description
 }
 
 PathMaps extractPaths(const std::vector<TrackedObject>& objects, cv::Size size, const PathParams& params) {

@@ -1,6 +1,7 @@
 // Terrain data from observed paths (Yi, Song & Cho 2014 §3.4, eq. 5-7); see terrain_data.hpp for
 // the reading of the equations (everything in the candidates' standardised feature space).
 #include "terramap/observe/terrain_data.hpp"
+#include "terramap/observe/observe_settings.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -17,15 +18,33 @@
 
 namespace terramap {
 
+const Settings<TerrainDataParams>& terrainDataSettings() {
+  using P = TerrainDataParams;
+  static const Settings<P> t = [] {
+    const auto& d = terrainDataSettingInfo();
+    Settings<P> v = {
+        setting::bound<P>(d, "patch", [](auto& p) -> auto& { return p.patch; }),
+        setting::bound<P>(d, "sidewalk", [](auto& p) -> auto& { return p.sidewalk; }),
+        setting::bound<P>(d, "road", [](auto& p) -> auto& { return p.road; }),
+        setting::bound<P>(d, "background", [](auto& p) -> auto& { return p.background; }),
+        setting::bound<P>(d, "candidates", [](auto& p) -> auto& { return p.candidates; }),
+        setting::bound<P>(d, "lambda", [](auto& p) -> auto& { return p.lambda; }),
+        setting::boundChoice<P>(d, "spread", [](auto& p) -> auto& { return p.robust_spread; },
+                                std::vector<std::pair<std::string, bool>>{{"sd", false}, {"robust", true}}),
+        setting::bound<P>(d, "min_feature_sd", [](auto& p) -> auto& { return p.min_feature_sd; }),
+        setting::bound<P>(d, "gap_weight", [](auto& p) -> auto& { return p.gap_weight; }),
+        setting::bound<P>(d, "edge_threshold", [](auto& p) -> auto& { return p.edge_threshold; }),
+        setting::bound<P>(d, "exclude_paths", [](auto& p) -> auto& { return p.exclude_paths; }),
+        setting::bound<P>(d, "seed", [](auto& p) -> auto& { return p.seed; }),
+    };
+    require(v.size() == d.size(), "terrainDataSettings: a described setting has no field");
+    return v;
+  }();
+  return t;
+}
+
 void TerrainDataParams::validate() const {
-  require(patch >= 4 && patch <= 64, "terrain data: patch must be in [4, 64] pixels");
-  require(sidewalk <= 1000000 && road <= 1000000 && background <= 1000000,
-          "terrain data: sidewalk, road and background must be <= 1e6 patches");
-  require(candidates >= 1 && candidates <= 100000, "terrain data: candidates must be in [1, 100000]");
-  require(lambda > 0 && lambda <= 10, "terrain data: lambda must be in (0, 10]");
-  require(min_feature_sd > 0 && min_feature_sd <= 1, "terrain data: min_feature_sd must be in (0, 1]");
-  require(gap_weight > 0 && gap_weight <= 10, "terrain data: gap_weight must be in (0, 10]");
-  require(edge_threshold > 0 && edge_threshold <= 1000, "terrain data: edge_threshold must be in (0, 1000]");
+  checkSettings(terrainDataSettings(), *this);  // each setting's range, from its description
   mean_shift.validate();
 }
 

@@ -2,6 +2,7 @@
 // detection joins the known object it matches by size and position (nearest first, one blob per
 // object), or starts a new object; every T observations an object is due for path extraction.
 #include "terramap/observe/tracker.hpp"
+#include "terramap/observe/observe_settings.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -27,11 +28,24 @@ double ratio(int a, int b) {
 
 }  // namespace
 
+const Settings<TrackerParams>& trackerSettings() {
+  using P = TrackerParams;
+  static const Settings<P> t = [] {
+    const auto& d = trackerSettingInfo();
+    Settings<P> v = {
+        setting::bound<P>(d, "max_centre_distance", [](auto& p) -> auto& { return p.max_centre_distance; }),
+        setting::bound<P>(d, "max_size_ratio", [](auto& p) -> auto& { return p.max_size_ratio; }),
+        setting::bound<P>(d, "max_missed", [](auto& p) -> auto& { return p.max_missed; }),
+        setting::bound<P>(d, "extract_every", [](auto& p) -> auto& { return p.extract_every; }),
+    };
+    require(v.size() == d.size(), "trackerSettings: a described setting has no field");
+    return v;
+  }();
+  return t;
+}
+
 void TrackerParams::validate() const {
-  require(max_centre_distance > 0 && max_centre_distance <= 5, "tracker: max_centre_distance must be in (0, 5]");
-  require(max_size_ratio >= 1 && max_size_ratio <= 10, "tracker: max_size_ratio must be in [1, 10]");
-  require(max_missed >= 0 && max_missed <= 1000, "tracker: max_missed must be in [0, 1000]");
-  require(extract_every >= 1 && extract_every <= 1000, "tracker: extract_every must be in [1, 1000]");
+  checkSettings(trackerSettings(), *this);  // each setting's range, from its description
 }
 
 cv::Point2f TrackedObject::predictedCentre(int frame) const {

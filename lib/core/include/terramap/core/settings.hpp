@@ -253,6 +253,17 @@ Setting<P> boundChoice(const std::vector<SettingInfo>& infos, std::string_view k
   return s;
 }
 
+/// A setting of a part C of P (e.g. ObserveParams::motion) as a setting of P: `part` is a generic
+/// accessor, [](auto& p) -> auto& { return p.motion; }.
+template <class P, class C, class M>
+Setting<P> member(const Setting<C>& s, M part) {
+  Setting<P> r;
+  static_cast<SettingInfo&>(r) = s;
+  r.get = [get = s.get, part](const P& p) { return get(part(p)); };
+  r.set = [set = s.set, part](P& p, const SettingValue& v) { set(part(p), v); };
+  return r;
+}
+
 /// The same setting marked `learned` (a trained model fixes it).
 template <class P>
 Setting<P> learned(Setting<P> s) {

@@ -10,6 +10,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 
 namespace terramap {
@@ -46,6 +47,9 @@ struct MotionParams {
   int warmup = 20;
   void validate() const;
 };
+
+/// MotionParams' settings (observe_settings.hpp) bound to their fields; validate() reads them.
+const Settings<MotionParams>& motionSettings();
 
 /// One moving object in one frame.
 struct Blob {

@@ -9,6 +9,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/observe/tracker.hpp"
 
@@ -22,6 +23,9 @@ struct PathParams {
   double min_vote_share = 0.0;
   void validate() const;
 };
+
+/// PathParams' settings (observe_settings.hpp) bound to their fields; validate() reads them.
+const Settings<PathParams>& pathSettings();
 
 struct PathMaps {
   cv::Mat sidewalk, road;          ///< CV_8UC1, 255 on a path, image size

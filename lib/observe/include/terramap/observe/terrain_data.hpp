@@ -38,6 +38,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/learning/mean_shift.hpp"
 #include "terramap/observe/path_map.hpp"
@@ -71,6 +72,9 @@ struct TerrainDataParams {
   unsigned seed = 1;
   void validate() const;
 };
+
+/// TerrainDataParams' settings (observe_settings.hpp) bound to their fields; validate() reads them.
+const Settings<TerrainDataParams>& terrainDataSettings();
 
 struct TerrainDataResult {
   Status status = Status::kNotRun;  ///< kFailed (message) when no path class is usable

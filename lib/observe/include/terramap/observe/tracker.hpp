@@ -10,6 +10,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/observe/motion.hpp"
 
@@ -30,6 +31,9 @@ struct TrackerParams {
   int extract_every = 5;
   void validate() const;
 };
+
+/// TrackerParams' settings (observe_settings.hpp) bound to their fields; validate() reads them.
+const Settings<TrackerParams>& trackerSettings();
 
 /// One object of eq. (4).
 struct TrackedObject {
