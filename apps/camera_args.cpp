@@ -14,6 +14,7 @@
 #include "terramap/observe/object_settings.hpp"
 #include "terramap/observe/observe_settings.hpp"
 #include "terramap/pipeline/rgbd_mapper_settings.hpp"
+#include "terramap/pipeline/online_settings.hpp"
 #include "terramap/pipeline/selfsup_settings.hpp"
 #include "terramap/sim/sim_settings.hpp"
 #include "terramap/vision/terrain_settings.hpp"

@@ -8,6 +8,7 @@
 #include "terramap/core/error.hpp"
 #include "terramap/io/io.hpp"
 #include "terramap/pipeline/online.hpp"
+#include "terramap/pipeline/online_settings.hpp"
 #include "terramap/pipeline/selfsup_settings.hpp"
 #include "terramap/sim/forest.hpp"
 #include "terramap/vision/scan_labels.hpp"
@@ -325,6 +326,9 @@ TEST(OnlineParams, SettingsTableHasTheStructsDefaultsAndReachesEachField) {
   // The executable's flags (their defaults shown without OnlineParams, no OpenCV there), params.yaml
   // and the future Python keyword arguments come from this one table.
   testing::expectBoundToTheirFields(onlineSettings(), onlineSettingInfo(), OnlineParams{});
+  // Its parts' own tables, which their validate() reads.
+  testing::expectBoundToTheirFields(selfEvalSettings(), selfEvalSettingInfo(), SelfEvalParams{});
+  testing::expectBoundToTheirFields(trainingDatabaseSettings(), trainingDatabaseSettingInfo(), TrainingDatabaseParams{});
   // The paper's configuration differs from terramap's in the settings it names, not elsewhere.
   const OnlineParams def, paper = OnlineParams::paper();
   std::vector<std::string> differ;

@@ -2,6 +2,7 @@
 // synthetic room at known poses, the same map and trajectory whether a frame is stepped or
 // prepared ahead on another thread, the every-n-th rules, and its order checks.
 #include "terramap/pipeline/rgbd_mapper.hpp"
+#include "terramap/mapping/semantic_map_settings.hpp"
 #include "terramap/pipeline/rgbd_mapper_settings.hpp"
 #include "settings_check.hpp"
 
@@ -45,6 +46,7 @@ const Frames& room() {
 
 TEST(RgbdMapperParams, SettingsTableHasTheStructsDefaultsAndReachesEachField) {
   testing::expectBoundToTheirFields(rgbdMapperSettings(), rgbdMapperSettingInfo(), RgbdMapperParams{});
+  testing::expectBoundToTheirFields(semanticMapSettings(), semanticMapSettingInfo(), SemanticMapParams{});
 }
 
 TEST(RgbdMapper, StepTracksTheRoomAndFusesEveryFrame) {

@@ -2,6 +2,7 @@
 // position, mean colour and label votes. Open addressing (linear probing) on a packed 63-bit
 // voxel key: a frame of 640x480 at stride 2 (76800 points) is one hash probe a point.
 #include "terramap/mapping/semantic_map.hpp"
+#include "terramap/mapping/semantic_map_settings.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -50,10 +51,21 @@ const char* mapClassName(uint8_t cls) {
   }
 }
 
+const Settings<SemanticMapParams>& semanticMapSettings() {
+  using P = SemanticMapParams;
+  static const Settings<P> t = [] {
+    const auto& d = semanticMapSettingInfo();
+    return Settings<P>{
+        setting::bound<P>(d, "voxel", [](auto& p) -> auto& { return p.voxel_m; }),
+        setting::bound<P>(d, "map_max_depth", [](auto& p) -> auto& { return p.max_depth_m; }),
+        setting::bound<P>(d, "pixel_stride", [](auto& p) -> auto& { return p.pixel_stride; }),
+    };
+  }();
+  return t;
+}
+
 void SemanticMapParams::validate() const {
-  require(voxel_m > 0.001 && voxel_m <= 1 && std::isfinite(voxel_m), "semantic map: voxel_m must be in (0.001, 1] m");
-  require(max_depth_m > 0 && std::isfinite(max_depth_m), "semantic map: max_depth_m must be > 0");
-  require(pixel_stride >= 1 && pixel_stride <= 16, "semantic map: pixel_stride must be in [1, 16]");
+  checkSettings(semanticMapSettings(), *this);  // each setting's range, from its description
 }
 
 struct SemanticVoxelMap::Impl {

@@ -9,6 +9,7 @@
 #include "terramap/core/error.hpp"
 #include "terramap/core/interrupt.hpp"
 #include "terramap/core/settings.hpp"
+#include "terramap/pipeline/online_settings.hpp"
 #include "terramap/pipeline/selfsup_settings.hpp"
 #include "terramap/core/timer.hpp"
 #include "terramap/vision/dense_classifier.hpp"
@@ -21,13 +22,19 @@ const Settings<OnlineParams>& onlineSettings() {
   using P = OnlineParams;
   static const Settings<P> t = [] {
     const auto& d = onlineSettingInfo();
+    // A part's setting reached through the part, described as onlineSettingInfo() describes it.
+    const auto part = [&](const auto& table, const char* key, auto access) {
+      Setting<P> s = setting::member<P>(*findSetting(table, key), access);
+      for (const SettingInfo& i : d)
+        if (i.key == key) static_cast<SettingInfo&>(s) = i;
+      return s;
+    };
     Settings<P> v = {
         setting::bound<P>(d, "lidar_every", [](auto& p) -> auto& { return p.lidar_every; }),
         setting::bound<P>(d, "margin", [](auto& p) -> auto& { return p.margin; }),
-        setting::bound<P>(d, "capacity", [](auto& p) -> auto& { return p.database.capacity; }),
-        setting::bound<P>(d, "boundary_px", [](auto& p) -> auto& { return p.eval.boundary_px; }),
-        setting::boundChoice<P>(d, "candidates", [](auto& p) -> auto& { return p.eval.island_candidates; },
-                                std::vector<std::pair<std::string, bool>>{{"holes", false}, {"both", true}}),
+        part(trainingDatabaseSettings(), "capacity", [](auto& p) -> auto& { return p.database; }),
+        part(selfEvalSettings(), "boundary_px", [](auto& p) -> auto& { return p.eval; }),
+        part(selfEvalSettings(), "candidates", [](auto& p) -> auto& { return p.eval; }),
         setting::boundChoice<P>(d, "refresh", [](auto& p) -> auto& { return p.refresh; },
                                 std::vector<std::pair<std::string, OnlineRefresh>>{
                                     {"reselect", OnlineRefresh::kReselect}, {"keep", OnlineRefresh::kKeepFeatures}}),

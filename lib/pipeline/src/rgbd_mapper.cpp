@@ -12,10 +12,11 @@ const Settings<RgbdMapperParams>& rgbdMapperSettings() {
   using P = RgbdMapperParams;
   static const Settings<P> t = [] {
     const auto& d = rgbdMapperSettingInfo();
+    const auto map = [](const char* key) {
+      return setting::member<P>(*findSetting(semanticMapSettings(), key), [](auto& p) -> auto& { return p.map; });
+    };
     Settings<P> v = {
-        setting::bound<P>(d, "voxel", [](auto& p) -> auto& { return p.map.voxel_m; }),
-        setting::bound<P>(d, "map_max_depth", [](auto& p) -> auto& { return p.map.max_depth_m; }),
-        setting::bound<P>(d, "pixel_stride", [](auto& p) -> auto& { return p.map.pixel_stride; }),
+        map("voxel"), map("map_max_depth"), map("pixel_stride"),  // the map's own settings, through the map
         setting::bound<P>(d, "map_every", [](auto& p) -> auto& { return p.map_every; }),
         setting::bound<P>(d, "label_every", [](auto& p) -> auto& { return p.label_every; }),
     };
@@ -28,7 +29,7 @@ const Settings<RgbdMapperParams>& rgbdMapperSettings() {
 void RgbdMapperParams::validate() const {
   odometry.validate();
   map.validate();
-  checkSettings(rgbdMapperSettings(), *this);  // map_every, label_every (and the map's), from their descriptions
+  checkSettings(rgbdMapperSettings(), *this);  // map_every, label_every, from their descriptions
 }
 
 namespace {

@@ -1,4 +1,5 @@
 #include "terramap/vision/self_eval.hpp"
+#include "terramap/vision/online_parts_settings.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -7,10 +8,23 @@
 
 namespace terramap {
 
+const Settings<SelfEvalParams>& selfEvalSettings() {
+  using P = SelfEvalParams;
+  static const Settings<P> t = [] {
+    const auto& d = selfEvalSettingInfo();
+    return Settings<P>{
+        setting::bound<P>(d, "boundary_px", [](auto& p) -> auto& { return p.boundary_px; }),
+        setting::bound<P>(d, "candidate_step", [](auto& p) -> auto& { return p.candidate_step; }),
+        setting::boundChoice<P>(d, "candidates", [](auto& p) -> auto& { return p.island_candidates; },
+                                std::vector<std::pair<std::string, bool>>{{"holes", false}, {"both", true}}),
+    };
+  }();
+  return t;
+}
+
 void SelfEvalParams::validate() const {
   morphology.validate();
-  require(boundary_px >= 0 && boundary_px <= 1000, "self-evaluation: boundary_px must be in [0, 1000]");
-  require(candidate_step >= 1 && candidate_step <= 64, "self-evaluation: candidate_step must be in [1, 64]");
+  checkSettings(selfEvalSettings(), *this);  // each setting's range, from its description
 }
 
 SelfEvalResult selfEvaluate(const cv::Mat& decision, const SelfEvalParams& params, cv::Mat& morph,

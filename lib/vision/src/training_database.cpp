@@ -1,4 +1,5 @@
 #include "terramap/vision/training_database.hpp"
+#include "terramap/vision/online_parts_settings.hpp"
 
 #include <algorithm>
 #include <numeric>
@@ -9,9 +10,22 @@
 
 namespace terramap {
 
+const Settings<TrainingDatabaseParams>& trainingDatabaseSettings() {
+  using P = TrainingDatabaseParams;
+  static const Settings<P> t = [] {
+    const auto& d = trainingDatabaseSettingInfo();
+    return Settings<P>{
+        setting::bound<P>(d, "capacity", [](auto& p) -> auto& { return p.capacity; }),
+        setting::bound<P>(d, "max_new", [](auto& p) -> auto& { return p.max_new; }),
+        setting::bound<P>(d, "balance_classes", [](auto& p) -> auto& { return p.balance_classes; }),
+    };
+  }();
+  return t;
+}
+
 void TrainingDatabaseParams::validate() const {
-  require(capacity >= 50 && capacity <= 1000000, "training database: capacity must be in [50, 1000000]");
-  require(max_new >= 1 && max_new <= capacity, "training database: max_new must be in [1, capacity]");
+  checkSettings(trainingDatabaseSettings(), *this);  // each setting's range, from its description
+  require(max_new <= capacity, "training database: max_new must be in [1, capacity]");
 }
 
 TrainingDatabase::TrainingDatabase(int dims, const TrainingDatabaseParams& params) : dims_(dims), params_(params) {

@@ -9,6 +9,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/geometry/pinhole.hpp"
 
 namespace terramap {
@@ -28,6 +29,9 @@ struct SemanticMapParams {
   int pixel_stride = 2;       ///< fuse every n-th pixel in each direction, [1, 16]
   void validate() const;
 };
+
+/// SemanticMapParams' settings (semantic_map_settings.hpp) bound to their fields; validate() reads them.
+const Settings<SemanticMapParams>& semanticMapSettings();
 
 struct MapPoint {
   float x = 0, y = 0, z = 0;   ///< voxel centroid, world frame (m)

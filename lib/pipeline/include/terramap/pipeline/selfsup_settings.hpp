@@ -1,10 +1,8 @@
 #pragma once
-// The settings of the self-supervised chain (SelfSupParams, selfsup.hpp) and of online learning
-// (OnlineParams, online.hpp) that commands take as flags, described once and without OpenCV:
-// `terramap selfsup` takes the chain's, `terramap online` its own and the chain's of its first
-// frame (select, texture, max_train, horizon_margin). The executable builds its flag tables from
-// these lists; selfSupSettings() (selfsup.hpp) and onlineSettings() (online.hpp) bind each to its
-// field.
+// The settings of the self-supervised chain (SelfSupParams, selfsup.hpp) that commands take as
+// flags, described once and without OpenCV: `terramap selfsup` takes them all, `terramap online`
+// the ones of its first frame (select, texture, max_train, horizon_margin). The executable builds
+// both flag tables from this list; selfSupSettings() (selfsup.hpp) binds each to its field.
 #include <vector>
 
 #include "terramap/core/settings.hpp"
@@ -13,8 +11,6 @@ namespace terramap {
 
 /// Key, type, unit, range, help and default of each.
 const std::vector<SettingInfo>& selfSupSettingInfo();
-/// OnlineParams' own settings (Zhou et al. 2012 sec. 7 and what terramap adds), the defaults
-/// OnlineParams{}'s (OnlineParams::paper() changes some).
-const std::vector<SettingInfo>& onlineSettingInfo();
+// OnlineParams' settings: onlineSettingInfo(), online_settings.hpp.
 
 }  // namespace terramap

@@ -15,6 +15,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/vision/mask_refine.hpp"
 
@@ -37,6 +38,9 @@ struct SelfEvalParams {
   bool island_candidates = true;
   void validate() const;
 };
+
+/// SelfEvalParams' settings (online_parts_settings.hpp) bound to their fields; validate() reads them.
+const Settings<SelfEvalParams>& selfEvalSettings();
 
 /// One potentially misclassified pixel (§7.1.2) kept as a retraining candidate (§7.2).
 struct SelfEvalCandidate {

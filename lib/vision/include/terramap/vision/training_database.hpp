@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/learning/svm.hpp"
 
 namespace terramap {
@@ -23,6 +24,9 @@ struct TrainingDatabaseParams {
   bool balance_classes = false;
   void validate() const;
 };
+
+/// TrainingDatabaseParams' settings (online_parts_settings.hpp) bound to their fields; validate() reads them.
+const Settings<TrainingDatabaseParams>& trainingDatabaseSettings();
 
 struct TrainingDatabaseUpdate {
   size_t candidates = 0;  ///< rows offered
