@@ -177,7 +177,9 @@ cli::Args terrainEvalArgs() {
   a.option("truth", "T", "terrain truth (same size)");
   a.option("output-dir", "D", "output folder (created when absent)");
   a.option("stride", "PX", "patch grid step (default: the model's)");
-  a.option("fill", "vote|nearest", "pixel class from the grid (default: the model's)");
+  SettingInfo fill = setting::findInfo(terrainClassifierSettingInfo(), "fill");
+  fill.default_text.clear();  // the model's
+  addSettingOption(a, fill, "; default: the model's");
   return a;
 }
 
@@ -259,7 +261,7 @@ cli::Args onlineArgs() {
   addSettingOptions(a, onlineSettingInfo(), {"lidar_every", "margin", "capacity", "boundary_px", "candidates"});
   a.option("model", "NAME|FILE", "ground model for the LIDAR step", "vehicle");
   // The first frame's self-supervised chain (and every reselecting refresh): selfsup's flags.
-  addSettingOptions(a, selfSupSettingInfo(), {"select", "texture", "max_train", "horizon_margin"},
+  addSettingOptions(a, selfSupSettingInfo(), onlineSelfSupKeys(),
                     "; at the first frame and every reselecting refresh");
   a.option("config", "NAME", "terramap (the defaults below) or paper (Zhou et al. sec. 7 as published: the LIDAR at\n"
            "frame 0 only, --candidates both, --refresh keep, --lidar-labels off, --guard off, --texture off);\n"

@@ -33,6 +33,7 @@
 #include "terramap/io/io.hpp"
 #include "terramap/learning/metrics.hpp"
 #include "terramap/pipeline/online.hpp"
+#include "terramap/pipeline/online_settings.hpp"
 #include "terramap/vision/line_plot.hpp"
 #include "terramap/vision/visual_features.hpp"
 #include "vision_common.hpp"
@@ -550,7 +551,7 @@ int cameraOnline(int argc, char** argv) {
   y.add("max_frames", double(max_frames));
   y.add("config", config);
   for (const auto& s : onlineSettings()) y.add(s, s.get(p));
-  for (const char* k : {"select", "texture", "max_train", "horizon_margin"}) {
+  for (const std::string& k : onlineSelfSupKeys()) {
     const auto* s = findSetting(selfSupSettings(), k);
     y.add(*s, s->get(p.selfsup));
   }

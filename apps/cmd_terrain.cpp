@@ -35,14 +35,6 @@ cv::Mat readTruthFor(const cv::Mat& img, const std::string& truth_path) {
   return io::readGrayImage(truth_path);
 }
 
-TerrainFill parseFill(const std::string& s) {
-  if (s == "vote") return TerrainFill::kVote;
-  if (s == "nearest") return TerrainFill::kNearest;
-  throw cli::UsageError("--fill must be vote or nearest, got '" + s + "'");
-}
-
-const char* fillName(TerrainFill f) { return f == TerrainFill::kNearest ? "nearest" : "vote"; }
-
 std::string classList(const std::vector<int>& classes) {
   std::string s;
   for (int c : classes) s += (s.empty() ? "" : ", ") + std::string(terrainClassName(c));
@@ -149,7 +141,12 @@ int cameraTerrainEval(int argc, char** argv) {
       throw cli::UsageError("--stride must be in 1.." + std::to_string(model.patch) + ", got " + a.str("stride"));
     tc.setStride(s);
   }
-  if (a.has("fill")) tc.setFill(parseFill(a.str("fill")));
+  // --fill: the table's setting (its names and parser), over the model's value.
+  const Setting<TerrainClassifierParams>& fill = *findSetting(terrainClassifierSettings(), "fill");
+  TerrainClassifierParams fp;
+  fp.fill = model.fill;
+  applySettingFlag(a, fill, [&](const SettingValue& v) { fill.set(fp, v); });
+  tc.setFill(fp.fill);
   if (img.cols < model.patch || img.rows < model.patch)
     throw FileError(a.str("image"), "image is " + sizeText(img) + ", smaller than the model's " +
                                         std::to_string(model.patch) + "x" + std::to_string(model.patch) + " patch");
@@ -205,7 +202,7 @@ int cameraTerrainEval(int argc, char** argv) {
   y.add("patch", model.patch);
   y.add("edge_threshold", model.edge_threshold);
   y.add("stride", tc.stride());
-  y.add("fill", fillName(a.has("fill") ? parseFill(a.str("fill")) : model.fill));
+  y.add(fill, fill.get(fp));
   y.addYaml("classes", "[" + classList(model.classes) + "]");
   outs.write(target("terrain.png"), [&](const std::string& f) { io::writeImage(f, labels); });
   outs.write(target("terrain_color.png"), [&](const std::string& f) { io::writeImage(f, terrainColorImage(labels)); });

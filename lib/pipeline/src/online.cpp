@@ -25,8 +25,7 @@ const Settings<OnlineParams>& onlineSettings() {
     // A part's setting reached through the part, described as onlineSettingInfo() describes it.
     const auto part = [&](const auto& table, const char* key, auto access) {
       Setting<P> s = setting::member<P>(*findSetting(table, key), access);
-      for (const SettingInfo& i : d)
-        if (i.key == key) static_cast<SettingInfo&>(s) = i;
+      static_cast<SettingInfo&>(s) = setting::findInfo(d, key);
       return s;
     };
     Settings<P> v = {

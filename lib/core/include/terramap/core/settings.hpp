@@ -197,6 +197,14 @@ Setting<P> custom(SettingInfo info, std::function<SettingValue(const P&)> get,
   return s;
 }
 
+/// The description of `key` in `infos`; throws Error naming `key` when there is none (a table
+/// that names a setting nobody described is a programming error, found on first use).
+inline const SettingInfo& findInfo(const std::vector<SettingInfo>& infos, std::string_view key) {
+  for (const SettingInfo& i : infos)
+    if (i.key == key) return i;
+  throw Error("no setting '" + std::string(key) + "' described");
+}
+
 /// A description alone (no field): for tables the executable shows without the struct.
 inline SettingInfo info(std::string key, SettingType type, std::string unit, SettingRange r, std::string help,
                         std::string default_text, std::vector<std::string> choices = {}) {
@@ -221,9 +229,7 @@ Setting<P> bound(const std::vector<SettingInfo>& infos, std::string_view key, F 
   static_assert(std::is_arithmetic_v<T> || kList,
                 "setting::bound needs a bool, int, real or std::vector<double> field (boundChoice for names)");
   Setting<P> s;
-  for (const SettingInfo& i : infos)
-    if (i.key == key) static_cast<SettingInfo&>(s) = i;
-  require(s.key == key, "setting::bound: no setting '" + std::string(key) + "' described");
+  static_cast<SettingInfo&>(s) = findInfo(infos, key);
   s.get = [field](const P& p) -> SettingValue {
     if constexpr (kList) return field(p);
     else if constexpr (std::is_same_v<T, bool>) return bool(field(p));
@@ -244,8 +250,7 @@ template <class P, class F, class E>
 Setting<P> boundChoice(const std::vector<SettingInfo>& infos, std::string_view key, F field,
                        std::vector<std::pair<std::string, E>> values) {
   Setting<P> s = choice<P>(std::string(key), field, values, "");
-  for (const SettingInfo& i : infos)
-    if (i.key == key) static_cast<SettingInfo&>(s) = i;
+  static_cast<SettingInfo&>(s) = findInfo(infos, key);
   require(s.type == SettingType::kChoice && s.choices.size() == values.size(),
           "setting::boundChoice: '" + std::string(key) + "' is not a choice of those names");
   for (size_t k = 0; k < values.size(); ++k)

@@ -5,7 +5,6 @@
 // (motionSettings(), trackerSettings(), pathSettings(), terrainDataSettings() bind them);
 // observeSettingInfo() picks the ones `observe` takes as flags, and observeSettings()
 // (observer.hpp) binds those through the parts. Keys are the flags with '_'.
-#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -106,12 +105,7 @@ inline const std::vector<SettingInfo>& observeSettingInfo() {
     using T = SettingType;
     const auto pick = [](const std::vector<SettingInfo>& from, std::initializer_list<const char*> keys,
                          std::vector<SettingInfo>& to) {
-      for (const char* k : keys) {
-        bool found = false;
-        for (const SettingInfo& s : from)
-          if (s.key == k) to.push_back(s), found = true;
-        if (!found) throw std::logic_error(std::string("observeSettingInfo: no setting '") + k + "'");
-      }
+      for (const char* k : keys) to.push_back(setting::findInfo(from, k));
     };
     std::vector<SettingInfo> v;
     pick(motionSettingInfo(), {"scale", "history", "var_threshold", "detect_shadows", "min_area", "warmup"}, v);

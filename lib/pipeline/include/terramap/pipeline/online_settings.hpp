@@ -5,7 +5,6 @@
 // self-evaluation's and the training database's descriptions, online_parts_settings.hpp, with
 // OnlineParams' defaults). onlineSettings() (online.hpp) binds them. The defaults are
 // OnlineParams{}'s; OnlineParams::paper() changes some.
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -14,6 +13,13 @@
 
 namespace terramap {
 
+/// The self-supervised chain's settings (selfSupSettingInfo()) `online` takes for its first frame
+/// and every reselecting refresh: its flags and its params.yaml.
+inline const std::vector<std::string>& onlineSelfSupKeys() {
+  static const std::vector<std::string> k = {"select", "texture", "max_train", "horizon_margin"};
+  return k;
+}
+
 inline const std::vector<SettingInfo>& onlineSettingInfo() {
   using setting::info;
   using T = SettingType;
@@ -21,13 +27,10 @@ inline const std::vector<SettingInfo>& onlineSettingInfo() {
   // and what online adds to its help.
   const auto part = [](const std::vector<SettingInfo>& from, const char* key, const char* def = nullptr,
                        const char* more = nullptr) {
-    for (SettingInfo s : from)
-      if (s.key == key) {
-        if (def) s.default_text = def;
-        if (more) s.help += more;
-        return s;
-      }
-    throw std::logic_error(std::string("onlineSettingInfo: no setting '") + key + "'");
+    SettingInfo s = setting::findInfo(from, key);
+    if (def) s.default_text = def;
+    if (more) s.help += more;
+    return s;
   };
   static const std::vector<SettingInfo> t = {
       info("lidar_every", T::kInt, "", range::closed(0, 1000000),
