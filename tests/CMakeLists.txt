@@ -75,6 +75,10 @@ foreach(vt visual_features training_set scan_labels visual_classifier self_eval 
   endif()
 endforeach()
 
+# The settings tables of the parts (geometry, learning, vision, mapping) and of their holders.
+terramap_test(test_part_settings pipeline/test_part_settings.cpp)
+target_link_libraries(test_part_settings PRIVATE terramap_selfsup terramap_mapping)
+
 terramap_test(test_online pipeline/test_online.cpp)
 target_link_libraries(test_online PRIVATE terramap_selfsup terramap_sim terramap_io)
 

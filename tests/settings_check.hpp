@@ -16,7 +16,9 @@ template <class P>
 void expectBoundToTheirFields(const Settings<P>& table, const std::vector<SettingInfo>& described, const P& def) {
   ASSERT_EQ(table.size(), described.size());
   for (const auto& s : table) {
-    EXPECT_EQ(parseSettingFlag(s, s.default_text), s.get(def)) << s.key << " default " << s.default_text;
+    if (!s.default_text.empty()) {  // a described default ("" = the struct's, none shown) is the struct's
+      EXPECT_EQ(parseSettingFlag(s, s.default_text), s.get(def)) << s.key << " default " << s.default_text;
+    }
     // Another value the table takes and validate() takes with the other defaults (a setting may be
     // bounded by another, as a stride by its patch): the first of a few candidates near the low end
     // of the range, a quarter and half into it, or near the value without a range.
@@ -26,6 +28,10 @@ void expectBoundToTheirFields(const Settings<P>& table, const std::vector<Settin
     if (auto* b = std::get_if<bool>(&current)) candidates.push_back(!*b);
     else if (auto* c = std::get_if<std::string>(&current))
       for (const std::string& n : s.choices) candidates.push_back(n);
+    else if (auto* names = std::get_if<std::vector<std::string>>(&current)) {
+      if (names->size() > 1) candidates.push_back(std::vector<std::string>(names->begin(), names->end() - 1));
+      for (const std::string& n : s.choices) candidates.push_back(std::vector<std::string>{n});
+    }
     else {
       std::vector<double> near;
       const double base = std::isfinite(lo) ? lo : 0.0;
@@ -36,7 +42,8 @@ void expectBoundToTheirFields(const Settings<P>& table, const std::vector<Settin
         else if (std::get_if<double>(&current)) candidates.push_back(v);
         else if (auto* r = std::get_if<std::vector<double>>(&current)) {
           std::vector<double> list = *r;
-          list.push_back(v > 0 ? v : 1.0);
+          if (s.count > 0) list.back() = v;  // a fixed count: another last value
+          else list.push_back(v > 0 ? v : 1.0);
           candidates.push_back(list);
         }
       }
@@ -70,13 +77,23 @@ void expectBoundToTheirFields(const Settings<P>& table, const std::vector<Settin
       SettingValue out = s.get(q);
       if (auto* i = std::get_if<int64_t>(&out)) *i = int64_t(end) + (low ? -1 : 1);
       else if (auto* d = std::get_if<double>(&out)) *d = (low ? s.range.lo_open : s.range.hi_open) ? end : end + (low ? -0.5 : 0.5);
-      else if (auto* r = std::get_if<std::vector<double>>(&out)) r->push_back((low ? s.range.lo_open : s.range.hi_open) ? end : end + (low ? -0.5 : 0.5));
-      else continue;
+      else if (auto* r = std::get_if<std::vector<double>>(&out)) {
+        // Whole numbers (perhaps an array of integers, whose writer refuses 2.5): a whole step out.
+        bool whole = true;
+        for (double d : *r) whole = whole && d == std::floor(d);
+        const double step = whole ? 1.0 : 0.5;
+        const double bad = (low ? s.range.lo_open : s.range.hi_open) ? end : end + (low ? -step : step);
+        if (s.count > 0) r->back() = bad;
+        else r->push_back(bad);
+      } else continue;
       if (std::get_if<int64_t>(&out) && low && std::get<int64_t>(out) < 0 && std::get<int64_t>(s.get(def)) >= 0 &&
           end == 0)
         continue;  // an unsigned field cannot hold -1
-      s.set(q, out);
-      EXPECT_ANY_THROW(q.validate()) << s.key << " = " << formatSetting(s, out) << " outside " << s.range.text();
+      // Refused by validate(), or already by the writer (an array of integers refuses 2.5).
+      EXPECT_ANY_THROW({
+        s.set(q, out);
+        q.validate();
+      }) << s.key << " = " << formatSetting(s, out) << " outside " << s.range.text();
     }
     for (const auto& t : table) EXPECT_TRUE(t.key == s.key || t.get(p) == t.get(def)) << s.key << " changed " << t.key;
   }

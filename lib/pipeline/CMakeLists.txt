@@ -2,6 +2,8 @@
 add_library(terramap_pipeline src/ground.cpp src/selfsup_settings.cpp)
 target_include_directories(terramap_pipeline PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(terramap_pipeline PUBLIC terramap_geometry terramap_learning)
+# selfsup_settings.cpp reads lib/vision's header-only, OpenCV-free setting descriptions.
+target_include_directories(terramap_pipeline PRIVATE ${CMAKE_SOURCE_DIR}/lib/vision/include)
 
 # terramap_selfsup: LIDAR labels train the camera classifier (selfsup.hpp; OpenCV through
 # lib/vision). Position-independent: also linked into the camera module (apps/CMakeLists.txt).

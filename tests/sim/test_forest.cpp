@@ -43,13 +43,22 @@ bool sameFrame(const ForestFrame& a, const ForestFrame& b) {
 
 TEST(SimulateSettings, EachSceneBindsItsSettingsToItsFields) {
   // simulate's flags come from one description; each scene binds the settings it takes.
+  // Each scene's table holds every setting of its Params; the ones `simulate` takes as flags are
+  // described as simulateSettingInfo() describes them.
   const auto described = [](const auto& table) {
     std::vector<SettingInfo> d;
-    for (const auto& s : table) d.push_back(*std::find_if(sim::simulateSettingInfo().begin(), sim::simulateSettingInfo().end(),
-                                                          [&](const SettingInfo& i) { return i.key == s.key; }));
+    for (const auto& s : table) {
+      const auto i = std::find_if(sim::simulateSettingInfo().begin(), sim::simulateSettingInfo().end(),
+                                  [&](const SettingInfo& x) { return x.key == s.key; });
+      d.push_back(i != sim::simulateSettingInfo().end() ? *i : SettingInfo(s));
+    }
     return d;
   };
-  EXPECT_EQ(sim::forestSettings().size(), sim::simulateSettingInfo().size());
+  for (const SettingInfo& flag : sim::simulateSettingInfo())
+    EXPECT_NE(findSetting(sim::forestSettings(), flag.key), nullptr) << flag.key;
+  EXPECT_EQ(sim::forestSettings().size(), 20u);  // seed, lidar, undergrowth and the scene's 17 others
+  EXPECT_EQ(sim::streetSettings().size(), 6u);
+  EXPECT_EQ(sim::rgbdSettings().size(), 5u);
   testing::expectBoundToTheirFields(sim::forestSettings(), described(sim::forestSettings()), sim::ForestParams{});
   testing::expectBoundToTheirFields(sim::streetSettings(), described(sim::streetSettings()), sim::StreetParams{});
   testing::expectBoundToTheirFields(sim::rgbdSettings(), described(sim::rgbdSettings()), sim::RgbdParams{});

@@ -21,11 +21,19 @@ inline int64_t fastFloor(float v) {
 }
 }  // namespace
 
-void ColumnGridParams::validate() const {
-  require(cell_size > 0.01 && cell_size <= 100.0,
-          "column cell_size must be in (0.01, 100] m, got " + std::to_string(cell_size));
-  require(max_cells >= 1, "column max_cells must be >= 1");
+const Settings<ColumnGridParams>& ColumnGridParams::settings() {
+  using P = ColumnGridParams;
+  using setting::number;
+  static const Settings<P> t = {
+      number<P>("cell_size", [](auto& p) -> auto& { return p.cell_size; }, "m", range::leftOpen(0.01, 100),
+                "column edge (paper 0.5)"),
+      number<P>("max_cells", [](auto& p) -> auto& { return p.max_cells; }, "", range::atLeast(1),
+                "dense-grid cap: a scan whose extent needs more columns is refused"),
+  };
+  return t;
 }
+
+void ColumnGridParams::validate() const { checkSettings(settings(), *this, "column grid"); }
 
 int ColumnGrid::cellX(float x) const { return static_cast<int>(fastFloor(x * inv_cell_) - i0_); }
 int ColumnGrid::cellY(float y) const { return static_cast<int>(fastFloor(y * inv_cell_) - j0_); }

@@ -14,13 +14,46 @@ const std::array<std::string, kNumGroundFeatures>& groundFeatureNames() {
   return names;
 }
 
+const Settings<GroundFeatureParams>& GroundFeatureParams::settings() {
+  using P = GroundFeatureParams;
+  using setting::number;
+  static const Settings<P> t = {
+      number<P>("voxel_size", [](auto& p) -> auto& { return p.voxel_size; }, "m", range::leftOpen(0.01, 100),
+                "voxel edge of f7 and f8"),
+      number<P>("pyramid_levels", [](auto& p) -> auto& { return p.pyramid_levels; }, "", range::closed(1, 50),
+                "f7 pyramid depth (voxels)"),
+      setting::choice<P>("ray_model", [](auto& p) -> auto& { return p.ray_model; },
+                         std::vector<std::pair<std::string, P::RayModel>>{{"origin", P::RayModel::kOrigin},
+                                                                          {"vertical", P::RayModel::kVertical}},
+                         "f8 rays from the sensor origin, or vertical (airborne)"),
+      setting::custom<P>(
+          {"sensor_origin", SettingType::kReals, "m", range::any(), {}, 3,
+           "sensor position in the scan frame, the start of the f8 rays"},
+          [](const P& p) -> SettingValue {
+            return std::vector<double>{p.sensor_origin.x(), p.sensor_origin.y(), p.sensor_origin.z()};
+          },
+          [](P& p, const SettingValue& v) {
+            const auto& o = std::get<std::vector<double>>(v);
+            require(o.size() == 3, "'sensor_origin' needs 3 values");
+            p.sensor_origin = Eigen::Vector3f(float(o[0]), float(o[1]), float(o[2]));
+          }),
+      setting::boolean<P>("rays_to_all_points", [](auto& p) -> auto& { return p.rays_to_all_points; },
+                          "f8 rays to every valid point, not only to the column minima"),
+      setting::custom<P>(
+          {"features", SettingType::kNames, "", range::any(),
+           std::vector<std::string>(groundFeatureNames().begin(), groundFeatureNames().end()), 0,
+           "the features f1..f8 the SVM uses"},
+          [](const P& p) -> SettingValue { return p.enabledNames(); },
+          [](P& p, const SettingValue& v) { p.setEnabled(std::get<std::vector<std::string>>(v)); }),
+      number<P>("ray_max_length", [](auto& p) -> auto& { return p.ray_max_length; }, "m",
+                range::closed(1, 1e5).orOff(0), "f8: targets farther than this from the sensor origin cast no ray, 0 = no cap"),
+  };
+  return t;
+}
+
 void GroundFeatureParams::validate() const {
-  require(voxel_size > 0.01 && voxel_size <= 100.0, "voxel_size must be in (0.01, 100] m");
-  require(pyramid_levels >= 1 && pyramid_levels <= 50, "pyramid_levels must be in [1, 50]");
+  checkSettings(settings(), *this, "ground features");
   require(numEnabled() >= 1, "at least one ground feature must be enabled");
-  require(sensor_origin.allFinite(), "sensor_origin must be finite");
-  require(ray_max_length == 0 || (ray_max_length >= 1 && ray_max_length <= 1e5),
-          "ray_max_length must be 0 (no cap) or in [1, 1e5] m, got " + std::to_string(ray_max_length));
 }
 
 int GroundFeatureParams::numEnabled() const {

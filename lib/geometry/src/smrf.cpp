@@ -9,10 +9,23 @@
 
 namespace terramap {
 
+const Settings<SmrfParams>& SmrfParams::settings() {
+  using P = SmrfParams;
+  using setting::number;
+  static const Settings<P> t = {
+      number<P>("cell", [](auto& p) -> auto& { return p.cell; }, "m", range::closed(0.05, 100),
+                "raster cell edge (Pingel et al. 1 m)"),
+      number<P>("window", [](auto& p) -> auto& { return p.window; }, "m", range::closed(0.05, 500),
+                "largest opening radius, at least the cell (Pingel et al. 18 m)"),
+      number<P>("slope", [](auto& p) -> auto& { return p.slope; }, "", range::closed(0.01, 10),
+                "slope threshold, rise over run (Pingel et al. 0.15)"),
+  };
+  return t;
+}
+
 void SmrfParams::validate() const {
-  require(cell >= 0.05 && cell <= 100, "smrf cell must be in [0.05, 100] m");
-  require(window >= cell && window <= 500, "smrf window must be in [cell, 500] m");
-  require(slope >= 0.01 && slope <= 10, "smrf slope must be in [0.01, 10]");
+  checkSettings(settings(), *this, "smrf");
+  require(window >= cell, "smrf: window must be at least the cell");  // what one range cannot say
 }
 
 namespace {

@@ -102,8 +102,21 @@ Tin::~Tin() = default;
 Tin::Tin(Tin&&) noexcept = default;
 Tin& Tin::operator=(Tin&&) noexcept = default;
 
+const Settings<TinLabelParams>& TinLabelParams::settings() {
+  using P = TinLabelParams;
+  using setting::number;
+  static const Settings<P> t = {
+      number<P>("t1", [](auto& p) -> auto& { return p.t1; }, "m", range::above(0),
+                "eq. (16) T1: points this far above the TIN are non-ground (paper 1 m)"),
+      number<P>("t2", [](auto& p) -> auto& { return p.t2; }, "m", range::atLeast(0),
+                "eq. (16) T2: points at most this far above the TIN are ground (paper 0.01 m)"),
+  };
+  return t;
+}
+
 void TinLabelParams::validate() const {
-  require(std::isfinite(t1) && std::isfinite(t2) && t1 > t2 && t2 >= 0,
+  checkSettings(settings(), *this, "TIN labels");
+  require(t1 > t2,
           "TIN thresholds need T1 > T2 >= 0 (got T1 " + std::to_string(t1) + " m, T2 " +
               std::to_string(t2) + " m)");
 }
@@ -261,11 +274,21 @@ size_t Tin::heights(const Point* pts, const int32_t* slot_of, size_t n, int32_t*
   return outside;
 }
 
-void TinDensifyParams::validate() const {
-  require(max_dist > 0 && std::isfinite(max_dist), "densify max_dist must be > 0");
-  require(max_angle > 0 && max_angle < 90, "densify max_angle must be in (0, 90) degrees");
-  require(max_iterations >= 1, "densify max_iterations must be >= 1");
+const Settings<TinDensifyParams>& TinDensifyParams::settings() {
+  using P = TinDensifyParams;
+  using setting::number;
+  static const Settings<P> t = {
+      number<P>("max_dist", [](auto& p) -> auto& { return p.max_dist; }, "m", range::above(0),
+                "largest distance of an accepted point to the TIN"),
+      number<P>("max_angle", [](auto& p) -> auto& { return p.max_angle; }, "degrees", range::open(0, 90),
+                "largest angle of an accepted point to the facet's corners"),
+      number<P>("max_iterations", [](auto& p) -> auto& { return p.max_iterations; }, "", range::atLeast(1),
+                "densification passes at most"),
+  };
+  return t;
 }
+
+void TinDensifyParams::validate() const { checkSettings(settings(), *this, "TIN densification"); }
 
 std::vector<uint8_t> densifyTin(const std::vector<Point>& initial, const std::vector<Point>& cand,
                                 const TinDensifyParams& prm) {

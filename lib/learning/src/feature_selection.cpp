@@ -11,11 +11,24 @@
 
 namespace terramap {
 
+const Settings<FeatureSelectionParams>& FeatureSelectionParams::settings() {
+  using P = FeatureSelectionParams;
+  using setting::number;
+  static const Settings<P> t = {
+      number<P>("select", [](auto& p) -> auto& { return p.select; }, "", range::atLeast(1),
+                "features to select = boosting rounds, at most the candidates (Algorithm 1; paper 5)"),
+      number<P>("max_samples", [](auto& p) -> auto& { return p.max_samples; }, "", range::closed(20, 20000),
+                "samples boosted on, at most the weak learner's (above: a class-stratified subset)"),
+      number<P>("seed", [](auto& p) -> auto& { return p.seed; }, "", range::closed(0, 4294967295.0),
+                "seed of that subset"),
+  };
+  return t;
+}
+
 void FeatureSelectionParams::validate() const {
-  require(select >= 1, "feature selection: select must be >= 1");
+  checkSettings(settings(), *this, "feature selection");
   weak.validate();
-  require(max_samples >= 20 && max_samples <= weak.max_samples,
-          "feature selection: max_samples must be in [20, weak.max_samples]");
+  require(max_samples <= weak.max_samples, "feature selection: max_samples must be at most the weak learner's");
 }
 
 std::vector<size_t> stratifiedSubset(const std::vector<int8_t>& y, size_t max, unsigned seed) {

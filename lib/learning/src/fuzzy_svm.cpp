@@ -9,12 +9,26 @@
 
 namespace terramap {
 
-void FuzzySvmParams::validate() const {
-  require(C > 0 && std::isfinite(C), "fuzzy SVM C must be > 0");
-  require(gamma >= 0 && std::isfinite(gamma), "fuzzy SVM gamma must be >= 0");
-  require(eps > 0 && std::isfinite(eps), "fuzzy SVM eps must be > 0");
-  require(max_samples >= 2 && max_samples <= 20000, "fuzzy SVM max_samples must be in [2, 20000]");
+const Settings<FuzzySvmParams>& FuzzySvmParams::settings() {
+  using P = FuzzySvmParams;
+  using setting::number;
+  static const Settings<P> t = {
+      setting::choice<P>("kernel", [](auto& p) -> auto& { return p.kernel; },
+                         std::vector<std::pair<std::string, SvmParams::Kernel>>{{"linear", SvmParams::Kernel::kLinear},
+                                                                                {"rbf", SvmParams::Kernel::kRbf}},
+                         "kernel"),
+      number<P>("C", [](auto& p) -> auto& { return p.C; }, "", range::above(0),
+                "soft-margin cost before scaling by the membership"),
+      number<P>("gamma", [](auto& p) -> auto& { return p.gamma; }, "", range::atLeast(0),
+                "RBF width on standardised features (1 / std^2), 0 = 1 / dims"),
+      number<P>("eps", [](auto& p) -> auto& { return p.eps; }, "", range::above(0), "KKT stopping tolerance"),
+      number<P>("max_samples", [](auto& p) -> auto& { return p.max_samples; }, "", range::closed(2, 20000),
+                "samples allowed (the kernel matrix holds max_samples^2 floats)"),
+  };
+  return t;
 }
+
+void FuzzySvmParams::validate() const { checkSettings(settings(), *this, "fuzzy SVM"); }
 
 namespace {
 

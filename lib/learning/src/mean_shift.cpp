@@ -30,13 +30,27 @@
 
 namespace terramap {
 
-void MeanShiftParams::validate() const {
-  require(bandwidth > 0 && std::isfinite(bandwidth), "mean shift: bandwidth must be > 0");
-  require(max_iterations >= 1 && max_iterations <= 10000, "mean shift: max_iterations must be in [1, 10000]");
-  require(tolerance > 0 && tolerance < 1, "mean shift: tolerance must be in (0, 1)");
-  require(merge_radius > 0 && merge_radius <= 10, "mean shift: merge_radius must be in (0, 10]");
-  require(min_cluster >= 1, "mean shift: min_cluster must be >= 1");
+const Settings<MeanShiftParams>& MeanShiftParams::settings() {
+  using P = MeanShiftParams;
+  using setting::number;
+  static const Settings<P> t = {
+      number<P>("bandwidth", [](auto& p) -> auto& { return p.bandwidth; }, "", range::above(0),
+                "kernel radius (feature units)"),
+      setting::boolean<P>("gaussian", [](auto& p) -> auto& { return p.gaussian; },
+                          "Gaussian kernel of sigma = bandwidth (cut at 3 sigma), else flat of radius bandwidth"),
+      number<P>("max_iterations", [](auto& p) -> auto& { return p.max_iterations; }, "", range::closed(1, 10000),
+                "shifts per point at most"),
+      number<P>("tolerance", [](auto& p) -> auto& { return p.tolerance; }, "", range::open(0, 1),
+                "stop when a shift is below this x bandwidth"),
+      number<P>("merge_radius", [](auto& p) -> auto& { return p.merge_radius; }, "", range::leftOpen(0, 10),
+                "modes nearer than this x bandwidth merge"),
+      number<P>("min_cluster", [](auto& p) -> auto& { return p.min_cluster; }, "", range::atLeast(1),
+                "clusters with fewer points are dropped (label -1)"),
+  };
+  return t;
 }
+
+void MeanShiftParams::validate() const { checkSettings(settings(), *this, "mean shift"); }
 
 namespace {
 

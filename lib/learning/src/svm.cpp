@@ -21,14 +21,28 @@
 
 namespace terramap {
 
-void SvmParams::validate() const {
-  require(C > 0 && std::isfinite(C), "SVM C must be > 0");
-  require(gamma >= 0 && std::isfinite(gamma), "SVM gamma must be >= 0");
-  require(eps > 0, "SVM eps must be > 0");
-  require(cache_mb > 0, "SVM cache_mb must be > 0");
-  require(weight_positive > 0 && std::isfinite(weight_positive) && weight_negative > 0 && std::isfinite(weight_negative),
-          "SVM class weights must be > 0");
+const Settings<SvmParams>& SvmParams::settings() {
+  using P = SvmParams;
+  using setting::number;
+  static const Settings<P> t = {
+      setting::choice<P>("kernel", [](auto& p) -> auto& { return p.kernel; },
+                         std::vector<std::pair<std::string, SvmParams::Kernel>>{{"linear", SvmParams::Kernel::kLinear},
+                                                                                {"rbf", SvmParams::Kernel::kRbf}},
+                         "kernel (Zhou et al. sec. 5.4: linear for LIDAR ground)"),
+      number<P>("C", [](auto& p) -> auto& { return p.C; }, "", range::above(0), "soft-margin cost (paper 100)"),
+      number<P>("gamma", [](auto& p) -> auto& { return p.gamma; }, "", range::atLeast(0),
+                "RBF width (1 / feature units^2), 0 = 1 / dims"),
+      number<P>("eps", [](auto& p) -> auto& { return p.eps; }, "", range::above(0), "libsvm stopping tolerance"),
+      number<P>("cache_mb", [](auto& p) -> auto& { return p.cache_mb; }, "MB", range::above(0), "libsvm kernel cache"),
+      number<P>("weight_positive", [](auto& p) -> auto& { return p.weight_positive; }, "", range::above(0),
+                "C of the +1 class is C x this (libsvm -w; 1 = unweighted; training only)"),
+      number<P>("weight_negative", [](auto& p) -> auto& { return p.weight_negative; }, "", range::above(0),
+                "C of the -1 class is C x this (training only)"),
+  };
+  return t;
 }
+
+void SvmParams::validate() const { checkSettings(settings(), *this, "SVM"); }
 
 void Standardizer::fit(const std::vector<float>& X, int dims) {
   const size_t n = X.size() / size_t(dims);

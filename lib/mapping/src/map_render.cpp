@@ -29,20 +29,59 @@ double quantile(std::vector<double>& v, double q) {
 }
 }  // namespace
 
+const Settings<MapRenderParams>& MapRenderParams::settings() {
+  using P = MapRenderParams;
+  using setting::number;
+  static const Settings<P> t = {
+      number<P>("width", [](auto& p) -> auto& { return p.width; }, "px", range::closed(16, 16384),
+                "image width"),
+      number<P>("height", [](auto& p) -> auto& { return p.height; }, "px", range::closed(16, 16384),
+                "image height"),
+      setting::boolean<P>("true_color", [](auto& p) -> auto& { return p.true_color; }, "the mean colours, else the class colours"),
+      setting::custom<P>({"up", SettingType::kReals, "", range::any(), {}, 3, "the world's up direction (non-zero)"},
+                         [](const P& p) -> SettingValue { return std::vector<double>{p.up.x(), p.up.y(), p.up.z()}; },
+                         [](P& p, const SettingValue& v) {
+                           const auto& u = std::get<std::vector<double>>(v);
+                           require(u.size() == 3, "'up' needs 3 values");
+                           p.up = Eigen::Vector3d(u[0], u[1], u[2]);
+                         }),
+      setting::boolean<P>("auto_up", [](auto& p) -> auto& { return p.auto_up; }, "the ground-labelled points' normal replaces up when there are 100 of them"),
+      number<P>("elevation_deg", [](auto& p) -> auto& { return p.elevation_deg; }, "degrees", range::closed(5, 90),
+                "view direction below the horizon (90 = straight down)"),
+      number<P>("azimuth_deg", [](auto& p) -> auto& { return p.azimuth_deg; }, "degrees", range::closed(-360, 360),
+                "view azimuth about up (0 looks along the world's +z)"),
+      number<P>("distance_factor", [](auto& p) -> auto& { return p.distance_factor; }, "", range::closed(1.2, 100),
+                "viewer distance / map radius (larger is flatter)"),
+      number<P>("margin", [](auto& p) -> auto& { return p.margin; }, "", range::closed(0, 0.4),
+                "free border, share of the image size"),
+      number<P>("clip_share", [](auto& p) -> auto& { return p.clip_share; }, "", range::closed(0, 0.2),
+                "fit the view to the [clip, 1 - clip] quantiles of the points"),
+      number<P>("point_size_m", [](auto& p) -> auto& { return p.point_size_m; }, "m", range::above(0),
+                "splat edge in the world (the voxel size)"),
+      number<P>("min_splat_px", [](auto& p) -> auto& { return p.min_splat_px; }, "px", range::closed(1, 64),
+                "splat edge at least"),
+      number<P>("max_splat_px", [](auto& p) -> auto& { return p.max_splat_px; }, "px", range::closed(1, 64),
+                "splat edge at most (at least min_splat_px)"),
+      number<P>("depth_shading", [](auto& p) -> auto& { return p.depth_shading; }, "", range::closed(0, 1),
+                "darkening of the farthest points"),
+      number<P>("edge_shading", [](auto& p) -> auto& { return p.edge_shading; }, "", range::closed(0, 10),
+                "eye-dome lighting strength (0 = off)"),
+      setting::integers<P>(setting::info("background_bgr", SettingType::kReals, "", range::closed(0, 255), "background colour (B, G, R)", ""),
+                           [](auto& p) -> auto& { return p.background_bgr; }),
+      setting::integers<P>(setting::info("path_bgr", SettingType::kReals, "", range::closed(0, 255), "camera path colour (B, G, R)", ""),
+                           [](auto& p) -> auto& { return p.path_bgr; }),
+      number<P>("path_thickness_px", [](auto& p) -> auto& { return p.path_thickness_px; }, "px", range::closed(0, 20),
+                "camera path thickness (0 = no path)"),
+      setting::boolean<P>("legend", [](auto& p) -> auto& { return p.legend; }, "class names, colours and point counts (class colours only)"),
+  };
+  return t;
+}
+
 void MapRenderParams::validate() const {
-  require(width >= 16 && width <= 16384 && height >= 16 && height <= 16384, "map render: image size must be in [16, 16384]");
-  require(up.allFinite() && up.norm() > 1e-9, "map render: up must be a finite non-zero vector");
-  require(elevation_deg >= 5 && elevation_deg <= 90, "map render: elevation_deg must be in [5, 90]");
-  require(std::abs(azimuth_deg) <= 360, "map render: azimuth_deg must be in [-360, 360]");
-  require(distance_factor >= 1.2 && distance_factor <= 100, "map render: distance_factor must be in [1.2, 100]");
-  require(margin >= 0 && margin <= 0.4, "map render: margin must be in [0, 0.4]");
-  require(clip_share >= 0 && clip_share <= 0.2, "map render: clip_share must be in [0, 0.2]");
-  require(point_size_m > 0 && std::isfinite(point_size_m), "map render: point_size_m must be > 0");
-  require(min_splat_px >= 1 && min_splat_px <= max_splat_px && max_splat_px <= 64,
-          "map render: need 1 <= min_splat_px <= max_splat_px <= 64");
-  require(depth_shading >= 0 && depth_shading <= 1, "map render: depth_shading must be in [0, 1]");
-  require(edge_shading >= 0 && edge_shading <= 10, "map render: edge_shading must be in [0, 10]");
-  require(path_thickness_px >= 0 && path_thickness_px <= 20, "map render: path_thickness_px must be in [0, 20]");
+  checkSettings(settings(), *this, "map render");
+  // What one setting's range cannot say.
+  require(up.norm() > 1e-9, "map render: up must be a non-zero vector");
+  require(min_splat_px <= max_splat_px, "map render: need min_splat_px <= max_splat_px");
 }
 
 cv::Mat renderMap(const std::vector<MapPoint>& points, const std::vector<Eigen::Vector3d>& path,

@@ -74,37 +74,26 @@ const Settings<GroundParams>& GroundParams::settings() {
   using P = GroundParams;
   using setting::number;
   static const Settings<P> t = [] {
+    // The grid's and the features' settings are theirs (ColumnGridParams, GroundFeatureParams),
+    // reached through the parts; densification's and SMRF's ranges are the parts' too.
+    const auto feature = [](const char* key) {
+      return setting::member<P>(*findSetting(GroundFeatureParams::settings(), key),
+                                [](auto& p) -> auto& { return p.features; });
+    };
+    const auto like = [](const auto& part, const char* key, const char* as, const char* help, auto field) {
+      return setting::bound<P>(setting::renamed(setting::findInfo(part, key), as, help), field);
+    };
     Settings<P> v = {
-        number<P>("column_size", [](auto& p) -> auto& { return p.grid.cell_size; }, "m", range::leftOpen(0.01, 100),
-                  "column edge (a model's features were computed with its own value)"),
-        number<P>("voxel_size", [](auto& p) -> auto& { return p.features.voxel_size; }, "m", range::leftOpen(0.01, 100),
-                  "voxel edge of f7 and f8"),
-        number<P>("pyramid_levels", [](auto& p) -> auto& { return p.features.pyramid_levels; }, "", range::closed(1, 50),
-                  "f7 pyramid depth (voxels)"),
-        setting::learned(setting::choice<P>("ray_model", [](auto& p) -> auto& { return p.features.ray_model; },
-                           std::vector<std::pair<std::string, GroundFeatureParams::RayModel>>{
-                               {"origin", GroundFeatureParams::RayModel::kOrigin},
-                               {"vertical", GroundFeatureParams::RayModel::kVertical}},
-                           "f8 rays from the sensor origin, or vertical (airborne)")),
-        setting::custom<P>(
-            {"sensor_origin", SettingType::kReals, "m", range::any(), {}, 3,
-             "sensor position in the scan frame, the start of the f8 rays"},
-            [](const P& p) -> SettingValue {
-              const auto& o = p.features.sensor_origin;
-              return std::vector<double>{o.x(), o.y(), o.z()};
-            },
-            [](P& p, const SettingValue& v) {
-              const auto& o = std::get<std::vector<double>>(v);
-              p.features.sensor_origin = Eigen::Vector3f(float(o[0]), float(o[1]), float(o[2]));
-            }),
-        setting::learned(setting::boolean<P>("rays_to_all_points", [](auto& p) -> auto& { return p.features.rays_to_all_points; },
-                                             "f8 rays to every valid point, not only to the column minima")),
-        setting::learned(setting::custom<P>(
-            {"features", SettingType::kNames, "", range::any(),
-             std::vector<std::string>(groundFeatureNames().begin(), groundFeatureNames().end()), 0,
-             "the features f1..f8 the SVM uses"},
-            [](const P& p) -> SettingValue { return p.features.enabledNames(); },
-            [](P& p, const SettingValue& v) { p.features.setEnabled(std::get<std::vector<std::string>>(v)); })),
+        setting::memberAs<P>(*findSetting(ColumnGridParams::settings(), "cell_size"),
+                             [](auto& p) -> auto& { return p.grid; },
+                             setting::renamed(setting::findInfo(ColumnGridParams::settings(), "cell_size"), "column_size",
+                                              "column edge (a model's features were computed with its own value)")),
+        feature("voxel_size"),
+        feature("pyramid_levels"),
+        setting::learned(feature("ray_model")),
+        feature("sensor_origin"),
+        setting::learned(feature("rays_to_all_points")),
+        setting::learned(feature("features")),
         number<P>("ground_above", [](auto& p) -> auto& { return p.ground_above; }, "m", range::closed(0, 10),
                   "points at most this far above the TIN are ground"),
         number<P>("ground_above_slope", [](auto& p) -> auto& { return p.ground_above_slope; }, "m", range::closed(0, 10),
@@ -127,22 +116,21 @@ const Settings<GroundParams>& GroundParams::settings() {
                   "a seed this far below the median of the column minima around it is dropped"),
         number<P>("densify_cell", [](auto& p) -> auto& { return p.densify_cell; }, "m", range::closed(1, 500).orOff(0),
                   "seed vetting by TIN densification: start cell, 0 = off"),
-        number<P>("densify_max_dist", [](auto& p) -> auto& { return p.densify_max_dist; }, "m", range::above(0),
-                  "TIN densification: largest distance to the TIN"),
-        number<P>("densify_max_angle", [](auto& p) -> auto& { return p.densify_max_angle; }, "degrees", range::open(0, 90),
-                  "TIN densification: largest angle to the facet corners"),
+        like(TinDensifyParams::settings(), "max_dist", "densify_max_dist", "TIN densification: largest distance to the TIN",
+             [](auto& p) -> auto& { return p.densify_max_dist; }),
+        like(TinDensifyParams::settings(), "max_angle", "densify_max_angle",
+             "TIN densification: largest angle to the facet corners", [](auto& p) -> auto& { return p.densify_max_angle; }),
         number<P>("smrf_window", [](auto& p) -> auto& { return p.smrf_window; }, "m", range::closed(0, 500),
                   "seed vetting by the simple morphological filter: largest opening radius (at least the column size), 0 = off"),
-        number<P>("smrf_slope", [](auto& p) -> auto& { return p.smrf_slope; }, "", range::closed(0.01, 10),
-                  "simple morphological filter: slope threshold (rise over run)"),
+        like(SmrfParams::settings(), "slope", "smrf_slope", "simple morphological filter: slope threshold (rise over run)",
+             [](auto& p) -> auto& { return p.smrf_slope; }),
         number<P>("structure_low", [](auto& p) -> auto& { return p.structure_low; }, "m", range::closed(0, 10),
                   "vertical-structure columns: lowest structure height above the TIN"),
         number<P>("structure_high", [](auto& p) -> auto& { return p.structure_high; }, "m", range::above(0),
                   "vertical-structure columns: highest structure height above the TIN (above structure_low)"),
         number<P>("structure_ground_above", [](auto& p) -> auto& { return p.structure_ground_above; }, "m", range::atLeast(0),
                   "ground threshold in vertical-structure columns; >= ground_above = off"),
-        number<P>("ray_max_length", [](auto& p) -> auto& { return p.features.ray_max_length; }, "m",
-                  range::closed(1, 1e5).orOff(0), "f8: targets farther than this from the sensor origin cast no ray, 0 = no cap"),
+        feature("ray_max_length"),
     };
     // A property of the clouds, not of a model: not in model files; the flag's default is z.
     std::vector<std::pair<std::string, UpAxis>> axes;

@@ -18,15 +18,22 @@ const Settings<SelfSupParams>& selfSupSettings() {
   using P = SelfSupParams;
   static const Settings<P> t = [] {
     const auto& d = selfSupSettingInfo();
+    // A part's setting (its own key there) reached through the part, described as d describes it.
+    const auto part = [&](const auto& table, const char* part_key, const char* key, auto access) {
+      return setting::memberAs<P>(*findSetting(table, part_key), access, setting::findInfo(d, key));
+    };
+    const auto visual = [](auto& p) -> auto& { return p.visual; };
+    const auto training = [](auto& p) -> auto& { return p.training; };
     Settings<P> v = {
+        // [1, 18]: at most the candidates (the selection's own range has no upper end).
         setting::bound<P>(d, "select", [](auto& p) -> auto& { return p.visual.selection.select; }),
-        setting::bound<P>(d, "texture", [](auto& p) -> auto& { return p.visual.texture; }),
-        setting::bound<P>(d, "max_train", [](auto& p) -> auto& { return p.visual.max_train_samples; }),
+        part(VisualTrainParams::settings(), "texture", "texture", visual),
+        part(VisualTrainParams::settings(), "max_train_samples", "max_train", visual),
         setting::bound<P>(d, "horizon_margin", [](auto& p) -> auto& { return p.horizon_margin; }),
-        setting::bound<P>(d, "occlusion_radius", [](auto& p) -> auto& { return p.training.occlusion_radius; }),
-        setting::bound<P>(d, "t1", [](auto& p) -> auto& { return p.training.tin.t1; }),
-        setting::bound<P>(d, "t2", [](auto& p) -> auto& { return p.training.tin.t2; }),
-        setting::bound<P>(d, "min_purity", [](auto& p) -> auto& { return p.training.min_purity; }),
+        part(TrainingSetParams::settings(), "occlusion_radius", "occlusion_radius", training),
+        part(TinLabelParams::settings(), "t1", "t1", [](auto& p) -> auto& { return p.training.tin; }),
+        part(TinLabelParams::settings(), "t2", "t2", [](auto& p) -> auto& { return p.training.tin; }),
+        part(TrainingSetParams::settings(), "min_purity", "min_purity", training),
     };
     require(v.size() == d.size(), "selfSupSettings: a described setting has no field");
     return v;

@@ -50,25 +50,7 @@ struct Trunk {
 
 }  // namespace
 
-void ForestParams::validate() const {
-  require(image_width >= 64 && image_width <= 4096 && image_height >= 64 && image_height <= 4096,
-          "forest: image size must be in [64, 4096]");
-  require(fx > 0 && fy > 0 && std::isfinite(fx) && std::isfinite(fy), "forest: fx, fy must be > 0");
-  require(std::abs(k1) <= 1 && std::abs(k2) <= 1, "forest: |k1|, |k2| must be <= 1");
-  require(speed > 0 && speed <= 5, "forest: speed must be in (0, 5] m/s");
-  require(frame_period > 0 && frame_period <= 10, "forest: frame_period must be in (0, 10] s");
-  require(max_slope_deg > 0 && max_slope_deg <= 30, "forest: max_slope_deg must be in (0, 30]");
-  require(roughness >= 0 && roughness <= 0.1, "forest: roughness must be in [0, 0.1] m");
-  require(tree_density >= 0 && tree_density <= 0.2 && bush_density >= 0 && bush_density <= 0.5 &&
-              log_density >= 0 && log_density <= 0.1,
-          "forest: densities out of range");
-  require(range_noise >= 0 && range_noise <= 0.5, "forest: range_noise must be in [0, 0.5] m");
-  require(dropout >= 0 && dropout <= 0.5, "forest: dropout must be in [0, 0.5]");
-  require(max_range >= 5 && max_range <= 200, "forest: max_range must be in [5, 200] m");
-  require(azimuth_steps >= 64 && azimuth_steps <= 8192, "forest: azimuth_steps must be in [64, 8192]");
-  require(undergrowth == Undergrowth::kNone || undergrowth == Undergrowth::kDense,
-          "forest: undergrowth must be none or dense");
-}
+void ForestParams::validate() const { checkSettings(forestSettings(), *this, "forest"); }
 
 struct ForestSimulator::World {
   ForestParams p;

@@ -35,12 +35,7 @@ using detail::hash01;
 
 }  // namespace
 
-void RgbdParams::validate() const {
-  require(speed > 0 && speed <= 5, "rgbd: speed must be in (0, 5] m/s");
-  require(rate > 0 && rate <= 100, "rgbd: rate must be in (0, 100] frames/s");
-  require(holes >= 0 && holes <= 0.5, "rgbd: holes must be in [0, 0.5]");
-  require(obstacle_density >= 0 && obstacle_density <= 1, "rgbd: obstacle_density must be in [0, 1]");
-}
+void RgbdParams::validate() const { checkSettings(rgbdSettings(), *this, "rgbd"); }
 
 struct RgbdSimulator::World {
   RgbdParams p;

@@ -118,13 +118,7 @@ void growBound(const Part& p, Eigen::Vector3d& lo, Eigen::Vector3d& hi) {
 
 }  // namespace
 
-void StreetParams::validate() const {
-  require(fps > 0 && fps <= 60, "street: fps must be in (0, 60]");
-  require(people_rate >= 0 && people_rate <= 5, "street: people_rate must be in [0, 5]");
-  require(vehicle_rate >= 0 && vehicle_rate <= 2, "street: vehicle_rate must be in [0, 2]");
-  require(crossing_share >= 0 && crossing_share <= 1, "street: crossing_share must be in [0, 1]");
-  require(noise >= 0 && noise <= 0.2, "street: noise must be in [0, 0.2]");
-}
+void StreetParams::validate() const { checkSettings(streetSettings(), *this, "street"); }
 
 struct StreetSimulator::World {
   StreetParams p;

@@ -18,13 +18,28 @@ constexpr int kMaxDims = kNumVisualFeatures;
 
 }  // namespace
 
-void DenseClassifierParams::validate() const {
-  require(cells_per_dim >= 2 && cells_per_dim <= 64, "dense classifier: cells_per_dim must be in [2, 64]");
-  require(max_table_entries >= 8 && max_table_entries <= 100000000,
-          "dense classifier: max_table_entries must be in [8, 1e8]");
-  require(pad >= 0 && std::isfinite(pad), "dense classifier: pad must be >= 0");
-  require(margin_scale >= 0 && std::isfinite(margin_scale), "dense classifier: margin_scale must be >= 0");
+const Settings<DenseClassifierParams>& DenseClassifierParams::settings() {
+  using P = DenseClassifierParams;
+  using setting::number;
+  static const Settings<P> t = {
+      setting::choice<P>("mode", [](auto& p) -> auto& { return p.mode; },
+                         std::vector<std::pair<std::string, P::Mode>>{{"fast", P::Mode::kFast}, {"exact", P::Mode::kExact}},
+                         "fast: the interpolated decision table; exact: the SVM at every pixel"),
+      number<P>("cells_per_dim", [](auto& p) -> auto& { return p.cells_per_dim; }, "", range::closed(2, 64),
+                "table cells per standardised feature (lowered to keep max_table_entries)"),
+      number<P>("max_table_entries", [](auto& p) -> auto& { return p.max_table_entries; }, "", range::closed(8, 1e8),
+                "table vertices at most"),
+      number<P>("pad", [](auto& p) -> auto& { return p.pad; }, "", range::atLeast(0),
+                "table pad beyond the support vectors' range (standardised units)"),
+      number<P>("margin_scale", [](auto& p) -> auto& { return p.margin_scale; }, "", range::atLeast(0),
+                "exact re-evaluation where |interpolated| <= this x the measured table error (0 = never)"),
+      setting::boolean<P>("outside_exact", [](auto& p) -> auto& { return p.outside_exact; },
+                          "pixels outside the table: exact, else clamped onto its boundary"),
+  };
+  return t;
 }
+
+void DenseClassifierParams::validate() const { checkSettings(settings(), *this, "dense classifier"); }
 
 DenseClassifier::DenseClassifier(const VisualModel& model, const DenseClassifierParams& params)
     : model_(model), params_(params) {

@@ -12,12 +12,27 @@
 
 namespace terramap {
 
+const Settings<MaskRefineParams>& MaskRefineParams::settings() {
+  using P = MaskRefineParams;
+  using setting::number;
+  static const Settings<P> t = {
+      number<P>("decision_smoothing", [](auto& p) -> auto& { return p.decision_smoothing; }, "px", range::closed(1, 1023),
+                "box filter of the decision values before thresholding, odd (1 = none)"),
+      setting::boolean<P>("largest_region", [](auto& p) -> auto& { return p.largest_region; },
+                          "keep only the largest 4-connected ground region (paper sec. 7.1.1)"),
+      number<P>("max_hole_fraction", [](auto& p) -> auto& { return p.max_hole_fraction; }, "", range::closed(0, 1),
+                "fill enclosed non-ground holes up to this share of the image (1 = every hole, as the paper)"),
+      number<P>("min_support", [](auto& p) -> auto& { return p.min_support; }, "", range::atLeast(0),
+                "also keep every other ground region holding this many LIDAR ground pixels (0 = the largest only)"),
+      number<P>("horizon_margin", [](auto& p) -> auto& { return p.horizon_margin; }, "px", range::atLeast(0),
+                "with a horizon line: pixels farther than this beyond it are non-ground"),
+  };
+  return t;
+}
+
 void MaskRefineParams::validate() const {
-  require(decision_smoothing >= 1 && decision_smoothing <= 1023 && decision_smoothing % 2 == 1,
-          "mask refinement: decision_smoothing must be odd and in [1, 1023]");
-  require(max_hole_fraction >= 0 && max_hole_fraction <= 1,
-          "mask refinement: max_hole_fraction must be in [0, 1]");
-  require(horizon_margin >= 0 && std::isfinite(horizon_margin), "mask refinement: horizon_margin must be >= 0");
+  checkSettings(settings(), *this, "mask refinement");
+  require(decision_smoothing % 2 == 1, "mask refinement: decision_smoothing must be odd");
   if (use_horizon)
     require(std::isfinite(horizon[0]) && std::isfinite(horizon[1]) && std::isfinite(horizon[2]) &&
                 std::hypot(horizon[0], horizon[1]) > 0,

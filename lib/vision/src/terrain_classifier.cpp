@@ -87,10 +87,21 @@ void TerrainClassifierParams::validate() const {
   require(min_class_patches >= 2, "terrain classifier: min_class_patches must be >= 2");
 }
 
-void TerrainSamplingParams::validate() const {
-  require(patch >= 4 && patch <= 64, "terrain sampling: patch must be in [4, 64] pixels");
-  for (size_t n : per_class) require(n <= 10000000, "terrain sampling: per_class values must be <= 1e7");
+const Settings<TerrainSamplingParams>& TerrainSamplingParams::settings() {
+  using P = TerrainSamplingParams;
+  static const Settings<P> t = {
+      setting::number<P>("patch", [](auto& p) -> auto& { return p.patch; }, "px", range::closed(4, 64),
+                         "patch edge (paper 12)"),
+      setting::integers<P>(setting::info("per_class", SettingType::kReals, "", range::closed(0, 1e7),
+                                         "patches wanted of background, sidewalk and road (paper 400, 200, 200)", ""),
+                           [](auto& p) -> auto& { return p.per_class; }),
+      setting::number<P>("seed", [](auto& p) -> auto& { return p.seed; }, "", range::closed(0, 4294967295.0),
+                         "sampling seed"),
+  };
+  return t;
 }
+
+void TerrainSamplingParams::validate() const { checkSettings(settings(), *this, "terrain sampling"); }
 
 // ---------------------------------------------------------------------------------------------
 // Features (eq. 8)

@@ -12,21 +12,31 @@
 
 #include "terramap/core/error.hpp"
 #include "terramap/core/timer.hpp"
+#include "terramap/vision/visual_train_settings.hpp"
 
 namespace terramap {
 
+const Settings<TrainingSetParams>& TrainingSetParams::settings() {
+  using P = TrainingSetParams;
+  static const Settings<P> t = [] {
+    const auto& d = trainingSetSettingInfo();
+    Settings<P> v = {
+        setting::bound<P>(d, "occlusion_radius", [](auto& p) -> auto& { return p.occlusion_radius; }),
+        setting::bound<P>(d, "occlusion_depth_margin", [](auto& p) -> auto& { return p.occlusion_depth_margin; }),
+        setting::bound<P>(d, "ground_occluded_by_obstacles_only",
+                          [](auto& p) -> auto& { return p.ground_occluded_by_obstacles_only; }),
+        setting::bound<P>(d, "purity_radius", [](auto& p) -> auto& { return p.purity_radius; }),
+        setting::bound<P>(d, "min_purity", [](auto& p) -> auto& { return p.min_purity; }),
+    };
+    require(v.size() == d.size(), "TrainingSetParams::settings: a described setting has no field");
+    return v;
+  }();
+  return t;
+}
+
 void TrainingSetParams::validate() const {
   tin.validate();
-  require(occlusion_radius >= 0 && occlusion_radius <= 20,
-          "training set: occlusion_radius must be in [0, 20] px, got " +
-              std::to_string(occlusion_radius));
-  require(std::isfinite(occlusion_depth_margin) && occlusion_depth_margin >= 0,
-          "training set: occlusion_depth_margin must be >= 0 m, got " +
-              std::to_string(occlusion_depth_margin));
-  require(purity_radius >= 0 && purity_radius <= 200,
-          "training set: purity_radius must be in [0, 200] px, got " + std::to_string(purity_radius));
-  require(min_purity >= 0 && min_purity <= 1,
-          "training set: min_purity must be in [0, 1], got " + std::to_string(min_purity));
+  checkSettings(settings(), *this, "training set");
 }
 
 TrainingSetResult makeTrainingSet(const Scan& scan, const std::vector<float>& height_above_tin,

@@ -124,27 +124,61 @@ std::string plausibility(const Eigen::Vector3d& n, double d, const VDisparityPar
 
 }  // namespace
 
+const Settings<VDisparityParams>& VDisparityParams::settings() {
+  using P = VDisparityParams;
+  using setting::number;
+  static const Settings<P> t = {
+      number<P>("subsample", [](auto& p) -> auto& { return p.subsample; }, "", range::closed(1, 16),
+                "block size of the reduced depth image (pixels)"),
+      number<P>("block_spread", [](auto& p) -> auto& { return p.block_spread; }, "", range::leftOpen(0, 1),
+                "a block whose depths spread by more than this share of their mean is dropped"),
+      number<P>("min_depth_m", [](auto& p) -> auto& { return p.min_depth_m; }, "m", range::above(0),
+                "nearer depths are ignored"),
+      number<P>("max_depth_m", [](auto& p) -> auto& { return p.max_depth_m; }, "m", range::above(0),
+                "farther depths are ignored (beyond min_depth_m)"),
+      number<P>("baseline_m", [](auto& p) -> auto& { return p.baseline_m; }, "m", range::leftOpen(0, 10),
+                "virtual baseline of D = fx b / z (Kinect's 7.5 cm)"),
+      number<P>("disparity_bin_px", [](auto& p) -> auto& { return p.disparity_bin_px; }, "px", range::leftOpen(0, 10),
+                "V-disparity column width (pixels of disparity)"),
+      number<P>("line_tolerance_bins", [](auto& p) -> auto& { return p.line_tolerance_bins; }, "", range::closed(0.5, 50),
+                "a line's support: votes within this many columns of it"),
+      number<P>("ransac_iterations", [](auto& p) -> auto& { return p.ransac_iterations; }, "", range::closed(1, 100000),
+                "RANSAC line hypotheses"),
+      number<P>("seed", [](auto& p) -> auto& { return p.seed; }, "", range::closed(0, 4294967295.0),
+                "RANSAC seed (the result is deterministic for a seed)"),
+      number<P>("min_camera_height_m", [](auto& p) -> auto& { return p.min_camera_height_m; }, "m", range::above(0),
+                "plausible ground: camera height above it at least"),
+      number<P>("max_camera_height_m", [](auto& p) -> auto& { return p.max_camera_height_m; }, "m", range::above(0),
+                "plausible ground: camera height above it at most (beyond min_camera_height_m)"),
+      number<P>("max_tilt_deg", [](auto& p) -> auto& { return p.max_tilt_deg; }, "degrees", range::open(0, 90),
+                "plausible ground: normal within this of the camera's -y axis"),
+      number<P>("refine_band_px", [](auto& p) -> auto& { return p.refine_band_px; }, "px", range::leftOpen(0, 20),
+                "plane inliers: within this disparity of the plane (3x in the first pass)"),
+      number<P>("refine_iterations", [](auto& p) -> auto& { return p.refine_iterations; }, "", range::closed(0, 20),
+                "least-squares passes (0: the V-disparity line's plane, no roll)"),
+      number<P>("min_ground_share", [](auto& p) -> auto& { return p.min_ground_share; }, "", range::closed(0, 1),
+                "failed when plane inliers are fewer than this share of the valid blocks"),
+      number<P>("min_ground_blocks", [](auto& p) -> auto& { return p.min_ground_blocks; }, "", range::atLeast(3),
+                "failed when plane inliers are fewer blocks than this"),
+      number<P>("max_below_share", [](auto& p) -> auto& { return p.max_below_share; }, "", range::closed(0, 1),
+                "failed when more than this share of the valid blocks lie more than obstacle_height_m below the plane"),
+      number<P>("obstacle_height_m", [](auto& p) -> auto& { return p.obstacle_height_m; }, "m", range::above(0),
+                "obstacle: farther than this from the plane"),
+      number<P>("max_ground_slope_deg", [](auto& p) -> auto& { return p.max_ground_slope_deg; }, "degrees", range::leftOpen(0, 90),
+                "obstacle: a block whose slope to a neighbour block exceeds this (90 = off)"),
+      number<P>("max_step_m", [](auto& p) -> auto& { return p.max_step_m; }, "m", range::above(0),
+                "obstacle: a block more than this above or below a neighbour block of the same surface (a large value: off)"),
+      number<P>("layer_m", [](auto& p) -> auto& { return p.layer_m; }, "m", range::closed(0, 10),
+                "ground heights rounded to layers of this size; where two meet, the lower pixel is obstacle (0 = off)"),
+  };
+  return t;
+}
+
 void VDisparityParams::validate() const {
-  require(subsample >= 1 && subsample <= 16, "ground plane: subsample must be in [1, 16]");
-  require(block_spread > 0 && block_spread <= 1, "ground plane: block_spread must be in (0, 1]");
-  require(min_depth_m > 0 && std::isfinite(min_depth_m), "ground plane: min_depth_m must be > 0");
-  require(max_depth_m > min_depth_m && std::isfinite(max_depth_m), "ground plane: max_depth_m must be > min_depth_m");
-  require(baseline_m > 0 && baseline_m <= 10, "ground plane: baseline_m must be in (0, 10]");
-  require(disparity_bin_px > 0 && disparity_bin_px <= 10, "ground plane: disparity_bin_px must be in (0, 10]");
-  require(line_tolerance_bins >= 0.5 && line_tolerance_bins <= 50, "ground plane: line_tolerance_bins must be in [0.5, 50]");
-  require(ransac_iterations >= 1 && ransac_iterations <= 100000, "ground plane: ransac_iterations must be in [1, 100000]");
-  require(min_camera_height_m > 0 && max_camera_height_m > min_camera_height_m && std::isfinite(max_camera_height_m),
-          "ground plane: need 0 < min_camera_height_m < max_camera_height_m");
-  require(max_tilt_deg > 0 && max_tilt_deg < 90, "ground plane: max_tilt_deg must be in (0, 90)");
-  require(refine_band_px > 0 && refine_band_px <= 20, "ground plane: refine_band_px must be in (0, 20]");
-  require(refine_iterations >= 0 && refine_iterations <= 20, "ground plane: refine_iterations must be in [0, 20]");
-  require(min_ground_share >= 0 && min_ground_share <= 1, "ground plane: min_ground_share must be in [0, 1]");
-  require(max_below_share >= 0 && max_below_share <= 1, "ground plane: max_below_share must be in [0, 1]");
-  require(min_ground_blocks >= 3, "ground plane: min_ground_blocks must be >= 3");
-  require(obstacle_height_m > 0 && std::isfinite(obstacle_height_m), "ground plane: obstacle_height_m must be > 0");
-  require(max_ground_slope_deg > 0 && max_ground_slope_deg <= 90, "ground plane: max_ground_slope_deg must be in (0, 90]");
-  require(max_step_m > 0, "ground plane: max_step_m must be > 0 (infinity: off)");
-  require(layer_m >= 0 && layer_m <= 10, "ground plane: layer_m must be in [0, 10] (0: off)");
+  checkSettings(settings(), *this, "ground plane");
+  // What one setting's range cannot say.
+  require(max_depth_m > min_depth_m, "ground plane: max_depth_m must be > min_depth_m");
+  require(max_camera_height_m > min_camera_height_m, "ground plane: max_camera_height_m must be > min_camera_height_m");
 }
 
 cv::Mat computeVDisparity(const cv::Mat& depth, const PinholeIntrinsics& intrinsics, const VDisparityParams& params) {

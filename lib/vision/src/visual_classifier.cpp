@@ -11,6 +11,7 @@
 #include "terramap/core/random.hpp"
 #include "terramap/core/key_value.hpp"
 #include "terramap/core/timer.hpp"
+#include "terramap/vision/visual_train_settings.hpp"
 
 namespace terramap {
 
@@ -18,20 +19,34 @@ namespace {
 constexpr int kVisualModelVersion = 1;
 }
 
+const Settings<VisualTrainParams>& VisualTrainParams::settings() {
+  using P = VisualTrainParams;
+  static const Settings<P> t = [] {
+    const auto& d = visualTrainSettingInfo();
+    Settings<P> v = {
+        setting::bound<P>(d, "C_grid", [](auto& p) -> auto& { return p.C_grid; }),
+        setting::bound<P>(d, "gamma_grid", [](auto& p) -> auto& { return p.gamma_grid; }),
+        setting::bound<P>(d, "cv_tolerance", [](auto& p) -> auto& { return p.cv_tolerance; }),
+        setting::bound<P>(d, "cv_folds", [](auto& p) -> auto& { return p.cv_folds; }),
+        setting::bound<P>(d, "cv_max_samples", [](auto& p) -> auto& { return p.cv_max_samples; }),
+        setting::bound<P>(d, "max_train_samples", [](auto& p) -> auto& { return p.max_train_samples; }),
+        setting::bound<P>(d, "balance_classes", [](auto& p) -> auto& { return p.balance_classes; }),
+        setting::bound<P>(d, "texture", [](auto& p) -> auto& { return p.texture; }),
+        setting::bound<P>(d, "min_class_pixels", [](auto& p) -> auto& { return p.min_class_pixels; }),
+        setting::bound<P>(d, "seed", [](auto& p) -> auto& { return p.seed; }),
+    };
+    require(v.size() == d.size(), "VisualTrainParams::settings: a described setting has no field");
+    return v;
+  }();
+  return t;
+}
+
 void VisualTrainParams::validate() const {
   features.validate();
   selection.validate();
+  checkSettings(settings(), *this, "visual training");
   require(selection.select <= (texture ? kNumVisualFeatures : kNumPaperVisualFeatures),
           "visual training: select must be <= " + std::to_string(texture ? kNumVisualFeatures : kNumPaperVisualFeatures));
-  require(!C_grid.empty() && !gamma_grid.empty(), "visual training: empty C or gamma grid");
-  for (double c : C_grid) require(c > 0 && std::isfinite(c), "visual training: C values must be > 0");
-  for (double g : gamma_grid)
-    require(g > 0 && std::isfinite(g), "visual training: gamma values must be > 0");
-  require(cv_folds >= 2 && cv_folds <= 20, "visual training: cv_folds must be in [2, 20]");
-  require(cv_max_samples >= 50, "visual training: cv_max_samples must be >= 50");
-  require(max_train_samples >= 50, "visual training: max_train_samples must be >= 50");
-  require(min_class_pixels >= 5, "visual training: min_class_pixels must be >= 5");
-  require(cv_tolerance >= 0 && cv_tolerance <= 0.1, "visual training: cv_tolerance must be in [0, 0.1]");
 }
 
 void sampleVisualFeatures(const std::vector<cv::Mat>& maps, const std::vector<TrainingPixel>& pixels,

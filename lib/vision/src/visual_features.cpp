@@ -24,15 +24,27 @@ int visualFeatureIndex(const std::string& name) {
   throw Error("unknown visual feature '" + name + "'");
 }
 
+const Settings<VisualFeatureParams>& VisualFeatureParams::settings() {
+  using P = VisualFeatureParams;
+  static const Settings<P> t = {
+      setting::integers<P>(setting::info("haar_sizes", SettingType::kReals, "px", range::closed(3, 63),
+                                         "Haar window sizes of scales 0, 1, 2, each odd (paper 3, 7, 11)", ""),
+                           [](auto& p) -> auto& { return p.haar_sizes; }),
+      setting::number<P>("smoothing", [](auto& p) -> auto& { return p.smoothing; }, "px", range::closed(1, 255),
+                         "box pre-filter of the image before every feature, odd (1 = none, the paper's)"),
+  };
+  return t;
+}
+
 void VisualFeatureParams::validate() const {
+  checkSettings(settings(), *this, "visual features");
   for (int i = 0; i < 3; ++i) {
     const int n = haar_sizes[i];
-    require(n >= 3 && n <= 63 && n % 2 == 1,
+    require(n % 2 == 1,
             "haar_sizes[" + std::to_string(i) + "] = " + std::to_string(n) +
-                ": must be odd and in [3, 63]");
+                ": must be odd");
   }
-  require(smoothing >= 1 && smoothing <= 255 && smoothing % 2 == 1,
-          "visual feature smoothing = " + std::to_string(smoothing) + ": must be odd and in [1, 255]");
+  require(smoothing % 2 == 1, "visual feature smoothing = " + std::to_string(smoothing) + ": must be odd");
 }
 
 VisualFeatureParams scaledVisualFeatureParams(int width) {

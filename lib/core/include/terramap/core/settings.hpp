@@ -14,6 +14,8 @@
 //
 // Text forms are strict (terramap/core/parse.hpp): model files give a setting's values as
 // blank-separated tokens, flags as one word with list items separated by commas.
+#include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -129,6 +131,15 @@ template <class P>
 void checkSettings(const Settings<P>& t, const P& p) {
   for (const auto& s : t) checkSetting(s, s.get(p));
 }
+/// The same, the message led by what the settings are of ("mean shift: bandwidth must be > 0, got 0").
+template <class P>
+void checkSettings(const Settings<P>& t, const P& p, std::string_view what) {
+  try {
+    checkSettings(t, p);
+  } catch (const Error& e) {
+    throw Error(std::string(what) + ": " + e.what());
+  }
+}
 
 /// Builders of the common kinds. `field` is a generic accessor, [](auto& p) -> auto& { return
 /// p.grid.cell_size; }, so that one lambda serves reading and writing.
@@ -197,12 +208,59 @@ Setting<P> custom(SettingInfo info, std::function<SettingValue(const P&)> get,
   return s;
 }
 
+/// A fixed-size array of integers (std::array of int, size_t, uint8_t ...) described by `info` as
+/// its count of reals (kReals): the writer refuses a value that is not a whole number the field can
+/// hold (haar_sizes 3,7,11; per_class 400,200,200; a colour 0,230,255).
+template <class P, class F>
+Setting<P> integers(SettingInfo info, F field) {
+  using A = std::remove_cv_t<std::remove_reference_t<decltype(field(std::declval<P&>()))>>;
+  using T = typename A::value_type;
+  static_assert(std::is_integral_v<T>, "setting::integers needs a std::array of integers");
+  constexpr size_t kN = std::tuple_size<A>::value;
+  Setting<P> s;
+  static_cast<SettingInfo&>(s) = std::move(info);
+  s.type = SettingType::kReals;
+  s.count = kN;
+  s.get = [field](const P& p) -> SettingValue {
+    std::vector<double> v;
+    for (const auto x : field(p)) v.push_back(double(x));
+    return v;
+  };
+  s.set = [field, key = s.key](P& p, const SettingValue& v) {
+    const auto& r = std::get<std::vector<double>>(v);
+    require(r.size() == kN, "'" + key + "' needs " + std::to_string(kN) + " values, got " + std::to_string(r.size()));
+    for (const double d : r)
+      require(std::isfinite(d) && d == std::floor(d) && d >= double(std::numeric_limits<T>::lowest()) &&
+                  d <= double(std::numeric_limits<T>::max()),
+              "'" + key + "' needs whole numbers");
+    for (size_t k = 0; k < kN; ++k) field(p)[k] = T(r[k]);
+  };
+  return s;
+}
+
 /// The description of `key` in `infos`; throws Error naming `key` when there is none (a table
 /// that names a setting nobody described is a programming error, found on first use).
 inline const SettingInfo& findInfo(const std::vector<SettingInfo>& infos, std::string_view key) {
   for (const SettingInfo& i : infos)
     if (i.key == key) return i;
   throw Error("no setting '" + std::string(key) + "' described");
+}
+
+/// The description of `key` in a bound table (a part's, e.g. TinLabelParams::settings()).
+template <class P>
+const SettingInfo& findInfo(const Settings<P>& t, std::string_view key) {
+  for (const SettingInfo& i : t)
+    if (i.key == key) return i;
+  throw Error("no setting '" + std::string(key) + "' described");
+}
+
+/// `from` under another key and, when given, another help and default (a part's description as
+/// the setting of a struct that holds the part, or a field like it: the range and unit stay one).
+inline SettingInfo renamed(SettingInfo from, std::string key, std::string help = {}, std::string default_text = {}) {
+  from.key = std::move(key);
+  if (!help.empty()) from.help = std::move(help);
+  if (!default_text.empty()) from.default_text = std::move(default_text);
+  return from;
 }
 
 /// A description alone (no field): for tables the executable shows without the struct.
@@ -223,13 +281,13 @@ inline SettingInfo info(std::string key, SettingType type, std::string unit, Set
 /// executable's flag tables, which must not need the struct's headers), bound to its field: a
 /// bool, integer or real field, read and written as the description's type says.
 template <class P, class F>
-Setting<P> bound(const std::vector<SettingInfo>& infos, std::string_view key, F field) {
+Setting<P> bound(const SettingInfo& info, F field) {
   using T = std::remove_cv_t<std::remove_reference_t<decltype(field(std::declval<P&>()))>>;
   constexpr bool kList = std::is_same_v<T, std::vector<double>>;
   static_assert(std::is_arithmetic_v<T> || kList,
                 "setting::bound needs a bool, int, real or std::vector<double> field (boundChoice for names)");
   Setting<P> s;
-  static_cast<SettingInfo&>(s) = findInfo(infos, key);
+  static_cast<SettingInfo&>(s) = info;
   s.get = [field](const P& p) -> SettingValue {
     if constexpr (kList) return field(p);
     else if constexpr (std::is_same_v<T, bool>) return bool(field(p));
@@ -243,6 +301,11 @@ Setting<P> bound(const std::vector<SettingInfo>& infos, std::string_view key, F 
     else field(p) = T(std::get<double>(v));
   };
   return s;
+}
+
+template <class P, class F>
+Setting<P> bound(const std::vector<SettingInfo>& infos, std::string_view key, F field) {
+  return bound<P>(findInfo(infos, key), field);
 }
 
 /// bound() for a kChoice described in `infos`: each of its choices paired with a field value.
@@ -266,6 +329,15 @@ Setting<P> member(const Setting<C>& s, M part) {
   static_cast<SettingInfo&>(r) = s;
   r.get = [get = s.get, part](const P& p) { return get(part(p)); };
   r.set = [set = s.set, part](P& p, const SettingValue& v) { set(part(p), v); };
+  return r;
+}
+
+/// A setting of P described by `info`, reached through a setting `s` of a part C (setting::member
+/// under another key and help: GroundParams' column_size is its grid's cell_size).
+template <class P, class C, class M>
+Setting<P> memberAs(const Setting<C>& s, M part, SettingInfo info) {
+  Setting<P> r = member<P>(s, part);
+  static_cast<SettingInfo&>(r) = std::move(info);
   return r;
 }
 

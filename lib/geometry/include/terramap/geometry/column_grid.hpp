@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 
 namespace terramap {
@@ -11,6 +12,8 @@ namespace terramap {
 struct ColumnGridParams {
   double cell_size = 0.5;       ///< column edge (m), paper value 0.5; valid (0.01, 100]
   size_t max_cells = 1u << 26;  ///< dense-grid cap (cells); a larger extent is an error; >= 1
+  /// Each setting described once (key, unit, range, help); validate() checks their ranges.
+  static const Settings<ColumnGridParams>& settings();
   void validate() const;
 };
 

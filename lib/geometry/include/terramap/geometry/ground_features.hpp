@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/geometry/column_grid.hpp"
 
@@ -37,6 +38,8 @@ struct GroundFeatureParams {
   /// Which of f1..f8 are computed; a disabled feature is left out of the rows.
   std::array<bool, kNumGroundFeatures> enabled{{true, true, true, true, true, true, true, true}};
 
+  /// Each setting described once (key, unit, range, help); validate() checks their ranges.
+  static const Settings<GroundFeatureParams>& settings();
   void validate() const;
   int numEnabled() const;
   /// Enables exactly the named features (e.g. {"f1","f2","f5"}); throws on an unknown name.

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 
 namespace terramap {
@@ -21,6 +22,8 @@ struct SmrfParams {
   /// Slope threshold, rise over run: a drop of more than slope * radius under the opening of
   /// that radius marks an object; Pingel 0.15. Valid [0.01, 10].
   double slope = 0.15;
+  /// Each setting described once (key, unit, range, help); validate() checks their ranges.
+  static const Settings<SmrfParams>& settings();
   void validate() const;
 };
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 
 namespace terramap {
@@ -74,6 +75,8 @@ struct TinDensifyParams {
   double max_dist = 1.0;       ///< m, > 0
   double max_angle = 15.0;     ///< degrees, (0, 90)
   int max_iterations = 30;     ///< >= 1
+  /// Each setting described once (key, unit, range, help); validate() checks their ranges.
+  static const Settings<TinDensifyParams>& settings();
   void validate() const;
 };
 /// Returns, per candidate, 1 when it joined the TIN.
@@ -84,6 +87,8 @@ std::vector<uint8_t> densifyTin(const std::vector<Point>& initial,
 struct TinLabelParams {
   double t1 = 1.0;   ///< T1 (m): at or above zQ + T1 a point is non-ground; paper 1000 mm
   double t2 = 0.01;  ///< T2 (m): at or below zQ + T2 a point is ground; paper 10 mm
+  /// Each setting described once (key, unit, range, help); validate() checks their ranges.
+  static const Settings<TinLabelParams>& settings();
   void validate() const;
 };
 /// +1 ground, -1 non-ground, 0 uncertain (eq. 16).

@@ -25,6 +25,8 @@ struct FeatureSelectionParams {
   /// subset of this size (fixed seed) is boosted on.
   size_t max_samples = 1500;
   unsigned seed = 1;
+  /// Each setting described once (key, unit, range, help); validate() checks their ranges.
+  static const Settings<FeatureSelectionParams>& settings();
   void validate() const;
 };
 

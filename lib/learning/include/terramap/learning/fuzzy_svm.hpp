@@ -29,6 +29,8 @@ struct FuzzySvmParams {
   double eps = 1e-3;
   /// Samples allowed (the kernel matrix is max_samples^2 floats); [2, 20000].
   size_t max_samples = 4000;
+  /// Each setting described once (key, unit, range, help); validate() checks their ranges.
+  static const Settings<FuzzySvmParams>& settings();
   void validate() const;
 };
 

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 
 namespace terramap {
@@ -19,6 +20,8 @@ struct MeanShiftParams {
   double tolerance = 1e-3;      ///< stop when a shift is below tolerance x bandwidth; (0, 1)
   double merge_radius = 0.5;    ///< modes nearer than merge_radius x bandwidth merge; (0, 10]
   size_t min_cluster = 1;       ///< clusters with fewer points are dropped (label -1); >= 1
+  /// Each setting described once (key, unit, range, help); validate() checks their ranges.
+  static const Settings<MeanShiftParams>& settings();
   void validate() const;
 };
 

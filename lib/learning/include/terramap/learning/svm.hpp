@@ -6,6 +6,8 @@
 #include <string_view>
 #include <vector>
 
+#include "terramap/core/settings.hpp"
+
 namespace terramap {
 
 /// One (C, gamma) cell of a cross-validation grid (the visual, terrain and object classifiers'
@@ -25,6 +27,8 @@ struct SvmParams {
   /// terrain classes by their counts); > 0, 1 = unweighted. Training only (not serialised).
   double weight_positive = 1.0;
   double weight_negative = 1.0;
+  /// Each setting described once (key, unit, range, help); validate() checks their ranges.
+  static const Settings<SvmParams>& settings();
   void validate() const;
 };
 

@@ -10,6 +10,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/mapping/semantic_map.hpp"
 
 namespace terramap {
@@ -37,6 +38,8 @@ struct MapRenderParams {
   std::array<uint8_t, 3> path_bgr = {0, 230, 255};  ///< camera path colour (BGR; yellow)
   int path_thickness_px = 2;        ///< 0: no path, [0, 20]
   bool legend = true;               ///< class names, colours and point counts (semantic colours only)
+  /// Each setting described once (key, unit, range, help); validate() checks their ranges.
+  static const Settings<MapRenderParams>& settings();
   void validate() const;
 };
 

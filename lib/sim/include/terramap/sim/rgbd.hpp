@@ -28,7 +28,8 @@ struct RgbdParams {
   void validate() const;
 };
 
-/// The settings of simulateSettingInfo() (sim_settings.hpp) this scene takes, bound to their fields.
+/// Every setting of the scene bound to its field: the ones `simulate` takes as described by
+/// simulateSettingInfo() (sim_settings.hpp), and the rest; validate() checks their ranges.
 const Settings<RgbdParams>& rgbdSettings();
 
 struct RgbdFrame {

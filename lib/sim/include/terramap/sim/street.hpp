@@ -37,7 +37,8 @@ struct StreetParams {
   void validate() const;
 };
 
-/// The settings of simulateSettingInfo() (sim_settings.hpp) this scene takes, bound to their fields.
+/// Every setting of the scene bound to its field: the ones `simulate` takes as described by
+/// simulateSettingInfo() (sim_settings.hpp), and the rest; validate() checks their ranges.
 const Settings<StreetParams>& streetSettings();
 
 struct StreetObject {

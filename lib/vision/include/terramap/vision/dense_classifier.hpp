@@ -21,6 +21,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/vision/float_rbf.hpp"
 #include "terramap/vision/visual_classifier.hpp"
@@ -42,6 +43,8 @@ struct DenseClassifierParams {
   double margin_scale = 0.0;
   /// Pixels outside the grid: exact (true) or clamped onto the grid's boundary (false).
   bool outside_exact = false;
+  /// Each setting described once (key, unit, range, help); validate() checks their ranges.
+  static const Settings<DenseClassifierParams>& settings();
   void validate() const;
 };
 

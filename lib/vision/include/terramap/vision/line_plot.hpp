@@ -19,6 +19,9 @@ struct PlotSeries {
   bool line = true;        ///< false: markers only (events, e.g. the frames of a retraining)
 };
 
+/// A picture's layout and its titles, filled by the apps and reports that draw it: not an
+/// algorithm's settings, so it has no settings table (titles are text, and NaN ends mean "from the
+/// data"); drawLinePlot() refuses a size that leaves no plot area.
 struct LinePlotParams {
   cv::Size size{800, 560};  ///< picture size (px); the plot area must stay at least 50 x 50
   std::string title, xlabel, ylabel;  ///< empty ylabel: the series' name when there is one series

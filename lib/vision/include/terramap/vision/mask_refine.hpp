@@ -13,6 +13,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 
 namespace terramap {
@@ -34,6 +35,9 @@ struct MaskRefineParams {
   bool use_horizon = false;
   std::array<double, 3> horizon{{0, 0, 0}};
   double horizon_margin = 0;  ///< px, >= 0
+  /// Each setting described once (key, unit, range, help; the horizon line is an input, not a
+  /// setting); validate() checks their ranges.
+  static const Settings<MaskRefineParams>& settings();
   void validate() const;
 };
 

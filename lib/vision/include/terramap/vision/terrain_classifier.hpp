@@ -84,6 +84,8 @@ struct TerrainSamplingParams {
   /// Patches wanted per class (background, sidewalk, road); paper 400, 200, 200 (§5.1). >= 0.
   std::array<size_t, 3> per_class{400, 200, 200};
   unsigned seed = 1;
+  /// Each setting described once (key, unit, range, help); validate() checks their ranges.
+  static const Settings<TerrainSamplingParams>& settings();
   void validate() const;
 };
 

@@ -10,6 +10,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/geometry/camera.hpp"
 #include "terramap/geometry/tin.hpp"
@@ -38,6 +39,8 @@ struct TrainingSetParams {
   /// are ground, is kept. purity_radius in px, [0, 200] (0 = off); min_purity in [0, 1].
   int purity_radius = 0;
   double min_purity = 0.0;
+  /// Its own settings (visual_train_settings.hpp; tin has its own).
+  static const Settings<TrainingSetParams>& settings();
   /// Throws terramap::Error on an invalid value.
   void validate() const;
 };

@@ -33,6 +33,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/geometry/pinhole.hpp"
 
@@ -41,7 +42,7 @@ namespace terramap {
 struct VDisparityParams {
   int subsample = 4;                 ///< block size (pixels) of the reduced depth image, [1, 16]
   double block_spread = 0.05;        ///< a block whose depths spread by more than this share of their mean is dropped, (0, 1]
-  double min_depth_m = 0.3;          ///< nearer depths are ignored (m), >= 0
+  double min_depth_m = 0.3;          ///< nearer depths are ignored (m), > 0
   double max_depth_m = 10.0;         ///< farther depths are ignored (m), > min_depth_m
   double baseline_m = 0.075;         ///< virtual baseline of D = fx b / z (m; Kinect's 7.5 cm), (0, 10]
   double disparity_bin_px = 0.25;    ///< V-disparity column width (pixels of disparity), (0, 10]
@@ -61,12 +62,14 @@ struct VDisparityParams {
   double obstacle_height_m = 0.25;   ///< obstacle: farther than this from the plane (m; a 15 cm kerb is ground), > 0
   double max_ground_slope_deg = 40;  ///< obstacle: a block whose slope to a neighbour block exceeds this (deg), (0, 90]; 90 = off
   /// obstacle: a block more than this above or below a neighbour block of the same surface (m),
-  /// > 0; infinity = off. 5 cm: 8 sigma of the block-averaged Kinect height noise at 8 m.
+  /// > 0 (a large value: off). 5 cm: 8 sigma of the block-averaged Kinect height noise at 8 m.
   double max_step_m = 0.05;
   /// Ground heights are rounded to layers of this size (m; a kerb: 0.15), [0, 10], 0 = off; where
   /// two layers meet, the lower pixel becomes obstacle, so that a MaxWins region never spans
   /// road and sidewalk even where the step tests miss a kerb (far, seen edge-on).
   double layer_m = 0.15;
+  /// Each setting described once (key, unit, range, help); validate() checks their ranges.
+  static const Settings<VDisparityParams>& settings();
   void validate() const;
 };
 

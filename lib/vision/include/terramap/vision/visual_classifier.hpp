@@ -10,6 +10,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/learning/feature_selection.hpp"
 #include "terramap/learning/svm.hpp"
@@ -52,6 +53,8 @@ struct VisualTrainParams {
   /// Fewer training pixels of either class than this fails the training ("too few"); >= 5.
   size_t min_class_pixels = 30;
   unsigned seed = 1;
+  /// Its own settings (visual_train_settings.hpp; the parts have theirs: features, selection).
+  static const Settings<VisualTrainParams>& settings();
   void validate() const;
 };
 

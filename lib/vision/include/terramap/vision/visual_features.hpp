@@ -43,6 +43,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "terramap/core/settings.hpp"
+
 namespace terramap {
 
 /// Number of candidate visual features: the paper's 15, then the 3 texture features.
@@ -75,6 +77,8 @@ struct VisualFeatureParams {
   /// box of a few pixels turns the colour features into local means (beyond the paper).
   int smoothing = 1;
 
+  /// Each setting described once (key, unit, range, help); validate() checks their ranges.
+  static const Settings<VisualFeatureParams>& settings();
   /// Throws terramap::Error (one line) unless every size is odd and in [3, 63] and smoothing
   /// is odd and in [1, 255].
   void validate() const;
