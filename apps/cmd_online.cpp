@@ -180,8 +180,7 @@ int cameraOnline(int argc, char** argv) {
     throw cli::UsageError("--config must be terramap or paper, got '" + config + "'");
   // A flag's default is terramap's: with --config paper only a flag given explicitly overrides it.
   OnlineParams p = config == "paper" ? OnlineParams::paper() : OnlineParams{};
-  p.fixed = fixed;
-  p.compare_fixed = !fixed;  // the fixed classifier measured on the same frames
+  p.compare_fixed = !fixed;  // the fixed classifier measured on the same frames (--fixed: onlineSettings' fixed)
   for (const auto& s : onlineSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
   // selfsup's flags (select, texture, max-train, horizon-margin): given ones override.
   for (const auto& s : selfSupSettings())
@@ -547,7 +546,6 @@ int cameraOnline(int argc, char** argv) {
   y.add("sequence", seq_dir);
   y.add("calibration", std::string(io::toString(seq.calibration)));
   y.add("ground_model", model_path);
-  y.add("fixed", fixed ? "true" : "false");
   y.add("max_frames", double(max_frames));
   y.add("config", config);
   for (const auto& s : onlineSettings()) y.add(s, s.get(p));
@@ -555,10 +553,13 @@ int cameraOnline(int argc, char** argv) {
     const auto* s = findSetting(selfSupSettings(), k);
     y.add(*s, s->get(p.selfsup));
   }
-  y.add("max_new", double(p.database.max_new));
-  y.add("candidate_step", p.eval.candidate_step);
-  y.add("reclassify", p.reclassify ? "true" : "false");
-  y.add("compare_fixed", p.compare_fixed ? "true" : "false");
+  // The parts' settings online sets itself (max_new from the capacity) or leaves at their defaults.
+  const auto add_part = [&y](const auto& table, const char* key, const auto& of) {
+    const auto* s = findSetting(table, key);
+    y.add(*s, s->get(of));
+  };
+  add_part(trainingDatabaseSettings(), "max_new", p.database);
+  add_part(selfEvalSettings(), "candidate_step", p.eval);
   if (r0.selfsup) {
     y.add("C", r0.selfsup->visual.C);
     y.add("gamma", r0.selfsup->visual.gamma);

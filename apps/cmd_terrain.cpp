@@ -95,7 +95,6 @@ int cameraTerrainTrain(int argc, char** argv) {
   y.addYaml("sampled", "{background: " + std::to_string(sr.sampled[0]) + ", sidewalk: " + std::to_string(sr.sampled[1]) +
                        ", road: " + std::to_string(sr.sampled[2]) + "}");
   for (const auto& s : terrainClassifierSettings()) y.add(s, s.get(p));
-  y.add("weight_by_count", p.weight_by_count ? "true" : "false");
   y.addYaml("classes", "[" + classList(r.classes) + "]");
   y.add("C", r.C);
   y.add("gamma", r.gamma);

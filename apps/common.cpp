@@ -96,6 +96,11 @@ void addSettingOption(cli::Args& a, const SettingInfo& s, const std::string& hel
 void applySettingFlag(const cli::Args& a, const SettingInfo& s, const std::function<void(const SettingValue&)>& set) {
   const std::string f = s.flag();
   if (!a.knows(f) || !a.has(f)) return;
+  if (a.isFlag(f)) {  // a bool setting declared as a bare flag (online's --fixed) that turns it on
+    if (s.type != SettingType::kBool) throw Error("applySettingFlag: --" + f + " is a bare flag, '" + s.key + "' no bool");
+    set(SettingValue(true));
+    return;
+  }
   try {
     set(parseSettingFlag(s, a.str(f)));
   } catch (const Error& e) {

@@ -17,6 +17,7 @@
 #include "terramap/learning/mean_shift.hpp"
 #include "terramap/learning/svm.hpp"
 #include "terramap/mapping/map_render.hpp"
+#include "terramap/mapping/rgbd_odometry_params.hpp"
 #include "terramap/pipeline/ground.hpp"
 #include "terramap/pipeline/selfsup.hpp"
 #include "terramap/pipeline/selfsup_settings.hpp"
@@ -64,6 +65,7 @@ TEST(PartSettings, VisionAndMappingPartsAreBoundToTheirFields) {
   expectOwnTable<TerrainSamplingParams>();
   expectOwnTable<VDisparityParams>();
   expectOwnTable<MapRenderParams>();
+  expectOwnTable<RgbdOdometryParams>();  // every field, each a flag of rgbd-map
   // The two whose descriptions the executable shows without OpenCV: bound to those.
   testing::expectBoundToTheirFields(VisualTrainParams::settings(), visualTrainSettingInfo(), VisualTrainParams{});
   testing::expectBoundToTheirFields(TrainingSetParams::settings(), trainingSetSettingInfo(), TrainingSetParams{});

@@ -114,6 +114,12 @@ SettingValue parseItems(const SettingInfo& s, const std::vector<std::string>& t,
 
 }  // namespace
 
+std::string setting::numberText(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
 bool SettingRange::contains(double v) const {
   if (!std::isfinite(v)) return false;
   if (has_off && v == off) return true;

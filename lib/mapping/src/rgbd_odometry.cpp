@@ -606,49 +606,10 @@ double angleDeg(const Eigen::Isometry3d& T) {
 }  // namespace
 
 void RgbdOdometryParams::validate() const {
-  try {
-    checkSettings(settings(), *this);
-  } catch (const Error& e) {
-    throw Error(std::string("rgbd odometry: ") + e.what());
-  }
-  auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
-  require(max_features >= 3 && max_features <= 10000, "rgbd odometry: max_features must be in [3, 10000]");
-  require(feature_level == 0 || feature_level == 1, "rgbd odometry: feature_level must be 0 or 1");
-  require(in(harris_quality, 1e-9, 1) && harris_quality < 1, "rgbd odometry: harris_quality must be in (0, 1)");
-  require(in(harris_k, 1e-9, 0.25) && harris_k < 0.25, "rgbd odometry: harris_k must be in (0, 0.25)");
-  require(harris_block >= 3 && harris_block <= 15 && harris_block % 2 == 1,
-          "rgbd odometry: harris_block must be odd in [3, 15]");
-  require(in(min_corner_distance_px, 1, 100), "rgbd odometry: min_corner_distance_px must be in [1, 100]");
-  require(in(match_ratio, 1e-9, 1), "rgbd odometry: match_ratio must be in (0, 1]");
-  require(max_hamming >= 1 && max_hamming <= 256, "rgbd odometry: max_hamming must be in [1, 256]");
-  require(in(min_depth_m, 0, 100) && in(max_depth_m, 0, 100) && min_depth_m < max_depth_m,
-          "rgbd odometry: need 0 <= min_depth_m < max_depth_m <= 100");
-  require(ransac_iterations >= 1 && ransac_iterations <= 100000,
-          "rgbd odometry: ransac_iterations must be in [1, 100000]");
-  require(in(ransac_inlier_m, 1e-9, 1), "rgbd odometry: ransac_inlier_m must be in (0, 1]");
-  require(min_inliers >= 3 && min_inliers <= 10000, "rgbd odometry: min_inliers must be in [3, 10000]");
-  require(in(alpha, 0, 1), "rgbd odometry: alpha must be in [0, 1]");
-  require(pyramid_levels >= 1 && pyramid_levels <= 6, "rgbd odometry: pyramid_levels must be in [1, 6]");
-  require(!icp_iterations.empty(), "rgbd odometry: icp_iterations must not be empty");
-  for (int n : icp_iterations)
-    require(n >= 0 && n <= 1000, "rgbd odometry: icp_iterations entries must be in [0, 1000]");
-  require(dense_stride >= 1 && dense_stride <= 16, "rgbd odometry: dense_stride must be in [1, 16]");
-  require(in(max_correspondence_m, 1e-9, 1), "rgbd odometry: max_correspondence_m must be in (0, 1]");
-  require(in(max_normal_angle_deg, 1e-9, 90), "rgbd odometry: max_normal_angle_deg must be in (0, 90]");
-  require(in(huber_m, 1e-9, 1e9), "rgbd odometry: huber_m must be > 0");
-  require(in(depth_edge_ratio, 1e-9, 1), "rgbd odometry: depth_edge_ratio must be in (0, 1]");
-  require(normal_smoothing_passes >= 0 && normal_smoothing_passes <= 5,
-          "rgbd odometry: normal_smoothing_passes must be in [0, 5]");
-  require(in(depth_sigma_k, 0, 1), "rgbd odometry: depth_sigma_k must be in [0, 1]");
-  require(in(damping, 0, 1), "rgbd odometry: damping must be in [0, 1]");
-  require(in(max_motion_m, 1e-9, 100), "rgbd odometry: max_motion_m must be in (0, 100]");
-  require(in(converge_translation_m, 1e-15, 1e9), "rgbd odometry: converge_translation_m must be > 0");
-  require(in(converge_rotation_rad, 1e-15, 1e9), "rgbd odometry: converge_rotation_rad must be > 0");
-  require(min_dense_points >= 6 && min_dense_points <= 10000000,
-          "rgbd odometry: min_dense_points must be in [6, 1e7]");
-  require(in(keyframe_translation_m, 0, 10), "rgbd odometry: keyframe_translation_m must be in [0, 10]");
-  require(in(keyframe_rotation_deg, 0, 180), "rgbd odometry: keyframe_rotation_deg must be in [0, 180]");
-  require(in(keyframe_min_overlap, 0, 1), "rgbd odometry: keyframe_min_overlap must be in [0, 1]");
+  checkSettings(settings(), *this, "rgbd odometry");
+  // What one setting's range cannot say.
+  require(harris_block % 2 == 1, "rgbd odometry: harris_block must be odd");
+  require(min_depth_m < max_depth_m, "rgbd odometry: min_depth_m must be below max_depth_m");
 }
 
 const char* toString(RgbdOdometryResult::Tracking t) {

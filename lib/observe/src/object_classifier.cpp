@@ -82,6 +82,7 @@ const Settings<ObjectTrainParams>& objectTrainSettings() {
         setting::bound<P>(d, "gamma_grid", [](auto& p) -> auto& { return p.gamma_grid; }),
         setting::bound<P>(d, "cv_tolerance", [](auto& p) -> auto& { return p.cv_tolerance; }),
         setting::bound<P>(d, "seed", [](auto& p) -> auto& { return p.seed; }),
+        setting::bound<P>(d, "weight_by_count", [](auto& p) -> auto& { return p.weight_by_count; }),
     };
     require(v.size() == d.size(), "objectTrainSettings: a described setting has no field");
     return v;

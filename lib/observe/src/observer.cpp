@@ -28,6 +28,8 @@ const Settings<ObserveParams>& observeSettings() {
       else if (findSetting(pathSettings(), i.key)) v.push_back(part(pathSettings(), i.key, path));
       else if (i.key == "crop_margin")
         v.push_back(setting::bound<P>(observeSettingInfo(), "crop_margin", [](auto& p) -> auto& { return p.crop_margin; }));
+      else if (i.key == "skip_border_blobs")
+        v.push_back(setting::bound<P>(observeSettingInfo(), i.key, [](auto& p) -> auto& { return p.skip_border_blobs; }));
       else if (i.key == "seed") {
         // One seed for the patch sampling and the terrain classifier's folds.
         Setting<P> seed = setting::bound<P>(observeSettingInfo(), "seed", [](auto& p) -> auto& { return p.data.seed; });

@@ -44,6 +44,11 @@ const Settings<OnlineParams>& onlineSettings() {
         setting::bound<P>(d, "lidar_label_radius", [](auto& p) -> auto& { return p.lidar_label_radius; }),
         setting::bound<P>(d, "lidar_label_t1", [](auto& p) -> auto& { return p.lidar_label_t1; }),
         setting::bound<P>(d, "guard", [](auto& p) -> auto& { return p.guard; }),
+        setting::bound<P>(d, "own_morphology", [](auto& p) -> auto& { return p.own_morphology; }),
+        setting::bound<P>(d, "keep_horizon", [](auto& p) -> auto& { return p.keep_horizon; }),
+        setting::bound<P>(d, "fixed", [](auto& p) -> auto& { return p.fixed; }),
+        setting::bound<P>(d, "reclassify", [](auto& p) -> auto& { return p.reclassify; }),
+        setting::bound<P>(d, "compare_fixed", [](auto& p) -> auto& { return p.compare_fixed; }),
     };
     require(v.size() == d.size(), "onlineSettings: a described setting has no field");
     return v;

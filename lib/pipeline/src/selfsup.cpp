@@ -34,6 +34,8 @@ const Settings<SelfSupParams>& selfSupSettings() {
         part(TinLabelParams::settings(), "t1", "t1", [](auto& p) -> auto& { return p.training.tin; }),
         part(TinLabelParams::settings(), "t2", "t2", [](auto& p) -> auto& { return p.training.tin; }),
         part(TrainingSetParams::settings(), "min_purity", "min_purity", training),
+        setting::bound<P>(d, "low_outlier_radius", [](auto& p) -> auto& { return p.low_outlier_radius; }),
+        setting::bound<P>(d, "low_outlier_depth", [](auto& p) -> auto& { return p.low_outlier_depth; }),
     };
     require(v.size() == d.size(), "selfSupSettings: a described setting has no field");
     return v;
@@ -56,8 +58,6 @@ void SelfSupParams::validate() const {
   visual.validate();
   dense.validate();
   refine.validate();
-  require(low_outlier_radius >= 0 && low_outlier_radius <= 50, "selfsup: low_outlier_radius must be in [0, 50] m");
-  require(low_outlier_depth > 0 && std::isfinite(low_outlier_depth), "selfsup: low_outlier_depth must be > 0 m");
   require(horizon_margin <= 1 && std::isfinite(horizon_margin), "selfsup: horizon_margin must be <= 1 (negative = off)");
 }
 

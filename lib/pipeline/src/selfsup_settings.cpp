@@ -1,6 +1,7 @@
 #include "terramap/pipeline/selfsup_settings.hpp"
 
 #include "terramap/geometry/tin.hpp"
+#include "terramap/pipeline/ground.hpp"
 #include "terramap/vision/visual_train_settings.hpp"  // header-only, OpenCV-free
 
 namespace terramap {
@@ -24,6 +25,9 @@ const std::vector<SettingInfo>& selfSupSettingInfo() {
         setting::renamed(setting::findInfo(TinLabelParams::settings(), "t2"), "t2",
                          "eq. (16) T2: points at most this far above the TIN are ground training pixels", "0.03"),
         setting::renamed(setting::findInfo(trainingSetSettingInfo(), "min_purity"), "min_purity", {}, "0.5"),
+        // The LIDAR stage's low-outlier seed check, described as GroundParams describes it, on by default.
+        setting::renamed(setting::findInfo(GroundParams::settings(), "low_outlier_radius"), "low_outlier_radius", {}, "3"),
+        setting::renamed(setting::findInfo(GroundParams::settings(), "low_outlier_depth"), "low_outlier_depth", {}, "0.35"),
     };
   }();
   return t;

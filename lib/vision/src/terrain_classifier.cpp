@@ -74,6 +74,8 @@ const Settings<TerrainClassifierParams>& terrainClassifierSettings() {
         setting::bound<P>(d, "gamma_grid", [](auto& p) -> auto& { return p.gamma_grid; }),
         setting::bound<P>(d, "cv_tolerance", [](auto& p) -> auto& { return p.cv_tolerance; }),
         setting::bound<P>(d, "seed", [](auto& p) -> auto& { return p.seed; }),
+        setting::bound<P>(d, "weight_by_count", [](auto& p) -> auto& { return p.weight_by_count; }),
+        setting::bound<P>(d, "min_class_patches", [](auto& p) -> auto& { return p.min_class_patches; }),
     };
     require(v.size() == d.size(), "terrainClassifierSettings: a described setting has no field");
     return v;
@@ -84,7 +86,6 @@ const Settings<TerrainClassifierParams>& terrainClassifierSettings() {
 void TerrainClassifierParams::validate() const {
   checkSettings(terrainClassifierSettings(), *this);  // each setting's range, from its description
   require(stride <= patch, "terrain classifier: stride must be in [1, patch]");
-  require(min_class_patches >= 2, "terrain classifier: min_class_patches must be >= 2");
 }
 
 const Settings<TerrainSamplingParams>& TerrainSamplingParams::settings() {

@@ -208,6 +208,16 @@ Setting<P> custom(SettingInfo info, std::function<SettingValue(const P&)> get,
   return s;
 }
 
+/// " from 0 to 255" for a type narrower than int64_t, else "".
+template <class T>
+std::string wholeRange() {
+  if constexpr (sizeof(T) >= 8) return "";
+  else return " from " + std::to_string(int64_t(std::numeric_limits<T>::lowest())) + " to " +
+              std::to_string(int64_t(std::numeric_limits<T>::max()));
+}
+/// A real as a message shows it ("2.5", "1e+300").
+std::string numberText(double v);
+
 /// A fixed-size array of integers (std::array of int, size_t, uint8_t ...) described by `info` as
 /// its count of reals (kReals): the writer refuses a value that is not a whole number the field can
 /// hold (haar_sizes 3,7,11; per_class 400,200,200; a colour 0,230,255).
@@ -230,9 +240,9 @@ Setting<P> integers(SettingInfo info, F field) {
     const auto& r = std::get<std::vector<double>>(v);
     require(r.size() == kN, "'" + key + "' needs " + std::to_string(kN) + " values, got " + std::to_string(r.size()));
     for (const double d : r)
-      require(std::isfinite(d) && d == std::floor(d) && d >= double(std::numeric_limits<T>::lowest()) &&
-                  d <= double(std::numeric_limits<T>::max()),
-              "'" + key + "' needs whole numbers");
+      if (!(std::isfinite(d) && d == std::floor(d) && d >= double(std::numeric_limits<T>::lowest()) &&
+            d <= double(std::numeric_limits<T>::max())))
+        throw Error("'" + key + "' needs whole numbers" + wholeRange<T>() + ", got " + numberText(d));
     for (size_t k = 0; k < kN; ++k) field(p)[k] = T(r[k]);
   };
   return s;

@@ -1,6 +1,7 @@
 #pragma once
 // The settings of RgbdOdometry (rgbd_odometry.hpp), without OpenCV: the terramap executable
 // builds rgbd-map's flag table from settings() without loading the camera module.
+#include <cmath>
 #include <vector>
 
 #include "terramap/core/settings.hpp"
@@ -63,7 +64,7 @@ struct RgbdOdometryParams {
   /// Throws terramap::Error naming the first field out of its range.
   void validate() const;
 
-  /// The settings `terramap rgbd-map` takes as flags and writes to params.yaml, described once
+  /// Every setting, which `terramap rgbd-map` takes as flags and writes to params.yaml, described once
   /// (terramap/core/settings.hpp); validate() checks their ranges from it. Inline: the
   /// executable's flag table needs no OpenCV.
   static const Settings<RgbdOdometryParams>& settings() {
@@ -104,6 +105,46 @@ struct RgbdOdometryParams {
                   range::closed(0, 180), "new keyframe after this rotation"),
         number<P>("keyframe_min_overlap", [](auto& p) -> auto& { return p.keyframe_min_overlap; }, "",
                   range::closed(0, 1), "new keyframe when fewer dense samples match"),
+        number<P>("feature_level", [](auto& p) -> auto& { return p.feature_level; }, "", range::closed(0, 1),
+                  "find corners at full size (0) or half size (1, 4x faster)"),
+        number<P>("harris_k", [](auto& p) -> auto& { return p.harris_k; }, "", range::open(0, 0.25),
+                  "Harris k"),
+        number<P>("harris_block", [](auto& p) -> auto& { return p.harris_block; }, "px", range::closed(3, 15),
+                  "Harris window, odd"),
+        number<P>("min_corner_distance_px", [](auto& p) -> auto& { return p.min_corner_distance_px; }, "px", range::closed(1, 100),
+                  "least distance between corners"),
+        number<P>("max_hamming", [](auto& p) -> auto& { return p.max_hamming; }, "", range::closed(1, 256),
+                  "largest accepted ORB Hamming distance (of 256 bits)"),
+        number<P>("ransac_seed", [](auto& p) -> auto& { return p.ransac_seed; }, "", range::closed(0, 4294967295.0),
+                  "RANSAC seed (runs are reproducible)"),
+        number<P>("max_normal_angle_deg", [](auto& p) -> auto& { return p.max_normal_angle_deg; }, "degrees", range::leftOpen(0, 90),
+                  "dense ICP: normals further apart are no correspondence"),
+        number<P>("depth_edge_ratio", [](auto& p) -> auto& { return p.depth_edge_ratio; }, "", range::leftOpen(0, 1),
+                  "a neighbour depth jump beyond this share of the depth breaks a normal"),
+        number<P>("normal_smoothing_passes", [](auto& p) -> auto& { return p.normal_smoothing_passes; }, "", range::closed(0, 5),
+                  "3x3 binomial passes over the depths before the normals (0 = raw)"),
+        number<P>("depth_sigma_k", [](auto& p) -> auto& { return p.depth_sigma_k; }, "", range::closed(0, 1),
+                  "depth noise sigma(z) = k z^2 (m); 0 = none"),
+        number<P>("converge_translation_m", [](auto& p) -> auto& { return p.converge_translation_m; }, "m", range::above(0),
+                  "stop a pyramid level when the update moves less"),
+        number<P>("converge_rotation_rad", [](auto& p) -> auto& { return p.converge_rotation_rad; }, "rad", range::above(0),
+                  "... and rotates less"),
+        number<P>("damping", [](auto& p) -> auto& { return p.damping; }, "", range::closed(0, 1),
+                  "Levenberg damping, share of the mean Hessian diagonal"),
+        number<P>("min_dense_points", [](auto& p) -> auto& { return p.min_dense_points; }, "", range::closed(6, 1e7),
+                  "fewer dense correspondences: the dense term is unused"),
+        setting::custom<P>({"icp_iterations", SettingType::kReals, "", range::closed(0, 1000), {}, 0,
+                            "Gauss-Newton iterations per pyramid level, finest first (a shorter list repeats its last)"},
+                           [](const P& p) -> SettingValue { return std::vector<double>(p.icp_iterations.begin(), p.icp_iterations.end()); },
+                           [](P& p, const SettingValue& v) {
+                             p.icp_iterations.clear();
+                             for (const double d : std::get<std::vector<double>>(v)) {
+                               if (d != std::floor(d)) throw Error("'icp_iterations' needs whole numbers, got " + setting::numberText(d));
+                               p.icp_iterations.push_back(int(d));
+                             }
+                           }),
+        setting::boolean<P>("constant_velocity", [](auto& p) -> auto& { return p.constant_velocity; },
+                            "motion-model prediction = the last motion (else none)"),
     };
     return t;
   }

@@ -38,6 +38,8 @@ inline const std::vector<SettingInfo>& objectTrainSettingInfo() {
       info("cv_tolerance", T::kReal, "", range::closed(0, 0.1),
            "of the cells this close to the best accuracy, the smallest gamma, then C, wins", "0"),
       info("seed", T::kInt, "", range::closed(0, 4294967295.0), "random seed of the folds", "1"),
+      info("weight_by_count", T::kBool, "", range::any(),
+           "C of class c is C N / (K N_c): the classes weigh the same whatever their crop counts", "on"),
   };
   return t;
 }

@@ -113,6 +113,10 @@ inline const std::vector<SettingInfo>& observeSettingInfo() {
     v.push_back(info("crop_margin", T::kReal, "", range::closed(0, 1),
                      "each side of a blob's box grows by this share before the object classifier sees the crop",
                      "0.1"));
+    v.push_back(info("skip_border_blobs", T::kBool, "", range::any(),
+                     "blobs touching the image border are tracked but not classified (part of the object is out of "
+                     "view)",
+                     "on"));
     pick(pathSettingInfo(), {"min_observations", "min_span"}, v);
     pick(terrainDataSettingInfo(), {"sidewalk", "road", "background", "lambda", "gap_weight", "spread", "min_feature_sd"},
          v);

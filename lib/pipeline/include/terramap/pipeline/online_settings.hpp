@@ -66,6 +66,18 @@ inline const std::vector<SettingInfo>& onlineSettingInfo() {
            "undo a retraining that makes the frame worse (less agreement with its scan's labels, or a larger EAF "
            "without a scan)",
            "on"),
+      // Not flags of `online` (--fixed is a bare flag that turns `fixed` on; the command sets
+      // compare_fixed itself): library and binding users set them.
+      info("own_morphology", T::kBool, "", range::any(),
+           "the self-evaluation keeps its own morphology settings, not the selfsup refinement's", "off"),
+      info("keep_horizon", T::kBool, "", range::any(),
+           "later frames' morphology keeps the last LIDAR training's horizon constraint", "on"),
+      info("fixed", T::kBool, "", range::any(), "never retrain after the first frame (the paper's fixed classifier)",
+           "off"),
+      info("reclassify", T::kBool, "", range::any(),
+           "after a retraining, classify the frame again with the new classifier (the guard needs it)", "on"),
+      info("compare_fixed", T::kBool, "", range::any(),
+           "also classify every frame with the first frame's classifier, to compare the two", "off"),
   };
   return t;
 }

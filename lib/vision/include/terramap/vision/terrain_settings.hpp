@@ -29,6 +29,10 @@ inline const std::vector<SettingInfo>& terrainClassifierSettingInfo() {
            "of the cells this close to the best accuracy, the smallest gamma, then C, wins", "0.01"),
       info("seed", T::kInt, "", range::closed(0, 4294967295.0), "random seed of the patch sampling and the folds",
            "1"),
+      info("weight_by_count", T::kBool, "", range::any(),
+           "C of class c is C N / (K N_c): the classes weigh the same whatever their patch counts (sec. 3.5)", "on"),
+      info("min_class_patches", T::kInt, "", range::atLeast(2),
+           "a class with fewer training patches is left out (a 2-class model)", "5"),
   };
   return t;
 }
