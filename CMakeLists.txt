@@ -7,6 +7,7 @@ option(TERRAMAP_BUILD_APPS "Build the terramap executable" ON)
 option(TERRAMAP_BUILD_BENCH "Build Google Benchmark kernels" ON)
 option(TERRAMAP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(TERRAMAP_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang; ASan + UBSan on the whole build)" OFF)
+option(TERRAMAP_BUILD_PYTHON "Build the Python module (python/; needs python3-dev and pybind11-dev)" ON)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -70,6 +71,10 @@ if(TERRAMAP_BUILD_TESTS)
 endif()
 if(TERRAMAP_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+# Not under the sanitizers or libFuzzer: an instrumented module cannot load into the interpreter.
+if(TERRAMAP_BUILD_PYTHON AND NOT TERRAMAP_SANITIZE AND NOT TERRAMAP_FUZZ)
+  add_subdirectory(python)
 endif()
 # Last: tests/fuzz instruments every target defined above (see scripts/fuzz).
 if(TERRAMAP_FUZZ)

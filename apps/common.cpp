@@ -7,6 +7,7 @@
 
 #include "terramap/core/error.hpp"
 #include "terramap/io/io.hpp"
+#include "terramap/io/model_path.hpp"
 #include "terramap/learning/metrics.hpp"
 
 namespace terramap::app {
@@ -48,24 +49,9 @@ std::vector<uint32_t> loadTruth(const cli::Args& a, const std::string& spec,
 }
 
 std::string resolveModelPath(const std::string& v) {
-  namespace fs = std::filesystem;
   if (v.empty()) throw cli::UsageError("--model is empty");
-  if (fs::exists(v) && fs::is_regular_file(v)) return v;
-  if (v.find('/') != std::string::npos || fs::exists(v)) io::readTextFile(v);  // names what is wrong
-  const fs::path shipped = fs::path(cli::dataDir()) / "models" / (v + ".model");
-  if (v.find('/') == std::string::npos && fs::exists(shipped)) return shipped.string();
-  // No such file: name the data folder when it is the thing missing (a wrong TERRAMAP_DATA, an
-  // incomplete install), so the error points at the cause rather than at the model name.
-  const std::string data = cli::dataDir();
-  std::error_code ec;
-  if (v.find('/') == std::string::npos && !fs::is_directory(data, ec)) {
-    const char* env = std::getenv("TERRAMAP_DATA");
-    throw FileError(data, std::string("no such data folder") +
-                              (env && *env ? " (TERRAMAP_DATA)" : " (the installed share/terramap)") +
-                              ", needed for the shipped model '" + v + "' (no model file of that name either)");
-  }
-  throw FileError(v, "no such model file, and not a shipped model name (vehicle, airborne in " +
-                         (fs::path(data) / "models").string() + ")");
+  const char* env = std::getenv("TERRAMAP_DATA");
+  return io::resolveModelPath(v, cli::dataDir(), env && *env ? "TERRAMAP_DATA" : "the installed share/terramap");
 }
 
 GroundModel loadGroundModel(const std::string& v) {

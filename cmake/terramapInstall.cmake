@@ -215,6 +215,13 @@ foreach(c UNSPECIFIED VIEWER)
   set(CPACK_DEBIAN_${c}_PACKAGE_DEPENDS "terramap (= ${PROJECT_VERSION})")
   set(CPACK_COMPONENT_${c}_DESCRIPTION "the 3-D viewer module of terramap view (PCL visualization, VTK)")
 endforeach()
+# The Python package (python/, component "python") as python3-terramap: the module finds the
+# shipped models in terramap's share/terramap.
+set(CPACK_DEBIAN_PYTHON_PACKAGE_NAME python3-terramap)
+set(CPACK_DEBIAN_PYTHON_PACKAGE_SECTION python)
+set(CPACK_DEBIAN_PYTHON_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PYTHON_PACKAGE_DEPENDS "terramap (= ${PROJECT_VERSION}), python3 (>= 3.11), python3-numpy")
+set(CPACK_COMPONENT_PYTHON_DESCRIPTION "the terramap Python module: import terramap, numpy arrays in and out")
 set(CPACK_COMPONENT_RUNTIME_DESCRIPTION "the terramap command and its shipped models and calibrations")
 set(CPACK_COMPONENT_DEVELOPMENT_DESCRIPTION "terramap libraries, headers and CMake package (find_package(terramap))")
 include(CPack)

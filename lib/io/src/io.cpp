@@ -317,6 +317,22 @@ bool finite3(const float* p) {
 // ---------------------------------------------------------------------------------------------
 // Reading
 
+Scan scanFromDoubles(const double* xyz, size_t n, size_t cols, const ReadOptions& opt) {
+  require(cols >= 3, "scanFromDoubles: need at least x y z");
+  const Eigen::Vector3d shift = originShift(
+      n, [&](size_t i) { return xyz[cols * i]; }, [&](size_t i) { return xyz[cols * i + 1]; }, opt);
+  Scan scan;
+  scan.points.resize(n);
+  scan.has_intensity = cols >= 4;
+  for (size_t i = 0; i < n; ++i) {
+    const double* q = xyz + cols * i;
+    scan.points[i] = Point{static_cast<float>(q[0] - shift.x()), static_cast<float>(q[1] - shift.y()),
+                           static_cast<float>(q[2]), cols >= 4 ? static_cast<float>(q[3]) : 0.f};
+  }
+  scan.origin = shift;
+  return scan;
+}
+
 Scan readScan(const std::string& path, const ReadOptions& opt) {
   const std::string ext = extensionOf(path);
   if (ext == "bin") {

@@ -27,6 +27,11 @@ struct ReadOptions {
 /// x/y/z, truncated data, zero points.
 Scan readScan(const std::string& path, const ReadOptions& opt = {});
 
+/// A scan from n points of `cols` doubles each (x y z, then intensity when cols >= 4), shifted as
+/// readScan() shifts a file's points (ReadOptions): the same local frame, hence the same labels, as
+/// the file read from disk. For arrays handed in by the Python module.
+Scan scanFromDoubles(const double* xyz, size_t n, size_t cols, const ReadOptions& opt = {});
+
 /// Reads a `.label` file (uint32 a point, SemanticKITTI / RELLIS layout). The raw values are
 /// returned; the class is the low 16 bits (see labelClass()). Throws if the size is not a
 /// multiple of 4. When expected_count > 0, throws if the count differs ("N labels, scan has M").

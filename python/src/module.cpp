@@ -1,0 +1,362 @@
+// terramap's Python module (_terramap, imported by the terramap package): a thin layer over the
+// library's Params / Result APIs. Keyword arguments are each Params' settings table
+// (terramap/core/settings.hpp): their names, types, ranges and help come from it, as the CLI's
+// flags do. The only translation unit that includes pybind11.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <Python.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "terramap/core/error.hpp"
+#include "terramap/core/settings.hpp"
+#include "terramap/core/types.hpp"
+#include "terramap/io/io.hpp"
+#include "terramap/io/model_path.hpp"
+#include "terramap/pipeline/ground.hpp"
+
+namespace py = pybind11;
+using namespace terramap;
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Keyword arguments from a settings table.
+
+std::string typeName(py::handle v) { return py::str(py::type::handle_of(v).attr("__name__")); }
+
+bool isBool(py::handle v) { return PyBool_Check(v.ptr()) || py::type::handle_of(v).attr("__name__").cast<std::string>() == "bool_"; }
+bool isInteger(py::handle v) { return !isBool(v) && PyIndex_Check(v.ptr()); }
+bool isReal(py::handle v) { return !isBool(v) && (PyFloat_Check(v.ptr()) || PyIndex_Check(v.ptr()) || PyNumber_Check(v.ptr())) && !PyUnicode_Check(v.ptr()); }
+
+/// The Python value of setting `s`, typed as its description says; TypeError names the function,
+/// the keyword and what it got.
+SettingValue settingFromPython(const SettingInfo& s, py::handle v, const std::string& fn) {
+  const auto wrong = [&](const char* want) {
+    return py::type_error(fn + "(): " + s.key + " must be " + want + ", got " + typeName(v));
+  };
+  switch (s.type) {
+    case SettingType::kBool:
+      if (!isBool(v)) throw wrong("a bool");
+      return PyObject_IsTrue(v.ptr()) == 1;
+    case SettingType::kInt:
+      if (!isInteger(v)) throw wrong("an int");
+      return py::cast<int64_t>(v);
+    case SettingType::kReal:
+      if (!isReal(v)) throw wrong("a number");
+      return py::cast<double>(v);
+    case SettingType::kChoice:
+      if (!PyUnicode_Check(v.ptr())) throw wrong(("one of the strings " + formatSetting(s, std::vector<std::string>(s.choices), 17, ',')).c_str());
+      return v.cast<std::string>();
+    case SettingType::kReals: {
+      if (PyUnicode_Check(v.ptr()) || !PySequence_Check(v.ptr())) {
+        if (py::isinstance<py::array>(v)) return py::cast<std::vector<double>>(py::array_t<double>::ensure(v).attr("ravel")());
+        throw wrong("a sequence of numbers");
+      }
+      std::vector<double> r;
+      for (py::handle x : py::reinterpret_borrow<py::sequence>(v)) {
+        if (!isReal(x)) throw wrong("a sequence of numbers");
+        r.push_back(py::cast<double>(x));
+      }
+      return r;
+    }
+    case SettingType::kNames: {
+      if (PyUnicode_Check(v.ptr()) || !PySequence_Check(v.ptr())) throw wrong("a sequence of strings");
+      std::vector<std::string> r;
+      for (py::handle x : py::reinterpret_borrow<py::sequence>(v)) {
+        if (!PyUnicode_Check(x.ptr())) throw wrong("a sequence of strings");
+        r.push_back(x.cast<std::string>());
+      }
+      return r;
+    }
+  }
+  throw wrong("?");
+}
+
+/// Applies keyword arguments to `p` through its table: an unknown keyword is a TypeError listing
+/// the known ones, a value outside its range a ValueError; settings a trained model fixes
+/// (`learned`) are refused unless `learned_ok`.
+template <class P>
+void applyKwargs(const Settings<P>& table, P& p, const py::kwargs& kw, const std::string& fn, bool learned_ok) {
+  for (const auto& item : kw) {
+    const std::string key = py::str(item.first);
+    const Setting<P>* s = findSetting(table, key);
+    if (!s) {
+      std::string known;
+      for (const auto& t : table)
+        if (learned_ok || !t.learned) known += (known.empty() ? "" : ", ") + t.key;
+      throw py::type_error(fn + "() got an unexpected keyword argument '" + key + "' (its settings: " + known + ")");
+    }
+    if (s->learned && !learned_ok)
+      throw py::value_error(fn + "(): " + key + " is fixed by the model (it was trained with it); train a model to change it");
+    const SettingValue v = settingFromPython(*s, item.second, fn);
+    try {
+      checkSetting(*s, v);
+      s->set(p, v);
+    } catch (const Error& e) {
+      throw py::value_error(fn + "(): " + e.what());
+    }
+  }
+  try {
+    p.validate();
+  } catch (const Error& e) {
+    throw py::value_error(fn + "(): " + e.what());
+  }
+}
+
+/// The keyword arguments a docstring lists: "name: help (unit, range)".
+template <class P>
+std::string kwargsDoc(const Settings<P>& table, bool learned_ok) {
+  std::string d;
+  for (const auto& s : table)
+    if (learned_ok || !s.learned) d += "    " + s.key + ": " + s.describe() + "\n";
+  return d;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Arrays.
+
+/// An (N, 3) or (N, 4) float32 / float64 array as a Scan (x y z [intensity]). float64 coordinates
+/// are shifted as readScan() shifts a file's (UTM-sized values keep their centimetres in float32),
+/// so that an array of a file's points gets the labels `terramap ground` gives the file.
+Scan scanFromArray(const py::array& a, const std::string& fn) {
+  if (a.ndim() != 2 || (a.shape(1) != 3 && a.shape(1) != 4))
+    throw py::value_error(fn + "(): points must be an (N, 3) or (N, 4) array (x y z [intensity]), got shape " +
+                          std::string(py::str(a.attr("shape"))));
+  const bool f32 = py::isinstance<py::array_t<float>>(a), f64 = py::isinstance<py::array_t<double>>(a);
+  if (!f32 && !f64)
+    throw py::type_error(fn + "(): points must be float32 or float64, got " + std::string(py::str(a.dtype())));
+  const size_t n = size_t(a.shape(0)), cols = size_t(a.shape(1));
+  if (f32) {
+    Scan scan;
+    scan.points.resize(n);
+    scan.has_intensity = cols == 4;
+    const auto c = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
+    const float* src = c.data();
+    if (cols == 4) std::memcpy(static_cast<void*>(scan.points.data()), src, n * sizeof(Point));  // the same layout
+    else
+      for (size_t i = 0; i < n; ++i) scan.points[i] = Point{src[3 * i], src[3 * i + 1], src[3 * i + 2], 0.f};
+    return scan;
+  }
+  const auto c = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  return io::scanFromDoubles(c.data(), n, cols);  // shifted as readScan() shifts a file's points
+}
+
+template <class T>
+py::array_t<T> toArray(const std::vector<T>& v) {
+  py::array_t<T> a(py::ssize_t(v.size()));
+  if (!v.empty()) std::memcpy(a.mutable_data(), v.data(), v.size() * sizeof(T));
+  return a;
+}
+
+// ---------------------------------------------------------------------------------------------
+// ground
+
+/// What GroundEstimator.estimate() returns: copies (the estimator reuses its buffers).
+struct PyGroundResult {
+  GroundResult r;
+  py::array_t<uint8_t> labels;
+  py::array_t<float> height;
+};
+
+PyGroundResult pyResult(const GroundResult& r) {
+  PyGroundResult out;
+  out.r = r;
+  out.r.labels.clear();
+  out.r.height.clear();
+  out.labels = py::array_t<uint8_t>(py::ssize_t(r.labels.size()));
+  uint8_t* l = out.labels.mutable_data();
+  for (size_t i = 0; i < r.labels.size(); ++i) l[i] = uint8_t(r.labels[i]);
+  out.height = toArray(r.height);
+  return out;
+}
+
+/// The shipped model's folder: $TERRAMAP_DATA, else the install's share/terramap beside this
+/// module (<prefix>/lib/python3*/dist-packages/terramap/ -> <prefix>/share/terramap), else the
+/// source tree's data/ (a build-tree module).
+std::string dataDir(const std::string& module_dir) {
+  if (const char* e = std::getenv("TERRAMAP_DATA"); e && *e) return e;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path installed = (fs::path(module_dir) / "../../../../share/terramap").lexically_normal();
+  if (!module_dir.empty() && fs::is_directory(installed / "models", ec)) return installed.string();
+  return TERRAMAP_DEFAULT_DATA_DIR;
+}
+
+GroundModel loadModel(const std::string& model, const std::string& module_dir) {
+  const std::string path = io::resolveModelPath(model, dataDir(module_dir));
+  try {
+    return GroundModel::deserialize(io::readTextFile(path));
+  } catch (const FileError&) {
+    throw;
+  } catch (const Error& e) {
+    throw FileError(path, e.what());
+  }
+}
+
+class PyGroundEstimator {
+ public:
+  PyGroundEstimator(const std::string& model, const py::kwargs& kw, const std::string& module_dir,
+                    const std::string& fn = "GroundEstimator")
+      : est_([&] {
+          GroundModel m = loadModel(model, module_dir);
+          applyKwargs(GroundParams::settings(), m.params, kw, fn, false);
+          return m;
+        }()) {}
+
+  PyGroundResult estimate(const py::array& points) {
+    const Scan scan = scanFromArray(points, "estimate");
+    const GroundResult* r = nullptr;
+    {
+      py::gil_scoped_release release;
+      r = &est_.run(scan);
+    }
+    return pyResult(*r);
+  }
+  const GroundModel& model() const { return est_.model(); }
+
+ private:
+  GroundEstimator est_;
+};
+
+py::dict settingsOf(const GroundParams& p) {
+  py::dict d;
+  for (const auto& s : GroundParams::settings()) {
+    const SettingValue v = s.get(p);
+    std::visit([&](const auto& x) { d[py::str(s.key)] = py::cast(x); }, v);
+  }
+  return d;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_terramap, m) {
+  m.doc() = "terramap: self-supervised terrain learning from LIDAR, cameras and RGB-D (C++ core).";
+  m.attr("__version__") = TERRAMAP_VERSION;
+  static py::exception<Error> error(m, "Error", PyExc_ValueError);
+  static py::exception<FileError> file_error(m, "FileError", PyExc_OSError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const FileError& e) {
+      file_error(e.what());
+    } catch (const Error& e) {
+      error(e.what());
+    }
+  });
+  const std::string module_dir = [] {
+    try {
+      const std::string f = py::module_::import("terramap").attr("__file__").cast<std::string>();
+      return std::filesystem::path(f).parent_path().string();
+    } catch (const py::error_already_set&) {
+      return std::string();
+    }
+  }();
+
+  py::class_<PyGroundResult>(m, "GroundResult", "Labels and counts of one scan (GroundEstimator.estimate, ground).")
+      .def_readonly("labels", &PyGroundResult::labels, "(N,) uint8: 1 ground, 0 non-ground, 2 not classified")
+      .def_readonly("height", &PyGroundResult::height, "(N,) float32: height above the TIN (m), NaN where none")
+      .def_property_readonly("status", [](const PyGroundResult& r) { return std::string(toString(r.r.status)); },
+                             "'ok', or 'failed' (message says why)")
+      .def_property_readonly("message", [](const PyGroundResult& r) { return r.r.message; })
+      .def_property_readonly("counts", [](const PyGroundResult& r) {
+        const GroundResult& g = r.r;
+        py::dict d;
+        d["points"] = g.points, d["invalid"] = g.invalid, d["columns"] = g.columns, d["seeds"] = g.seeds;
+        d["seeds_dropped"] = g.seeds_dropped, d["ground"] = g.ground, d["non_ground"] = g.non_ground;
+        d["unclassified"] = g.unclassified, d["outside_hull"] = g.outside_hull;
+        return d;
+      }, "points, invalid, columns, seeds, seeds_dropped, ground, non_ground, unclassified, outside_hull")
+      .def_property_readonly("timings", [](const PyGroundResult& r) {
+        const GroundResult& g = r.r;
+        py::dict d;
+        d["grid"] = g.grid_ms, d["features"] = g.features_ms, d["classify"] = g.classify_ms, d["seeds"] = g.seed_ms;
+        d["tin"] = g.tin_ms, d["label"] = g.label_ms, d["total"] = g.total_ms;
+        return d;
+      }, "milliseconds of each stage and in all")
+      .def("__repr__", [](const PyGroundResult& r) {
+        return "<GroundResult " + std::string(toString(r.r.status)) + ": " + std::to_string(r.r.points) + " points, " +
+               std::to_string(r.r.ground) + " ground, " + std::to_string(r.r.non_ground) + " non-ground>";
+      });
+
+  const std::string kw = kwargsDoc(GroundParams::settings(), false);
+  py::class_<PyGroundEstimator>(m, "GroundEstimator",
+                                ("The LIDAR ground pipeline (Zhou et al. 2012 sec. 5, 6.1), set up once for many scans.\n\n"
+                                 "GroundEstimator(model='vehicle', **settings): model is a shipped model's name (vehicle,\n"
+                                 "airborne) or a model file; the settings override the model's (the flags of `terramap\n"
+                                 "ground`, with '_'):\n" + kw).c_str())
+      .def(py::init([module_dir](const std::string& model, const py::kwargs& kw) {
+             return PyGroundEstimator(model, kw, module_dir);
+           }),
+           py::arg("model") = "vehicle")
+      .def("estimate", &PyGroundEstimator::estimate, py::arg("points"),
+           "Labels of one scan: points an (N, 3) or (N, 4) float32 / float64 array (x y z [intensity]).")
+      .def_property_readonly("settings", [](const PyGroundEstimator& e) { return settingsOf(e.model().params); },
+                             "every setting's value, as the model and the keyword arguments make it")
+      .def_property_readonly("model_name", [](const PyGroundEstimator& e) { return e.model().name; });
+
+  m.def("ground", [module_dir](const py::array& points, const std::string& model, const py::kwargs& kw) {
+          PyGroundEstimator e(model, kw, module_dir, "ground");
+          return e.estimate(points);
+        },
+        py::arg("points"), py::arg("model") = "vehicle",
+        ("Labels of one scan with a model: GroundEstimator(model, **settings).estimate(points).\n\n"
+         "Keyword arguments (the flags of `terramap ground`, with '_'):\n" + kw).c_str());
+
+  m.def("data_dir", [module_dir] { return dataDir(module_dir); },
+        "The folder the shipped models are read from: $TERRAMAP_DATA, else the install's share/terramap, else\n"
+        "the source tree's data/ (a module in the build tree).");
+
+  m.def("read_scan", [](const std::string& path) {
+          Scan s = io::readScan(path);
+          const size_t n = s.size(), cols = s.has_intensity ? 4 : 3;
+          py::list fields;
+          for (const char* f : {"x", "y", "z"}) fields.append(f);
+          if (s.has_intensity) fields.append("intensity");
+          if (s.origin.isZero()) {
+            py::array_t<float> a({py::ssize_t(n), py::ssize_t(cols)});
+            float* d = a.mutable_data();
+            for (size_t i = 0; i < n; ++i) {
+              const Point& p = s.points[i];
+              d[cols * i] = p.x, d[cols * i + 1] = p.y, d[cols * i + 2] = p.z;
+              if (cols == 4) d[cols * i + 3] = p.intensity;
+            }
+            return py::make_tuple(a, fields);
+          }
+          py::array_t<double> a({py::ssize_t(n), py::ssize_t(cols)});
+          double* d = a.mutable_data();
+          for (size_t i = 0; i < n; ++i) {
+            const Point& p = s.points[i];
+            d[cols * i] = p.x + s.origin.x(), d[cols * i + 1] = p.y + s.origin.y(), d[cols * i + 2] = p.z + s.origin.z();
+            if (cols == 4) d[cols * i + 3] = p.intensity;
+          }
+          return py::make_tuple(a, fields);
+        },
+        py::arg("path"),
+        "Reads a scan (KITTI .bin, PCD, PLY, LAS) as terramap ground does: (points, fields). points is (N, 3) or\n"
+        "(N, 4) (x y z [intensity]), float32, or float64 when the file's coordinates are too large for float32\n"
+        "(UTM: the reader had to shift them); fields names the columns.");
+
+  m.def("write_labels", [](const std::string& path, const py::array& labels) {
+          if (labels.ndim() != 1) throw py::value_error("write_labels(): labels must be an (N,) array");
+          if (!py::isinstance<py::array_t<uint8_t>>(labels) && !py::isinstance<py::array_t<uint32_t>>(labels) &&
+              !py::isinstance<py::array_t<int32_t>>(labels) && !py::isinstance<py::array_t<int64_t>>(labels) &&
+              !py::isinstance<py::array_t<uint16_t>>(labels))
+            throw py::type_error("write_labels(): labels must be an integer array, got " + std::string(py::str(labels.dtype())));
+          const auto c = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(labels);
+          std::vector<uint32_t> v(size_t(c.size()));
+          for (size_t i = 0; i < v.size(); ++i) {
+            const int64_t x = c.data()[i];
+            if (x < 0 || x > 0xFFFFFFFFll) throw py::value_error("write_labels(): label " + std::to_string(x) + " at " + std::to_string(i) + " is not a uint32");
+            v[i] = uint32_t(x);
+          }
+          io::writeLabelFile(path, v);
+        },
+        py::arg("path"), py::arg("labels"), "Writes a KITTI .label file (one uint32 a point), as terramap ground does.");
+}

@@ -1,0 +1,156 @@
+"""The Python module against the CLI on the shipped scans: the same labels, the same checks of
+keyword arguments as of flags, the arrays users hand in. Run by ctest (python/CMakeLists.txt) with
+PYTHONPATH at the build tree's module and TERRAMAP_EXE at the terramap executable."""
+import os
+import subprocess
+import tempfile
+import unittest
+
+import numpy as np
+
+import terramap
+
+SOURCE = os.environ.get("TERRAMAP_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+SCANS = os.path.join(SOURCE, "data", "scans")
+EXE = os.environ.get("TERRAMAP_EXE", "")
+
+
+def cli_labels(scan, *flags):
+    """The labels `terramap ground` writes for a scan."""
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "out.label")
+        subprocess.run([EXE, "ground", scan, "--output", out, *flags], check=True, capture_output=True)
+        return np.fromfile(out, dtype=np.uint32)
+
+
+class SameAsTheCli(unittest.TestCase):
+    def setUp(self):
+        if not EXE:
+            self.skipTest("TERRAMAP_EXE is not set (the CLI to compare with)")
+
+    def test_vehicle_scan(self):
+        scan = os.path.join(SCANS, "kitti00_000000.bin")
+        points, fields = terramap.read_scan(scan)
+        self.assertEqual(fields, ["x", "y", "z", "intensity"])
+        self.assertEqual(points.dtype, np.float32)
+        self.assertEqual(points.shape, (124668, 4))
+        r = terramap.ground(points)
+        self.assertEqual(r.status, "ok")
+        self.assertEqual(r.labels.dtype, np.uint8)
+        np.testing.assert_array_equal(r.labels, cli_labels(scan))
+        self.assertEqual(r.counts["ground"], int((r.labels == 1).sum()))
+        self.assertGreater(r.timings["total"], 0)
+
+    def test_a_setting_as_the_flag(self):
+        scan = os.path.join(SCANS, "rellis3d_000104.bin")
+        points, _ = terramap.read_scan(scan)
+        r = terramap.ground(points, ground_above=0.15, seed_radius=1.5)
+        np.testing.assert_array_equal(r.labels, cli_labels(scan, "--ground-above", "0.15", "--seed-radius", "1.5"))
+        self.assertNotEqual(int(r.counts["ground"]), int(terramap.ground(points).counts["ground"]))
+
+    def test_airborne_utm_tile_in_float64(self):
+        scan = os.path.join(SCANS, "samp11-utm.pcd")
+        points, fields = terramap.read_scan(scan)
+        self.assertEqual(points.dtype, np.float64)  # UTM: too large for float32
+        self.assertGreater(points[:, 0].min(), 1e5)
+        r = terramap.ground(points, model="airborne")
+        np.testing.assert_array_equal(r.labels, cli_labels(scan, "--model", "airborne"))
+
+
+class Arrays(unittest.TestCase):
+    def setUp(self):
+        self.points, _ = terramap.read_scan(os.path.join(SCANS, "kitti00_000000.bin"))
+
+    def test_three_columns_float64_and_strided(self):
+        e = terramap.GroundEstimator("vehicle")
+        four = e.estimate(self.points).labels
+        xyz = np.ascontiguousarray(self.points[:, :3])
+        # Intensity is not a feature: x y z alone give the same labels, in float64 too.
+        np.testing.assert_array_equal(e.estimate(xyz).labels, four)
+        np.testing.assert_array_equal(e.estimate(xyz.astype(np.float64)).labels, four)
+        np.testing.assert_array_equal(e.estimate(self.points[:, :3]).labels, four)  # a strided view
+        np.testing.assert_array_equal(e.estimate(np.asfortranarray(self.points)).labels, four)
+
+    def test_results_are_copies(self):
+        e = terramap.GroundEstimator()
+        first = e.estimate(self.points)
+        kept = first.labels.copy()
+        e.estimate(self.points[:1000])  # the estimator reuses its buffers
+        np.testing.assert_array_equal(first.labels, kept)
+        self.assertEqual(first.height.shape, (len(self.points),))
+
+    def test_wrong_arrays(self):
+        with self.assertRaisesRegex(ValueError, r"\(N, 3\) or \(N, 4\)"):
+            terramap.ground(self.points[:, :2])
+        with self.assertRaisesRegex(ValueError, r"\(N, 3\) or \(N, 4\)"):
+            terramap.ground(self.points.ravel())
+        with self.assertRaisesRegex(TypeError, "float32 or float64"):
+            terramap.ground(self.points.astype(np.int32))
+
+    def test_empty_scan(self):
+        r = terramap.ground(np.zeros((0, 3), np.float32))
+        self.assertEqual(r.labels.shape, (0,))
+
+
+class KeywordArguments(unittest.TestCase):
+    def test_checked_as_the_flags(self):
+        pts = np.zeros((10, 3), np.float32)
+        with self.assertRaisesRegex(TypeError, "unexpected keyword argument 'ground_abve'.*ground_above"):
+            terramap.ground(pts, ground_abve=0.2)
+        with self.assertRaisesRegex(ValueError, r"ground_above must be in \[0, 10\] m, got 11"):
+            terramap.ground(pts, ground_above=11)
+        with self.assertRaisesRegex(TypeError, "ground_above must be a number, got str"):
+            terramap.ground(pts, ground_above="0.2")
+        with self.assertRaisesRegex(TypeError, "seed_radius must be a number, got bool"):
+            terramap.ground(pts, seed_radius=True)
+        with self.assertRaisesRegex(ValueError, "features is fixed by the model"):
+            terramap.ground(pts, features=["f1"])
+        with self.assertRaisesRegex(ValueError, "up must be one of"):
+            terramap.ground(pts, up="w")
+
+    def test_settings_and_docstrings(self):
+        e = terramap.GroundEstimator("airborne", densify_cell=0)
+        self.assertEqual(e.settings["densify_cell"], 0.0)
+        self.assertEqual(e.settings["ray_model"], "vertical")  # the airborne model's
+        self.assertIn("ground_above:", terramap.ground.__doc__)
+        self.assertIn("(m, [0, 10])", terramap.GroundEstimator.__doc__)
+
+    def test_models(self):
+        with self.assertRaises(terramap.FileError) as c:
+            terramap.GroundEstimator("no_such_model")
+        self.assertIn("no_such_model", str(c.exception))
+        self.assertIsInstance(c.exception, OSError)
+        with tempfile.TemporaryDirectory() as d:
+            bad = os.path.join(d, "bad.model")
+            with open(bad, "w") as f:
+                f.write("terramap-ground-model 1\nname x\n")
+            with self.assertRaises(terramap.FileError) as c:
+                terramap.GroundEstimator(bad)
+            self.assertIn("bad.model", str(c.exception))
+
+
+class Files(unittest.TestCase):
+    def test_write_labels_round_trip(self):
+        points, _ = terramap.read_scan(os.path.join(SCANS, "kitti00_000000.bin"))
+        r = terramap.ground(points)
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "x.label")
+            terramap.write_labels(path, r.labels)
+            np.testing.assert_array_equal(np.fromfile(path, dtype=np.uint32), r.labels)
+            with self.assertRaisesRegex(ValueError, "not a uint32"):
+                terramap.write_labels(path, np.array([-1, 2]))
+            with self.assertRaisesRegex(TypeError, "integer array"):
+                terramap.write_labels(path, np.array([0.5]))
+
+    def test_bad_scan_names_the_file(self):
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "short.bin")
+            with open(path, "wb") as f:
+                f.write(b"\0" * 10)  # not a whole number of 16-byte points
+            with self.assertRaises(terramap.FileError) as c:
+                terramap.read_scan(path)
+            self.assertIn("short.bin", str(c.exception))
+
+
+if __name__ == "__main__":
+    unittest.main()
