@@ -19,6 +19,7 @@
 #include "terramap/core/types.hpp"
 #include "terramap/io/io.hpp"
 #include "terramap/io/model_path.hpp"
+#include "terramap/geometry/trajectory_metrics.hpp"
 #include "terramap/pipeline/ground.hpp"
 
 namespace py = pybind11;
@@ -125,7 +126,7 @@ std::string kwargsDoc(const Settings<P>& table, bool learned_ok) {
 /// An (N, 3) or (N, 4) float32 / float64 array as a Scan (x y z [intensity]). float64 coordinates
 /// are shifted as readScan() shifts a file's (UTM-sized values keep their centimetres in float32),
 /// so that an array of a file's points gets the labels `terramap ground` gives the file.
-Scan scanFromArray(const py::array& a, const std::string& fn) {
+void scanFromArray(const py::array& a, const std::string& fn, Scan& scan) {
   if (a.ndim() != 2 || (a.shape(1) != 3 && a.shape(1) != 4))
     throw py::value_error(fn + "(): points must be an (N, 3) or (N, 4) array (x y z [intensity]), got shape " +
                           std::string(py::str(a.attr("shape"))));
@@ -133,19 +134,21 @@ Scan scanFromArray(const py::array& a, const std::string& fn) {
   if (!f32 && !f64)
     throw py::type_error(fn + "(): points must be float32 or float64, got " + std::string(py::str(a.dtype())));
   const size_t n = size_t(a.shape(0)), cols = size_t(a.shape(1));
-  if (f32) {
-    Scan scan;
-    scan.points.resize(n);
-    scan.has_intensity = cols == 4;
-    const auto c = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
-    const float* src = c.data();
-    if (cols == 4) std::memcpy(static_cast<void*>(scan.points.data()), src, n * sizeof(Point));  // the same layout
-    else
-      for (size_t i = 0; i < n; ++i) scan.points[i] = Point{src[3 * i], src[3 * i + 1], src[3 * i + 2], 0.f};
-    return scan;
+  if (f64) {
+    const auto c = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+    scan = io::scanFromDoubles(c.data(), n, cols);  // shifted as readScan() shifts a file's points
+    return;
   }
-  const auto c = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
-  return io::scanFromDoubles(c.data(), n, cols);  // shifted as readScan() shifts a file's points
+  // float32: into `scan`'s own storage, kept from the last call (no allocation in a loop).
+  scan.points.resize(n);
+  scan.origin.setZero();
+  scan.rows = 1;
+  scan.has_intensity = cols == 4;
+  const auto c = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
+  const float* src = c.data();
+  if (cols == 4) std::memcpy(static_cast<void*>(scan.points.data()), src, n * sizeof(Point));  // the same layout
+  else
+    for (size_t i = 0; i < n; ++i) scan.points[i] = Point{src[3 * i], src[3 * i + 1], src[3 * i + 2], 0.f};
 }
 
 template <class T>
@@ -167,9 +170,12 @@ struct PyGroundResult {
 
 PyGroundResult pyResult(const GroundResult& r) {
   PyGroundResult out;
-  out.r = r;
-  out.r.labels.clear();
-  out.r.height.clear();
+  GroundResult& g = out.r;  // everything but the per-point vectors, which become the arrays
+  g.status = r.status, g.message = r.message, g.points = r.points, g.invalid = r.invalid, g.columns = r.columns;
+  g.seeds = r.seeds, g.seeds_dropped = r.seeds_dropped, g.ground = r.ground, g.non_ground = r.non_ground;
+  g.unclassified = r.unclassified, g.outside_hull = r.outside_hull;
+  g.grid_ms = r.grid_ms, g.features_ms = r.features_ms, g.classify_ms = r.classify_ms, g.seed_ms = r.seed_ms;
+  g.tin_ms = r.tin_ms, g.label_ms = r.label_ms, g.total_ms = r.total_ms;
   out.labels = py::array_t<uint8_t>(py::ssize_t(r.labels.size()));
   uint8_t* l = out.labels.mutable_data();
   for (size_t i = 0; i < r.labels.size(); ++i) l[i] = uint8_t(r.labels[i]);
@@ -211,11 +217,11 @@ class PyGroundEstimator {
         }()) {}
 
   PyGroundResult estimate(const py::array& points) {
-    const Scan scan = scanFromArray(points, "estimate");
+    scanFromArray(points, "estimate", scan_);
     const GroundResult* r = nullptr;
     {
       py::gil_scoped_release release;
-      r = &est_.run(scan);
+      r = &est_.run(scan_);
     }
     return pyResult(*r);
   }
@@ -223,6 +229,7 @@ class PyGroundEstimator {
 
  private:
   GroundEstimator est_;
+  Scan scan_;  ///< the points of the last call: its storage serves the next
 };
 
 py::dict settingsOf(const GroundParams& p) {
@@ -231,6 +238,69 @@ py::dict settingsOf(const GroundParams& p) {
     const SettingValue v = s.get(p);
     std::visit([&](const auto& x) { d[py::str(s.key)] = py::cast(x); }, v);
   }
+  return d;
+}
+
+// ---------------------------------------------------------------------------------------------
+// traj_eval
+
+/// Poses of a trajectory argument: an (N, 8) array of TUM rows (stamp tx ty tz qx qy qz qw,
+/// camera-to-world) or an (N, 4, 4) array of camera-to-world matrices (stamps 0, 1, 2, ...).
+std::vector<TrajectoryPose> posesFromArray(const py::handle& h, const char* name) {
+  const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(h);
+  if (!a) throw py::type_error(std::string("traj_eval(): ") + name + " must be a numeric array");
+  std::vector<TrajectoryPose> poses;
+  const double* d = a.data();
+  if (a.ndim() == 2 && a.shape(1) == 8) {
+    for (py::ssize_t i = 0; i < a.shape(0); ++i) {
+      const double* r = d + 8 * i;
+      Eigen::Quaterniond q(r[7], r[4], r[5], r[6]);
+      if (!(q.norm() > 1e-9) || !std::isfinite(q.norm()))
+        throw py::value_error(std::string("traj_eval(): ") + name + " row " + std::to_string(i) + ": the quaternion is not a rotation");
+      TrajectoryPose p;
+      p.stamp = r[0];
+      p.T_world_cam.linear() = q.normalized().toRotationMatrix();
+      p.T_world_cam.translation() = Eigen::Vector3d(r[1], r[2], r[3]);
+      poses.push_back(p);
+    }
+  } else if (a.ndim() == 3 && a.shape(1) == 4 && a.shape(2) == 4) {
+    for (py::ssize_t i = 0; i < a.shape(0); ++i) {
+      TrajectoryPose p;
+      p.stamp = double(i);
+      const Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> M(d + 16 * i);
+      p.T_world_cam.matrix() = M;
+      poses.push_back(p);
+    }
+  } else {
+    throw py::value_error(std::string("traj_eval(): ") + name + " must be (N, 8) TUM rows or (N, 4, 4) poses, got shape " +
+                          std::string(py::str(a.attr("shape"))));
+  }
+  for (const auto& p : poses)
+    if (!p.T_world_cam.matrix().allFinite() || !std::isfinite(p.stamp))
+      throw py::value_error(std::string("traj_eval(): ") + name + " holds a value that is not finite");
+  return poses;
+}
+
+py::dict trajEval(const py::handle& est_in, const py::handle& ref_in, int delta, const py::kwargs& kw) {
+  TrajectoryMatchParams mp;
+  applyKwargs(TrajectoryMatchParams::settings(), mp, kw, "traj_eval", true);
+  if (delta < 1) throw py::value_error("traj_eval(): delta must be >= 1, got " + std::to_string(delta));
+  const std::vector<TrajectoryPose> est = posesFromArray(est_in, "est"), ref = posesFromArray(ref_in, "ref");
+  const auto pairs = matchByStamp(est, ref, mp);
+  if (pairs.size() < 3)
+    throw py::value_error("traj_eval(): only " + std::to_string(pairs.size()) + " of " + std::to_string(est.size()) +
+                          " poses of est match a pose of ref (by stamp, max_dt " + setting::numberText(mp.max_dt) +
+                          " s); at least 3 are needed");
+  const AteResult ate = computeAte(est, ref, pairs);
+  const RpeResult rpe = computeRpe(est, ref, pairs, delta);
+  py::dict d, a, r;
+  a["rmse_m"] = ate.rmse_m, a["mean_m"] = ate.mean_m, a["median_m"] = ate.median_m, a["max_m"] = ate.max_m;
+  r["delta"] = delta, r["pairs"] = rpe.pairs, r["trans_rmse_m"] = rpe.trans_rmse_m, r["trans_mean_m"] = rpe.trans_mean_m;
+  r["rot_rmse_deg"] = rpe.rot_rmse_deg, r["rot_mean_deg"] = rpe.rot_mean_deg;
+  d["pairs"] = ate.pairs, d["ate"] = a, d["rpe"] = r, d["path_length_m"] = ate.path_length_m;
+  py::array_t<double> T({4, 4});
+  Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(T.mutable_data()) = ate.T_ref_est.matrix();
+  d["alignment_T_ref_est"] = T;
   return d;
 }
 
@@ -308,6 +378,15 @@ PYBIND11_MODULE(_terramap, m) {
         py::arg("points"), py::arg("model") = "vehicle",
         ("Labels of one scan with a model: GroundEstimator(model, **settings).estimate(points).\n\n"
          "Keyword arguments (the flags of `terramap ground`, with '_'):\n" + kw).c_str());
+
+  m.def("traj_eval", &trajEval, py::arg("est"), py::arg("ref"), py::arg("delta") = 1,
+        ("Trajectory errors as `terramap traj-eval` (TUM RGB-D benchmark): the ATE after the rigid Horn /\n"
+         "Umeyama alignment of est onto ref (no scale) and the RPE over poses `delta` apart. est and ref are\n"
+         "(N, 8) arrays of TUM rows (stamp tx ty tz qx qy qz qw, camera-to-world) or (N, 4, 4) camera-to-world\n"
+         "matrices (matched by index). Returns a dict: pairs, ate {rmse_m, mean_m, median_m, max_m}, rpe\n"
+         "{delta, pairs, trans_rmse_m, trans_mean_m, rot_rmse_deg, rot_mean_deg}, path_length_m,\n"
+         "alignment_T_ref_est (4, 4).\n\nKeyword arguments (the flags of `terramap traj-eval`):\n" +
+         kwargsDoc(TrajectoryMatchParams::settings(), true)).c_str());
 
   m.def("data_dir", [module_dir] { return dataDir(module_dir); },
         "The folder the shipped models are read from: $TERRAMAP_DATA, else the install's share/terramap, else\n"

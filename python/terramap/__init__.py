@@ -24,7 +24,8 @@ from ._terramap import (  # noqa: F401
     data_dir,
     ground,
     read_scan,
+    traj_eval,
     write_labels,
 )
 
-__all__ = ["Error", "FileError", "GroundEstimator", "GroundResult", "data_dir", "ground", "read_scan", "write_labels"]
+__all__ = ["Error", "FileError", "GroundEstimator", "GroundResult", "data_dir", "ground", "read_scan", "traj_eval", "write_labels"]

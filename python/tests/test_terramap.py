@@ -1,6 +1,8 @@
 """The Python module against the CLI on the shipped scans: the same labels, the same checks of
 keyword arguments as of flags, the arrays users hand in. Run by ctest (python/CMakeLists.txt) with
 PYTHONPATH at the build tree's module and TERRAMAP_EXE at the terramap executable."""
+import json
+import math
 import os
 import subprocess
 import tempfile
@@ -127,6 +129,80 @@ class KeywordArguments(unittest.TestCase):
             with self.assertRaises(terramap.FileError) as c:
                 terramap.GroundEstimator(bad)
             self.assertIn("bad.model", str(c.exception))
+
+
+def tum_rows(n, seed):
+    """A smooth camera path as TUM rows: stamp tx ty tz qx qy qz qw."""
+    t = np.arange(n) / 30.0
+    yaw = 0.3 * np.sin(t)
+    rows = np.zeros((n, 8))
+    rows[:, 0] = 1000.0 + t
+    rows[:, 1], rows[:, 2], rows[:, 3] = np.cos(t), 0.1 * t, np.sin(t)
+    rows[:, 5], rows[:, 7] = np.sin(yaw / 2), np.cos(yaw / 2)  # about y
+    return rows
+
+
+class TrajEval(unittest.TestCase):
+    def test_rigid_copy_has_no_error(self):
+        ref = tum_rows(60, 1)
+        moved = ref.copy()
+        moved[:, 1:4] = moved[:, 1:4] @ np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1]]).T + [5, -2, 1]
+        q = np.array([0, 0, np.sin(np.pi / 4), np.cos(np.pi / 4)])  # the same 90 degrees about z
+        for i in range(len(moved)):
+            a, b = q, moved[i, 4:8]  # q * r (x y z w)
+            moved[i, 4:8] = [a[3] * b[0] + a[0] * b[3] + a[1] * b[2] - a[2] * b[1],
+                             a[3] * b[1] - a[0] * b[2] + a[1] * b[3] + a[2] * b[0],
+                             a[3] * b[2] + a[0] * b[1] - a[1] * b[0] + a[2] * b[3],
+                             a[3] * b[3] - a[0] * b[0] - a[1] * b[1] - a[2] * b[2]]
+        r = terramap.traj_eval(moved, ref)
+        self.assertEqual(r["pairs"], 60)
+        self.assertLess(r["ate"]["rmse_m"], 1e-9)
+        self.assertLess(r["rpe"]["rot_rmse_deg"], 1e-6)
+        T = r["alignment_T_ref_est"]  # takes the estimate onto the reference
+        np.testing.assert_allclose(moved[:, 1:4] @ T[:3, :3].T + T[:3, 3], ref[:, 1:4], atol=1e-9)
+
+    def test_same_figures_as_the_cli(self):
+        if not EXE:
+            self.skipTest("TERRAMAP_EXE is not set")
+        ref = tum_rows(90, 2)
+        est = ref.copy()
+        est[:, 1:4] += np.random.default_rng(3).normal(0, 0.01, (90, 3))
+        est[:, 0] += 0.004  # stamps a little off: matched within max_dt
+        with tempfile.TemporaryDirectory() as d:
+            paths = []
+            for name, rows in (("est", est), ("ref", ref)):
+                paths.append(os.path.join(d, name + ".txt"))
+                np.savetxt(paths[-1], rows, fmt="%.17g")
+            out = os.path.join(d, "e.json")
+            subprocess.run([EXE, "traj-eval", "--est", paths[0], "--ref", paths[1], "--delta", "5", "--json", out],
+                           check=True, capture_output=True)
+            with open(out) as f:
+                cli = json.load(f)
+        r = terramap.traj_eval(est, ref, delta=5)
+        self.assertEqual(r["pairs"], cli["pairs"])
+
+        def same(a, b):  # the CLI's JSON has 9 significant digits
+            self.assertTrue(math.isclose(a, b, rel_tol=2e-9, abs_tol=1e-12), f"{a} != {b}")
+
+        for k in ("rmse_m", "mean_m", "median_m", "max_m"):
+            same(r["ate"][k], cli["ate"][k])
+        for k in ("trans_rmse_m", "rot_rmse_deg"):
+            same(r["rpe"][k], cli["rpe"][k])
+        same(r["path_length_m"], cli["path_length_m"])
+        # The stamps 4 ms off need the default max_dt (0.02 s); 1 ms is too tight.
+        with self.assertRaisesRegex(ValueError, "only 0 of 90 poses"):
+            terramap.traj_eval(est, ref, max_dt=0.001)
+        with self.assertRaisesRegex(ValueError, r"max_dt must be >= 0"):
+            terramap.traj_eval(est, ref, max_dt=-1)
+
+    def test_matrices_and_bad_shapes(self):
+        ref = np.tile(np.eye(4), (10, 1, 1))
+        ref[:, 0, 3] = np.arange(10)
+        r = terramap.traj_eval(ref, ref)
+        self.assertEqual(r["pairs"], 10)
+        self.assertAlmostEqual(r["path_length_m"], 9.0)
+        with self.assertRaisesRegex(ValueError, r"\(N, 8\) TUM rows or \(N, 4, 4\)"):
+            terramap.traj_eval(np.zeros((5, 7)), ref)
 
 
 class Files(unittest.TestCase):
