@@ -120,6 +120,19 @@ std::string kwargsDoc(const Settings<P>& table, bool learned_ok) {
   return d;
 }
 
+/// A path argument: a str or any os.PathLike (pathlib.Path), as Python's own file functions take.
+std::string pathArg(const py::object& o, const std::string& fn, const char* name) {
+  if (PyUnicode_Check(o.ptr())) return o.cast<std::string>();
+  py::object p;
+  try {
+    p = py::module_::import("os").attr("fspath")(o);
+  } catch (const py::error_already_set&) {
+    throw py::type_error(fn + "(): " + name + " must be a str or an os.PathLike, got " + typeName(o));
+  }
+  if (!PyUnicode_Check(p.ptr())) throw py::type_error(fn + "(): " + name + " must name a file as text, got bytes");
+  return p.cast<std::string>();
+}
+
 // ---------------------------------------------------------------------------------------------
 // Arrays.
 
@@ -361,8 +374,8 @@ PYBIND11_MODULE(_terramap, m) {
                                  "GroundEstimator(model='vehicle', **settings): model is a shipped model's name (vehicle,\n"
                                  "airborne) or a model file; the settings override the model's (the flags of `terramap\n"
                                  "ground`, with '_'):\n" + kw).c_str())
-      .def(py::init([module_dir](const std::string& model, const py::kwargs& kw) {
-             return PyGroundEstimator(model, kw, module_dir);
+      .def(py::init([module_dir](const py::object& model, const py::kwargs& kw) {
+             return PyGroundEstimator(pathArg(model, "GroundEstimator", "model"), kw, module_dir);
            }),
            py::arg("model") = "vehicle")
       .def("estimate", &PyGroundEstimator::estimate, py::arg("points"),
@@ -371,8 +384,8 @@ PYBIND11_MODULE(_terramap, m) {
                              "every setting's value, as the model and the keyword arguments make it")
       .def_property_readonly("model_name", [](const PyGroundEstimator& e) { return e.model().name; });
 
-  m.def("ground", [module_dir](const py::array& points, const std::string& model, const py::kwargs& kw) {
-          PyGroundEstimator e(model, kw, module_dir, "ground");
+  m.def("ground", [module_dir](const py::array& points, const py::object& model, const py::kwargs& kw) {
+          PyGroundEstimator e(pathArg(model, "ground", "model"), kw, module_dir, "ground");
           return e.estimate(points);
         },
         py::arg("points"), py::arg("model") = "vehicle",
@@ -392,7 +405,8 @@ PYBIND11_MODULE(_terramap, m) {
         "The folder the shipped models are read from: $TERRAMAP_DATA, else the install's share/terramap, else\n"
         "the source tree's data/ (a module in the build tree).");
 
-  m.def("read_scan", [](const std::string& path) {
+  m.def("read_scan", [](const py::object& path_arg) {
+          const std::string path = pathArg(path_arg, "read_scan", "path");
           Scan s = io::readScan(path);
           const size_t n = s.size(), cols = s.has_intensity ? 4 : 3;
           py::list fields;
@@ -422,7 +436,8 @@ PYBIND11_MODULE(_terramap, m) {
         "(N, 4) (x y z [intensity]), float32, or float64 when the file's coordinates are too large for float32\n"
         "(UTM: the reader had to shift them); fields names the columns.");
 
-  m.def("write_labels", [](const std::string& path, const py::array& labels) {
+  m.def("write_labels", [](const py::object& path_arg, const py::array& labels) {
+          const std::string path = pathArg(path_arg, "write_labels", "path");
           if (labels.ndim() != 1) throw py::value_error("write_labels(): labels must be an (N,) array");
           if (!py::isinstance<py::array_t<uint8_t>>(labels) && !py::isinstance<py::array_t<uint32_t>>(labels) &&
               !py::isinstance<py::array_t<int32_t>>(labels) && !py::isinstance<py::array_t<int64_t>>(labels) &&

@@ -218,6 +218,19 @@ class Files(unittest.TestCase):
             with self.assertRaisesRegex(TypeError, "integer array"):
                 terramap.write_labels(path, np.array([0.5]))
 
+    def test_paths_may_be_pathlib(self):
+        import pathlib
+        scan = pathlib.Path(SCANS) / "kitti00_000000.bin"
+        points, _ = terramap.read_scan(scan)
+        model = pathlib.Path(terramap.data_dir()) / "models" / "vehicle.model"
+        r = terramap.ground(points, model=model)
+        np.testing.assert_array_equal(r.labels, terramap.ground(points).labels)
+        with tempfile.TemporaryDirectory() as d:
+            terramap.write_labels(pathlib.Path(d) / "x.label", r.labels)
+            self.assertEqual(os.path.getsize(os.path.join(d, "x.label")), 4 * len(points))
+        with self.assertRaisesRegex(TypeError, "read_scan\\(\\): path must be a str or an os.PathLike, got int"):
+            terramap.read_scan(3)
+
     def test_bad_scan_names_the_file(self):
         with tempfile.TemporaryDirectory() as d:
             path = os.path.join(d, "short.bin")
