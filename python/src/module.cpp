@@ -56,10 +56,8 @@ SettingValue settingFromPython(const SettingInfo& s, py::handle v, const std::st
       if (!PyUnicode_Check(v.ptr())) throw wrong(("one of the strings " + formatSetting(s, std::vector<std::string>(s.choices), 17, ',')).c_str());
       return v.cast<std::string>();
     case SettingType::kReals: {
-      if (PyUnicode_Check(v.ptr()) || !PySequence_Check(v.ptr())) {
-        if (py::isinstance<py::array>(v)) return py::cast<std::vector<double>>(py::array_t<double>::ensure(v).attr("ravel")());
-        throw wrong("a sequence of numbers");
-      }
+      // A list, a tuple or a 1-D numpy array (a sequence too).
+      if (PyUnicode_Check(v.ptr()) || !PySequence_Check(v.ptr())) throw wrong("a sequence of numbers");
       std::vector<double> r;
       for (py::handle x : py::reinterpret_borrow<py::sequence>(v)) {
         if (!isReal(x)) throw wrong("a sequence of numbers");
@@ -412,23 +410,21 @@ PYBIND11_MODULE(_terramap, m) {
           py::list fields;
           for (const char* f : {"x", "y", "z"}) fields.append(f);
           if (s.has_intensity) fields.append("intensity");
-          if (s.origin.isZero()) {
-            py::array_t<float> a({py::ssize_t(n), py::ssize_t(cols)});
-            float* d = a.mutable_data();
+          // float32 as read, or float64 world coordinates when the reader shifted them (origin).
+          const auto fill = [&](auto* d) {
             for (size_t i = 0; i < n; ++i) {
               const Point& p = s.points[i];
-              d[cols * i] = p.x, d[cols * i + 1] = p.y, d[cols * i + 2] = p.z;
+              d[cols * i] = p.x + s.origin.x(), d[cols * i + 1] = p.y + s.origin.y(), d[cols * i + 2] = p.z + s.origin.z();
               if (cols == 4) d[cols * i + 3] = p.intensity;
             }
+          };
+          if (s.origin.isZero()) {
+            py::array_t<float> a({py::ssize_t(n), py::ssize_t(cols)});
+            fill(a.mutable_data());
             return py::make_tuple(a, fields);
           }
           py::array_t<double> a({py::ssize_t(n), py::ssize_t(cols)});
-          double* d = a.mutable_data();
-          for (size_t i = 0; i < n; ++i) {
-            const Point& p = s.points[i];
-            d[cols * i] = p.x + s.origin.x(), d[cols * i + 1] = p.y + s.origin.y(), d[cols * i + 2] = p.z + s.origin.z();
-            if (cols == 4) d[cols * i + 3] = p.intensity;
-          }
+          fill(a.mutable_data());
           return py::make_tuple(a, fields);
         },
         py::arg("path"),

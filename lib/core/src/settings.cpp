@@ -8,14 +8,14 @@
 
 namespace terramap {
 
-namespace {
-
-std::string num(double v) {
+std::string setting::numberText(double v) {
   char b[32];
   if (v == std::floor(v) && std::fabs(v) < 1e15) std::snprintf(b, sizeof b, "%.0f", v);  // 100000, not 1e+05
   else std::snprintf(b, sizeof b, "%g", v);
   return b;
 }
+
+namespace {
 
 std::string joined(const std::vector<std::string>& v, const char* sep) {
   std::string s;
@@ -32,7 +32,7 @@ std::string mustBe(const SettingInfo& s) {
   plain.has_off = false;
   const std::string r = plain.text();
   const std::string p = r == "finite" ? r : (r[0] == '>' || r[0] == '<' ? "" : "in ") + r + unitSuffix(s);
-  return s.range.has_off ? num(s.range.off) + " or " + p : p;
+  return s.range.has_off ? setting::numberText(s.range.off) + " or " + p : p;
 }
 
 [[noreturn]] void outOfRange(const SettingInfo& s, const std::string& got) {
@@ -114,12 +114,6 @@ SettingValue parseItems(const SettingInfo& s, const std::vector<std::string>& t,
 
 }  // namespace
 
-std::string setting::numberText(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
-
 bool SettingRange::contains(double v) const {
   if (!std::isfinite(v)) return false;
   if (has_off && v == off) return true;
@@ -132,14 +126,14 @@ std::string SettingRange::text() const {
   std::string r;
   const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
   if (has_lo && has_hi)
-    r = std::string(lo_open ? "(" : "[") + num(lo) + ", " + num(hi) + (hi_open ? ")" : "]");
+    r = std::string(lo_open ? "(" : "[") + setting::numberText(lo) + ", " + setting::numberText(hi) + (hi_open ? ")" : "]");
   else if (has_lo)
-    r = std::string(lo_open ? "> " : ">= ") + num(lo);
+    r = std::string(lo_open ? "> " : ">= ") + setting::numberText(lo);
   else if (has_hi)
-    r = std::string(hi_open ? "< " : "<= ") + num(hi);
+    r = std::string(hi_open ? "< " : "<= ") + setting::numberText(hi);
   else
     r = "finite";
-  return has_off ? num(off) + " or " + r : r;
+  return has_off ? setting::numberText(off) + " or " + r : r;
 }
 
 std::string SettingInfo::flag() const {
@@ -220,7 +214,7 @@ void checkSetting(const SettingInfo& s, const SettingValue& v) {
     }
     case SettingType::kReal: {
       const double d = std::get<double>(v);
-      if (!s.range.contains(d)) outOfRange(s, num(d));
+      if (!s.range.contains(d)) outOfRange(s, setting::numberText(d));
       return;
     }
     case SettingType::kChoice: parseItems(s, {std::get<std::string>(v)}, false); return;
@@ -230,7 +224,7 @@ void checkSetting(const SettingInfo& s, const SettingValue& v) {
         throw Error("'" + s.key + "' needs " + std::to_string(s.count) + " values, got " + std::to_string(r.size()));
       if (s.count == 0 && r.empty()) throw Error("'" + s.key + "' needs at least one value");
       for (double d : r)
-        if (!s.range.contains(d)) outOfRange(s, num(d));
+        if (!s.range.contains(d)) outOfRange(s, setting::numberText(d));
       return;
     }
     case SettingType::kNames: parseItems(s, std::get<std::vector<std::string>>(v), false); return;

@@ -83,10 +83,10 @@ const Settings<GroundParams>& GroundParams::settings() {
     const auto like = [](const auto& part, const char* key, const char* as, const char* help, auto field) {
       return setting::bound<P>(setting::renamed(setting::findInfo(part, key), as, help), field);
     };
+    const Setting<ColumnGridParams>& cell = *findSetting(ColumnGridParams::settings(), "cell_size");
     Settings<P> v = {
-        setting::memberAs<P>(*findSetting(ColumnGridParams::settings(), "cell_size"),
-                             [](auto& p) -> auto& { return p.grid; },
-                             setting::renamed(setting::findInfo(ColumnGridParams::settings(), "cell_size"), "column_size",
+        setting::memberAs<P>(cell, [](auto& p) -> auto& { return p.grid; },
+                             setting::renamed(cell, "column_size",
                                               "column edge (a model's features were computed with its own value)")),
         feature("voxel_size"),
         feature("pyramid_levels"),

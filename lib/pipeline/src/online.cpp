@@ -24,9 +24,7 @@ const Settings<OnlineParams>& onlineSettings() {
     const auto& d = onlineSettingInfo();
     // A part's setting reached through the part, described as onlineSettingInfo() describes it.
     const auto part = [&](const auto& table, const char* key, auto access) {
-      Setting<P> s = setting::member<P>(*findSetting(table, key), access);
-      static_cast<SettingInfo&>(s) = setting::findInfo(d, key);
-      return s;
+      return setting::memberAs<P>(*findSetting(table, key), access, setting::findInfo(d, key));
     };
     Settings<P> v = {
         setting::bound<P>(d, "lidar_every", [](auto& p) -> auto& { return p.lidar_every; }),

@@ -215,22 +215,27 @@ std::string wholeRange() {
   else return " from " + std::to_string(int64_t(std::numeric_limits<T>::lowest())) + " to " +
               std::to_string(int64_t(std::numeric_limits<T>::max()));
 }
-/// A real as a message shows it ("2.5", "1e+300").
+/// A real as a message shows it ("100000", "2.5", "1e+300"): the form of every range and value in
+/// the settings' messages.
 std::string numberText(double v);
 
-/// A fixed-size array of integers (std::array of int, size_t, uint8_t ...) described by `info` as
-/// its count of reals (kReals): the writer refuses a value that is not a whole number the field can
-/// hold (haar_sizes 3,7,11; per_class 400,200,200; a colour 0,230,255).
+template <class A>
+struct IsStdArray : std::false_type {};
+template <class T, size_t N>
+struct IsStdArray<std::array<T, N>> : std::true_type {};
+
+/// Integers described by `info` as reals (kReals): a std::array (its size is the count: haar_sizes
+/// 3,7,11; per_class 400,200,200; a colour 0,230,255) or a std::vector (one or more: icp_iterations
+/// 6,6,8). The writer refuses a value that is not a whole number the field can hold.
 template <class P, class F>
 Setting<P> integers(SettingInfo info, F field) {
   using A = std::remove_cv_t<std::remove_reference_t<decltype(field(std::declval<P&>()))>>;
   using T = typename A::value_type;
-  static_assert(std::is_integral_v<T>, "setting::integers needs a std::array of integers");
-  constexpr size_t kN = std::tuple_size<A>::value;
+  static_assert(std::is_integral_v<T>, "setting::integers needs a std::array or std::vector of integers");
   Setting<P> s;
   static_cast<SettingInfo&>(s) = std::move(info);
   s.type = SettingType::kReals;
-  s.count = kN;
+  if constexpr (IsStdArray<A>::value) s.count = std::tuple_size<A>::value;
   s.get = [field](const P& p) -> SettingValue {
     std::vector<double> v;
     for (const auto x : field(p)) v.push_back(double(x));
@@ -238,28 +243,27 @@ Setting<P> integers(SettingInfo info, F field) {
   };
   s.set = [field, key = s.key](P& p, const SettingValue& v) {
     const auto& r = std::get<std::vector<double>>(v);
-    require(r.size() == kN, "'" + key + "' needs " + std::to_string(kN) + " values, got " + std::to_string(r.size()));
+    if constexpr (IsStdArray<A>::value)
+      require(r.size() == std::tuple_size<A>::value, "'" + key + "' needs " + std::to_string(std::tuple_size<A>::value) +
+                                                         " values, got " + std::to_string(r.size()));
     for (const double d : r)
       if (!(std::isfinite(d) && d == std::floor(d) && d >= double(std::numeric_limits<T>::lowest()) &&
             d <= double(std::numeric_limits<T>::max())))
         throw Error("'" + key + "' needs whole numbers" + wholeRange<T>() + ", got " + numberText(d));
-    for (size_t k = 0; k < kN; ++k) field(p)[k] = T(r[k]);
+    auto& out = field(p);
+    if constexpr (!IsStdArray<A>::value) out.resize(r.size());
+    for (size_t k = 0; k < r.size(); ++k) out[k] = T(r[k]);
   };
   return s;
 }
 
-/// The description of `key` in `infos`; throws Error naming `key` when there is none (a table
-/// that names a setting nobody described is a programming error, found on first use).
-inline const SettingInfo& findInfo(const std::vector<SettingInfo>& infos, std::string_view key) {
+/// The description of `key` in `infos`, descriptions alone (std::vector<SettingInfo>) or a bound
+/// table (Settings<P>, a part's: TinLabelParams::settings()); throws Error naming `key` when there
+/// is none (a table that names a setting nobody described is a programming error, found on first use).
+template <class I>
+const SettingInfo& findInfo(const std::vector<I>& infos, std::string_view key) {
+  static_assert(std::is_base_of_v<SettingInfo, I>, "setting::findInfo needs SettingInfo or Setting<P> items");
   for (const SettingInfo& i : infos)
-    if (i.key == key) return i;
-  throw Error("no setting '" + std::string(key) + "' described");
-}
-
-/// The description of `key` in a bound table (a part's, e.g. TinLabelParams::settings()).
-template <class P>
-const SettingInfo& findInfo(const Settings<P>& t, std::string_view key) {
-  for (const SettingInfo& i : t)
     if (i.key == key) return i;
   throw Error("no setting '" + std::string(key) + "' described");
 }

@@ -1,7 +1,6 @@
 #pragma once
 // The settings of RgbdOdometry (rgbd_odometry.hpp), without OpenCV: the terramap executable
 // builds rgbd-map's flag table from settings() without loading the camera module.
-#include <cmath>
 #include <vector>
 
 #include "terramap/core/settings.hpp"
@@ -133,16 +132,11 @@ struct RgbdOdometryParams {
                   "Levenberg damping, share of the mean Hessian diagonal"),
         number<P>("min_dense_points", [](auto& p) -> auto& { return p.min_dense_points; }, "", range::closed(6, 1e7),
                   "fewer dense correspondences: the dense term is unused"),
-        setting::custom<P>({"icp_iterations", SettingType::kReals, "", range::closed(0, 1000), {}, 0,
-                            "Gauss-Newton iterations per pyramid level, finest first (a shorter list repeats its last)"},
-                           [](const P& p) -> SettingValue { return std::vector<double>(p.icp_iterations.begin(), p.icp_iterations.end()); },
-                           [](P& p, const SettingValue& v) {
-                             p.icp_iterations.clear();
-                             for (const double d : std::get<std::vector<double>>(v)) {
-                               if (d != std::floor(d)) throw Error("'icp_iterations' needs whole numbers, got " + setting::numberText(d));
-                               p.icp_iterations.push_back(int(d));
-                             }
-                           }),
+        setting::integers<P>(setting::info("icp_iterations", SettingType::kReals, "", range::closed(0, 1000),
+                                           "Gauss-Newton iterations per pyramid level, finest first (a shorter list "
+                                           "repeats its last)",
+                                           ""),
+                             [](auto& p) -> auto& { return p.icp_iterations; }),
         setting::boolean<P>("constant_velocity", [](auto& p) -> auto& { return p.constant_velocity; },
                             "motion-model prediction = the last motion (else none)"),
     };
