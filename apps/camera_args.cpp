@@ -44,7 +44,7 @@ cli::Args selfSupArgs() {
   a.option("model", "NAME|FILE", "ground model for the LIDAR step", "vehicle");
   addSettingOptions(a, selfSupSettingInfo());  // select, texture, max-train, horizon-margin, t1, t2, ...
   a.flag("exact", "classify every pixel exactly (slow) instead of through the interpolation table");
-  a.flag("no-refine", "write the classifier's plain mask (no largest-region / hole-filling refinement)");
+  a.flag("no-refine", "--refine-mask off: write the classifier's plain mask (no largest-region / hole-filling refinement)");
   return a;
 }
 

@@ -252,6 +252,12 @@ void ParamsYaml::add(const SettingInfo& s, const SettingValue& v) {
   else if (const auto* n = std::get_if<std::vector<std::string>>(&v)) addList(s.key, *n);
 }
 
+void ParamsYaml::addSection(const std::string& key, const ParamsYaml& inner) {
+  YAML::Node n(YAML::NodeType::Map);
+  for (const auto& [k, v] : inner.impl_->entries) n[k] = v;
+  impl_->entries.emplace_back(key, n);
+}
+
 std::string ParamsYaml::text() const {
   YAML::Emitter e;
   e << YAML::BeginMap;

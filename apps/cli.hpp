@@ -104,6 +104,20 @@ class ParamsYaml {
   void addYaml(const std::string& key, const std::string& flow);
   /// A setting of a settings table (terramap/core/settings.hpp), typed.
   void add(const SettingInfo& s, const SettingValue& v);
+  /// Every setting of a table, in the table's order, with its value in `p`.
+  template <class P>
+  void addSettings(const Settings<P>& table, const P& p) {
+    for (const auto& s : table) add(s, s.get(p));
+  }
+  /// A nested map: `key:`, then `inner`'s keys indented below it (a part of a pipeline's params).
+  void addSection(const std::string& key, const ParamsYaml& inner);
+  /// A section holding every setting of a table.
+  template <class P>
+  void addSection(const std::string& key, const Settings<P>& table, const P& p) {
+    ParamsYaml s;
+    s.addSettings(table, p);
+    addSection(key, s);
+  }
   std::string text() const;
 
  private:

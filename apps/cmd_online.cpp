@@ -560,10 +560,14 @@ int cameraOnline(int argc, char** argv) {
   };
   add_part(trainingDatabaseSettings(), "max_new", p.database);
   add_part(selfEvalSettings(), "candidate_step", p.eval);
+  // The first frame's whole chain, each part's table, with the values it used (scaled to the image).
+  cli::ParamsYaml chain;
+  describeSelfSupParams(r0.selfsup ? r0.selfsup->used : p.selfsup, chain);
   if (r0.selfsup) {
-    y.add("C", r0.selfsup->visual.C);
-    y.add("gamma", r0.selfsup->visual.gamma);
+    chain.add("C", r0.selfsup->visual.C);
+    chain.add("gamma", r0.selfsup->visual.gamma);
   }
+  y.addSection("selfsup", chain);
   y.add("truth", mask_truth ? truth_dir : std::string("gt_2"));
   if (mask_truth) {
     y.addYaml("accuracy_classes", "{ground: mask > 127}");

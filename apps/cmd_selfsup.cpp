@@ -85,38 +85,13 @@ std::string summaryJson(const cli::Args& a, const cv::Mat& img, const SelfSupRes
 }
 
 cli::ParamsYaml paramsYaml(const cli::Args& a, const SelfSupResult& r) {
-  const SelfSupParams& u = r.used;
   cli::ParamsYaml y;
   y.add("command", "selfsup");
   y.add("scan", a.str("scan"));
   y.add("image", a.str("image"));
   y.add("calib", a.str("calib"));
   y.add("ground_model", resolveModelPath(a.str("model")));
-  y.add("t1", u.training.tin.t1);
-  y.add("t2", u.training.tin.t2);
-  y.add("occlusion_radius", u.training.occlusion_radius);
-  y.add("occlusion_depth_margin", u.training.occlusion_depth_margin);
-  y.add("purity_radius", u.training.purity_radius);
-  y.add("min_purity", u.training.min_purity);
-  y.addYaml("haar_sizes", "[" + std::to_string(u.visual.features.haar_sizes[0]) + ", " +
-                          std::to_string(u.visual.features.haar_sizes[1]) + ", " +
-                          std::to_string(u.visual.features.haar_sizes[2]) + "]");
-  y.add("smoothing", u.visual.features.smoothing);
-  y.add("select", u.visual.selection.select);
-  y.add("texture", u.visual.texture ? "on" : "off");
-  y.add("weak_C", u.visual.selection.weak.C);
-  y.add("weak_gamma", u.visual.selection.weak.gamma);
-  y.add("boost_samples", double(u.visual.selection.max_samples));
-  y.add("cv_folds", u.visual.cv_folds);
-  y.add("cv_tolerance", u.visual.cv_tolerance);
-  y.add("max_train_samples", double(u.visual.max_train_samples));
-  y.add("dense_mode", u.dense.mode == DenseClassifierParams::Mode::kExact ? "exact" : "table");
-  y.add("cells_per_dim", u.dense.cells_per_dim);
-  y.add("refine", u.refine_mask ? "true" : "false");
-  y.add("decision_smoothing", u.refine.decision_smoothing);
-  y.add("min_support", double(u.refine.min_support));
-  y.add("max_hole_fraction", u.refine.max_hole_fraction);
-  y.add("horizon_margin", u.horizon_margin);
+  describeSelfSupParams(r.used, y);  // the values used: after scaling to the image
   y.add("C", r.visual.C);
   y.add("gamma", r.visual.gamma);
   return y;
@@ -132,7 +107,10 @@ int cameraSelfSup(int argc, char** argv) {
   SelfSupParams p;
   for (const auto& s : selfSupSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
   if (a.has("exact")) p.dense.mode = DenseClassifierParams::Mode::kExact;
-  p.refine_mask = !a.has("no-refine");
+  if (a.has("no-refine")) {
+    if (a.has("refine-mask")) throw cli::UsageError("--no-refine and --refine-mask: give one of them");
+    p.refine_mask = false;
+  }
   try {
     p.validate();
   } catch (const Error& e) {

@@ -46,20 +46,17 @@ int cameraVisualClassify(int argc, char** argv) {
   cv::Mat mask, decision;
   const DenseResult r = dense.classify(img, mask, &decision);
   MaskRefineResult rr;
-  if (!a.has("no-refine")) {
-    MaskRefineParams rp;
-    rp.decision_smoothing = scaledDecisionSmoothing(img.cols);
-    rr = refineGroundMask(decision, rp, mask);
-  }
+  MaskRefineParams rp;
+  rp.decision_smoothing = scaledDecisionSmoothing(img.cols);
+  if (!a.has("no-refine")) rr = refineGroundMask(decision, rp, mask);
   cli::ParamsYaml y;
   y.add("command", "visual-classify");
   y.add("model", a.str("model"));
   y.add("image", a.str("image"));
   y.add("output", out);
-  y.add("dense_mode", a.has("exact") ? "exact" : "table");
-  y.add("cells_per_dim", dense.cellsPerDim());
-  y.add("refine", a.has("no-refine") ? "false" : "true");
-  if (!a.has("no-refine")) y.add("decision_smoothing", scaledDecisionSmoothing(img.cols));
+  y.addBool("refine_mask", !a.has("no-refine"));  // selfsup's keys, the parts' tables as its sections
+  y.addSection("dense", DenseClassifierParams::settings(), p);
+  if (!a.has("no-refine")) y.addSection("refine", MaskRefineParams::settings(), rp);
   outs.write(out, [&](const std::string& f) { io::writeImage(f, mask); });
   outs.write(paramsYamlPath(out), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
   outs.commit();

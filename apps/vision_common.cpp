@@ -131,4 +131,24 @@ Json& Json::endArray() {
   return *this;
 }
 
+void describeSelfSupParams(const SelfSupParams& p, cli::ParamsYaml& y) {
+  y.addSettings(selfSupSettings(), p);
+  const auto section = [](const auto& table, const auto& of) {
+    cli::ParamsYaml s;
+    s.addSettings(table, of);
+    return s;
+  };
+  cli::ParamsYaml training = section(TrainingSetParams::settings(), p.training);
+  training.addSection("tin", TinLabelParams::settings(), p.training.tin);
+  y.addSection("training", training);
+  cli::ParamsYaml visual = section(VisualTrainParams::settings(), p.visual);
+  visual.addSection("features", VisualFeatureParams::settings(), p.visual.features);
+  cli::ParamsYaml selection = section(FeatureSelectionParams::settings(), p.visual.selection);
+  selection.addSection("weak", FuzzySvmParams::settings(), p.visual.selection.weak);
+  visual.addSection("selection", selection);
+  y.addSection("visual", visual);
+  y.addSection("dense", DenseClassifierParams::settings(), p.dense);
+  y.addSection("refine", MaskRefineParams::settings(), p.refine);
+}
+
 }  // namespace terramap::app

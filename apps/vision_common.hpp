@@ -13,6 +13,7 @@
 #include "terramap/geometry/camera.hpp"
 #include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
+#include "terramap/pipeline/selfsup.hpp"
 #include "terramap/vision/terrain_classifier.hpp"
 #include "terramap/vision/visual_classifier.hpp"
 
@@ -67,5 +68,11 @@ class Json {
   std::vector<bool> first_{true};
   bool after_key_ = false;
 };
+
+/// The self-supervised chain's parameters, as a params.yaml records them: the chain's own settings
+/// (selfSupSettings(): the selfsup flags) at the top, then each part's settings table as a section
+/// named as its field: training (tin within it), visual (features, selection and its weak learner
+/// within it), dense, refine.
+void describeSelfSupParams(const SelfSupParams& p, cli::ParamsYaml& y);
 
 }  // namespace terramap::app

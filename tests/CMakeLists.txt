@@ -41,7 +41,7 @@ target_link_libraries(test_pipeline PRIVATE terramap_pipeline terramap_io)
 
 # Runs the terramap executable as a user would (bad input, exit codes, no partial outputs).
 terramap_test(test_cli apps/test_cli.cpp)
-target_link_libraries(test_cli PRIVATE terramap_io terramap_image terramap_pipeline yaml-cpp)
+target_link_libraries(test_cli PRIVATE terramap_io terramap_image terramap_pipeline terramap_selfsup yaml-cpp)
 target_compile_definitions(test_cli PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
 add_dependencies(test_cli terramap)
 # The data folder of an installed / build-tree executable, --version, a missing TERRAMAP_DATA.
@@ -188,7 +188,7 @@ target_link_libraries(test_camera_sequence PRIVATE terramap_io)
 # Issue 8 part 4: terramap online on simulated forest sequences (a 6-frame traverse end to end,
 # --fixed) and its bad input (missing image, sizes, calibration, scan; empty folder).
 terramap_test(test_cli_online apps/test_cli_online.cpp)
-target_link_libraries(test_cli_online PRIVATE terramap_io terramap_image)
+target_link_libraries(test_cli_online PRIVATE terramap_io terramap_image yaml-cpp)
 target_compile_definitions(test_cli_online PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
 add_dependencies(test_cli_online terramap)
 

@@ -29,6 +29,7 @@
 #include "terramap/io/trajectory.hpp"
 #include "terramap/io/yaml.hpp"
 #include "terramap/pipeline/ground.hpp"
+#include "terramap/pipeline/selfsup.hpp"
 #include "cli_util.hpp"
 #include "test_util.hpp"
 
@@ -452,7 +453,50 @@ TEST(CliSelfsup, BadInputs) {
   EXPECT_TRUE(contains(u.err, "--output-dir"));
   const CliRun sel = run(dir, "selfsup --scan plane.bin --image img.png --calib fwd.yaml --output-dir o --select 16");
   EXPECT_EQ(sel.code, 2) << sel.err;
+  // The table's bool settings take on / off; --no-refine is --refine-mask off, not both at once.
+  for (const char* bad : {" --no-refine --refine-mask on", " --scale-to-image maybe", " --refine-mask"}) {
+    const CliRun b = run(dir, std::string("selfsup --scan plane.bin --image img.png --calib fwd.yaml --output-dir o") + bad);
+    EXPECT_EQ(b.code, 2) << bad << ": " << b.err;
+    expectOneLine(b);
+  }
   EXPECT_FALSE(fs::exists(dir / "o"));
+}
+
+TEST(CliSelfsup, ParamsYamlRecordsEveryPart) {
+  // params.yaml holds the chain's settings (the flags), then each part's whole table, nested as
+  // SelfSupParams nests them, with the values the run used: unscaled here (--scale-to-image off).
+  TempDir dir("cli_selfsup_params");
+  const std::string d = TERRAMAP_SOURCE_DIR "/data/";
+  const std::string image = d + "images/rellis3d_000104.jpg";
+  CliRun r = run(dir, "selfsup --scan " + d + "scans/rellis3d_000104.bin --image " + image + " --calib " + d +
+                          "calib/rellis3d_000104.yaml --output-dir out --select 3 --scale-to-image off --no-refine "
+                          "--t1 0.4");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const YAML::Node y = io::loadYaml(slurp(dir / "out/params.yaml"), "params.yaml");
+  EXPECT_EQ(y["command"].as<std::string>(), "selfsup");
+  EXPECT_EQ(y["select"].as<int>(), 3);
+  EXPECT_EQ(y["visual"]["selection"]["select"].as<int>(), 3);
+  EXPECT_FALSE(y["refine_mask"].as<bool>());
+  EXPECT_FALSE(y["scale_to_image"].as<bool>());
+  EXPECT_EQ(y["t1"].as<double>(), 0.4);
+  EXPECT_EQ(y["training"]["tin"]["t1"].as<double>(), 0.4);
+  const SelfSupParams defaults;  // unscaled: the defaults themselves
+  EXPECT_EQ(y["training"]["purity_radius"].as<int>(), defaults.training.purity_radius);
+  EXPECT_EQ(y["visual"]["features"]["haar_sizes"][2].as<int>(), defaults.visual.features.haar_sizes[2]);
+  EXPECT_EQ(y["refine"]["decision_smoothing"].as<int>(), defaults.refine.decision_smoothing);
+  EXPECT_EQ(y["visual"]["selection"]["weak"]["kernel"].as<std::string>(), "rbf");
+  EXPECT_EQ(y["dense"]["mode"].as<std::string>(), "fast");
+  const std::vector<double> grid = y["visual"]["C_grid"].as<std::vector<double>>();
+  EXPECT_NE(std::find(grid.begin(), grid.end(), y["C"].as<double>()), grid.end());
+  EXPECT_TRUE(contains(slurp(dir / "out/summary.json"), "\"refined\": false"));
+  EXPECT_EQ(slurp(dir / "out/mask.png"), slurp(dir / "out/mask_raw.png"));
+  // visual-classify records its parts the same way: the table mode, and no refine section unrefined.
+  r = run(dir, "visual-classify --model out/visual.model --image " + image + " --output m.png --no-refine --exact");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const YAML::Node v = io::loadYaml(slurp(dir / "m.png.params.yaml"), "m.png.params.yaml");
+  EXPECT_EQ(v["dense"]["mode"].as<std::string>(), "exact");
+  EXPECT_FALSE(v["refine_mask"].as<bool>());
+  EXPECT_FALSE(v["refine"]);
 }
 
 TEST(CliVisual, BadInputs) {

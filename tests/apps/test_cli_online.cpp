@@ -15,9 +15,11 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "camera_test_util.hpp"
 #include "cli_util.hpp"
+#include "terramap/io/yaml.hpp"
 #include "terramap/io/calibration.hpp"
 #include "terramap/io/image.hpp"
 
@@ -219,7 +221,15 @@ TEST(OnlineCli, SimulatedTraverse) {
     EXPECT_NE(summary.find(k), std::string::npos) << k << "\n" << summary;
   EXPECT_NE(r.out.find(", mIoU online 0."), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("best-row oracle 0."), std::string::npos) << r.out;
-  EXPECT_NE(slurp(d / "out/params.yaml").find("command: online"), std::string::npos);
+  // params.yaml: online's flags, and the first frame's whole chain as selfsup's own params.yaml
+  // records it (each part's table; the values after scaling to the image), with its C and gamma.
+  const YAML::Node y = io::loadYaml(slurp(d / "out/params.yaml"), "params.yaml");
+  EXPECT_EQ(y["command"].as<std::string>(), "online");
+  EXPECT_EQ(y["selfsup"]["select"].as<int>(), y["select"].as<int>());
+  EXPECT_EQ(y["selfsup"]["visual"]["selection"]["select"].as<int>(), y["select"].as<int>());
+  EXPECT_EQ(y["selfsup"]["training"]["tin"]["t1"].as<double>(), y["selfsup"]["t1"].as<double>());
+  EXPECT_GT(y["selfsup"]["C"].as<double>(), 0);
+  EXPECT_TRUE(y["selfsup"]["refine_mask"].as<bool>());
 }
 
 TEST(OnlineCli, FixedNeverRetrains) {

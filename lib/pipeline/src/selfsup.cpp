@@ -36,6 +36,8 @@ const Settings<SelfSupParams>& selfSupSettings() {
         part(TrainingSetParams::settings(), "min_purity", "min_purity", training),
         setting::bound<P>(d, "low_outlier_radius", [](auto& p) -> auto& { return p.low_outlier_radius; }),
         setting::bound<P>(d, "low_outlier_depth", [](auto& p) -> auto& { return p.low_outlier_depth; }),
+        setting::bound<P>(d, "refine_mask", [](auto& p) -> auto& { return p.refine_mask; }),
+        setting::bound<P>(d, "scale_to_image", [](auto& p) -> auto& { return p.scale_to_image; }),
     };
     require(v.size() == d.size(), "selfSupSettings: a described setting has no field");
     return v;

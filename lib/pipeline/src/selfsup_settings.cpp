@@ -28,6 +28,14 @@ const std::vector<SettingInfo>& selfSupSettingInfo() {
         // The LIDAR stage's low-outlier seed check, described as GroundParams describes it, on by default.
         setting::renamed(setting::findInfo(GroundParams::settings(), "low_outlier_radius"), "low_outlier_radius", {}, "3"),
         setting::renamed(setting::findInfo(GroundParams::settings(), "low_outlier_depth"), "low_outlier_depth", {}, "0.35"),
+        info("refine_mask", SettingType::kBool, "", range::any(),
+             "refine the mask (sec. 7.1.1: the largest ground region and those the LIDAR supports kept, holes "
+             "filled); off: the classifier's plain per-pixel mask",
+             "on"),
+        info("scale_to_image", SettingType::kBool, "", range::any(),
+             "scale the pixel sizes (Haar windows, smoothing, purity radius, decision box) to the image width, "
+             "640 pixels the reference; off: the values as set",
+             "on"),
     };
   }();
   return t;
