@@ -198,6 +198,12 @@ std::string dataDir() {
 
 struct ParamsYaml::Impl {
   std::vector<std::pair<std::string, YAML::Node>> entries;
+  /// A key given twice is a program error (a YAML reader would keep one of them silently).
+  void put(const std::string& key, const YAML::Node& n) {
+    for (const auto& e : entries)
+      if (e.first == key) throw Error("params.yaml: the key '" + key + "' is written twice");
+    entries.emplace_back(key, n);
+  }
 };
 
 ParamsYaml::ParamsYaml() : impl_(std::make_unique<Impl>()) {}
@@ -217,7 +223,7 @@ std::string realText(double v) {
 }  // namespace
 
 void ParamsYaml::add(const std::string& key, const std::string& value) {
-  impl_->entries.emplace_back(key, YAML::Node(value));
+  impl_->put(key, YAML::Node(value));
 }
 
 void ParamsYaml::add(const std::string& key, double v) { add(key, realText(v)); }
@@ -228,7 +234,7 @@ void ParamsYaml::addList(const std::string& key, const std::vector<std::string>&
   YAML::Node n(YAML::NodeType::Sequence);
   for (const auto& i : items) n.push_back(i);
   n.SetStyle(YAML::EmitterStyle::Flow);
-  impl_->entries.emplace_back(key, n);
+  impl_->put(key, n);
 }
 
 void ParamsYaml::addList(const std::string& key, const std::vector<double>& items) {
@@ -240,7 +246,7 @@ void ParamsYaml::addList(const std::string& key, const std::vector<double>& item
 void ParamsYaml::addYaml(const std::string& key, const std::string& flow) {
   YAML::Node n = YAML::Load(flow);
   n.SetStyle(YAML::EmitterStyle::Flow);
-  impl_->entries.emplace_back(key, n);
+  impl_->put(key, n);
 }
 
 void ParamsYaml::add(const SettingInfo& s, const SettingValue& v) {
@@ -255,7 +261,7 @@ void ParamsYaml::add(const SettingInfo& s, const SettingValue& v) {
 void ParamsYaml::addSection(const std::string& key, const ParamsYaml& inner) {
   YAML::Node n(YAML::NodeType::Map);
   for (const auto& [k, v] : inner.impl_->entries) n[k] = v;
-  impl_->entries.emplace_back(key, n);
+  impl_->put(key, n);
 }
 
 std::string ParamsYaml::text() const {

@@ -116,7 +116,6 @@ int cameraObjectTrain(int argc, char** argv) {
   y.add("features", fp.dims());
   y.add("group_size", group_size);
   for (const auto& s : objectTrainSettings()) y.add(s, s.get(tp));
-  y.add("weight_by_count", tp.weight_by_count ? "true" : "false");
   y.add("C", r.C);
   y.add("gamma", r.gamma);
   y.add("cv_accuracy", r.cv_accuracy);

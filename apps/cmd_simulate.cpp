@@ -85,9 +85,7 @@ int simulateRgbd(const cli::Args& a, int frames, const std::string& dir) {
     cli::ParamsYaml y;
     y.add("command", "simulate rgbd");
     y.add("frames", frames);
-    y.add("seed", double(p.seed));
-    y.add("rate_hz", p.rate);
-    y.add("speed", p.speed);
+    y.addSettings(sim::rgbdSettings(), p);
     y.addYaml("intrinsics", "{fx: 525, fy: 525, cx: 319.5, cy: 239.5, width: 640, height: 480}");
     y.add("depth_factor", sim::RgbdSimulator::kDepthFactor);
     y.addYaml("terrain_classes", "{0: background, 1: sidewalk, 2: road}");
@@ -124,8 +122,7 @@ int simulateStreet(const cli::Args& a, int frames, const std::string& dir) {
     cli::ParamsYaml y;
     y.add("command", "simulate street");
     y.add("frames", frames);
-    y.add("seed", double(p.seed));
-    y.add("fps", p.fps);
+    y.addSettings(sim::streetSettings(), p);
     y.add("image", std::to_string(simulator.width()) + "x" + std::to_string(simulator.height()));
     y.addYaml("terrain_classes", "{0: background, 1: sidewalk, 2: road}");
     io::writeTextFile((tmp / "params.yaml").string(), y.text());
@@ -166,14 +163,7 @@ int simulateForest(const cli::Args& a, int frames, const std::string& dir) {
     cli::ParamsYaml y;
     y.add("command", "simulate forest");
     y.add("frames", frames);
-    y.add("seed", double(p.seed));
-    y.add("lidar", std::get<std::string>(findSetting(sim::forestSettings(), "lidar")->get(p)));
-    y.add("image", std::to_string(p.image_width) + "x" + std::to_string(p.image_height));
-    y.add("speed", p.speed);
-    y.add("frame_period", p.frame_period);
-    y.add("max_slope_deg", p.max_slope_deg);
-    // The default scene's params.yaml stays as it was (no undergrowth line, its classes only).
-    if (dense) y.add("undergrowth", "dense");
+    y.addSettings(sim::forestSettings(), p);  // seed, lidar, undergrowth, the scene's other settings
     y.addYaml("classes", std::string("{0: unknown/no return, 1: soil, 2: grass, 3: trunk, 4: canopy, 5: bush, 6: log, 7: sky") +
                          (dense ? ", 8: rock, 9: tall grass}" : "}"));
     y.addYaml("drivable", "[1, 2]");

@@ -56,7 +56,9 @@ TEST(SimulateCli, UndergrowthNoneIsTheDefaultSceneAndDenseIsRecorded) {
     ++files;
   }
   EXPECT_EQ(files, 11u);
-  EXPECT_EQ(slurp(d / "a/params.yaml").find("undergrowth"), std::string::npos);
+  // params.yaml records every setting of the scene's table, the default undergrowth too.
+  EXPECT_NE(slurp(d / "a/params.yaml").find("undergrowth: none\n"), std::string::npos);
+  EXPECT_NE(slurp(d / "a/params.yaml").find("max_slope_deg: 15\n"), std::string::npos);
 
   const CliRun dense = simulate(d, "forest --frames 2 --seed 3 --undergrowth dense --output-dir c");
   ASSERT_EQ(dense.code, 0) << dense.err;
