@@ -144,9 +144,7 @@ cli::Args rgbdMapArgs() {
   a.option("map-format", "ply|pcd", "map file format (map.ply or map.pcd: PCL PointXYZRGBL)", "ply");
   a.flag("true-color", "colour the map by the images instead of the classes");
   // The odometry's settings (RgbdOdometryParams::settings(), defaults from the struct).
-  const RgbdOdometryParams op;
-  for (const auto& s : RgbdOdometryParams::settings())
-    a.option(s.flag(), s.metavar(), "odometry: " + s.describe(), formatSetting(s, s.get(op), 6));
+  addSettingOptions(a, RgbdOdometryParams::settings(), RgbdOdometryParams{}, "odometry: ");
   return a;
 }
 

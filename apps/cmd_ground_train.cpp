@@ -1,17 +1,15 @@
-// terramap ground-train: train a ground model (linear SVM on f1..f8) from labelled scans.
-#include <algorithm>
+// terramap ground-train: train a ground model (linear SVM on f1..f8) from labelled scans: reads
+// the scans and truths, runs trainGroundModel (and tuneGroundAbove), writes the model.
 #include <cstdio>
-#include <numeric>
-#include <random>
-#include <sstream>
+#include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "common.hpp"
 #include "terramap/core/error.hpp"
 #include "terramap/core/timer.hpp"
 #include "terramap/io/io.hpp"
-#include "terramap/learning/metrics.hpp"
-#include "terramap/pipeline/ground.hpp"
+#include "terramap/pipeline/ground_train.hpp"
 
 namespace terramap::app {
 
@@ -27,10 +25,7 @@ cli::Args groundTrainArgs() {
   addTruthOptions(a, "");
   a.option("output", "MODEL", "model file to write");
   a.option("name", "NAME", "model name stored in the file", "custom");
-  a.option("C", "C", "SVM cost", "100");
-  a.option("folds", "K", "k-fold cross-validation on the training columns (0 = skip)", "5");
-  a.option("max-samples", "N", "train on at most N column minima, drawn at random", "20000");
-  a.option("seed", "N", "random seed for sampling", "1");
+  addSettingOptions(a, GroundTrainParams::settings(), GroundTrainParams{});  // C, folds, max-samples, seed
   addGroundOverrideOptions(a, true);  // the settings stored in the model (defaults: GroundParams)
   a.option("tune-height", "LIST", "choose ground-above from these values (m) by the mean F1 of the whole pipeline on the training scans");
   return a;
@@ -46,19 +41,15 @@ int cmdGroundTrain(int argc, char** argv) {
   if (!a.has("output")) throw cli::UsageError("--output is required");
   const std::string out = a.str("output");
 
-  GroundModel model;
-  model.name = a.str("name");
-  GroundParams& P = model.params;
+  GroundParams P;
   applyGroundOverrides(a, P);
-  SvmParams sp;
-  sp.C = a.num("C");
-  try { sp.validate(); } catch (const Error& e) { throw cli::UsageError(e.what()); }
-  if (!(sp.C > 0)) throw cli::UsageError("--C must be > 0, got " + a.str("C"));
-  const int folds = a.integer("folds");
-  if (folds != 0 && folds < 2) throw cli::UsageError("--folds must be 0 (skip) or >= 2, got " + a.str("folds"));
-  const int max_samples = a.integer("max-samples");
-  if (max_samples < 10) throw cli::UsageError("--max-samples must be >= 10");
-  if (a.integer("seed") < 0) throw cli::UsageError("--seed must be >= 0");
+  GroundTrainParams tp;
+  applySettingFlags(a, GroundTrainParams::settings(), tp);
+  try {
+    tp.validate();
+  } catch (const Error& e) {
+    throw cli::UsageError(e.what());
+  }
   std::vector<double> tune;
   if (a.has("tune-height")) tune = cli::parseDoubleList("tune-height", a.str("tune-height"));
   for (double v : tune) {
@@ -75,40 +66,30 @@ int cmdGroundTrain(int argc, char** argv) {
   Timer timer;
   std::vector<Scan> loaded;
   std::vector<std::vector<uint32_t>> truths;
-  GroundSamples S;
   for (size_t k = 0; k < scans.size(); ++k) {
     loaded.push_back(io::readScan(scans[k]));
     truths.push_back(loadTruth(a, labels[k], scans[k], loaded.back().size()));
-    const size_t before = S.y.size();
-    blameFile(scans[k], [&] { appendGroundSamples(loaded.back(), truths.back(), P, S); });
-    std::printf("  %s: %zu points, %zu labelled column minima\n", scans[k].c_str(), loaded.back().size(), S.y.size() - before);
   }
-  if (S.y.empty()) throw Error("no labelled column minimum in the training scans");
-  subsampleGroundSamples(S, size_t(max_samples), uint32_t(a.integer("seed")));
-  if (folds > 0) model.cv_accuracy = crossValidateSvm(S.X, S.y, S.dims, sp, folds);
-  const SvmTrainResult tr = model.svm.train(S.X, S.y, S.dims, sp);
+  std::vector<LabelledScan> labelled;
+  for (size_t k = 0; k < scans.size(); ++k) labelled.push_back({&loaded[k], &truths[k]});
+  const auto failed = [&scans](int scan, const std::string& message) -> Error {
+    if (scan < 0) return Error(message);
+    return FileError(scans[size_t(scan)], message);
+  };
+  const GroundTrainResult r = trainGroundModel(labelled, P, tp, a.str("name"));
+  for (size_t k = 0; k < r.scan_samples.size(); ++k)
+    std::printf("  %s: %zu points, %zu labelled column minima\n", scans[k].c_str(), loaded[k].size(), r.scan_samples[k]);
+  if (r.status != Status::kOk) throw failed(r.failed_scan, r.message);
+  GroundModel model = r.model;
   std::string on;
   for (const auto& s : scans) on += (on.empty() ? "" : " ") + s;
   model.trained_on = on;
-
   if (!tune.empty()) {
-    double best = -1, best_v = P.ground_above;
-    for (double v : tune) {
-      GroundModel m = model;
-      m.params.ground_above = v;
-      try { m.params.validate(); } catch (const Error& e) { throw cli::UsageError(e.what()); }
-      double f1 = 0;
-      for (size_t k = 0; k < loaded.size(); ++k) {
-        throwIfInterrupted();
-        const GroundResult g = blameFile(scans[k], [&] { return runGround(loaded[k], m); });
-        if (g.status != Status::kOk) throw FileError(scans[k], g.message);
-        f1 += binaryMetrics(g.labels, truths[k]).f1();
-      }
-      f1 /= double(loaded.size());
-      std::printf("  ground-above %.3f m: mean training F1 %.4f\n", v, f1);
-      if (f1 > best) { best = f1; best_v = v; }
-    }
-    P.ground_above = best_v;
+    const GroundAboveTuning t = tuneGroundAbove(model, labelled, tune);
+    if (t.status != Status::kOk) throw failed(t.failed_scan, t.message);
+    for (size_t k = 0; k < t.candidates.size(); ++k)
+      std::printf("  ground-above %.3f m: mean training F1 %.4f\n", t.candidates[k], t.mean_f1[k]);
+    model.params.ground_above = t.best;
   }
   outs.write(out, [&](const std::string& f) { io::writeTextFile(f, model.serialize()); });
   cli::ParamsYaml y;
@@ -116,17 +97,16 @@ int cmdGroundTrain(int argc, char** argv) {
   y.add("output", out);
   y.add("name", model.name);
   y.add("trained_on", on);
-  y.add("C", sp.C);
-  y.add("folds", folds);
-  y.add("max_samples", max_samples);
-  describeGroundParams(P, y);
+  y.addSettings(GroundTrainParams::settings(), tp);
+  if (!tune.empty()) y.addList("tune_height", tune);
+  describeGroundParams(model.params, y);
   outs.write(paramsYamlPath(out), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
   outs.commit();
   std::printf("ground-train: %zu samples (%zu ground, %zu non-ground), %zu support vectors, training accuracy %.4f, "
               "%d-fold CV accuracy %s, ground_above %.3f m; %.1f ms (svm %.1f ms) -> %s\n",
-              tr.samples, tr.positives, tr.negatives, tr.support_vectors, tr.train_accuracy, folds,
-              folds > 0 ? std::to_string(model.cv_accuracy).c_str() : "skipped", P.ground_above, timer.ms(),
-              tr.train_ms, out.c_str());
+              r.svm.samples, r.svm.positives, r.svm.negatives, r.svm.support_vectors, r.svm.train_accuracy, tp.folds,
+              tp.folds > 0 ? std::to_string(model.cv_accuracy).c_str() : "skipped", model.params.ground_above, timer.ms(),
+              r.svm.train_ms, out.c_str());
   return 0;
 }
 

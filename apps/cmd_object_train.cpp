@@ -32,9 +32,9 @@ int cameraObjectTrain(int argc, char** argv) {
   for (const char* f : {"person", "vehicle", "other"})
     if (a.has(f) && a.str(f).empty()) throw cli::UsageError(std::string("--") + f + " is empty");
   ObjectFeatureParams fp;
-  for (const auto& s : objectFeatureSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(fp, v); });
+  applySettingFlags(a, objectFeatureSettings(), fp);
   ObjectTrainParams tp;
-  for (const auto& s : objectTrainSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(tp, v); });
+  applySettingFlags(a, objectTrainSettings(), tp);
   const int group_size = a.integer("group-size");
   if (group_size < 1) throw cli::UsageError("--group-size must be >= 1, got " + a.str("group-size"));
   try {

@@ -225,7 +225,7 @@ int cameraObserve(int argc, char** argv) {
   const long max_frames = a.integer("max-frames");
   if (max_frames < 0) throw cli::UsageError("--max-frames must be >= 0, got " + a.str("max-frames"));
   ObserveParams p;
-  for (const auto& s : observeSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
+  applySettingFlags(a, observeSettings(), p);
   p.data.edge_threshold = p.terrain.edge_threshold;
   try {
     p.validate();

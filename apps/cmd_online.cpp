@@ -181,10 +181,9 @@ int cameraOnline(int argc, char** argv) {
   // A flag's default is terramap's: with --config paper only a flag given explicitly overrides it.
   OnlineParams p = config == "paper" ? OnlineParams::paper() : OnlineParams{};
   p.compare_fixed = !fixed;  // the fixed classifier measured on the same frames (--fixed: onlineSettings' fixed)
-  for (const auto& s : onlineSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
+  applySettingFlags(a, onlineSettings(), p);
   // selfsup's flags (select, texture, max-train, horizon-margin): given ones override.
-  for (const auto& s : selfSupSettings())
-    applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p.selfsup, v); });
+  applySettingFlags(a, selfSupSettings(), p.selfsup);
   if (!a.has("capacity")) p.database.capacity = p.selfsup.visual.max_train_samples;
   p.database.max_new = std::min(p.database.max_new, p.database.capacity);
   try {

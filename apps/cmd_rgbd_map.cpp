@@ -81,9 +81,8 @@ int cameraRgbdMap(int argc, char** argv) {
   if (format != "ply" && format != "pcd") throw cli::UsageError("--map-format must be ply or pcd, got " + format);
   RgbdMapperParams params;
   RgbdOdometryParams& op = params.odometry;
-  for (const auto& s : RgbdOdometryParams::settings())
-    applySettingFlag(a, s, [&](const SettingValue& v) { s.set(op, v); });
-  for (const auto& s : rgbdMapperSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(params, v); });
+  applySettingFlags(a, RgbdOdometryParams::settings(), op);
+  applySettingFlags(a, rgbdMapperSettings(), params);
   const SemanticMapParams& mp = params.map;
   try {
     params.validate();

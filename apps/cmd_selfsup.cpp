@@ -105,7 +105,7 @@ int cameraSelfSup(int argc, char** argv) {
   for (const char* f : {"scan", "image", "calib", "output-dir"})
     if (!a.has(f)) throw cli::UsageError(std::string("--") + f + " is required");
   SelfSupParams p;
-  for (const auto& s : selfSupSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
+  applySettingFlags(a, selfSupSettings(), p);
   if (a.has("exact")) p.dense.mode = DenseClassifierParams::Mode::kExact;
   if (a.has("no-refine")) {
     if (a.has("refine-mask")) throw cli::UsageError("--no-refine and --refine-mask: give one of them");

@@ -59,7 +59,7 @@ void writeFolder(const std::string& dir, const std::function<void(const fs::path
 
 int simulateRgbd(const cli::Args& a, int frames, const std::string& dir) {
   sim::RgbdParams p;
-  for (const auto& s : sim::rgbdSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
+  applySettingFlags(a, sim::rgbdSettings(), p);
   Timer t;
   const sim::RgbdSimulator simulator(p, frames);
   writeFolder(dir, [&](const fs::path& tmp) {
@@ -97,7 +97,7 @@ int simulateRgbd(const cli::Args& a, int frames, const std::string& dir) {
 
 int simulateStreet(const cli::Args& a, int frames, const std::string& dir) {
   sim::StreetParams p;
-  for (const auto& s : sim::streetSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
+  applySettingFlags(a, sim::streetSettings(), p);
   Timer t;
   const sim::StreetSimulator simulator(p, frames);
   size_t objects = 0;
@@ -133,7 +133,7 @@ int simulateStreet(const cli::Args& a, int frames, const std::string& dir) {
 
 int simulateForest(const cli::Args& a, int frames, const std::string& dir) {
   sim::ForestParams p;
-  for (const auto& s : sim::forestSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
+  applySettingFlags(a, sim::forestSettings(), p);
   const bool dense = p.undergrowth == sim::ForestParams::Undergrowth::kDense;
   try {
     p.validate();

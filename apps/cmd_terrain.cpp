@@ -56,7 +56,7 @@ int cameraTerrainTrain(int argc, char** argv) {
   else if (per.size() == 3) sp.per_class = {per[0], per[1], per[2]};
   else throw cli::UsageError("--per-class takes N or B,S,R (background, sidewalk, road), got '" + a.str("per-class") + "'");
   TerrainClassifierParams p;
-  for (const auto& s : terrainClassifierSettings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
+  applySettingFlags(a, terrainClassifierSettings(), p);
   sp.seed = p.seed;  // one seed for the patch sampling and the folds
   sp.patch = p.patch;
   try {

@@ -73,8 +73,7 @@ cli::Args trajEvalArgs() {
               "At least 3 matched poses are needed.");
   a.option("est", "E", "estimated trajectory (TUM or .log)");
   a.option("ref", "R", "reference (truth) trajectory (TUM or .log)");
-  const TrajectoryMatchParams def;
-  for (const auto& s : TrajectoryMatchParams::settings()) a.option(s.flag(), s.metavar(), s.describe(), formatSetting(s, s.get(def), 6));
+  addSettingOptions(a, TrajectoryMatchParams::settings(), TrajectoryMatchParams{});
   a.option("delta", "N", "RPE: compare motions over N matched poses, >= 1", "1");
   a.option("json", "F", "also write the figures to this JSON file");
   return a;
@@ -85,7 +84,7 @@ int cmdTrajEval(int argc, char** argv) {
   if (!a.parse(argc, argv)) return 0;
   if (!a.has("est") || !a.has("ref")) throw cli::UsageError("--est and --ref are required");
   TrajectoryMatchParams mp;
-  for (const auto& s : TrajectoryMatchParams::settings()) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(mp, v); });
+  applySettingFlags(a, TrajectoryMatchParams::settings(), mp);
   const int delta = a.integer("delta");
   if (delta < 1) throw cli::UsageError("--delta must be >= 1, got " + std::to_string(delta));
   const std::string est_path = a.str("est"), ref_path = a.str("ref");

@@ -95,8 +95,7 @@ void applySettingFlag(const cli::Args& a, const SettingInfo& s, const std::funct
 }
 
 void applyGroundOverrides(const cli::Args& a, GroundParams& p) {
-  for (const auto& s : GroundParams::settings())
-    applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
+  applySettingFlags(a, GroundParams::settings(), p);
   try {
     p.validate();
   } catch (const Error& e) {

@@ -39,6 +39,17 @@ void addSettingOption(cli::Args& a, const SettingInfo& s, const std::string& hel
 /// help, unit, range and default_text; `help_suffix` is added to each help.
 void addSettingOptions(cli::Args& a, const std::vector<SettingInfo>& infos, const std::vector<std::string>& keys = {},
                        const std::string& help_suffix = "");
+/// Declares a flag for every setting of a bound table, its default the value in `defaults`
+/// (`help_prefix` before each help: "odometry: ").
+template <class P>
+void addSettingOptions(cli::Args& a, const Settings<P>& table, const P& defaults, const std::string& help_prefix = "") {
+  for (const auto& s : table) a.option(s.flag(), s.metavar(), help_prefix + s.describe(), formatSetting(s, s.get(defaults), 6));
+}
+/// Every setting of `table` whose flag is declared and given, parsed strictly into `p`.
+template <class P>
+void applySettingFlags(const cli::Args& a, const Settings<P>& table, P& p) {
+  for (const auto& s : table) applySettingFlag(a, s, [&](const SettingValue& v) { s.set(p, v); });
+}
 /// Applies the given overrides onto params, then validates them.
 void applyGroundOverrides(const cli::Args& a, GroundParams& p);
 /// Every ground setting into params.yaml.

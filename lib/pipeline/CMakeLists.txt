@@ -1,5 +1,5 @@
 # terramap_pipeline: the LIDAR ground pipeline (ground.hpp). OpenCV-free.
-add_library(terramap_pipeline src/ground.cpp src/selfsup_settings.cpp)
+add_library(terramap_pipeline src/ground.cpp src/ground_train.cpp src/selfsup_settings.cpp)
 terramap_position_independent(terramap_pipeline)
 target_include_directories(terramap_pipeline PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(terramap_pipeline PUBLIC terramap_geometry terramap_learning)

@@ -2,6 +2,7 @@
 // synthetic scene, GroundEstimator buffer reuse, failure statuses, the column analysis, and the
 // shipped vehicle model on a real RELLIS-3D scan (skipped when absent).
 #include "terramap/pipeline/ground.hpp"
+#include "terramap/pipeline/ground_train.hpp"
 
 #include <gtest/gtest.h>
 
@@ -635,6 +636,71 @@ TEST(GroundSamples, AppendSkipsIgnoredAndChecksSizes) {
   GroundParams two = sceneParams();
   two.features.setEnabled({"f1", "f2"});
   EXPECT_THROW(appendGroundSamples(s.scan, s.truth, two, S), Error);
+}
+
+TEST(GroundTrain, TrainsWhatTheStepsTrainAndNamesTheFailingScan) {
+  const Scene a = makeScene(1), b = makeScene(9);
+  const std::vector<LabelledScan> scans = {{&a.scan, &a.truth}, {&b.scan, &b.truth}};
+  GroundTrainParams tp;
+  tp.folds = 3;
+  tp.max_samples = 200;
+  tp.seed = 7;
+  const GroundTrainResult r = trainGroundModel(scans, sceneParams(), tp, "two scenes");
+  ASSERT_EQ(r.status, Status::kOk) << r.message;
+  // The steps by hand: samples of both scans, the same subset, the same SVM.
+  GroundSamples S;
+  appendGroundSamples(a.scan, a.truth, sceneParams(), S);
+  const size_t first = S.y.size();
+  appendGroundSamples(b.scan, b.truth, sceneParams(), S);
+  EXPECT_EQ(r.scan_samples, (std::vector<size_t>{first, S.y.size() - first}));
+  subsampleGroundSamples(S, 200, 7);
+  EXPECT_EQ(r.samples, 200u);
+  SvmModel svm;
+  svm.train(S.X, S.y, S.dims, SvmParams{});
+  GroundModel by_hand;
+  by_hand.name = "two scenes";
+  by_hand.params = sceneParams();
+  by_hand.svm = svm;
+  by_hand.cv_accuracy = crossValidateSvm(S.X, S.y, S.dims, SvmParams{}, 3);
+  EXPECT_EQ(r.model.serialize(), by_hand.serialize());
+  EXPECT_GT(r.model.cv_accuracy, 0.8);
+  // A truth of the wrong size names its scan; no labelled minimum at all names none.
+  const std::vector<uint32_t> short_truth(5, 1u), ignored(b.scan.size(), 2u);
+  GroundTrainResult bad = trainGroundModel({{&a.scan, &a.truth}, {&b.scan, &short_truth}}, sceneParams(), tp);
+  EXPECT_EQ(bad.status, Status::kFailed);
+  EXPECT_EQ(bad.failed_scan, 1);
+  EXPECT_NE(bad.message.find("5 labels"), std::string::npos) << bad.message;
+  bad = trainGroundModel({{&b.scan, &ignored}}, sceneParams(), tp);
+  EXPECT_EQ(bad.status, Status::kFailed);
+  EXPECT_EQ(bad.failed_scan, -1);
+  // Settings: one fold is refused, the table's ranges hold.
+  tp.folds = 1;
+  EXPECT_THROW(trainGroundModel(scans, sceneParams(), tp), Error);
+  tp.folds = 0;
+  tp.svm.C = 0;
+  EXPECT_NE(errorOf([&] { tp.validate(); }).find("C"), std::string::npos);
+  GroundTrainParams def;
+  EXPECT_EQ(std::get<double>(findSetting(GroundTrainParams::settings(), "C")->get(def)), 100.0);
+  findSetting(GroundTrainParams::settings(), "max_samples")->set(def, int64_t(1234));
+  EXPECT_EQ(def.max_samples, 1234u);
+}
+
+TEST(GroundTrain, TuningPicksTheBestMeanF1) {
+  const Scene a = makeScene(3);
+  const std::vector<LabelledScan> scans = {{&a.scan, &a.truth}};
+  const std::vector<double> candidates = {0.05, 0.3, 3.0};
+  const GroundAboveTuning t = tuneGroundAbove(syntheticModel(), scans, candidates);
+  ASSERT_EQ(t.status, Status::kOk) << t.message;
+  ASSERT_EQ(t.mean_f1.size(), 3u);
+  for (size_t k = 0; k < 3; ++k) {
+    GroundModel m = syntheticModel();
+    m.params.ground_above = candidates[k];
+    EXPECT_DOUBLE_EQ(t.mean_f1[k], binaryMetrics(runGround(a.scan, m).labels, a.truth).f1()) << k;
+  }
+  const size_t best = size_t(std::max_element(t.mean_f1.begin(), t.mean_f1.end()) - t.mean_f1.begin());
+  EXPECT_EQ(t.best, candidates[best]);
+  EXPECT_THROW(tuneGroundAbove(syntheticModel(), scans, {}), Error);
+  EXPECT_THROW(tuneGroundAbove(syntheticModel(), scans, {-1.0}), Error);
 }
 
 TEST(ColumnAnalysis, TinyExact) {
