@@ -17,6 +17,7 @@
 #include "terramap/pipeline/online_settings.hpp"
 #include "terramap/pipeline/selfsup_settings.hpp"
 #include "terramap/sim/sim_settings.hpp"
+#include "terramap/vision/visual_train_settings.hpp"
 #include "terramap/vision/terrain_settings.hpp"
 
 namespace terramap::app {
@@ -87,7 +88,7 @@ cli::Args visualEvalArgs() {
   a.option("training", "CSV", "training pixels (training.csv of selfsup)");
   a.option("model", "M", "the selfsup visual.model (its selected features)");
   a.option("roc", "PREFIX", "write PREFIX.csv and PREFIX.png");
-  a.option("roc-pixels", "N", "truth pixels sampled for the ROC curves", "100000");
+  addSettingOptions(a, featureSetRocSettingInfo());  // roc-pixels
   return a;
 }
 

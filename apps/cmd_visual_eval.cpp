@@ -18,6 +18,7 @@
 #include "terramap/io/io.hpp"
 #include "terramap/learning/metrics.hpp"
 #include "terramap/vision/dense_classifier.hpp"
+#include "terramap/vision/visual_roc.hpp"
 #include "vision_common.hpp"
 
 namespace terramap::app {
@@ -111,8 +112,8 @@ int cameraVisualEval(int argc, char** argv) {
   const bool roc = a.has("roc");
   if (roc && !(a.has("image") && a.has("training") && a.has("model")))
     throw cli::UsageError("--roc needs --image, --training and --model");
-  const int n_roc = a.integer("roc-pixels");
-  if (n_roc < 100) throw cli::UsageError("--roc-pixels must be >= 100, got " + a.str("roc-pixels"));
+  FeatureSetRocParams rp;
+  applySettingFlags(a, FeatureSetRocParams::settings(), rp);
   io::OutputSet outs;
   const std::string prefix = a.str("roc");
   if (roc) {
@@ -159,65 +160,22 @@ int cameraVisualEval(int argc, char** argv) {
   const std::vector<TrainingPixel> px = readTrainingCsv(a.str("training"), img.size());
   const VisualModel sel_model = loadVisualModel(a.str("model"));
 
-  // Regular sample of the evaluated truth pixels.
-  const size_t evaluated = m.total();
-  const size_t step = std::max<size_t>(1, evaluated / size_t(n_roc));
-  std::vector<cv::Point> sample;
-  std::vector<int8_t> labels;
-  size_t k = 0;
-  for (int y = 0; y < truth.rows; ++y)
-    for (int x = 0; x < truth.cols; ++x) {
-      const uint8_t t = truth.at<uint8_t>(y, x);
-      if (t == 2) continue;
-      if (k++ % step == 0) {
-        sample.push_back({x, y});
-        labels.push_back(t == 1 ? 1 : -1);
-      }
-    }
-  std::vector<cv::Mat> maps;
-  computeVisualFeatures(img, sel_model.features, maps);
-  std::vector<int> all(kNumVisualFeatures), rest;
-  for (int f = 0; f < kNumVisualFeatures; ++f) {
-    all[size_t(f)] = f;
-    if (std::find(sel_model.selected.begin(), sel_model.selected.end(), f) == sel_model.selected.end()) rest.push_back(f);
-  }
-  VisualTrainParams tp;
-  tp.features = sel_model.features;
+  const FeatureSetRocResult cmp = compareFeatureSets(img, px, sel_model, truth, rp);
+  if (cmp.status != Status::kOk) throw FileError(a.str("training"), cmp.message);
   std::vector<std::pair<std::string, RocCurve>> curves;
   std::string csv = "classifier,threshold,fpr,tpr\n";
-  const std::pair<const char*, const std::vector<int>*> sets[] = {
-      {"selected", &sel_model.selected}, {"all", &all}, {"remaining", &rest}};
-  for (const auto& s : sets) {
-    if (s.second->empty()) continue;
-    Timer t;
-    VisualModel vm;
-    const VisualModel* use = &sel_model;
-    VisualTrainResult tr;
-    if (std::string(s.first) != "selected") {
-      tr = trainVisualModelOn(img, px, tp, *s.second, vm);
-      if (tr.status != Status::kOk) throw FileError(a.str("training"), tr.message);
-      use = &vm;
-    }
-    std::vector<float> scores(sample.size()), row(use->selected.size());
-    size_t correct = 0;
-    for (size_t i = 0; i < sample.size(); ++i) {
-      for (size_t d = 0; d < use->selected.size(); ++d)
-        row[d] = maps[size_t(use->selected[d])].at<float>(sample[i].y, sample[i].x);
-      scores[i] = float(use->svm.decision(row.data()));
-      correct += (scores[i] > 0) == (labels[i] > 0);
-    }
-    RocCurve c = rocCurve(scores, labels);
+  for (const FeatureSetRoc& s : cmp.sets) {
     std::string names;
-    for (int f : use->selected) names += (names.empty() ? "" : ",") + visualFeatureNames()[size_t(f)];
+    for (int f : s.features) names += (names.empty() ? "" : ",") + visualFeatureNames()[size_t(f)];
     std::printf("ROC %-9s (%zu features: %s): AUC %.4f, accuracy at 0 %.4f on %zu sampled pixels, %zu SVs; %.0f ms\n",
-                s.first, use->selected.size(), names.c_str(), c.auc, double(correct) / double(sample.size()),
-                sample.size(), use->svm.supportVectors().size(), t.ms());
-    for (const RocPoint& p : c.points) {
+                s.name.c_str(), s.features.size(), names.c_str(), s.curve.auc, s.accuracy, cmp.sampled,
+                s.support_vectors, s.ms);
+    for (const RocPoint& p : s.curve.points) {
       char b[128];
-      std::snprintf(b, sizeof b, "%s,%.6g,%.6f,%.6f\n", s.first, p.threshold, p.fpr, p.tpr);
+      std::snprintf(b, sizeof b, "%s,%.6g,%.6f,%.6f\n", s.name.c_str(), p.threshold, p.fpr, p.tpr);
       csv += b;
     }
-    curves.emplace_back(s.first, std::move(c));
+    curves.emplace_back(s.name, s.curve);
   }
   cli::ParamsYaml y;
   y.add("command", "visual-eval");
@@ -228,7 +186,8 @@ int cameraVisualEval(int argc, char** argv) {
   y.add("image", a.str("image"));
   y.add("training", a.str("training"));
   y.add("model", a.str("model"));
-  y.add("roc_pixels", double(sample.size()));
+  y.addSettings(FeatureSetRocParams::settings(), rp);
+  y.add("sampled_pixels", double(cmp.sampled));
   outs.write(prefix + ".csv", [&](const std::string& f) { io::writeTextFile(f, csv); });
   outs.write(prefix + ".png", [&](const std::string& f) { io::writeImage(f, drawRoc(curves)); });
   outs.write(prefix + ".params.yaml", [&](const std::string& f) { io::writeTextFile(f, y.text()); });

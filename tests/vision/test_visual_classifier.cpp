@@ -16,6 +16,7 @@
 #include "terramap/vision/dense_classifier.hpp"
 #include "terramap/vision/mask_refine.hpp"
 #include "terramap/vision/visual_classifier.hpp"
+#include "terramap/vision/visual_roc.hpp"
 #include "settings_check.hpp"
 #include "test_util.hpp"
 
@@ -159,6 +160,36 @@ TEST(VisualClassifier, GivenFeaturesAndTooFewPixels) {
   EXPECT_THROW(trainVisualModel(cv::Mat(10, 10, CV_8UC1), px, p, m), Error);
   px[0].u = 500;
   EXPECT_THROW(trainVisualModel(twoRegionImage(1), px, p, m), Error);
+}
+
+TEST(FeatureSetRoc, SelectedAllAndRemainingOnARegularSample) {
+  // Fig. 14 on the two-region image: truth ground below row 60, the top 10 rows left out.
+  const cv::Mat img = twoRegionImage(1);
+  cv::Mat truth(img.size(), CV_8UC1, cv::Scalar(0));
+  truth.rowRange(60, 120).setTo(1);
+  truth.rowRange(0, 10).setTo(2);
+  FeatureSetRocParams p;
+  p.roc_pixels = 1000;
+  const FeatureSetRocResult r = compareFeatureSets(img, samplePixels(200, 2), trained().model, truth, p);
+  ASSERT_EQ(r.status, Status::kOk) << r.message;
+  EXPECT_EQ(r.sampled, size_t(110 * 160 / (110 * 160 / 1000)) + 1);  // every 17th of 17600 pixels, from the first
+  ASSERT_EQ(r.sets.size(), 3u);
+  EXPECT_EQ(r.sets[0].name, "selected");
+  EXPECT_EQ(r.sets[0].features, trained().model.selected);
+  EXPECT_EQ(r.sets[1].features.size(), size_t(kNumVisualFeatures));
+  EXPECT_EQ(r.sets[2].features.size(), size_t(kNumVisualFeatures) - trained().model.selected.size());
+  for (const FeatureSetRoc& s : r.sets) {
+    EXPECT_EQ(s.curve.positives + s.curve.negatives, r.sampled) << s.name;
+    // Evaluated pixels 0..17599 in row order, ground from 8000 (row 60) on: every 17th is sampled.
+    EXPECT_EQ(s.curve.positives, size_t(17599 / 17 - 7999 / 17)) << s.name;
+    EXPECT_GT(s.support_vectors, 0u) << s.name;
+  }
+  EXPECT_GT(r.sets[0].curve.auc, 0.98);  // an easy image: the selected features separate it
+  EXPECT_GT(r.sets[0].accuracy, 0.95);
+  // Settings and inputs of the wrong kind.
+  p.roc_pixels = 50;
+  EXPECT_THROW(compareFeatureSets(img, samplePixels(200, 2), trained().model, truth, p), Error);
+  EXPECT_THROW(compareFeatureSets(img, samplePixels(200, 2), trained().model, truth.rowRange(0, 60)), Error);
 }
 
 TEST(VisualModelFile, RoundTripAndRejects) {

@@ -1,7 +1,7 @@
 #pragma once
 // The settings of the visual classifier's training (VisualTrainParams, visual_classifier.hpp;
 // Zhou et al. 2012 sec. 5-6) and of the LIDAR training set (TrainingSetParams, training_set.hpp;
-// sec. 4 and eq. 16), described once and without OpenCV (header-only: the self-supervised chain's
+// sec. 4 and eq. 16) and of the Fig. 14 feature-set comparison, described once and without OpenCV (header-only: the self-supervised chain's
 // description, which the executable's flag tables read, takes some of them).
 // VisualTrainParams::settings() and TrainingSetParams::settings() bind them; each validate() reads
 // them.
@@ -53,6 +53,15 @@ inline const std::vector<SettingInfo>& trainingSetSettingInfo() {
            "label purity test: the neighbourhood of a labelled point (0 = off)", "0"),
       info("min_purity", T::kReal, "", range::closed(0, 1),
            "label purity test: share of nearby projected points with the same label (0 = off)", "0"),
+  };
+  return t;
+}
+
+/// The Fig. 14 comparison of feature sets (FeatureSetRocParams, visual_roc.hpp).
+inline const std::vector<SettingInfo>& featureSetRocSettingInfo() {
+  static const std::vector<SettingInfo> t = {
+      setting::info("roc_pixels", SettingType::kInt, "", range::closed(100, 100000000),
+                    "truth pixels sampled (a regular sample) for the ROC curves", "100000"),
   };
   return t;
 }
