@@ -13,11 +13,7 @@ namespace terramap::app {
 
 CameraModel loadCamera(const std::string& calib_path, const io::ImageSize& image,
                        const std::string& image_path) {
-  const std::string ext = lowerExt(calib_path);
-  CameraModel cam;
-  if (ext == ".yaml" || ext == ".yml") cam = io::readCalibrationYaml(calib_path);
-  else if (ext == ".txt") cam = io::readKittiCalib(calib_path, image.width, image.height);
-  else throw FileError(calib_path, "unknown calibration type (expected .yaml, .yml or KITTI .txt)");
+  const CameraModel cam = io::readCalibrationFile(calib_path, image.width, image.height);
   if (cam.width != image.width || cam.height != image.height)
     throw FileError(image_path, "image is " + std::to_string(image.width) + "x" + std::to_string(image.height) +
                                     ", the calibration " + calib_path + " says " + std::to_string(cam.width) +

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <initializer_list>
 #include <map>
 #include <sstream>
@@ -434,6 +435,14 @@ CameraModel calibrationFromRellis(const std::string& camera_info_path,
     throw FileError(transforms_yaml_path, "YAML: " + oneLine(e.what()));
   }
   return cam;
+}
+
+CameraModel readCalibrationFile(const std::string& path, int width, int height) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".yaml" || ext == ".yml") return readCalibrationYaml(path);
+  if (ext == ".txt") return readKittiCalib(path, width, height);
+  throw FileError(path, "unknown calibration type (expected .yaml, .yml or KITTI .txt)");
 }
 
 }  // namespace terramap::io

@@ -51,6 +51,11 @@ CameraModel readKittiCalibAnyStyle(const std::string& path, int width, int heigh
 /// Reads terramap's YAML calibration (format above). The result is validated.
 CameraModel readCalibrationYaml(const std::string& path);
 
+/// A calibration by its file type, as the camera commands read one: .yaml / .yml terramap YAML,
+/// .txt KITTI object calib (the image's width and height give the size). Another extension is a
+/// FileError naming the file. The size is not checked against width x height here.
+CameraModel readCalibrationFile(const std::string& path, int width, int height);
+
 /// Writes terramap's YAML calibration (rotation as 9 numbers; every double in the shortest of
 /// 15-17 significant digits that reads back exactly, so reading it gives the same model bit for
 /// bit). Validates first (FileError naming the path). Atomic (io::writeTextFile).
