@@ -12,6 +12,16 @@ command-line flags (with '_' for '-') and checked against the same settings tabl
     for scan in scans:
         labels = estimator.estimate(scan).labels
 
+    image = terramap.read_image("frame.png")                 # (H, W, 3) uint8 RGB
+    r = terramap.selfsup(points, image, "calib.yaml")        # the camera classifier of one frame
+    r.mask                                                   # (H, W) uint8: 255 ground
+    online = terramap.OnlineLearner(lidar_every=10)          # sec. 7, frame after frame
+    record = online.step(image, points, calib="calib.yaml")
+
+The camera pipelines (read_image, read_depth, read_calibration, Camera, selfsup, SelfSupResult, VisualModel,
+OnlineLearner, RgbdOdometry, ObjectClassifier, Observer) live in a second module that loads
+OpenCV; it is imported on first use, so `import terramap` for the LIDAR pipeline stays lean.
+
 Errors: terramap.Error (a ValueError) for bad input, terramap.FileError (an OSError) naming the
 file; TypeError / ValueError for a wrong keyword argument.
 """
@@ -28,4 +38,23 @@ from ._terramap import (  # noqa: F401
     write_labels,
 )
 
-__all__ = ["Error", "FileError", "GroundEstimator", "GroundResult", "data_dir", "ground", "read_scan", "traj_eval", "write_labels"]
+_CAMERA = ("Camera", "ObjectClassifier", "Observer", "OnlineLearner", "RgbdOdometry", "SelfSupResult", "VisualModel",
+           "read_calibration", "read_depth", "read_image", "selfsup")
+
+__all__ = ["Error", "FileError", "GroundEstimator", "GroundResult", "data_dir", "ground", "read_scan", "traj_eval",
+           "write_labels", *_CAMERA]
+
+
+def __getattr__(name):
+    """The camera pipelines, from _terramap_camera on first use (PEP 562)."""
+    if name in _CAMERA:
+        from . import _terramap_camera
+
+        value = getattr(_terramap_camera, name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'terramap' has no attribute '{name}'")
+
+
+def __dir__():
+    return sorted(list(globals()) + list(_CAMERA))

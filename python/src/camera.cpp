@@ -1,0 +1,588 @@
+// terramap's camera pipelines for Python (_terramap_camera: OpenCV, loaded by the terramap package
+// on first use, so that `import terramap` for the LIDAR pipeline does not load OpenCV): the
+// self-supervised chain and its visual model (Zhou et al. 2012 sec. 6), online learning (sec. 7),
+// RGB-D odometry (Yi et al. 2014 Algorithm 3), and terrain learned by watching (Algorithms 1-2).
+// A thin layer over the library's Params / Result APIs (bindings.hpp): keyword arguments from the
+// settings tables, numpy arrays in and out. Images are RGB as numpy users hold them; OpenCV's
+// BGR stays inside.
+#include "bindings.hpp"
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "terramap/geometry/camera.hpp"
+#include "terramap/geometry/pinhole.hpp"
+#include "terramap/io/calibration.hpp"
+#include "terramap/io/image.hpp"
+#include "terramap/mapping/rgbd_odometry.hpp"
+#include "terramap/mapping/rgbd_odometry_params.hpp"
+#include "terramap/observe/object_classifier.hpp"
+#include "terramap/observe/observer.hpp"
+#include "terramap/pipeline/online.hpp"
+#include "terramap/pipeline/selfsup.hpp"
+#include "terramap/vision/dense_classifier.hpp"
+#include "terramap/vision/mask_refine.hpp"
+#include "terramap/vision/terrain_classifier.hpp"
+#include "terramap/vision/visual_classifier.hpp"
+#include "terramap/vision/visual_features.hpp"
+
+using namespace terramap;
+using namespace terramap::bindings;
+
+namespace {
+
+std::string shapeText(const py::array& a) { return py::str(a.attr("shape")); }
+
+// ---------------------------------------------------------------------------------------------
+// Images in and out.
+
+/// An (H, W, 3) uint8 RGB or (H, W) uint8 grey array as the CV_8UC3 BGR image the library takes
+/// (one copy: the channel order differs).
+cv::Mat bgrFromArray(const py::array& a, const std::string& fn, const char* name) {
+  if (!py::isinstance<py::array_t<uint8_t>>(a))
+    throw py::type_error(fn + "(): " + name + " must be a uint8 array, got " + std::string(py::str(a.dtype())));
+  const bool rgb = a.ndim() == 3 && a.shape(2) == 3, grey = a.ndim() == 2;
+  if (!rgb && !grey)
+    throw py::value_error(fn + "(): " + name + " must be (H, W, 3) RGB or (H, W) grey, got shape " + shapeText(a));
+  if (a.shape(0) < 1 || a.shape(1) < 1) throw py::value_error(fn + "(): " + name + " is empty");
+  const auto c = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(a);
+  const cv::Mat view(int(a.shape(0)), int(a.shape(1)), rgb ? CV_8UC3 : CV_8UC1, const_cast<uint8_t*>(c.data()));
+  cv::Mat bgr;
+  cv::cvtColor(view, bgr, rgb ? cv::COLOR_RGB2BGR : cv::COLOR_GRAY2BGR);
+  return bgr;
+}
+
+/// A CV_8UC1 / CV_32FC1 image as an (H, W) array without a copy: the array keeps the image's
+/// buffer alive (cv::Mat's reference count) and frees it when Python drops it. CV_8UC3 (BGR)
+/// becomes an (H, W, 3) RGB copy.
+py::array arrayOf(const cv::Mat& m) {
+  if (m.empty()) return py::array_t<uint8_t>(std::vector<py::ssize_t>{0, 0});
+  if (m.type() == CV_8UC3) {
+    py::array_t<uint8_t> out({py::ssize_t(m.rows), py::ssize_t(m.cols), py::ssize_t(3)});
+    cv::Mat dst(m.rows, m.cols, CV_8UC3, out.mutable_data());
+    cv::cvtColor(m, dst, cv::COLOR_BGR2RGB);
+    return std::move(out);
+  }
+  require(m.type() == CV_8UC1 || m.type() == CV_32FC1, "arrayOf: an image of another type");
+  auto* keep = new cv::Mat(m);  // shares the buffer
+  py::capsule owner(keep, [](void* p) { delete static_cast<cv::Mat*>(p); });
+  const std::vector<py::ssize_t> shape = {m.rows, m.cols};
+  const std::vector<py::ssize_t> strides = {py::ssize_t(m.step[0]), py::ssize_t(m.elemSize())};
+  if (m.type() == CV_8UC1) return py::array_t<uint8_t>(shape, strides, keep->ptr<uint8_t>(), owner);
+  return py::array_t<float>(shape, strides, keep->ptr<float>(), owner);
+}
+
+/// Depth as CV_32FC1 metres (0 = none): (H, W) uint16 divided by depth_scale (units a metre), or
+/// float32 metres as given.
+cv::Mat depthFromArray(const py::array& a, double depth_scale, const std::string& fn) {
+  if (a.ndim() != 2) throw py::value_error(fn + "(): depth must be an (H, W) array, got shape " + shapeText(a));
+  if (py::isinstance<py::array_t<uint16_t>>(a)) {
+    if (!(depth_scale > 0) || !std::isfinite(depth_scale))
+      throw py::value_error(fn + "(): depth_scale must be > 0 (units a metre), got " + setting::numberText(depth_scale));
+    const auto c = py::array_t<uint16_t, py::array::c_style>::ensure(a);
+    const cv::Mat view(int(a.shape(0)), int(a.shape(1)), CV_16UC1, const_cast<uint16_t*>(c.data()));
+    cv::Mat d;
+    view.convertTo(d, CV_32F, 1.0 / depth_scale);
+    return d;
+  }
+  if (py::isinstance<py::array_t<float>>(a)) {
+    const auto c = py::array_t<float, py::array::c_style>::ensure(a);
+    return cv::Mat(int(a.shape(0)), int(a.shape(1)), CV_32FC1, const_cast<float*>(c.data())).clone();
+  }
+  throw py::type_error(fn + "(): depth must be uint16 (with depth_scale) or float32 metres, got " +
+                       std::string(py::str(a.dtype())));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Calibration.
+
+/// A calibration argument: a Camera (read_calibration) or a calibration file (.yaml terramap,
+/// .txt KITTI object), checked against the image's size.
+CameraModel cameraArg(const py::object& calib, int width, int height, const std::string& fn) {
+  CameraModel cam;
+  std::string what = "the calibration";
+  if (py::isinstance<CameraModel>(calib)) {
+    cam = calib.cast<CameraModel>();
+  } else {
+    const std::string path = pathArg(calib, fn, "calib");
+    cam = io::readCalibrationFile(path, width, height);
+    what = path;
+  }
+  if (cam.width != width || cam.height != height)
+    throw py::value_error(fn + "(): the image is " + std::to_string(width) + "x" + std::to_string(height) + ", " + what +
+                          " says " + std::to_string(cam.width) + "x" + std::to_string(cam.height));
+  return cam;
+}
+
+py::array_t<double> matrixOf(const Eigen::Matrix4d& M) {
+  py::array_t<double> a({4, 4});
+  Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(a.mutable_data()) = M;
+  return a;
+}
+
+// ---------------------------------------------------------------------------------------------
+// selfsup
+
+py::dict trainingPixels(const std::vector<TrainingPixel>& px) {
+  py::array_t<int32_t> u(py::ssize_t(px.size())), v(py::ssize_t(px.size())), point(py::ssize_t(px.size()));
+  py::array_t<int8_t> label(py::ssize_t(px.size()));
+  py::array_t<float> depth(py::ssize_t(px.size()));
+  for (size_t i = 0; i < px.size(); ++i) {
+    u.mutable_data()[i] = px[i].u, v.mutable_data()[i] = px[i].v, point.mutable_data()[i] = px[i].point;
+    label.mutable_data()[i] = px[i].label, depth.mutable_data()[i] = px[i].depth;
+  }
+  py::dict d;
+  d["u"] = u, d["v"] = v, d["label"] = label, d["depth"] = depth, d["point"] = point;
+  return d;
+}
+
+py::list featureNames(const std::vector<int>& selected) {
+  py::list l;
+  for (int f : selected) l.append(visualFeatureNames()[size_t(f)]);
+  return l;
+}
+
+/// VisualModel.classify: the dense classifier, then the refinement visual-classify applies (its
+/// decision box scaled to the image width); the mask as `terramap visual-classify` writes it.
+py::array classifyWith(const VisualModel& model, const py::array& image, bool exact, bool refine) {
+  const cv::Mat bgr = bgrFromArray(image, "classify", "image");
+  cv::Mat mask, decision;
+  {
+    py::gil_scoped_release release;
+    DenseClassifierParams p;
+    if (exact) p.mode = DenseClassifierParams::Mode::kExact;
+    DenseClassifier dense(model, p);
+    dense.classify(bgr, mask, &decision);
+    if (refine) {
+      MaskRefineParams rp;
+      rp.decision_smoothing = scaledDecisionSmoothing(bgr.cols);
+      refineGroundMask(decision, rp, mask);
+    }
+  }
+  return arrayOf(mask);
+}
+
+// ---------------------------------------------------------------------------------------------
+// online
+
+/// Keyword arguments of `table` (those it has) apart from the rest.
+template <class P>
+std::pair<py::kwargs, py::kwargs> splitKwargs(const py::kwargs& kw, const Settings<P>& table) {
+  py::kwargs in, rest;
+  for (const auto& item : kw) (findSetting(table, std::string(py::str(item.first))) ? in : rest)[item.first] = item.second;
+  return {in, rest};
+}
+
+py::dict stepRecord(const OnlineStepResult& r) {
+  py::dict d;
+  d["frame"] = r.frame, d["status"] = std::string(toString(r.status)), d["message"] = r.message;
+  d["lidar_trained"] = r.lidar_trained, d["retrained"] = r.retrained, d["rejected"] = r.rejected;
+  d["lidar_agreement"] = r.lidar_agreement, d["lidar_pixels"] = r.lidar_pixels, d["trigger"] = r.trigger;
+  d["eafp"] = r.eval.eafp, d["eafn"] = r.eval.eafn, d["eaf"] = r.eval.eaf;
+  d["t_afp"] = r.t_afp, d["t_afn"] = r.t_afn, d["t_af"] = r.t_af;
+  d["added"] = r.update.added, d["removed"] = r.update.removed;
+  d["training_size"] = r.training_size, d["support_vectors"] = r.support_vectors;
+  d["ground_share"] = r.mask.empty() ? std::nan("") : double(cv::countNonZero(r.mask)) / double(r.mask.total());
+  py::dict t;
+  t["features"] = r.features_ms, t["classify"] = r.classify_ms, t["eval"] = r.eval_ms, t["retrain"] = r.retrain_ms;
+  t["fixed"] = r.fixed_ms, t["lidar_ground"] = r.lidar_ground_ms, t["lidar_labels"] = r.lidar_labels_ms;
+  t["lidar_paint"] = r.lidar_paint_ms, t["total"] = r.total_ms;
+  d["timings"] = t;
+  d["mask"] = arrayOf(r.mask), d["mask_raw"] = arrayOf(r.mask_raw), d["decision"] = arrayOf(r.decision);
+  if (!r.fixed_mask.empty()) d["fixed_mask"] = arrayOf(r.fixed_mask);
+  return d;
+}
+
+class PyOnlineLearner {
+ public:
+  PyOnlineLearner(GroundModel model, OnlineParams params) : model_(std::move(model)), params_(std::move(params)) {}
+
+  py::dict step(const py::array& image, const py::object& points, const py::object& calib) {
+    const cv::Mat bgr = bgrFromArray(image, "step", "image");
+    std::unique_ptr<CameraModel> cam;
+    if (!calib.is_none()) cam = std::make_unique<CameraModel>(cameraArg(calib, bgr.cols, bgr.rows, "step"));
+    if (!learner_) {
+      if (!cam) throw py::value_error("step(): the first frame needs calib (a calibration file or a Camera)");
+      learner_ = std::make_unique<OnlineLearner>(model_, *cam, params_);
+    }
+    const bool with_scan = !points.is_none();
+    if (with_scan) scanFromArray(points.cast<py::array>(), "step", scan_);
+    OnlineStepResult r;
+    {
+      py::gil_scoped_release release;
+      r = learner_->step(bgr, with_scan ? &scan_ : nullptr, cam.get());
+    }
+    return stepRecord(r);
+  }
+  bool wantsScan() const { return !learner_ || learner_->wantsScan(); }
+  const OnlineLearner* learner() const { return learner_.get(); }
+  const OnlineParams& params() const { return params_; }
+
+ private:
+  GroundModel model_;
+  OnlineParams params_;
+  std::unique_ptr<OnlineLearner> learner_;
+  Scan scan_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// RGB-D odometry
+
+PinholeIntrinsics intrinsicsArg(const py::handle& h) {
+  PinholeIntrinsics k;
+  if (py::isinstance<py::dict>(h)) {
+    const py::dict d = py::reinterpret_borrow<py::dict>(h);
+    for (const auto& item : d) {
+      const std::string key = py::str(item.first);
+      if (key == "fx") k.fx = item.second.cast<double>();
+      else if (key == "fy") k.fy = item.second.cast<double>();
+      else if (key == "cx") k.cx = item.second.cast<double>();
+      else if (key == "cy") k.cy = item.second.cast<double>();
+      else if (key == "width") k.width = item.second.cast<int>();
+      else if (key == "height") k.height = item.second.cast<int>();
+      else throw py::value_error("RgbdOdometry(): intrinsics has no key '" + key + "' (fx, fy, cx, cy, width, height)");
+    }
+  } else {
+    const auto v = h.cast<std::vector<double>>();
+    if (v.size() != 6) throw py::value_error("RgbdOdometry(): intrinsics must be (fx, fy, cx, cy, width, height) or a dict");
+    k.fx = v[0], k.fy = v[1], k.cx = v[2], k.cy = v[3], k.width = int(v[4]), k.height = int(v[5]);
+    if (double(k.width) != v[4] || double(k.height) != v[5])
+      throw py::value_error("RgbdOdometry(): width and height must be whole numbers");
+  }
+  try {
+    k.validate();
+  } catch (const Error& e) {
+    throw py::value_error(std::string("RgbdOdometry(): ") + e.what());
+  }
+  return k;
+}
+
+class PyRgbdOdometry {
+ public:
+  PyRgbdOdometry(const PinholeIntrinsics& k, const RgbdOdometryParams& p) : k_(k), odo_(k, p) {}
+
+  py::dict step(const py::array& color, const py::array& depth, const py::object& timestamp, double depth_scale) {
+    const cv::Mat bgr = bgrFromArray(color, "step", "color");
+    const cv::Mat d = depthFromArray(depth, depth_scale, "step");
+    if (bgr.cols != k_.width || bgr.rows != k_.height || d.cols != k_.width || d.rows != k_.height)
+      throw py::value_error("step(): color is " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + ", depth " +
+                            std::to_string(d.cols) + "x" + std::to_string(d.rows) + ", the intrinsics " +
+                            std::to_string(k_.width) + "x" + std::to_string(k_.height));
+    RgbdOdometryResult r;
+    {
+      py::gil_scoped_release release;
+      r = odo_.step(bgr, d);
+    }
+    py::dict out;
+    out["status"] = std::string(toString(r.status)), out["message"] = r.message;
+    out["tracking"] = std::string(toString(r.tracking));
+    out["stamp"] = timestamp.is_none() ? py::object(py::float_(double(frames_))) : timestamp;
+    out["pose"] = matrixOf(r.T_world_cam.matrix()), out["motion"] = matrixOf(r.T_prev_cur.matrix());
+    out["features"] = r.features, out["matches"] = r.matches, out["ransac_inliers"] = r.ransac_inliers;
+    out["icp_iterations"] = r.icp_iterations, out["dense_points"] = r.dense_points;
+    out["feature_rms_m"] = r.feature_rms_m, out["dense_rms_m"] = r.dense_rms_m, out["overlap"] = r.overlap;
+    out["converged"] = r.converged, out["keyframe"] = r.keyframe;
+    py::dict t;
+    t["features"] = r.features_ms, t["ransac"] = r.ransac_ms, t["icp"] = r.icp_ms, t["total"] = r.total_ms;
+    out["timings"] = t;
+    ++frames_;
+    return out;
+  }
+  void reset() {
+    odo_.reset();
+    frames_ = 0;
+  }
+  const RgbdOdometryParams& params() const { return odo_.params(); }
+
+ private:
+  PinholeIntrinsics k_;
+  RgbdOdometry odo_;
+  size_t frames_ = 0;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Terrain by watching
+
+std::string objectModelPath(const py::object& given, const std::string& module_dir, const std::string& fn) {
+  if (given.is_none()) return (std::filesystem::path(dataDir(module_dir)) / "models" / "object.model").string();
+  return pathArg(given, fn, "object_model");
+}
+
+ObjectModel loadObjectModel(const std::string& path) {
+  try {
+    return ObjectModel::deserialize(io::readTextFile(path));
+  } catch (const FileError&) {
+    throw;
+  } catch (const Error& e) {
+    throw FileError(path, e.what());
+  }
+}
+
+class PyObserver {
+ public:
+  PyObserver(const ObserveParams& p, const ObjectModel& objects) : obs_(p, objects) {}
+
+  py::dict feed(const py::array& frame) {
+    const cv::Mat bgr = bgrFromArray(frame, "feed", "frame");
+    if (!size_.empty() && bgr.size() != size_)
+      throw py::value_error("feed(): the frame is " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) +
+                            ", the first was " + std::to_string(size_.width) + "x" + std::to_string(size_.height));
+    size_ = bgr.size();
+    ObserveFrameResult r;
+    {
+      py::gil_scoped_release release;
+      r = obs_.feed(bgr);
+    }
+    py::dict d;
+    d["classified"] = r.classified;
+    d["person"] = r.classes[0], d["vehicle"] = r.classes[1], d["other"] = r.classes[2];
+    d["ms"] = r.total_ms;
+    return d;
+  }
+
+  py::dict finish() {
+    TerrainModel model;
+    cv::Mat terrain;
+    ObserveResult r;
+    {
+      py::gil_scoped_release release;
+      r = obs_.finish(model, terrain);
+    }
+    py::dict d;
+    d["status"] = std::string(toString(r.status)), d["message"] = r.message;
+    d["frames"] = r.frames, d["objects"] = r.objects;
+    d["humans"] = r.paths.humans, d["vehicles"] = r.paths.vehicles, d["noise"] = r.paths.noise;
+    d["undecided"] = r.paths.undecided, d["two_class"] = r.two_class;
+    d["terrain"] = arrayOf(terrain);  // 0 background, 1 sidewalk, 2 road
+    d["sidewalk"] = arrayOf(r.paths.sidewalk), d["road"] = arrayOf(r.paths.road);
+    d["background"] = arrayOf(obs_.background());
+    d["terrain_model"] = model.serialize();
+    return d;
+  }
+
+ private:
+  Observer obs_;
+  cv::Size size_;
+};
+
+}  // namespace
+
+PYBIND11_MODULE(_terramap_camera, m) {
+  m.doc() = "terramap's camera pipelines (OpenCV), loaded by the terramap package on first use.";
+  const py::module_ core = py::module_::import("terramap._terramap");
+  translateErrors(core.attr("Error").ptr(), core.attr("FileError").ptr());
+  const std::string module_dir = packageDir();
+
+  m.def("read_image", [](const py::object& path) { return arrayOf(io::readColorImage(pathArg(path, "read_image", "path"))); },
+        py::arg("path"), "Reads a PNG or JPEG image as the commands do: an (H, W, 3) uint8 RGB array.");
+
+  m.def("read_depth", [](const py::object& path) {
+          const cv::Mat d = io::readDepthImage(pathArg(path, "read_depth", "path"));
+          py::array_t<uint16_t> a({py::ssize_t(d.rows), py::ssize_t(d.cols)});
+          for (int y = 0; y < d.rows; ++y) std::memcpy(a.mutable_data(y, 0), d.ptr<uint16_t>(y), size_t(d.cols) * 2);
+          return a;
+        },
+        py::arg("path"), "Reads a 16-bit depth PNG unchanged: an (H, W) uint16 array (TUM: metres x 5000).");
+
+  py::class_<CameraModel>(m, "Camera", "A LIDAR-to-camera calibration (read_calibration).")
+      .def_readonly("width", &CameraModel::width)
+      .def_readonly("height", &CameraModel::height)
+      .def_readonly("fx", &CameraModel::fx)
+      .def_readonly("fy", &CameraModel::fy)
+      .def_readonly("cx", &CameraModel::cx)
+      .def_readonly("cy", &CameraModel::cy)
+      .def_property_readonly("T_cam_lidar", [](const CameraModel& c) {
+        Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+        T.topLeftCorner<3, 3>() = c.R_cam_lidar;
+        T.topRightCorner<3, 1>() = c.t_cam_lidar;
+        return matrixOf(T);
+      }, "(4, 4): LIDAR points into the camera frame")
+      .def("__repr__", [](const CameraModel& c) {
+        return "<Camera " + std::to_string(c.width) + "x" + std::to_string(c.height) + ", fx " + setting::numberText(c.fx) + ">";
+      });
+  m.def("read_calibration", [](const py::object& path, int width, int height) {
+          return io::readCalibrationFile(pathArg(path, "read_calibration", "path"), width, height);
+        },
+        py::arg("path"), py::arg("width") = 0, py::arg("height") = 0,
+        "Reads a calibration as the camera commands do: terramap .yaml / .yml, or a KITTI object .txt (whose\n"
+        "image size width x height must be given).");
+
+  py::class_<VisualModel>(m, "VisualModel", "A visual ground classifier (selfsup's visual.model).")
+      .def_static("load", [](const py::object& path) {
+                    const std::string p = pathArg(path, "VisualModel.load", "path");
+                    try {
+                      return VisualModel::deserialize(io::readTextFile(p));
+                    } catch (const FileError&) {
+                      throw;
+                    } catch (const Error& e) {
+                      throw FileError(p, e.what());
+                    }
+                  }, py::arg("path"), "Reads a visual.model file.")
+      .def("save", [](const VisualModel& v, const py::object& path) { io::writeTextFile(pathArg(path, "save", "path"), v.serialize()); },
+           py::arg("path"), "Writes the model as selfsup's visual.model.")
+      .def("classify", &classifyWith, py::arg("image"), py::arg("exact") = false, py::arg("refine") = true,
+           "Ground mask of an image, as `terramap visual-classify` writes it: (H, W) uint8, 255 ground. exact:\n"
+           "every pixel's SVM decision (slow) instead of the interpolation table; refine: the largest ground\n"
+           "region kept and its holes filled (sec. 7.1.1).")
+      .def_property_readonly("selected", [](const VisualModel& v) { return featureNames(v.selected); },
+                             "the features AdaBoost selected, in the SVM's column order")
+      .def_property_readonly("C", [](const VisualModel& v) { return v.svm.params().C; })
+      .def_property_readonly("gamma", [](const VisualModel& v) { return v.svm.params().gamma; })
+      .def_property_readonly("support_vectors", [](const VisualModel& v) { return v.svm.supportVectors().size(); });
+
+  using SelfSupPtr = std::shared_ptr<SelfSupResult>;
+  py::class_<SelfSupResult, SelfSupPtr>(m, "SelfSupResult", "What the self-supervised chain made of one scan and image.")
+      .def_property_readonly("status", [](const SelfSupResult& r) { return std::string(toString(r.status)); })
+      .def_property_readonly("message", [](const SelfSupResult& r) { return r.message; })
+      .def_property_readonly("mask", [](const SelfSupResult& r) { return arrayOf(r.mask); },
+                             "(H, W) uint8: 255 ground (refined), as selfsup's mask.png")
+      .def_property_readonly("mask_raw", [](const SelfSupResult& r) { return arrayOf(r.mask_raw); },
+                             "(H, W) uint8: the classifier's own per-pixel mask")
+      .def_property_readonly("decision", [](const SelfSupResult& r) { return arrayOf(r.decision); },
+                             "(H, W) float32: the SVM decision (> 0 ground)")
+      .def_property_readonly("training", [](const SelfSupResult& r) { return trainingPixels(r.training.pixels); },
+                             "the training pixels as training.csv holds them: u, v, label (+1 ground, -1 non-ground),\n"
+                             "depth (m), point (index into the scan), each an (M,) array")
+      .def_property_readonly("model", [](const SelfSupResult& r) { return r.model; }, "the VisualModel trained")
+      .def_property_readonly("selected", [](const SelfSupResult& r) { return featureNames(r.model.selected); })
+      .def_property_readonly("C", [](const SelfSupResult& r) { return r.visual.C; })
+      .def_property_readonly("gamma", [](const SelfSupResult& r) { return r.visual.gamma; })
+      .def_property_readonly("cv_accuracy", [](const SelfSupResult& r) { return r.visual.cv_accuracy; })
+      .def_property_readonly("counts", [](const SelfSupResult& r) {
+        py::dict d;
+        d["training_pixels"] = r.training.pixels.size(), d["ground_pixels"] = r.training.ground;
+        d["non_ground_pixels"] = r.training.non_ground, d["in_view"] = r.training.in_view;
+        d["occluded"] = r.training.occluded, d["uncertain"] = r.training.uncertain, d["impure"] = r.training.impure;
+        d["support_vectors"] = r.visual.support_vectors, d["exact_pixels"] = r.dense.exact_pixels;
+        d["lidar_ground"] = r.ground.ground, d["lidar_non_ground"] = r.ground.non_ground;
+        return d;
+      })
+      .def_property_readonly("timings", [](const SelfSupResult& r) {
+        py::dict d;
+        d["ground"] = r.ground.total_ms, d["training_set"] = r.training.ms, d["features"] = r.visual.features_ms;
+        d["selection"] = r.visual.selection_ms, d["cv"] = r.visual.cv_ms, d["svm_train"] = r.visual.train_ms;
+        d["table"] = r.table_ms, d["classify"] = r.dense.total_ms, d["refine"] = r.refine.ms, d["total"] = r.total_ms;
+        return d;
+      }, "milliseconds of each stage and in all")
+      .def_property_readonly("settings", [](const SelfSupResult& r) { return settingsOf(selfSupSettings(), r.used); },
+                             "the chain's settings as used (after scaling to the image)")
+      .def("__repr__", [](const SelfSupResult& r) {
+        return "<SelfSupResult " + std::string(toString(r.status)) + ": " + std::to_string(r.training.pixels.size()) +
+               " training pixels>";
+      });
+
+  const std::string ss_kw = kwargsDoc(selfSupSettings(), true);
+  m.def("selfsup", [module_dir](const py::array& points, const py::array& image, const py::object& calib,
+                                const py::object& model, const py::kwargs& kw) {
+          SelfSupParams p;
+          applyKwargs(selfSupSettings(), p, kw, "selfsup", true);
+          const GroundModel gm = loadModel(pathArg(model, "selfsup", "model"), module_dir);
+          Scan scan;
+          scanFromArray(points, "selfsup", scan);
+          const cv::Mat bgr = bgrFromArray(image, "selfsup", "image");
+          const CameraModel cam = cameraArg(calib, bgr.cols, bgr.rows, "selfsup");
+          auto r = std::make_shared<SelfSupResult>();
+          {
+            py::gil_scoped_release release;
+            *r = runSelfSupervised(scan, gm, cam, bgr, p);
+          }
+          return r;
+        },
+        py::arg("points"), py::arg("image"), py::arg("calib"), py::arg("model") = "vehicle",
+        ("The self-supervised chain of `terramap selfsup` (Zhou et al. 2012 sec. 6) on one scan and its image:\n"
+         "points (N, 3|4) float32/float64, image (H, W, 3) uint8 RGB, calib a calibration file or a Camera,\n"
+         "model the ground model. Returns a SelfSupResult (status 'failed' with a message when the data\n"
+         "cannot train a classifier).\n\nKeyword arguments (the flags of `terramap selfsup`, with '_'):\n" + ss_kw).c_str());
+
+  py::class_<PyOnlineLearner>(m, "OnlineLearner",
+                              ("Online learning along a traverse (Zhou et al. 2012 sec. 7), as `terramap online` runs it.\n\n"
+                               "OnlineLearner(model='vehicle', **settings): model the ground model; settings the flags of\n"
+                               "`terramap online` (with '_'):\n" + kwargsDoc(onlineSettings(), true) +
+                               "and of the self-supervised chain:\n" + ss_kw).c_str())
+      .def(py::init([module_dir](const py::object& model, const py::kwargs& kw) {
+             OnlineParams p;
+             auto [own, rest] = splitKwargs(kw, onlineSettings());
+             applyKwargs(onlineSettings(), p, own, "OnlineLearner", true);
+             applyKwargs(selfSupSettings(), p.selfsup, rest, "OnlineLearner", true);
+             return PyOnlineLearner(loadModel(pathArg(model, "OnlineLearner", "model"), module_dir), p);
+           }),
+           py::arg("model") = "vehicle")
+      .def("step", &PyOnlineLearner::step, py::arg("image"), py::arg("points") = py::none(), py::arg("calib") = py::none(),
+           "One frame: image (H, W, 3) uint8 RGB, points the scan of the same moment (used when wants_scan),\n"
+           "calib a calibration file or Camera (needed on the first frame). Returns the frame's record as\n"
+           "frames.csv holds it (those columns that need no truth), its timings, and mask, mask_raw and\n"
+           "decision arrays.")
+      .def_property_readonly("wants_scan", &PyOnlineLearner::wantsScan,
+                             "whether the next step uses a scan (the first frame, and every lidar_every frames)")
+      .def_property_readonly("frames", [](const PyOnlineLearner& o) { return o.learner() ? o.learner()->frames() : 0; })
+      .def_property_readonly("retrainings", [](const PyOnlineLearner& o) { return o.learner() ? o.learner()->retrainings() : 0; })
+      .def_property_readonly("model", [](const PyOnlineLearner& o) -> py::object {
+        if (!o.learner() || !o.learner()->trained()) return py::none();
+        return py::cast(o.learner()->model());
+      }, "the VisualModel in force (None before the first frame)")
+      .def_property_readonly("settings", [](const PyOnlineLearner& o) { return settingsOf(onlineSettings(), o.params()); });
+
+  py::class_<PyRgbdOdometry>(m, "RgbdOdometry",
+                             ("RGB-D visual odometry (Yi et al. 2014 Algorithm 3: Harris / ORB features, RANSAC, then\n"
+                              "point-to-plane ICP), as `terramap rgbd-map` runs it.\n\n"
+                              "RgbdOdometry(intrinsics, **settings): intrinsics (fx, fy, cx, cy, width, height) or a dict\n"
+                              "of those; settings the odometry flags of `terramap rgbd-map` (with '_'):\n" +
+                              kwargsDoc(RgbdOdometryParams::settings(), true)).c_str())
+      .def(py::init([](const py::object& intrinsics, const py::kwargs& kw) {
+             RgbdOdometryParams p;
+             applyKwargs(RgbdOdometryParams::settings(), p, kw, "RgbdOdometry", true);
+             return std::make_unique<PyRgbdOdometry>(intrinsicsArg(intrinsics), p);
+           }),
+           py::arg("intrinsics"))
+      .def("step", &PyRgbdOdometry::step, py::arg("color"), py::arg("depth"), py::arg("timestamp") = py::none(),
+           py::arg("depth_scale") = 5000.0,
+           "One frame: color (H, W, 3) uint8 RGB or (H, W) grey, depth (H, W) uint16 (depth_scale units a metre,\n"
+           "TUM 5000) or float32 metres. Returns pose (4, 4) camera-to-world, motion (4, 4) from the previous\n"
+           "frame, tracking ('first', 'ok', 'motion model'), status, counts and timings.")
+      .def("reset", &PyRgbdOdometry::reset, "Forgets the trajectory: the next frame is a first frame.")
+      .def_property_readonly("settings", [](const PyRgbdOdometry& o) { return settingsOf(RgbdOdometryParams::settings(), o.params()); });
+
+  py::class_<ObjectModel>(m, "ObjectClassifier", "The human / vehicle classifier of terrain by watching (object.model).")
+      .def_static("load", [module_dir](const py::object& path) {
+                    return loadObjectModel(objectModelPath(path, module_dir, "ObjectClassifier.load"));
+                  }, py::arg("path") = py::none(), "Reads an object model file (None: the shipped object.model).")
+      .def("classify", [](const ObjectModel& model, const py::array& crop, const py::object& mask) {
+             const cv::Mat bgr = bgrFromArray(crop, "classify", "crop");
+             cv::Mat m(bgr.size(), CV_8UC1, cv::Scalar(255));
+             if (!mask.is_none()) {
+               const py::array a = mask.cast<py::array>();
+               if (!py::isinstance<py::array_t<uint8_t>>(a) || a.ndim() != 2 || a.shape(0) != bgr.rows || a.shape(1) != bgr.cols)
+                 throw py::value_error("classify(): mask must be a uint8 array of the crop's (H, W)");
+               const auto c = py::array_t<uint8_t, py::array::c_style>::ensure(a);
+               cv::Mat(bgr.rows, bgr.cols, CV_8UC1, const_cast<uint8_t*>(c.data())).copyTo(m);
+             }
+             return std::string(objectClassName(classifyObject(model, bgr, m)));
+           },
+           py::arg("crop"), py::arg("mask") = py::none(),
+           "'person', 'vehicle' or 'other' for an image crop (H, W, 3) uint8 RGB of one object; mask (H, W)\n"
+           "uint8, non-zero on the object (default: all of the crop).");
+
+  py::class_<PyObserver>(m, "Observer",
+                         ("Terrain learned by watching (Yi et al. 2014), as `terramap observe` runs it: moving objects\n"
+                          "detected, tracked and classified; their paths become sidewalk and road; a terrain SVM is\n"
+                          "trained on them.\n\nObserver(object_model=None, **settings): the flags of `terramap observe`\n"
+                          "(with '_'):\n" + kwargsDoc(observeSettings(), true)).c_str())
+      .def(py::init([module_dir](const py::object& object_model, const py::kwargs& kw) {
+             ObserveParams p;
+             applyKwargs(observeSettings(), p, kw, "Observer", true);
+             return std::make_unique<PyObserver>(p, loadObjectModel(objectModelPath(object_model, module_dir, "Observer")));
+           }),
+           py::arg("object_model") = py::none())
+      .def("feed", &PyObserver::feed, py::arg("frame"),
+           "One frame of the still camera: (H, W, 3) uint8 RGB. Returns the blobs classified on it.")
+      .def("finish", &PyObserver::finish,
+           "After the last frame: the paths, the terrain model and the terrain image. Returns a dict: status,\n"
+           "message, frames, objects, humans, vehicles, noise, undecided, terrain (H, W) uint8 (0 background,\n"
+           "1 sidewalk, 2 road), sidewalk and road (H, W) uint8 path masks, background (H, W, 3) RGB, and\n"
+           "terrain_model (the model file's text).");
+}
