@@ -35,7 +35,7 @@ set_property(SOURCE main.cpp camera_args.cpp APPEND PROPERTY COMPILE_DEFINITIONS
 # pipeline, the apps' shared code) from the executable, which exports its symbols and, with
 # static libraries, holds those libraries whole: one copy of each in the process.
 set(TERRAMAP_HOST_LIBS terramap_core terramap_io terramap_geometry terramap_learning terramap_pipeline)
-set(TERRAMAP_CAMERA_LIBS terramap_selfsup terramap_rgbd terramap_mapping terramap_observe terramap_vision terramap_sim terramap_image)
+set(TERRAMAP_CAMERA_LIBS terramap_simfolders terramap_selfsup terramap_rgbd terramap_mapping terramap_observe terramap_vision terramap_sim terramap_image)
 set_target_properties(terramap PROPERTIES ENABLE_EXPORTS ON)
 # The sources, compiled against the libraries' headers (usage requirements) only: the module's
 # link line is given below.

@@ -26,7 +26,7 @@ target_compile_definitions(terramap_python PRIVATE TERRAMAP_VERSION="${PROJECT_V
 pybind11_add_module(terramap_python_camera MODULE NO_EXTRAS src/camera.cpp)
 set_target_properties(terramap_python_camera PROPERTIES OUTPUT_NAME _terramap_camera
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/terramap)
-target_link_libraries(terramap_python_camera PRIVATE terramap_selfsup terramap_mapping terramap_observe terramap_vision
+target_link_libraries(terramap_python_camera PRIVATE terramap_simfolders terramap_selfsup terramap_rgbd terramap_mapping terramap_observe terramap_vision
   terramap_image terramap_pipeline terramap_io)
 target_compile_definitions(terramap_python_camera PRIVATE TERRAMAP_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 add_dependencies(terramap_python_camera terramap_python)

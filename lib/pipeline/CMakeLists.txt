@@ -18,3 +18,9 @@ add_library(terramap_rgbd src/rgbd_mapper.cpp)
 target_include_directories(terramap_rgbd PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(terramap_rgbd PUBLIC terramap_mapping terramap_vision)
 set_target_properties(terramap_rgbd PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# terramap_simfolders: the simulated recordings written as folders (`terramap simulate`, the
+# Python module's simulate_forest).
+add_library(terramap_simfolders src/sim_folders.cpp)
+target_link_libraries(terramap_simfolders PUBLIC terramap_pipeline terramap_sim terramap_image terramap_io)
+set_target_properties(terramap_simfolders PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -24,7 +24,10 @@
 #include "terramap/observe/object_classifier.hpp"
 #include "terramap/observe/observer.hpp"
 #include "terramap/pipeline/online.hpp"
+#include "terramap/pipeline/rgbd_mapper.hpp"
 #include "terramap/pipeline/selfsup.hpp"
+#include "terramap/pipeline/sim_folders.hpp"
+#include "terramap/sim/sim_settings.hpp"
 #include "terramap/vision/dense_classifier.hpp"
 #include "terramap/vision/mask_refine.hpp"
 #include "terramap/vision/terrain_classifier.hpp"
@@ -233,7 +236,7 @@ class PyOnlineLearner {
 // ---------------------------------------------------------------------------------------------
 // RGB-D odometry
 
-PinholeIntrinsics intrinsicsArg(const py::handle& h) {
+PinholeIntrinsics intrinsicsArg(const py::handle& h, const std::string& fn = "RgbdOdometry") {
   PinholeIntrinsics k;
   if (py::isinstance<py::dict>(h)) {
     const py::dict d = py::reinterpret_borrow<py::dict>(h);
@@ -245,19 +248,19 @@ PinholeIntrinsics intrinsicsArg(const py::handle& h) {
       else if (key == "cy") k.cy = item.second.cast<double>();
       else if (key == "width") k.width = item.second.cast<int>();
       else if (key == "height") k.height = item.second.cast<int>();
-      else throw py::value_error("RgbdOdometry(): intrinsics has no key '" + key + "' (fx, fy, cx, cy, width, height)");
+      else throw py::value_error(fn + "(): intrinsics has no key '" + key + "' (fx, fy, cx, cy, width, height)");
     }
   } else {
     const auto v = h.cast<std::vector<double>>();
-    if (v.size() != 6) throw py::value_error("RgbdOdometry(): intrinsics must be (fx, fy, cx, cy, width, height) or a dict");
+    if (v.size() != 6) throw py::value_error(fn + "(): intrinsics must be (fx, fy, cx, cy, width, height) or a dict");
     k.fx = v[0], k.fy = v[1], k.cx = v[2], k.cy = v[3], k.width = int(v[4]), k.height = int(v[5]);
     if (double(k.width) != v[4] || double(k.height) != v[5])
-      throw py::value_error("RgbdOdometry(): width and height must be whole numbers");
+      throw py::value_error(fn + "(): width and height must be whole numbers");
   }
   try {
     k.validate();
   } catch (const Error& e) {
-    throw py::value_error(std::string("RgbdOdometry(): ") + e.what());
+    throw py::value_error(fn + "(): " + e.what());
   }
   return k;
 }
@@ -303,6 +306,92 @@ class PyRgbdOdometry {
   PinholeIntrinsics k_;
   RgbdOdometry odo_;
   size_t frames_ = 0;
+};
+
+// ---------------------------------------------------------------------------------------------
+// RGB-D semantic mapping
+
+TerrainModel loadTerrainModel(const std::string& path) {
+  try {
+    return TerrainModel::deserialize(io::readTextFile(path));
+  } catch (const FileError&) {
+    throw;
+  } catch (const Error& e) {
+    throw FileError(path, e.what());
+  }
+}
+
+class PyRgbdMapper {
+ public:
+  PyRgbdMapper(const PinholeIntrinsics& k, const RgbdMapperParams& p, std::unique_ptr<TerrainClassifier> terrain)
+      : k_(k), mapper_(k, p, std::move(terrain)) {}
+
+  py::dict step(const py::array& color, const py::array& depth, const py::object& timestamp, double depth_scale) {
+    const cv::Mat bgr = bgrFromArray(color, "step", "color");
+    const cv::Mat d = depthFromArray(depth, depth_scale, "step");
+    if (bgr.cols != k_.width || bgr.rows != k_.height || d.cols != k_.width || d.rows != k_.height)
+      throw py::value_error("step(): color is " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + ", depth " +
+                            std::to_string(d.cols) + "x" + std::to_string(d.rows) + ", the intrinsics " +
+                            std::to_string(k_.width) + "x" + std::to_string(k_.height));
+    const double stamp = timestamp.is_none() ? double(mapper_.trajectory().size()) : timestamp.cast<double>();
+    RgbdMapperFrame f;
+    {
+      py::gil_scoped_release release;
+      f = mapper_.step(bgr, d, stamp);
+    }
+    const RgbdOdometryResult& r = f.odometry;
+    py::dict out;
+    out["index"] = f.index, out["stamp"] = f.stamp;
+    out["status"] = std::string(toString(r.status)), out["message"] = r.message;
+    out["tracking"] = std::string(toString(r.tracking));
+    out["pose"] = matrixOf(r.T_world_cam.matrix());
+    out["labelled"] = f.labelled, out["fused"] = f.fused;
+    out["ground_plane"] = f.labelled && f.plane.status == Status::kOk;
+    py::dict t;
+    t["odometry"] = r.total_ms, t["label"] = f.label_ms, t["terrain"] = f.terrain_ms, t["fuse"] = f.fuse_ms;
+    out["timings"] = t;
+    return out;
+  }
+
+  /// The map as arrays: points (M, 3) float32 (world, m), colors (M, 3) uint8 RGB, labels (M,)
+  /// uint8 (0 background, 1 sidewalk, 2 road, 3 obstacle, 4 ground, 255 unknown), observations.
+  py::dict mapArrays() const {
+    const std::vector<MapPoint> pts = mapper_.map().points();
+    const auto n = py::ssize_t(pts.size());
+    py::array_t<float> xyz({n, py::ssize_t(3)});
+    py::array_t<uint8_t> rgb({n, py::ssize_t(3)}), label(n);
+    py::array_t<uint32_t> obs(n);
+    float* x = xyz.mutable_data();
+    uint8_t* c = rgb.mutable_data();
+    for (size_t i = 0; i < pts.size(); ++i) {
+      const MapPoint& p = pts[i];
+      x[3 * i] = p.x, x[3 * i + 1] = p.y, x[3 * i + 2] = p.z;
+      c[3 * i] = p.r, c[3 * i + 1] = p.g, c[3 * i + 2] = p.b;
+      label.mutable_data()[i] = p.label, obs.mutable_data()[i] = p.observations;
+    }
+    py::dict d;
+    d["points"] = xyz, d["colors"] = rgb, d["labels"] = label, d["observations"] = obs;
+    return d;
+  }
+
+  /// (N, 8) TUM rows (stamp tx ty tz qx qy qz qw), one a frame, as trajectory.txt holds them.
+  py::array_t<double> trajectory() const {
+    const auto& poses = mapper_.trajectory();
+    py::array_t<double> a({py::ssize_t(poses.size()), py::ssize_t(8)});
+    double* d = a.mutable_data();
+    for (size_t i = 0; i < poses.size(); ++i) {
+      const Eigen::Quaterniond q(poses[i].T_world_cam.linear());
+      const Eigen::Vector3d t = poses[i].T_world_cam.translation();
+      const double row[8] = {poses[i].stamp, t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
+      std::memcpy(d + 8 * i, row, sizeof row);
+    }
+    return a;
+  }
+  const RgbdMapperParams& params() const { return mapper_.params(); }
+
+ private:
+  PinholeIntrinsics k_;
+  RgbdMapper mapper_;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -369,6 +458,42 @@ class PyObserver {
   Observer obs_;
   cv::Size size_;
 };
+
+/// simulate_forest / _street / _rgbd: the scene's settings from keyword arguments, the folder
+/// checked, then written as `terramap simulate SCENE` writes it.
+template <class P, class W>
+py::dict simulateScene(const char* fn, const Settings<P>& table, W write, int frames, const py::object& dir_arg, bool force,
+                       const py::kwargs& kw) {
+  P p;
+  for (const auto& item : kw) {  // applyKwargs without validate(): a scene's Params checks itself when written
+    const std::string key = py::str(item.first);
+    const Setting<P>* s = findSetting(table, key);
+    if (!s) {
+      std::string known;
+      for (const auto& t : table) known += (known.empty() ? "" : ", ") + t.key;
+      throw py::type_error(std::string(fn) + "() got an unexpected keyword argument '" + key + "' (its settings: " + known + ")");
+    }
+    const SettingValue v = settingFromPython(*s, item.second, fn);
+    try {
+      checkSetting(*s, v);
+    } catch (const Error& e) {
+      throw py::value_error(std::string(fn) + "(): " + e.what());
+    }
+    s->set(p, v);
+  }
+  if (frames < 1 || frames > kMaxSimFrames)
+    throw py::value_error(std::string(fn) + "(): frames must be in 1.." + std::to_string(kMaxSimFrames) + ", got " +
+                          std::to_string(frames));
+  const std::string dir = checkSimFolder(pathArg(dir_arg, fn, "output_dir"), force);
+  SimFolderResult r;
+  {
+    py::gil_scoped_release release;
+    r = write(p, frames, dir);
+  }
+  py::dict d;
+  d["output_dir"] = dir, d["frames"] = r.frames, d["points"] = r.points, d["objects"] = r.objects, d["ms"] = r.ms;
+  return d;
+}
 
 }  // namespace
 
@@ -546,6 +671,57 @@ PYBIND11_MODULE(_terramap_camera, m) {
            "frame, tracking ('first', 'ok', 'motion model'), status, counts and timings.")
       .def("reset", &PyRgbdOdometry::reset, "Forgets the trajectory: the next frame is a first frame.")
       .def_property_readonly("settings", [](const PyRgbdOdometry& o) { return settingsOf(RgbdOdometryParams::settings(), o.params()); });
+
+  py::class_<PyRgbdMapper>(m, "RgbdMapper",
+                           ("The RGB-D semantic mapping of `terramap rgbd-map` (Yi et al. 2014 sec. 4-5): odometry, the\n"
+                            "V-disparity ground plane of each frame, terrain classes with a terrain model, the frames fused\n"
+                            "into a voxel map.\n\nRgbdMapper(intrinsics, terrain_model=None, **settings): intrinsics as\n"
+                            "RgbdOdometry's; terrain_model a terrain-train model file (None: ground vs obstacle); settings the\n"
+                            "flags of `terramap rgbd-map` (with '_'):\n" + kwargsDoc(rgbdMapperSettings(), true) +
+                            "and the odometry's (RgbdOdometry).").c_str())
+      .def(py::init([](const py::object& intrinsics, const py::object& terrain_model, const py::kwargs& kw) {
+             RgbdMapperParams p;
+             auto [own, rest] = splitKwargs(kw, rgbdMapperSettings());
+             applyKwargs(RgbdOdometryParams::settings(), p.odometry, rest, "RgbdMapper", true);
+             applyKwargs(rgbdMapperSettings(), p, own, "RgbdMapper", true);
+             std::unique_ptr<TerrainClassifier> terrain;
+             if (!terrain_model.is_none())
+               terrain = std::make_unique<TerrainClassifier>(loadTerrainModel(pathArg(terrain_model, "RgbdMapper", "terrain_model")));
+             return std::make_unique<PyRgbdMapper>(intrinsicsArg(intrinsics, "RgbdMapper"), p, std::move(terrain));
+           }),
+           py::arg("intrinsics"), py::arg("terrain_model") = py::none())
+      .def("step", &PyRgbdMapper::step, py::arg("color"), py::arg("depth"), py::arg("timestamp") = py::none(),
+           py::arg("depth_scale") = 5000.0,
+           "One frame, as RgbdOdometry.step takes it. Returns pose (4, 4), tracking, status, whether the frame\n"
+           "was labelled (ground plane, terrain) and fused into the map, and timings.")
+      .def("map_arrays", &PyRgbdMapper::mapArrays,
+           "The map so far: points (M, 3) float32 (world, m), colors (M, 3) uint8 RGB, labels (M,) uint8\n"
+           "(0 background, 1 sidewalk, 2 road, 3 obstacle, 4 ground, 255 unknown), observations (M,) uint32.")
+      .def_property_readonly("trajectory", &PyRgbdMapper::trajectory,
+                             "(N, 8) TUM rows (stamp tx ty tz qx qy qz qw, camera to world), as trajectory.txt")
+      .def_property_readonly("settings", [](const PyRgbdMapper& o) { return settingsOf(rgbdMapperSettings(), o.params()); });
+
+  m.def("simulate_forest", [](int frames, const py::object& output_dir, bool force, const py::kwargs& kw) {
+          return simulateScene("simulate_forest", sim::forestSettings(), writeForestFolder, frames, output_dir, force, kw);
+        },
+        py::arg("frames"), py::arg("output_dir"), py::arg("force") = false,
+        ("Writes a simulated forest traverse as `terramap simulate forest` does (KITTI-like: velodyne/, labels/,\n"
+         "image_2/, gt_2/, calib.yaml, poses.txt, params.yaml; the same settings give the same bytes). An existing\n"
+         "non-empty output_dir needs force=True (it is replaced). Returns output_dir, frames, points, ms.\n\n"
+         "Keyword arguments (seed, lidar, undergrowth are `terramap simulate` flags):\n" +
+         kwargsDoc(sim::forestSettings(), true)).c_str());
+  m.def("simulate_street", [](int frames, const py::object& output_dir, bool force, const py::kwargs& kw) {
+          return simulateScene("simulate_street", sim::streetSettings(), writeStreetFolder, frames, output_dir, force, kw);
+        },
+        py::arg("frames"), py::arg("output_dir"), py::arg("force") = false,
+        ("Writes a simulated still-camera street as `terramap simulate street` does (frames/, terrain_gt.png,\n"
+         "objects.txt, params.yaml).\n\nKeyword arguments:\n" + kwargsDoc(sim::streetSettings(), true)).c_str());
+  m.def("simulate_rgbd", [](int frames, const py::object& output_dir, bool force, const py::kwargs& kw) {
+          return simulateScene("simulate_rgbd", sim::rgbdSettings(), writeRgbdFolder, frames, output_dir, force, kw);
+        },
+        py::arg("frames"), py::arg("output_dir"), py::arg("force") = false,
+        ("Writes a simulated RGB-D street drive as `terramap simulate rgbd` does (the TUM RGB-D layout).\n\n"
+         "Keyword arguments:\n" + kwargsDoc(sim::rgbdSettings(), true)).c_str());
 
   py::class_<ObjectModel>(m, "ObjectClassifier", "The human / vehicle classifier of terrain by watching (object.model).")
       .def_static("load", [module_dir](const py::object& path) {

@@ -19,7 +19,8 @@ command-line flags (with '_' for '-') and checked against the same settings tabl
     record = online.step(image, points, calib="calib.yaml")
 
 The camera pipelines (read_image, read_depth, read_calibration, Camera, selfsup, SelfSupResult, VisualModel,
-OnlineLearner, RgbdOdometry, ObjectClassifier, Observer) live in a second module that loads
+OnlineLearner, RgbdOdometry, RgbdMapper, ObjectClassifier, Observer, simulate_forest / _street /
+_rgbd) live in a second module that loads
 OpenCV; it is imported on first use, so `import terramap` for the LIDAR pipeline stays lean.
 
 Errors: terramap.Error (a ValueError) for bad input, terramap.FileError (an OSError) naming the
@@ -38,8 +39,9 @@ from ._terramap import (  # noqa: F401
     write_labels,
 )
 
-_CAMERA = ("Camera", "ObjectClassifier", "Observer", "OnlineLearner", "RgbdOdometry", "SelfSupResult", "VisualModel",
-           "read_calibration", "read_depth", "read_image", "selfsup")
+_CAMERA = ("Camera", "ObjectClassifier", "Observer", "OnlineLearner", "RgbdMapper", "RgbdOdometry", "SelfSupResult", "VisualModel",
+           "read_calibration", "read_depth", "read_image", "selfsup", "simulate_forest", "simulate_rgbd",
+           "simulate_street")
 
 __all__ = ["Error", "FileError", "GroundEstimator", "GroundResult", "data_dir", "ground", "read_scan", "traj_eval",
            "write_labels", *_CAMERA]

@@ -127,6 +127,38 @@ class CameraArguments(unittest.TestCase):
         self.assertEqual(cam.T_cam_lidar.shape, (4, 4))
 
 
+class SimulateLikeTheCli(unittest.TestCase):
+    def setUp(self):
+        if not EXE:
+            self.skipTest("TERRAMAP_EXE is not set (the CLI to compare with)")
+
+    def test_the_same_bytes(self):
+        with tempfile.TemporaryDirectory() as d:
+            for scene, fn, kw, flags in (("forest", terramap.simulate_forest, {"seed": 5, "undergrowth": "dense"},
+                                          ["--seed", "5", "--undergrowth", "dense"]),
+                                         ("street", terramap.simulate_street, {"seed": 2}, ["--seed", "2"]),
+                                         ("rgbd", terramap.simulate_rgbd, {"seed": 3}, ["--seed", "3"])):
+                a, b = os.path.join(d, scene + "_cli"), os.path.join(d, scene + "_py")
+                cli("simulate", scene, "--frames", "3", "--output-dir", a, *flags)
+                r = fn(3, b, **kw)
+                self.assertEqual(r["frames"], 3)
+                files = sorted(os.path.relpath(os.path.join(p, f), a) for p, _, fs in os.walk(a) for f in fs)
+                self.assertGreater(len(files), 5)
+                self.assertEqual(files, sorted(os.path.relpath(os.path.join(p, f), b) for p, _, fs in os.walk(b) for f in fs))
+                for f in files:
+                    with open(os.path.join(a, f), "rb") as x, open(os.path.join(b, f), "rb") as y:
+                        self.assertEqual(x.read(), y.read(), (scene, f))
+            with self.assertRaisesRegex(terramap.FileError, "not empty"):
+                terramap.simulate_forest(1, os.path.join(d, "forest_py"))
+            terramap.simulate_forest(1, os.path.join(d, "forest_py"), force=True)
+            self.assertEqual(len(os.listdir(os.path.join(d, "forest_py", "velodyne"))), 1)
+            with self.assertRaisesRegex(ValueError, "frames must be in 1..100000, got 0"):
+                terramap.simulate_forest(0, os.path.join(d, "x"))
+            with self.assertRaisesRegex(ValueError, "lidar must be spinning or tilting, got .sonar."):
+                terramap.simulate_forest(1, os.path.join(d, "x"), lidar="sonar")
+            self.assertFalse(os.path.exists(os.path.join(d, "x")))
+
+
 class OnlineLikeTheCli(unittest.TestCase):
     def setUp(self):
         if not EXE:
@@ -176,10 +208,14 @@ class RgbdOdometryLikeTheCli(unittest.TestCase):
             cli("rgbd-map", "--sequence", seq, "--output-dir", os.path.join(d, "map"))
             with open(os.path.join(d, "map", "trajectory.txt")) as f:
                 rows = [list(map(float, l.split())) for l in f if l.strip() and not l.startswith("#")]
+            with open(os.path.join(d, "map", "summary.json")) as f:
+                summary = json.load(f)
         with open(os.path.join(seq, "camera.json")) as f:
             cam = json.load(f)
         k = cam["intrinsic_matrix"]
-        odo = terramap.RgbdOdometry((k[0], k[4], k[6], k[7], cam["width"], cam["height"]))
+        intrinsics = (k[0], k[4], k[6], k[7], cam["width"], cam["height"])
+        odo = terramap.RgbdOdometry(intrinsics)
+        mapper = terramap.RgbdMapper(intrinsics)
         names = sorted(os.listdir(os.path.join(seq, "color")))
         self.assertEqual(len(names), len(rows))
         for i, n in enumerate(names):
@@ -192,6 +228,16 @@ class RgbdOdometryLikeTheCli(unittest.TestCase):
             self.assertEqual(T.shape, (4, 4))
             np.testing.assert_allclose(T[:3, 3], rows[i][1:4], atol=1e-6)
             self.assertAlmostEqual(r["stamp"], float(i))
+            f = mapper.step(color, depth, timestamp=float(i), depth_scale=1000.0)
+            np.testing.assert_array_equal(f["pose"], T)  # the mapper's odometry is the same
+            self.assertTrue(f["fused"])
+        # The mapper's trajectory and map are rgbd-map's.
+        np.testing.assert_allclose(mapper.trajectory, np.array(rows), atol=1e-6)
+        m = mapper.map_arrays()
+        self.assertEqual(len(m["points"]), summary["map"]["voxels"])
+        self.assertEqual(m["points"].shape[1], 3)
+        self.assertEqual(m["colors"].dtype, np.uint8)
+        self.assertTrue(set(np.unique(m["labels"]).tolist()) <= {3, 4, 255})  # no terrain model: ground / obstacle
         with self.assertRaisesRegex(ValueError, "intrinsics"):
             terramap.RgbdOdometry((525, 525, 319.5, 239.5))
         with self.assertRaisesRegex(ValueError, "the intrinsics 640x480"):
