@@ -49,7 +49,8 @@ install(TARGETS terramap_python terramap_python_camera LIBRARY DESTINATION ${TER
 install(FILES ${_terramap_py} DESTINATION ${TERRAMAP_PYTHON_DIR}/terramap COMPONENT python)
 
 if(TERRAMAP_BUILD_TESTS AND TARGET terramap)
-  add_test(NAME Python.Module COMMAND ${Python3_EXECUTABLE} -m unittest -v test_terramap test_camera
+  # pytest (Debian python3-pytest; the tests are unittest cases, which it runs); no cache in the source tree.
+  add_test(NAME Python.Module COMMAND ${Python3_EXECUTABLE} -m pytest -p no:cacheprovider -q -rs test_terramap.py test_camera.py
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(Python.Module PROPERTIES TIMEOUT 300 ENVIRONMENT
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;TERRAMAP_EXE=$<TARGET_FILE:terramap>;TERRAMAP_SOURCE_DIR=${CMAKE_SOURCE_DIR};TERRAMAP_DATA=")

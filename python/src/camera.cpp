@@ -46,13 +46,18 @@ std::string shapeText(const py::array& a) { return py::str(a.attr("shape")); }
 
 /// An (H, W, 3) uint8 RGB or (H, W) uint8 grey array as the CV_8UC3 BGR image the library takes
 /// (one copy: the channel order differs).
-cv::Mat bgrFromArray(const py::array& a, const std::string& fn, const char* name) {
+cv::Mat bgrFromArray(const py::array& a, const std::string& fn, const char* name, int min_side = 2) {
   if (!py::isinstance<py::array_t<uint8_t>>(a))
     throw py::type_error(fn + "(): " + name + " must be a uint8 array, got " + std::string(py::str(a.dtype())));
   const bool rgb = a.ndim() == 3 && a.shape(2) == 3, grey = a.ndim() == 2;
   if (!rgb && !grey)
     throw py::value_error(fn + "(): " + name + " must be (H, W, 3) RGB or (H, W) grey, got shape " + shapeText(a));
-  if (a.shape(0) < 1 || a.shape(1) < 1) throw py::value_error(fn + "(): " + name + " is empty");
+  if (a.shape(0) < min_side || a.shape(1) < min_side)
+    throw py::value_error(fn + "(): " + name + " must be at least " + std::to_string(min_side) + "x" + std::to_string(min_side) +
+                          " pixels, got " + std::to_string(a.shape(1)) + "x" + std::to_string(a.shape(0)));
+  if (a.shape(0) > 100000 || a.shape(1) > 100000 || a.shape(0) * a.shape(1) > 268435456)
+    throw py::value_error(fn + "(): " + name + " is " + std::to_string(a.shape(1)) + "x" + std::to_string(a.shape(0)) +
+                          ", larger than the readers take (256 Mpx)");
   const auto c = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(a);
   const cv::Mat view(int(a.shape(0)), int(a.shape(1)), rgb ? CV_8UC3 : CV_8UC1, const_cast<uint8_t*>(c.data()));
   cv::Mat bgr;
@@ -265,17 +270,24 @@ PinholeIntrinsics intrinsicsArg(const py::handle& h, const std::string& fn = "Rg
   return k;
 }
 
+/// step()'s colour and depth as the library takes them, both of the intrinsics' size.
+std::pair<cv::Mat, cv::Mat> rgbdFrame(const py::array& color, const py::array& depth, double depth_scale,
+                                      const PinholeIntrinsics& k) {
+  cv::Mat bgr = bgrFromArray(color, "step", "color");
+  cv::Mat d = depthFromArray(depth, depth_scale, "step");
+  if (bgr.cols != k.width || bgr.rows != k.height || d.cols != k.width || d.rows != k.height)
+    throw py::value_error("step(): color is " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + ", depth " +
+                          std::to_string(d.cols) + "x" + std::to_string(d.rows) + ", the intrinsics " +
+                          std::to_string(k.width) + "x" + std::to_string(k.height));
+  return {bgr, d};
+}
+
 class PyRgbdOdometry {
  public:
   PyRgbdOdometry(const PinholeIntrinsics& k, const RgbdOdometryParams& p) : k_(k), odo_(k, p) {}
 
   py::dict step(const py::array& color, const py::array& depth, const py::object& timestamp, double depth_scale) {
-    const cv::Mat bgr = bgrFromArray(color, "step", "color");
-    const cv::Mat d = depthFromArray(depth, depth_scale, "step");
-    if (bgr.cols != k_.width || bgr.rows != k_.height || d.cols != k_.width || d.rows != k_.height)
-      throw py::value_error("step(): color is " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + ", depth " +
-                            std::to_string(d.cols) + "x" + std::to_string(d.rows) + ", the intrinsics " +
-                            std::to_string(k_.width) + "x" + std::to_string(k_.height));
+    const auto [bgr, d] = rgbdFrame(color, depth, depth_scale, k_);
     RgbdOdometryResult r;
     {
       py::gil_scoped_release release;
@@ -327,12 +339,7 @@ class PyRgbdMapper {
       : k_(k), mapper_(k, p, std::move(terrain)) {}
 
   py::dict step(const py::array& color, const py::array& depth, const py::object& timestamp, double depth_scale) {
-    const cv::Mat bgr = bgrFromArray(color, "step", "color");
-    const cv::Mat d = depthFromArray(depth, depth_scale, "step");
-    if (bgr.cols != k_.width || bgr.rows != k_.height || d.cols != k_.width || d.rows != k_.height)
-      throw py::value_error("step(): color is " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) + ", depth " +
-                            std::to_string(d.cols) + "x" + std::to_string(d.rows) + ", the intrinsics " +
-                            std::to_string(k_.width) + "x" + std::to_string(k_.height));
+    const auto [bgr, d] = rgbdFrame(color, depth, depth_scale, k_);
     const double stamp = timestamp.is_none() ? double(mapper_.trajectory().size()) : timestamp.cast<double>();
     RgbdMapperFrame f;
     {
@@ -459,28 +466,13 @@ class PyObserver {
   cv::Size size_;
 };
 
-/// simulate_forest / _street / _rgbd: the scene's settings from keyword arguments, the folder
-/// checked, then written as `terramap simulate SCENE` writes it.
+/// simulate_forest / _street / _rgbd: the scene's settings from keyword arguments (validated), the
+/// folder checked, then written as `terramap simulate SCENE` writes it.
 template <class P, class W>
 py::dict simulateScene(const char* fn, const Settings<P>& table, W write, int frames, const py::object& dir_arg, bool force,
                        const py::kwargs& kw) {
   P p;
-  for (const auto& item : kw) {  // applyKwargs without validate(): a scene's Params checks itself when written
-    const std::string key = py::str(item.first);
-    const Setting<P>* s = findSetting(table, key);
-    if (!s) {
-      std::string known;
-      for (const auto& t : table) known += (known.empty() ? "" : ", ") + t.key;
-      throw py::type_error(std::string(fn) + "() got an unexpected keyword argument '" + key + "' (its settings: " + known + ")");
-    }
-    const SettingValue v = settingFromPython(*s, item.second, fn);
-    try {
-      checkSetting(*s, v);
-    } catch (const Error& e) {
-      throw py::value_error(std::string(fn) + "(): " + e.what());
-    }
-    s->set(p, v);
-  }
+  applyKwargs(table, p, kw, fn, true);
   if (frames < 1 || frames > kMaxSimFrames)
     throw py::value_error(std::string(fn) + "(): frames must be in 1.." + std::to_string(kMaxSimFrames) + ", got " +
                           std::to_string(frames));
@@ -501,6 +493,15 @@ PYBIND11_MODULE(_terramap_camera, m) {
   m.doc() = "terramap's camera pipelines (OpenCV), loaded by the terramap package on first use.";
   const py::module_ core = py::module_::import("terramap._terramap");
   translateErrors(core.attr("Error").ptr(), core.attr("FileError").ptr());
+  // An OpenCV failure (a check inside cv::) is an Error too: its message, not OpenCV's source lines.
+  static PyObject* const error = core.attr("Error").ptr();
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const cv::Exception& e) {
+      PyErr_SetString(error, ("OpenCV: " + e.err).c_str());
+    }
+  });
   const std::string module_dir = packageDir();
 
   m.def("read_image", [](const py::object& path) { return arrayOf(io::readColorImage(pathArg(path, "read_image", "path"))); },
@@ -728,7 +729,7 @@ PYBIND11_MODULE(_terramap_camera, m) {
                     return loadObjectModel(objectModelPath(path, module_dir, "ObjectClassifier.load"));
                   }, py::arg("path") = py::none(), "Reads an object model file (None: the shipped object.model).")
       .def("classify", [](const ObjectModel& model, const py::array& crop, const py::object& mask) {
-             const cv::Mat bgr = bgrFromArray(crop, "classify", "crop");
+             const cv::Mat bgr = bgrFromArray(crop, "classify", "crop", 8);  // object-train's smallest crop
              cv::Mat m(bgr.size(), CV_8UC1, cv::Scalar(255));
              if (!mask.is_none()) {
                const py::array a = mask.cast<py::array>();

@@ -122,6 +122,32 @@ class CameraArguments(unittest.TestCase):
             terramap.selfsup(points, image, CALIB, select=40)
         with self.assertRaises(terramap.FileError):
             terramap.VisualModel.load(os.path.join(DATA, "no_such.model"))
+        # Images of 0 or 1 pixel, wrong kinds and wrong depths raise; none crashes the interpreter.
+        model_path = os.path.join(DATA, "models")
+        small = np.zeros((1, 1, 3), np.uint8)
+        for call in (lambda: terramap.selfsup(points, small, CALIB),
+                     lambda: terramap.selfsup(points, np.zeros((0, 5, 3), np.uint8), CALIB),
+                     lambda: terramap.OnlineLearner().step(small, points, CALIB),
+                     lambda: terramap.Observer().feed(small),
+                     lambda: terramap.ObjectClassifier.load().classify(np.zeros((4, 4, 3), np.uint8)),
+                     lambda: terramap.RgbdOdometry((525, 525, 0.5, 0.5, 1, 1)).step(small, np.zeros((1, 1), np.uint16))):
+            with self.assertRaisesRegex(ValueError, "must be at least"):
+                call()
+        odo = terramap.RgbdOdometry((525, 525, 319.5, 239.5, 640, 480))
+        frame = np.zeros((480, 640, 3), np.uint8)
+        with self.assertRaisesRegex(TypeError, "depth must be uint16 .* or float32 metres, got int32"):
+            odo.step(frame, np.zeros((480, 640), np.int32))
+        with self.assertRaisesRegex(ValueError, "depth_scale must be > 0"):
+            odo.step(frame, np.zeros((480, 640), np.uint16), depth_scale=0)
+        nan_depth = np.full((480, 640), np.nan, np.float32)
+        self.assertIn(odo.step(frame, nan_depth)["status"], ("ok", "failed"))  # no depth anywhere: a status
+        # A non-contiguous view is read as its values.
+        strided = np.ascontiguousarray(np.repeat(image, 2, axis=1))[:, ::2]
+        self.assertFalse(strided.flags["C_CONTIGUOUS"])
+        r1 = terramap.ObjectClassifier.load().classify(strided[:128, :64])
+        r2 = terramap.ObjectClassifier.load().classify(np.ascontiguousarray(strided[:128, :64]))
+        self.assertEqual(r1, r2)
+        self.assertTrue(os.path.isdir(model_path))
         cam = terramap.read_calibration(CALIB)
         self.assertEqual((cam.width, cam.height), (1920, 1200))
         self.assertEqual(cam.T_cam_lidar.shape, (4, 4))

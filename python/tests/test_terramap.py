@@ -25,6 +25,35 @@ def cli_labels(scan, *flags):
         return np.fromfile(out, dtype=np.uint32)
 
 
+class Threads(unittest.TestCase):
+    def test_estimate_releases_the_gil(self):
+        """Two threads, each with its own estimator, run at once: a thread starts a call while the
+        other is inside one (with the GIL held, no Python code of the second could run then)."""
+        import threading
+        import time
+
+        points, _ = terramap.read_scan(os.path.join(SCANS, "kitti00_000000.bin"))
+        spans = {0: [], 1: []}
+
+        def work(k):
+            est = terramap.GroundEstimator("vehicle")
+            for _ in range(6):
+                t0 = time.perf_counter()
+                r = est.estimate(points)
+                spans[k].append((t0, time.perf_counter()))
+                self.assertEqual(r.status, "ok")
+
+        threads = [threading.Thread(target=work, args=(k,)) for k in (0, 1)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        overlaps = sum(1 for a0, a1 in spans[0] for b0, b1 in spans[1] if max(a0, b0) < min(a1, b1))
+        self.assertGreater(overlaps, 0, spans)
+        # And the labels are those of one thread alone.
+        np.testing.assert_array_equal(terramap.ground(points).labels, terramap.GroundEstimator().estimate(points).labels)
+
+
 class SameAsTheCli(unittest.TestCase):
     def setUp(self):
         if not EXE:
