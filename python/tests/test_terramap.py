@@ -118,6 +118,21 @@ class Arrays(unittest.TestCase):
         with self.assertRaisesRegex(TypeError, "float32 or float64"):
             terramap.ground(self.points.astype(np.int32))
 
+    def test_nans(self):
+        # NaN rows (an organised cloud's no-returns) are invalid points, labelled 2; the rest as before.
+        clean = terramap.ground(self.points).labels
+        holed = self.points.copy()
+        holed[::100, :3] = np.nan
+        for arr in (holed, holed.astype(np.float64)):
+            r = terramap.ground(arr)
+            self.assertEqual(r.status, "ok")
+            self.assertEqual(r.counts["invalid"], len(holed[::100]))
+            self.assertTrue((r.labels[::100] == 2).all())
+        self.assertGreater(float(np.mean(terramap.ground(holed).labels[1::100] == clean[1::100])), 0.98)
+        nothing = terramap.ground(np.full((50, 3), np.nan, np.float32))
+        self.assertEqual(nothing.status, "failed")
+        self.assertTrue(nothing.message)
+
     def test_empty_scan(self):
         r = terramap.ground(np.zeros((0, 3), np.float32))
         self.assertEqual(r.labels.shape, (0,))
