@@ -233,7 +233,8 @@ class RgbdOdometryLikeTheCli(unittest.TestCase):
         with tempfile.TemporaryDirectory() as d:
             cli("rgbd-map", "--sequence", seq, "--output-dir", os.path.join(d, "map"))
             with open(os.path.join(d, "map", "trajectory.txt")) as f:
-                rows = [list(map(float, l.split())) for l in f if l.strip() and not l.startswith("#")]
+                lines = [l for l in f if l.strip() and not l.startswith("#")]
+            rows = [list(map(float, l.split())) for l in lines]
             with open(os.path.join(d, "map", "summary.json")) as f:
                 summary = json.load(f)
         with open(os.path.join(seq, "camera.json")) as f:
@@ -258,7 +259,9 @@ class RgbdOdometryLikeTheCli(unittest.TestCase):
             np.testing.assert_array_equal(f["pose"], T)  # the mapper's odometry is the same
             self.assertTrue(f["fused"])
         # The mapper's trajectory and map are rgbd-map's.
-        np.testing.assert_allclose(mapper.trajectory, np.array(rows), atol=1e-6)
+        # Byte for byte: the module's rows printed as rgbd-map prints trajectory.txt (%.6f, then %.9g).
+        printed = ["%.6f %s\n" % (r[0], " ".join("%.9g" % v for v in r[1:])) for r in mapper.trajectory]
+        self.assertEqual(printed, lines)
         m = mapper.map_arrays()
         self.assertEqual(len(m["points"]), summary["map"]["voxels"])
         self.assertEqual(m["points"].shape[1], 3)
