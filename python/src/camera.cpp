@@ -242,25 +242,36 @@ class PyOnlineLearner {
 // RGB-D odometry
 
 PinholeIntrinsics intrinsicsArg(const py::handle& h, const std::string& fn = "RgbdOdometry") {
+  const std::string usage = fn + "(): intrinsics must be (fx, fy, cx, cy, width, height) or a dict of those";
+  const auto number = [&](py::handle v, const std::string& name) {
+    if (!isReal(v)) throw py::type_error(fn + "(): intrinsics " + name + " must be a number, got " + typeName(v));
+    return py::cast<double>(v);
+  };
+  const auto whole = [&](double v, const std::string& name) {
+    if (!(std::abs(v) < 1e9) || double(int(v)) != v)
+      throw py::value_error(fn + "(): intrinsics " + name + " must be a whole number, got " + setting::numberText(v));
+    return int(v);
+  };
   PinholeIntrinsics k;
   if (py::isinstance<py::dict>(h)) {
-    const py::dict d = py::reinterpret_borrow<py::dict>(h);
-    for (const auto& item : d) {
+    for (const auto& item : py::reinterpret_borrow<py::dict>(h)) {
       const std::string key = py::str(item.first);
-      if (key == "fx") k.fx = item.second.cast<double>();
-      else if (key == "fy") k.fy = item.second.cast<double>();
-      else if (key == "cx") k.cx = item.second.cast<double>();
-      else if (key == "cy") k.cy = item.second.cast<double>();
-      else if (key == "width") k.width = item.second.cast<int>();
-      else if (key == "height") k.height = item.second.cast<int>();
+      if (key == "fx") k.fx = number(item.second, key);
+      else if (key == "fy") k.fy = number(item.second, key);
+      else if (key == "cx") k.cx = number(item.second, key);
+      else if (key == "cy") k.cy = number(item.second, key);
+      else if (key == "width") k.width = whole(number(item.second, key), key);
+      else if (key == "height") k.height = whole(number(item.second, key), key);
       else throw py::value_error(fn + "(): intrinsics has no key '" + key + "' (fx, fy, cx, cy, width, height)");
     }
   } else {
-    const auto v = h.cast<std::vector<double>>();
-    if (v.size() != 6) throw py::value_error(fn + "(): intrinsics must be (fx, fy, cx, cy, width, height) or a dict");
-    k.fx = v[0], k.fy = v[1], k.cx = v[2], k.cy = v[3], k.width = int(v[4]), k.height = int(v[5]);
-    if (double(k.width) != v[4] || double(k.height) != v[5])
-      throw py::value_error(fn + "(): width and height must be whole numbers");
+    if (PyUnicode_Check(h.ptr()) || !PySequence_Check(h.ptr())) throw py::type_error(usage + ", got " + typeName(h));
+    const py::sequence seq = py::reinterpret_borrow<py::sequence>(h);
+    if (seq.size() != 6) throw py::value_error(usage);
+    const char* names[6] = {"fx", "fy", "cx", "cy", "width", "height"};
+    double v[6];
+    for (size_t i = 0; i < 6; ++i) v[i] = number(seq[i], names[i]);
+    k.fx = v[0], k.fy = v[1], k.cx = v[2], k.cy = v[3], k.width = whole(v[4], "width"), k.height = whole(v[5], "height");
   }
   try {
     k.validate();
@@ -268,6 +279,14 @@ PinholeIntrinsics intrinsicsArg(const py::handle& h, const std::string& fn = "Rg
     throw py::value_error(fn + "(): " + e.what());
   }
   return k;
+}
+
+/// A timestamp argument: a finite number (s).
+double stampArg(const py::handle& t) {
+  if (!isReal(t)) throw py::type_error("step(): timestamp must be a number (s), got " + typeName(t));
+  const double v = py::cast<double>(t);
+  if (!std::isfinite(v)) throw py::value_error("step(): timestamp must be finite, got " + setting::numberText(v));
+  return v;
 }
 
 /// step()'s colour and depth as the library takes them, both of the intrinsics' size.
@@ -296,7 +315,7 @@ class PyRgbdOdometry {
     py::dict out;
     out["status"] = std::string(toString(r.status)), out["message"] = r.message;
     out["tracking"] = std::string(toString(r.tracking));
-    out["stamp"] = timestamp.is_none() ? py::object(py::float_(double(frames_))) : timestamp;
+    out["stamp"] = timestamp.is_none() ? double(frames_) : stampArg(timestamp);
     out["pose"] = matrixOf(r.T_world_cam.matrix()), out["motion"] = matrixOf(r.T_prev_cur.matrix());
     out["features"] = r.features, out["matches"] = r.matches, out["ransac_inliers"] = r.ransac_inliers;
     out["icp_iterations"] = r.icp_iterations, out["dense_points"] = r.dense_points;
@@ -340,7 +359,7 @@ class PyRgbdMapper {
 
   py::dict step(const py::array& color, const py::array& depth, const py::object& timestamp, double depth_scale) {
     const auto [bgr, d] = rgbdFrame(color, depth, depth_scale, k_);
-    const double stamp = timestamp.is_none() ? double(mapper_.trajectory().size()) : timestamp.cast<double>();
+    const double stamp = timestamp.is_none() ? double(mapper_.trajectory().size()) : stampArg(timestamp);
     RgbdMapperFrame f;
     {
       py::gil_scoped_release release;

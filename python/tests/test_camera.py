@@ -269,6 +269,14 @@ class RgbdOdometryLikeTheCli(unittest.TestCase):
         self.assertTrue(set(np.unique(m["labels"]).tolist()) <= {3, 4, 255})  # no terrain model: ground / obstacle
         with self.assertRaisesRegex(ValueError, "intrinsics"):
             terramap.RgbdOdometry((525, 525, 319.5, 239.5))
+        with self.assertRaisesRegex(TypeError, "timestamp must be a number"):
+            odo.step(color, depth, timestamp="now", depth_scale=1000.0)
+        with self.assertRaisesRegex(TypeError, "intrinsics fx must be a number, got str"):
+            terramap.RgbdOdometry({"fx": "525"})
+        with self.assertRaisesRegex(TypeError, "intrinsics must be"):
+            terramap.RgbdOdometry("525")
+        with self.assertRaisesRegex(ValueError, "width must be a whole number, got 640.5"):
+            terramap.RgbdOdometry((525, 525, 319.5, 239.5, 640.5, 480))
         with self.assertRaisesRegex(ValueError, "the intrinsics 640x480"):
             odo.step(np.zeros((10, 10, 3), np.uint8), np.zeros((10, 10), np.uint16))
 
