@@ -8,7 +8,7 @@ find_package(yaml-cpp REQUIRED)
 # The executable's commands without main(): also linked by the pipeline-file fuzz harness
 # (tests/fuzz/fuzz_pipeline_yaml.cpp), which reads pipeline files through `terramap run --dry-run`.
 add_library(terramap_cli_objects OBJECT cli.cpp common.cpp module.cpp registry.cpp camera_args.cpp cmd_ground.cpp cmd_ground_train.cpp
-  cmd_ground_eval.cpp cmd_run.cpp batch.cpp cmd_report.cpp cmd_view.cpp cmd_traj_eval.cpp)
+  cmd_ground_eval.cpp cmd_run.cpp batch.cpp cmd_report.cpp cmd_view.cpp cmd_traj_eval.cpp cmd_bag_info.cpp)
 target_link_libraries(terramap_cli_objects PUBLIC terramap_pipeline terramap_io yaml-cpp terramap_report)
 target_include_directories(terramap_cli_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # The camera commands' flag tables (camera_args.cpp) read the settings descriptions of the odometry,

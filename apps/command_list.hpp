@@ -34,6 +34,8 @@ TERRAMAP_CAMERA_COMMAND("visual-classify", cmdVisualClassify, cameraVisualClassi
 TERRAMAP_CAMERA_COMMAND("visual-eval", cmdVisualEval, cameraVisualEval, visualEvalArgs, true,
                         "score a ground mask against pixel labels; ROC curves",
                         {"roc", false, {".csv", ".png", ".params.yaml"}})
+TERRAMAP_COMMAND("bag-info", cmdBagInfo, bagInfoArgs, false, "what a ROS 1 bag holds: duration, chunks, topics with types and counts",
+                 TERRAMAP_NO_OUTPUTS)
 TERRAMAP_COMMAND("run", cmdRun, runArgs, false,
                  "run a pipeline file: stages over a set of items (batch, --jobs, --shard, resume)", TERRAMAP_NO_OUTPUTS)
 TERRAMAP_CAMERA_COMMAND("simulate", cmdSimulate, cameraSimulate, simulateArgs, true,

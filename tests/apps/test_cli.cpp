@@ -1157,3 +1157,31 @@ TEST(CliRun, ShippedPipelinesCheckOut) {
 
 }  // namespace
 }  // namespace terramap
+
+namespace terramap {
+namespace {
+
+TEST(CliBagInfo, TopicsTypesCountsAndBadBags) {
+  // The fuzz seed bag (written by tests/io/test_rosbag.cpp's writer): 2 topics, 3 chunks.
+  TempDir dir("cli_bag_info");
+  const std::string bag = TERRAMAP_SOURCE_DIR "/tests/fuzz/seeds/rosbag1/two.bag";
+  CliRun r = run(dir, "bag-info '" + bag + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "messages:    8\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "chunks:      3 (none 1, bz2 1, lz4 1)\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "  /camera/image           4 msgs : sensor_msgs/Image\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "  /velodyne_points        4 msgs : sensor_msgs/PointCloud2\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "start:       1581624663.000000050\n")) << r.out;
+  // A truncated bag: one line naming it, exit 1.
+  const std::string whole = slurp(bag);
+  writeRaw(dir / "cut.bag", whole.substr(0, whole.size() - 40));
+  r = run(dir, "bag-info cut.bag");
+  EXPECT_EQ(r.code, 1);
+  expectOneLine(r);
+  EXPECT_TRUE(contains(r.err, "cut.bag: ")) << r.err;
+  r = run(dir, "bag-info");
+  EXPECT_EQ(r.code, 2);
+}
+
+}  // namespace
+}  // namespace terramap

@@ -50,6 +50,7 @@ set(TERRAMAP_FUZZ_LIBS_redwood_log terramap_io)
 set(TERRAMAP_FUZZ_LIBS_rgbd_lists terramap_io)
 set(TERRAMAP_FUZZ_LIBS_pipeline_yaml terramap_cli_objects)
 set(TERRAMAP_FUZZ_LIBS_video_header terramap_io)
+set(TERRAMAP_FUZZ_LIBS_rosbag1 terramap_io)
 set(TERRAMAP_FUZZ_LIBS_ovo_models terramap_io terramap_observe)
 
 add_custom_target(terramap_fuzzers)
