@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "terramap/core/clean_text.hpp"
 #include "terramap/io/rosbag.hpp"
 
 namespace terramap::app {
@@ -42,10 +43,11 @@ int cmdBagInfo(int argc, char** argv) {
   std::map<std::string, std::pair<std::string, size_t>> topics;
   size_t width = 0;
   for (const io::BagConnection& c : s.connections) {
-    auto& t = topics[c.topic];
-    if (t.first.empty()) t.first = c.type;
+    const std::string topic = cleanText(c.topic);  // one line a topic whatever the bag holds
+    auto& t = topics[topic];
+    if (t.first.empty()) t.first = cleanText(c.type);
     t.second += c.messages;
-    width = std::max(width, c.topic.size());
+    width = std::max(width, topic.size());
   }
   std::printf("topics:\n");
   for (const auto& [topic, t] : topics)

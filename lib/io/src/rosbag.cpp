@@ -9,6 +9,7 @@
 #include <fstream>
 #include <map>
 
+#include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
 
 namespace terramap::io {
@@ -74,7 +75,7 @@ void parseFields(const uint8_t* h, uint32_t len, Record& r) {
 
 const std::string& field(const Record& r, const char* name) {
   const auto it = r.fields.find(name);
-  if (it == r.fields.end()) throw Error(std::string("a record lacks its '") + name + "' field");
+  if (it == r.fields.end()) throw Error(std::string("a record lacks its '") + name + "' field");  // names are ours
   return it->second;
 }
 uint32_t fieldU32(const Record& r, const char* name) {
@@ -268,7 +269,7 @@ struct Ros1Bag::Impl {
       } else if (c.compression == "lz4") {
         ++summary.chunks_lz4;
       } else {
-        fail("a chunk of unknown compression '" + c.compression + "' (terramap reads none, bz2, lz4)");
+        fail("a chunk of unknown compression '" + cleanText(c.compression) + "' (terramap reads none, bz2, lz4)");
       }
       if (c.size > kMaxChunk || uint64_t(c.size) > 100ull * c.data_len + (1u << 20))
         fail("a chunk declares " + std::to_string(c.size) + " bytes uncompressed from " + std::to_string(c.data_len) +
@@ -384,7 +385,7 @@ void Ros1Bag::select(const std::vector<std::string>& topics) {
   for (const std::string& t : topics) {
     bool found = false;
     for (const BagConnection& c : m.summary.connections) found |= c.topic == t;
-    if (!found) m.fail("no topic '" + t + "' in the bag");
+    if (!found) m.fail("no topic '" + cleanText(t) + "' in the bag");
   }
   const auto wanted = [&](uint32_t conn) {
     if (topics.empty()) return true;
@@ -412,7 +413,7 @@ bool Ros1Bag::next(BagMessage& msg) {
   const size_t rank = m.ranks[m.cursor];
   ++m.cursor;
   const BagConnection& c = m.summary.connections[m.conn_slot.at(e.conn)];
-  const std::string where = "topic " + c.topic + " message " + std::to_string(rank) + ": ";
+  const std::string where = "topic " + cleanText(c.topic) + " message " + std::to_string(rank) + ": ";
   try {
     m.loadChunk(e.chunk);
   } catch (const FileError& x) {
