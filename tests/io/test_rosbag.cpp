@@ -2,12 +2,15 @@
 // the reader: records, chunks in none / bz2 / lz4, index data after each chunk, the summary at
 // index_pos), read back message for message; and every kind of lie the reader must refuse.
 #include "terramap/io/rosbag.hpp"
+#include "terramap/io/ros_messages.hpp"
 
 #include <bzlib.h>
 #include <lz4frame.h>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -301,6 +304,132 @@ TEST(Ros1BagHostile, EveryTruncationAndLieIsOneLineNamingTheBag) {
   writeFile(path, Bytes{});
   EXPECT_NE(openError(path).find("not a ROS 1 bag"), std::string::npos);
   EXPECT_NE(openError((dir.path() / "missing.bag").string()).find("not a readable file"), std::string::npos);
+}
+
+// ---- sensor_msgs/PointCloud2 ------------------------------------------------------------------
+
+void putStr(Bytes& b, const std::string& s) {
+  put32(b, uint32_t(s.size()));
+  b.insert(b.end(), s.begin(), s.end());
+}
+
+struct PcField {
+  std::string name;
+  uint32_t offset;
+  uint8_t type;
+};
+
+/// A PointCloud2 as ROS 1 serializes it; `point` writes one point's point_step bytes.
+template <class F>
+Bytes pointCloud2(uint32_t width, uint32_t height, const std::vector<PcField>& fields, uint32_t step, bool big, F point,
+                  int32_t data_len_delta = 0) {
+  Bytes b;
+  put32(b, 7);  // seq
+  put32(b, 1581624663);
+  put32(b, 250000000);
+  putStr(b, "os1_lidar");
+  put32(b, height);
+  put32(b, width);
+  put32(b, uint32_t(fields.size()));
+  for (const PcField& f : fields) {
+    putStr(b, f.name);
+    put32(b, f.offset);
+    b.push_back(f.type);
+    put32(b, 1);
+  }
+  b.push_back(big ? 1 : 0);
+  put32(b, step);
+  put32(b, step * width);
+  Bytes data;
+  for (uint32_t i = 0; i < width * height; ++i) {
+    Bytes p(step, 0xEE);  // padding bytes of another value
+    point(i, p);
+    data.insert(data.end(), p.begin(), p.end());
+  }
+  put32(b, uint32_t(int64_t(data.size()) + data_len_delta));
+  b.insert(b.end(), data.begin(), data.end());
+  b.push_back(0);  // is_dense false
+  return b;
+}
+
+template <class T>
+void putValue(Bytes& p, uint32_t at, T v, bool big) {
+  uint8_t b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  if (big) std::reverse(b, b + sizeof(T));
+  std::memcpy(p.data() + at, b, sizeof(T));
+}
+
+TEST(PointCloud2, OrganisedFloat32WithIntensityEitherEndianness) {
+  // An Ouster-like layout: x y z float32 at 0 4 8, 4 bytes of padding, intensity float32 at 16,
+  // ring uint16 at 20; point_step 24; 2 rows of 3; one NaN point.
+  const std::vector<PcField> f = {{"x", 0, 7}, {"y", 4, 7}, {"z", 8, 7}, {"intensity", 16, 7}, {"ring", 20, 4}};
+  for (const bool big : {false, true}) {
+    const Bytes msg = pointCloud2(3, 2, f, 24, big, [&](uint32_t i, Bytes& p) {
+      putValue<float>(p, 0, i == 4 ? std::nanf("") : float(i), big);
+      putValue<float>(p, 4, -float(i), big);
+      putValue<float>(p, 8, 0.5f * float(i), big);
+      putValue<float>(p, 16, 100.f + float(i), big);
+      putValue<uint16_t>(p, 20, uint16_t(i % 2), big);
+    });
+    // TERRAMAP_WRITE_PC2_SEED=DIR writes the messages there (tests/fuzz/seeds/pointcloud2 was made so).
+    if (const char* dir = std::getenv("TERRAMAP_WRITE_PC2_SEED"); dir && *dir)
+      writeFile(std::string(dir) + (big ? "/ouster_big.msg" : "/ouster.msg"), msg);
+    PointCloud2Info info;
+    const Scan s = decodePointCloud2(msg.data(), msg.size(), &info);
+    ASSERT_EQ(s.size(), 6u) << big;
+    EXPECT_EQ(s.rows, 2u);
+    EXPECT_TRUE(s.has_intensity);
+    EXPECT_EQ(info.intensity_field, "intensity");
+    EXPECT_EQ(info.frame_id, "os1_lidar");
+    EXPECT_EQ(info.stamp_ns, 1581624663250000000ull);
+    EXPECT_EQ(info.big_endian, big);
+    EXPECT_FLOAT_EQ(s.points[5].x, 5.f);
+    EXPECT_FLOAT_EQ(s.points[5].y, -5.f);
+    EXPECT_FLOAT_EQ(s.points[5].z, 2.5f);
+    EXPECT_FLOAT_EQ(s.points[5].intensity, 105.f);
+    EXPECT_TRUE(std::isnan(s.points[4].x));  // kept as an invalid point
+  }
+}
+
+TEST(PointCloud2, Float64UtmIsShiftedAsTheFileReadersShift) {
+  const std::vector<PcField> f = {{"x", 0, 8}, {"y", 8, 8}, {"z", 16, 8}, {"reflectivity", 24, 4}};
+  const Bytes msg = pointCloud2(4, 1, f, 26, false, [&](uint32_t i, Bytes& p) {
+    putValue<double>(p, 0, 512000.25 + i, false);
+    putValue<double>(p, 8, 5404000.75, false);
+    putValue<double>(p, 16, 300.0 + i, false);
+    putValue<uint16_t>(p, 24, uint16_t(7 * i), false);
+  });
+  const Scan s = decodePointCloud2(msg.data(), msg.size());
+  ASSERT_EQ(s.size(), 4u);
+  EXPECT_EQ(s.rows, 1u);
+  EXPECT_GT(s.origin.norm(), 1e5);  // shifted: float32 keeps the centimetres
+  for (uint32_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR(double(s.points[i].x) + s.origin.x(), 512000.25 + i, 1e-3);
+    EXPECT_NEAR(double(s.points[i].y) + s.origin.y(), 5404000.75, 1e-3);
+    EXPECT_FLOAT_EQ(s.points[i].intensity, float(7 * i));
+  }
+}
+
+TEST(PointCloud2Hostile, LiesAndCutsAreErrors) {
+  const std::vector<PcField> f = {{"x", 0, 7}, {"y", 4, 7}, {"z", 8, 7}};
+  const auto fill = [](uint32_t i, Bytes& p) { putValue<float>(p, 0, float(i), false); };
+  const Bytes good = pointCloud2(5, 1, f, 12, false, fill);
+  EXPECT_EQ(decodePointCloud2(good.data(), good.size()).size(), 5u);
+  for (size_t n = 0; n + 1 < good.size(); ++n)  // every cut
+    EXPECT_NE(testing::errorOf([&] { decodePointCloud2(good.data(), n); }), "") << n;
+  const auto err = [](const Bytes& b) { return testing::errorOf([&] { decodePointCloud2(b.data(), b.size()); }); };
+  // point_step x width x height not matching the data (the data's length lies).
+  const Bytes short_data = pointCloud2(5, 1, f, 12, false, fill, -12);
+  EXPECT_NE(err(short_data), "");
+  const std::vector<PcField> outside = {{"x", 0, 7}, {"y", 4, 7}, {"z", 10, 7}};
+  EXPECT_NE(err(pointCloud2(5, 1, outside, 12, false, fill)).find("lies outside point_step 12"), std::string::npos);
+  const std::vector<PcField> no_z = {{"x", 0, 7}, {"y", 4, 7}};
+  EXPECT_NE(err(pointCloud2(5, 1, no_z, 12, false, fill)).find("no field 'z'"), std::string::npos);
+  const std::vector<PcField> int_x = {{"x", 0, 5}, {"y", 4, 7}, {"z", 8, 7}};
+  EXPECT_NE(err(pointCloud2(5, 1, int_x, 12, false, fill)).find("'x' is not float32 or float64"), std::string::npos);
+  const std::vector<PcField> bad_type = {{"x", 0, 7}, {"y", 4, 7}, {"z", 8, 9}};
+  EXPECT_NE(err(pointCloud2(5, 1, bad_type, 12, false, fill)).find("unknown datatype 9"), std::string::npos);
 }
 
 }  // namespace
