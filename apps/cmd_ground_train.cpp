@@ -52,10 +52,10 @@ int cmdGroundTrain(int argc, char** argv) {
   }
   std::vector<double> tune;
   if (a.has("tune-height")) tune = cli::parseDoubleList("tune-height", a.str("tune-height"));
-  for (double v : tune) {
-    GroundParams q = P;
-    q.ground_above = v;
-    try { q.validate(); } catch (const Error& e) { throw cli::UsageError("--tune-height " + a.str("tune-height") + ": " + e.what()); }
+  try {
+    if (!tune.empty()) checkGroundAboveCandidates(P, tune);
+  } catch (const Error& e) {
+    throw cli::UsageError("--tune-height " + a.str("tune-height") + ": " + e.what());
   }
   io::OutputSet outs;
   for (const auto& s : scans) outs.protect(s);

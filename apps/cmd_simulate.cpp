@@ -1,21 +1,12 @@
 // terramap simulate forest --frames N --seed S --output-dir D: synthetic recordings with exact
 // ground truth, in the layouts of the real data sets.
 // Part of the camera module libterramap_camera.so (camera_module.hpp); the flags are in camera_args.cpp.
-#include <unistd.h>
-
 #include <cstdio>
-#include <filesystem>
-#include <functional>
-#include <iomanip>
-#include <sstream>
 
 #include "camera_module.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "terramap/core/error.hpp"
-#include "terramap/core/interrupt.hpp"
-#include "terramap/core/timer.hpp"
-#include "terramap/io/io.hpp"
 #include "terramap/pipeline/sim_folders.hpp"
 #include "terramap/sim/forest.hpp"
 #include "terramap/sim/sim_settings.hpp"
@@ -32,7 +23,7 @@ P sceneParams(const cli::Args& a, const Settings<P>& table) {
   P p;
   applySettingFlags(a, table, p);
   try {
-    checkSettings(table, p);
+    p.validate();
   } catch (const Error& e) {
     throw cli::UsageError(e.what());
   }
@@ -52,12 +43,7 @@ int simulateStreet(const cli::Args& a, int frames, const std::string& dir) {
 }
 
 int simulateForest(const cli::Args& a, int frames, const std::string& dir) {
-  sim::ForestParams p = sceneParams(a, sim::forestSettings());
-  try {
-    p.validate();
-  } catch (const Error& e) {
-    throw cli::UsageError(e.what());
-  }
+  const sim::ForestParams p = sceneParams(a, sim::forestSettings());
   const SimFolderResult r = writeForestFolder(p, frames, dir);
   std::printf("simulate forest: %d frames, %zu points, %dx%d images -> %s; %.0f ms (world %.0f ms)\n", frames, r.points,
               p.image_width, p.image_height, dir.c_str(), r.ms, r.world_ms);

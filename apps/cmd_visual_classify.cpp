@@ -39,24 +39,20 @@ int cameraVisualClassify(int argc, char** argv) {
   const VisualModel model = loadVisualModel(a.str("model"));
   const cv::Mat img = io::readColorImage(a.str("image"));
   const double read_ms = t.lap();
-  DenseClassifierParams p;
-  if (a.has("exact")) p.mode = DenseClassifierParams::Mode::kExact;
-  DenseClassifier dense(model, p);
-  const double table_ms = t.lap();
-  cv::Mat mask, decision;
-  const DenseResult r = dense.classify(img, mask, &decision);
-  MaskRefineResult rr;
-  MaskRefineParams rp;
-  rp.decision_smoothing = scaledDecisionSmoothing(img.cols);
-  if (!a.has("no-refine")) rr = refineGroundMask(decision, rp, mask);
+  ImageClassifyParams p;
+  if (a.has("exact")) p.dense.mode = DenseClassifierParams::Mode::kExact;
+  p.refine = !a.has("no-refine");
+  cv::Mat mask;
+  const ImageClassifyResult c = classifyImage(model, img, p, mask);
+  const DenseResult& r = c.dense;
   cli::ParamsYaml y;
   y.add("command", "visual-classify");
   y.add("model", a.str("model"));
   y.add("image", a.str("image"));
   y.add("output", out);
-  y.addBool("refine_mask", !a.has("no-refine"));  // selfsup's keys, the parts' tables as its sections
-  y.addSection("dense", DenseClassifierParams::settings(), p);
-  if (!a.has("no-refine")) y.addSection("refine", MaskRefineParams::settings(), rp);
+  y.addBool("refine_mask", p.refine);  // selfsup's keys, the parts' tables as its sections
+  y.addSection("dense", DenseClassifierParams::settings(), p.dense);
+  if (p.refine) y.addSection("refine", MaskRefineParams::settings(), c.refine_params);
   outs.write(out, [&](const std::string& f) { io::writeImage(f, mask); });
   outs.write(paramsYamlPath(out), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
   outs.commit();
@@ -64,7 +60,7 @@ int cameraVisualClassify(int argc, char** argv) {
               "(features %.1f, predict %.1f), refine %.1f ms, table %.0f ms, read %.0f ms\n",
               img.cols, img.rows, 100.0 * double(cv::countNonZero(mask)) / double(r.pixels),
               100.0 * double(r.ground) / double(r.pixels), r.exact_pixels, r.total_ms, r.features_ms,
-              r.predict_ms, rr.ms, table_ms, read_ms);
+              r.predict_ms, c.refine.ms, c.table_ms, read_ms);
   return 0;
 }
 

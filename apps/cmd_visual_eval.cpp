@@ -3,7 +3,6 @@
 // selected / all / remaining-feature classifiers (Zhou et al. 2012 Fig. 14).
 // Part of the camera module libterramap_camera.so (camera_module.hpp); the flags are in camera_args.cpp.
 #include <cstdio>
-#include <fstream>
 #include <set>
 #include <sstream>
 
@@ -13,11 +12,9 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "terramap/core/error.hpp"
-#include "terramap/core/timer.hpp"
 #include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
 #include "terramap/learning/metrics.hpp"
-#include "terramap/vision/dense_classifier.hpp"
 #include "terramap/vision/visual_roc.hpp"
 #include "vision_common.hpp"
 

@@ -129,17 +129,12 @@ Json& Json::endArray() {
 
 void describeSelfSupParams(const SelfSupParams& p, cli::ParamsYaml& y) {
   y.addSettings(selfSupSettings(), p);
-  const auto section = [](const auto& table, const auto& of) {
-    cli::ParamsYaml s;
-    s.addSettings(table, of);
-    return s;
-  };
-  cli::ParamsYaml training = section(TrainingSetParams::settings(), p.training);
+  cli::ParamsYaml training = cli::ParamsYaml::of(TrainingSetParams::settings(), p.training);
   training.addSection("tin", TinLabelParams::settings(), p.training.tin);
   y.addSection("training", training);
-  cli::ParamsYaml visual = section(VisualTrainParams::settings(), p.visual);
+  cli::ParamsYaml visual = cli::ParamsYaml::of(VisualTrainParams::settings(), p.visual);
   visual.addSection("features", VisualFeatureParams::settings(), p.visual.features);
-  cli::ParamsYaml selection = section(FeatureSelectionParams::settings(), p.visual.selection);
+  cli::ParamsYaml selection = cli::ParamsYaml::of(FeatureSelectionParams::settings(), p.visual.selection);
   selection.addSection("weak", FuzzySvmParams::settings(), p.visual.selection.weak);
   visual.addSection("selection", selection);
   y.addSection("visual", visual);

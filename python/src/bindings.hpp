@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "terramap/core/error.hpp"
+#include "terramap/core/error_context.hpp"
 #include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/io/io.hpp"
@@ -179,16 +180,15 @@ inline void scanFromArray(const py::array& a, const std::string& fn, Scan& scan)
     for (size_t i = 0; i < n; ++i) scan.points[i] = Point{src[3 * i], src[3 * i + 1], src[3 * i + 2], 0.f};
 }
 
-/// A ground model by shipped name or path, as the CLI resolves it; errors name the file.
+/// A model file of type M (M::deserialize); an error is a FileError naming the file.
+template <class M>
+M readModelFile(const std::string& path) {
+  return withContext(path, "", [&] { return M::deserialize(io::readTextFile(path)); });
+}
+
+/// A ground model by shipped name or path, as the CLI resolves it.
 inline GroundModel loadModel(const std::string& model, const std::string& module_dir) {
-  const std::string path = io::resolveModelPath(model, dataDir(module_dir));
-  try {
-    return GroundModel::deserialize(io::readTextFile(path));
-  } catch (const FileError&) {
-    throw;
-  } catch (const Error& e) {
-    throw FileError(path, e.what());
-  }
+  return readModelFile<GroundModel>(io::resolveModelPath(model, dataDir(module_dir)));
 }
 
 /// Every setting's value in `p`, by key (a Python dict).

@@ -155,22 +155,16 @@ py::list featureNames(const std::vector<int>& selected) {
   return l;
 }
 
-/// VisualModel.classify: the dense classifier, then the refinement visual-classify applies (its
-/// decision box scaled to the image width); the mask as `terramap visual-classify` writes it.
+/// VisualModel.classify: classifyImage, the mask as `terramap visual-classify` writes it.
 py::array classifyWith(const VisualModel& model, const py::array& image, bool exact, bool refine) {
   const cv::Mat bgr = bgrFromArray(image, "classify", "image");
-  cv::Mat mask, decision;
+  ImageClassifyParams p;
+  if (exact) p.dense.mode = DenseClassifierParams::Mode::kExact;
+  p.refine = refine;
+  cv::Mat mask;
   {
     py::gil_scoped_release release;
-    DenseClassifierParams p;
-    if (exact) p.mode = DenseClassifierParams::Mode::kExact;
-    DenseClassifier dense(model, p);
-    dense.classify(bgr, mask, &decision);
-    if (refine) {
-      MaskRefineParams rp;
-      rp.decision_smoothing = scaledDecisionSmoothing(bgr.cols);
-      refineGroundMask(decision, rp, mask);
-    }
+    classifyImage(model, bgr, p, mask);
   }
   return arrayOf(mask);
 }
@@ -301,29 +295,36 @@ std::pair<cv::Mat, cv::Mat> rgbdFrame(const py::array& color, const py::array& d
   return {bgr, d};
 }
 
+/// What RgbdOdometry.step and RgbdMapper.step return of the odometry.
+py::dict odometryRecord(const RgbdOdometryResult& r) {
+  py::dict out;
+  out["status"] = std::string(toString(r.status)), out["message"] = r.message;
+  out["tracking"] = std::string(toString(r.tracking));
+  out["pose"] = matrixOf(r.T_world_cam.matrix()), out["motion"] = matrixOf(r.T_prev_cur.matrix());
+  out["features"] = r.features, out["matches"] = r.matches, out["ransac_inliers"] = r.ransac_inliers;
+  out["icp_iterations"] = r.icp_iterations, out["dense_points"] = r.dense_points;
+  out["feature_rms_m"] = r.feature_rms_m, out["dense_rms_m"] = r.dense_rms_m, out["overlap"] = r.overlap;
+  out["converged"] = r.converged, out["keyframe"] = r.keyframe;
+  py::dict t;
+  t["features"] = r.features_ms, t["ransac"] = r.ransac_ms, t["icp"] = r.icp_ms, t["total"] = r.total_ms;
+  out["timings"] = t;
+  return out;
+}
+
 class PyRgbdOdometry {
  public:
   PyRgbdOdometry(const PinholeIntrinsics& k, const RgbdOdometryParams& p) : k_(k), odo_(k, p) {}
 
   py::dict step(const py::array& color, const py::array& depth, const py::object& timestamp, double depth_scale) {
     const auto [bgr, d] = rgbdFrame(color, depth, depth_scale, k_);
+    const double stamp = timestamp.is_none() ? double(frames_) : stampArg(timestamp);  // checked before the step
     RgbdOdometryResult r;
     {
       py::gil_scoped_release release;
       r = odo_.step(bgr, d);
     }
-    py::dict out;
-    out["status"] = std::string(toString(r.status)), out["message"] = r.message;
-    out["tracking"] = std::string(toString(r.tracking));
-    out["stamp"] = timestamp.is_none() ? double(frames_) : stampArg(timestamp);
-    out["pose"] = matrixOf(r.T_world_cam.matrix()), out["motion"] = matrixOf(r.T_prev_cur.matrix());
-    out["features"] = r.features, out["matches"] = r.matches, out["ransac_inliers"] = r.ransac_inliers;
-    out["icp_iterations"] = r.icp_iterations, out["dense_points"] = r.dense_points;
-    out["feature_rms_m"] = r.feature_rms_m, out["dense_rms_m"] = r.dense_rms_m, out["overlap"] = r.overlap;
-    out["converged"] = r.converged, out["keyframe"] = r.keyframe;
-    py::dict t;
-    t["features"] = r.features_ms, t["ransac"] = r.ransac_ms, t["icp"] = r.icp_ms, t["total"] = r.total_ms;
-    out["timings"] = t;
+    py::dict out = odometryRecord(r);
+    out["stamp"] = stamp;
     ++frames_;
     return out;
   }
@@ -342,16 +343,6 @@ class PyRgbdOdometry {
 // ---------------------------------------------------------------------------------------------
 // RGB-D semantic mapping
 
-TerrainModel loadTerrainModel(const std::string& path) {
-  try {
-    return TerrainModel::deserialize(io::readTextFile(path));
-  } catch (const FileError&) {
-    throw;
-  } catch (const Error& e) {
-    throw FileError(path, e.what());
-  }
-}
-
 class PyRgbdMapper {
  public:
   PyRgbdMapper(const PinholeIntrinsics& k, const RgbdMapperParams& p, std::unique_ptr<TerrainClassifier> terrain)
@@ -365,17 +356,12 @@ class PyRgbdMapper {
       py::gil_scoped_release release;
       f = mapper_.step(bgr, d, stamp);
     }
-    const RgbdOdometryResult& r = f.odometry;
-    py::dict out;
+    py::dict out = odometryRecord(f.odometry);
     out["index"] = f.index, out["stamp"] = f.stamp;
-    out["status"] = std::string(toString(r.status)), out["message"] = r.message;
-    out["tracking"] = std::string(toString(r.tracking));
-    out["pose"] = matrixOf(r.T_world_cam.matrix());
     out["labelled"] = f.labelled, out["fused"] = f.fused;
     out["ground_plane"] = f.labelled && f.plane.status == Status::kOk;
-    py::dict t;
-    t["odometry"] = r.total_ms, t["label"] = f.label_ms, t["terrain"] = f.terrain_ms, t["fuse"] = f.fuse_ms;
-    out["timings"] = t;
+    py::dict t = out["timings"];
+    t["odometry"] = f.odometry.total_ms, t["label"] = f.label_ms, t["terrain"] = f.terrain_ms, t["fuse"] = f.fuse_ms;
     return out;
   }
 
@@ -426,16 +412,6 @@ class PyRgbdMapper {
 std::string objectModelPath(const py::object& given, const std::string& module_dir, const std::string& fn) {
   if (given.is_none()) return (std::filesystem::path(dataDir(module_dir)) / "models" / "object.model").string();
   return pathArg(given, fn, "object_model");
-}
-
-ObjectModel loadObjectModel(const std::string& path) {
-  try {
-    return ObjectModel::deserialize(io::readTextFile(path));
-  } catch (const FileError&) {
-    throw;
-  } catch (const Error& e) {
-    throw FileError(path, e.what());
-  }
 }
 
 class PyObserver {
@@ -559,14 +535,7 @@ PYBIND11_MODULE(_terramap_camera, m) {
 
   py::class_<VisualModel>(m, "VisualModel", "A visual ground classifier (selfsup's visual.model).")
       .def_static("load", [](const py::object& path) {
-                    const std::string p = pathArg(path, "VisualModel.load", "path");
-                    try {
-                      return VisualModel::deserialize(io::readTextFile(p));
-                    } catch (const FileError&) {
-                      throw;
-                    } catch (const Error& e) {
-                      throw FileError(p, e.what());
-                    }
+                    return readModelFile<VisualModel>(pathArg(path, "VisualModel.load", "path"));
                   }, py::arg("path"), "Reads a visual.model file.")
       .def("save", [](const VisualModel& v, const py::object& path) { io::writeTextFile(pathArg(path, "save", "path"), v.serialize()); },
            py::arg("path"), "Writes the model as selfsup's visual.model.")
@@ -706,14 +675,14 @@ PYBIND11_MODULE(_terramap_camera, m) {
              applyKwargs(rgbdMapperSettings(), p, own, "RgbdMapper", true);
              std::unique_ptr<TerrainClassifier> terrain;
              if (!terrain_model.is_none())
-               terrain = std::make_unique<TerrainClassifier>(loadTerrainModel(pathArg(terrain_model, "RgbdMapper", "terrain_model")));
+               terrain = std::make_unique<TerrainClassifier>(readModelFile<TerrainModel>(pathArg(terrain_model, "RgbdMapper", "terrain_model")));
              return std::make_unique<PyRgbdMapper>(intrinsicsArg(intrinsics, "RgbdMapper"), p, std::move(terrain));
            }),
            py::arg("intrinsics"), py::arg("terrain_model") = py::none())
       .def("step", &PyRgbdMapper::step, py::arg("color"), py::arg("depth"), py::arg("timestamp") = py::none(),
            py::arg("depth_scale") = 5000.0,
-           "One frame, as RgbdOdometry.step takes it. Returns pose (4, 4), tracking, status, whether the frame\n"
-           "was labelled (ground plane, terrain) and fused into the map, and timings.")
+           "One frame, as RgbdOdometry.step takes it. Returns RgbdOdometry.step's record (pose, tracking, ...),\n"
+           "whether the frame was labelled (ground plane, terrain) and fused into the map, and the timings of each.")
       .def("map_arrays", &PyRgbdMapper::mapArrays,
            "The map so far: points (M, 3) float32 (world, m), colors (M, 3) uint8 RGB, labels (M,) uint8\n"
            "(0 background, 1 sidewalk, 2 road, 3 obstacle, 4 ground, 255 unknown), observations (M,) uint32.")
@@ -745,7 +714,7 @@ PYBIND11_MODULE(_terramap_camera, m) {
 
   py::class_<ObjectModel>(m, "ObjectClassifier", "The human / vehicle classifier of terrain by watching (object.model).")
       .def_static("load", [module_dir](const py::object& path) {
-                    return loadObjectModel(objectModelPath(path, module_dir, "ObjectClassifier.load"));
+                    return readModelFile<ObjectModel>(objectModelPath(path, module_dir, "ObjectClassifier.load"));
                   }, py::arg("path") = py::none(), "Reads an object model file (None: the shipped object.model).")
       .def("classify", [](const ObjectModel& model, const py::array& crop, const py::object& mask) {
              const cv::Mat bgr = bgrFromArray(crop, "classify", "crop", 8);  // object-train's smallest crop
@@ -771,7 +740,7 @@ PYBIND11_MODULE(_terramap_camera, m) {
       .def(py::init([module_dir](const py::object& object_model, const py::kwargs& kw) {
              ObserveParams p;
              applyKwargs(observeSettings(), p, kw, "Observer", true);
-             return std::make_unique<PyObserver>(p, loadObjectModel(objectModelPath(object_model, module_dir, "Observer")));
+             return std::make_unique<PyObserver>(p, readModelFile<ObjectModel>(objectModelPath(object_model, module_dir, "Observer")));
            }),
            py::arg("object_model") = py::none())
       .def("feed", &PyObserver::feed, py::arg("frame"),

@@ -89,7 +89,10 @@ class SelfSupLikeTheCli(unittest.TestCase):
         self.assertEqual(r.settings["select"], 3)
         self.assertAlmostEqual(r.C, r.model.C)
         self.assertGreater(r.timings["total"], 0)
-        self.assertIn(str(r.counts["support_vectors"]), json.dumps(summary))
+        svm = summary["svm"]
+        self.assertEqual(r.counts["support_vectors"], svm["support_vectors"])
+        self.assertEqual((r.C, r.gamma), (svm["C"], svm["gamma"]))
+        self.assertEqual(r.counts["exact_pixels"], summary["mask"]["exact_pixels"])
 
     def test_visual_model_classifies_as_visual_classify(self):
         model = terramap.VisualModel.load(os.path.join(self.out, "visual.model"))
@@ -123,7 +126,6 @@ class CameraArguments(unittest.TestCase):
         with self.assertRaises(terramap.FileError):
             terramap.VisualModel.load(os.path.join(DATA, "no_such.model"))
         # Images of 0 or 1 pixel, wrong kinds and wrong depths raise; none crashes the interpreter.
-        model_path = os.path.join(DATA, "models")
         small = np.zeros((1, 1, 3), np.uint8)
         for call in (lambda: terramap.selfsup(points, small, CALIB),
                      lambda: terramap.selfsup(points, np.zeros((0, 5, 3), np.uint8), CALIB),
@@ -139,15 +141,20 @@ class CameraArguments(unittest.TestCase):
             odo.step(frame, np.zeros((480, 640), np.int32))
         with self.assertRaisesRegex(ValueError, "depth_scale must be > 0"):
             odo.step(frame, np.zeros((480, 640), np.uint16), depth_scale=0)
+        # No depth anywhere (NaN): the first frame is the origin, the next one falls back to the motion model.
         nan_depth = np.full((480, 640), np.nan, np.float32)
-        self.assertIn(odo.step(frame, nan_depth)["status"], ("ok", "failed"))  # no depth anywhere: a status
+        with self.assertRaisesRegex(TypeError, "timestamp must be a number"):  # refused before the step
+            odo.step(frame, nan_depth, timestamp="now")
+        self.assertEqual(odo.step(frame, nan_depth)["tracking"], "first")
+        second = odo.step(frame, nan_depth)
+        self.assertEqual((second["status"], second["tracking"]), ("ok", "motion model"))
+        self.assertIn("too few", second["message"])
         # A non-contiguous view is read as its values.
         strided = np.ascontiguousarray(np.repeat(image, 2, axis=1))[:, ::2]
         self.assertFalse(strided.flags["C_CONTIGUOUS"])
         r1 = terramap.ObjectClassifier.load().classify(strided[:128, :64])
         r2 = terramap.ObjectClassifier.load().classify(np.ascontiguousarray(strided[:128, :64]))
         self.assertEqual(r1, r2)
-        self.assertTrue(os.path.isdir(model_path))
         cam = terramap.read_calibration(CALIB)
         self.assertEqual((cam.width, cam.height), (1920, 1200))
         self.assertEqual(cam.T_cam_lidar.shape, (4, 4))

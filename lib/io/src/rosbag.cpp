@@ -135,6 +135,7 @@ struct Ros1Bag::Impl {
   std::vector<Entry> selected;
   std::vector<size_t> ranks;
   size_t cursor = 0;
+  bool have_selection = false;  ///< select() ran (next() selects every topic otherwise)
   long current_chunk = -1;
   std::vector<uint8_t> chunk_bytes;
   size_t decompressed = 0;
@@ -359,7 +360,6 @@ struct Ros1Bag::Impl {
 Ros1Bag::Ros1Bag(const std::string& path) : impl_(std::make_unique<Impl>()) {
   impl_->path = path;
   impl_->open();
-  select({});
 }
 
 Ros1Bag::~Ros1Bag() = default;
@@ -404,10 +404,12 @@ void Ros1Bag::select(const std::vector<std::string>& topics) {
   m.ranks.clear();
   for (const Entry& e : m.selected) m.ranks.push_back(rank[m.summary.connections[m.conn_slot.at(e.conn)].topic]++);
   m.cursor = 0;
+  m.have_selection = true;
 }
 
 bool Ros1Bag::next(BagMessage& msg) {
   Impl& m = *impl_;
+  if (!m.have_selection) select({});
   if (m.cursor >= m.selected.size()) return false;
   const Entry& e = m.selected[m.cursor];
   const size_t rank = m.ranks[m.cursor];
@@ -422,9 +424,6 @@ bool Ros1Bag::next(BagMessage& msg) {
   Record r;
   try {
     r = recordIn(m.chunk_bytes, e.offset);
-    if (r.op == kOpConnection) {  // a connection record where the index points: the message follows it
-      r = recordIn(m.chunk_bytes, r.end);
-    }
     if (r.op != kOpMessage) throw Error("the index points at a record that is not a message");
     if (fieldU32(r, "conn") != e.conn) throw Error("the message's connection differs from its index's");
     const std::string& t = field(r, "time");

@@ -47,14 +47,9 @@ GroundTrainResult trainGroundModel(const std::vector<LabelledScan>& scans, const
   GroundSamples S;
   for (size_t k = 0; k < scans.size(); ++k) {
     throwIfInterrupted();
-    const Scan& scan = *scans[k].scan;
-    const std::vector<uint32_t>& truth = *scans[k].truth;
-    if (truth.size() != scan.size())
-      return fail(int(k), "the truth has " + std::to_string(truth.size()) + " labels, the scan " +
-                              std::to_string(scan.size()) + " points");
     const size_t before = S.y.size();
-    try {
-      appendGroundSamples(scan, truth, params, S);
+    try {  // a truth of the wrong size among them
+      appendGroundSamples(*scans[k].scan, *scans[k].truth, params, S);
     } catch (const Interrupted&) {
       throw;
     } catch (const Error& e) {  // the scan's own problem, named by the caller
@@ -74,14 +69,18 @@ GroundTrainResult trainGroundModel(const std::vector<LabelledScan>& scans, const
   return r;
 }
 
-GroundAboveTuning tuneGroundAbove(const GroundModel& model, const std::vector<LabelledScan>& scans,
-                                  const std::vector<double>& candidates) {
+void checkGroundAboveCandidates(const GroundParams& params, const std::vector<double>& candidates) {
   require(!candidates.empty(), "tune ground_above: no candidate");
   for (double v : candidates) {
-    GroundParams q = model.params;
+    GroundParams q = params;
     q.ground_above = v;
     q.validate();
   }
+}
+
+GroundAboveTuning tuneGroundAbove(const GroundModel& model, const std::vector<LabelledScan>& scans,
+                                  const std::vector<double>& candidates) {
+  checkGroundAboveCandidates(model.params, candidates);
   GroundAboveTuning r;
   r.candidates = candidates;
   double best = -1;

@@ -73,6 +73,7 @@ std::string checkSimFolder(const std::string& dir_arg, bool force) {
 
 SimFolderResult writeRgbdFolder(const sim::RgbdParams& p, int frames, const std::string& dir) {
   checkFrames(frames);
+  p.validate();
   Timer t;
   SimFolderResult res;
   const sim::RgbdSimulator simulator(p, frames);
@@ -112,6 +113,7 @@ SimFolderResult writeRgbdFolder(const sim::RgbdParams& p, int frames, const std:
 
 SimFolderResult writeStreetFolder(const sim::StreetParams& p, int frames, const std::string& dir) {
   checkFrames(frames);
+  p.validate();
   Timer t;
   SimFolderResult res;
   const sim::StreetSimulator simulator(p, frames);

@@ -352,4 +352,17 @@ DenseResult DenseClassifier::classify(const cv::Mat& bgr8, cv::Mat& mask, cv::Ma
   return r;
 }
 
+ImageClassifyResult classifyImage(const VisualModel& model, const cv::Mat& bgr8, const ImageClassifyParams& params,
+                                  cv::Mat& mask) {
+  ImageClassifyResult r;
+  Timer t;
+  DenseClassifier dense(model, params.dense);
+  r.table_ms = t.lap();
+  cv::Mat decision;
+  r.dense = dense.classify(bgr8, mask, &decision);
+  r.refine_params.decision_smoothing = scaledDecisionSmoothing(bgr8.cols);
+  if (params.refine) r.refine = refineGroundMask(decision, r.refine_params, mask);
+  return r;
+}
+
 }  // namespace terramap

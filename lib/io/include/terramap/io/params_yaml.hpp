@@ -41,9 +41,14 @@ class ParamsYaml {
   /// A section holding every setting of a table.
   template <class P>
   void addSection(const std::string& key, const Settings<P>& table, const P& p) {
-    ParamsYaml s;
-    s.addSettings(table, p);
-    addSection(key, s);
+    addSection(key, of(table, p));
+  }
+  /// Every setting of a table (a section to add subsections to before it is added).
+  template <class P>
+  static ParamsYaml of(const Settings<P>& table, const P& p) {
+    ParamsYaml y;
+    y.addSettings(table, p);
+    return y;
   }
   std::string text() const;
 

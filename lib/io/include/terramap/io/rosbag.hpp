@@ -55,8 +55,8 @@ class Ros1Bag {
   /// The type of a topic ("" when absent; the first connection's when several).
   std::string topicType(const std::string& topic) const;
 
-  /// Reads the messages of `topics` (every topic when empty) in time order (ties in file order),
-  /// one a call: false after the last. FileError naming the bag, the topic and the rank on a
+  /// Reads the messages of `topics` (every topic when empty, and without a select()) in time
+  /// order (ties in file order), one a call: false after the last. FileError naming the bag, the topic and the rank on a
   /// message the file does not hold as its index says. An absent topic is a FileError here.
   void select(const std::vector<std::string>& topics);
   bool next(BagMessage& message);

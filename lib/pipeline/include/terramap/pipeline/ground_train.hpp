@@ -61,6 +61,10 @@ struct GroundAboveTuning {
   std::vector<double> mean_f1;        ///< the pipeline's mean F1 over the scans, per candidate
 };
 
+/// Throws terramap::Error unless `candidates` is not empty and `params` with each as its
+/// ground_above is valid (what tuneGroundAbove checks first; a caller may check before reading scans).
+void checkGroundAboveCandidates(const GroundParams& params, const std::vector<double>& candidates);
+
 /// ground_above chosen among `candidates` (m; each within GroundParams' range) by the mean F1 of
 /// the whole pipeline with `model` over `scans` (the model's ground_above is not changed here).
 /// Throws terramap::Error on an empty or invalid candidate list.

@@ -30,8 +30,8 @@ struct SimFolderResult {
 std::string checkSimFolder(const std::string& dir, bool force);
 
 /// KITTI-like: velodyne/NNNNNN.bin, labels/NNNNNN.label, image_2/, gt_2/ (class ids), calib.yaml,
-/// poses.txt, params.yaml. Throws terramap::Error on invalid params or frames outside
-/// [1, kMaxSimFrames], FileError on a write that fails.
+/// poses.txt, params.yaml. Each writer throws terramap::Error on invalid params (validate()) or
+/// frames outside [1, kMaxSimFrames], FileError on a write that fails.
 SimFolderResult writeForestFolder(const sim::ForestParams& params, int frames, const std::string& dir);
 /// PETS-like still camera: frames/NNNNNN.png, terrain_gt.png, objects.txt, params.yaml.
 SimFolderResult writeStreetFolder(const sim::StreetParams& params, int frames, const std::string& dir);

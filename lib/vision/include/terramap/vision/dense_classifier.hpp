@@ -24,6 +24,7 @@
 #include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
 #include "terramap/vision/float_rbf.hpp"
+#include "terramap/vision/mask_refine.hpp"
 #include "terramap/vision/visual_classifier.hpp"
 
 namespace terramap {
@@ -106,5 +107,25 @@ class DenseClassifier {
   std::vector<cv::Mat> selected_;
   cv::Mat decision_;                  // reused when the caller does not ask for the decisions
 };
+
+/// A visual model applied to an image as `terramap visual-classify` applies it (the Python module's
+/// VisualModel.classify too): the dense classifier with `dense`, then, when `refine`, the mask
+/// refined with the decision box scaled to the image width (scaledDecisionSmoothing; no LIDAR
+/// support), so that the model on its own image gives selfsup's mask_raw unrefined.
+struct ImageClassifyParams {
+  DenseClassifierParams dense;
+  bool refine = true;
+};
+
+struct ImageClassifyResult {
+  DenseResult dense;
+  MaskRefineParams refine_params;  ///< the refinement's settings (scaled to the image), used when refined
+  MaskRefineResult refine;         ///< status kNotRun when not refined
+  double table_ms = 0;             ///< building the dense classifier
+};
+
+/// `mask`: CV_8UC1, 255 ground. Throws terramap::Error as DenseClassifier and refineGroundMask do.
+ImageClassifyResult classifyImage(const VisualModel& model, const cv::Mat& bgr8, const ImageClassifyParams& params,
+                                  cv::Mat& mask);
 
 }  // namespace terramap
