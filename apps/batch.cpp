@@ -403,12 +403,7 @@ std::vector<std::string> filesIn(const std::string& folder, const std::vector<st
   return out;
 }
 
-std::string expandStem(const std::string& tmpl, const std::string& stem) {
-  std::string s = tmpl;
-  for (size_t p = s.find("{stem}"); p != std::string::npos; p = s.find("{stem}", p + stem.size()))
-    s.replace(p, 6, stem);
-  return s;
-}
+std::string expandStem(const std::string& tmpl, const std::string& stem) { return expandVars(tmpl, {{"stem", stem}}); }
 
 std::vector<std::string> argsWithout(const cli::Args& a, const std::vector<std::string>& skip) {
   std::vector<std::string> w;
@@ -431,10 +426,40 @@ int runWords(int (*fn)(int, char**), const std::vector<std::string>& words) {
   return fn(int(copy.size()), argv.data());
 }
 
-int runFolderBatch(const cli::Args& a, const std::string& folder, const std::vector<std::string>& exts,
-                   const std::string& input_flag, const std::vector<std::string>& stem_flags,
-                   int (*cmd)(int, char**)) {
+std::string expandVars(const std::string& tmpl, const std::map<std::string, std::string>& vars) {
+  std::string s = tmpl;
+  for (const auto& [name, value] : vars) {
+    const std::string key = "{" + name + "}";
+    for (size_t p = s.find(key); p != std::string::npos; p = s.find(key, p + value.size())) s.replace(p, key.size(), value);
+  }
+  return s;
+}
+
+namespace {
+
+/// One unit of a batch: a file of a folder, a message of a bag.
+struct BatchUnit {
+  std::string id;                           ///< unique: logs, markers
+  std::vector<std::string> words;           ///< what selects it on the command line
+  std::map<std::string, std::string> vars;  ///< its placeholders' values
+  std::string name;                         ///< for a clash message
+};
+
+/// The batch over `units` (see runFolderBatch): `where` names the folder or the bag, `input`
+/// the file every unit reads (or "" when each reads its own, given in the unit's words),
+/// `placeholders` those the stem flags may hold (at least one of them), `what` "files" /
+/// "messages of topic T".
+int runUnitBatch(const cli::Args& a, const std::string& where, const std::vector<BatchUnit>& units,
+                 const std::vector<std::string>& placeholders, const std::vector<std::string>& skip_flags,
+                 const std::vector<std::string>& stem_flags, const std::vector<std::string>& unit_inputs,
+                 const std::string& what, int (*cmd)(int, char**)) {
   const std::string& label = a.command();
+  std::string names;  // "{stem}" / "{index} or {stamp}"
+  std::map<std::string, std::string> blank;
+  for (size_t k = 0; k < placeholders.size(); ++k) {
+    names += (k == 0 ? "" : k + 1 == placeholders.size() ? " or " : ", ") + ("{" + placeholders[k] + "}");
+    blank[placeholders[k]] = "";
+  }
   std::vector<std::string> given;  // the output flags given
   for (size_t k = 0; k < stem_flags.size(); ++k) {
     const std::string& f = stem_flags[k];
@@ -442,48 +467,45 @@ int runFolderBatch(const cli::Args& a, const std::string& folder, const std::vec
       if (k == 0) throw cli::UsageError("--" + f + " is required");
       continue;
     }
-    if (a.str(f).find("{stem}") == std::string::npos)
-      throw cli::UsageError("the input is a folder: --" + f + " must hold {stem}, e.g. 'out/{stem}" +
+    bool holds = false;
+    for (const std::string& ph : placeholders) holds |= a.str(f).find("{" + ph + "}") != std::string::npos;
+    if (!holds)
+      throw cli::UsageError("the input is " + std::string(placeholders[0] == "stem" ? "a folder" : "a bag topic") + ": --" + f +
+                            " must hold " + names + ", e.g. 'out/{" + placeholders[0] + "}" +
                             fs::path(a.str(f)).extension().string() + "', got '" + a.str(f) + "'");
     // An unclosed or unknown placeholder would be taken literally: one name for every item.
-    if (expandStem(a.str(f), "").find_first_of("{}") != std::string::npos)
-      throw cli::UsageError("--" + f + " '" + a.str(f) + "' has a '{' or '}' that is not part of {stem} (the one placeholder of a batch)");
+    if (expandVars(a.str(f), blank).find_first_of("{}") != std::string::npos)
+      throw cli::UsageError("--" + f + " '" + a.str(f) + "' has a '{' or '}' that is not part of " + names +
+                            " (the placeholders of this batch)");
     given.push_back(f);
   }
   BatchOptions bo = batchOptions(a);
-  const fs::path first = fs::path(expandStem(a.str(stem_flags[0]), "x")).parent_path();
+  std::map<std::string, std::string> x_vars;
+  for (const std::string& ph : placeholders) x_vars[ph] = "x";
+  const fs::path first = fs::path(expandVars(a.str(stem_flags[0]), x_vars)).parent_path();
   const fs::path base = first.empty() ? fs::path(".") : first;
   bo.state_dir = (base / ".batch").string();
   bo.log_dir = (base / "logs").string();
   bo.label = label;
   std::vector<std::string> skip = {"jobs", "shard", "no-resume", "allow-outside"};
-  if (!input_flag.empty()) skip.push_back(input_flag);
+  skip.insert(skip.end(), skip_flags.begin(), skip_flags.end());
   const std::vector<std::string> words = argsWithout(a, skip);
-  const std::vector<std::string> files = filesIn(folder, exts);
-  // Two inputs of one stem would write the same outputs: one result would be lost.
-  std::map<std::string, std::string> by_stem;
-  for (const std::string& f : files) {
-    const std::string stem = fs::path(f).stem().string();
-    const auto ins = by_stem.emplace(stem, f);
-    if (!ins.second)
-      throw FileError(folder, "two inputs have the name stem '" + stem + "' (" + fs::path(ins.first->second).filename().string() +
-                                  ", " + fs::path(f).filename().string() + "): their outputs would be the same files");
-  }
   // What every item reads and writes, checked before anything runs. Outputs stay below the
   // current folder unless --allow-outside.
   PathPlan plan;
   plan.output(PathPlan::kNone, bo.state_dir, "the batch's marker folder", true);
   plan.output(PathPlan::kNone, bo.log_dir, "the batch's log folder", true);
   std::vector<BatchItem> items;
-  for (size_t i = 0; i < files.size(); ++i) {
-    const std::string& f = files[i];
-    const std::string stem = fs::path(f).stem().string();
+  for (size_t i = 0; i < units.size(); ++i) {
+    const BatchUnit& u = units[i];
     BatchItem item;
-    item.id = stem;
-    item.inputs.push_back(f);
-    plan.input(i, f, "input file");
+    item.id = u.id;
+    for (const std::string& f : unit_inputs.empty() ? std::vector<std::string>{u.name} : unit_inputs) {
+      item.inputs.push_back(f);
+      plan.input(i, f, unit_inputs.empty() ? "input file" : "input bag");
+    }
     for (const std::string& flag : given) {
-      const std::string out = expandStem(a.str(flag), stem);
+      const std::string out = expandVars(a.str(flag), u.vars);
       const std::string why = outsideReason(out, ".");
       if (!why.empty() && !bo.allow_outside)
         throw cli::UsageError("--" + flag + " '" + a.str(flag) + "' is " + out + ", outside the current folder (" + why +
@@ -501,35 +523,82 @@ int runFolderBatch(const cli::Args& a, const std::string& folder, const std::vec
           std::find(stem_flags.begin(), stem_flags.end(), n) != stem_flags.end())
         continue;
       for (const std::string& v : a.all(n)) {
-        const std::string x = expandStem(v, stem);
+        const std::string x = expandVars(v, u.vars);
         std::error_code ec;
         if (!fs::is_regular_file(x, ec)) continue;
         plan.input(i, x, "--" + n);
         item.inputs.push_back(x);
       }
     }
-    std::vector<std::string> w;
-    w.push_back(input_flag.empty() ? f : "--" + input_flag + "=" + f);
-    for (const std::string& x : words) w.push_back(expandStem(x, stem));
+    std::vector<std::string> w = u.words;
+    for (const std::string& x : words) w.push_back(expandVars(x, u.vars));
     std::string fp = label;
     for (const auto& x : w) fp += '\0' + x;
     item.fingerprint = fingerprintOf(fp);
     item.run = [cmd, w] { return runWords(cmd, w); };
     items.push_back(std::move(item));
   }
-  const PathPlan::Clash c = plan.clash([&](size_t i) { return fs::path(files[i]).filename().string(); });
-  if (!c.message.empty()) throw FileError(folder, c.message);
+  const PathPlan::Clash c = plan.clash([&](size_t i) { return unit_inputs.empty() ? fs::path(units[i].name).filename().string() : units[i].name; });
+  if (!c.message.empty()) throw FileError(where, c.message);
   const BatchSummary s = runBatch(items, bo);
-  std::printf("%s: batch of %zu files in %s: %zu run (%zu ok, %zu failed), %zu already done, shard %d/%d; %.0f ms\n",
-              label.c_str(), s.selected, folder.c_str(), s.ok + s.failed, s.ok, s.failed, s.skipped, bo.shard_k,
+  std::printf("%s: batch of %zu %s in %s: %zu run (%zu ok, %zu failed), %zu already done, shard %d/%d; %.0f ms\n",
+              label.c_str(), s.selected, what.c_str(), where.c_str(), s.ok + s.failed, s.ok, s.failed, s.skipped, bo.shard_k,
               bo.shard_n, s.ms);
   for (const std::string& f : s.failures) std::fprintf(stderr, "terramap %s: %s\n", label.c_str(), f.c_str());
   return s.failed ? 1 : 0;
 }
 
+}  // namespace
+
+int runFolderBatch(const cli::Args& a, const std::string& folder, const std::vector<std::string>& exts,
+                   const std::string& input_flag, const std::vector<std::string>& stem_flags,
+                   int (*cmd)(int, char**)) {
+  if (!a.has(stem_flags[0])) throw cli::UsageError("--" + stem_flags[0] + " is required");  // before the folder is listed
+  const std::vector<std::string> files = filesIn(folder, exts);
+  // Two inputs of one stem would write the same outputs: one result would be lost.
+  std::map<std::string, std::string> by_stem;
+  std::vector<BatchUnit> units;
+  for (const std::string& f : files) {
+    const std::string stem = fs::path(f).stem().string();
+    const auto ins = by_stem.emplace(stem, f);
+    if (!ins.second)
+      throw FileError(folder, "two inputs have the name stem '" + stem + "' (" + fs::path(ins.first->second).filename().string() +
+                                  ", " + fs::path(f).filename().string() + "): their outputs would be the same files");
+    BatchUnit u;
+    u.id = stem;
+    u.words = {input_flag.empty() ? f : "--" + input_flag + "=" + f};
+    u.vars = {{"stem", stem}};
+    u.name = f;
+    units.push_back(std::move(u));
+  }
+  std::vector<std::string> skip;
+  if (!input_flag.empty()) skip.push_back(input_flag);
+  return runUnitBatch(a, folder, units, {"stem"}, skip, stem_flags, {}, "files", cmd);
+}
+
+int runBagBatch(const cli::Args& a, const std::string& bag, const std::string& topic, const std::vector<BagBatchMessage>& messages,
+                const std::vector<std::string>& stem_flags, int (*cmd)(int, char**)) {
+  std::vector<BatchUnit> units;
+  for (const BagBatchMessage& m : messages) {
+    char id[32];
+    std::snprintf(id, sizeof id, "%06zu", m.index);
+    BatchUnit u;
+    u.id = id;
+    u.words = {bag, "--topic=" + topic, "--message=" + std::to_string(m.index)};
+    u.vars = {{"index", id}};
+    if (m.stamp_ns) u.vars["stamp"] = std::to_string(m.stamp_ns);
+    u.name = "message " + std::to_string(m.index);
+    units.push_back(std::move(u));
+  }
+  std::vector<std::string> ph = {"index"};
+  if (!messages.empty() && messages[0].stamp_ns) ph.push_back("stamp");
+  return runUnitBatch(a, bag, units, ph, {"topic", "message"}, stem_flags, {bag},
+                      "messages of topic " + topic, cmd);
+}
+
 void refuseBatchFlags(const cli::Args& a) {
   for (const char* b : {"jobs", "shard", "no-resume", "allow-outside"})
-    if (a.has(b)) throw cli::UsageError(std::string("--") + b + " needs a folder as input (batch mode)");
+    if (a.has(b)) throw cli::UsageError(std::string("--") + b + " needs a folder or a bag topic as input (batch mode)");
 }
 
 }  // namespace terramap::app

@@ -28,6 +28,22 @@ const std::vector<std::string>& selfSupOutputNames() {
   return names;
 }
 
+namespace {
+
+/// A bag as the frames (--bag and its topics): `image` the colour topic's flag, `partner` the
+/// paired topic's ("" none), with --camera-info-topic when `info`.
+void addBagOptions(cli::Args& a, const char* image, const char* partner, const char* partner_what, bool info) {
+  a.option("bag", "BAG", "read the frames from a bag instead (ROS 1 .bag, ROS 2 bag folder or .mcap; see terramap bag-info)");
+  a.option(image, "T", "with --bag: the sensor_msgs/Image or CompressedImage topic of the colour frames");
+  if (*partner) a.option(partner, "T", std::string("with --bag: ") + partner_what);
+  if (info) a.option("camera-info-topic", "T", "with --bag: a sensor_msgs/CameraInfo topic; its first message gives the intrinsics");
+  if (*partner)
+    a.option("max-dt", "S", std::string("with --bag: pair each image with the nearest ") + (std::string(partner) == "scan-topic" ? "scan" : "depth image") +
+                                " whose header stamp is within S seconds, each used once", "0.05");
+}
+
+}  // namespace
+
 cli::Args selfSupArgs() {
   cli::Args a("selfsup", "--scan S --image I --calib C --output-dir D [options]",
               "Self-supervised visual ground classification (Zhou et al. 2012 sec. 6): ground estimation\n"
@@ -121,7 +137,7 @@ cli::Args simulateArgs() {
 }
 
 cli::Args rgbdMapArgs() {
-  cli::Args a("rgbd-map", "--sequence D --output-dir O [options]",
+  cli::Args a("rgbd-map", "--sequence D | --bag BAG --color-topic T --depth-topic T --output-dir O [options]",
               "RGB-D mapping (Yi, Song & Cho 2014 sec. 4, Algorithm 3): every frame registered to the map by\n"
               "Harris corners with ORB descriptors, RANSAC three-point alignment and a feature +\n"
               "point-to-plane ICP (motion model when the features fail); the ground plane of each frame\n"
@@ -136,6 +152,8 @@ cli::Args rgbdMapArgs() {
               "When D holds a truth trajectory (groundtruth.txt, a .log), the ATE against it is printed.\n"
               "Nothing is written on failure.");
   a.option("sequence", "D", "RGB-D sequence folder");
+  addBagOptions(a, "color-topic", "depth-topic", "the depth topic (Image 16UC1 in --depth-scale units, default mm, or 32FC1 m; "
+                "CompressedImage png / compressedDepth)", true);
   a.option("output-dir", "O", "output folder (created when absent)");
   a.option("intrinsics", "fx,fy,cx,cy|FILE", "camera intrinsics (default: the folder's camera.json, else 525,525,319.5,239.5)");
   a.option("depth-scale", "U", "depth units per metre (default: the layout's, TUM 5000, Redwood 1000)");
@@ -222,7 +240,7 @@ cli::Args objectEvalArgs() {
 }
 
 cli::Args observeArgs() {
-  cli::Args a("observe", "--video V | --frames DIR --output-dir D [options]",
+  cli::Args a("observe", "--video V | --frames DIR | --bag BAG --image-topic T --output-dir D [options]",
               "Terrain learned by watching (Yi, Song & Cho 2014 sec. 3): a still camera's video; moving objects by\n"
               "MOG2 background subtraction (shadows removed), tracked (Algorithm 1) and classified as human or\n"
               "vehicle (--object-model); the paths of humans make the sidewalk map, those of vehicles the road map\n"
@@ -232,6 +250,7 @@ cli::Args observeArgs() {
               "D/tracks.csv, D/summary.json and D/params.yaml; with too few paths it fails and writes no model.");
   a.option("video", "V", "video file (any format OpenCV's FFmpeg backend reads)");
   a.option("frames", "DIR", "folder of frame images (PNG / JPEG, in natural name order: 2.png before 10.png) instead of --video");
+  addBagOptions(a, "image-topic", "", "", false);
   a.option("output-dir", "D", "output folder (created when absent)");
   a.option("object-model", "M", "object classifier (terramap object-train); default <data>/models/object.model", "");
   a.option("max-frames", "N", "use at most N frames (0 = all)", "0");
@@ -240,7 +259,7 @@ cli::Args observeArgs() {
 }
 
 cli::Args onlineArgs() {
-  cli::Args a("online", "--sequence D --output-dir O [options]",
+  cli::Args a("online", "--sequence D | --bag BAG --image-topic T --scan-topic T --calib C --output-dir O [options]",
               "Online learning along a traverse (Zhou et al. 2012 sec. 7, 8.3): the first frame's LIDAR scan\n"
               "trains the visual classifier (as selfsup), then every frame is classified, judged by the\n"
               "morphological self-evaluation (EAFP, EAFN, EAF of eq. 17-19 against the first frame's values +\n"
@@ -254,6 +273,8 @@ cli::Args onlineArgs() {
               "with the horizon line and the best-row oracle; with truth only), summary.json, params.yaml.\n"
               "Nothing is written on failure.");
   a.option("sequence", "D", "sequence folder");
+  addBagOptions(a, "image-topic", "scan-topic", "the sensor_msgs/PointCloud2 topic of the LIDAR", false);
+  a.option("calib", "C", "with --bag: the LIDAR-to-camera calibration (terramap YAML, or KITTI calib.txt)");
   a.option("output-dir", "O", "output folder (created when absent)");
   a.flag("fixed", "train once at the first frame and never retrain (the paper's fixed classifier)");
   a.option("max-frames", "N", "use the first N frames only (0 = all)", "0");

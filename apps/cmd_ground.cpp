@@ -14,7 +14,9 @@
 #include "terramap/core/error.hpp"
 #include "terramap/core/timer.hpp"
 #include "terramap/io/io.hpp"
+#include "terramap/io/bag.hpp"
 #include "terramap/io/mesh.hpp"
+#include "terramap/io/ros_messages.hpp"
 #include "terramap/pipeline/ground.hpp"
 
 namespace terramap::app {
@@ -73,8 +75,12 @@ cli::Args groundArgs() {
               "(0,0,0) no-return, or outside the TIN hull by more than --hull-max-dist).\n"
               "Every pipeline setting below overrides the model's stored value.\n"
               "Writes OUT.params.yaml with the effective parameters.");
-  a.positional("INPUT", "scan file (.bin, .pcd, .ply, .las), or a folder of them (batch: OUT and MESH must then hold {stem})");
-  a.option("output", "OUT", "output labels (.label, .pcd, .ply, or .las: the input's points with ASPRS classification 2 ground / 1 other); in batch mode a name with {stem}, e.g. out/{stem}.label");
+  a.positional("INPUT", "scan file (.bin, .pcd, .ply, .las), or a folder of them (batch: OUT and MESH must then hold {stem}), "
+                        "or a bag (ROS 1 .bag, ROS 2 folder, .mcap) with --topic (batch: OUT and MESH hold {index} or {stamp})");
+  a.option("output", "OUT", "output labels (.label, .pcd, .ply, or .las: the input's points with ASPRS classification 2 ground / 1 other); in batch mode a name with {stem}, e.g. out/{stem}.label; "
+                            "over a bag topic {index} (the message's rank, 6 digits) or {stamp} (its header stamp in ns)");
+  a.option("topic", "T", "a bag's sensor_msgs/PointCloud2 topic: every message is a scan (see terramap bag-info)");
+  a.option("message", "N", "with --topic: only the topic's message N (its rank, 0 first); without it OUT must hold {index} or {stamp} unless the topic has one message");
   a.option("model", "NAME|FILE", "ground model: shipped name (vehicle, airborne) or a model file", "vehicle");
   a.option("tin", "MESH.ply", "also write the TIN of the ground seeds as a PLY mesh");
   addGroundOverrideOptions(a, false);
@@ -88,9 +94,50 @@ int cmdGround(int argc, char** argv) {
   if (!a.parse(argc, argv)) return 0;
   if (!a.has("output")) throw cli::UsageError("--output is required");
   const std::string in = a.positionals()[0], out = a.str("output");
-  std::error_code dir_ec;
-  if (std::filesystem::is_directory(in, dir_ec))
-    return runFolderBatch(a, in, {".bin", ".pcd", ".ply", ".las"}, "", {"output", "tin"}, cmdGround);
+  const bool is_bag = a.has("topic") || io::isBag(in);
+  if (a.has("message") && !a.has("topic")) throw cli::UsageError("--message needs --topic (a bag's PointCloud2 topic)");
+  std::unique_ptr<io::Bag> bag;
+  size_t message = 0;
+  if (is_bag) {
+    if (!a.has("topic")) {
+      bag = io::openBag(in);
+      std::string clouds;
+      for (const io::BagConnection& c : bag->summary().connections)
+        if (c.type == "sensor_msgs/PointCloud2" && clouds.find(" " + c.topic + ",") == std::string::npos) clouds += " " + c.topic + ",";
+      throw cli::UsageError(in + " is a bag: give --topic T, its sensor_msgs/PointCloud2 topic (" +
+                            (clouds.empty() ? std::string("it has none") : "it has" + clouds.substr(0, clouds.size() - 1)) + ")");
+    }
+    const std::string topic = a.str("topic");
+    bag = io::openBag(in);
+    io::requireTopic(*bag, topic, {"sensor_msgs/PointCloud2"}, "--topic");
+    const size_t n = bag->messageCount(topic);
+    const bool pattern = out.find_first_of("{}") != std::string::npos || (a.has("tin") && a.str("tin").find_first_of("{}") != std::string::npos);
+    if (!a.has("message")) {
+      if (pattern || n > 1) {
+        if (!pattern)
+          throw cli::UsageError("topic " + topic + " of " + in + " has " + std::to_string(n) +
+                                " messages: --output must hold {index} or {stamp} (one output a message, e.g. 'out/{index}" +
+                                lowerExt(out) + "'), or give --message N for one");
+        std::vector<BagBatchMessage> msgs(n);
+        for (size_t i = 0; i < n; ++i) msgs[i].index = i;
+        if (out.find("{stamp}") != std::string::npos || (a.has("tin") && a.str("tin").find("{stamp}") != std::string::npos)) {
+          const std::vector<uint64_t> st = io::topicHeaderStamps(*bag, topic);
+          for (size_t i = 0; i < n && i < st.size(); ++i) msgs[i].stamp_ns = st[i];
+        }
+        bag.reset();
+        return runBagBatch(a, in, topic, msgs, {"output", "tin"}, cmdGround);
+      }
+    } else {
+      const long m = a.integer("message");
+      if (m < 0) throw cli::UsageError("--message must be >= 0, got " + a.str("message"));
+      message = size_t(m);
+      if (pattern) throw cli::UsageError("--message N writes one output: --output must not hold a placeholder, got '" + out + "'");
+    }
+  } else {
+    std::error_code dir_ec;
+    if (std::filesystem::is_directory(in, dir_ec))
+      return runFolderBatch(a, in, {".bin", ".pcd", ".ply", ".las"}, "", {"output", "tin"}, cmdGround);
+  }
   refuseBatchFlags(a);
   const std::string ext = lowerExt(out);
   if (ext != ".label" && ext != ".pcd" && ext != ".ply" && ext != ".las")
@@ -109,7 +156,8 @@ int cmdGround(int argc, char** argv) {
   if (a.has("tin")) outs.stage(a.str("tin"));
   outs.stage(paramsYamlPath(out));
   const double model_ms = t.lap();
-  const Scan scan = io::readScan(in);
+  io::PointCloud2Info cloud_info;
+  const Scan scan = bag ? io::readBagScan(*bag, a.str("topic"), message, &cloud_info) : io::readScan(in);
   const double read_ms = t.lap();
   Tin tin;
   GroundResult r = blameFile(in, [&] { return runGround(scan, model, a.has("tin") ? &tin : nullptr); });
@@ -119,7 +167,7 @@ int cmdGround(int argc, char** argv) {
   t.lap();
   outs.write(out, [&](const std::string& f) {
     if (ext == ".label") io::writeLabelFile(f, r.labels);
-    else if (ext == ".las" && io::isLasPath(in)) io::writeLasClassified(f, in, r.labels);  // every other byte kept
+    else if (ext == ".las" && !bag && io::isLasPath(in)) io::writeLasClassified(f, in, r.labels);  // every other byte kept
     else if (ext == ".las") io::writeLas(f, scan, r.labels);
     else io::writeLabeledCloud(f, scan, r.labels);
   });
@@ -137,6 +185,12 @@ int cmdGround(int argc, char** argv) {
   cli::ParamsYaml y;
   y.add("command", "ground");
   y.add("input", in);
+  if (bag) {
+    y.add("topic", a.str("topic"));
+    y.add("message", std::to_string(message));
+    y.add("stamp_ns", std::to_string(cloud_info.stamp_ns));
+    y.add("frame_id", cloud_info.frame_id);
+  }
   y.add("output", out);
   if (a.has("tin")) y.add("tin", a.str("tin"));
   y.add("model", model_path);

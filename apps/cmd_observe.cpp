@@ -30,6 +30,7 @@ extern "C" {
 #include "terramap/core/error.hpp"
 #include "terramap/core/interrupt.hpp"
 #include "terramap/core/timer.hpp"
+#include "terramap/io/bag_frames.hpp"
 #include "terramap/io/frame_source.hpp"
 #include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
@@ -215,13 +216,14 @@ const char* roleOf(const TrackedObject& o, const PathParams& p) {
 int cameraObserve(int argc, char** argv) {
   cli::Args a = observeArgs();
   if (!a.parse(argc, argv)) return 0;
-  if (a.has("video") && a.has("frames"))
-    throw cli::UsageError("--video and --frames are exclusive: give one of --video and --frames, not both");
-  if (!a.has("video") && !a.has("frames")) throw cli::UsageError("give one of --video and --frames");
+  const int inputs = int(a.has("video")) + int(a.has("frames")) + int(a.has("bag"));
+  if (inputs > 1) throw cli::UsageError("--video, --frames and --bag are exclusive: give one of them, not several");
+  if (inputs == 0) throw cli::UsageError("give one of --video, --frames and --bag");
+  const io::BagSourceOptions bag_options = bagSourceOptions(a, a.has("bag"), {"image-topic"});
   if (!a.has("output-dir")) throw cli::UsageError("--output-dir is required");
   const std::string out_dir = a.str("output-dir");
   if (out_dir.empty()) throw cli::UsageError("--output-dir is empty");
-  const std::string input = a.has("video") ? a.str("video") : a.str("frames");
+  const std::string input = a.has("video") ? a.str("video") : a.has("bag") ? a.str("bag") : a.str("frames");
   const long max_frames = a.integer("max-frames");
   if (max_frames < 0) throw cli::UsageError("--max-frames must be >= 0, got " + a.str("max-frames"));
   ObserveParams p;
@@ -245,6 +247,10 @@ int cameraObserve(int argc, char** argv) {
     auto v = std::make_unique<VideoSource>(input, io::kDefaultMaxImagePixels);
     video = v.get();
     src = std::move(v);
+  } else if (a.has("bag")) {
+    io::BagSourceOptions bo = bag_options;
+    bo.max_frames = size_t(max_frames);
+    src = std::make_unique<io::BagFrameSource>(input, bo);
   } else {
     src = io::openImageFolderSource(input);
   }
@@ -364,7 +370,8 @@ int cameraObserve(int argc, char** argv) {
 
   cli::ParamsYaml y;
   y.add("command", "observe");
-  y.add(a.has("video") ? "video" : "frames", input);
+  y.add(a.has("video") ? "video" : a.has("bag") ? "bag" : "frames", input);
+  if (a.has("bag")) y.add("image_topic", bag_options.image_topic);
   y.add("object_model", model_path);
   y.add("max_frames", double(max_frames));
   for (const auto& s : observeSettings()) y.add(s, s.get(p));

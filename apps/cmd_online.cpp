@@ -27,6 +27,7 @@
 #include "terramap/core/error_context.hpp"
 #include "terramap/core/interrupt.hpp"
 #include "terramap/core/timer.hpp"
+#include "terramap/io/bag_frames.hpp"
 #include "terramap/io/camera_sequence.hpp"
 #include "terramap/io/frame_source.hpp"
 #include "terramap/io/image.hpp"
@@ -107,16 +108,16 @@ double groundShare(const cv::Mat& mask) {
 /// The --truth DIR mask of each frame ("" for a frame without one): DIR/ground_truth_NAME.png or
 /// DIR/NAME.png. FileError naming DIR when it is not a folder or no mask matches a frame, naming
 /// the mask when a frame has two.
-std::vector<std::string> truthMasks(const std::string& dir, const io::CameraSequence& seq) {
+std::vector<std::string> truthMasks(const std::string& dir, const std::vector<std::string>& names, const std::string& where) {
   const std::string kind = io::pathKind(dir);
   if (kind.empty()) throw FileError(dir, "no such folder (--truth: a folder of masks ground_truth_NAME.png or NAME.png)");
   if (kind != "a folder") throw FileError(dir, "is " + kind + ", not a folder (--truth: a folder of masks)");
   const std::vector<std::string> files = io::listFiles(dir, {".png"});
   const std::set<std::string> have(files.begin(), files.end());
-  std::vector<std::string> out(seq.frames.size());
+  std::vector<std::string> out(names.size());
   size_t found = 0;
-  for (size_t i = 0; i < seq.frames.size(); ++i) {
-    const std::string& n = seq.frames[i].name;
+  for (size_t i = 0; i < names.size(); ++i) {
+    const std::string& n = names[i];
     const std::string long_name = "ground_truth_" + n + ".png", short_name = n + ".png";
     const bool l = have.count(long_name) > 0, s = have.count(short_name) > 0;
     if (l && s)
@@ -127,8 +128,8 @@ std::vector<std::string> truthMasks(const std::string& dir, const io::CameraSequ
     ++found;
   }
   if (found == 0)
-    throw FileError(dir, "no truth mask matches a frame of " + seq.dir + " (expected ground_truth_NAME.png or "
-                         "NAME.png, NAME a frame's name, e.g. ground_truth_" + seq.frames.front().name + ".png)");
+    throw FileError(dir, "no truth mask matches a frame of " + where + " (expected ground_truth_NAME.png or "
+                         "NAME.png, NAME a frame's name, e.g. ground_truth_" + names.front() + ".png)");
   return out;
 }
 
@@ -166,10 +167,16 @@ std::string fixedText(double v, const char* fmt) {
 int cameraOnline(int argc, char** argv) {
   cli::Args a = onlineArgs();
   if (!a.parse(argc, argv)) return 0;
-  for (const char* f : {"sequence", "output-dir"})
-    if (!a.has(f)) throw cli::UsageError(std::string("--") + f + " is required");
-  const std::string seq_dir = a.str("sequence"), out_dir = a.str("output-dir");
-  if (seq_dir.empty()) throw cli::UsageError("--sequence is empty");
+  const bool from_bag = a.has("bag");
+  if (from_bag == a.has("sequence")) throw cli::UsageError("give one of --sequence D and --bag BAG");
+  if (!a.has("output-dir")) throw cli::UsageError("--output-dir is required");
+  const std::string seq_dir = a.str(from_bag ? "bag" : "sequence"), out_dir = a.str("output-dir");
+  if (seq_dir.empty()) throw cli::UsageError(std::string("--") + (from_bag ? "bag" : "sequence") + " is empty");
+  const io::BagSourceOptions bag_options = bagSourceOptions(a, from_bag, {"image-topic", "scan-topic"});
+  if (from_bag && !a.has("calib"))
+    throw cli::UsageError("--bag needs --calib C (the LIDAR-to-camera calibration: terramap YAML or KITTI calib.txt; "
+                          "a CameraInfo holds the camera's intrinsics but not its pose to the LIDAR)");
+  if (!from_bag && a.has("calib")) throw cli::UsageError("--calib is for --bag (a sequence folder holds its calibration)");
   if (out_dir.empty()) throw cli::UsageError("--output-dir is empty");
   const long max_frames = a.integer("max-frames");
   if (max_frames < 0) throw cli::UsageError("--max-frames must be >= 0, got " + a.str("max-frames"));
@@ -198,17 +205,32 @@ int cameraOnline(int argc, char** argv) {
   io::CameraSequenceOptions so;
   so.lidar_every = fixed ? 0 : p.lidar_every;
   so.max_frames = size_t(max_frames);
-  const io::CameraSequence seq = io::openCameraSequence(seq_dir, so);
-  const size_t n_frames = seq.frames.size();
+  io::CameraSequence seq;
+  std::unique_ptr<io::BagFrameSource> bag_source;
+  std::vector<std::string> names;  // the frames' names, for the truth masks
+  if (from_bag) {
+    io::BagSourceOptions bo = bag_options;
+    bo.max_frames = size_t(max_frames);
+    bag_source = std::make_unique<io::BagFrameSource>(seq_dir, bo);
+    for (size_t i = 0; i < bag_source->size(); ++i) names.push_back(bagFrameName(i));
+    seq.dir = seq_dir;
+    seq.total_frames = bag_source->summary().connections.empty() ? 0 : bag_source->size();
+    seq.calib_path = a.str("calib");
+  } else {
+    seq = io::openCameraSequence(seq_dir, so);
+    for (const io::CameraSequenceFrame& f : seq.frames) names.push_back(f.name);
+  }
+  const size_t n_frames = names.size();
   // The truth: gt_2/ of the folder, or with --truth the hand-drawn masks (gt_2/ then unused).
   const bool mask_truth = a.has("truth");
   const std::string truth_dir = mask_truth ? a.str("truth") : std::string();
   if (mask_truth && truth_dir.empty()) throw cli::UsageError("--truth is empty");
   std::vector<std::string> truth_paths;
   if (mask_truth) {
-    truth_paths = truthMasks(truth_dir, seq);
+    truth_paths = truthMasks(truth_dir, names, seq_dir);
   } else {
-    for (const io::CameraSequenceFrame& f : seq.frames) truth_paths.push_back(f.truth);
+    truth_paths.assign(n_frames, "");
+    for (size_t i = 0; i < seq.frames.size(); ++i) truth_paths[i] = seq.frames[i].truth;
   }
   const size_t truth_frames = size_t(std::count_if(truth_paths.begin(), truth_paths.end(),
                                                    [](const std::string& t) { return !t.empty(); }));
@@ -218,6 +240,7 @@ int cameraOnline(int argc, char** argv) {
   outs.protect(seq_dir);
   outs.protect(model_path);
   if (mask_truth) outs.protect(truth_dir);
+  if (from_bag) outs.protect(a.str("calib"));
   outs.outputFolder(out_dir);
   const fs::path d(out_dir);
   auto target = [&](const char* n) { return (d / n).string(); };
@@ -230,15 +253,15 @@ int cameraOnline(int argc, char** argv) {
   const GroundModel gm = loadGroundModel(model_path);
   // The frames: sizes from the images' headers before any is decoded, frame 0's calibration
   // checked against its size (with calib/NNNNNN.txt every frame's), here, before the first step.
-  const std::unique_ptr<io::FrameSource> source = io::openCameraSequenceSource(seq);
+  const std::unique_ptr<io::FrameSource> source = from_bag ? std::move(bag_source) : io::openCameraSequenceSource(seq);
   const io::ImageSize size0 = *source->imageSize();
-  const CameraModel camera = *source->calibration();
+  const CameraModel camera = from_bag ? loadCamera(a.str("calib"), size0, seq_dir) : *source->calibration();
   const bool per_frame_calibration = seq.calibration == io::SequenceCalibration::kKittiFrames;
   // Hand-drawn masks: every one's size from its header before the first step.
   if (mask_truth)
     for (size_t i = 0; i < n_frames; ++i) {
       if (truth_paths[i].empty()) continue;
-      const std::string& name = seq.frames[i].name;
+      const std::string& name = names[i];
       const io::ImageSize st = withContext(truth_paths[i], "frame " + name + ": ", [&] { return io::readImageSize(truth_paths[i]); });
       if (st.width != size0.width || st.height != size0.height)
         throw FileError(truth_paths[i], "frame " + name + ": truth mask is " + io::sizeText(st) + ", the images " +
@@ -268,7 +291,12 @@ int cameraOnline(int argc, char** argv) {
     io::Frame f;
     io::FrameParts parts;
     parts.scan = learner.wantsScan();
-    if (!source->next(f, parts)) throw FileError(seq.dir, "frame " + std::to_string(i) + " could not be read");
+    if (!source->next(f, parts)) throw FileError(seq_dir, "frame " + std::to_string(i) + " could not be read");
+    if (i == 0 && !f.scan && from_bag)
+      throw FileError(seq_dir, "frame " + f.name + " (topic " + bag_options.image_topic + " message 0): no scan of topic " +
+                                   bag_options.scan_topic + " within --max-dt " + fixedText(bag_options.sync.max_dt, "%g") +
+                                   " s of its header stamp: the first frame trains from the LIDAR");
+    if (from_bag && f.scan) ++seq.scans;
     const cv::Mat& img = f.image;
     const std::optional<Scan>& scan = f.scan;
     // KITTI object folders: a calibration a frame (frame 0's is the learner's).
@@ -473,8 +501,9 @@ int cameraOnline(int argc, char** argv) {
   const OnlineStepResult& r0 = *first_result;
   Json j;
   j.beginObject();
-  j.kv("command", "online").kv("sequence", seq_dir).kv("ground_model", model_path)
-      .kv("calibration", std::string(io::toString(seq.calibration)) + " " + seq.calib_path);
+  j.kv("command", "online").kv(from_bag ? "bag" : "sequence", seq_dir).kv("ground_model", model_path)
+      .kv("calibration", from_bag ? "file " + seq.calib_path : std::string(io::toString(seq.calibration)) + " " + seq.calib_path);
+  if (from_bag) j.kv("image_topic", bag_options.image_topic).kv("scan_topic", bag_options.scan_topic).kv("max_dt", bag_options.sync.max_dt);
   j.kv("frames", n_frames).kv("frames_in_sequence", seq.total_frames).kv("scans", seq.scans)
       .kv("truth_frames", truth_frames).kv("truth", mask_truth ? "masks " + truth_dir : std::string("gt_2"));
   j.key("image_size").beginArray().value(size0.width).value(size0.height).endArray();
@@ -542,8 +571,15 @@ int cameraOnline(int argc, char** argv) {
 
   cli::ParamsYaml y;
   y.add("command", "online");
-  y.add("sequence", seq_dir);
-  y.add("calibration", std::string(io::toString(seq.calibration)));
+  y.add(from_bag ? "bag" : "sequence", seq_dir);
+  if (from_bag) {
+    y.add("image_topic", bag_options.image_topic);
+    y.add("scan_topic", bag_options.scan_topic);
+    y.add("max_dt", bag_options.sync.max_dt);
+    y.add("calib", seq.calib_path);
+  } else {
+    y.add("calibration", std::string(io::toString(seq.calibration)));
+  }
   y.add("ground_model", model_path);
   y.add("max_frames", double(max_frames));
   y.add("config", config);

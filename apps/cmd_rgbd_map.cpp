@@ -28,6 +28,7 @@
 #include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
 #include "terramap/io/frame_source.hpp"
+#include "terramap/io/bag_frames.hpp"
 #include "terramap/io/rgbd_sequence.hpp"
 #include "terramap/io/trajectory.hpp"
 #include "terramap/mapping/map_render.hpp"
@@ -43,6 +44,8 @@ namespace fs = std::filesystem;
 /// One frame read and prepared by the worker thread.
 struct ReadFrame {
   RgbdMapperPrepared prepared;
+  bool end = false;  ///< no frame: the source ended
+  std::string name;  ///< the frame's name (a bag: its colour image's rank in the topic)
   std::string path;  ///< its colour image
   double read_ms = 0;
 };
@@ -67,8 +70,11 @@ double median(std::vector<double> v) {
 int cameraRgbdMap(int argc, char** argv) {
   cli::Args a = rgbdMapArgs();
   if (!a.parse(argc, argv)) return 0;
-  if (!a.has("sequence") || !a.has("output-dir")) throw cli::UsageError("--sequence and --output-dir are required");
-  const std::string seq_dir = a.str("sequence"), out_dir = a.str("output-dir");
+  const bool from_bag = a.has("bag");
+  if (from_bag == a.has("sequence")) throw cli::UsageError("give one of --sequence D and --bag BAG");
+  if (!a.has("output-dir")) throw cli::UsageError("--output-dir is required");
+  const std::string seq_dir = a.str(from_bag ? "bag" : "sequence"), out_dir = a.str("output-dir");
+  io::BagSourceOptions bag_options = bagSourceOptions(a, from_bag, {"color-topic", "depth-topic"});
   if (out_dir.empty()) throw cli::UsageError("--output-dir is empty");
   io::RgbdSequenceOptions so;
   if (a.has("depth-scale")) {
@@ -91,16 +97,38 @@ int cameraRgbdMap(int argc, char** argv) {
   }
 
   Timer t_all;
-  const io::RgbdSequence seq = io::openRgbdSequence(seq_dir, so);
-  const size_t n = max_frames > 0 ? std::min(seq.frames.size(), size_t(max_frames)) : seq.frames.size();
+  io::RgbdSequence seq;
+  std::unique_ptr<io::FrameSource> source;
+  io::BagFrameSource* bag_source = nullptr;
+  std::string layout;
+  if (from_bag) {
+    // Frames: the colour images that have a depth image within --max-dt (others skipped, counted).
+    bag_options.require_partner = true;
+    bag_options.depth_scale = a.has("depth-scale") ? so.depth_scale : 1000.0;  // REP 118: 16UC1 in mm
+    bag_options.max_frames = size_t(max_frames);
+    auto b = std::make_unique<io::BagFrameSource>(seq_dir, bag_options);
+    bag_source = b.get();
+    source = std::move(b);
+    seq.dir = seq_dir;
+    seq.depth_scale = bag_options.depth_scale;
+    if (bag_source->intrinsics()) seq.intrinsics = *bag_source->intrinsics();
+    layout = "bag";
+  } else {
+    seq = io::openRgbdSequence(seq_dir, so);
+    layout = io::toString(seq.layout);
+  }
+  // With a bag: at most this many (images without depth are skipped).
+  const size_t n_max = from_bag ? source->size()
+                       : max_frames > 0 ? std::min(seq.frames.size(), size_t(max_frames)) : seq.frames.size();
   // The image size from the first frame; the intrinsics from --intrinsics, the folder, or the default.
   // With the folder's camera.json (and no --intrinsics) its size is checked on frame 0's header,
   // before the frame is decoded.
   const bool json_k = !a.has("intrinsics") && seq.intrinsics;
-  const std::unique_ptr<io::FrameSource> source =
-      io::openRgbdSource(seq, json_k ? seq.intrinsics->width : 0, json_k ? seq.intrinsics->height : 0);
+  if (!from_bag) source = io::openRgbdSource(seq, json_k ? seq.intrinsics->width : 0, json_k ? seq.intrinsics->height : 0);
   io::Frame first;  // the loop's frame 0
-  source->next(first);
+  if (!source->next(first))
+    throw FileError(seq_dir, !from_bag ? std::string("frame 0 could not be read") : "no colour image of topic " + bag_options.image_topic + " has a depth image of topic " +
+                                 bag_options.depth_topic + " within --max-dt " + std::to_string(bag_options.sync.max_dt) + " s");
   PinholeIntrinsics K;
   std::string k_source = "default";
   if (a.has("intrinsics")) {
@@ -108,7 +136,7 @@ int cameraRgbdMap(int argc, char** argv) {
     k_source = "--intrinsics";
   } else if (seq.intrinsics) {
     K = *seq.intrinsics;
-    k_source = "camera.json";
+    k_source = from_bag ? "camera info topic " + bag_options.camera_info_topic : "camera.json";
   } else {
     K.width = first.image.cols;
     K.height = first.image.rows;
@@ -146,8 +174,14 @@ int cameraRgbdMap(int argc, char** argv) {
     ReadFrame f;
     Timer t;
     io::Frame frame;
-    if (k == 0) frame = std::move(first);
-    else if (!source->next(frame)) throw FileError(seq_dir, "frame " + std::to_string(k) + " could not be read");
+    if (k == 0) {
+      frame = std::move(first);
+    } else if (!source->next(frame)) {
+      if (!from_bag) throw FileError(seq_dir, "frame " + std::to_string(k) + " could not be read");
+      f.end = true;  // a bag's images without depth were skipped: fewer frames than images
+      return f;
+    }
+    f.name = frame.name;
     f.read_ms = t.lap();
     f.path = frame.image_path;
     f.prepared = blameFile(frame.image_path, [&] { return mapper.prepare(frame.image, frame.depth, frame.stamp); });
@@ -160,18 +194,25 @@ int cameraRgbdMap(int argc, char** argv) {
   int planes = 0, labelled = 0, fused = 0;
   std::string csv = "frame,stamp,tracking,features,matches,ransac_inliers,icp_iterations,feature_rms_m,dense_rms_m,"
                     "keyframe,ground_plane,camera_height_m,odometry_ms,prepare_ms,read_ms,label_ms\n";
-  ProgressLine progress("rgbd-map", n);
+  ProgressLine progress("rgbd-map", n_max);
   Timer t_loop;
   std::future<ReadFrame> next = std::async(std::launch::async, prepare, size_t(0));
-  for (size_t k = 0; k < n; ++k) {
+  size_t n = 0;  // frames mapped
+  std::vector<std::string> frame_names;
+  for (size_t k = 0; k < n_max; ++k) {
     ReadFrame f = next.get();
     throwIfInterrupted();
+    if (f.end) break;
+    n = k + 1;
+    frame_names.push_back(f.name);
     const double read = f.read_ms;
-    if (k + 1 < n) next = std::async(std::launch::async, prepare, k + 1);
+    if (k + 1 < n_max) next = std::async(std::launch::async, prepare, k + 1);
     const std::string path = f.path;
+    const std::string frame_id = from_bag ? "frame " + f.name + " (topic " + bag_options.image_topic + " message " +
+                                                std::to_string(std::stoul(f.name)) + ")" : "frame " + std::to_string(k);
     const RgbdMapperFrame r = blameFile(path, [&] { return mapper.commit(std::move(f.prepared)); });
     const RgbdOdometryResult& o = r.odometry;
-    if (o.status == Status::kFailed) throw FileError(path, "frame " + std::to_string(k) + ": " + o.message);
+    if (o.status == Status::kFailed) throw FileError(path, frame_id + ": " + o.message);
     fused += r.fused;
     fuse_ms.push_back(r.fuse_ms);
     if (!r.usable_depth) no_depth.push_back(k);
@@ -206,12 +247,13 @@ int cameraRgbdMap(int argc, char** argv) {
     char why[200];
     std::snprintf(why, sizeof why, "every depth pixel is 0 or beyond --map-max-depth %g m at a depth scale of %g units a metre",
                   mp.max_depth_m, seq.depth_scale);
+    const std::string example = from_bag ? "topic " + bag_options.depth_topic + " partner of image " + frame_names[no_depth[0]]
+                                         : seq.frames[no_depth[0]].depth;
     if (no_depth.size() == n)
       throw FileError(seq_dir, "no usable depth in any of the " + std::to_string(n) + " frames (" + frameList(no_depth) +
-                                   ", e.g. " + seq.frames[no_depth[0]].depth + "): " + why);
+                                   ", e.g. " + example + "): " + why);
     std::fprintf(stderr, "terramap rgbd-map: %s: warning: no usable depth in %zu of %zu frames (%s, e.g. %s): %s\n",
-                 seq_dir.c_str(), no_depth.size(), n, frameList(no_depth).c_str(),
-                 seq.frames[no_depth[0]].depth.c_str(), why);
+                 seq_dir.c_str(), no_depth.size(), n, frameList(no_depth).c_str(), example.c_str(), why);
   }
 
   const std::vector<TrajectoryPose>& poses = mapper.trajectory();
@@ -271,8 +313,13 @@ int cameraRgbdMap(int argc, char** argv) {
   const double fps = loop_ms > 0 ? 1000.0 * double(n) / loop_ms : 0;
   Json j;
   j.beginObject();
-  j.kv("command", "rgbd-map").kv("sequence", seq_dir).kv("layout", io::toString(seq.layout));
-  j.kv("frames", n).kv("frames_in_sequence", seq.frames.size()).kv("unmatched_color", seq.unmatched_color);
+  j.kv("command", "rgbd-map").kv(from_bag ? "bag" : "sequence", seq_dir).kv("layout", layout);
+  if (from_bag)
+    j.kv("frames", n).kv("frames_in_sequence", bag_source->summary().connections.empty() ? 0 : n_max)
+        .kv("unmatched_color", bag_source->unpaired()).kv("unmatched_depth", bag_source->unusedPartners())
+        .kv("color_topic", bag_options.image_topic).kv("depth_topic", bag_options.depth_topic).kv("max_dt", bag_options.sync.max_dt);
+  else
+    j.kv("frames", n).kv("frames_in_sequence", seq.frames.size()).kv("unmatched_color", seq.unmatched_color);
   j.key("intrinsics").beginObject().kv("fx", K.fx).kv("fy", K.fy).kv("cx", K.cx).kv("cy", K.cy).kv("width", K.width)
       .kv("height", K.height).kv("source", k_source).endObject();
   j.kv("depth_scale", seq.depth_scale);
@@ -303,8 +350,14 @@ int cameraRgbdMap(int argc, char** argv) {
 
   cli::ParamsYaml y;
   y.add("command", "rgbd-map");
-  y.add("sequence", seq_dir);
-  y.add("layout", io::toString(seq.layout));
+  y.add(from_bag ? "bag" : "sequence", seq_dir);
+  y.add("layout", layout);
+  if (from_bag) {
+    y.add("color_topic", bag_options.image_topic);
+    y.add("depth_topic", bag_options.depth_topic);
+    if (!bag_options.camera_info_topic.empty()) y.add("camera_info_topic", bag_options.camera_info_topic);
+    y.add("max_dt", bag_options.sync.max_dt);
+  }
   char kb[160];
   std::snprintf(kb, sizeof kb, "{fx: %.6g, fy: %.6g, cx: %.6g, cy: %.6g, width: %d, height: %d}", K.fx, K.fy, K.cx,
                 K.cy, K.width, K.height);
@@ -318,7 +371,7 @@ int cameraRgbdMap(int argc, char** argv) {
   outs.commit();
 
   std::printf("rgbd-map: %zu frames (%s layout), tracking ok %d, motion model %d, %d keyframes; path %.3f m\n",
-              n, io::toString(seq.layout), ok, motion, keyframes, path);
+              n, layout.c_str(), ok, motion, keyframes, path);
   if (have_ate)
     std::printf("rgbd-map: ATE RMSE %.5f m over %d poses of %s (max %.5f m); RPE %.5f m, %.4f deg per frame\n",
                 ate.rmse_m, ate.pairs, seq.truth.c_str(), ate.max_m, rpe.trans_rmse_m, rpe.rot_rmse_deg);

@@ -34,7 +34,7 @@ TERRAMAP_CAMERA_COMMAND("visual-classify", cmdVisualClassify, cameraVisualClassi
 TERRAMAP_CAMERA_COMMAND("visual-eval", cmdVisualEval, cameraVisualEval, visualEvalArgs, true,
                         "score a ground mask against pixel labels; ROC curves",
                         {"roc", false, {".csv", ".png", ".params.yaml"}})
-TERRAMAP_COMMAND("bag-info", cmdBagInfo, bagInfoArgs, false, "what a ROS 1 bag holds: duration, chunks, topics with types and counts",
+TERRAMAP_COMMAND("bag-info", cmdBagInfo, bagInfoArgs, false, "what a ROS 1 or ROS 2 bag holds: duration, chunks, topics with types, counts and the commands that read them",
                  TERRAMAP_NO_OUTPUTS)
 TERRAMAP_COMMAND("run", cmdRun, runArgs, false,
                  "run a pipeline file: stages over a set of items (batch, --jobs, --shard, resume)", TERRAMAP_NO_OUTPUTS)

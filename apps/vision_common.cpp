@@ -142,4 +142,36 @@ void describeSelfSupParams(const SelfSupParams& p, cli::ParamsYaml& y) {
   y.addSection("refine", MaskRefineParams::settings(), p.refine);
 }
 
+io::BagSourceOptions bagSourceOptions(const cli::Args& a, bool from_bag, const std::vector<std::string>& required) {
+  io::BagSourceOptions o;
+  const std::vector<std::string> flags = {"image-topic", "color-topic", "scan-topic", "depth-topic", "camera-info-topic", "max-dt"};
+  for (const std::string& f : flags) {
+    if (!a.knows(f) || !a.has(f)) continue;
+    if (!from_bag) throw cli::UsageError("--" + f + " is for --bag");
+  }
+  if (!from_bag) return o;
+  for (const std::string& f : required)
+    if (!a.has(f)) throw cli::UsageError("--bag needs --" + f + " (terramap bag-info BAG lists the topics)");
+  const auto get = [&](const char* f) { return a.knows(f) && a.has(f) ? a.str(f) : std::string(); };
+  o.image_topic = a.knows("color-topic") ? get("color-topic") : get("image-topic");
+  o.scan_topic = get("scan-topic");
+  o.depth_topic = get("depth-topic");
+  o.camera_info_topic = get("camera-info-topic");
+  if (a.knows("max-dt")) {
+    o.sync.max_dt = a.num("max-dt");
+    try {
+      o.sync.validate();
+    } catch (const Error& e) {
+      throw cli::UsageError(std::string("--max-dt: ") + e.what());
+    }
+  }
+  return o;
+}
+
+std::string bagFrameName(size_t rank) {
+  char b[24];
+  std::snprintf(b, sizeof b, "%06zu", rank);
+  return b;
+}
+
 }  // namespace terramap::app

@@ -11,6 +11,7 @@
 #include "common.hpp"
 #include "terramap/core/error.hpp"
 #include "terramap/geometry/camera.hpp"
+#include "terramap/io/bag_frames.hpp"
 #include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
 #include "terramap/pipeline/selfsup.hpp"
@@ -24,6 +25,15 @@ namespace terramap::app {
 /// is decoded) equals the calibration's; errors name the file.
 CameraModel loadCamera(const std::string& calib_path, const io::ImageSize& image,
                        const std::string& image_path);
+
+/// The bag frame source's options from --image-topic / --color-topic, --scan-topic /
+/// --depth-topic, --camera-info-topic and --max-dt, those declared in `a`. With `from_bag` false a
+/// topic flag given is a UsageError ("--image-topic is for --bag"); with it, a flag of `required`
+/// not given is one.
+io::BagSourceOptions bagSourceOptions(const cli::Args& a, bool from_bag, const std::vector<std::string>& required);
+
+/// A bag frame's name: its image's rank in the topic, 6 digits (as BagFrameSource names it).
+std::string bagFrameName(size_t rank);
 
 /// Reads a model file with M::deserialize; its errors become FileError naming the file.
 template <class M>

@@ -6,7 +6,7 @@ find_package(JPEG REQUIRED)
 # do not load OpenCV and what it pulls in (TBB, BLAS / LAPACK, gfortran, GLX, X11: 18 shared
 # libraries and 10-13 ms of every start-up on the 2-core VM of scripts/bench).
 add_library(terramap_io src/io.cpp src/output_set.cpp src/cloud_io.cpp src/ply_header.cpp src/mesh.cpp src/calibration.cpp src/trajectory.cpp src/las.cpp
-  src/rgbd_sequence.cpp src/color_cloud.cpp src/camera_sequence.cpp src/yaml.cpp src/video_header.cpp src/model_path.cpp src/params_yaml.cpp src/rosbag.cpp src/ros_messages.cpp)
+  src/rgbd_sequence.cpp src/color_cloud.cpp src/camera_sequence.cpp src/yaml.cpp src/video_header.cpp src/model_path.cpp src/params_yaml.cpp src/bag.cpp src/rosbag.cpp src/ros_messages.cpp)
 target_include_directories(terramap_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 find_package(BZip2 REQUIRED)
 # ROS 1 bag chunks (rosbag.cpp): bz2 (libbz2-dev) and lz4 (liblz4-dev, linked by name).
@@ -19,7 +19,7 @@ terramap_position_independent(terramap_io)
 # src/image.cpp, not imgcodecs (see there). Position-independent: it is also linked into the
 # camera module of the terramap executable (apps/CMakeLists.txt).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
-add_library(terramap_image src/image.cpp src/rgbd_frames.cpp src/frame_source.cpp)
+add_library(terramap_image src/image.cpp src/rgbd_frames.cpp src/frame_source.cpp src/bag_frames.cpp)
 target_include_directories(terramap_image SYSTEM PUBLIC "$<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>")  # opencv_* carry them when installed
 target_link_libraries(terramap_image PUBLIC terramap_io opencv_core opencv_imgproc PRIVATE PNG::PNG JPEG::JPEG)
 set_target_properties(terramap_image PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1169,8 +1169,13 @@ TEST(CliBagInfo, TopicsTypesCountsAndBadBags) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(contains(r.out, "messages:    8\n")) << r.out;
   EXPECT_TRUE(contains(r.out, "chunks:      3 (none 1, bz2 1, lz4 1)\n")) << r.out;
-  EXPECT_TRUE(contains(r.out, "  /camera/image           4 msgs : sensor_msgs/Image\n")) << r.out;
-  EXPECT_TRUE(contains(r.out, "  /velodyne_points        4 msgs : sensor_msgs/PointCloud2\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "format:      ROS 1 bag 2.0\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "  /camera/image           4 msgs : sensor_msgs/Image        online --image-topic, observe --image-topic, "
+                              "rgbd-map --color-topic\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "  /velodyne_points        4 msgs : sensor_msgs/PointCloud2  ground --topic, online --scan-topic\n")) << r.out;
+  // The command lines for what it found, ready to run.
+  EXPECT_TRUE(contains(r.out, "commands:\n  terramap ground " + bag + " --topic /velodyne_points --output 'labels/{index}.label'\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "  terramap observe --bag " + bag + " --image-topic /camera/image --output-dir observe_out\n")) << r.out;
   EXPECT_TRUE(contains(r.out, "start:       1581624663.000000050\n")) << r.out;
   // A truncated bag: one line naming it, exit 1.
   const std::string whole = slurp(bag);

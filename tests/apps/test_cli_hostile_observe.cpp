@@ -491,7 +491,7 @@ TEST(Issue22Observe, Finding16VideoAndFramesExclusive) {
   fs::create_directories(d / "f");
   const CliRun r = runShell(d, exe() + " observe --video a.avi --frames f --output-dir out");
   EXPECT_EQ(r.code, 2) << r.err;
-  EXPECT_NE(lastLine(r.err).find("--video and --frames are exclusive"), std::string::npos) << r.err;
+  EXPECT_NE(lastLine(r.err).find("--video, --frames and --bag are exclusive"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d / "out"));
 }
 

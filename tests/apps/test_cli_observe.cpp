@@ -60,11 +60,11 @@ TEST(ObserveCli, NeedsOneInput) {
   const TempDir d("cli_observe_NeedsOneInput");
   CliRun r = runShell(d, "'" + kExe + "' observe --output-dir out");
   EXPECT_NE(r.code, 0);
-  EXPECT_NE(r.err.find("one of --video and --frames"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("give one of --video, --frames and --bag"), std::string::npos) << r.err;
   fs::create_directories(d / "f");
   r = runShell(d, "'" + kExe + "' observe --video a.avi --frames f --output-dir out");
   EXPECT_NE(r.code, 0);
-  EXPECT_NE(r.err.find("one of --video and --frames"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--video, --frames and --bag are exclusive"), std::string::npos) << r.err;
 }
 
 TEST(ObserveCli, NothingMovesWritesNoModel) {

@@ -132,7 +132,7 @@ TEST(OnlineCli, BadFlags) {
   const TempDir d("cli_online_BadFlags");
   CliRun r = runShell(d, "'" + kExe + "' online --output-dir out");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("--sequence is required"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("give one of --sequence D and --bag BAG"), std::string::npos) << r.err;
   fs::create_directories(d / "seq/image_2");
   r = online(d, "--margin 2");
   EXPECT_EQ(r.code, 2);

@@ -3,6 +3,8 @@
 // index_pos), read back message for message; and every kind of lie the reader must refuse.
 #include "terramap/io/rosbag.hpp"
 #include "terramap/io/ros_messages.hpp"
+#include "terramap/io/bag_frames.hpp"
+#include "terramap/io/image.hpp"
 
 #include <bzlib.h>
 #include <lz4frame.h>
@@ -430,6 +432,334 @@ TEST(PointCloud2Hostile, LiesAndCutsAreErrors) {
   EXPECT_NE(err(pointCloud2(5, 1, int_x, 12, false, fill)).find("'x' is not float32 or float64"), std::string::npos);
   const std::vector<PcField> bad_type = {{"x", 0, 7}, {"y", 4, 7}, {"z", 8, 9}};
   EXPECT_NE(err(pointCloud2(5, 1, bad_type, 12, false, fill)).find("unknown datatype 9"), std::string::npos);
+}
+
+// ---- CDR (ROS 2) and the image messages ----------------------------------------------------
+
+/// CDR as rmw writes it (XCDR1, little-endian unless `big`): the encapsulation header, then each
+/// primitive aligned to its size from the end of that header, strings with their NUL counted.
+class Cdr {
+ public:
+  explicit Cdr(bool big = false) : big_(big) { b_ = {0, uint8_t(big ? 0 : 1), 0, 0}; }
+  void align(size_t k) { while ((b_.size() - 4) % k) b_.push_back(0); }
+  void u8(uint8_t v) { b_.push_back(v); }
+  void u32(uint32_t v) { align(4); put(&v, 4); }
+  void f64(double v) { align(8); put(&v, 8); }
+  void str(const std::string& s) { u32(uint32_t(s.size() + 1)); b_.insert(b_.end(), s.begin(), s.end()); b_.push_back(0); }
+  void bytes(const Bytes& d) { u32(uint32_t(d.size())); b_.insert(b_.end(), d.begin(), d.end()); }
+  void header(uint32_t sec, uint32_t nsec, const std::string& frame) { u32(sec); u32(nsec); str(frame); }
+  const Bytes& data() const { return b_; }
+
+ private:
+  void put(const void* v, size_t k) {
+    uint8_t t[8];
+    std::memcpy(t, v, k);
+    if (big_) std::reverse(t, t + k);
+    b_.insert(b_.end(), t, t + k);
+  }
+  Bytes b_;
+  bool big_;
+};
+
+TEST(RosMessages, CdrPointCloud2EqualsTheRos1OneInEitherByteOrder) {
+  // The same organised cloud (x y z float32, intensity float32 at 16; point_step 20, 2 x 3 points)
+  // as ROS 1 and as CDR of either byte order (with the fields' name strings forcing padding).
+  const std::vector<PcField> f = {{"x", 0, 7}, {"y", 4, 7}, {"z", 8, 7}, {"intensity", 16, 7}};
+  const auto point = [](uint32_t i, Bytes& p, bool big) {
+    putValue<float>(p, 0, 1.5f * float(i), big);
+    putValue<float>(p, 4, -2.0f, big);
+    putValue<float>(p, 8, i == 4 ? NAN : 0.25f * float(i), big);
+    putValue<float>(p, 16, float(10 * i), big);
+  };
+  const Bytes ros1 = pointCloud2(3, 2, f, 20, false, [&](uint32_t i, Bytes& p) { point(i, p, false); });
+  for (const bool big : {false, true}) {
+    Cdr c(big);
+    c.header(1581624663, 250000000, "os1_lidar");
+    c.u32(2);
+    c.u32(3);
+    c.u32(uint32_t(f.size()));
+    for (const PcField& x : f) {
+      c.str(x.name);
+      c.u32(x.offset);
+      c.u8(x.type);
+      c.u32(1);
+    }
+    c.u8(big ? 1 : 0);  // the data's byte order follows the message's here
+    c.u32(20);
+    c.u32(60);
+    Bytes d;
+    for (uint32_t i = 0; i < 6; ++i) {
+      Bytes p(20, 0xEE);
+      point(i, p, big);
+      d.insert(d.end(), p.begin(), p.end());
+    }
+    c.bytes(d);
+    c.u8(0);
+    PointCloud2Info a, b;
+    const Scan s1 = decodePointCloud2(ros1.data(), ros1.size(), &a);
+    const Scan s2 = decodePointCloud2(c.data().data(), c.data().size(), &b, MessageEncoding::Cdr);
+    ASSERT_EQ(s2.size(), 6u) << big;
+    EXPECT_EQ(s2.rows, 2u);
+    EXPECT_EQ(b.stamp_ns, a.stamp_ns);
+    EXPECT_EQ(b.stamp_ns, 1581624663250000000ull);
+    EXPECT_EQ(b.frame_id, "os1_lidar");
+    EXPECT_EQ(b.big_endian, big);
+    for (size_t i = 0; i < 6; ++i) {
+      EXPECT_EQ(isInvalid(s1.points[i]), isInvalid(s2.points[i])) << i;
+      if (isInvalid(s1.points[i])) continue;
+      EXPECT_EQ(s1.points[i].x, s2.points[i].x) << i;
+      EXPECT_EQ(s1.points[i].z, s2.points[i].z) << i;
+      EXPECT_EQ(s1.points[i].intensity, s2.points[i].intensity) << i;
+    }
+    EXPECT_TRUE(isInvalid(s2.points[4]));
+    EXPECT_EQ(headerStampNs(c.data().data(), c.data().size(), MessageEncoding::Cdr), 1581624663250000000ull);
+    // Every cut of the CDR message is an error, never a read past its end.
+    for (size_t n = 0; n + 1 < c.data().size(); ++n)
+      EXPECT_NE(testing::errorOf([&] { decodePointCloud2(c.data().data(), n, nullptr, MessageEncoding::Cdr); }), "") << n;
+  }
+  // A string without its NUL, and a header that is not CDR's.
+  Cdr bad;
+  bad.u32(3);
+  bad.u32(0);
+  bad.u32(3);
+  bad.u8('a'), bad.u8('b'), bad.u8('c');
+  EXPECT_NE(testing::errorOf([&] { headerStampNs(bad.data().data(), bad.data().size(), MessageEncoding::Cdr); })
+                .find("lacks its terminating NUL"), std::string::npos);
+  const Bytes notcdr = {7, 7, 0, 0, 1, 2, 3, 4};
+  EXPECT_NE(testing::errorOf([&] { headerStampNs(notcdr.data(), notcdr.size(), MessageEncoding::Cdr); }).find("not a CDR message"),
+            std::string::npos);
+}
+
+/// A sensor_msgs/Image, ROS 1 or CDR.
+Bytes imageMessage(bool cdr, uint32_t w, uint32_t h, const std::string& enc, uint32_t step, const Bytes& data, uint64_t ns = 5000000000ull) {
+  if (cdr) {
+    Cdr c;
+    c.header(uint32_t(ns / 1000000000ull), uint32_t(ns % 1000000000ull), "cam");
+    c.u32(h);
+    c.u32(w);
+    c.str(enc);
+    c.u8(0);
+    c.u32(step);
+    c.bytes(data);
+    return c.data();
+  }
+  Bytes b;
+  put32(b, 0);
+  put32(b, uint32_t(ns / 1000000000ull));
+  put32(b, uint32_t(ns % 1000000000ull));
+  putStr(b, "cam");
+  put32(b, h);
+  put32(b, w);
+  putStr(b, enc);
+  b.push_back(0);
+  put32(b, step);
+  put32(b, uint32_t(data.size()));
+  b.insert(b.end(), data.begin(), data.end());
+  return b;
+}
+
+BagMessage asMessage(const Bytes& b, bool cdr) {
+  BagMessage m;
+  m.data = b;
+  m.encoding = cdr ? MessageEncoding::Cdr : MessageEncoding::Ros1;
+  return m;
+}
+
+TEST(RosMessages, ImagesAsColourAndDepthInBothEncodings) {
+  for (const bool cdr : {false, true}) {
+    // rgb8 2 x 2 with a padded step of 8: BGR out.
+    Bytes rgb = {10, 20, 30, 40, 50, 60, 0, 0, 70, 80, 90, 100, 110, 120, 0, 0};
+    cv::Mat c = colorImageFromMessage(asMessage(imageMessage(cdr, 2, 2, "rgb8", 8, rgb), cdr), "sensor_msgs/Image");
+    ASSERT_EQ(c.type(), CV_8UC3);
+    ASSERT_EQ(c.cols, 2);
+    EXPECT_EQ(c.at<cv::Vec3b>(0, 0), cv::Vec3b(30, 20, 10));
+    EXPECT_EQ(c.at<cv::Vec3b>(1, 1), cv::Vec3b(120, 110, 100));
+    // mono8 becomes grey BGR.
+    c = colorImageFromMessage(asMessage(imageMessage(cdr, 2, 1, "mono8", 2, {7, 9}), cdr), "sensor_msgs/Image");
+    EXPECT_EQ(c.at<cv::Vec3b>(0, 1), cv::Vec3b(9, 9, 9));
+    // 16UC1 in mm, with a depth scale of 1000: metres; 32FC1 with NaN and a negative value: 0.
+    Bytes d16;
+    for (uint16_t v : {uint16_t(1500), uint16_t(0), uint16_t(65535)}) d16.push_back(uint8_t(v)), d16.push_back(uint8_t(v >> 8));
+    cv::Mat z = depthImageFromMessage(asMessage(imageMessage(cdr, 3, 1, "16UC1", 6, d16), cdr), "sensor_msgs/Image", 1000);
+    ASSERT_EQ(z.type(), CV_32FC1);
+    EXPECT_FLOAT_EQ(z.at<float>(0, 0), 1.5f);
+    EXPECT_FLOAT_EQ(z.at<float>(0, 1), 0.f);
+    EXPECT_FLOAT_EQ(z.at<float>(0, 2), 65.535f);
+    Bytes d32(12);
+    const float fv[3] = {2.25f, NAN, -1.f};
+    std::memcpy(d32.data(), fv, 12);
+    z = depthImageFromMessage(asMessage(imageMessage(cdr, 3, 1, "32FC1", 12, d32), cdr), "sensor_msgs/Image", 1000);
+    EXPECT_FLOAT_EQ(z.at<float>(0, 0), 2.25f);
+    EXPECT_FLOAT_EQ(z.at<float>(0, 1), 0.f);
+    EXPECT_FLOAT_EQ(z.at<float>(0, 2), 0.f);
+    // What is not read, or lies, is an error naming it.
+    const auto err = [&](const Bytes& b, bool depth) {
+      return testing::errorOf([&] {
+        if (depth) depthImageFromMessage(asMessage(b, cdr), "sensor_msgs/Image", 1000);
+        else colorImageFromMessage(asMessage(b, cdr), "sensor_msgs/Image");
+      });
+    };
+    EXPECT_NE(err(imageMessage(cdr, 3, 1, "16UC1", 6, d16), false).find("encoding '16UC1' is not a colour image"), std::string::npos);
+    EXPECT_NE(err(imageMessage(cdr, 2, 2, "rgb8", 8, rgb), true).find("encoding 'rgb8' is not a depth image"), std::string::npos);
+    EXPECT_NE(err(imageMessage(cdr, 2, 2, "rgb8", 8, Bytes(15)), false).find("step 8 x height 2 does not match its 15 data bytes"),
+              std::string::npos);
+    EXPECT_NE(err(imageMessage(cdr, 3, 2, "rgb8", 8, Bytes(16)), false).find("step 8 is less than width 3 x 3 bytes of rgb8"),
+              std::string::npos);
+    EXPECT_NE(err(imageMessage(cdr, 2, 2, "yuv422", 4, Bytes(8)), false).find("encoding 'yuv422'"), std::string::npos);
+    ImageReadOptions small;
+    small.max_pixels = 3;
+    EXPECT_NE(testing::errorOf([&] { colorImageFromMessage(asMessage(imageMessage(cdr, 2, 2, "rgb8", 8, rgb), cdr), "sensor_msgs/Image", small); })
+                  .find("more than the limit of 3 pixels"), std::string::npos);
+  }
+}
+
+TEST(RosMessages, CompressedImageAndCameraInfo) {
+  testing::TempDir dir("ros_compressed");
+  cv::Mat img(3, 4, CV_8UC3, cv::Scalar(1, 2, 3));
+  img.at<cv::Vec3b>(2, 3) = cv::Vec3b(200, 100, 50);
+  writeImage(dir / "c.png", img);
+  std::ifstream in(dir / "c.png", std::ios::binary);
+  const Bytes png((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  Bytes ros1;
+  put32(ros1, 0), put32(ros1, 9), put32(ros1, 0);
+  putStr(ros1, "cam");
+  putStr(ros1, "png");
+  put32(ros1, uint32_t(png.size()));
+  ros1.insert(ros1.end(), png.begin(), png.end());
+  const cv::Mat c = colorImageFromMessage(asMessage(ros1, false), "sensor_msgs/CompressedImage");
+  ASSERT_EQ(c.size(), img.size());
+  EXPECT_EQ(c.at<cv::Vec3b>(2, 3), cv::Vec3b(200, 100, 50));
+  // Damaged bytes: the decoder's problem, no file name (the bag is named by the caller).
+  Bytes lie = ros1;
+  lie[lie.size() - 30] ^= 0xFF;
+  EXPECT_NE(testing::errorOf([&] { colorImageFromMessage(asMessage(lie, false), "sensor_msgs/CompressedImage"); }), "");
+  // CameraInfo in CDR: D of 5, then K R P aligned to 8.
+  Cdr ci;
+  ci.header(10, 0, "cam");
+  ci.u32(480);
+  ci.u32(640);
+  ci.str("plumb_bob");
+  ci.u32(5);
+  for (int i = 0; i < 5; ++i) ci.f64(0.01 * i);
+  const double K[9] = {525, 0, 319.5, 0, 526, 239.5, 0, 0, 1};
+  for (double v : K) ci.f64(v);
+  for (int i = 0; i < 9; ++i) ci.f64(i % 4 == 0 ? 1 : 0);
+  for (int i = 0; i < 12; ++i) ci.f64(0);
+  ci.u32(0), ci.u32(0);
+  const CameraInfoMessage m = decodeCameraInfo(ci.data().data(), ci.data().size(), MessageEncoding::Cdr);
+  EXPECT_EQ(m.width, 640u);
+  EXPECT_EQ(m.distortion_model, "plumb_bob");
+  ASSERT_EQ(m.D.size(), 5u);
+  EXPECT_DOUBLE_EQ(m.D[4], 0.04);
+  const PinholeIntrinsics k = intrinsicsFromCameraInfo(m);
+  EXPECT_EQ(k.fx, 525);
+  EXPECT_EQ(k.fy, 526);
+  EXPECT_EQ(k.cx, 319.5);
+  EXPECT_EQ(k.width, 640);
+  CameraInfoMessage zero = m;
+  zero.K[0] = 0;
+  EXPECT_NE(testing::errorOf([&] { intrinsicsFromCameraInfo(zero); }).find("CameraInfo: "), std::string::npos);
+  for (size_t n = 0; n + 8 < ci.data().size(); n += 3)  // cut inside K, R or P
+    EXPECT_NE(testing::errorOf([&] { decodeCameraInfo(ci.data().data(), n, MessageEncoding::Cdr); }), "") << n;
+}
+
+// ---- bags as frame sources: pairing by header stamp ------------------------------------------
+
+/// A PointCloud2 of one point stamped `ns`.
+Bytes scanAt(uint64_t ns) {
+  Bytes b = pointCloud2(1, 1, {{"x", 0, 7}, {"y", 4, 7}, {"z", 8, 7}}, 12, false,
+                        [&](uint32_t, Bytes& p) { putValue<float>(p, 0, float(ns % 1000000000ull) * 1e-6f, false); });
+  std::memcpy(b.data() + 4, rosTime(ns).data(), 8);
+  return b;
+}
+
+std::string str(const Bytes& b) { return std::string(b.begin(), b.end()); }
+
+TEST(BagFrameSource, EachImageTakesTheNearestScanNoLaterImageIsNearerTo) {
+  testing::TempDir dir("bag_frames_pairing");
+  const uint64_t t0 = 1700000000000000000ull, ms = 1000000ull;
+  const Bytes px = {1, 2, 3, 4, 5, 6};
+  BagSpec s;
+  s.conns = {{0, "/cam", "sensor_msgs/Image"}, {1, "/scan", "sensor_msgs/PointCloud2"}, {2, "/info", "sensor_msgs/CameraInfo"}};
+  // Images at 0, 40, 100, 200, 300 ms; scans at 30 (nearer to 40 than to 0), 101, 250 (40 ms from
+  // 200, 50 from 300: 200's), 420 (no image within 50 ms). Record times are late and out of order
+  // against the header stamps, as a recorder's are.
+  std::vector<Msg> m;
+  for (uint64_t t : {0, 40, 100, 200, 300}) m.push_back({0, t0 + (t + 15) * ms, str(imageMessage(false, 2, 1, "rgb8", 6, px, t0 + t * ms))});
+  for (uint64_t t : {30, 101, 250, 420}) m.push_back({1, t0 + (t + 5) * ms, str(scanAt(t0 + t * ms))});
+  std::sort(m.begin(), m.end(), [](const Msg& a, const Msg& b) { return a.ns < b.ns; });
+  s.chunks = {{"lz4", m}};
+  writeFile(dir / "p.bag", writeBag(s));
+  BagSourceOptions o;
+  o.image_topic = "/cam";
+  o.scan_topic = "/scan";
+  BagFrameSource src(dir / "p.bag", o);
+  EXPECT_EQ(src.size(), 5u);
+  ASSERT_TRUE(src.imageSize());
+  EXPECT_EQ(src.imageSize()->width, 2);
+  std::vector<std::string> got;
+  Frame f;
+  while (src.next(f)) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%s@%.0f:%s", f.name.c_str(), (f.stamp - 1.7e9) * 1000,
+                  f.scan ? std::to_string(int(std::lround(double(f.scan->points[0].x)))).c_str() : "-");
+    got.push_back(b);
+    EXPECT_EQ(f.image.at<cv::Vec3b>(0, 1), cv::Vec3b(6, 5, 4));
+  }
+  // The scan's x is its stamp's ms part.
+  EXPECT_EQ(got, (std::vector<std::string>{"000000@0:-", "000001@40:30", "000002@100:101", "000003@200:250", "000004@300:-"}));
+  EXPECT_EQ(src.unpaired(), 2u);
+  EXPECT_EQ(src.unusedPartners(), 1u);
+  // With require_partner the unpaired images are skipped; --max-dt 0.005 pairs only 100 with 101.
+  o.require_partner = true;
+  o.sync.max_dt = 0.005;
+  BagFrameSource tight(dir / "p.bag", o);
+  got.clear();
+  while (tight.next(f)) got.push_back(f.name);
+  EXPECT_EQ(got, (std::vector<std::string>{"000002"}));
+  // Topics absent or of the wrong type, a camera info of another size: one line naming the bag.
+  const auto err = [&](BagSourceOptions x) { return testing::errorOf([&] { BagFrameSource b(dir / "p.bag", x); }); };
+  BagSourceOptions w = o;
+  w.scan_topic = "/lidar";
+  EXPECT_EQ(err(w), dir / "p.bag" + ": no topic '/lidar' (the scan topic) in the bag; its topics: /cam /info /scan");
+  w.scan_topic = "/cam";
+  EXPECT_NE(err(w).find("topic /cam given as the image topic and as its partner"), std::string::npos) << err(w);
+  w.scan_topic = "/scan";
+  w.image_topic = "/scan";
+  EXPECT_EQ(err(w), dir / "p.bag" + ": topic /scan (the image topic) is sensor_msgs/PointCloud2, not sensor_msgs/Image or sensor_msgs/CompressedImage");
+  w = o;
+  w.camera_info_topic = "/info";
+  EXPECT_EQ(err(w), dir / "p.bag" + ": topic /info (the camera info topic) has no message");
+  w = o;
+  w.sync.max_dt = 0;
+  EXPECT_NE(err(w).find("max_dt must be in (0, 10] s"), std::string::npos) << err(w);
+}
+
+TEST(BagFrameSource, AMessageThatLiesIsNamedByTopicAndRank) {
+  testing::TempDir dir("bag_frames_lies");
+  const uint64_t t0 = 1700000000000000000ull, ms = 1000000ull;
+  BagSpec s;
+  s.conns = {{0, "/cam", "sensor_msgs/Image"}, {1, "/depth", "sensor_msgs/Image"}};
+  std::vector<Msg> m;
+  for (uint64_t k = 0; k < 3; ++k) {
+    m.push_back({0, t0 + k * 33 * ms, str(imageMessage(false, 2, 1, "bgr8", 6, Bytes(6, 9), t0 + k * 33 * ms))});
+    Bytes d(4, 0);
+    // The third depth image's data is 3 bytes for a step of 4.
+    m.push_back({1, t0 + k * 33 * ms + 1, str(imageMessage(false, 2, 1, "16UC1", 4, k == 2 ? Bytes(3) : d, t0 + k * 33 * ms))});
+  }
+  s.chunks = {{"none", m}};
+  writeFile(dir / "d.bag", writeBag(s));
+  BagSourceOptions o;
+  o.image_topic = "/cam";
+  o.depth_topic = "/depth";
+  BagFrameSource src(dir / "d.bag", o);
+  Frame f;
+  ASSERT_TRUE(src.next(f));
+  ASSERT_EQ(f.depth.type(), CV_32FC1);
+  EXPECT_EQ(f.depth_path, dir / "d.bag");
+  ASSERT_TRUE(src.next(f));
+  EXPECT_EQ(testing::errorOf([&] { src.next(f); }),
+            dir / "d.bag" + ": topic /depth message 2: Image: step 4 x height 1 does not match its 3 data bytes");
 }
 
 }  // namespace

@@ -197,13 +197,12 @@ cv::Mat decodeJpeg(const std::string& path, const std::vector<unsigned char>& by
   return m;
 }
 
-cv::Mat decode(const std::string& path, const ImageReadOptions& options) {
+cv::Mat decodeBytes(const std::string& path, const std::vector<unsigned char>& bytes, const ImageReadOptions& options) {
   try {
     options.validate();
   } catch (const Error& e) {
     throw FileError(path, e.what());
   }
-  const std::vector<unsigned char> bytes = slurp(path);
   if (isPng(bytes)) return decodePng(path, bytes, options);
   if (isJpeg(bytes)) return decodeJpeg(path, bytes, options);
   throw FileError(path, "not a readable image (only PNG and JPEG files are read)");
@@ -291,6 +290,22 @@ ImageSize readImageSize(const std::string& path, const ImageReadOptions& options
 }
 
 void ImageReadOptions::validate() const { require(max_pixels >= 1, "image reading: max_pixels must be >= 1"); }
+
+static cv::Mat decode(const std::string& path, const ImageReadOptions& options) {
+  try {
+    options.validate();
+  } catch (const Error& e) {
+    throw FileError(path, e.what());
+  }
+  return decodeBytes(path, slurp(path), options);
+}
+
+cv::Mat decodeColorImage(const std::string& name, const std::vector<unsigned char>& bytes, const ImageReadOptions& options) {
+  cv::Mat m = decodeBytes(name, bytes, options);
+  if (m.channels() == 1) cv::cvtColor(m, m, cv::COLOR_GRAY2BGR);
+  else if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2BGR);
+  return m;
+}
 
 cv::Mat readColorImage(const std::string& path, const ImageReadOptions& options) {
   cv::Mat m = decode(path, options);
@@ -406,7 +421,15 @@ cv::Mat readDepthImage(const std::string& path, const ImageReadOptions& options)
   } catch (const Error& e) {
     throw FileError(path, e.what());
   }
-  const std::vector<unsigned char> bytes = slurp(path);
+  return decodeDepthImage(path, slurp(path), options);
+}
+
+cv::Mat decodeDepthImage(const std::string& path, const std::vector<unsigned char>& bytes, const ImageReadOptions& options) {
+  try {
+    options.validate();
+  } catch (const Error& e) {
+    throw FileError(path, e.what());
+  }
   if (!isPng(bytes)) throw FileError(path, "not a PNG depth image");
   checkPngHeader(path, bytes, options);
   checkPngChunks(path, bytes, "depth image");

@@ -13,32 +13,84 @@ namespace terramap::io {
 
 namespace {
 
-/// Reads ROS 1 serialized fields in order; every read checked against the end.
+/// Reads serialized fields in order, ROS 1 or CDR; every read checked against the end. `what`
+/// names the message type in errors ("PointCloud2").
 class Reader {
  public:
-  Reader(const uint8_t* d, size_t n) : d_(d), n_(n) {}
+  Reader(const uint8_t* d, size_t n, MessageEncoding enc, const char* type) : d_(d), n_(n), type_(type) {
+    if (enc == MessageEncoding::Cdr) {
+      cdr_ = true;
+      if (n < 4) fail("its CDR encapsulation header");
+      // 0x00 0x00: CDR big-endian, 0x00 0x01: little-endian (PL_CDR 0x02 / 0x03 the same byte order).
+      if (d[0] != 0 || d[1] > 3) throw Error(std::string(type_) + ": not a CDR message (encapsulation " +
+                                             std::to_string(d[0]) + " " + std::to_string(d[1]) + ")");
+      swap_ = (d[1] & 1) == 0;
+      at_ = origin_ = 4;
+    }
+  }
+  [[noreturn]] void fail(const char* what) const { throw Error(std::string(type_) + ": the message ends inside its " + what); }
+  void align(size_t k) {
+    if (!cdr_) return;
+    const size_t pad = (k - (at_ - origin_) % k) % k;
+    if (pad > n_ - at_) at_ = n_;  // a later read fails
+    else at_ += pad;
+  }
   const uint8_t* take(size_t k, const char* what) {
-    if (k > n_ - at_) throw Error(std::string("PointCloud2: the message ends inside its ") + what);
+    if (k > n_ - at_) fail(what);
     const uint8_t* p = d_ + at_;
     at_ += k;
     return p;
   }
   uint32_t u32(const char* what) {
+    align(4);
+    uint8_t b[4];
+    std::memcpy(b, take(4, what), 4);
+    if (swap_) std::swap(b[0], b[3]), std::swap(b[1], b[2]);
     uint32_t v;
-    std::memcpy(&v, take(4, what), 4);
+    std::memcpy(&v, b, 4);
+    return v;
+  }
+  double f64(const char* what) {
+    align(8);
+    uint8_t b[8];
+    std::memcpy(b, take(8, what), 8);
+    if (swap_)
+      for (int i = 0; i < 4; ++i) std::swap(b[i], b[7 - i]);
+    double v;
+    std::memcpy(&v, b, 8);
     return v;
   }
   uint8_t u8(const char* what) { return *take(1, what); }
   std::string str(const char* what) {
     const uint32_t k = u32(what);
     const uint8_t* p = take(k, what);
-    return std::string(reinterpret_cast<const char*>(p), k);
+    size_t len = k;
+    if (cdr_) {  // the count includes the terminating NUL
+      if (k == 0 || p[k - 1] != 0) throw Error(std::string(type_) + ": a string of its " + what + " lacks its terminating NUL");
+      --len;
+    }
+    return std::string(reinterpret_cast<const char*>(p), len);
+  }
+  /// A uint8[] (a count, then the bytes).
+  const uint8_t* bytes(uint32_t& len, const char* what) {
+    len = u32(what);
+    return take(len, what);
+  }
+  /// std_msgs/Header: (ROS 1: uint32 seq), time stamp, string frame_id.
+  uint64_t header(std::string& frame_id) {
+    if (!cdr_) u32("header");  // seq
+    const uint32_t sec = u32("header"), nsec = u32("header");
+    if (cdr_ && int32_t(sec) < 0) throw Error(std::string(type_) + ": header.stamp is before 1970 (" + std::to_string(int32_t(sec)) + " s)");
+    frame_id = str("header");
+    return uint64_t(sec) * 1000000000ull + nsec;
   }
   size_t left() const { return n_ - at_; }
 
  private:
   const uint8_t* d_;
-  size_t n_, at_ = 0;
+  size_t n_, at_ = 0, origin_ = 0;
+  const char* type_;
+  bool cdr_ = false, swap_ = false;
 };
 
 // sensor_msgs/PointField datatypes.
@@ -81,17 +133,15 @@ double valueAt(const uint8_t* p, uint8_t type, bool swap) {
 
 }  // namespace
 
-Scan decodePointCloud2(const uint8_t* data, size_t size, PointCloud2Info* out_info) {
-  Reader r(data, size);
+Scan decodePointCloud2(const uint8_t* data, size_t size, PointCloud2Info* out_info, MessageEncoding encoding) {
+  Reader r(data, size, encoding, "PointCloud2");
   PointCloud2Info info;
-  r.u32("header");  // seq
-  const uint32_t sec = r.u32("header"), nsec = r.u32("header");
-  info.stamp_ns = uint64_t(sec) * 1000000000ull + nsec;
-  info.frame_id = r.str("header");
+  info.stamp_ns = r.header(info.frame_id);
   info.height = r.u32("height");
   info.width = r.u32("width");
   const uint32_t nfields = r.u32("fields");
-  if (uint64_t(nfields) * 13 > r.left()) throw Error("PointCloud2: " + std::to_string(nfields) + " fields do not fit in the message");
+  if (uint64_t(nfields) * 13 > r.left())  // 13: the least a field takes
+    throw Error("PointCloud2: " + std::to_string(nfields) + " fields do not fit in the message");
   std::vector<Field> fields(nfields);
   for (Field& f : fields) {
     f.name = r.str("fields");
@@ -102,8 +152,8 @@ Scan decodePointCloud2(const uint8_t* data, size_t size, PointCloud2Info* out_in
   info.big_endian = r.u8("is_bigendian") != 0;
   info.point_step = r.u32("point_step");
   info.row_step = r.u32("row_step");
-  const uint32_t len = r.u32("data");
-  const uint8_t* bytes = r.take(len, "data");
+  uint32_t len = 0;
+  const uint8_t* bytes = r.bytes(len, "data");
   info.dense = r.u8("is_dense") != 0;
   const uint64_t n = uint64_t(info.width) * info.height;
   if (uint64_t(info.point_step) * n != len || uint64_t(info.row_step) * info.height != len ||
@@ -155,6 +205,103 @@ Scan decodePointCloud2(const uint8_t* data, size_t size, PointCloud2Info* out_in
   scan.rows = info.height > 1 ? info.height : 1;
   if (out_info) *out_info = info;
   return scan;
+}
+
+size_t imageEncodingPixelBytes(const std::string& e) {
+  if (e == "mono8" || e == "8UC1") return 1;
+  if (e == "rgb8" || e == "bgr8" || e == "8UC3") return 3;
+  if (e == "rgba8" || e == "bgra8" || e == "8UC4") return 4;
+  if (e == "mono16" || e == "16UC1") return 2;
+  if (e == "32FC1") return 4;
+  return 0;
+}
+
+ImageMessage decodeImageMessage(const uint8_t* data, size_t size, MessageEncoding encoding) {
+  Reader r(data, size, encoding, "Image");
+  ImageMessage m;
+  m.stamp_ns = r.header(m.frame_id);
+  m.height = r.u32("height");
+  m.width = r.u32("width");
+  m.encoding = r.str("encoding");
+  m.big_endian = r.u8("is_bigendian") != 0;
+  m.step = r.u32("step");
+  uint32_t len = 0;
+  const uint8_t* p = r.bytes(len, "data");
+  if (uint64_t(m.step) * m.height != len)
+    throw Error("Image: step " + std::to_string(m.step) + " x height " + std::to_string(m.height) + " does not match its " +
+                std::to_string(len) + " data bytes");
+  const size_t px = imageEncodingPixelBytes(m.encoding);
+  if (px && uint64_t(m.width) * px > m.step)
+    throw Error("Image: step " + std::to_string(m.step) + " is less than width " + std::to_string(m.width) + " x " +
+                std::to_string(px) + " bytes of " + m.encoding);
+  m.data.assign(p, p + len);
+  return m;
+}
+
+CompressedImageMessage decodeCompressedImage(const uint8_t* data, size_t size, MessageEncoding encoding) {
+  Reader r(data, size, encoding, "CompressedImage");
+  CompressedImageMessage m;
+  m.stamp_ns = r.header(m.frame_id);
+  m.format = r.str("format");
+  uint32_t len = 0;
+  const uint8_t* p = r.bytes(len, "data");
+  m.data.assign(p, p + len);
+  return m;
+}
+
+CameraInfoMessage decodeCameraInfo(const uint8_t* data, size_t size, MessageEncoding encoding) {
+  Reader r(data, size, encoding, "CameraInfo");
+  CameraInfoMessage m;
+  m.stamp_ns = r.header(m.frame_id);
+  m.height = r.u32("height");
+  m.width = r.u32("width");
+  m.distortion_model = r.str("distortion_model");
+  const uint32_t nd = r.u32("D");
+  if (nd > 64) throw Error("CameraInfo: " + std::to_string(nd) + " distortion terms (at most 64)");
+  m.D.resize(nd);
+  for (double& v : m.D) v = r.f64("D");
+  for (double& v : m.K) v = r.f64("K");
+  for (double& v : m.R) v = r.f64("R");
+  for (double& v : m.P) v = r.f64("P");
+  return m;  // binning and roi follow: not used
+}
+
+uint64_t headerStampNs(const uint8_t* data, size_t size, MessageEncoding encoding) {
+  Reader r(data, size, encoding, "message");
+  std::string frame;
+  return r.header(frame);
+}
+
+Scan readBagScan(Bag& bag, const std::string& topic, size_t rank, PointCloud2Info* info, const std::string& flag) {
+  requireTopic(bag, topic, {"sensor_msgs/PointCloud2"}, flag);
+  const size_t n = bag.messageCount(topic);
+  if (rank >= n)
+    throw FileError(bag.path(), "topic " + cleanText(topic) + " has " + std::to_string(n) + " messages, no message " + std::to_string(rank));
+  bag.select({topic});
+  bag.skip(rank);
+  BagMessage m;
+  if (!bag.next(m)) throw FileError(bag.path(), "topic " + cleanText(topic) + " message " + std::to_string(rank) + ": not in the bag");
+  try {
+    return decodePointCloud2(m.data.data(), m.data.size(), info, m.encoding);
+  } catch (const FileError&) {
+    throw;
+  } catch (const Error& e) {
+    throw FileError(bag.path(), "topic " + cleanText(topic) + " message " + std::to_string(rank) + ": " + e.what());
+  }
+}
+
+std::vector<uint64_t> topicHeaderStamps(Bag& bag, const std::string& topic) {
+  bag.select({topic});
+  std::vector<uint64_t> out;
+  BagMessage m;
+  while (bag.next(m)) {
+    try {
+      out.push_back(headerStampNs(m.data.data(), m.data.size(), m.encoding));
+    } catch (const Error& e) {
+      throw FileError(bag.path(), "topic " + cleanText(topic) + " message " + std::to_string(m.index) + ": " + e.what());
+    }
+  }
+  return out;
 }
 
 }  // namespace terramap::io

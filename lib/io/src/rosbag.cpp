@@ -307,6 +307,7 @@ struct Ros1Bag::Impl {
         pos = ix.end;
       }
     }
+    summary.format = "ROS 1 bag 2.0";
     summary.chunks = chunks.size();
     summary.messages = entries.size();
     if (!entries.empty()) {
@@ -367,19 +368,6 @@ Ros1Bag::~Ros1Bag() = default;
 const std::string& Ros1Bag::path() const { return impl_->path; }
 const BagSummary& Ros1Bag::summary() const { return impl_->summary; }
 
-size_t Ros1Bag::messageCount(const std::string& topic) const {
-  size_t n = 0;
-  for (const BagConnection& c : impl_->summary.connections)
-    if (c.topic == topic) n += c.messages;
-  return n;
-}
-
-std::string Ros1Bag::topicType(const std::string& topic) const {
-  for (const BagConnection& c : impl_->summary.connections)
-    if (c.topic == topic) return c.type;
-  return "";
-}
-
 void Ros1Bag::select(const std::vector<std::string>& topics) {
   Impl& m = *impl_;
   for (const std::string& t : topics) {
@@ -437,6 +425,14 @@ bool Ros1Bag::next(BagMessage& msg) {
   msg.index = rank;
   msg.data.assign(m.chunk_bytes.begin() + std::ptrdiff_t(r.data_pos), m.chunk_bytes.begin() + std::ptrdiff_t(r.end));
   return true;
+}
+
+size_t Ros1Bag::skip(size_t n) {
+  Impl& m = *impl_;
+  if (!m.have_selection) select({});
+  const size_t k = std::min(n, m.selected.size() - m.cursor);
+  m.cursor += k;
+  return k;
 }
 
 size_t Ros1Bag::chunksDecompressed() const { return impl_->decompressed; }

@@ -3,6 +3,7 @@
 // terramap::FileError("<path>: <problem>").
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -46,6 +47,10 @@ ImageSize readImageSize(const std::string& path, const ImageReadOptions& options
 /// a JPEG whose entropy-coded data libjpeg had to pad or resynchronise ("corrupt data").
 cv::Mat readColorImage(const std::string& path, const ImageReadOptions& options = {});
 
+/// The PNG or JPEG bytes of `name` (a bag's CompressedImage, named in errors as a file is) decoded
+/// as readColorImage decodes a file's.
+cv::Mat decodeColorImage(const std::string& name, const std::vector<unsigned char>& bytes, const ImageReadOptions& options = {});
+
 /// A single-channel 8-bit image read unchanged (label or mask PNG): FileError unless the file
 /// decodes to CV_8UC1 (or as readColorImage).
 cv::Mat readGrayImage(const std::string& path, const ImageReadOptions& options = {});
@@ -53,6 +58,8 @@ cv::Mat readGrayImage(const std::string& path, const ImageReadOptions& options =
 /// A 16-bit single-channel PNG (depth image, e.g. TUM RGB-D: metres x 5000) read unchanged as
 /// CV_16UC1. FileError on anything else (or as readColorImage).
 cv::Mat readDepthImage(const std::string& path, const ImageReadOptions& options = {});
+/// The bytes of a 16-bit single-channel PNG of `name` decoded as readDepthImage decodes a file's.
+cv::Mat decodeDepthImage(const std::string& name, const std::vector<unsigned char>& bytes, const ImageReadOptions& options = {});
 
 /// Encodes `image` in the format of the path's extension (.png, .jpg, .ppm, ...) and writes it
 /// atomically (temporary name, then rename): no partial file is left on failure. PNG only:

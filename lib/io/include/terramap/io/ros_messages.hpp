@@ -1,12 +1,20 @@
 #pragma once
-// ROS 1 messages decoded from their serialized bytes (a bag's message data, io::Ros1Bag): so far
-// sensor_msgs/PointCloud2 as a Scan. The serialization is ROS 1's: little-endian lengths, strings
-// and arrays as a uint32 count then their items, no alignment.
+// ROS messages decoded from their serialized bytes (a bag's message data, io::Bag), in either
+// encoding (MessageEncoding): ROS 1's (little-endian, no alignment, a header with a seq, strings as
+// a uint32 count then their bytes) or ROS 2's CDR (a 4-byte encapsulation header naming the byte
+// order, each primitive aligned to its size from the end of that header, strings with their
+// terminating NUL counted). sensor_msgs/PointCloud2 as a Scan; Image, CompressedImage and
+// CameraInfo as plain structs (the pixels are decoded by terramap_image: bag_frames.hpp), so
+// that this stays OpenCV-free. Every read is checked against the message's end: a message cut
+// short or lying about a size is a terramap::Error ("Image: ...").
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "terramap/core/types.hpp"
+#include "terramap/io/bag.hpp"
 
 namespace terramap::io {
 
@@ -25,6 +33,58 @@ struct PointCloud2Info {
 /// are shifted as readScan() shifts a file's (scanFromDoubles). Throws terramap::Error ("PointCloud2:
 /// ...") on a message cut short, point_step x width x height or row_step x height not matching its
 /// data, a field outside point_step, or no x, y, z of a float type.
-Scan decodePointCloud2(const uint8_t* data, size_t size, PointCloud2Info* info = nullptr);
+Scan decodePointCloud2(const uint8_t* data, size_t size, PointCloud2Info* info = nullptr,
+                       MessageEncoding encoding = MessageEncoding::Ros1);
+
+/// sensor_msgs/Image: its pixels as the message holds them (decodeImageMessage in bag_frames.hpp
+/// turns them into a cv::Mat).
+struct ImageMessage {
+  uint64_t stamp_ns = 0;
+  std::string frame_id, encoding;  ///< e.g. rgb8, bgr8, mono8, 16UC1, 32FC1
+  uint32_t width = 0, height = 0, step = 0;
+  bool big_endian = false;
+  std::vector<uint8_t> data;  ///< step x height bytes (checked)
+};
+/// Throws Error ("Image: ...") when cut short or when step x height is not its data's size, or
+/// step is less than width x the encoding's pixel size (an unknown encoding is kept: the caller
+/// names it).
+ImageMessage decodeImageMessage(const uint8_t* data, size_t size, MessageEncoding encoding = MessageEncoding::Ros1);
+/// Bytes a pixel of `encoding` takes (0 for an encoding terramap does not read).
+size_t imageEncodingPixelBytes(const std::string& encoding);
+
+/// sensor_msgs/CompressedImage: the compressed bytes and their format ("jpeg", "png", "rgb8; jpeg
+/// compressed bgr8", ...).
+struct CompressedImageMessage {
+  uint64_t stamp_ns = 0;
+  std::string frame_id, format;
+  std::vector<uint8_t> data;
+};
+CompressedImageMessage decodeCompressedImage(const uint8_t* data, size_t size,
+                                             MessageEncoding encoding = MessageEncoding::Ros1);
+
+/// sensor_msgs/CameraInfo.
+struct CameraInfoMessage {
+  uint64_t stamp_ns = 0;
+  std::string frame_id, distortion_model;
+  uint32_t width = 0, height = 0;
+  std::vector<double> D;
+  std::array<double, 9> K{}, R{};
+  std::array<double, 12> P{};
+};
+/// Throws Error ("CameraInfo: ...") when cut short or holding more than 64 distortion terms.
+CameraInfoMessage decodeCameraInfo(const uint8_t* data, size_t size, MessageEncoding encoding = MessageEncoding::Ros1);
+
+/// header.stamp of any message that starts with a std_msgs/Header (every sensor_msgs type
+/// here), in ns. Throws Error when the message is shorter than a header.
+uint64_t headerStampNs(const uint8_t* data, size_t size, MessageEncoding encoding = MessageEncoding::Ros1);
+
+/// Message `rank` (0, 1, ...) of a PointCloud2 topic as a Scan (requireTopic's checks; the
+/// messages before it passed over by the index). FileError naming the bag, the topic and the rank
+/// ("topic /velodyne_points message 3: PointCloud2: ...", "... has 9 messages, no message 12").
+Scan readBagScan(Bag& bag, const std::string& topic, size_t rank, PointCloud2Info* info = nullptr,
+                 const std::string& flag = "--topic");
+
+/// The header stamps (ns) of the messages of `topic`, in their order (every message is read once).
+std::vector<uint64_t> topicHeaderStamps(Bag& bag, const std::string& topic);
 
 }  // namespace terramap::io
