@@ -46,6 +46,11 @@ terramap_test(test_cli apps/test_cli.cpp)
 target_link_libraries(test_cli PRIVATE terramap_io terramap_image terramap_pipeline terramap_selfsup yaml-cpp)
 target_compile_definitions(test_cli PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
 add_dependencies(test_cli terramap)
+# Bags (issue 25): the fixtures of scripts/bag-fixtures (BUILD/bag-fixtures, written by scripts/test)
+# through ground, online, rgbd-map and observe against the folders they came from; bad bags.
+terramap_test(test_cli_bags apps/test_cli_bags.cpp)
+target_compile_definitions(test_cli_bags PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
+add_dependencies(test_cli_bags terramap terramap_camera)
 # The data folder of an installed / build-tree executable, --version, a missing TERRAMAP_DATA.
 terramap_test(test_cli_install apps/test_cli_install.cpp)
 target_compile_definitions(test_cli_install PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")

@@ -724,7 +724,7 @@ TEST(BagFrameSource, EachImageTakesTheNearestScanNoLaterImageIsNearerTo) {
   EXPECT_EQ(err(w), dir / "p.bag" + ": no topic '/lidar' (the scan topic) in the bag; its topics: /cam /info /scan");
   w.scan_topic = "/cam";
   EXPECT_NE(err(w).find("topic /cam given as the image topic and as its partner"), std::string::npos) << err(w);
-  w.scan_topic = "/scan";
+  w.scan_topic = "";
   w.image_topic = "/scan";
   EXPECT_EQ(err(w), dir / "p.bag" + ": topic /scan (the image topic) is sensor_msgs/PointCloud2, not sensor_msgs/Image or sensor_msgs/CompressedImage");
   w = o;
