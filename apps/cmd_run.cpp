@@ -19,7 +19,9 @@
 #include "common.hpp"
 #include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
+#include "terramap/io/bag.hpp"
 #include "terramap/io/io.hpp"
+#include "terramap/io/ros_messages.hpp"
 #include "terramap/io/yaml.hpp"
 
 namespace terramap::app {
@@ -57,7 +59,8 @@ struct Stage {
 struct Pipeline {
   std::string path, folder;    ///< the file, and its folder (absolute)
   std::string item_name;       ///< e.g. "scan"
-  std::string item_pattern;    ///< absolute
+  std::string item_pattern;    ///< absolute (a bag item: the bag)
+  std::string item_topic;      ///< a bag item's topic ("" for files): one item a message
   int item_line = 0;
   std::vector<std::pair<std::string, Value>> vars;  ///< absolute templates
   std::string output_dir;      ///< absolute
@@ -146,7 +149,22 @@ Pipeline parsePipeline(const std::string& path, const std::string& output_overri
       if (e.size() != 1) fail(path, line, "items takes one NAME: PATTERN line (e.g. scan: scans/*.bin)");
       P.item_name = e[0].first.Scalar();
       P.item_line = lineOf(e[0].first);
-      P.item_pattern = absoluteFrom(P.folder, scalar(P, e[0].second, "items: " + P.item_name));
+      if (e[0].second.IsMap()) {
+        // A bag topic: items: {scan: {bag: drive.bag, topic: /velodyne_points}}, one item a message.
+        std::string bag, topic;
+        for (const auto& b : entries(P, e[0].second, "items: " + P.item_name)) {
+          const std::string k = b.first.Scalar();
+          if (k == "bag") bag = scalar(P, b.second, "items: " + P.item_name + ": bag");
+          else if (k == "topic") topic = scalar(P, b.second, "items: " + P.item_name + ": topic");
+          else fail(path, lineOf(b.first), "unknown key '" + k + "' in items: " + P.item_name + " (a bag item: {bag: FILE, topic: T})");
+        }
+        if (bag.empty() || topic.empty()) fail(path, P.item_line, "items: " + P.item_name + ": a bag item needs bag: and topic:");
+        P.item_pattern = absoluteFrom(P.folder, bag);
+        P.item_topic = topic;
+        for (const char* v : {"bag", "topic", "message", "index", "stamp"}) defined.insert(v);
+      } else {
+        P.item_pattern = absoluteFrom(P.folder, scalar(P, e[0].second, "items: " + P.item_name));
+      }
       defined.insert(P.item_name);
       have_items = true;
     } else if (key == "vars") {
@@ -240,6 +258,40 @@ Pipeline parsePipeline(const std::string& path, const std::string& output_overri
   return P;
 }
 
+/// One item: its input file, its id and the variables it defines beyond {NAME}, {stem}, {name}.
+struct ItemSource {
+  std::string file, id;
+  std::map<std::string, std::string> vars;
+};
+
+/// The messages of a bag item's topic: {NAME} and {bag} the bag, {topic}, {message} the rank,
+/// {index} and {stem} the rank in 6 digits, {stamp} the header stamp in ns (read only when a stage
+/// or var uses it).
+std::vector<ItemSource> bagItems(const Pipeline& P, bool want_stamps) {
+  std::unique_ptr<io::Bag> bag;
+  try {
+    bag = io::openBag(P.item_pattern);
+  } catch (const FileError& e) {
+    fail(P.path, P.item_line, "items: " + P.item_name + ": " + e.what());
+  }
+  io::requireTopic(*bag, P.item_topic, {}, "items: " + P.item_name);  // any type: the stage reads it
+  const size_t n = bag->messageCount(P.item_topic);
+  const std::vector<uint64_t> stamps = want_stamps ? io::topicHeaderStamps(*bag, P.item_topic) : std::vector<uint64_t>();
+  std::vector<ItemSource> out;
+  for (size_t i = 0; i < n; ++i) {
+    char id[32];
+    std::snprintf(id, sizeof id, "%06zu", i);
+    ItemSource s;
+    s.file = P.item_pattern;
+    s.id = id;
+    s.vars = {{"bag", P.item_pattern}, {"topic", P.item_topic}, {"message", std::to_string(i)}, {"index", id}, {"stem", id},
+              {"name", id}, {"item", id}};
+    if (want_stamps && i < stamps.size()) s.vars["stamp"] = std::to_string(stamps[i]);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 /// Files matching an absolute pattern (glob in the file-name part, or a folder: its files).
 std::vector<std::string> matchItems(const Pipeline& P) {
   std::vector<std::string> out;
@@ -291,7 +343,8 @@ std::string effectiveYaml(const Pipeline& P) {
   o << "terramap_pipeline: 1\n";
   o << "source: " << fs::absolute(P.path).lexically_normal().string() << "\n";
   o << "output_dir: " << P.output_dir << "\n";
-  o << "items:\n  " << P.item_name << ": " << P.item_pattern << "\n";
+  if (P.item_topic.empty()) o << "items:\n  " << P.item_name << ": " << P.item_pattern << "\n";
+  else o << "items:\n  " << P.item_name << ": {bag: " << P.item_pattern << ", topic: " << P.item_topic << "}\n";
   if (!P.vars.empty()) {
     o << "vars:\n";
     for (const auto& v : P.vars) o << "  " << v.first << ": " << v.second.values[0] << "\n";
@@ -321,6 +374,9 @@ cli::Args runArgs() {
               "Runs a chain of commands (stages) over a set of items, as declared in PIPELINE.yaml:\n"
               "  terramap_pipeline: 1\n"
               "  items: {scan: ../scans/*.bin}         # one item per matching file (or every file of a folder)\n"
+              "  # or a bag topic, one item a message: items: {scan: {bag: drive.bag, topic: /velodyne_points}},\n"
+              "  # defining {bag}, {topic}, {message} (its rank), {index} = {stem} (6 digits), {stamp} (ns):\n"
+              "  #   - ground: {input: \"{bag}\", topic: \"{topic}\", message: \"{message}\", output: \"{index}.label\"}\n"
               "  vars: {image: ../images/{stem}.jpg}   # more input paths per item ({stem}, {name}, items, vars)\n"
               "  output_dir: out/run                   # the stages run in this folder\n"
               "  stages:\n"
@@ -350,7 +406,22 @@ int cmdRun(int argc, char** argv) {
   const std::string path = a.positionals()[0];
   if (a.has("output-dir") && a.str("output-dir").empty()) throw cli::UsageError("--output-dir is empty");
   const Pipeline P = parsePipeline(path, a.str("output-dir"));
-  const std::vector<std::string> files = matchItems(P);
+  std::vector<ItemSource> sources;
+  if (!P.item_topic.empty()) {
+    bool stamps = false;  // {stamp} anywhere in the stages or vars: each message's header is read
+    for (const Stage& st : P.stages)
+      for (const auto& kv : st.keys)
+        for (const std::string& v : kv.second.values) stamps |= v.find("{stamp}") != std::string::npos;
+    for (const auto& v : P.vars) stamps |= v.second.values[0].find("{stamp}") != std::string::npos;
+    sources = bagItems(P, stamps);
+  } else {
+    for (const std::string& f : matchItems(P)) {
+      ItemSource s;
+      s.file = f;
+      s.id = fs::path(f).stem().string();
+      sources.push_back(std::move(s));
+    }
+  }
 
   // Every item's variables and command lines, checked before anything runs; and what every item
   // reads and writes (PathPlan): no item's output may replace an input or another output.
@@ -370,12 +441,14 @@ int cmdRun(int argc, char** argv) {
     std::string what, value;
     int line;
   };
-  for (const std::string& f : files) {
+  for (const ItemSource& src : sources) {
+    const std::string& f = src.file;
     const size_t item = items.size();
     std::map<std::string, std::string> vars = {{P.item_name, f},
                                                {"stem", fs::path(f).stem().string()},
                                                {"name", fs::path(f).filename().string()},
                                                {"item", fs::path(f).stem().string()}};
+    for (const auto& [k, v] : src.vars) vars[k] = v;
     for (const auto& v : P.vars) {
       const std::string value = substitute(v.second.values[0], vars);
       std::error_code ec;
@@ -383,7 +456,7 @@ int cmdRun(int argc, char** argv) {
         fail(P.path, v.second.line, "vars: " + v.first + " of item " + vars["stem"] + ": " + value + " does not exist");
       vars[v.first] = value;
     }
-    const std::string id = vars["stem"];
+    const std::string id = src.id;
     if (!ids.insert(id).second) fail(P.path, P.item_line, "items: two files have the name stem '" + id + "'");
     std::vector<std::string> inputs = {f}, outputs;
     plan.input(item, f, "input file (items: " + P.item_name + ")", P.item_line);

@@ -18,12 +18,13 @@ target_compile_definitions(terramap_testing INTERFACE
   TERRAMAP_BINARY_DIR="${CMAKE_BINARY_DIR}")
 
 terramap_test(test_io io/test_io.cpp io/test_cloud_reader.cpp io/test_image.cpp io/test_trajectory.cpp io/test_las.cpp
-  io/test_video_header.cpp io/test_rosbag.cpp)
+  io/test_video_header.cpp io/test_rosbag.cpp io/test_ros2bag.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 # PCL only to compare the reader with pcl::PCDReader / PLYReader (io/test_cloud_reader.cpp).
-# bz2 and lz4 write the bags test_rosbag.cpp reads.
+# bz2, lz4, zstd and sqlite3 write the bags test_rosbag.cpp and test_ros2bag.cpp read.
 find_package(BZip2 REQUIRED)
-target_link_libraries(test_io PRIVATE terramap_io terramap_image opencv_imgcodecs opencv_videoio terramap_pcl BZip2::BZip2 lz4)
+find_package(SQLite3 REQUIRED)
+target_link_libraries(test_io PRIVATE terramap_io terramap_image opencv_imgcodecs opencv_videoio terramap_pcl BZip2::BZip2 lz4 zstd SQLite::SQLite3)
 
 terramap_test(test_core core/test_settings.cpp core/test_key_value.cpp)
 target_link_libraries(test_core PRIVATE terramap_core)

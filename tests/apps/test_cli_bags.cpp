@@ -58,11 +58,13 @@ TEST(CliBags, GroundOverEachBagFormatEqualsTheBinFilesByteForByte) {
   groundBins(d, "bin");
   const std::vector<std::string> bins = labelFiles(d.path() / "bin");
   ASSERT_EQ(bins.size(), 9u);
-  // ROS 1 (none, bz2, lz4); ROS 2 (.mcap none / zstd / lz4, and the bag folders over sqlite3 and
-  // mcap storage) when their fixtures were written (scripts/bag-fixtures-ros2).
+  // ROS 1 (none, bz2, lz4; scripts/bag-fixtures) and ROS 2 (.mcap none / zstd / lz4, and the bag
+  // folders over sqlite3 and mcap storage; scripts/bag-fixtures-ros2).
+  const std::vector<std::string> ros2 = {"kitti_none.mcap", "kitti_zstd.mcap", "kitti_lz4.mcap", "kitti_db3", "kitti_mcap"};
+  for (const std::string& b : ros2)
+    if (!haveFixture(b)) GTEST_SKIP() << "no ROS 2 fixture " << b << " in " << fixtures() << " (scripts/bag-fixtures-ros2)";
   std::vector<std::string> bags = {"kitti_none.bag", "kitti_bz2.bag", "kitti_lz4.bag"};
-  for (const char* b : {"kitti_none.mcap", "kitti_zstd.mcap", "kitti_lz4.mcap", "kitti_db3", "kitti_mcap"})
-    if (haveFixture(b)) bags.push_back(b);
+  bags.insert(bags.end(), ros2.begin(), ros2.end());
   for (const std::string& b : bags) {
     const std::string out = fs::path(b).stem().string() + (fs::path(b).has_extension() ? "_" + fs::path(b).extension().string().substr(1) : "");
     const CliRun r = tm(d, "ground '" + fixtures() + "/" + b + "' --topic /velodyne_points --output '" + out +
@@ -159,6 +161,59 @@ TEST(CliBags, OnlineRgbdMapAndObserveOverBagsEqualTheFolders) {
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* m : {"terrain.png", "paths.png", "tracks.csv", "terrain.model"})
     EXPECT_TRUE(slurp((d.path() / "ob_dir" / m).string()) == slurp((d.path() / "ob_bag" / m).string())) << m;
+  // The ROS 2 ICL bags (frames 0-9, sqlite3 and mcap storage): the same poses as the folder's first 10.
+  if (!haveFixture("icl_db3") || !haveFixture("icl_mcap"))
+    GTEST_SKIP() << "no ROS 2 ICL fixtures (icl_db3, icl_mcap) in " << fixtures() << " (scripts/bag-fixtures-ros2)";
+  {
+    r = tm(d, "rgbd-map --sequence '" + kShared + "/icl_livingroom1/sequence' --max-frames 10 --output-dir rg_seq10");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::vector<std::string> a10 = split(slurp((d.path() / "rg_seq10/trajectory.txt").string()), '\n');
+    for (const char* b : {"icl_db3", "icl_mcap"}) {
+      r = tm(d, "rgbd-map --bag '" + f + "/" + b + "' --color-topic /camera/rgb/image_raw --depth-topic /camera/depth/image_raw "
+                "--camera-info-topic /camera/rgb/camera_info --output-dir rg_" + b);
+      ASSERT_EQ(r.code, 0) << b << ": " << r.err;
+      const std::vector<std::string> c = split(slurp((d.path() / ("rg_" + std::string(b)) / "trajectory.txt").string()), '\n');
+      ASSERT_EQ(a10.size(), c.size()) << b;
+      for (size_t i = 2; i < c.size(); ++i) {
+        if (c[i].empty()) continue;
+        EXPECT_EQ(a10[i].substr(a10[i].find(' ')), c[i].substr(c[i].find(' '))) << b << " pose " << i - 2;
+      }
+    }
+  }
+}
+
+TEST(CliBags, RunPipelineOverTheMessagesOfABagTopic) {
+  const TempDir d("cli_bags_run");
+  // A bag item's variables, checked by --dry-run on the seed bag (nothing is read but its index).
+  writeRaw(d / "p.yaml", "terramap_pipeline: 1\nitems: {scan: {bag: '" + kSeedBag + "', topic: /velodyne_points}}\n"
+                          "output_dir: out\nstages:\n  - ground: {input: \"{bag}\", topic: \"{topic}\", message: \"{message}\", "
+                          "output: \"{index}.label\"}\n");
+  CliRun r = tm(d, "run p.yaml --dry-run");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("000003: terramap ground '" + kSeedBag + "' '--topic=/velodyne_points' '--message=3' '--output=000003.label'"),
+            std::string::npos) << r.out;
+  // Bad bag items: an unknown key, no topic, an absent topic; one line naming the pipeline file.
+  writeRaw(d / "k.yaml", "terramap_pipeline: 1\nitems: {scan: {bag: x.bag, topics: /a}}\noutput_dir: out\nstages:\n  - ground: {input: \"{bag}\", output: a.label}\n");
+  r = tm(d, "run k.yaml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(lastLine(r.err).find("k.yaml: line 2: unknown key 'topics' in items: scan (a bag item: {bag: FILE, topic: T})"), std::string::npos) << r.err;
+  writeRaw(d / "t.yaml", "terramap_pipeline: 1\nitems: {scan: {bag: '" + kSeedBag + "', topic: /nope}}\noutput_dir: out\nstages:\n  - ground: {input: \"{bag}\", output: \"{index}.label\"}\n");
+  r = tm(d, "run t.yaml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(lastLine(r.err).find("two.bag: no topic '/nope' (items: scan) in the bag"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d.path() / "out"));
+  if (!haveFixture("kitti_lz4.bag")) GTEST_SKIP() << "no bag fixtures in " << fixtures() << " (scripts/bag-fixtures)";
+  // The fixture: one item a scan, named by its header stamp; the labels those of ground --message.
+  writeRaw(d / "s.yaml", "terramap_pipeline: 1\nitems: {scan: {bag: '" + fixtures() + "/kitti_lz4.bag', topic: /velodyne_points}}\n"
+                          "output_dir: out\nstages:\n  - ground: {input: \"{bag}\", topic: \"{topic}\", message: \"{message}\", "
+                          "output: \"{stamp}.label\"}\n");
+  r = tm(d, "run s.yaml --jobs 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("run: 9 items (scan), 1 stages each: 9 run (9 ok, 0 failed)"), std::string::npos) << r.out;
+  r = tm(d, "ground '" + fixtures() + "/kitti_lz4.bag' --topic /velodyne_points --message 3 --output m3.label");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(slurp((d.path() / "out/1700000000300000000.label").string()) == slurp((d.path() / "m3.label").string()));
+  EXPECT_NE(slurp((d.path() / "out/run.yaml").string()).find("scan: {bag: "), std::string::npos);
 }
 
 void expectOneLineFailure(const CliRun& r, int code, const std::string& want, const TempDir& d) {

@@ -1,9 +1,11 @@
 #include "terramap/io/bag.hpp"
 
+#include <filesystem>
 #include <set>
 
 #include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
+#include "terramap/io/ros2bag.hpp"
 #include "terramap/io/rosbag.hpp"
 
 namespace terramap::io {
@@ -39,7 +41,7 @@ std::string requireTopic(const Bag& bag, const std::string& topic, const std::ve
     throw FileError(bag.path(), "no topic '" + cleanText(topic) + "' (" + flag + ") in the bag; its topics:" +
                                     (have.empty() ? std::string(" none") : have));
   }
-  for (const std::string& x : types)
+  for (const std::string& x : types.empty() ? std::vector<std::string>{t} : types)
     if (t == x) {
       if (bag.messageCount(topic) == 0) throw FileError(bag.path(), "topic " + cleanText(topic) + " (" + flag + ") has no message");
       return t;
@@ -59,9 +61,19 @@ std::string rosTypeName(const std::string& type) {
 
 std::unique_ptr<Bag> openBag(const std::string& path) {
   if (isRos1Bag(path)) return std::make_unique<Ros1Bag>(path);
-  throw FileError(path, "not a bag (a ROS 1 .bag starts with '#ROSBAG V2.0')");
+  if (isMcap(path)) return openMcap(path);
+  std::error_code ec;
+  if (isRos2BagFolder(path) || isSqliteFile(path) || std::filesystem::path(path).filename() == "metadata.yaml")
+    return openRos2Bag(path);
+  if (std::filesystem::is_directory(path, ec))
+    throw FileError(path, "not a bag: a folder without metadata.yaml (a ROS 2 bag folder holds one)");
+  if (!std::filesystem::exists(path, ec)) throw FileError(path, "no such file or folder");
+  throw FileError(path, "not a bag (a ROS 1 .bag starts with '#ROSBAG V2.0', an .mcap with its magic, a .db3 is an "
+                        "SQLite database, a ROS 2 bag is a folder with metadata.yaml)");
 }
 
-bool isBag(const std::string& path) { return isRos1Bag(path); }
+bool isBag(const std::string& path) {
+  return isRos1Bag(path) || isMcap(path) || isRos2BagFolder(path) || isSqliteFile(path);
+}
 
 }  // namespace terramap::io

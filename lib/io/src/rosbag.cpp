@@ -1,7 +1,6 @@
 #include "terramap/io/rosbag.hpp"
 
 #include <bzlib.h>
-#include <lz4frame.h>
 
 #include <algorithm>
 #include <cstring>
@@ -11,6 +10,7 @@
 
 #include "terramap/core/clean_text.hpp"
 #include "terramap/core/error.hpp"
+#include "bag_file.hpp"
 
 namespace terramap::io {
 
@@ -125,7 +125,7 @@ struct Entry {
 
 struct Ros1Bag::Impl {
   std::string path;
-  std::ifstream in;
+  std::unique_ptr<detail::BagFile> file;
   uint64_t size = 0;
   BagSummary summary;
   std::vector<Chunk> chunks;
@@ -142,13 +142,7 @@ struct Ros1Bag::Impl {
 
   [[noreturn]] void fail(const std::string& what) const { throw FileError(path, what); }
 
-  std::vector<uint8_t> readAt(uint64_t pos, uint64_t n, const char* what) {
-    if (pos > size || n > size - pos) fail(std::string(what) + " runs past the end of the file (truncated?)");
-    std::vector<uint8_t> b(static_cast<size_t>(n));
-    in.seekg(std::streamoff(pos));
-    if (n && !in.read(reinterpret_cast<char*>(b.data()), std::streamsize(n))) fail(std::string("cannot read ") + what);
-    return b;
-  }
+  std::vector<uint8_t> readAt(uint64_t pos, uint64_t n, const char* what) { return file->readAt(pos, n, what); }
 
   /// The record at `pos` of the file, its data not read.
   Record recordAt(uint64_t pos) {
@@ -171,12 +165,8 @@ struct Ros1Bag::Impl {
   }
 
   void open() {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) fail("not a readable file");
-    size = std::filesystem::file_size(path, ec);
-    if (ec) fail("cannot read its size");
-    in.open(path, std::ios::binary);
-    if (!in) fail("cannot open");
+    file = std::make_unique<detail::BagFile>(path);
+    size = file->size();
     const std::vector<uint8_t> magic = readAt(0, std::min<uint64_t>(size, kMagicLen), "the bag's first line");
     if (magic.size() < kMagicLen || std::memcmp(magic.data(), kMagic, kMagicLen) != 0) {
       if (magic.size() >= 10 && std::memcmp(magic.data(), "#ROSBAG V", 9) == 0)
@@ -336,20 +326,7 @@ struct Ros1Bag::Impl {
              std::to_string(c.pos) + ")");
     } else {  // lz4: the LZ4 frame format
       chunk_bytes.assign(c.size, 0);
-      LZ4F_dctx* dctx = nullptr;
-      if (LZ4F_isError(LZ4F_createDecompressionContext(&dctx, LZ4F_VERSION))) fail("lz4: no decompression context");
-      size_t out_at = 0, in_at = 0;
-      size_t hint = 1;
-      while (hint != 0 && in_at < raw.size()) {
-        size_t out_n = chunk_bytes.size() - out_at, in_n = raw.size() - in_at;
-        hint = LZ4F_decompress(dctx, chunk_bytes.data() + out_at, &out_n, raw.data() + in_at, &in_n, nullptr);
-        if (LZ4F_isError(hint)) break;
-        out_at += out_n;
-        in_at += in_n;
-        if (out_n == 0 && in_n == 0) break;
-      }
-      LZ4F_freeDecompressionContext(dctx);
-      if (LZ4F_isError(hint) || hint != 0 || out_at != c.size)
+      if (!detail::lz4FrameDecompress(raw.data(), raw.size(), chunk_bytes.data(), chunk_bytes.size()))
         fail("an lz4 chunk does not decompress to its declared " + std::to_string(c.size) + " bytes (byte " +
              std::to_string(c.pos) + ")");
     }

@@ -71,7 +71,7 @@ std::unique_ptr<Bag> openBag(const std::string& path);
 /// metadata.yaml); false when it cannot be read. Opens nothing beyond a few bytes.
 bool isBag(const std::string& path);
 
-/// The type of `topic`, one of `types` ("sensor_msgs/PointCloud2", ...), with at least one
+/// The type of `topic`, one of `types` ("sensor_msgs/PointCloud2", ...; any when empty), with at least one
 /// message. FileError naming the bag otherwise: "no topic '/x' (--scan-topic) in the bag; its
 /// topics: /a /b", "topic /imu (--scan-topic) is sensor_msgs/Imu, not sensor_msgs/PointCloud2",
 /// "topic /x (--topic) has no message". `flag` names where the topic was given.
