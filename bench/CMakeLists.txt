@@ -29,6 +29,9 @@ if(benchmark_FOUND)
   target_link_libraries(bench_observe PRIVATE terramap_observe opencv_videoio benchmark::benchmark)
   target_compile_definitions(bench_observe PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
+# Bag reading speed and peak memory (issue 25): scripts/bench on the 1 GB fixture bags.
+add_executable(bench_bag bench_bag.cpp)
+target_link_libraries(bench_bag PRIVATE terramap_io)
 # Leave-one-out choice of the airborne setting (issue 11): scripts/airborne-loo runs it.
 add_executable(airborne_loo airborne_loo.cpp)
 find_package(Threads REQUIRED)
