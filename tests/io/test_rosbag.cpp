@@ -7,6 +7,9 @@
 #include "terramap/io/image.hpp"
 
 #include <bzlib.h>
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
 #include <lz4frame.h>
 #include <gtest/gtest.h>
 
@@ -760,6 +763,87 @@ TEST(BagFrameSource, AMessageThatLiesIsNamedByTopicAndRank) {
   ASSERT_TRUE(src.next(f));
   EXPECT_EQ(testing::errorOf([&] { src.next(f); }),
             dir / "d.bag" + ": topic /depth message 2: Image: step 4 x height 1 does not match its 3 data bytes");
+}
+
+TEST(PointCloud2, WrittenAsPcdAndPlyWithEveryFieldKept) {
+  // An Ouster-like organised cloud (2 x 3): x y z float32, 4 bytes of padding, intensity float32,
+  // ring uint16, a field named "label" (uint8) and a float64 pair (count 2); point_step 40; either
+  // byte order. PCL reads back what terramap wrote: the message's fields, their values, our label.
+  testing::TempDir dir("pc2_write");
+  const std::vector<PcField> f = {{"x", 0, 7}, {"y", 4, 7}, {"z", 8, 7}, {"intensity", 16, 7}, {"ring", 20, 4}, {"label", 22, 2},
+                                  {"t", 24, 8}};
+  for (const bool big : {false, true}) {
+    Bytes msg = pointCloud2(3, 2, f, 40, big, [&](uint32_t i, Bytes& p) {
+      putValue<float>(p, 0, 1.0f + float(i), big);
+      putValue<float>(p, 4, 2.0f, big);
+      putValue<float>(p, 8, -0.5f * float(i), big);
+      putValue<float>(p, 16, 100.f + float(i), big);
+      putValue<uint16_t>(p, 20, uint16_t(i % 2 ? 7 : 300), big);
+      p[22] = uint8_t(40 + i);
+      putValue<double>(p, 24, 1e9 + 0.25 * i, big);
+      putValue<double>(p, 32, -3.5 * i, big);
+    });
+    // The t field holds 2 float64: count 2 (the builder writes count 1).
+    const size_t count_at = [&] {  // the count after the "t" field's name, offset and datatype
+      const std::string needle = std::string("\x01\x00\x00\x00t", 5);
+      const auto it = std::search(msg.begin(), msg.end(), needle.begin(), needle.end());
+      return size_t(it - msg.begin()) + 5 + 4 + 1;
+    }();
+    msg[count_at] = 2;
+    PointCloud2Info info;
+    std::vector<uint8_t> points;
+    const Scan s = decodePointCloud2(msg.data(), msg.size(), &info, MessageEncoding::Ros1, &points);
+    ASSERT_EQ(s.size(), 6u);
+    ASSERT_EQ(info.fields.size(), 7u);
+    EXPECT_EQ(info.fields[6].count, 2u);
+    std::vector<uint32_t> labels = {1, 0, 2, 1, 1, 0};
+    const std::string pcd = dir / (big ? "b.pcd" : "l.pcd"), ply = dir / (big ? "b.ply" : "l.ply");
+    writeLabeledPointCloud2(pcd, info, points, labels);
+    writeLabeledPointCloud2(ply, info, points, labels);
+    pcl::PCLPointCloud2 c;
+    ASSERT_EQ(pcl::io::loadPCDFile(pcd, c), 0) << pcd;
+    EXPECT_EQ(c.width, 3u);
+    EXPECT_EQ(c.height, 2u);
+    std::string names;
+    for (const auto& x : c.fields) names += x.name + ":" + std::to_string(x.count) + " ";
+    EXPECT_EQ(names, "x:1 y:1 z:1 intensity:1 ring:1 label:1 t:2 ground_label:1 ");
+    const auto at = [&](size_t point, const std::string& name) {
+      for (const auto& x : c.fields)
+        if (x.name == name) return c.data.data() + point * c.point_step + x.offset;
+      ADD_FAILURE() << "no field " << name;
+      return c.data.data();
+    };
+    float fx;
+    uint16_t ring;
+    double t1;
+    uint32_t gl;
+    std::memcpy(&fx, at(4, "x"), 4);
+    std::memcpy(&ring, at(4, "ring"), 2);
+    std::memcpy(&t1, at(5, "t") + 8, 8);
+    std::memcpy(&gl, at(2, "ground_label"), 4);
+    EXPECT_EQ(fx, 5.0f) << big;
+    EXPECT_EQ(ring, 300) << big;
+    EXPECT_EQ(*at(3, "label"), 43) << big;
+    EXPECT_EQ(t1, -17.5) << big;
+    EXPECT_EQ(gl, 2u) << big;
+    pcl::PCLPointCloud2 y;
+    pcl::PLYReader reader;
+    ASSERT_EQ(reader.read(ply, y), 0) << ply;
+    names.clear();
+    for (const auto& x : y.fields) names += x.name + " ";
+    EXPECT_EQ(names, "x y z intensity ring label t_0 t_1 ground_label ");
+    EXPECT_EQ(y.width * y.height, 6u);
+  }
+  // Labels of another count, another extension: one line naming the file, nothing written.
+  PointCloud2Info info;
+  std::vector<uint8_t> points;
+  const Bytes msg = pointCloud2(2, 1, {{"x", 0, 7}, {"y", 4, 7}, {"z", 8, 7}}, 12, false, [](uint32_t, Bytes&) {});
+  decodePointCloud2(msg.data(), msg.size(), &info, MessageEncoding::Ros1, &points);
+  EXPECT_EQ(testing::errorOf([&] { writeLabeledPointCloud2(dir / "x.pcd", info, points, {1}); }),
+            dir / "x.pcd" + ": 1 labels for a cloud of 2 points");
+  EXPECT_NE(testing::errorOf([&] { writeLabeledPointCloud2(dir / "x.las", info, points, {1, 1}); }).find("written as .pcd or .ply"),
+            std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.pcd"));
 }
 
 }  // namespace

@@ -1,6 +1,10 @@
 #include "terramap/io/ros_messages.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
+#include <set>
 #include <cstring>
 #include <limits>
 #include <vector>
@@ -133,7 +137,8 @@ double valueAt(const uint8_t* p, uint8_t type, bool swap) {
 
 }  // namespace
 
-Scan decodePointCloud2(const uint8_t* data, size_t size, PointCloud2Info* out_info, MessageEncoding encoding) {
+Scan decodePointCloud2(const uint8_t* data, size_t size, PointCloud2Info* out_info, MessageEncoding encoding,
+                       std::vector<uint8_t>* point_data) {
   Reader r(data, size, encoding, "PointCloud2");
   PointCloud2Info info;
   info.stamp_ns = r.header(info.frame_id);
@@ -178,6 +183,8 @@ Scan decodePointCloud2(const uint8_t* data, size_t size, PointCloud2Info* out_in
       throw Error(std::string("PointCloud2: field '") + char('x' + c) + "' is not float32 or float64");
   }
   if (intensity) info.intensity_field = intensity->name;
+  for (const Field& f : fields) info.fields.push_back({f.name, f.offset, f.type, f.count});
+  if (point_data) point_data->assign(bytes, bytes + len);
   const bool swap = info.big_endian;  // the machine is little-endian (static_assert in io.cpp's readers)
   const bool f64 = xyz[0]->type == kFloat64 || xyz[1]->type == kFloat64 || xyz[2]->type == kFloat64;
   const size_t cols = intensity ? 4 : 3;
@@ -272,7 +279,78 @@ uint64_t headerStampNs(const uint8_t* data, size_t size, MessageEncoding encodin
   return r.header(frame);
 }
 
-Scan readBagScan(Bag& bag, const std::string& topic, size_t rank, PointCloud2Info* info, const std::string& flag) {
+void writeLabeledPointCloud2(const std::string& path, const PointCloud2Info& info, const std::vector<uint8_t>& point_data,
+                             const std::vector<uint32_t>& labels) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".pcd" && ext != ".ply") throw FileError(path, "a PointCloud2 is written as .pcd or .ply, not '" + ext + "'");
+  const uint64_t n = uint64_t(info.width) * info.height;
+  if (labels.size() != n)
+    throw FileError(path, std::to_string(labels.size()) + " labels for a cloud of " + std::to_string(n) + " points");
+  if (uint64_t(info.point_step) * n != point_data.size())
+    throw FileError(path, "the point data is not point_step x width x height bytes");
+  // The fields in offset order, names kept to [A-Za-z0-9_] and made unique.
+  std::vector<PointCloud2Field> f = info.fields;
+  std::stable_sort(f.begin(), f.end(), [](const PointCloud2Field& a, const PointCloud2Field& b) { return a.offset < b.offset; });
+  std::set<std::string> used;
+  for (PointCloud2Field& x : f) {
+    if (typeSize(x.datatype) == 0 || x.count == 0 || uint64_t(x.offset) + typeSize(x.datatype) * x.count > info.point_step)
+      throw FileError(path, "field '" + cleanText(x.name) + "' is not a PointField of the cloud");
+    for (char& c : x.name)
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') c = '_';
+    if (x.name.empty()) x.name = "field";
+    const std::string base = x.name;
+    for (int k = 2; used.count(x.name); ++k) x.name = base + "_" + std::to_string(k);
+    used.insert(x.name);
+  }
+  const std::string label = used.count("label") ? "ground_label" : "label";
+  static const char* kPcdType = "IUIUIUFF";
+  static const char* kPly[] = {"char", "uchar", "short", "ushort", "int", "uint", "float", "double"};
+  std::string header;
+  size_t record = 4;  // the label
+  for (const PointCloud2Field& x : f) record += typeSize(x.datatype) * x.count;
+  if (ext == ".pcd") {
+    std::string names, sizes, types, counts;
+    for (const PointCloud2Field& x : f) {
+      names += " " + x.name;
+      sizes += " " + std::to_string(typeSize(x.datatype));
+      types += std::string(" ") + kPcdType[x.datatype - 1];
+      counts += " " + std::to_string(x.count);
+    }
+    header = "# .PCD v0.7 - Point Cloud Data file format\n# sensor_msgs/PointCloud2 frame_id " + cleanText(info.frame_id) +
+             " stamp_ns " + std::to_string(info.stamp_ns) + "\nVERSION 0.7\nFIELDS" + names + " " + label + "\nSIZE" + sizes +
+             " 4\nTYPE" + types + " U\nCOUNT" + counts + " 1\nWIDTH " + std::to_string(info.width) + "\nHEIGHT " +
+             std::to_string(info.height) + "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) + "\nDATA binary\n";
+  } else {
+    header = "ply\nformat binary_little_endian 1.0\ncomment sensor_msgs/PointCloud2 frame_id " + cleanText(info.frame_id) +
+             " stamp_ns " + std::to_string(info.stamp_ns) + " width " + std::to_string(info.width) + " height " +
+             std::to_string(info.height) + "\nelement vertex " + std::to_string(n) + "\n";
+    for (const PointCloud2Field& x : f)
+      for (uint32_t c = 0; c < x.count; ++c)
+        header += std::string("property ") + kPly[x.datatype - 1] + " " + (x.count == 1 ? x.name : x.name + "_" + std::to_string(c)) + "\n";
+    header += "property uint " + label + "\nend_header\n";
+  }
+  std::string buf = header;  // the whole file: one scan (a few MB), written atomically
+  buf.reserve(header.size() + size_t(n) * record);
+  for (uint64_t i = 0; i < n; ++i) {
+    const uint8_t* p = point_data.data() + i * info.point_step;
+    for (const PointCloud2Field& x : f) {
+      const size_t k = typeSize(x.datatype);
+      for (uint32_t c = 0; c < x.count; ++c) {
+        const uint8_t* v = p + x.offset + c * k;
+        const size_t at = buf.size();
+        buf.append(reinterpret_cast<const char*>(v), k);
+        if (info.big_endian) std::reverse(buf.begin() + std::ptrdiff_t(at), buf.end());
+      }
+    }
+    const uint32_t l = labels[size_t(i)];
+    buf.append(reinterpret_cast<const char*>(&l), 4);
+  }
+  writeTextFile(path, buf);
+}
+
+Scan readBagScan(Bag& bag, const std::string& topic, size_t rank, PointCloud2Info* info, const std::string& flag,
+                 std::vector<uint8_t>* point_data) {
   requireTopic(bag, topic, {"sensor_msgs/PointCloud2"}, flag);
   const size_t n = bag.messageCount(topic);
   if (rank >= n)
@@ -282,7 +360,7 @@ Scan readBagScan(Bag& bag, const std::string& topic, size_t rank, PointCloud2Inf
   BagMessage m;
   if (!bag.next(m)) throw FileError(bag.path(), "topic " + cleanText(topic) + " message " + std::to_string(rank) + ": not in the bag");
   try {
-    return decodePointCloud2(m.data.data(), m.data.size(), info, m.encoding);
+    return decodePointCloud2(m.data.data(), m.data.size(), info, m.encoding, point_data);
   } catch (const FileError&) {
     throw;
   } catch (const Error& e) {

@@ -18,12 +18,21 @@
 
 namespace terramap::io {
 
+/// One sensor_msgs/PointField.
+struct PointCloud2Field {
+  std::string name;
+  uint32_t offset = 0;
+  uint8_t datatype = 0;  ///< 1 int8, 2 uint8, 3 int16, 4 uint16, 5 int32, 6 uint32, 7 float32, 8 float64
+  uint32_t count = 0;
+};
+
 struct PointCloud2Info {
   uint64_t stamp_ns = 0;       ///< header.stamp
   std::string frame_id;
   uint32_t width = 0, height = 0, point_step = 0, row_step = 0;
   bool big_endian = false, dense = false;
   std::string intensity_field;  ///< the field read as intensity ("" when none: intensity, i, reflectivity)
+  std::vector<PointCloud2Field> fields;  ///< as the message declares them
 };
 
 /// A sensor_msgs/PointCloud2 as a Scan: x, y, z as float32 or float64 (either endianness),
@@ -34,7 +43,18 @@ struct PointCloud2Info {
 /// ...") on a message cut short, point_step x width x height or row_step x height not matching its
 /// data, a field outside point_step, or no x, y, z of a float type.
 Scan decodePointCloud2(const uint8_t* data, size_t size, PointCloud2Info* info = nullptr,
-                       MessageEncoding encoding = MessageEncoding::Ros1);
+                       MessageEncoding encoding = MessageEncoding::Ros1, std::vector<uint8_t>* point_data = nullptr);
+
+/// Writes a decoded PointCloud2 with every field of the message kept, plus a uint32 label a point
+/// (named "label", or "ground_label" when the message has a "label"), format by extension: .pcd
+/// (binary; WIDTH x HEIGHT as the message's, so an organised cloud stays organised) or .ply
+/// (binary little endian; a field of count k becomes k properties NAME_0 .. NAME_k-1). Values are
+/// written as the message holds them, in little-endian order (float64 coordinates unshifted);
+/// padding between fields is dropped; names are kept to [A-Za-z0-9_] (others become '_', a name
+/// given twice gets a suffix). `point_data` is decodePointCloud2's; labels one a point. Atomic.
+/// FileError naming the path on another extension or a label count that is not the points'.
+void writeLabeledPointCloud2(const std::string& path, const PointCloud2Info& info, const std::vector<uint8_t>& point_data,
+                             const std::vector<uint32_t>& labels);
 
 /// sensor_msgs/Image: its pixels as the message holds them (decodeImageMessage in bag_frames.hpp
 /// turns them into a cv::Mat).
@@ -82,7 +102,7 @@ uint64_t headerStampNs(const uint8_t* data, size_t size, MessageEncoding encodin
 /// messages before it passed over by the index). FileError naming the bag, the topic and the rank
 /// ("topic /velodyne_points message 3: PointCloud2: ...", "... has 9 messages, no message 12").
 Scan readBagScan(Bag& bag, const std::string& topic, size_t rank, PointCloud2Info* info = nullptr,
-                 const std::string& flag = "--topic");
+                 const std::string& flag = "--topic", std::vector<uint8_t>* point_data = nullptr);
 
 /// The header stamps (ns) of the messages of `topic`, in their order (every message is read once).
 std::vector<uint64_t> topicHeaderStamps(Bag& bag, const std::string& topic);
