@@ -52,6 +52,8 @@ set(TERRAMAP_FUZZ_LIBS_pipeline_yaml terramap_cli_objects)
 set(TERRAMAP_FUZZ_LIBS_video_header terramap_io)
 set(TERRAMAP_FUZZ_LIBS_rosbag1 terramap_io)
 set(TERRAMAP_FUZZ_LIBS_mcap terramap_io)
+set(TERRAMAP_FUZZ_LIBS_ros2_metadata terramap_io)
+set(TERRAMAP_FUZZ_LIBS_ros_messages terramap_image)
 set(TERRAMAP_FUZZ_LIBS_pointcloud2 terramap_io)
 set(TERRAMAP_FUZZ_LIBS_ovo_models terramap_io terramap_observe)
 
