@@ -273,8 +273,11 @@ cli::Args onlineArgs() {
               "with the horizon line and the best-row oracle; with truth only), summary.json, params.yaml.\n"
               "Nothing is written on failure.");
   a.option("sequence", "D", "sequence folder");
-  addBagOptions(a, "image-topic", "scan-topic", "the sensor_msgs/PointCloud2 topic of the LIDAR", false);
-  a.option("calib", "C", "with --bag: the LIDAR-to-camera calibration (terramap YAML, or KITTI calib.txt)");
+  addBagOptions(a, "image-topic", "scan-topic", "the sensor_msgs/PointCloud2 topic of the LIDAR", true);
+  a.option("calib", "C", "with --bag: the LIDAR-to-camera calibration (terramap YAML, or KITTI calib.txt); or, instead,\n"
+           "--camera-info-topic (the camera's intrinsics) with the pose from --tf-topic");
+  a.option("tf-topic", "T", "with --bag and --camera-info-topic: the tf2_msgs/TFMessage topic holding the LIDAR-to-camera pose\n"
+           "(the frames of the scan's and the camera info's header)", "/tf_static");
   a.option("output-dir", "O", "output folder (created when absent)");
   a.flag("fixed", "train once at the first frame and never retrain (the paper's fixed classifier)");
   a.option("max-frames", "N", "use the first N frames only (0 = all)", "0");

@@ -23,6 +23,7 @@ std::string readersOf(const std::string& type, bool depth_like) {
   if (type == "sensor_msgs/Image" || type == "sensor_msgs/CompressedImage")
     return depth_like ? "rgbd-map --depth-topic" : "online --image-topic, observe --image-topic, rgbd-map --color-topic";
   if (type == "sensor_msgs/CameraInfo") return "online / rgbd-map --camera-info-topic";
+  if (type == "tf2_msgs/TFMessage" || type == "tf/tfMessage") return "online --tf-topic (the LIDAR-to-camera pose)";
   return "";
 }
 
@@ -84,7 +85,7 @@ int cmdBagInfo(int argc, char** argv) {
   }
   for (const auto& [topic, t] : topics) twidth = std::max(twidth, t.type.size());
   std::printf("topics:\n");
-  std::vector<std::string> clouds, colour, depth, info;
+  std::vector<std::string> clouds, colour, depth, info, tf;
   for (const auto& [topic, t] : topics) {
     const std::string r = readersOf(t.type, depthLike(topic));
     std::printf("  %-*s %8zu msgs : %-*s  %s\n", int(width), topic.c_str(), t.messages, int(twidth), t.type.c_str(),
@@ -92,6 +93,7 @@ int cmdBagInfo(int argc, char** argv) {
     if (t.messages == 0) continue;
     if (t.type == "sensor_msgs/PointCloud2") clouds.push_back(topic);
     else if (t.type == "sensor_msgs/CameraInfo") info.push_back(topic);
+    else if (t.type == "tf2_msgs/TFMessage" || t.type == "tf/tfMessage") tf.push_back(topic);
     else if (!r.empty()) (depthLike(topic) ? depth : colour).push_back(topic);
   }
   const std::string b = quoted(bag->path());
@@ -99,9 +101,13 @@ int cmdBagInfo(int argc, char** argv) {
   for (const std::string& c : clouds)
     lines.push_back("terramap ground " + b + " --topic " + quoted(c) + " --output 'labels/{index}.label'");
   const std::string ci = info.empty() ? "" : " --camera-info-topic " + quoted(info[0]);
+  // online: the calibration from the bag when it has a camera info and transforms, else a file.
+  const std::string calib = !info.empty() && !tf.empty()
+                                ? ci + (tf[0] == "/tf_static" ? std::string() : " --tf-topic " + quoted(tf[0]))
+                                : std::string(" --calib CALIB");
   if (!colour.empty() && !clouds.empty())
     lines.push_back("terramap online --bag " + b + " --image-topic " + quoted(colour[0]) + " --scan-topic " +
-                    quoted(clouds[0]) + " --calib CALIB --output-dir online_out");
+                    quoted(clouds[0]) + calib + " --output-dir online_out");
   if (!colour.empty() && !depth.empty())
     lines.push_back("terramap rgbd-map --bag " + b + " --color-topic " + quoted(colour[0]) + " --depth-topic " +
                     quoted(depth[0]) + ci + " --output-dir rgbd_out");

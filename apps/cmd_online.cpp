@@ -29,6 +29,8 @@
 #include "terramap/core/timer.hpp"
 #include "terramap/io/bag_frames.hpp"
 #include "terramap/io/camera_sequence.hpp"
+#include "terramap/io/ros_messages.hpp"
+#include "terramap/io/ros_tf.hpp"
 #include "terramap/io/frame_source.hpp"
 #include "terramap/io/image.hpp"
 #include "terramap/io/io.hpp"
@@ -133,6 +135,39 @@ std::vector<std::string> truthMasks(const std::string& dir, const std::vector<st
   return out;
 }
 
+/// The LIDAR-to-image calibration a bag records: its camera info topic's first CameraInfo and the
+/// camera-from-LIDAR pose composed from the transforms of `tf_topic`, between the frame of the
+/// first scan and that of the camera info. FileError naming the bag when the two frames are not
+/// connected or the camera info is for another image size.
+CameraModel bagCamera(const std::string& path, const io::BagSourceOptions& o, const std::string& tf_topic, const io::ImageSize& size) {
+  std::unique_ptr<io::Bag> bag = io::openBag(path);
+  const std::vector<io::RosTransform> tfs = io::readBagTransforms(*bag, tf_topic, "--tf-topic");
+  io::PointCloud2Info scan;
+  io::readBagScan(*bag, o.scan_topic, 0, &scan, "--scan-topic");
+  io::requireTopic(*bag, o.camera_info_topic, {"sensor_msgs/CameraInfo"}, "--camera-info-topic");
+  bag->select({o.camera_info_topic});
+  io::BagMessage m;
+  bag->next(m);
+  const io::CameraInfoMessage info = blameFile(path, [&] {
+    return withContext(path, "topic " + o.camera_info_topic + " message 0: ",
+                       [&] { return io::decodeCameraInfo(m.data.data(), m.data.size(), m.encoding); });
+  });
+  const std::optional<Eigen::Isometry3d> T = io::lookupTransform(tfs, info.frame_id, scan.frame_id);
+  if (!T) {
+    std::set<std::string> frames;
+    for (const io::RosTransform& t : tfs) frames.insert(t.parent), frames.insert(t.child);
+    std::string have;
+    for (const std::string& f : frames) have += " " + f;
+    throw FileError(path, "no transform from the scan's frame '" + scan.frame_id + "' to the camera's frame '" + info.frame_id +
+                              "' in " + tf_topic + " (its frames:" + (have.empty() ? std::string(" none") : have) +
+                              "); give --calib C instead");
+  }
+  if (int(info.width) != size.width || int(info.height) != size.height)
+    throw FileError(path, "topic " + o.camera_info_topic + ": the camera info is for " + std::to_string(info.width) + "x" +
+                              std::to_string(info.height) + " images, topic " + o.image_topic + " has " + io::sizeText(size) + " ones");
+  return blameFile(path, [&] { return io::cameraFromCameraInfo(info, *T); });
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return kNaN;
   std::sort(v.begin(), v.end());
@@ -173,10 +208,11 @@ int cameraOnline(int argc, char** argv) {
   const std::string seq_dir = a.str(from_bag ? "bag" : "sequence"), out_dir = a.str("output-dir");
   if (seq_dir.empty()) throw cli::UsageError(std::string("--") + (from_bag ? "bag" : "sequence") + " is empty");
   const io::BagSourceOptions bag_options = bagSourceOptions(a, from_bag, {"image-topic", "scan-topic"});
-  if (from_bag && !a.has("calib"))
-    throw cli::UsageError("--bag needs --calib C (the LIDAR-to-camera calibration: terramap YAML or KITTI calib.txt; "
-                          "a CameraInfo holds the camera's intrinsics but not its pose to the LIDAR)");
+  if (from_bag && a.has("calib") == a.has("camera-info-topic"))
+    throw cli::UsageError("--bag needs one of --calib C (the LIDAR-to-camera calibration: terramap YAML or KITTI calib.txt) "
+                          "and --camera-info-topic T (the camera's intrinsics, with its pose to the LIDAR from --tf-topic)");
   if (!from_bag && a.has("calib")) throw cli::UsageError("--calib is for --bag (a sequence folder holds its calibration)");
+  if (a.has("tf-topic") && !a.has("camera-info-topic")) throw cli::UsageError("--tf-topic is for --bag with --camera-info-topic");
   if (out_dir.empty()) throw cli::UsageError("--output-dir is empty");
   const long max_frames = a.integer("max-frames");
   if (max_frames < 0) throw cli::UsageError("--max-frames must be >= 0, got " + a.str("max-frames"));
@@ -215,7 +251,7 @@ int cameraOnline(int argc, char** argv) {
     for (size_t i = 0; i < bag_source->size(); ++i) names.push_back(bagFrameName(i));
     seq.dir = seq_dir;
     seq.total_frames = bag_source->summary().connections.empty() ? 0 : bag_source->size();
-    seq.calib_path = a.str("calib");
+    seq.calib_path = a.has("calib") ? a.str("calib") : "camera info " + bag_options.camera_info_topic + " + " + a.str("tf-topic");
   } else {
     seq = io::openCameraSequence(seq_dir, so);
     for (const io::CameraSequenceFrame& f : seq.frames) names.push_back(f.name);
@@ -240,7 +276,7 @@ int cameraOnline(int argc, char** argv) {
   outs.protect(seq_dir);
   outs.protect(model_path);
   if (mask_truth) outs.protect(truth_dir);
-  if (from_bag) outs.protect(a.str("calib"));
+  if (from_bag && a.has("calib")) outs.protect(a.str("calib"));
   outs.outputFolder(out_dir);
   const fs::path d(out_dir);
   auto target = [&](const char* n) { return (d / n).string(); };
@@ -255,7 +291,9 @@ int cameraOnline(int argc, char** argv) {
   // checked against its size (with calib/NNNNNN.txt every frame's), here, before the first step.
   const std::unique_ptr<io::FrameSource> source = from_bag ? std::move(bag_source) : io::openCameraSequenceSource(seq);
   const io::ImageSize size0 = *source->imageSize();
-  const CameraModel camera = from_bag ? loadCamera(a.str("calib"), size0, seq_dir) : *source->calibration();
+  const CameraModel camera = !from_bag        ? *source->calibration()
+                             : a.has("calib") ? loadCamera(a.str("calib"), size0, seq_dir)
+                                              : bagCamera(seq_dir, bag_options, a.str("tf-topic"), size0);
   const bool per_frame_calibration = seq.calibration == io::SequenceCalibration::kKittiFrames;
   // Hand-drawn masks: every one's size from its header before the first step.
   if (mask_truth)
@@ -576,7 +614,7 @@ int cameraOnline(int argc, char** argv) {
     y.add("image_topic", bag_options.image_topic);
     y.add("scan_topic", bag_options.scan_topic);
     y.add("max_dt", bag_options.sync.max_dt);
-    y.add("calib", seq.calib_path);
+    y.add("calibration", seq.calib_path);
   } else {
     y.add("calibration", std::string(io::toString(seq.calibration)));
   }

@@ -136,6 +136,23 @@ TEST(CliBags, OnlineRgbdMapAndObserveOverBagsEqualTheFolders) {
   };
   EXPECT_EQ(columns(slurp((d.path() / "on_seq/frames.csv").string())), columns(slurp((d.path() / "on_bag/frames.csv").string())));
   EXPECT_NE(slurp((d.path() / "on_bag/params.yaml").string()).find("scan_topic: /kitti/velo/pointcloud"), std::string::npos);
+  // The calibration the bag records (CameraInfo: P2, R0_rect; /tf_static: Tr_velo_to_cam through
+  // base_link) instead of calib.txt: the same masks.
+  r = tm(d, "online --bag '" + f + "/kitti_raw.bag' --image-topic /kitti/camera_color_left/image_raw/compressed "
+            "--scan-topic /kitti/velo/pointcloud --camera-info-topic /kitti/camera_color_left/camera_info --output-dir on_ci");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* m : {"masks/000000.png", "masks/000004.png", "masks/000009.png"})
+    EXPECT_TRUE(slurp((d.path() / "on_seq" / m).string()) == slurp((d.path() / "on_ci" / m).string())) << m;
+  EXPECT_NE(slurp((d.path() / "on_ci/params.yaml").string()).find("calibration: camera info /kitti/camera_color_left/camera_info + /tf_static"),
+            std::string::npos);
+  // A transform topic that does not connect the two frames: one line naming the frames.
+  r = tm(d, "online --bag '" + f + "/kitti_raw.bag' --image-topic /kitti/camera_color_left/image_raw/compressed "
+            "--scan-topic /kitti/velo/pointcloud --camera-info-topic /kitti/camera_color_left/camera_info --tf-topic /kitti/velo/pointcloud "
+            "--output-dir on_bad");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(lastLine(r.err).find("topic /kitti/velo/pointcloud (--tf-topic) is sensor_msgs/PointCloud2, not tf2_msgs/TFMessage or tf/tfMessage"),
+            std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d.path() / "on_bad"));
   // rgbd-map: ICL frames 0-19, colour rgb8, depth 16UC1 5 ms later, a CameraInfo. The same
   // poses as the folder; the bag's header stamps in the trajectory.
   r = tm(d, "rgbd-map --sequence '" + kShared + "/icl_livingroom1/sequence' --max-frames 20 --output-dir rg_seq");
@@ -255,7 +272,11 @@ TEST(CliBags, BadBagInputIsOneLineNamingTheBagTopicAndMessage) {
   fs::remove_all(d.path() / "o");
   // The camera commands.
   expectOneLineFailure(tm(d, "online --bag " + bag + " --image-topic /camera/image --scan-topic /velodyne_points --output-dir out"), 2,
-                       "--bag needs --calib C", d);
+                       "--bag needs one of --calib C", d);
+  expectOneLineFailure(tm(d, "online --bag " + bag + " --image-topic /camera/image --scan-topic /velodyne_points --calib c.yaml "
+                             "--camera-info-topic /i --output-dir out"), 2, "--bag needs one of --calib C", d);
+  expectOneLineFailure(tm(d, "online --bag " + bag + " --image-topic /camera/image --scan-topic /velodyne_points --calib c.yaml "
+                             "--tf-topic /tf --output-dir out"), 2, "--tf-topic is for --bag with --camera-info-topic", d);
   expectOneLineFailure(tm(d, "online --bag " + bag + " --image-topic /camera/image --calib c.yaml --output-dir out"), 2,
                        "--bag needs --scan-topic", d);
   expectOneLineFailure(tm(d, "rgbd-map --bag " + bag + " --color-topic /camera/image --output-dir out"), 2,

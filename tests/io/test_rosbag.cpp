@@ -5,6 +5,7 @@
 #include "terramap/io/ros_messages.hpp"
 #include "terramap/io/bag_frames.hpp"
 #include "terramap/io/image.hpp"
+#include "terramap/io/ros_tf.hpp"
 
 #include <bzlib.h>
 #include <pcl/PCLPointCloud2.h>
@@ -20,6 +21,7 @@
 #include <fstream>
 #include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "terramap/core/error.hpp"
@@ -844,6 +846,103 @@ TEST(PointCloud2, WrittenAsPcdAndPlyWithEveryFieldKept) {
   EXPECT_NE(testing::errorOf([&] { writeLabeledPointCloud2(dir / "x.las", info, points, {1, 1}); }).find("written as .pcd or .ply"),
             std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir / "x.pcd"));
+}
+
+// ---- transforms (/tf_static) and the camera a bag records ------------------------------------
+
+/// A TFMessage of (parent, child, translation, quaternion x y z w), ROS 1 or CDR.
+Bytes tfMessage(bool cdr, const std::vector<std::tuple<std::string, std::string, Eigen::Vector3d, Eigen::Vector4d>>& tfs) {
+  if (cdr) {
+    Cdr c;
+    c.u32(uint32_t(tfs.size()));
+    for (const auto& [p, ch, t, q] : tfs) {
+      c.header(5, 0, p);
+      c.str(ch);
+      for (int i = 0; i < 3; ++i) c.f64(t[i]);
+      for (int i = 0; i < 4; ++i) c.f64(q[i]);
+    }
+    return c.data();
+  }
+  Bytes b;
+  put32(b, uint32_t(tfs.size()));
+  for (const auto& [p, ch, t, q] : tfs) {
+    put32(b, 0), put32(b, 5), put32(b, 0);
+    putStr(b, p);
+    putStr(b, ch);
+    for (int i = 0; i < 7; ++i) {
+      const double v = i < 3 ? t[i] : q[i - 3];
+      uint64_t u;
+      std::memcpy(&u, &v, 8);
+      put64(b, u);
+    }
+  }
+  return b;
+}
+
+TEST(RosTransforms, DecodedInBothEncodingsAndComposedAlongTheTree) {
+  // base -> lidar: 1.7 m up, 90 degrees about z; base -> cam: 0.5 m forward; odom -> base.
+  const double h = std::sqrt(0.5);
+  const std::vector<std::tuple<std::string, std::string, Eigen::Vector3d, Eigen::Vector4d>> tfs = {
+      {"base_link", "lidar", {0, 0, 1.7}, {0, 0, h, h}}, {"/base_link", "cam", {0.5, 0, 0}, {0, 0, 0, 1}},
+      {"odom", "base_link", {10, 0, 0}, {0, 0, 0, 1}}};
+  for (const bool cdr : {false, true}) {
+    const Bytes b = tfMessage(cdr, tfs);
+    const std::vector<RosTransform> t = decodeTfMessage(b.data(), b.size(), cdr ? MessageEncoding::Cdr : MessageEncoding::Ros1);
+    ASSERT_EQ(t.size(), 3u);
+    EXPECT_EQ(t[1].parent, "base_link");  // the leading '/' of tf (ROS 1) dropped
+    EXPECT_EQ(t[0].stamp_ns, 5000000000ull);
+    // A point 1 m ahead of the LIDAR (its x) is 1 m to the base's left (y), 1.7 m up; seen from
+    // the camera 0.5 m behind that.
+    const std::optional<Eigen::Isometry3d> cam_lidar = lookupTransform(t, "cam", "lidar");
+    ASSERT_TRUE(cam_lidar);
+    const Eigen::Vector3d p = *cam_lidar * Eigen::Vector3d(1, 0, 0);
+    EXPECT_NEAR(p.x(), -0.5, 1e-12);
+    EXPECT_NEAR(p.y(), 1.0, 1e-12);
+    EXPECT_NEAR(p.z(), 1.7, 1e-12);
+    EXPECT_TRUE((*lookupTransform(t, "lidar", "cam") * *cam_lidar).isApprox(Eigen::Isometry3d::Identity()));
+    EXPECT_NEAR((*lookupTransform(t, "odom", "lidar")).translation().x(), 10, 1e-12);
+    EXPECT_FALSE(lookupTransform(t, "cam", "map"));
+    for (size_t n = 0; n + 1 < b.size(); n += 7)
+      EXPECT_NE(testing::errorOf([&] { decodeTfMessage(b.data(), n, cdr ? MessageEncoding::Cdr : MessageEncoding::Ros1); }), "") << n;
+  }
+  const Bytes bad = tfMessage(false, {{"a", "b", {0, 0, 0}, {0, 0, 0, 2}}});
+  EXPECT_NE(testing::errorOf([&] { decodeTfMessage(bad.data(), bad.size()); }).find("not a unit quaternion"), std::string::npos);
+}
+
+TEST(RosTransforms, CameraFromCameraInfoProjectsAsTheKittiMatrix) {
+  // A rectified camera (no distortion): P R T, as KITTI's P2 R0_rect Tr_velo_to_cam.
+  CameraInfoMessage info;
+  info.width = 1242, info.height = 375;
+  info.D = {0, 0, 0, 0, 0};
+  info.K = {721.5, 0, 609.6, 0, 721.5, 172.9, 0, 0, 1};
+  info.R = {0.9999, 0.0098, -0.0074, -0.0099, 0.9999, -0.0043, 0.0074, 0.0044, 1.0};
+  info.P = {721.5, 0, 609.6, 44.9, 0, 721.5, 172.9, 0.2, 0, 0, 1, 0.003};
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() << 0, -1, 0, 0, 0, -1, 1, 0, 0;  // LIDAR x forward -> camera z forward
+  T.translation() << -0.004, -0.076, -0.27;
+  const CameraModel c = cameraFromCameraInfo(info, T);
+  ASSERT_TRUE(c.P);
+  Eigen::Matrix<double, 3, 4> P;
+  Eigen::Matrix4d R = Eigen::Matrix4d::Identity();
+  for (int i = 0; i < 12; ++i) P(i / 4, i % 4) = info.P[size_t(i)];
+  for (int i = 0; i < 9; ++i) R(i / 3, i % 3) = info.R[size_t(i)];
+  const Eigen::Vector4d x(12, 1.5, -1.2, 1);
+  const Eigen::Vector3d want = P * R * T.matrix() * x;
+  Eigen::Vector2d px;
+  double depth = 0;
+  ASSERT_TRUE(c.project(x.head<3>(), px, depth));
+  EXPECT_NEAR(px.x(), want.x() / want.z(), 1e-9);
+  EXPECT_NEAR(px.y(), want.y() / want.z(), 1e-9);
+  // A raw (distorted) camera: K, D and the pose, no P.
+  info.D = {-0.3, 0.1, 0.001, -0.002, 0};
+  const CameraModel d = cameraFromCameraInfo(info, T);
+  EXPECT_FALSE(d.P);
+  EXPECT_EQ(d.k1, -0.3);
+  EXPECT_EQ(d.p2, -0.002);
+  EXPECT_EQ(d.fx, 721.5);
+  EXPECT_TRUE(d.R_cam_lidar.isApprox(T.linear()));
+  info.K[0] = 0;
+  EXPECT_NE(testing::errorOf([&] { cameraFromCameraInfo(info, T); }).find("CameraInfo with the LIDAR pose: "), std::string::npos);
 }
 
 }  // namespace

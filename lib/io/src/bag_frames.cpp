@@ -65,6 +65,7 @@ cv::Mat colorImageFromMessage(const BagMessage& m, const std::string& type, cons
   if (type != kImage) throw Error("type " + cleanText(type) + " is not an image");
   const ImageMessage im = decodeImageMessage(m.data.data(), m.data.size(), m.encoding);
   checkPixels(im.width, im.height, options);
+  if (im.width == 0 || im.height == 0) throw Error("the image is empty (" + std::to_string(im.width) + "x" + std::to_string(im.height) + ")");
   const std::string& e = im.encoding;
   cv::Mat out;
   if (e == "bgr8" || e == "8UC3") out = imageView(im, CV_8UC3).clone();
@@ -74,7 +75,6 @@ cv::Mat colorImageFromMessage(const BagMessage& m, const std::string& type, cons
   else if (e == "bgra8" || e == "8UC4") cv::cvtColor(imageView(im, CV_8UC4), out, cv::COLOR_BGRA2BGR);
   else
     throw Error("Image encoding '" + cleanText(e) + "' is not a colour image (rgb8, bgr8, mono8, rgba8, bgra8 are read)");
-  if (out.empty()) throw Error("the image is empty (" + std::to_string(im.width) + "x" + std::to_string(im.height) + ")");
   return out;
 }
 
@@ -99,6 +99,7 @@ cv::Mat depthImageFromMessage(const BagMessage& m, const std::string& type, doub
   } else if (type == kImage) {
     const ImageMessage im = decodeImageMessage(m.data.data(), m.data.size(), m.encoding);
     checkPixels(im.width, im.height, options);
+    if (im.width == 0 || im.height == 0) throw Error("the depth image is empty (" + std::to_string(im.width) + "x" + std::to_string(im.height) + ")");
     if (im.encoding == "16UC1" || im.encoding == "mono16") {
       raw = imageView(im, CV_16UC1).clone();
       if (im.big_endian)

@@ -394,6 +394,7 @@ bool Ros1Bag::next(BagMessage& msg) {
     const std::string& t = field(r, "time");
     if (t.size() != 8) throw Error("the message's time is not 8 bytes");
     msg.stamp_ns = timeNs(reinterpret_cast<const uint8_t*>(t.data()));
+    if (msg.stamp_ns != e.stamp_ns) throw Error("the message's time differs from its index's");
   } catch (const Error& x) {
     m.fail(where + x.what());
   }
