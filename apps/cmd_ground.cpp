@@ -78,7 +78,7 @@ cli::Args groundArgs() {
   a.positional("INPUT", "scan file (.bin, .pcd, .ply, .las), or a folder of them (batch: OUT and MESH must then hold {stem}), "
                         "or a bag (ROS 1 .bag, ROS 2 folder, .mcap) with --topic (batch: OUT and MESH hold {index} or {stamp})");
   a.option("output", "OUT", "output labels (.label, .pcd, .ply, or .las: the input's points with ASPRS classification 2 ground / 1 other); in batch mode a name with {stem}, e.g. out/{stem}.label; "
-                            "over a bag topic {index} (the message's rank, 6 digits) or {stamp} (its header stamp in ns), and a .pcd / .ply keeps every field of the message");
+                            "over a bag topic {index} (the message's rank, 6 digits) or {stamp} (its header stamp in ns), and a .pcd / .ply / .las keeps every field of the message (LAS: as extra bytes)");
   a.option("topic", "T", "a bag's sensor_msgs/PointCloud2 topic: every message is a scan (see terramap bag-info)");
   a.option("message", "N", "with --topic: only the topic's message N (its rank, 0 first); without it OUT must hold {index} or {stamp} unless the topic has one message");
   a.option("model", "NAME|FILE", "ground model: shipped name (vehicle, airborne) or a model file", "vehicle");
@@ -169,6 +169,7 @@ int cmdGround(int argc, char** argv) {
   outs.write(out, [&](const std::string& f) {
     if (ext == ".label") io::writeLabelFile(f, r.labels);
     else if (ext == ".las" && !bag && io::isLasPath(in)) io::writeLasClassified(f, in, r.labels);  // every other byte kept
+    else if (ext == ".las" && bag) io::writeLasPointCloud2(f, scan, cloud_info, cloud_data, r.labels);  // fields as extra bytes
     else if (ext == ".las") io::writeLas(f, scan, r.labels);
     else if (bag) io::writeLabeledPointCloud2(f, cloud_info, cloud_data, r.labels);
     else io::writeLabeledCloud(f, scan, r.labels);

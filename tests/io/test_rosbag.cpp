@@ -5,6 +5,7 @@
 #include "terramap/io/ros_messages.hpp"
 #include "terramap/io/bag_frames.hpp"
 #include "terramap/io/image.hpp"
+#include "terramap/io/io.hpp"
 #include "terramap/io/ros_tf.hpp"
 
 #include <bzlib.h>
@@ -18,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <fstream>
 #include <map>
 #include <string>
@@ -835,6 +837,47 @@ TEST(PointCloud2, WrittenAsPcdAndPlyWithEveryFieldKept) {
     for (const auto& x : y.fields) names += x.name + " ";
     EXPECT_EQ(names, "x y z intensity ring label t_0 t_1 ground_label ");
     EXPECT_EQ(y.width * y.height, 6u);
+    // LAS: x y z, intensity and the classification in the record, the other fields as extra bytes
+    // (an extra bytes VLR of 4 descriptors: ring ushort, label uchar, t_0 t_1 double).
+    const std::string las = dir / (big ? "b.las" : "l.las");
+    writeLasPointCloud2(las, s, info, points, labels);
+    const Scan back = readScan(las);
+    ASSERT_EQ(back.size(), 6u);
+    EXPECT_NEAR(double(back.points[4].x) + back.origin.x(), 5.0, 1e-3);
+    EXPECT_NEAR(double(back.points[4].z) + back.origin.z(), -2.0, 1e-3);
+    EXPECT_EQ(back.points[4].intensity, 104.f);
+    std::ifstream in(las, std::ios::binary);
+    const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    uint32_t data_at, vlrs;
+    uint16_t header, reclen;
+    std::memcpy(&header, b.data() + 94, 2);
+    std::memcpy(&data_at, b.data() + 96, 4);
+    std::memcpy(&vlrs, b.data() + 100, 4);
+    std::memcpy(&reclen, b.data() + 105, 2);
+    EXPECT_EQ(vlrs, 1u);
+    EXPECT_EQ(reclen, 28 + 2 + 1 + 16);
+    EXPECT_EQ(b.substr(header + 2, 9), "LASF_Spec");
+    uint16_t rid, rlen;
+    std::memcpy(&rid, b.data() + header + 18, 2);
+    std::memcpy(&rlen, b.data() + header + 20, 2);
+    EXPECT_EQ(rid, 4);
+    ASSERT_EQ(rlen, 4 * 192);
+    std::string ext;
+    for (int k = 0; k < 4; ++k) {
+      const char* d = b.data() + header + 54 + 192 * k;
+      ext += std::string(d + 4, strnlen(d + 4, 32)) + ":" + std::to_string(int(uint8_t(d[2]))) + " ";
+    }
+    EXPECT_EQ(ext, "ring:3 label:1 t_0:10 t_1:10 ");
+    EXPECT_EQ(data_at, uint32_t(header) + 54 + 4 * 192);
+    const char* p4 = b.data() + data_at + 4 * reclen;
+    uint16_t r4;
+    double t41;
+    std::memcpy(&r4, p4 + 28, 2);
+    std::memcpy(&t41, p4 + 28 + 2 + 1 + 8, 8);
+    EXPECT_EQ(r4, 300) << big;
+    EXPECT_EQ(uint8_t(p4[30]), 44) << big;
+    EXPECT_EQ(t41, -14.0) << big;
+    EXPECT_EQ(uint8_t(p4[15]), 2);  // classification of label 1 (ground): ASPRS 2
   }
   // Labels of another count, another extension: one line naming the file, nothing written.
   PointCloud2Info info;

@@ -511,7 +511,8 @@ void writeLasPoints(const std::string& path, const LasWriteSpec& s, const std::v
   put<uint16_t>(b + 90, day);
   put<uint16_t>(b + 92, year);
   put<uint16_t>(b + 94, header_size);
-  put<uint32_t>(b + 96, header_size);
+  put<uint32_t>(b + 96, uint32_t(header_size + s.vlrs.size()));
+  put<uint32_t>(b + 100, s.vlr_count);
   b[104] = s.point_format;
   put<uint16_t>(b + 105, reclen);
   const bool legacy_ok = s.point_format <= 5 && n <= 0xFFFFFFFFull;
@@ -549,13 +550,21 @@ void writeLasPoints(const std::string& path, const LasWriteSpec& s, const std::v
     if (len > 0 && std::fwrite(data, 1, len, out.f) != len)
       throw FileError(path, std::string("write error: ") + std::strerror(errno));
   };
+  const size_t extra_len = size_t(reclen - min_len);
+  if (s.extra && s.extra->size() != points.size() * extra_len)
+    throw FileError(path, "the extra bytes are not " + num(extra_len) + " a point");
   write(b, header_size);
+  write(s.vlrs.data(), s.vlrs.size());
   const size_t kBlock = 1 << 14;
   std::vector<uint8_t> buf(std::min<size_t>(points.size(), kBlock) * reclen);
   for (size_t start = 0; start < points.size(); start += kBlock) {
     const size_t m = std::min(kBlock, points.size() - start);
     std::fill(buf.begin(), buf.end(), uint8_t(0));
-    for (size_t i = 0; i < m; ++i) encodeLasPoint(points[start + i], s.point_format, &buf[i * reclen]);
+    for (size_t i = 0; i < m; ++i) {
+      encodeLasPoint(points[start + i], s.point_format, &buf[i * reclen]);
+      if (s.extra && extra_len)
+        std::memcpy(&buf[i * reclen + min_len], s.extra->data() + (start + i) * extra_len, extra_len);
+    }
     write(buf.data(), m * reclen);
   }
   std::FILE* f = out.f;
@@ -634,6 +643,11 @@ void writeLasClassified(const std::string& path, const std::string& las_input, c
 }
 
 void writeLas(const std::string& path, const Scan& scan, const std::vector<uint32_t>& labels) {
+  writeLasWithExtraBytes(path, scan, labels, {}, {});
+}
+
+void writeLasWithExtraBytes(const std::string& path, const Scan& scan, const std::vector<uint32_t>& labels,
+                            const std::vector<LasExtraBytesField>& fields, const std::vector<uint8_t>& extra) {
   if (!labels.empty() && labels.size() != scan.size())
     throw FileError(path, std::to_string(labels.size()) + " labels, scan has " + std::to_string(scan.size()) +
                               " points");
@@ -663,9 +677,49 @@ void writeLas(const std::string& path, const Scan& scan, const std::vector<uint3
     p.number_of_returns = 1;
     p.classification = labels.empty() ? 0 : asprsClass(labels[i]);
   }
+  // The extra bytes (LAS 1.4 R15 sec. 2.6, VLR LASF_Spec 4): a 192-byte descriptor a field.
+  size_t extra_len = 0;
+  for (const LasExtraBytesField& f : fields) {
+    const size_t k = lasExtraBytesSize(f.data_type);
+    if (k == 0) throw FileError(path, "extra bytes field '" + f.name + "' has LAS data type " + std::to_string(f.data_type));
+    extra_len += k;
+  }
+  if (extra_len) {
+    if (extra.size() != scan.size() * extra_len)
+      throw FileError(path, "the extra bytes are not " + std::to_string(extra_len) + " a point");
+    if (detail::lasMinRecordLength(spec.point_format) + extra_len > 0xFFFF)
+      throw FileError(path, "extra bytes of " + std::to_string(extra_len) + " a point do not fit in a LAS record");
+    std::vector<uint8_t> vlr(54 + 192 * fields.size(), 0);
+    std::memcpy(vlr.data() + 2, "LASF_Spec", 9);
+    const uint16_t record_id = 4, vlr_len = uint16_t(192 * fields.size());
+    std::memcpy(vlr.data() + 18, &record_id, 2);
+    std::memcpy(vlr.data() + 20, &vlr_len, 2);
+    std::memcpy(vlr.data() + 22, "extra bytes", 11);
+    for (size_t i = 0; i < fields.size(); ++i) {
+      uint8_t* d = vlr.data() + 54 + 192 * i;
+      d[2] = fields[i].data_type;
+      std::memcpy(d + 4, fields[i].name.data(), std::min<size_t>(fields[i].name.size(), 32));
+      std::memcpy(d + 160, fields[i].description.data(), std::min<size_t>(fields[i].description.size(), 32));
+    }
+    if (fields.size() * 192 > 0xFFFF) throw FileError(path, std::to_string(fields.size()) + " extra bytes fields are too many for one VLR");
+    spec.vlrs = std::move(vlr);
+    spec.vlr_count = 1;
+    spec.record_length = uint16_t(detail::lasMinRecordLength(spec.point_format) + extra_len);
+    spec.extra = &extra;
+  }
   AtomicFile file(path);
   detail::writeLasPoints(file.tmpPath(), spec, pts);
   file.commit();
+}
+
+size_t lasExtraBytesSize(uint8_t data_type) {
+  switch (data_type) {
+    case 1: case 2: return 1;
+    case 3: case 4: return 2;
+    case 5: case 6: case 9: return 4;
+    case 7: case 8: case 10: return 8;
+    default: return 0;
+  }
 }
 
 }  // namespace terramap::io

@@ -91,6 +91,10 @@ struct LasWriteSpec {
   uint16_t record_length = 0;  ///< 0: the format's minimum; more: zero extra bytes
   std::array<double, 3> scale{{0.001, 0.001, 0.001}}, offset{{0, 0, 0}};
   uint16_t creation_day = 0, creation_year = 0;  ///< 0, 0: today (UTC)
+  std::vector<uint8_t> vlrs;  ///< whole variable length records (header and data), written after the header
+  uint32_t vlr_count = 0;
+  /// Bytes after each point's record (record_length - the format's minimum a point; empty: zeros).
+  const std::vector<uint8_t>* extra = nullptr;
 };
 
 /// Writes a LAS file of `points` (their X Y Z are stored; x y z ignored) to `path` as it is (not

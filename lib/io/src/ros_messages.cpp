@@ -349,6 +349,44 @@ void writeLabeledPointCloud2(const std::string& path, const PointCloud2Info& inf
   writeTextFile(path, buf);
 }
 
+void writeLasPointCloud2(const std::string& path, const Scan& scan, const PointCloud2Info& info,
+                         const std::vector<uint8_t>& point_data, const std::vector<uint32_t>& labels) {
+  static const uint8_t kLasType[] = {2, 1, 4, 3, 6, 5, 9, 10};  // PointField int8 .. float64 -> LAS data type
+  struct Part {
+    uint32_t offset;
+    size_t size;
+  };
+  std::vector<LasExtraBytesField> fields;
+  std::vector<Part> parts;
+  for (const PointCloud2Field& f : info.fields) {
+    if (f.name == "x" || f.name == "y" || f.name == "z" || f.name == info.intensity_field) continue;
+    const size_t k = typeSize(f.datatype);
+    if (k == 0) throw FileError(path, "field '" + cleanText(f.name) + "' is not a PointField of the cloud");
+    for (uint32_t c = 0; c < f.count; ++c) {
+      std::string name = f.count == 1 ? f.name : f.name + "_" + std::to_string(c);
+      if (name.size() > 32) name.resize(32);
+      fields.push_back({cleanText(name), kLasType[f.datatype - 1], "sensor_msgs/PointCloud2 field"});
+      parts.push_back({f.offset + uint32_t(c * k), k});
+    }
+  }
+  const uint64_t n = scan.size();
+  if (uint64_t(info.point_step) * n != point_data.size())
+    throw FileError(path, "the point data is not point_step x width x height bytes");
+  std::vector<uint8_t> extra;
+  size_t per = 0;
+  for (const Part& q : parts) per += q.size;
+  extra.reserve(size_t(n) * per);
+  for (uint64_t i = 0; i < n; ++i) {
+    const uint8_t* p = point_data.data() + i * info.point_step;
+    for (const Part& q : parts) {
+      const size_t at = extra.size();
+      extra.insert(extra.end(), p + q.offset, p + q.offset + q.size);
+      if (info.big_endian) std::reverse(extra.begin() + std::ptrdiff_t(at), extra.end());
+    }
+  }
+  writeLasWithExtraBytes(path, scan, labels, fields, extra);
+}
+
 Scan readBagScan(Bag& bag, const std::string& topic, size_t rank, PointCloud2Info* info, const std::string& flag,
                  std::vector<uint8_t>* point_data) {
   requireTopic(bag, topic, {"sensor_msgs/PointCloud2"}, flag);

@@ -84,6 +84,21 @@ void writeLasClassified(const std::string& path, const std::string& las_input,
 /// offset. Throws when a coordinate does not fit int32 at 0.001 m. Atomic.
 void writeLas(const std::string& path, const Scan& scan, const std::vector<uint32_t>& labels);
 
+/// One field of a LAS file's extra bytes (LAS 1.4 R15 sec. 2.6: the VLR LASF_Spec 4): its name
+/// (at most 32 characters), LAS data type (1 uchar, 2 char, 3 ushort, 4 short, 5 ulong, 6 long,
+/// 7 ulonglong, 8 longlong, 9 float, 10 double) and description.
+struct LasExtraBytesField {
+  std::string name;
+  uint8_t data_type = 0;
+  std::string description;
+};
+/// Bytes of a LAS extra bytes data type (0 for another).
+size_t lasExtraBytesSize(uint8_t data_type);
+/// writeLas with extra bytes after each point: `extra` holds, a point after another, each field's
+/// value (little-endian) in the order of `fields`, described in an extra bytes VLR. Atomic.
+void writeLasWithExtraBytes(const std::string& path, const Scan& scan, const std::vector<uint32_t>& labels,
+                            const std::vector<LasExtraBytesField>& fields, const std::vector<uint8_t>& extra);
+
 /// Writes text to a file atomically (temporary name in the same folder, then rename).
 void writeTextFile(const std::string& path, const std::string& text);
 

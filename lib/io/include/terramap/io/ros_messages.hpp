@@ -98,6 +98,12 @@ CameraInfoMessage decodeCameraInfo(const uint8_t* data, size_t size, MessageEnco
 /// here), in ns. Throws Error when the message is shorter than a header.
 uint64_t headerStampNs(const uint8_t* data, size_t size, MessageEncoding encoding = MessageEncoding::Ros1);
 
+/// writeLas of the decoded scan (x y z, intensity, classification from the labels) with every other
+/// field of the message kept as LAS extra bytes (a count-k field as k fields NAME_0 ..), each in
+/// its own type. FileError as writeLasWithExtraBytes.
+void writeLasPointCloud2(const std::string& path, const Scan& scan, const PointCloud2Info& info,
+                         const std::vector<uint8_t>& point_data, const std::vector<uint32_t>& labels);
+
 /// Message `rank` (0, 1, ...) of a PointCloud2 topic as a Scan (requireTopic's checks; the
 /// messages before it passed over by the index). FileError naming the bag, the topic and the rank
 /// ("topic /velodyne_points message 3: PointCloud2: ...", "... has 9 messages, no message 12").
