@@ -197,12 +197,17 @@ cv::Mat decodeJpeg(const std::string& path, const std::vector<unsigned char>& by
   return m;
 }
 
-cv::Mat decodeBytes(const std::string& path, const std::vector<unsigned char>& bytes, const ImageReadOptions& options) {
+/// options.validate(), its error naming `path`.
+void checkOptions(const std::string& path, const ImageReadOptions& options) {
   try {
     options.validate();
   } catch (const Error& e) {
     throw FileError(path, e.what());
   }
+}
+
+cv::Mat decodeBytes(const std::string& path, const std::vector<unsigned char>& bytes, const ImageReadOptions& options) {
+  checkOptions(path, options);
   if (isPng(bytes)) return decodePng(path, bytes, options);
   if (isJpeg(bytes)) return decodeJpeg(path, bytes, options);
   throw FileError(path, "not a readable image (only PNG and JPEG files are read)");
@@ -252,11 +257,7 @@ bool jpegFrameSize(std::FILE* f, uint32_t& w, uint32_t& h, std::string& why) {
 std::string sizeText(const ImageSize& s) { return std::to_string(s.width) + "x" + std::to_string(s.height); }
 
 ImageSize readImageSize(const std::string& path, const ImageReadOptions& options) {
-  try {
-    options.validate();
-  } catch (const Error& e) {
-    throw FileError(path, e.what());
-  }
+  checkOptions(path, options);
   requireRegularFile(path);
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw FileError(path, "cannot open for reading");
@@ -292,11 +293,7 @@ ImageSize readImageSize(const std::string& path, const ImageReadOptions& options
 void ImageReadOptions::validate() const { require(max_pixels >= 1, "image reading: max_pixels must be >= 1"); }
 
 static cv::Mat decode(const std::string& path, const ImageReadOptions& options) {
-  try {
-    options.validate();
-  } catch (const Error& e) {
-    throw FileError(path, e.what());
-  }
+  checkOptions(path, options);
   return decodeBytes(path, slurp(path), options);
 }
 
@@ -308,10 +305,8 @@ cv::Mat decodeColorImage(const std::string& name, const std::vector<unsigned cha
 }
 
 cv::Mat readColorImage(const std::string& path, const ImageReadOptions& options) {
-  cv::Mat m = decode(path, options);
-  if (m.channels() == 1) cv::cvtColor(m, m, cv::COLOR_GRAY2BGR);
-  else if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2BGR);
-  return m;
+  checkOptions(path, options);
+  return decodeColorImage(path, slurp(path), options);
 }
 
 cv::Mat readGrayImage(const std::string& path, const ImageReadOptions& options) {
@@ -416,20 +411,12 @@ void writeBytesAtomically(const std::string& path, const unsigned char* data, si
 }  // namespace
 
 cv::Mat readDepthImage(const std::string& path, const ImageReadOptions& options) {
-  try {
-    options.validate();
-  } catch (const Error& e) {
-    throw FileError(path, e.what());
-  }
+  checkOptions(path, options);
   return decodeDepthImage(path, slurp(path), options);
 }
 
 cv::Mat decodeDepthImage(const std::string& path, const std::vector<unsigned char>& bytes, const ImageReadOptions& options) {
-  try {
-    options.validate();
-  } catch (const Error& e) {
-    throw FileError(path, e.what());
-  }
+  checkOptions(path, options);
   if (!isPng(bytes)) throw FileError(path, "not a PNG depth image");
   checkPngHeader(path, bytes, options);
   checkPngChunks(path, bytes, "depth image");
