@@ -187,6 +187,30 @@ M readModelFile(const std::string& path) {
 }
 
 /// A ground model by shipped name or path, as the CLI resolves it.
+/// A scan as (points, fields): points (N, 3) or (N, 4) (x y z [intensity]), float32, or float64
+/// world coordinates when the reader shifted them (a non-zero origin); fields names the columns.
+inline py::tuple scanTuple(const Scan& s) {
+  const size_t n = s.size(), cols = s.has_intensity ? 4 : 3;
+  py::list fields;
+  for (const char* f : {"x", "y", "z"}) fields.append(f);
+  if (s.has_intensity) fields.append("intensity");
+  const auto fill = [&](auto* d) {
+    for (size_t i = 0; i < n; ++i) {
+      const Point& p = s.points[i];
+      d[cols * i] = p.x + s.origin.x(), d[cols * i + 1] = p.y + s.origin.y(), d[cols * i + 2] = p.z + s.origin.z();
+      if (cols == 4) d[cols * i + 3] = p.intensity;
+    }
+  };
+  if (s.origin.isZero()) {
+    py::array_t<float> a({py::ssize_t(n), py::ssize_t(cols)});
+    fill(a.mutable_data());
+    return py::make_tuple(a, fields);
+  }
+  py::array_t<double> a({py::ssize_t(n), py::ssize_t(cols)});
+  fill(a.mutable_data());
+  return py::make_tuple(a, fields);
+}
+
 inline GroundModel loadModel(const std::string& model, const std::string& module_dir) {
   return readModelFile<GroundModel>(io::resolveModelPath(model, dataDir(module_dir)));
 }

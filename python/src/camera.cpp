@@ -18,6 +18,7 @@
 #include "terramap/geometry/camera.hpp"
 #include "terramap/geometry/pinhole.hpp"
 #include "terramap/io/calibration.hpp"
+#include "terramap/io/bag_frames.hpp"
 #include "terramap/io/image.hpp"
 #include "terramap/mapping/rgbd_odometry.hpp"
 #include "terramap/mapping/rgbd_odometry_params.hpp"
@@ -484,6 +485,30 @@ py::dict simulateScene(const char* fn, const Settings<P>& table, W write, int fr
 
 }  // namespace
 
+/// The frames of a bag (io::BagFrameSource) one at a time, as a dict each (read_bag_frames).
+struct PyBagFrames {
+  explicit PyBagFrames(std::unique_ptr<io::BagFrameSource> s) : source(std::move(s)) {}
+  py::dict next() {
+    io::Frame f;
+    {
+      py::gil_scoped_release release;
+      if (!source->next(f)) {
+        py::gil_scoped_acquire acquire;
+        throw py::stop_iteration();
+      }
+    }
+    py::dict d;
+    d["index"] = f.index;
+    d["name"] = f.name;
+    d["stamp"] = f.stamp;
+    d["image"] = arrayOf(f.image);
+    d["scan"] = f.scan ? py::object(scanTuple(*f.scan)[0]) : py::object(py::none());
+    d["depth"] = f.depth.empty() ? py::object(py::none()) : py::object(arrayOf(f.depth));
+    return d;
+  }
+  std::unique_ptr<io::BagFrameSource> source;
+};
+
 PYBIND11_MODULE(_terramap_camera, m) {
   m.doc() = "terramap's camera pipelines (OpenCV), loaded by the terramap package on first use.";
   const py::module_ core = py::module_::import("terramap._terramap");
@@ -498,6 +523,43 @@ PYBIND11_MODULE(_terramap_camera, m) {
     }
   });
   const std::string module_dir = packageDir();
+
+  py::class_<PyBagFrames, std::shared_ptr<PyBagFrames>>(m, "BagFrames", "The frames of a bag (read_bag_frames).")
+      .def("__iter__", [](std::shared_ptr<PyBagFrames> r) { return r; })
+      .def("__next__", &PyBagFrames::next)
+      .def("__len__", [](const PyBagFrames& r) { return r.source->size(); }, "the images of the topic (at most max_frames)")
+      .def_property_readonly("image_size", [](const PyBagFrames& r) {
+        const io::ImageSize s = r.source->imageSize().value_or(io::ImageSize{});
+        return py::make_tuple(s.width, s.height);
+      }, "(width, height) of the first image")
+      .def_property_readonly("intrinsics", [](const PyBagFrames& r) -> py::object {
+        const std::optional<PinholeIntrinsics> k = r.source->intrinsics();
+        if (!k) return py::none();
+        return py::make_tuple(k->fx, k->fy, k->cx, k->cy);
+      }, "(fx, fy, cx, cy) of the camera info topic, or None")
+      .def_property_readonly("unpaired", [](const PyBagFrames& r) { return r.source->unpaired(); });
+  m.def("read_bag_frames", [](const py::object& path, const std::string& image_topic, const std::string& scan_topic,
+                              const std::string& depth_topic, const std::string& camera_info_topic, double max_dt,
+                              double depth_scale, bool require_partner, size_t max_frames) {
+          io::BagSourceOptions o;
+          o.image_topic = image_topic;
+          o.scan_topic = scan_topic;
+          o.depth_topic = depth_topic;
+          o.camera_info_topic = camera_info_topic;
+          o.sync.max_dt = max_dt;
+          o.depth_scale = depth_scale;
+          o.require_partner = require_partner;
+          o.max_frames = max_frames;
+          if (!(depth_scale > 0)) throw Error("read_bag_frames(): depth_scale must be > 0");
+          return std::make_shared<PyBagFrames>(std::make_unique<io::BagFrameSource>(pathArg(path, "read_bag_frames", "path"), o));
+        },
+        py::arg("path"), py::arg("image_topic"), py::arg("scan_topic") = "", py::arg("depth_topic") = "",
+        py::arg("camera_info_topic") = "", py::arg("max_dt") = 0.05, py::arg("depth_scale") = 1000.0,
+        py::arg("require_partner") = false, py::arg("max_frames") = 0,
+        "The frames of a bag as the camera commands read them (online --bag, rgbd-map --bag): an iterator of\n"
+        "dicts {index, name, stamp (s, the image's header stamp), image (H, W, 3) uint8 RGB, scan (N, 3|4) or None,\n"
+        "depth (H, W) float32 metres or None}; each image paired with the nearest scan or depth image whose header\n"
+        "stamp is within max_dt s, each used once (require_partner: images without one are skipped).");
 
   m.def("read_image", [](const py::object& path) { return arrayOf(io::readColorImage(pathArg(path, "read_image", "path"))); },
         py::arg("path"), "Reads a PNG or JPEG image as the commands do: an (H, W, 3) uint8 RGB array.");

@@ -18,7 +18,9 @@
 #include "terramap/core/error.hpp"
 #include "terramap/core/settings.hpp"
 #include "terramap/core/types.hpp"
+#include "terramap/io/bag.hpp"
 #include "terramap/io/io.hpp"
+#include "terramap/io/ros_messages.hpp"
 #include "terramap/io/model_path.hpp"
 #include "terramap/geometry/trajectory_metrics.hpp"
 #include "terramap/pipeline/ground.hpp"
@@ -148,6 +150,50 @@ py::dict trajEval(const py::handle& est_in, const py::handle& ref_in, int delta,
 
 }  // namespace
 
+/// A bag held open for its summary (Bag).
+struct PyBag {
+  explicit PyBag(const std::string& path) : bag(io::openBag(path)) {}
+  std::shared_ptr<io::Bag> bag;
+};
+
+/// Reads a bag's selected topics in time order (its own io::Bag: iterators do not share a cursor).
+struct PyBagReader {
+  PyBagReader(std::unique_ptr<io::Bag> b, const std::vector<std::string>& topics, bool as_scans)
+      : bag(std::move(b)), scans(as_scans) {
+    if (scans) io::requireTopic(*bag, topics.at(0), {"sensor_msgs/PointCloud2"}, "scans(topic)");
+    bag->select(topics);
+  }
+  py::object next() {
+    io::BagMessage m;
+    Scan scan;
+    uint64_t stamp = 0;
+    {
+      py::gil_scoped_release release;
+      if (!bag->next(m)) {
+        py::gil_scoped_acquire acquire;
+        throw py::stop_iteration();
+      }
+      if (scans) {
+        io::PointCloud2Info info;
+        try {
+          scan = io::decodePointCloud2(m.data.data(), m.data.size(), &info, m.encoding);
+        } catch (const FileError&) {
+          throw;
+        } catch (const Error& e) {
+          throw FileError(bag->path(), "topic " + m.topic + " message " + std::to_string(m.index) + ": " + e.what());
+        }
+        stamp = info.stamp_ns;
+      }
+    }
+    if (!scans)
+      return py::make_tuple(m.topic, m.index, m.stamp_ns, py::bytes(reinterpret_cast<const char*>(m.data.data()), m.data.size()));
+    const py::tuple t = scanTuple(scan);
+    return py::make_tuple(m.index, stamp, t[0], t[1]);
+  }
+  std::unique_ptr<io::Bag> bag;
+  bool scans;
+};
+
 PYBIND11_MODULE(_terramap, m) {
   m.doc() = "terramap: self-supervised terrain learning from LIDAR, cameras and RGB-D (C++ core).";
   m.attr("__version__") = TERRAMAP_VERSION;
@@ -219,34 +265,48 @@ PYBIND11_MODULE(_terramap, m) {
         "The folder the shipped models are read from: $TERRAMAP_DATA, else the install's share/terramap, else\n"
         "the source tree's data/ (a module in the build tree).");
 
-  m.def("read_scan", [](const py::object& path_arg) {
-          const std::string path = pathArg(path_arg, "read_scan", "path");
-          Scan s = io::readScan(path);
-          const size_t n = s.size(), cols = s.has_intensity ? 4 : 3;
-          py::list fields;
-          for (const char* f : {"x", "y", "z"}) fields.append(f);
-          if (s.has_intensity) fields.append("intensity");
-          // float32 as read, or float64 world coordinates when the reader shifted them (origin).
-          const auto fill = [&](auto* d) {
-            for (size_t i = 0; i < n; ++i) {
-              const Point& p = s.points[i];
-              d[cols * i] = p.x + s.origin.x(), d[cols * i + 1] = p.y + s.origin.y(), d[cols * i + 2] = p.z + s.origin.z();
-              if (cols == 4) d[cols * i + 3] = p.intensity;
-            }
-          };
-          if (s.origin.isZero()) {
-            py::array_t<float> a({py::ssize_t(n), py::ssize_t(cols)});
-            fill(a.mutable_data());
-            return py::make_tuple(a, fields);
-          }
-          py::array_t<double> a({py::ssize_t(n), py::ssize_t(cols)});
-          fill(a.mutable_data());
-          return py::make_tuple(a, fields);
-        },
+  m.def("read_scan", [](const py::object& path_arg) { return scanTuple(io::readScan(pathArg(path_arg, "read_scan", "path"))); },
         py::arg("path"),
         "Reads a scan (KITTI .bin, PCD, PLY, LAS) as terramap ground does: (points, fields). points is (N, 3) or\n"
         "(N, 4) (x y z [intensity]), float32, or float64 when the file's coordinates are too large for float32\n"
         "(UTM: the reader had to shift them); fields names the columns.");
+
+  py::class_<PyBag>(m, "Bag",
+                    "A ROS 1 bag, a ROS 2 bag folder (sqlite3 or mcap storage) or an .mcap file, read without ROS\n"
+                    "(terramap bag-info): Bag(path). Its summary (format, start_ns, end_ns, duration, message_count, topics)\n"
+                    "and its messages in time order, one topic's at a time: scans(topic) yields (index, stamp_ns,\n"
+                    "points, fields) for each sensor_msgs/PointCloud2 (points as read_scan gives them; stamp_ns the\n"
+                    "header stamp); messages(topics) yields (topic, index, stamp_ns, data) with the serialized bytes\n"
+                    "(stamp_ns the record's time). A bad bag or message raises terramap.FileError naming the bag,\n"
+                    "the topic and the message's rank.")
+      .def(py::init([](const py::object& path) { return PyBag(pathArg(path, "Bag", "path")); }), py::arg("path"))
+      .def_property_readonly("path", [](const PyBag& b) { return b.bag->path(); })
+      .def_property_readonly("format", [](const PyBag& b) { return b.bag->summary().format; })
+      .def_property_readonly("start_ns", [](const PyBag& b) { return b.bag->summary().start_ns; })
+      .def_property_readonly("end_ns", [](const PyBag& b) { return b.bag->summary().end_ns; })
+      .def_property_readonly("duration", [](const PyBag& b) { return b.bag->summary().durationS(); }, "s")
+      .def_property_readonly("message_count", [](const PyBag& b) { return b.bag->summary().messages; })
+      .def_property_readonly("topics", [](const PyBag& b) {
+        py::dict d;
+        for (const io::BagConnection& c : b.bag->summary().connections)
+          if (!d.contains(c.topic)) d[py::str(c.topic)] = py::make_tuple(c.type, b.bag->messageCount(c.topic));
+        return d;
+      }, "{topic: (type, message count)}")
+      .def("scans", [](const PyBag& b, const std::string& topic) {
+        auto it = std::make_shared<PyBagReader>(io::openBag(b.bag->path()), std::vector<std::string>{topic}, true);
+        return it;
+      }, py::arg("topic"), "An iterator over the sensor_msgs/PointCloud2 messages of `topic`: (index, stamp_ns, points, fields).")
+      .def("messages", [](const PyBag& b, const std::vector<std::string>& topics) {
+        return std::make_shared<PyBagReader>(io::openBag(b.bag->path()), topics, false);
+      }, py::arg("topics") = std::vector<std::string>{},
+         "An iterator over the messages of `topics` (every topic when empty): (topic, index, stamp_ns, data bytes).")
+      .def("__repr__", [](const PyBag& b) {
+        return "<terramap.Bag '" + b.bag->path() + "' " + b.bag->summary().format + ", " +
+               std::to_string(b.bag->summary().messages) + " messages>";
+      });
+  py::class_<PyBagReader, std::shared_ptr<PyBagReader>>(m, "BagReader", "Messages of a Bag in time order (Bag.scans, Bag.messages).")
+      .def("__iter__", [](std::shared_ptr<PyBagReader> r) { return r; })
+      .def("__next__", &PyBagReader::next);
 
   m.def("write_labels", [](const py::object& path_arg, const py::array& labels) {
           const std::string path = pathArg(path_arg, "write_labels", "path");

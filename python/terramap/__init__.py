@@ -27,6 +27,8 @@ Errors: terramap.Error (a ValueError) for bad input, terramap.FileError (an OSEr
 file; TypeError / ValueError for a wrong keyword argument.
 """
 from ._terramap import (  # noqa: F401
+    Bag,
+    BagReader,
     Error,
     FileError,
     GroundEstimator,
@@ -39,11 +41,11 @@ from ._terramap import (  # noqa: F401
     write_labels,
 )
 
-_CAMERA = ("Camera", "ObjectClassifier", "Observer", "OnlineLearner", "RgbdMapper", "RgbdOdometry", "SelfSupResult", "VisualModel",
-           "read_calibration", "read_depth", "read_image", "selfsup", "simulate_forest", "simulate_rgbd",
+_CAMERA = ("BagFrames", "Camera", "ObjectClassifier", "Observer", "OnlineLearner", "RgbdMapper", "RgbdOdometry", "SelfSupResult", "VisualModel",
+           "read_bag_frames", "read_calibration", "read_depth", "read_image", "selfsup", "simulate_forest", "simulate_rgbd",
            "simulate_street")
 
-__all__ = ["Error", "FileError", "GroundEstimator", "GroundResult", "data_dir", "ground", "read_scan", "traj_eval",
+__all__ = ["Bag", "Error", "FileError", "GroundEstimator", "GroundResult", "data_dir", "ground", "read_scan", "traj_eval",
            "write_labels", *_CAMERA]
 
 

@@ -344,5 +344,32 @@ class ObserveLikeTheCli(unittest.TestCase):
         self.assertGreater(got["person"].count("person"), len(got["person"]) // 2)
 
 
+
+class BagFrames(unittest.TestCase):
+    def test_icl_bag_frames_are_the_folder_frames(self):
+        fixtures = os.environ.get("TERRAMAP_BAG_FIXTURES", "")
+        bag = os.path.join(fixtures, "icl.bag")
+        seq = os.path.join(SOURCE, "..", "shared", "data", "icl_livingroom1", "sequence")
+        if not fixtures or not os.path.exists(bag) or not os.path.isdir(seq):
+            self.skipTest("no icl.bag fixture (scripts/bag-fixtures) or no shared ICL sequence")
+        frames = terramap.read_bag_frames(bag, "/camera/rgb/image_raw", depth_topic="/camera/depth/image_raw",
+                                          camera_info_topic="/camera/rgb/camera_info", require_partner=True)
+        self.assertEqual(len(frames), 20)
+        self.assertEqual(frames.image_size, (640, 480))
+        self.assertEqual(frames.intrinsics, (525.0, 525.0, 319.5, 239.5))
+        got = list(frames)
+        self.assertEqual([f["name"] for f in got], ["%06d" % k for k in range(20)])
+        for k in (0, 7, 19):
+            f = got[k]
+            np.testing.assert_array_equal(f["image"], terramap.read_image(os.path.join(seq, "image", "%05d.jpg" % k)))
+            depth = terramap.read_depth(os.path.join(seq, "depth", "%05d.png" % k)).astype(np.float32) / np.float32(1000)
+            np.testing.assert_allclose(f["depth"], depth, rtol=0, atol=1e-6)
+            self.assertAlmostEqual(f["stamp"], 1.7e9 + k / 30, delta=1e-6)
+            self.assertIsNone(f["scan"])
+        self.assertEqual(frames.unpaired, 0)
+        with self.assertRaisesRegex(terramap.FileError, "icl.bag: no topic '/nope' \\(the depth topic\\) in the bag"):
+            terramap.read_bag_frames(bag, "/camera/rgb/image_raw", depth_topic="/nope")
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -285,5 +285,50 @@ class Files(unittest.TestCase):
             self.assertIn("short.bin", str(c.exception))
 
 
+
+FIXTURES = os.environ.get("TERRAMAP_BAG_FIXTURES", "")
+SEED_BAG = os.path.join(SOURCE, "tests", "fuzz", "seeds", "rosbag1", "two.bag")
+KITTI = os.path.join(SOURCE, "..", "shared", "data", "kitti_odometry_00", "velodyne")
+
+
+class Bags(unittest.TestCase):
+    def test_summary_and_messages_of_the_seed_bag(self):
+        b = terramap.Bag(SEED_BAG)
+        self.assertEqual(b.format, "ROS 1 bag 2.0")
+        self.assertEqual(b.message_count, 8)
+        self.assertEqual(b.topics, {"/camera/image": ("sensor_msgs/Image", 4), "/velodyne_points": ("sensor_msgs/PointCloud2", 4)})
+        got = [(t, i) for t, i, _, _ in b.messages(["/camera/image"])]
+        self.assertEqual(got, [("/camera/image", k) for k in range(4)])
+        stamps = [s for _, _, s, _ in b.messages()]
+        self.assertEqual(stamps, sorted(stamps))
+        # The seed's payloads are not real PointCloud2 messages: named by topic and rank.
+        with self.assertRaisesRegex(terramap.FileError, "two.bag: topic /velodyne_points message 0: PointCloud2: "):
+            next(iter(b.scans("/velodyne_points")))
+        with self.assertRaisesRegex(terramap.FileError, "is sensor_msgs/Image, not sensor_msgs/PointCloud2"):
+            b.scans("/camera/image")
+        with self.assertRaisesRegex(terramap.FileError, "not a bag"):
+            terramap.Bag(os.path.join(SCANS, "kitti00_000000.bin"))
+
+    def test_scans_equal_the_bin_files_in_every_format(self):
+        names = ["kitti_none.bag", "kitti_bz2.bag", "kitti_lz4.bag", "kitti_none.mcap", "kitti_zstd.mcap", "kitti_lz4.mcap",
+                 "kitti_db3", "kitti_mcap"]
+        if not FIXTURES or not all(os.path.exists(os.path.join(FIXTURES, n)) for n in names):
+            self.skipTest("no bag fixtures (scripts/bag-fixtures, scripts/bag-fixtures-ros2) in TERRAMAP_BAG_FIXTURES")
+        if not os.path.isdir(KITTI):
+            self.skipTest("no shared KITTI scans")
+        bins = sorted(f for f in os.listdir(KITTI) if f.endswith(".bin"))
+        for n in names:
+            b = terramap.Bag(os.path.join(FIXTURES, n))
+            got = list(b.scans("/velodyne_points"))
+            self.assertEqual(len(got), len(bins), n)
+            for (index, stamp, points, fields), f in zip(got, bins):
+                ref, ref_fields = terramap.read_scan(os.path.join(KITTI, f))
+                self.assertEqual(fields, ref_fields)
+                np.testing.assert_array_equal(points, ref, err_msg=f"{n} message {index} vs {f}")
+                self.assertEqual(stamp, 1700000000 * 10**9 + index * 10**8)
+            # Labels from a bag's points equal the CLI's labels of the .bin file.
+            self.assertTrue(np.array_equal(terramap.ground(got[0][2]).labels, terramap.ground(terramap.read_scan(os.path.join(KITTI, bins[0]))[0]).labels))
+
+
 if __name__ == "__main__":
     unittest.main()
