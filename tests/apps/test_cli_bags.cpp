@@ -171,6 +171,22 @@ TEST(CliBags, OnlineRgbdMapAndObserveOverBagsEqualTheFolders) {
   EXPECT_EQ(b[3].rfind("1700000000.033333 ", 0), 0u) << b[3];
   EXPECT_NE(slurp((d.path() / "rg_bag/summary.json").string()).find("\"source\": \"camera info topic /camera/rgb/camera_info\""),
             std::string::npos);
+  // The header stamps let traj-eval match the bag's trajectory with truth at the bag's stamps
+  // (icl_groundtruth.txt: the rgbd5 truth in TUM form): the ATE of the folder's run against its .log.
+  if (haveFixture("icl_groundtruth.txt")) {
+    r = tm(d, "traj-eval --est rg_bag/trajectory.txt --ref '" + f + "/icl_groundtruth.txt' --json ate_bag.json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("5 pairs matched by stamp"), std::string::npos) << r.out;
+    r = tm(d, "traj-eval --est rg_seq/trajectory.txt --ref '" + kShared + "/icl_livingroom1/rgbd5/trajectory.log' --json ate_seq.json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto rmse = [&](const char* j) {
+      const std::string t = slurp((d.path() / j).string());
+      const size_t at = t.find("\"rmse_m\"");
+      return at == std::string::npos ? std::string("none") : t.substr(at, 30);
+    };
+    EXPECT_EQ(rmse("ate_bag.json"), rmse("ate_seq.json"));
+    EXPECT_NE(rmse("ate_bag.json"), "none");
+  }
   // observe: 80 vtest frames as CompressedImage JPEG, and the same JPEG files as a folder.
   r = tm(d, "observe --frames '" + f + "/vtest_frames' --output-dir ob_dir");
   ASSERT_EQ(r.code, 0) << r.err;
