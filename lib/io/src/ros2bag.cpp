@@ -55,7 +55,14 @@ std::string sqliteUri(const std::string& path, const char* query) {
 /// its rowid.
 class Db3Bag : public Bag {
  public:
-  explicit Db3Bag(const std::string& path) : path_(path) { open(); }
+  explicit Db3Bag(const std::string& path) : path_(path) {
+    try {
+      open();
+    } catch (...) {
+      close();  // the destructor does not run when the constructor throws (fuzz finding: a leak)
+      throw;
+    }
+  }
   ~Db3Bag() override { close(); }
   Db3Bag(const Db3Bag&) = delete;
   Db3Bag& operator=(const Db3Bag&) = delete;
@@ -85,6 +92,8 @@ class Db3Bag : public Bag {
     order_ = prepare(sql.c_str(), "the messages table");
     for (size_t i = 0; i < ids.size(); ++i) sqlite3_bind_int64(order_, int(i) + 1, ids[i]);
     ranks_.clear();
+    selected_ = topics;
+    last_stamp_ = 0;
     have_selection_ = true;
   }
 
@@ -114,6 +123,9 @@ class Db3Bag : public Bag {
     MessageEncoding enc;
     if (!detail::readableEncoding(t.format, enc)) fail(where + encodingProblem(t.format));
     if (stamp < 0) fail(where + "a negative timestamp");
+    // ORDER BY timestamp through a damaged index can return rows out of order (fuzz finding).
+    if (stamp < last_stamp_) fail(where + "the messages table returns it out of time order (a damaged timestamp index?)");
+    last_stamp_ = stamp;
     if (!data_) data_ = prepare("SELECT data FROM messages WHERE rowid = ?", "the messages table");
     sqlite3_reset(data_);
     sqlite3_bind_int64(data_, 1, rowid);
@@ -146,6 +158,15 @@ class Db3Bag : public Bag {
     const int rc = sqlite3_step(order_);
     if (rc == SQLITE_DONE) {
       finalize(order_);
+      // A damaged database can return other rows in time order than its counts hold (fuzz finding).
+      for (size_t i = 0; i < topics_.size(); ++i) {
+        const std::string& t = topics_[i].name;
+        if (!selected_.empty() && std::find(selected_.begin(), selected_.end(), t) == selected_.end()) continue;
+        const size_t want = summary_.connections[i].messages, got = ranks_.count(t) ? ranks_.at(t) : 0;
+        if (got != want)
+          fail("topic " + cleanText(t) + ": the messages table holds " + std::to_string(want) + " messages by its count, " +
+               std::to_string(got) + " in time order (a damaged database?)");
+      }
       return false;
     }
     if (rc != SQLITE_ROW) fail("reading the messages table: " + sqliteError());
@@ -248,6 +269,8 @@ class Db3Bag : public Bag {
   sqlite3* db_ = nullptr;
   sqlite3_stmt* order_ = nullptr;
   sqlite3_stmt* data_ = nullptr;
+  sqlite3_int64 last_stamp_ = 0;  ///< of the last message read (next() checks the order)
+  std::vector<std::string> selected_;  ///< the selected topics (empty: all)
   BagSummary summary_;
   std::vector<Topic> topics_;
   std::map<int64_t, size_t> slot_;  ///< topic id -> topics_ index
