@@ -182,10 +182,6 @@ struct BagFrameSource::Impl {
     }
   }
 
-  std::string checkTopic(const std::string& topic, const std::vector<std::string>& types, const char* flag) const {
-    return requireTopic(*bag, topic, types, flag);
-  }
-
   /// The first message of one topic, through a bag of its own (the main one keeps its order).
   BagMessage first(const std::string& topic) const {
     std::unique_ptr<Bag> b = openBag(path);
@@ -240,14 +236,14 @@ BagFrameSource::BagFrameSource(const std::string& bag, const BagSourceOptions& o
   if (!partner.empty() && partner == m.o.image_topic)
     throw FileError(bag, "topic " + cleanText(partner) + " given as the image topic and as its partner");
   m.bag = openBag(bag);
-  m.image_type = m.checkTopic(m.o.image_topic, {kImage, kCompressed}, "the image topic");
+  m.image_type = requireTopic(*m.bag, m.o.image_topic, {kImage, kCompressed}, "the image topic");
   m.image_count = m.bag->messageCount(m.o.image_topic);
   if (!m.o.scan_topic.empty()) {
     m.partner_topic = m.o.scan_topic;
-    m.partner_type = m.checkTopic(m.o.scan_topic, {kCloud}, "the scan topic");
+    m.partner_type = requireTopic(*m.bag, m.o.scan_topic, {kCloud}, "the scan topic");
   } else if (!m.o.depth_topic.empty()) {
     m.partner_topic = m.o.depth_topic;
-    m.partner_type = m.checkTopic(m.o.depth_topic, {kImage, kCompressed}, "the depth topic");
+    m.partner_type = requireTopic(*m.bag, m.o.depth_topic, {kImage, kCompressed}, "the depth topic");
   }
   // The first image's size, before the first frame.
   {
@@ -256,7 +252,7 @@ BagFrameSource::BagFrameSource(const std::string& bag, const BagSourceOptions& o
     m.size0 = ImageSize{img.cols, img.rows};
   }
   if (!m.o.camera_info_topic.empty()) {
-    m.checkTopic(m.o.camera_info_topic, {kInfo}, "the camera info topic");
+    requireTopic(*m.bag, m.o.camera_info_topic, {kInfo}, "the camera info topic");
     const BagMessage f = m.first(m.o.camera_info_topic);
     m.intrinsics = m.at(f, [&] { return intrinsicsFromCameraInfo(decodeCameraInfo(f.data.data(), f.data.size(), f.encoding)); });
     if (m.intrinsics->width != m.size0.width || m.intrinsics->height != m.size0.height)

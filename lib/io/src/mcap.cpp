@@ -289,14 +289,7 @@ struct McapBag::Impl {
         fail("a record" + at(pos) + " declares " + std::to_string(len) + " bytes, past the end of the " + section);
       const uint8_t* c = r + kRecordHead;
       try {
-        if (op == kOpSchema) {
-          uint16_t id;
-          Schema sc = parseSchema(c, len, id);
-          addSchema(id, std::move(sc), pos);
-        } else if (op == kOpChannel) {
-          uint16_t id;
-          Channel ch = parseChannel(c, len, id);
-          addChannel(id, std::move(ch), pos);
+        if (declaration(op, c, len, pos)) {
         } else if (op == kOpStatistics) {
           Fields f(c, len);
           stats_messages = f.u64("message count");
@@ -453,19 +446,28 @@ struct McapBag::Impl {
     }
   }
 
+  /// A schema or channel record (`len` bytes at `c`, met at `pos`) added to the declarations;
+  /// false for a record of another op.
+  bool declaration(uint8_t op, const uint8_t* c, uint64_t len, uint64_t pos) {
+    uint16_t id = 0;
+    if (op == kOpSchema) {
+      Schema sc = parseSchema(c, len, id);  // sets id: parsed before it is passed
+      addSchema(id, std::move(sc), pos);
+    } else if (op == kOpChannel) {
+      Channel ch = parseChannel(c, len, id);
+      addChannel(id, std::move(ch), pos);
+    } else {
+      return false;
+    }
+    return true;
+  }
+
   /// A schema, channel or message record met by scanData (`have` of its `len` bytes at `c`).
   void contentRecord(uint8_t op, const uint8_t* c, uint64_t len, uint64_t have, uint64_t chunk_pos, uint32_t chunk,
                      uint64_t offset) {
     const std::string where = chunk == kNoChunk ? at(offset) : " in the chunk" + at(chunk_pos);
     try {
-      if (op == kOpSchema) {
-        uint16_t id;
-        Schema s = parseSchema(c, have, id);
-        addSchema(id, std::move(s), chunk_pos);
-      } else if (op == kOpChannel) {
-        uint16_t id;
-        Channel ch = parseChannel(c, have, id);
-        addChannel(id, std::move(ch), chunk_pos);
+      if (declaration(op, c, have, chunk_pos)) {
       } else if (op == kOpMessage) {
         if (len < kMessageFixed) throw Error("a message record shorter than its fixed fields");
         Entry e;
