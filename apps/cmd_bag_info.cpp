@@ -29,7 +29,7 @@ std::string readersOf(const std::string& type, bool depth_like) {
 
 bool depthLike(const std::string& topic) { return topic.find("depth") != std::string::npos; }
 
-std::string quoted(const std::string& s) {
+std::string shellQuoted(const std::string& s) {
   return s.find_first_of(" '\"\\$`") == std::string::npos ? s : "'" + s + "'";
 }
 
@@ -96,23 +96,23 @@ int cmdBagInfo(int argc, char** argv) {
     else if (t.type == "tf2_msgs/TFMessage" || t.type == "tf/tfMessage") tf.push_back(topic);
     else if (!r.empty()) (depthLike(topic) ? depth : colour).push_back(topic);
   }
-  const std::string b = quoted(bag->path());
+  const std::string b = shellQuoted(bag->path());
   std::vector<std::string> lines;
   for (const std::string& c : clouds)
-    lines.push_back("terramap ground " + b + " --topic " + quoted(c) + " --output 'labels/{index}.label'");
-  const std::string ci = info.empty() ? "" : " --camera-info-topic " + quoted(info[0]);
+    lines.push_back("terramap ground " + b + " --topic " + shellQuoted(c) + " --output 'labels/{index}.label'");
+  const std::string ci = info.empty() ? "" : " --camera-info-topic " + shellQuoted(info[0]);
   // online: the calibration from the bag when it has a camera info and transforms, else a file.
   const std::string calib = !info.empty() && !tf.empty()
-                                ? ci + (tf[0] == "/tf_static" ? std::string() : " --tf-topic " + quoted(tf[0]))
+                                ? ci + (tf[0] == "/tf_static" ? std::string() : " --tf-topic " + shellQuoted(tf[0]))
                                 : std::string(" --calib CALIB");
   if (!colour.empty() && !clouds.empty())
-    lines.push_back("terramap online --bag " + b + " --image-topic " + quoted(colour[0]) + " --scan-topic " +
-                    quoted(clouds[0]) + calib + " --output-dir online_out");
+    lines.push_back("terramap online --bag " + b + " --image-topic " + shellQuoted(colour[0]) + " --scan-topic " +
+                    shellQuoted(clouds[0]) + calib + " --output-dir online_out");
   if (!colour.empty() && !depth.empty())
-    lines.push_back("terramap rgbd-map --bag " + b + " --color-topic " + quoted(colour[0]) + " --depth-topic " +
-                    quoted(depth[0]) + ci + " --output-dir rgbd_out");
+    lines.push_back("terramap rgbd-map --bag " + b + " --color-topic " + shellQuoted(colour[0]) + " --depth-topic " +
+                    shellQuoted(depth[0]) + ci + " --output-dir rgbd_out");
   if (!colour.empty())
-    lines.push_back("terramap observe --bag " + b + " --image-topic " + quoted(colour[0]) + " --output-dir observe_out");
+    lines.push_back("terramap observe --bag " + b + " --image-topic " + shellQuoted(colour[0]) + " --output-dir observe_out");
   if (!lines.empty()) {
     std::printf("commands:\n");
     for (const std::string& l : lines) std::printf("  %s\n", l.c_str());

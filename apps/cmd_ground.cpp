@@ -1,5 +1,6 @@
 // terramap ground INPUT --output OUT: label every point ground / non-ground / not classified.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -68,21 +69,26 @@ std::vector<std::string> cloudWarnings(const Scan& scan, const GroundParams& P, 
 
 cli::Args groundArgs() {
   cli::Args a("ground", "INPUT --output OUT [options]",
-              "Labels every point of a LIDAR scan (KITTI .bin, .pcd, .ply): column minima, features\n"
+              "Labels every point of a LIDAR scan (KITTI .bin, .pcd, .ply, LAS / LAZ): column minima, features\n"
               "f1..f8, linear SVM ground seeds, Delaunay TIN, then each point by its height above the\n"
               "TIN (Zhou et al. 2012 sec. 5 and 6.1). OUT by extension: .label (uint32 a point), .pcd\n"
               "or .ply (x y z intensity label). Labels: 1 ground, 0 non-ground, 2 not classified (NaN,\n"
               "(0,0,0) no-return, or outside the TIN hull by more than --hull-max-dist).\n"
               "Every pipeline setting below overrides the model's stored value.\n"
               "Writes OUT.params.yaml with the effective parameters.");
-  a.positional("INPUT", "scan file (.bin, .pcd, .ply, .las), or a folder of them (batch: OUT and MESH must then hold {stem}), "
+  a.positional("INPUT", "scan file (.bin, .pcd, .ply, .las, .laz), or a folder of them (batch: OUT and MESH must then hold {stem}), "
                         "or a bag (ROS 1 .bag, ROS 2 folder, .mcap) with --topic (batch: OUT and MESH hold {index} or {stamp})");
-  a.option("output", "OUT", "output labels (.label, .pcd, .ply, or .las: the input's points with ASPRS classification 2 ground / 1 other); in batch mode a name with {stem}, e.g. out/{stem}.label; "
+  a.option("output", "OUT", "output labels (.label, .pcd, .ply, or .las: the input's points with ASPRS classification 2 ground / 1 other, a LAZ input decompressed); in batch mode a name with {stem}, e.g. out/{stem}.label; "
                             "over a bag topic {index} (the message's rank, 6 digits) or {stamp} (its header stamp in ns), and a .pcd / .ply / .las keeps every field of the message (LAS: as extra bytes)");
   a.option("topic", "T", "a bag's sensor_msgs/PointCloud2 topic: every message is a scan (see terramap bag-info)");
   a.option("message", "N", "with --topic: only the topic's message N (its rank, 0 first); without it OUT must hold {index} or {stamp} unless the topic has one message");
   a.option("model", "NAME|FILE", "ground model: shipped name (vehicle, airborne) or a model file", "vehicle");
   a.option("tin", "MESH.ply", "also write the TIN of the ground seeds as a PLY mesh");
+  a.option("buffer", "B",
+           "tiles (LAS / LAZ): run each tile with the points of its neighbours, the other .las / .laz files of its "
+           "folder, within B m of its header bounds (neighbours found from their headers); only the tile's own points "
+           "are labelled and written. Use at least the SMRF window (airborne: 18 m) and the densify cell (20 m)");
+  addUnitsOption(a);
   addGroundOverrideOptions(a, false);
   addBatchOptions(a);
   return a;
@@ -136,7 +142,7 @@ int cmdGround(int argc, char** argv) {
   } else {
     std::error_code dir_ec;
     if (std::filesystem::is_directory(in, dir_ec))
-      return runFolderBatch(a, in, {".bin", ".pcd", ".ply", ".las"}, "", {"output", "tin"}, cmdGround);
+      return runFolderBatch(a, in, {".bin", ".pcd", ".ply", ".las", ".laz"}, "", {"output", "tin"}, cmdGround);
   }
   refuseBatchFlags(a);
   const std::string ext = lowerExt(out);
@@ -158,32 +164,62 @@ int cmdGround(int argc, char** argv) {
   const double model_ms = t.lap();
   io::PointCloud2Info cloud_info;
   std::vector<uint8_t> cloud_data;  // a bag message's point bytes: a .pcd / .ply keeps every field
-  const Scan scan = bag ? io::readBagScan(*bag, a.str("topic"), message, &cloud_info, "--topic", &cloud_data) : io::readScan(in);
+  const io::CloudUnits units = resolveUnits(a, in, bool(bag));
+  double buffer_m = -1;
+  if (a.has("buffer")) {
+    buffer_m = a.num("buffer");
+    if (!(buffer_m >= 0) || !std::isfinite(buffer_m) || buffer_m > 1e5)
+      throw cli::UsageError("--buffer must be a length in 0 .. 100000 m, got " + a.str("buffer"));
+    if (bag || !io::isLasPath(in))
+      throw cli::UsageError("--buffer needs LAS / LAZ tiles (their headers give the bounds), got " + in);
+  }
+  // The model's lengths are metres: the points are read in metres (the file's units scaled in
+  // double, before the origin shift), and the outputs keep the file's own coordinates.
+  const io::ReadOptions ro = readOptionsFor(units);
+  const bool in_metres = ro.scale_xy == 1.0 && ro.scale_z == 1.0;
+  io::BufferedTile tile;
+  if (buffer_m >= 0) tile = io::readBufferedTile(in, buffer_m / units.horizontal.metres, ro);
+  else tile.scan = bag ? io::readBagScan(*bag, a.str("topic"), message, &cloud_info, "--topic", &cloud_data) : io::readScan(in, ro);
+  if (buffer_m < 0) tile.own = tile.scan.size();
+  const Scan& scan = tile.scan;  // with --buffer: the tile's points, then its buffer's
   const double read_ms = t.lap();
+  printUnitsNote("ground", in, units);
   Tin tin;
   GroundResult r = blameFile(in, [&] { return runGround(scan, model, a.has("tin") ? &tin : nullptr); });
   for (const std::string& w : cloudWarnings(scan, model.params, a.has("up"), r))
     std::fprintf(stderr, "terramap ground: %s: warning: %s\n", in.c_str(), w.c_str());
   if (r.status != Status::kOk) throw FileError(in, r.message);
+  if (tile.own < scan.size()) {  // only the tile's own points are written
+    r.labels.resize(tile.own);
+    tile.scan.points.resize(tile.own);
+  }
   t.lap();
+  // A writer of coordinates (.pcd / .ply, or .las from a non-LAS input) gets them in the file's
+  // own units: read again unscaled (only when the file is not in metres).
+  Scan own_units;
+  const bool writes_xyz = ext == ".pcd" || ext == ".ply" || (ext == ".las" && !io::isLasPath(in));
+  if (!in_metres && writes_xyz && !bag) own_units = io::readScan(in);
+  const Scan& out_scan = in_metres || !writes_xyz || bag ? scan : own_units;
   outs.write(out, [&](const std::string& f) {
     if (ext == ".label") io::writeLabelFile(f, r.labels);
     else if (ext == ".las" && !bag && io::isLasPath(in)) io::writeLasClassified(f, in, r.labels);  // every other byte kept
     else if (ext == ".las" && bag) io::writeLasPointCloud2(f, scan, cloud_info, cloud_data, r.labels);  // fields as extra bytes
-    else if (ext == ".las") io::writeLas(f, scan, r.labels);
+    else if (ext == ".las") io::writeLas(f, out_scan, r.labels);
     else if (bag) io::writeLabeledPointCloud2(f, cloud_info, cloud_data, r.labels);
-    else io::writeLabeledCloud(f, scan, r.labels);
+    else io::writeLabeledCloud(f, out_scan, r.labels);
   });
   if (a.has("tin"))
     outs.write(a.str("tin"), [&](const std::string& f) {
-      // The TIN is in the z-up frame (--up): written in the cloud's own.
+      // The TIN is in the z-up frame (--up) and in metres: written in the cloud's own frame and units.
       const Eigen::Matrix3f back = upRotation(model.params.up).transpose();
+      const double h = units.horizontal.metres, vm = units.vertical.metres;
       std::vector<Point> v = tin.vertices();
       for (Point& p : v) {
         const Eigen::Vector3f q = back * Eigen::Vector3f(p.x, p.y, p.z);
-        p.x = q.x(), p.y = q.y(), p.z = q.z();
+        p.x = float(q.x() / h), p.y = float(q.y() / h), p.z = float(q.z() / vm);
       }
-      io::writeMeshPly(f, v, tin.triangles(), scan.origin);
+      const Eigen::Vector3d o(scan.origin.x() / h, scan.origin.y() / h, scan.origin.z() / vm);
+      io::writeMeshPly(f, v, tin.triangles(), o);
     });
   cli::ParamsYaml y;
   y.add("command", "ground");
@@ -198,6 +234,22 @@ int cmdGround(int argc, char** argv) {
   if (a.has("tin")) y.add("tin", a.str("tin"));
   y.add("model", model_path);
   y.add("model_name", model.name);
+  describeUnits(units, y);
+  if (buffer_m >= 0) {
+    y.add("buffer_m", a.str("buffer"));
+    y.add("tile_points", std::to_string(tile.own));
+    size_t taken = 0;
+    std::string names;
+    for (const auto& nb : tile.neighbours) {
+      taken += nb.taken;
+      names += (names.empty() ? "" : " ") + nb.path + ":" + std::to_string(nb.taken);
+    }
+    y.add("buffer_points", std::to_string(taken));
+    y.add("neighbours", names.empty() ? std::string("none") : names);
+    for (const std::string& c : tile.copies)
+      std::fprintf(stderr, "terramap ground: %s: note: %s has the tile's bounds and point count: a copy, left out of the buffer\n",
+                   in.c_str(), c.c_str());
+  }
   describeGroundParams(model.params, y);
   outs.write(paramsYamlPath(out), [&](const std::string& f) { io::writeTextFile(f, y.text()); });
   outs.commit();

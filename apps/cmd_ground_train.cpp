@@ -26,6 +26,7 @@ cli::Args groundTrainArgs() {
   a.option("output", "MODEL", "model file to write");
   a.option("name", "NAME", "model name stored in the file", "custom");
   addSettingOptions(a, GroundTrainParams::settings(), GroundTrainParams{});  // C, folds, max-samples, seed
+  addUnitsOption(a);
   addGroundOverrideOptions(a, true);  // the settings stored in the model (defaults: GroundParams)
   a.option("tune-height", "LIST", "choose ground-above from these values (m) by the mean F1 of the whole pipeline on the training scans");
   return a;
@@ -67,7 +68,9 @@ int cmdGroundTrain(int argc, char** argv) {
   std::vector<Scan> loaded;
   std::vector<std::vector<uint32_t>> truths;
   for (size_t k = 0; k < scans.size(); ++k) {
-    loaded.push_back(io::readScan(scans[k]));
+    const io::CloudUnits units = resolveUnits(a, scans[k], false);
+    printUnitsNote("ground-train", scans[k], units);
+    loaded.push_back(io::readScan(scans[k], readOptionsFor(units)));
     truths.push_back(loadTruth(a, labels[k], scans[k], loaded.back().size()));
   }
   std::vector<LabelledScan> labelled;

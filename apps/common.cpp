@@ -1,6 +1,8 @@
 #include "common.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
@@ -105,6 +107,62 @@ void applyGroundOverrides(const cli::Args& a, GroundParams& p) {
 
 void describeGroundParams(const GroundParams& p, cli::ParamsYaml& y) {
   for (const auto& s : GroundParams::settings()) y.add(s, s.get(p));
+}
+
+void addUnitsOption(cli::Args& a) {
+  a.option("units", "m|ft|us-ft",
+           "units of the input's coordinates, overriding its CRS (default: the LAS file's GeoTIFF keys or WKT; "
+           "metres for other formats); every length setting stays in metres and is applied in these units");
+}
+
+io::CloudUnits resolveUnits(const cli::Args& a, const std::string& input, bool bag) {
+  if (a.knows("units") && a.has("units")) {
+    io::CloudUnits u;
+    try {
+      u.horizontal = u.vertical = io::parseLengthUnit(a.str("units"));
+    } catch (const Error& e) {
+      throw cli::UsageError(std::string("--units: ") + e.what());
+    }
+    u.source = "--units";
+    return u;
+  }
+  if (bag) {
+    io::CloudUnits u;
+    u.horizontal = u.vertical = {"m", 1.0};
+    u.source = "the format's convention (metres)";
+    return u;
+  }
+  io::CloudUnits u = io::readCloudUnits(input);
+  if (u.geographic)
+    throw FileError(input, u.note + "; the ground filter needs a projected CRS in metres or feet: reproject it first "
+                                    "(e.g. `pdal translate IN OUT reprojection --filters.reprojection.out_srs=EPSG:326ZZ`), "
+                                    "or give --units if the file's CRS records are wrong");
+  return u;
+}
+
+io::ReadOptions readOptionsFor(const io::CloudUnits& u) {
+  io::ReadOptions o;
+  o.scale_xy = u.horizontal.metres;
+  o.scale_z = u.vertical.metres;
+  return o;
+}
+
+void describeUnits(const io::CloudUnits& u, cli::ParamsYaml& y) {
+  auto num = [](double m) {
+    char b[32];
+    std::snprintf(b, sizeof(b), "%.12g", m);
+    return std::string(b);
+  };
+  y.add("units", u.horizontal.name);
+  y.add("units_m", num(u.horizontal.metres));
+  y.add("vertical_units", u.vertical.name);
+  y.add("vertical_units_m", num(u.vertical.metres));
+  y.add("units_source", u.source.empty() ? std::string("none") : u.source);
+  if (!u.note.empty()) y.add("units_note", u.note);
+}
+
+void printUnitsNote(const std::string& cmd, const std::string& input, const io::CloudUnits& u) {
+  if (!u.note.empty()) std::fprintf(stderr, "terramap %s: %s: note: units: %s\n", cmd.c_str(), input.c_str(), u.note.c_str());
 }
 
 std::string paramsYamlPath(const std::string& output_path) { return output_path + ".params.yaml"; }

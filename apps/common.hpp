@@ -10,6 +10,7 @@
 #include "terramap/core/error_context.hpp"
 #include "terramap/core/interrupt.hpp"
 #include "terramap/core/types.hpp"
+#include "terramap/io/io.hpp"
 #include "terramap/pipeline/ground.hpp"
 
 namespace terramap::app {
@@ -54,6 +55,20 @@ void applySettingFlags(const cli::Args& a, const Settings<P>& table, P& p) {
 void applyGroundOverrides(const cli::Args& a, GroundParams& p);
 /// Every ground setting into params.yaml.
 void describeGroundParams(const GroundParams& p, cli::ParamsYaml& y);
+
+/// Declares --units (m, ft, us-ft: overrides the units the input file says).
+void addUnitsOption(cli::Args& a);
+/// The units of `input`'s coordinates: --units when given, else what the file says
+/// (io::readCloudUnits; bags: metres). A geographic CRS (degrees) is refused unless --units
+/// is given: the thresholds are lengths.
+io::CloudUnits resolveUnits(const cli::Args& a, const std::string& input, bool bag);
+/// Read options that scale x y by the horizontal unit's metres and z by the vertical one's:
+/// the scan is then in metres, where the thresholds are.
+io::ReadOptions readOptionsFor(const io::CloudUnits& u);
+/// units, units_m, vertical_units, vertical_units_m, units_source and units_note into params.yaml.
+void describeUnits(const io::CloudUnits& u, cli::ParamsYaml& y);
+/// Prints "terramap CMD: INPUT: note: units: NOTE" when the file leaves its units unknown.
+void printUnitsNote(const std::string& cmd, const std::string& input, const io::CloudUnits& u);
 
 /// `path` + ".params.yaml" (stage it in the command's io::OutputSet).
 std::string paramsYamlPath(const std::string& output_path);

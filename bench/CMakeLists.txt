@@ -52,3 +52,8 @@ foreach(_t terramap_plot terramap_mask_eval)
 endforeach()
 # The drawing itself is terramap::drawLinePlot (lib/vision line_plot.hpp), shared with `terramap online`.
 target_link_libraries(terramap_plot PRIVATE terramap_vision)
+# Large airborne tiles (issue 26): the ISPRS samples copied into a 1 M / 20 M point LAS, and a
+# LAS cut into G x G tiles; scripts/bench times terramap ground on them.
+add_executable(make_tiles make_tiles.cpp)
+target_link_libraries(make_tiles PRIVATE terramap_io)
+target_compile_definitions(make_tiles PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

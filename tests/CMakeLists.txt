@@ -17,7 +17,7 @@ target_compile_definitions(terramap_testing INTERFACE
   TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   TERRAMAP_BINARY_DIR="${CMAKE_BINARY_DIR}")
 
-terramap_test(test_io io/test_io.cpp io/test_cloud_reader.cpp io/test_image.cpp io/test_trajectory.cpp io/test_las.cpp
+terramap_test(test_io io/test_io.cpp io/test_cloud_reader.cpp io/test_image.cpp io/test_trajectory.cpp io/test_las.cpp io/test_las_crs.cpp io/test_laz.cpp
   io/test_video_header.cpp io/test_rosbag.cpp io/test_ros2bag.cpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 # PCL only to compare the reader with pcl::PCDReader / PLYReader (io/test_cloud_reader.cpp).
@@ -300,3 +300,15 @@ if(TERRAMAP_BUILD_BENCH)
     WORKING_DIRECTORY ${_plot_dir})
   set_tests_properties(plot_png_size plot_bad_column mask_eval_draw_compare mask_eval_bad_vertex PROPERTIES TIMEOUT 60)
 endif()
+# Airborne LAS tiles (issue 26): units from the CRS, --units, tiles with --buffer against one run
+# over the merged cloud.
+terramap_test(test_cli_tiles apps/test_cli_tiles.cpp)
+target_link_libraries(test_cli_tiles PRIVATE terramap_io)
+target_compile_definitions(test_cli_tiles PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
+add_dependencies(test_cli_tiles terramap)
+# terramap ground on LAZ (issue 26) against the same points as LAS, decoded by laz-perf
+# (scripts/laz-fixtures into the build folder; skipped without it).
+terramap_test(test_cli_laz apps/test_cli_laz.cpp)
+target_link_libraries(test_cli_laz PRIVATE terramap_io)
+target_compile_definitions(test_cli_laz PRIVATE TERRAMAP_EXE="$<TARGET_FILE:terramap>")
+add_dependencies(test_cli_laz terramap)

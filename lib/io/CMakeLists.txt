@@ -5,7 +5,7 @@ find_package(JPEG REQUIRED)
 # that the commands which never touch an image (ground, ground-train, ground-eval, report, run)
 # do not load OpenCV and what it pulls in (TBB, BLAS / LAPACK, gfortran, GLX, X11: 18 shared
 # libraries and 10-13 ms of every start-up on the 2-core VM of scripts/bench).
-add_library(terramap_io src/io.cpp src/output_set.cpp src/cloud_io.cpp src/ply_header.cpp src/mesh.cpp src/calibration.cpp src/trajectory.cpp src/las.cpp
+add_library(terramap_io src/io.cpp src/output_set.cpp src/cloud_io.cpp src/ply_header.cpp src/mesh.cpp src/calibration.cpp src/trajectory.cpp src/las.cpp src/las_crs.cpp src/laz.cpp src/laz_write.cpp
   src/rgbd_sequence.cpp src/color_cloud.cpp src/camera_sequence.cpp src/yaml.cpp src/video_header.cpp src/model_path.cpp src/params_yaml.cpp src/bag.cpp src/bag_file.cpp src/rosbag.cpp src/mcap.cpp src/ros2bag.cpp src/ros_messages.cpp src/ros_tf.cpp)
 target_include_directories(terramap_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 find_package(BZip2 REQUIRED)

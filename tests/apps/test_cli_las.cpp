@@ -199,14 +199,14 @@ TEST(CliLas, PointCountThatDisagreesWithTheFileSizeIsRefused) {
   expectRefused(dir, dir / "count.las", "point count " + std::to_string(n) + " disagrees with the file size");
 }
 
-TEST(CliLas, LazIsRefusedWithHowToDecompress) {
+TEST(CliLas, CompressionBitWithoutLaszipVlrIsRefused) {
   TempDir dir("cli_las_laz");
   std::string b = slurp(writeSampleLas(dir, 1));
   writeRaw(dir / "tile.laz", b);
-  expectRefused(dir, dir / "tile.laz", "LAZ (compressed LAS) is not supported; decompress it first");
-  b[104] = char(0x80 | 1);  // a compressed point format in a .las
+  expectRefused(dir, dir / "tile.laz", "a .laz file whose point format 1 has no compression bit");
+  b[104] = char(0x80 | 1);  // a compressed point format without the LASzip VLR
   writeRaw(dir / "packed.las", b);
-  expectRefused(dir, dir / "packed.las", "`pdal translate in.laz out.las`");
+  expectRefused(dir, dir / "packed.las", "point format 1 has the compression bit but the file has no LASzip VLR");
 }
 
 }  // namespace

@@ -5,7 +5,7 @@
 //                                     terramap::Error or a result, never another exception.
 // Kinds: cloud (harness by extension: .pcd .ply .bin .label), image (.png; .jpg / .jpeg; else by
 // the file's signature), calib_yaml, calib_kitti, ground_model, visual_model, ovo_models, tum, mesh,
-// report_json, report_csv, kitti_poses, las, camera_json, redwood_log, rgbd_lists, pipeline_yaml, video_header, rosbag1, pointcloud2, mcap, ros2_metadata, ros_messages, db3, or another harness name. An empty or absent folder is
+// report_json, report_csv, kitti_poses, las, camera_json, redwood_log, rgbd_lists, pipeline_yaml, video_header, rosbag1, pointcloud2, mcap, ros2_metadata, ros_messages, db3, laz, or another harness name. An empty or absent folder is
 // fine; a file no harness takes is a failure.
 #include <gtest/gtest.h>
 
@@ -25,7 +25,7 @@
 #define TERRAMAP_FUZZ_HARNESSES(X) \
   X(bin) X(label) X(pcd) X(ply) X(calib_yaml) X(calib_kitti) X(png) X(jpeg) X(ground_model) X(visual_model) X(tum) \
       X(mesh) X(report_json) X(report_csv) X(kitti_poses) X(las) X(camera_json) X(redwood_log) X(rgbd_lists) \
-      X(pipeline_yaml) X(video_header) X(ovo_models) X(rosbag1) X(pointcloud2) X(mcap) X(ros2_metadata) X(ros_messages) X(db3)
+      X(pipeline_yaml) X(video_header) X(ovo_models) X(rosbag1) X(pointcloud2) X(mcap) X(ros2_metadata) X(ros_messages) X(db3) X(laz)
 
 #define TERRAMAP_FUZZ_DECLARE(n) extern "C" int terramap_fuzz_##n(const uint8_t* data, size_t size);
 TERRAMAP_FUZZ_HARNESSES(TERRAMAP_FUZZ_DECLARE)

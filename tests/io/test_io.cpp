@@ -542,11 +542,11 @@ TEST(IoErrors, UnknownExtension) {
   const std::string p = dir / "scan.xyz";
   writeRaw(p, std::string(32, '\0'));
   EXPECT_EQ(fileErrorOf(p, [&] { readScan(p); }),
-            p + ": unknown extension '.xyz' (expected .bin, .pcd or .ply)");
+            p + ": unknown extension '.xyz' (expected .bin, .pcd, .ply, .las or .laz)");
   const std::string q = dir / "noext";
   writeRaw(q, std::string(32, '\0'));
   EXPECT_EQ(fileErrorOf(q, [&] { readScan(q); }),
-            q + ": no extension (expected .bin, .pcd or .ply)");
+            q + ": no extension (expected .bin, .pcd, .ply, .las or .laz)");
   fileErrorOf(p, [&] { readScanField(p, "label"); });
   const std::string out = dir / "out.las";
   fileErrorOf(out, [&] { writeLabeledCloud(out, sampleScan(), {}); });

@@ -362,13 +362,11 @@ TEST(Las, EveryHeaderProblemIsAOneLineFileError) {
   with("offset_beyond", "truncated LAS file: offset to point data 4000000000",
        [](std::string& b) { putAt<uint32_t>(b, 96, 4000000000u); });
   with("format11", "point data format 11 is not supported", [](std::string& b) { b[104] = 11; });
-  with("compressed_bit", "LAZ (compressed LAS) is not supported; decompress it first",
+  with("compressed_bit", "point format 0 has the compression bit but the file has no LASzip VLR",
+       [](std::string& b) { b[104] = char(0x80); });
+  with("compressed_format3", "record length 20 is below the 34 bytes of point format 3",
        [](std::string& b) { b[104] = char(0x80 | 3); });
-  with("compressed_bit40", "`pdal translate in.laz out.las`", [](std::string& b) { b[104] = char(0x40); });
-  with("laszip_vlr", "LAZ (compressed LAS)", [](std::string& b) {
-    std::memcpy(&b[227 + 2], "laszip encoded\0\0", 16);
-    putAt<uint16_t>(b, 227 + 18, 22204);
-  });
+  with("compressed_bit40", "point format 0 has the compression bit but", [](std::string& b) { b[104] = char(0x40); });
   with("record_short", "record length 19 is below the 20 bytes of point format 0",
        [](std::string& b) { putAt<uint16_t>(b, 105, 19); });
   with("count_more", "truncated LAS file: the header says 5 points of 20 bytes",
@@ -410,13 +408,12 @@ TEST(Las, EveryHeaderProblemIsAOneLineFileError) {
   }
 }
 
-TEST(Las, LazFilesAreRefusedWithHowToDecompress) {
+TEST(Las, LazNamedFileWithoutCompressionIsNamedAsSuch) {
   TempDir dir("las_laz");
   const std::string path = dir / "tile.LAZ";
-  writeRaw(path, handBuiltLas12(4, 0, 10));  // even valid LAS bytes: a .laz name means compressed
+  writeRaw(path, handBuiltLas12(4, 0, 10));  // valid LAS bytes under a .laz name
   const std::string msg = fileErrorOf(path, [&] { readScan(path); });
-  EXPECT_EQ(msg, path + ": LAZ (compressed LAS) is not supported; decompress it first, e.g. "
-                        "`las2las -i in.laz -o out.las` (LAStools) or `pdal translate in.laz out.las`");
+  EXPECT_EQ(msg, path + ": a .laz file whose point format 0 has no compression bit: rename it .las if it is one");
   EXPECT_EQ(fileErrorOf(path, [&] { readScanField(path, "classification"); }), msg);
   EXPECT_TRUE(contains(fileErrorOf(dir / "missing.laz", [&] { readScan(dir / "missing.laz"); }), "no such file"));
 }

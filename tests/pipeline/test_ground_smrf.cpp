@@ -103,11 +103,13 @@ TEST(GroundSmrf, ParamsValidatedAndModelFileRoundTrip) {
 
 TEST(GroundRealData, AirborneModelOnTheSharedIsprsSamples) {
   // The shipped airborne setting (chosen by leave-one-out, scripts/airborne-loo) on the 7 shared
-  // ISPRS filter-test samples: measured 10.42, 1.56, 1.63, 4.53, 2.53, 3.52, 2.19 % total error,
-  // mean 3.77 %. The test allows a little slack on each, and holds the mean under 4 %.
+  // ISPRS filter-test samples: measured 9.85, 1.60, 1.70, 3.59, 2.44, 3.61, 2.17 % total error,
+  // mean 3.57 %, with the TIN densification voted over 4 grid phases (3 of 4; one grid gave
+  // 3.68 - 4.11 % as its phase moved, samp31 1.63 - 4.36 %). The test allows a little slack on
+  // each, and holds the mean under 3.8 %.
   TERRAMAP_REQUIRE_SHARED(folder, "isprs_filter_test");
   const GroundModel m = GroundModel::deserialize(io::readTextFile(TERRAMAP_SOURCE_DIR "/data/models/airborne.model"));
-  const std::vector<std::pair<const char*, double>> expect{{"11", 0.109}, {"21", 0.020}, {"31", 0.020}, {"41", 0.050},
+  const std::vector<std::pair<const char*, double>> expect{{"11", 0.105}, {"21", 0.020}, {"31", 0.020}, {"41", 0.040},
                                                            {"51", 0.030}, {"61", 0.040}, {"71", 0.026}};
   GroundEstimator est(m);
   double mean = 0;
@@ -121,7 +123,7 @@ TEST(GroundRealData, AirborneModelOnTheSharedIsprsSamples) {
     EXPECT_LT(e, bound) << "samp" << s;
     mean += e / double(expect.size());
   }
-  EXPECT_LT(mean, 0.040);
+  EXPECT_LT(mean, 0.038);
 }
 
 }  // namespace

@@ -333,11 +333,27 @@ Scan scanFromDoubles(const double* xyz, size_t n, size_t cols, const ReadOptions
   return scan;
 }
 
+/// Multiplies x y and z by the ReadOptions' unit scales (nothing when both are 1).
+void scaleUnits(std::vector<double>& x, std::vector<double>& y, std::vector<double>& z, const ReadOptions& opt) {
+  if (opt.scale_xy != 1.0)
+    for (size_t i = 0; i < x.size(); ++i) x[i] *= opt.scale_xy, y[i] *= opt.scale_xy;
+  if (opt.scale_z != 1.0)
+    for (double& v : z) v *= opt.scale_z;
+}
+
 Scan readScan(const std::string& path, const ReadOptions& opt) {
+  if (!(opt.scale_xy > 0) || !(opt.scale_z > 0) || !std::isfinite(opt.scale_xy) || !std::isfinite(opt.scale_z))
+    throw Error("readScan: unit scales must be finite and > 0");
   const std::string ext = extensionOf(path);
   if (ext == "bin") {
     Scan scan = readBinRaw(path);
     auto& pts = scan.points;
+    if (opt.scale_xy != 1.0 || opt.scale_z != 1.0)
+      for (Point& p : pts) {
+        p.x = float(double(p.x) * opt.scale_xy);
+        p.y = float(double(p.y) * opt.scale_xy);
+        p.z = float(double(p.z) * opt.scale_z);
+      }
     const Eigen::Vector3d shift = originShift(
         pts.size(), [&](size_t i) { return double(pts[i].x); },
         [&](size_t i) { return double(pts[i].y); }, opt);
@@ -351,21 +367,24 @@ Scan readScan(const std::string& path, const ReadOptions& opt) {
     return scan;
   }
   if (ext == "las" || ext == "laz") {
-    const detail::LasXyzi raw = detail::readLasXyzi(path);
+    detail::LasXyzi raw = detail::readLasXyzi(path);
+    scaleUnits(raw.x, raw.y, raw.z, opt);
     Scan scan = scanFromXyz(raw.x, raw.y, raw.z, raw.intensity, opt);
     scan.has_intensity = true;  // LAS always has an intensity field
     return scan;
   }
   if (ext == "pcd" || ext == "ply") {
-    const detail::RawCloud raw = detail::readPclFile(path, ext);
+    detail::RawCloud raw = detail::readPclFile(path, ext);
     if (raw.size() == 0) throw FileError(path, "no points");
+    scaleUnits(raw.x, raw.y, raw.z, opt);
     Scan scan = scanFromXyz(raw.x, raw.y, raw.z, raw.has_intensity ? raw.intensity : std::vector<float>{}, opt);
-    scan.origin += readOriginComment(path, ext);
+    const Eigen::Vector3d oc = readOriginComment(path, ext);
+    scan.origin += Eigen::Vector3d(oc.x() * opt.scale_xy, oc.y() * opt.scale_xy, oc.z() * opt.scale_z);
     scan.rows = size_t(raw.rows);
     return scan;
   }
   checkReadable(path);
-  throw FileError(path, describeExtension(ext) + " (expected .bin, .pcd or .ply)");
+  throw FileError(path, describeExtension(ext) + " (expected .bin, .pcd, .ply, .las or .laz)");
 }
 
 std::vector<uint32_t> readLabelFile(const std::string& path, size_t expected_count) {

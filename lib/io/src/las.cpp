@@ -25,6 +25,8 @@
 #include <limits>
 
 #include "cloud_io.hpp"
+#include "las_crs.hpp"
+#include "laz.hpp"
 #include "terramap/core/error.hpp"
 #include "terramap/io/io.hpp"
 
@@ -108,6 +110,26 @@ Layout layoutOf(int f) {
 /// Streams the point records of a checked LAS file in blocks: fn(first index, records, count).
 template <typename Fn>
 void forEachRecordBlock(const std::string& path, const LasHeader& h, Fn fn) {
+  if (h.compressed) {  // LAZ: decoded a block at a time
+    LazInfo info;
+    info.point_format = h.point_format;
+    info.record_length = h.record_length;
+    info.point_count = h.point_count;
+    info.offset_to_points = h.offset_to_points;
+    info.end = h.points_end;
+    info.laszip_vlr = h.laszip_vlr;
+    LazDecoder dec(path, info);
+    const size_t kBlock = std::max<size_t>(1, (size_t(1) << 20) / h.record_length);
+    std::vector<uint8_t> buf(size_t(std::min<u64>(h.point_count, kBlock)) * h.record_length);
+    for (u64 start = 0; start < h.point_count; start += kBlock) {
+      const size_t m = size_t(std::min<u64>(kBlock, h.point_count - start));
+      const size_t got = dec.readPoints(buf.data(), m);
+      if (got != m)
+        throw FileError(path, "LAZ point data ends after " + num(start + got) + " of " + num(h.point_count) + " points");
+      fn(start, buf.data(), m);
+    }
+    return;
+  }
   File in(path, "rb");
   if (!in.f) throw FileError(path, std::string("cannot open: ") + std::strerror(errno));
   if (fseeko(in.f, off_t(h.offset_to_points), SEEK_SET) != 0)
@@ -200,14 +222,29 @@ uint16_t lasMinRecordLength(int f) {
 
 bool isLazPath(const std::string& path) { return lowerExt(path) == ".laz"; }
 
-std::string lasLazProblem() {
-  return "LAZ (compressed LAS) is not supported; decompress it first, e.g. `las2las -i in.laz -o out.las` "
-         "(LAStools) or `pdal translate in.laz out.las`";
+
+/// Keeps the CRS records of the VLR or EVLR `user` (16 bytes) / `record_id` with `length` bytes at `pos`.
+static void readCrsRecord(const std::string& path, std::FILE* f, const uint8_t* user, uint16_t record_id, u64 pos, u64 length,
+                   LasHeader& h) {
+  if (std::memcmp(user, "LASF_Projection", 15) != 0 || user[15] != 0) return;
+  if (record_id != 34735 && record_id != 34736 && record_id != 2112) return;
+  std::vector<uint8_t> data(static_cast<size_t>(length));
+  if (length > 0) readAt(path, f, pos, data.data(), data.size());
+  if (record_id == 34735) {
+    h.geo_keys.resize(data.size() / 2);
+    if (!h.geo_keys.empty()) std::memcpy(h.geo_keys.data(), data.data(), h.geo_keys.size() * 2);
+  } else if (record_id == 34736) {
+    h.geo_doubles.resize(data.size() / 8);
+    if (!h.geo_doubles.empty()) std::memcpy(h.geo_doubles.data(), data.data(), h.geo_doubles.size() * 8);
+  } else {
+    h.wkt.assign(data.begin(), data.end());
+    const size_t nul = h.wkt.find('\0');
+    if (nul != std::string::npos) h.wkt.resize(nul);
+  }
 }
 
 LasHeader readLasHeader(const std::string& path) {
   const u64 size = checkReadable(path);
-  if (isLazPath(path)) throw FileError(path, lasLazProblem());
   File in(path, "rb");
   if (!in.f) throw FileError(path, std::string("cannot open: ") + std::strerror(errno));
   uint8_t b[375] = {};
@@ -238,8 +275,11 @@ LasHeader readLasHeader(const std::string& path) {
     throw FileError(path, "truncated LAS file: offset to point data " + num(h.offset_to_points) +
                               " is beyond its end (" + num(size) + " bytes)");
   h.vlr_count = get<uint32_t>(b + 100);
-  const uint8_t raw_format = b[104];
-  if (raw_format & 0xC0) throw FileError(path, lasLazProblem());
+  h.global_encoding = get<uint16_t>(b + 6);
+  uint8_t raw_format = b[104];
+  // LASzip sets bit 7 (and bit 6 in some writers) of the point format.
+  h.compressed = (raw_format & 0xC0) != 0;
+  raw_format &= 0x3F;
   if (raw_format > 10)
     throw FileError(path, "LAS point data format " + num(raw_format) + " is not supported (expected 0 - 10)");
   h.point_format = raw_format;
@@ -263,6 +303,8 @@ LasHeader readLasHeader(const std::string& path) {
       throw FileError(path, std::string("LAS ") + axis[k] + " offset " + fmtG(h.offset[k]) + " is not finite");
     // The bounds (max then min of each axis): NaN or infinity is a damaged header.
     const double hi = get<double>(b + 179 + 16 * k), lo = get<double>(b + 187 + 16 * k);
+    h.min[k] = lo;
+    h.max[k] = hi;
     if (!std::isfinite(hi) || !std::isfinite(lo))
       throw FileError(path, std::string("LAS ") + axis[k] + " bounds (min " + fmtG(lo) + ", max " + fmtG(hi) +
                                 ") are not finite numbers");
@@ -287,6 +329,17 @@ LasHeader readLasHeader(const std::string& path) {
         throw FileError(path, "start of the first EVLR " + num(evlr_start) + " is outside the point data (" +
                                   num(h.offset_to_points) + " - " + num(size) + ")");
       end = evlr_start;
+      // EVLRs (60-byte headers, 64-bit lengths): only an OGC WKT one is read.
+      u64 at = evlr_start;
+      for (uint32_t k = 0; k < evlr_count && at + 60 <= size; ++k) {
+        uint8_t v[60];
+        readAt(path, in.f, at, v, sizeof(v));
+        const uint16_t record_id = get<uint16_t>(v + 18);
+        const u64 length = get<u64>(v + 20);
+        if (length > size - at - 60) break;  // runs past the file's end: not read
+        if (length <= (1u << 20)) readCrsRecord(path, in.f, v + 2, record_id, at + 60, length, h);
+        at += 60 + length;
+      }
     }
   }
   if (h.version_minor >= 3 && (get<uint16_t>(b + 6) & 0x2)) {  // waveform data packets inside the file
@@ -305,12 +358,30 @@ LasHeader readLasHeader(const std::string& path) {
       throw FileError(path, "VLR " + num(k) + " runs past the offset to point data " + num(h.offset_to_points));
     readAt(path, in.f, pos, v, sizeof(v));
     const uint16_t record_id = get<uint16_t>(v + 18), length = get<uint16_t>(v + 20);
-    if (std::memcmp(v + 2, "laszip encoded", 14) == 0 && record_id == 22204) throw FileError(path, lasLazProblem());
+    if (std::memcmp(v + 2, "laszip encoded", 14) == 0 && v[16] == 0 && record_id == 22204 && h.compressed &&
+        pos + 54 + u64(length) <= h.offset_to_points) {
+      h.laszip_vlr.resize(length);
+      if (length > 0) readAt(path, in.f, pos + 54, h.laszip_vlr.data(), length);
+      h.laszip_vlr_index = k;
+    }
+    if (pos + 54 + u64(length) <= h.offset_to_points) readCrsRecord(path, in.f, v + 2, record_id, pos + 54, length, h);
     pos += 54 + u64(length);
     if (pos > h.offset_to_points)
       throw FileError(path, "VLR " + num(k) + " (record id " + num(record_id) + ", " + num(length) +
                                 " bytes) runs past the offset to point data " + num(h.offset_to_points));
   }
+  h.points_end = end;
+  if (h.compressed) {
+    if (h.laszip_vlr.empty())
+      throw FileError(path, "point format " + num(raw_format) +
+                                " has the compression bit but the file has no LASzip VLR (\"laszip encoded\", 22204)");
+    if (h.point_count == 0) throw FileError(path, "no points");
+    if (lasMinRecordLength(h.point_format) == 0 || h.point_format == 4 || h.point_format == 5 || h.point_format >= 9)
+      throw FileError(path, "LAZ of point format " + num(h.point_format) + " (waveform) is not supported (LAZ formats 0-3, 6-8)");
+    return h;  // the decoder checks the count against its chunk table
+  }
+  if (isLazPath(path))
+    throw FileError(path, "a .laz file whose point format " + num(raw_format) + " has no compression bit: rename it .las if it is one");
   const u64 avail = end - h.offset_to_points;
   u64 need = 0;
   if (__builtin_mul_overflow(h.point_count, u64(h.record_length), &need) || need > avail) {
@@ -325,6 +396,22 @@ LasHeader readLasHeader(const std::string& path) {
                               (avail % h.record_length ? " and " + num(avail % h.record_length) + " bytes more" : ""));
   if (h.point_count == 0) throw FileError(path, "no points");
   return h;
+}
+
+CloudUnits lasUnits(const LasHeader& h) {
+  const bool wkt_first = !h.wkt.empty() && ((h.global_encoding & 0x10) || h.geo_keys.empty());
+  CloudUnits u = wkt_first ? unitsFromWkt(h.wkt) : !h.geo_keys.empty() ? unitsFromGeoKeys(h.geo_keys, h.geo_doubles)
+                                                                         : CloudUnits{};
+  if (!u.horizontal.known() && !u.geographic) {
+    const std::string why = !u.note.empty() ? u.note : "the file names no CRS";
+    u.horizontal = {"m", 1.0};
+    u.note = why + ": metres assumed (--units sets them)";
+  }
+  if (!u.vertical.known()) {
+    u.vertical = u.horizontal;
+    if (!u.geographic && u.note.empty()) u.note = "no vertical unit: z taken in the horizontal unit (" + u.horizontal.name + ")";
+  }
+  return u;
 }
 
 LasPoint decodeLasPoint(const uint8_t* r, int f, const LasHeader& h) {
@@ -433,8 +520,10 @@ void encodeLasPoint(const LasPoint& p, int f, uint8_t* r) {
 LasCloud readLasFile(const std::string& path) {
   LasCloud c;
   c.header = readLasHeader(path);
-  c.points.resize(c.header.point_count);
+  // LAZ: the count is the header's word until the points are decoded: the vectors grow with them.
+  if (!c.header.compressed) c.points.resize(c.header.point_count);
   forEachRecordBlock(path, c.header, [&](u64 start, const uint8_t* recs, size_t m) {
+    if (c.points.size() < start + m) c.points.resize(size_t(start + m));
     for (size_t i = 0; i < m; ++i)
       c.points[start + i] = decodeLasPoint(recs + i * c.header.record_length, c.header.point_format, c.header);
   });
@@ -445,12 +534,15 @@ LasXyzi readLasXyzi(const std::string& path) {
   LasXyzi c;
   c.header = readLasHeader(path);
   const LasHeader& h = c.header;
-  const size_t n = size_t(h.point_count);
-  c.x.resize(n);
-  c.y.resize(n);
-  c.z.resize(n);
-  c.intensity.resize(n);
+  auto grow = [&](size_t n) {
+    c.x.resize(n);
+    c.y.resize(n);
+    c.z.resize(n);
+    c.intensity.resize(n);
+  };
+  if (!h.compressed) grow(size_t(h.point_count));  // LAZ: grown as decoded (see readLasFile)
   forEachRecordBlock(path, h, [&](u64 start, const uint8_t* recs, size_t m) {
+    if (c.x.size() < start + m) grow(size_t(start + m));
     for (size_t i = 0; i < m; ++i) {
       const uint8_t* r = recs + i * h.record_length;
       const size_t j = size_t(start) + i;
@@ -478,8 +570,9 @@ std::vector<uint32_t> readLasField(const std::string& path, const std::string& f
   if (!def)
     throw FileError(path, "no field '" + printable(field) + "' (LAS point format " + num(h.point_format) +
                               " has: " + names + ")");
-  std::vector<uint32_t> out(size_t(h.point_count));
+  std::vector<uint32_t> out(h.compressed ? 0 : size_t(h.point_count));  // LAZ: grown as decoded
   forEachRecordBlock(path, h, [&](u64 start, const uint8_t* recs, size_t m) {
+    if (out.size() < start + m) out.resize(size_t(start + m));
     for (size_t i = 0; i < m; ++i) {
       const double v = def->value(decodeLasPoint(recs + i * h.record_length, h.point_format, h));
       if (!(v >= 0.0 && v <= 4294967295.0 && v == std::floor(v)))
@@ -588,8 +681,154 @@ uint8_t asprsClass(uint32_t label) { return label == kGround ? 2 : 1; }
 bool isLasPath(const std::string& path) {
   std::string e = std::filesystem::path(path).extension().string();
   std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return e == ".las";
+  return e == ".las" || e == ".laz";
 }
+
+CloudUnits readCloudUnits(const std::string& path) {
+  if (isLasPath(path)) return detail::lasUnits(detail::readLasHeader(path));
+  CloudUnits u;
+  u.horizontal = u.vertical = {"m", 1.0};
+  u.source = "the format's convention (metres)";
+  return u;
+}
+
+BufferedTile readBufferedTile(const std::string& path, double buffer, const ReadOptions& opt) {
+  if (!(buffer >= 0) || !std::isfinite(buffer)) throw Error("tile buffer must be a finite length >= 0");
+  const detail::LasHeader h = detail::readLasHeader(path);
+  const CloudUnits units = detail::lasUnits(h);
+  BufferedTile t;
+  t.scan = readScan(path, opt);
+  t.own = t.scan.size();
+  const double lo_x = h.min[0] - buffer, hi_x = h.max[0] + buffer;
+  const double lo_y = h.min[1] - buffer, hi_y = h.max[1] + buffer;
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::weakly_canonical(path, ec);
+  std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  std::vector<std::string> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    if (!e.is_regular_file(ec)) continue;
+    const std::string f = e.path().string();
+    if (!isLasPath(f)) continue;
+    if (std::filesystem::weakly_canonical(e.path(), ec) == self) continue;
+    files.push_back(f);
+  }
+  if (ec) throw FileError(dir.string(), "cannot list the tile's folder: " + ec.message());
+  std::sort(files.begin(), files.end());
+  const Eigen::Vector3d o = t.scan.origin;
+  for (const std::string& f : files) {
+    const detail::LasHeader n = detail::readLasHeader(f);
+    if (n.max[0] < lo_x || n.min[0] > hi_x || n.max[1] < lo_y || n.min[1] > hi_y) continue;
+    if (n.min == h.min && n.max == h.max && n.point_count == h.point_count) {
+      t.copies.push_back(f);
+      continue;
+    }
+    const CloudUnits nu = detail::lasUnits(n);
+    if (nu.horizontal.metres != units.horizontal.metres || nu.vertical.metres != units.vertical.metres)
+      throw FileError(f, "a neighbour of tile " + path + " in other units (" + nu.horizontal.name + ", " +
+                             nu.vertical.name + ") than the tile (" + units.horizontal.name + ", " + units.vertical.name + ")");
+    BufferedTile::Neighbour nb;
+    nb.path = f;
+    nb.points = n.point_count;
+    detail::forEachRecordBlock(f, n, [&](uint64_t, const uint8_t* recs, size_t m) {
+      for (size_t i = 0; i < m; ++i) {
+        const uint8_t* r = recs + i * n.record_length;
+        const double x = double(detail::get<int32_t>(r)) * n.scale[0] + n.offset[0];
+        const double y = double(detail::get<int32_t>(r + 4)) * n.scale[1] + n.offset[1];
+        if (!(x >= lo_x && x <= hi_x && y >= lo_y && y <= hi_y)) continue;
+        Point p;  // as readScan makes the tile's own: units scaled in double, then the origin
+        p.x = float(x * opt.scale_xy - o.x());
+        p.y = float(y * opt.scale_xy - o.y());
+        p.z = float((double(detail::get<int32_t>(r + 8)) * n.scale[2] + n.offset[2]) * opt.scale_z - o.z());
+        p.intensity = float(detail::get<uint16_t>(r + 12));
+        t.scan.points.push_back(p);
+        ++nb.taken;
+      }
+    });
+    t.neighbours.push_back(nb);
+  }
+  return t;
+}
+
+LengthUnit parseLengthUnit(const std::string& s) {
+  if (s == "m") return {"m", 1.0};
+  if (s == "ft") return {"ft", 0.3048};
+  if (s == "us-ft") return {"us-ft", 1200.0 / 3937.0};
+  throw Error("unknown unit '" + s + "' (expected m, ft or us-ft)");
+}
+
+namespace {
+
+/// writeLasClassified of a LAZ input: a LAS file with the input's header (the compression bit
+/// cleared, offsets moved), its VLRs but the LASzip one, the decoded records with the
+/// classification set, and the bytes after the point data (EVLRs) as they are.
+void writeLazClassified(const std::string& path, const std::string& laz, const detail::LasHeader& h,
+                        const std::vector<uint32_t>& labels, uint64_t size) {
+  AtomicFile file(path);
+  {
+    detail::File in(laz, "rb");
+    if (!in.f) throw FileError(laz, std::string("cannot open: ") + std::strerror(errno));
+    detail::File out(file.tmpPath(), "wb");
+    if (!out.f) throw FileError(path, "cannot create temporary file " + file.tmpPath() + ": " + std::strerror(errno));
+    auto write = [&](const uint8_t* data, size_t n) {
+      if (n > 0 && std::fwrite(data, 1, n, out.f) != n)
+        throw FileError(path, std::string("write error: ") + std::strerror(errno));
+    };
+    std::vector<uint8_t> head(h.offset_to_points);
+    detail::readAt(laz, in.f, 0, head.data(), head.size());
+    // Drop the LASzip VLR.
+    uint64_t pos = h.header_size, cut_at = 0, cut_len = 0;
+    for (uint32_t k = 0; k < h.vlr_count; ++k) {
+      uint16_t len = 0;
+      std::memcpy(&len, &head[pos + 20], 2);
+      if (k == h.laszip_vlr_index) cut_at = pos, cut_len = 54 + uint64_t(len);
+      pos += 54 + uint64_t(len);
+    }
+    head.erase(head.begin() + std::ptrdiff_t(cut_at), head.begin() + std::ptrdiff_t(cut_at + cut_len));
+    const uint32_t offset = uint32_t(h.offset_to_points - cut_len), vlrs = h.vlr_count - 1;
+    std::memcpy(&head[96], &offset, 4);
+    std::memcpy(&head[100], &vlrs, 4);
+    head[104] = h.point_format;
+    const uint64_t points_bytes = h.point_count * h.record_length;
+    const uint64_t new_end = offset + points_bytes;
+    // What follows the points (EVLRs; waveform data) keeps its place after them.
+    const uint64_t tail = size - h.points_end;
+    if (h.version_minor >= 3) {
+      uint64_t wf = 0;
+      std::memcpy(&wf, &head[227], 8);
+      if (wf >= h.points_end) wf = wf - h.points_end + new_end, std::memcpy(&head[227], &wf, 8);
+    }
+    if (h.version_minor >= 4) {
+      uint64_t ev = 0;
+      std::memcpy(&ev, &head[235], 8);
+      if (ev >= h.points_end) ev = ev - h.points_end + new_end, std::memcpy(&head[235], &ev, 8);
+    }
+    write(head.data(), head.size());
+    const size_t cls_byte = h.point_format <= 5 ? 15 : 16;
+    detail::forEachRecordBlock(laz, h, [&](uint64_t start, const uint8_t* recs, size_t m) {
+      std::vector<uint8_t> buf(recs, recs + m * h.record_length);
+      for (size_t i = 0; i < m; ++i) {
+        uint8_t& c = buf[i * h.record_length + cls_byte];
+        const uint8_t cls = asprsClass(labels[size_t(start) + i]);
+        c = h.point_format <= 5 ? uint8_t((c & 0xE0) | cls) : cls;
+      }
+      write(buf.data(), buf.size());
+    });
+    std::vector<uint8_t> rest(size_t(std::min<uint64_t>(tail, 1 << 20)));
+    for (uint64_t done = 0; done < tail;) {
+      const size_t m = size_t(std::min<uint64_t>(tail - done, rest.size()));
+      detail::readAt(laz, in.f, h.points_end + done, rest.data(), m);
+      write(rest.data(), m);
+      done += m;
+    }
+    std::FILE* f = out.f;
+    out.f = nullptr;
+    if (std::fclose(f) != 0) throw FileError(path, std::string("write error: ") + std::strerror(errno));
+  }
+  file.commit();
+}
+
+}  // namespace
 
 void writeLasClassified(const std::string& path, const std::string& las_input, const std::vector<uint32_t>& labels) {
   const detail::LasHeader h = detail::readLasHeader(las_input);
@@ -597,6 +836,7 @@ void writeLasClassified(const std::string& path, const std::string& las_input, c
     throw FileError(path, std::to_string(labels.size()) + " labels, " + las_input + " has " +
                               std::to_string(h.point_count) + " points");
   const uint64_t size = detail::checkReadable(las_input);
+  if (h.compressed) return writeLazClassified(path, las_input, h, labels, size);
   AtomicFile file(path);
   {
     detail::File in(las_input, "rb");

@@ -1,16 +1,19 @@
 #pragma once
-// Internal: uncompressed ASPRS LAS 1.0 - 1.4, point data formats 0 - 10 (las.cpp; no LASzip).
+// Internal: ASPRS LAS 1.0 - 1.4, point data formats 0 - 10 (las.cpp), uncompressed or LASzip
+// compressed (LAZ: formats 0-3 and 6-8, laz.cpp).
 // Every function throws terramap::FileError("<path>: <problem>") on failure. The header is
 // checked against the file size before anything is allocated: signature, version, header size,
-// VLRs (walked, each within the header-to-points gap), point format (a compressed one, 0x80 /
-// 0x40 bit or a LASzip VLR, gets the "decompress it first" message), record length (>= the
-// format's minimum; extra bytes allowed), and the point count (legacy or 1.4 64-bit) against
-// (end of point data - offset to point data) / record length. EVLRs and waveform data are
-// ignored.
+// VLRs (walked, each within the header-to-points gap), point format (0x80 bit: LAZ, which needs
+// the LASzip VLR), record length (>= the format's minimum; extra bytes allowed), and the point
+// count (legacy or 1.4 64-bit) against (end of point data - offset to point data) / record
+// length (LAZ: checked by the decoder against its chunk table). EVLRs and waveform data are
+// ignored but for a WKT EVLR.
 #include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
+
+#include "terramap/io/io.hpp"
 
 namespace terramap::io::detail {
 
@@ -24,6 +27,16 @@ struct LasHeader {
   uint16_t record_length = 20;
   uint64_t point_count = 0;  ///< legacy or 64-bit, checked against the file size
   std::array<double, 3> scale{{0.001, 0.001, 0.001}}, offset{{0, 0, 0}};
+  std::array<double, 3> min{{0, 0, 0}}, max{{0, 0, 0}};  ///< the header's bounds (scaled)
+  uint16_t global_encoding = 0;
+  std::vector<uint16_t> geo_keys;   ///< GeoKeyDirectoryTag (VLR LASF_Projection 34735); empty: none
+  std::vector<double> geo_doubles;  ///< GeoDoubleParamsTag (34736)
+  std::string wkt;                  ///< OGC WKT (VLR or EVLR LASF_Projection 2112); empty: none
+  // LAZ: the point format's compression bit (0x80) with a LASzip VLR.
+  bool compressed = false;
+  std::vector<uint8_t> laszip_vlr;  ///< payload of VLR "laszip encoded" / 22204 (compressed only)
+  uint64_t points_end = 0;          ///< end of the point data (the file's end, or EVLRs / waveform data)
+  uint32_t laszip_vlr_index = 0;    ///< which VLR is the LASzip one (compressed only)
 };
 
 /// Minimum record length of point format 0 - 10 (0 for an unknown format).
@@ -32,11 +45,12 @@ uint16_t lasMinRecordLength(int point_format);
 /// True for `.laz` (any case).
 bool isLazPath(const std::string& path);
 
-/// The "LAZ is not supported; decompress it first" problem text (without the path).
-std::string lasLazProblem();
 
 /// Reads and checks the header of `path` (see above). Throws FileError, also for a `.laz` path.
 LasHeader readLasHeader(const std::string& path);
+
+/// The units of a read header's CRS records (see io::readCloudUnits).
+CloudUnits lasUnits(const LasHeader& h);
 
 /// Every standard attribute of one point record (formats lacking a field leave it 0).
 struct LasPoint {

@@ -116,6 +116,11 @@ const Settings<GroundParams>& GroundParams::settings() {
                   "a seed this far below the median of the column minima around it is dropped"),
         number<P>("densify_cell", [](auto& p) -> auto& { return p.densify_cell; }, "m", range::closed(1, 500).orOff(0),
                   "seed vetting by TIN densification: start cell, 0 = off"),
+        number<P>("densify_phases", [](auto& p) -> auto& { return p.densify_phases; }, "", range::closed(1, 4),
+                  "TIN densification: grids of start cells, each shifted by half a cell (1: Axelsson's one grid; "
+                  "4: also shifted in x, in y and in both)"),
+        number<P>("densify_votes", [](auto& p) -> auto& { return p.densify_votes; }, "", range::closed(1, 4),
+                  "TIN densification: a seed stays when this many of the densify_phases densifications take it"),
         like(TinDensifyParams::settings(), "max_dist", "densify_max_dist", "TIN densification: largest distance to the TIN",
              [](auto& p) -> auto& { return p.densify_max_dist; }),
         like(TinDensifyParams::settings(), "max_angle", "densify_max_angle",
@@ -153,6 +158,7 @@ void GroundParams::validate() const {
   checkSettings(settings(), *this);
   // What one setting's range cannot say.
   if (densify_cell > 0) TinDensifyParams{densify_max_dist, densify_max_angle, 30}.validate();
+  require(densify_votes <= densify_phases, "densify_votes must be at most densify_phases");
   require(smrf_window == 0 || smrf_window >= grid.cell_size, "smrf_window must be 0 or at least the column size");
   if (smrf_window > 0) smrfParams().validate();
   require(structure_high > structure_low, "structure_high must be above structure_low");
@@ -328,31 +334,49 @@ const GroundResult& GroundEstimator::run(const Scan& input) {
     if (seed_z_[k + 1] < std::numeric_limits<float>::infinity())
       seeds_.push_back(scan.points[size_t(minima[k])]);
   if (P.densify_cell > 0 && !seeds_.empty()) {
-    // Lowest seed of every densify_cell square starts the TIN; the rest must join it.
+    // Lowest seed of every densify_cell square starts the TIN; the rest must join it
+    // (Axelsson 2000's progressive TIN densification).
     float x0 = seeds_[0].x, y0 = seeds_[0].y, x1 = x0, y1 = y0;
     for (const Point& q : seeds_) {
       x0 = std::min(x0, q.x); x1 = std::max(x1, q.x);
       y0 = std::min(y0, q.y); y1 = std::max(y1, q.y);
     }
+    // The squares are anchored at multiples of densify_cell in the world's coordinates (the
+    // scan's origin added), not at the seeds' corner: a tile run with its neighbours' buffer
+    // (ground --buffer) then starts from the same seeds as one run over the merged tiles.
     const double cs = P.densify_cell;
-    const int cx = int((x1 - x0) / cs) + 1, cy = int((y1 - y0) / cs) + 1;
-    std::vector<int32_t> low(size_t(cx) * size_t(cy), -1);
-    for (size_t k = 0; k < seeds_.size(); ++k) {
-      const int ix = std::min(cx - 1, int((seeds_[k].x - x0) / cs));
-      const int iy = std::min(cy - 1, int((seeds_[k].y - y0) / cs));
-      int32_t& m = low[size_t(ix) + size_t(iy) * size_t(cx)];
-      if (m < 0 || seeds_[k].z < seeds_[size_t(m)].z) m = int32_t(k);
+    // densify_phases > 1: as many densifications as phases, each grid shifted by half a cell in
+    // x, in y, or both; a seed stays when at least densify_votes of them take it (an ensemble:
+    // the start seeds, and with them the result, no longer hang on one grid's phase).
+    const int phases = P.densify_phases, votes_needed = P.densify_votes;
+    std::vector<int> votes(seeds_.size(), 0);
+    for (int ph = 0; ph < phases; ++ph) {
+      const double sx = (ph == 1 || ph == 3) ? 0.5 * cs : 0.0, sy = (ph == 2 || ph == 3) ? 0.5 * cs : 0.0;
+      const double ax = std::floor((double(x0) + scan.origin.x() + sx) / cs) * cs - scan.origin.x() - sx;
+      const double ay = std::floor((double(y0) + scan.origin.y() + sy) / cs) * cs - scan.origin.y() - sy;
+      const int cx = int((double(x1) - ax) / cs) + 1, cy = int((double(y1) - ay) / cs) + 1;
+      std::vector<int32_t> low(size_t(cx) * size_t(cy), -1);
+      for (size_t k = 0; k < seeds_.size(); ++k) {
+        const int ix = std::max(0, std::min(cx - 1, int((double(seeds_[k].x) - ax) / cs)));
+        const int iy = std::max(0, std::min(cy - 1, int((double(seeds_[k].y) - ay) / cs)));
+        int32_t& m = low[size_t(ix) + size_t(iy) * size_t(cx)];
+        if (m < 0 || seeds_[k].z < seeds_[size_t(m)].z) m = int32_t(k);
+      }
+      std::vector<uint8_t> is_initial(seeds_.size(), 0);
+      std::vector<Point> initial, cand;
+      std::vector<size_t> cand_index;
+      for (int32_t m : low)
+        if (m >= 0) { is_initial[size_t(m)] = 1; initial.push_back(seeds_[size_t(m)]); ++votes[size_t(m)]; }
+      for (size_t k = 0; k < seeds_.size(); ++k)
+        if (!is_initial[k]) cand.push_back(seeds_[k]), cand_index.push_back(k);
+      const std::vector<uint8_t> ok =
+          densifyTin(initial, cand, TinDensifyParams{P.densify_max_dist, P.densify_max_angle, 30});
+      for (size_t k = 0; k < cand.size(); ++k)
+        if (ok[k]) ++votes[cand_index[k]];
     }
-    std::vector<uint8_t> is_initial(seeds_.size(), 0);
-    std::vector<Point> initial, cand;
-    for (int32_t m : low)
-      if (m >= 0) { is_initial[size_t(m)] = 1; initial.push_back(seeds_[size_t(m)]); }
+    std::vector<Point> initial;
     for (size_t k = 0; k < seeds_.size(); ++k)
-      if (!is_initial[k]) cand.push_back(seeds_[k]);
-    const std::vector<uint8_t> ok =
-        densifyTin(initial, cand, TinDensifyParams{P.densify_max_dist, P.densify_max_angle, 30});
-    for (size_t k = 0; k < cand.size(); ++k)
-      if (ok[k]) initial.push_back(cand[k]);
+      if (votes[k] >= votes_needed) initial.push_back(seeds_[k]);
       else ++r.seeds_dropped;
     seeds_.swap(initial);
   }

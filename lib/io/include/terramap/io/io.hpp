@@ -17,6 +17,10 @@ struct ReadOptions {
   /// Subtract (floor(min x), floor(min y), 0) when any |x| or |y| exceeds this (m); UTM-sized
   /// coordinates then keep their precision in float32. <= 0: never subtract.
   double origin_threshold = 1.0e4;
+  /// Every x and y, and every z, is multiplied by these (metres per unit of the file's CRS: see
+  /// readCloudUnits) before the origin shift, in double: thresholds in metres then apply to a file
+  /// in feet as to the same file in metres. > 0.
+  double scale_xy = 1.0, scale_z = 1.0;
 };
 
 /// Reads a scan by extension: KITTI `.bin` (float32 x y z intensity, 16 bytes a point),
@@ -62,15 +66,64 @@ void writeLabeledCloud(const std::string& path, const Scan& scan,
 /// Writes a KITTI `.bin` (float32 x y z intensity). Atomic.
 void writeBin(const std::string& path, const Scan& scan);
 
-/// LAS (ASPRS, uncompressed 1.0 - 1.4, point formats 0 - 10) is read by readScan() (x y z,
-/// intensity; the scaled coordinates in double, then the ReadOptions origin shift) and
-/// readScanField() (the standard fields: classification, intensity, return_number, ...), both
-/// by the `.las` extension; a `.laz` file, or a LAS with a compressed point format, is refused
-/// with a message saying how to decompress it. True when `path` ends in `.las` (any case).
+/// LAS (ASPRS 1.0 - 1.4, point formats 0 - 10) and LAZ (LASzip compressed LAS, point formats
+/// 0 - 3 and 6 - 8, our own decoder) are read by readScan() (x y z, intensity; the scaled
+/// coordinates in double, then the ReadOptions origin shift) and readScanField() (the standard
+/// fields: classification, intensity, return_number, ...), both by the `.las` / `.laz`
+/// extension. True when `path` ends in `.las` or `.laz` (any case).
 bool isLasPath(const std::string& path);
 
+/// A length unit: a short name ("m", "ft" = international foot, "us-ft" = US survey foot, or the
+/// CRS's own name for another) and its size in metres (0: unknown).
+struct LengthUnit {
+  std::string name;
+  double metres = 0;
+  bool known() const { return metres > 0; }
+};
+
+/// The units of a cloud's coordinates, horizontal (x y) and vertical (z), and where they came from.
+struct CloudUnits {
+  LengthUnit horizontal, vertical;
+  std::string source;  ///< e.g. "GeoTIFF ProjLinearUnitsGeoKey 9002", "OGC WKT", "--units"
+  std::string note;    ///< what the file did not say and what was assumed (empty: nothing)
+  bool geographic = false;  ///< x y are degrees of a geographic CRS (no projected one)
+};
+
+/// The units of `path`'s coordinates. LAS: from its CRS records, the OGC WKT (VLR or EVLR,
+/// preferred when the LAS 1.4 global encoding says WKT, or when there are no GeoTIFF keys) or
+/// the GeoTIFF keys; a vertical unit the file does not give is taken to be the horizontal one,
+/// and a file that names no unit is taken to be in metres; both are said in `note`. Other
+/// formats (.bin .pcd .ply, bags) are metres by their convention (ROS REP 103, KITTI).
+CloudUnits readCloudUnits(const std::string& path);
+
+/// "m", "ft" (0.3048 m) or "us-ft" (1200 / 3937 m), as `--units` takes them; throws Error otherwise.
+LengthUnit parseLengthUnit(const std::string& s);
+
+/// A LAS / LAZ tile read with the points of its neighbours near it (readBufferedTile).
+struct BufferedTile {
+  Scan scan;           ///< the tile's own points first (file order), then the buffer's
+  size_t own = 0;      ///< the tile's own points
+  struct Neighbour {
+    std::string path;
+    uint64_t points = 0;  ///< its points
+    size_t taken = 0;     ///< of them, inside the buffer
+  };
+  std::vector<Neighbour> neighbours;  ///< the files whose header bounds reach into the buffer
+  std::vector<std::string> copies;    ///< files with the tile's bounds and point count (left out)
+};
+
+/// The LAS / LAZ tile `path` and, from the other .las / .laz files of its folder, every point
+/// within `buffer` (in the files' horizontal unit) of the tile's header bounds in x and y.
+/// Neighbours are chosen by their headers' bounds; each is streamed a block at a time, so memory
+/// holds the tile and its buffer only. A neighbour whose CRS unit differs from the tile's is an
+/// error naming it. The points are scaled by `opt`'s unit scales (as readScan does; `buffer` is
+/// in the files' own unit) and shifted by the tile's own origin (as readScan gives it).
+BufferedTile readBufferedTile(const std::string& path, double buffer, const ReadOptions& opt = {});
+
 /// Writes `path` as a byte-for-byte copy of the LAS file `las_input` (header, VLRs, every field
-/// of every record, EVLRs) with only the ASPRS classification set from terramap labels: 2 ground
+/// of every record, EVLRs) with only the ASPRS classification set from terramap labels (a LAZ
+/// input gives the decompressed LAS: the compression bit, the LASzip VLR and the offsets change,
+/// nothing else): 2 ground
 /// (label 1), 1 unclassified (labels 0 and 2). Formats 0-5: the low 5 bits of the classification
 /// byte (the 3 flag bits kept); 6-10: the whole byte. Throws unless labels.size() equals the
 /// file's point count. Atomic.

@@ -59,6 +59,11 @@ struct GroundParams {
   double densify_cell = 0.0;        ///< m, 0 or [1, 500]
   double densify_max_dist = 1.0;    ///< m, > 0
   double densify_max_angle = 15.0;  ///< degrees, (0, 90)
+  /// Start grids, each shifted by half a cell (1: Axelsson's one grid, [1, 4]); a seed is kept
+  /// when densify_votes (<= densify_phases) of the densifications take it. The squares are
+  /// anchored in world coordinates (the scan's origin added), so tiles agree with their merge.
+  int densify_phases = 1;
+  int densify_votes = 1;
   /// Seed vetting by the Simple Morphological Filter (Pingel et al. 2013; a terramap addition for
   /// airborne scans): openings of the column-minimum surface with disks of radius 1 cell up to
   /// smrf_window; a column whose surface drops by more than smrf_slope x radius under an opening

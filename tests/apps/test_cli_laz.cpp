@@ -1,0 +1,137 @@
+// `terramap ground` on LAZ (issue 26): each LAZ fixture of scripts/laz-fixtures (the shared
+// Topography.laz written by LASzip, and the ISPRS samples as LAZ of point formats 0-3 and 6-8)
+// against the same points as LAS, built from laz-perf's decoding of it (an independent decoder):
+// the same labels, and `--output X.las` byte for byte the same decompressed, classified file.
+// Fields (readScanField) and bad LAZ through the command line too.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli_util.hpp"
+#include "terramap/io/io.hpp"
+#include "test_util.hpp"
+
+namespace terramap {
+namespace {
+
+namespace fs = std::filesystem;
+using terramap::testing::CliRun;
+using terramap::testing::slurp;
+using terramap::testing::TempDir;
+
+CliRun run(const TempDir& dir, const std::string& args) {
+  return terramap::testing::runShell(dir, "'" TERRAMAP_EXE "' " + args);
+}
+
+std::string fixtureDir() {
+  const char* e = std::getenv("TERRAMAP_LAZ_FIXTURES");
+  const std::string d = e && *e ? std::string(e) : std::string(TERRAMAP_BINARY_DIR "/laz-fixtures");
+  return fs::exists(d + "/manifest.tsv") ? d : "";
+}
+
+template <class T>
+T at(const std::string& b, size_t o) {
+  T v{};
+  std::memcpy(&v, &b[o], sizeof(T));
+  return v;
+}
+template <class T>
+void put(std::string& b, size_t o, T v) {
+  std::memcpy(&b[o], &v, sizeof(T));
+}
+
+/// The LAS file a LAZ file decompresses to, with `records` as its points: the LAZ header and
+/// VLRs (the LASzip VLR removed, the compression bit cleared, the offset moved), then the records.
+std::string lasOf(const std::string& laz, const std::string& records) {
+  const uint16_t header_size = at<uint16_t>(laz, 94);
+  const uint32_t offset = at<uint32_t>(laz, 96), nvlr = at<uint32_t>(laz, 100);
+  std::string head = laz.substr(0, offset);
+  size_t pos = header_size;
+  for (uint32_t k = 0; k < nvlr; ++k) {
+    const size_t len = 54 + at<uint16_t>(head, pos + 20);
+    if (head.compare(pos + 2, 14, "laszip encoded") == 0 && at<uint16_t>(head, pos + 18) == 22204) {
+      head.erase(pos, len);
+      put<uint32_t>(head, 96, uint32_t(offset - len));
+      put<uint32_t>(head, 100, nvlr - 1);
+      break;
+    }
+    pos += len;
+  }
+  head[104] = char(uint8_t(head[104]) & 0x3F);
+  return head + records;
+}
+
+void writeRaw(const std::string& path, const std::string& bytes) {
+  std::ofstream f(path, std::ios::binary);
+  f.write(bytes.data(), std::streamsize(bytes.size()));
+}
+
+TEST(CliLaz, GroundOnLazEqualsGroundOnTheLazPerfDecodedLas) {
+  const std::string fx = fixtureDir();
+  if (fx.empty()) GTEST_SKIP() << "no LAZ fixtures (scripts/laz-fixtures BUILD/laz-fixtures; needs ../shared/data and npm)";
+  TempDir dir("cli_laz");
+  std::ifstream manifest(fx + "/manifest.tsv");
+  std::string line;
+  size_t files = 0;
+  while (std::getline(manifest, line)) {
+    std::istringstream ls(line);
+    std::string name;
+    std::getline(ls, name, '\t');
+    if (name.size() < 5 || name.substr(name.size() - 4) != ".laz") continue;  // the header row
+    const std::string stem = name.substr(0, name.size() - 4);
+    // laz-perf decodes the colour of multi-channel files wrongly (lib/io/src/LAZ_PROGRESS.md):
+    // those are checked against the encoded input by test_io's Laz tests, not here.
+    if (fs::exists(fx + "/" + stem + ".input.bin")) continue;
+    SCOPED_TRACE(name);
+    const std::string laz = fx + "/" + name;
+    writeRaw(dir / (stem + ".las"), lasOf(slurp(laz), slurp(fx + "/" + stem + ".laz-perf.bin")));
+    CliRun r = run(dir, "ground '" + laz + "' --model airborne --output " + stem + ".laz.label");
+    ASSERT_EQ(r.code, 0) << r.err;
+    r = run(dir, "ground " + stem + ".las --model airborne --output " + stem + ".las.label");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(slurp(dir / (stem + ".laz.label")), slurp(dir / (stem + ".las.label")));
+    // The classified copy of the LAZ input is the decompressed file with the classification set.
+    r = run(dir, "ground '" + laz + "' --model airborne --output " + stem + ".from_laz.las");
+    ASSERT_EQ(r.code, 0) << r.err;
+    r = run(dir, "ground " + stem + ".las --model airborne --output " + stem + ".from_las.las");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::string a = slurp(dir / (stem + ".from_laz.las")), b = slurp(dir / (stem + ".from_las.las"));
+    EXPECT_EQ(a.size(), b.size());
+    EXPECT_TRUE(a == b) << "the classified LAS of the LAZ differs from that of the laz-perf LAS";
+    // Every standard field reads the same from the LAZ as from the LAS.
+    for (const char* field : {"classification", "intensity", "return_number", "point_source_id"})
+      EXPECT_EQ(io::readScanField(laz, field), io::readScanField(dir / (stem + ".las"), field)) << field;
+    ++files;
+  }
+  EXPECT_GE(files, 10u) << "the manifest lists fewer LAZ files than scripts/laz-fixtures writes";
+  std::printf("laz: %zu LAZ fixtures labelled as their laz-perf-decoded LAS, byte for byte\n", files);
+}
+
+TEST(CliLaz, DamagedLazIsOneLineNamingTheFileWithNoOutput) {
+  const std::string fx = fixtureDir();
+  if (fx.empty() || !fs::exists(fx + "/f1_las12_fixed1000.laz")) GTEST_SKIP() << "no LAZ fixtures";
+  TempDir dir("cli_laz_bad");
+  const std::string good = slurp(fx + "/f1_las12_fixed1000.laz");
+  writeRaw(dir / "cut.laz", good.substr(0, good.size() * 2 / 3));  // truncated inside a chunk
+  std::string vlr = good;
+  put<uint32_t>(vlr, 107, at<uint32_t>(vlr, 107) * 1000);  // a size bomb: 1000x the points
+  writeRaw(dir / "bomb.laz", vlr);
+  for (const char* f : {"cut.laz", "bomb.laz"}) {
+    SCOPED_TRACE(f);
+    const CliRun r = run(dir, std::string("ground ") + f + " --model airborne --output out.las");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(std::string(f) + ": "), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out.las"));
+    EXPECT_FALSE(fs::exists(dir / "out.las.params.yaml"));
+  }
+}
+
+}  // namespace
+}  // namespace terramap

@@ -1,0 +1,8 @@
+// libFuzzer harness: LAZ files (our LASzip decoder, lib/io/src/laz.cpp) through
+// terramap::io::readScan and readScanField, and the decompressed classified copy
+// (io::writeLasClassified) of every accepted input (fuzz_las.hpp).
+#include "fuzz_las.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  return terramap::fuzz::lasLikeInput(data, size, ".laz");
+}
