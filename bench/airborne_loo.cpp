@@ -6,7 +6,7 @@
 // error over the samples other than f is chosen, and it is scored on f. The mean of those
 // scores is the leave-one-out figure; the in-sample figure of the setting chosen on all samples
 // is printed beside it. A candidate is a seeding method (SVM or none; SMRF window and slope;
-// TIN densification on or off) and a labelling rule (ground_above, ground_above_slope,
+// TIN densification off, on one grid, or voted over 4 shifted grids) and a labelling rule (ground_above, ground_above_slope,
 // ground_below); the labelling rules are applied to one run's heights without re-running.
 //
 // Usage: airborne_loo [SHARED_DATA_DIR]   (default ../shared/data)
@@ -42,10 +42,11 @@ struct Sample {
 struct Structural {  // what needs a pipeline run
   bool svm = true;
   double smrf_window = 0, smrf_slope = 0.15, densify_cell = 0, densify_angle = 25;
+  int densify_phases = 1, densify_votes = 1;  // 1/1: Axelsson's one grid; 4/v: v of 4 shifted grids
   std::string describe() const {
     char b[160];
-    std::snprintf(b, sizeof b, "%s smrf %g/%.2f densify %g/%g", svm ? "svm " : "none", smrf_window,
-                  smrf_slope, densify_cell, densify_angle);
+    std::snprintf(b, sizeof b, "%s smrf %g/%.2f densify %g/%g %d/%d", svm ? "svm " : "none", smrf_window,
+                  smrf_slope, densify_cell, densify_angle, densify_votes, densify_phases);
     return b;
   }
 };
@@ -103,12 +104,16 @@ int main(int argc, char** argv) try {
   std::fprintf(stderr, "loaded %d samples, trained %d SVMs: %.1f s\n", S, S + 1, timer.ms() / 1000);
 
   std::vector<Structural> structs;
+  // Densification on one grid (Axelsson) or voted over 4 half-cell-shifted grids (issue 26).
+  const std::vector<std::pair<int, int>> votings{{1, 1}, {4, 2}, {4, 3}, {4, 4}};
   for (bool svm : {true, false})
-    for (const auto& d : std::vector<std::pair<double, double>>{{0, 25}, {20, 25}, {20, 35}}) {
-      structs.push_back({svm, 0, 0.15, d.first, d.second});
-      for (double w : {18.0, 24.0})
-        for (double sl : {0.15, 0.2, 0.3}) structs.push_back({svm, w, sl, d.first, d.second});
-    }
+    for (const auto& d : std::vector<std::pair<double, double>>{{0, 25}, {20, 25}, {20, 35}})
+      for (const auto& pv : votings) {
+        if (d.first == 0 && pv.first != 1) continue;
+        structs.push_back({svm, 0, 0.15, d.first, d.second, pv.first, pv.second});
+        for (double w : {18.0, 24.0})
+          for (double sl : {0.15, 0.2, 0.3}) structs.push_back({svm, w, sl, d.first, d.second, pv.first, pv.second});
+      }
   std::vector<Labelling> labs;
   for (double a : {0.3, 0.4, 0.5, 0.6})
     for (double sl : {0.0, 0.5, 1.0, 1.5})
@@ -137,6 +142,8 @@ int main(int argc, char** argv) try {
       m.params.smrf_slope = st.smrf_slope;
       m.params.densify_cell = st.densify_cell;
       m.params.densify_max_angle = st.densify_angle;
+      m.params.densify_phases = st.densify_phases;
+      m.params.densify_votes = st.densify_votes;
       m.params.ground_above_slope = 1.0;  // so the gradient is computed
       m.svm = svms[size_t(f)];
       GroundEstimator est(m);
@@ -223,7 +230,7 @@ int main(int argc, char** argv) try {
   for (size_t c = 0; c < C; ++c) {
     const Structural& st = structs[c / labs.size()];
     const Labelling& l = labs[c % labs.size()];
-    if (st.svm && st.smrf_window == 0 && st.densify_cell == 20 && st.densify_angle == 25 && l.above == 0.6 &&
+    if (st.svm && st.smrf_window == 0 && st.densify_cell == 20 && st.densify_angle == 25 && st.densify_phases == 1 && l.above == 0.6 &&
         l.slope == 0.5 && l.below == 10.0) {
       double s7 = 0;
       std::printf("previous setting (%s):", describe(c).c_str());

@@ -1,8 +1,10 @@
 // Large airborne inputs for scripts/bench (issue 26 parts 3 and 4), made from the 7 shared ISPRS
 // samples (../shared/data/isprs_filter_test/samp*1-utm.pcd):
-//   make_tiles --write OUT.las --points N   the samples copied side by side in a square grid
-//       (each copy in its own cell, the cells as large as the largest sample, rows of copies
-//       until N points), as LAS 1.2 point format 1 with a UTM 17N GeoTIFF key (metres);
+//   make_tiles --write OUT.las --points N   the samples copied side by side, in rows of about
+//       a square's width (each by its own extent; the samples taken in turn), each place holding
+//       8 copies shifted by under a metre (so ~0.2-0.4 points/m^2 becomes ~2-3, the density of
+//       today's airborne surveys, and 20 M points cover ~8 km^2, not 70), until N points; as
+//       LAS 1.2 point format 1 with a UTM 17N GeoTIFF key (metres);
 //   make_tiles --split IN.las --grid G --out DIR   IN cut into G x G tiles by its bounds, each a
 //       LAS with IN's scale, offset and CRS records, DIR/tile_I_J.las.
 // Prints one line of what it wrote.
@@ -38,7 +40,9 @@ std::vector<uint8_t> utmVlr() {
 int write(const std::string& out, size_t target) {
   const std::string dir = std::string(TERRAMAP_SOURCE_DIR) + "/../shared/data/isprs_filter_test/";
   std::vector<terramap::Scan> samples;
-  double cell = 0;
+  std::vector<double> w, h;  // each sample's extent (m)
+  double area = 0;
+  size_t per_copy = 0;
   for (int s : {11, 21, 31, 41, 51, 61, 71}) {
     samples.push_back(terramap::io::readScan(dir + "samp" + std::to_string(s) + "-utm.pcd"));
     float x0 = 1e30f, x1 = -1e30f, y0 = 1e30f, y1 = -1e30f;
@@ -46,13 +50,14 @@ int write(const std::string& out, size_t target) {
       x0 = std::min(x0, p.x), x1 = std::max(x1, p.x), y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
     // Local to its own corner (the copies are placed by their corners).
     for (terramap::Point& p : samples.back().points) p.x -= x0, p.y -= y0;
-    cell = std::max({cell, double(x1 - x0), double(y1 - y0)});
+    w.push_back(std::ceil(x1 - x0) + 1), h.push_back(std::ceil(y1 - y0) + 1);
+    area += w.back() * h.back();
+    per_copy += samples.back().size();
   }
-  cell = std::ceil(cell + 1);
-  size_t per_copy = 0;
-  for (const auto& s : samples) per_copy += s.size();
-  const size_t copies = (target * samples.size() + per_copy - 1) / per_copy;
-  const size_t side = size_t(std::ceil(std::sqrt(double(copies))));
+  // Rows as wide as the square the places' area makes.
+  constexpr int kLayers = 8;
+  const double places = double(target) * double(samples.size()) / double(per_copy) / kLayers;
+  const double row_width = std::sqrt(area / double(samples.size()) * places);
   terramap::io::detail::LasWriteSpec spec;
   spec.point_format = 1;
   spec.scale = {{0.01, 0.01, 0.01}};
@@ -62,24 +67,35 @@ int write(const std::string& out, size_t target) {
   spec.vlr_count = 1;
   std::vector<LasPoint> pts;
   pts.reserve(target);
-  for (size_t c = 0; pts.size() < target; ++c) {
-    const terramap::Scan& s = samples[c % samples.size()];
-    const double ox = double(c % side) * cell, oy = double(c / side) * cell;
+  double ox = 0, oy = 0, row_h = 0, x_max = 0;
+  size_t c = 0;
+  for (; pts.size() < target; ++c) {
+    const size_t k = (c / kLayers) % samples.size();
+    const int layer = int(c % kLayers);
+    const terramap::Scan& s = samples[k];
+    if (layer == 0 && ox > 0 && ox + w[k] > row_width) ox = 0, oy += row_h, row_h = 0;
+    // The layer's shift: a low-discrepancy step in [0, 1) m along x and y.
+    const double jx = std::fmod(0.618034 * layer, 1.0), jy = std::fmod(0.381966 * layer + 0.5 * (layer % 2), 1.0);
     for (size_t i = 0; i < s.size() && pts.size() < target; ++i) {
       LasPoint p;
-      p.X = int32_t(std::lround((double(s.points[i].x) + ox) * 100));
-      p.Y = int32_t(std::lround((double(s.points[i].y) + oy) * 100));
+      p.X = int32_t(std::lround((double(s.points[i].x) + ox + jx) * 100));
+      p.Y = int32_t(std::lround((double(s.points[i].y) + oy + jy) * 100));
       p.Z = int32_t(std::lround(double(s.points[i].z) * 100));
       p.intensity = uint16_t(i % 1000);
       p.return_number = p.number_of_returns = 1;
       p.gps_time = double(pts.size()) * 1e-5;
       pts.push_back(p);
     }
+    if (layer == kLayers - 1) {
+      ox += w[k];
+      x_max = std::max(x_max, ox);
+      row_h = std::max(row_h, h[k]);
+    }
   }
+  if (c % kLayers) x_max = std::max(x_max, ox + w[(c / kLayers) % samples.size()]), row_h = std::max(row_h, 1.0);
   terramap::io::detail::writeLasPoints(out, spec, pts);
-  std::printf("make_tiles: %s: %zu points, %zu copies of the 7 ISPRS samples in a %zu x %zu grid of %.0f m cells\n",
-              out.c_str(), pts.size(), (pts.size() + per_copy / samples.size() - 1) / (per_copy / samples.size()), side, side,
-              cell);
+  std::printf("make_tiles: %s: %zu points, %zu copies of the 7 ISPRS samples (%d a place) over %.0f x %.0f m\n",
+              out.c_str(), pts.size(), c, kLayers, x_max, oy + row_h);
   return 0;
 }
 

@@ -103,8 +103,8 @@ TEST(GroundSmrf, ParamsValidatedAndModelFileRoundTrip) {
 
 TEST(GroundRealData, AirborneModelOnTheSharedIsprsSamples) {
   // The shipped airborne setting (chosen by leave-one-out, scripts/airborne-loo) on the 7 shared
-  // ISPRS filter-test samples: measured 9.85, 1.60, 1.70, 3.59, 2.44, 3.61, 2.17 % total error,
-  // mean 3.57 %, with the TIN densification voted over 4 grid phases (3 of 4; one grid gave
+  // ISPRS filter-test samples: measured 9.85, 1.60, 1.70, 3.45, 2.43, 3.61, 2.17 % total error,
+  // mean 3.54 %, with the TIN densification voted over 4 grid phases (3 of 4; one grid gave
   // 3.68 - 4.11 % as its phase moved, samp31 1.63 - 4.36 %). The test allows a little slack on
   // each, and holds the mean under 3.8 %.
   TERRAMAP_REQUIRE_SHARED(folder, "isprs_filter_test");

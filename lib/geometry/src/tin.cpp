@@ -6,8 +6,12 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include <CGAL/property_map.h>
+#include <CGAL/spatial_sort.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "terramap/core/error.hpp"
 
@@ -306,11 +310,25 @@ std::vector<uint8_t> densifyTin(const std::vector<Point>& initial, const std::ve
   insertAll(dt, initial, 0);
   if (dt.dimension() < 2) return accepted;
   const double sin_max = std::sin(prm.max_angle * M_PI / 180.0);
+  // Candidates are visited, and joins inserted, in Hilbert order, each located from the last
+  // one's face: in the seeds' row order every row end of a long tile is a walk across the TIN
+  // (5 M points: 10.9 s of seed vetting before, 8.5 s after). A pass judges every candidate
+  // against the TIN as the pass found it, so the order changes a decision only where a point
+  // lies exactly on an edge (48 of 5 M labels moved), and which of two joins at one x-y stays.
+  std::vector<size_t> order(cand.size());
+  std::iota(order.begin(), order.end(), size_t(0));
+  {
+    std::vector<P2> xy(cand.size());
+    for (size_t k = 0; k < cand.size(); ++k) xy[k] = P2(cand[k].x, cand[k].y);
+    using Map = CGAL::Pointer_property_map<P2>::type;
+    using Traits = CGAL::Spatial_sort_traits_adapter_2<K, Map>;
+    CGAL::spatial_sort(order.begin(), order.end(), Traits(CGAL::make_property_map(xy)));
+  }
   std::vector<size_t> join;
   for (int it = 0; it < prm.max_iterations; ++it) {
     join.clear();
     Delaunay::Face_handle hint;
-    for (size_t k = 0; k < cand.size(); ++k) {
+    for (const size_t k : order) {
       if (accepted[k]) continue;
       const Point& q = cand[k];
       const P2 pq(q.x, q.y);
