@@ -78,7 +78,8 @@ cli::Args groundArgs() {
               "Writes OUT.params.yaml with the effective parameters.");
   a.positional("INPUT", "scan file (.bin, .pcd, .ply, .las, .laz), or a folder of them (batch: OUT and MESH must then hold {stem}), "
                         "or a bag (ROS 1 .bag, ROS 2 folder, .mcap) with --topic (batch: OUT and MESH hold {index} or {stamp})");
-  a.option("output", "OUT", "output labels (.label, .pcd, .ply, or .las: the input's points with ASPRS classification 2 ground / 1 other, a LAZ input decompressed); in batch mode a name with {stem}, e.g. out/{stem}.label; "
+  a.option("output", "OUT", "output labels (.label, .pcd, .ply, or .las: the input's points with ASPRS classification 2 ground / 1 other, a LAZ input decompressed; "
+                            ".laz: the same compressed, from a LAS / LAZ input); in batch mode a name with {stem}, e.g. out/{stem}.label; "
                             "over a bag topic {index} (the message's rank, 6 digits) or {stamp} (its header stamp in ns), and a .pcd / .ply / .las keeps every field of the message (LAS: as extra bytes)");
   a.option("topic", "T", "a bag's sensor_msgs/PointCloud2 topic: every message is a scan (see terramap bag-info)");
   a.option("message", "N", "with --topic: only the topic's message N (its rank, 0 first); without it OUT must hold {index} or {stamp} unless the topic has one message");
@@ -146,8 +147,10 @@ int cmdGround(int argc, char** argv) {
   }
   refuseBatchFlags(a);
   const std::string ext = lowerExt(out);
-  if (ext != ".label" && ext != ".pcd" && ext != ".ply" && ext != ".las")
-    throw cli::UsageError("--output must end in .label, .pcd, .ply or .las, got '" + out + "'");
+  if (ext != ".label" && ext != ".pcd" && ext != ".ply" && ext != ".las" && ext != ".laz")
+    throw cli::UsageError("--output must end in .label, .pcd, .ply, .las or .laz, got '" + out + "'");
+  if (ext == ".laz" && (is_bag || !io::isLasPath(in)))
+    throw cli::UsageError("--output .laz needs a LAS / LAZ input (its classified copy, compressed); write .las for " + in);
 
   Timer t;
   const std::string model_path = resolveModelPath(a.str("model"));
@@ -203,6 +206,7 @@ int cmdGround(int argc, char** argv) {
   outs.write(out, [&](const std::string& f) {
     if (ext == ".label") io::writeLabelFile(f, r.labels);
     else if (ext == ".las" && !bag && io::isLasPath(in)) io::writeLasClassified(f, in, r.labels);  // every other byte kept
+    else if (ext == ".laz") io::writeLazClassified(f, in, r.labels);  // the same, compressed
     else if (ext == ".las" && bag) io::writeLasPointCloud2(f, scan, cloud_info, cloud_data, r.labels);  // fields as extra bytes
     else if (ext == ".las") io::writeLas(f, out_scan, r.labels);
     else if (bag) io::writeLabeledPointCloud2(f, cloud_info, cloud_data, r.labels);

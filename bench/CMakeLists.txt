@@ -57,3 +57,6 @@ target_link_libraries(terramap_plot PRIVATE terramap_vision)
 add_executable(make_tiles make_tiles.cpp)
 target_link_libraries(make_tiles PRIVATE terramap_io)
 target_compile_definitions(make_tiles PRIVATE TERRAMAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# LAZ decoding speed (issue 26: >= 5 M points/s on one thread).
+add_executable(bench_laz bench_laz.cpp)
+target_link_libraries(bench_laz PRIVATE terramap_io)

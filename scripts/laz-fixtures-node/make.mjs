@@ -8,6 +8,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { execFileSync } from 'node:child_process';
 import { createRequire } from 'node:module';
+import { lazPerfDecode } from './lazperf.mjs';
 
 const [outDir, lazWrite, dataDir] = process.argv.slice(2);
 if (!outDir || !lazWrite || !dataDir) {
@@ -131,17 +132,6 @@ function makeRecords(xyz, ground, spec) {
     for (let e = 0; e < spec.extra; e++) buf[o + p + e] = e === 0 ? (Z & 255) : e === 1 ? 42 : Math.floor(r() * 4) + e;
   }
   return { buf, rl, off };
-}
-
-function lazPerfDecode(L, file) {
-  const data = fs.readFileSync(file);
-  const p = L._malloc(data.length); L.HEAPU8.set(data, p);
-  const z = new L.LASZip(); z.open(p, data.length);
-  const n = z.getCount(), len = z.getPointLength();
-  const out = Buffer.alloc(n * len); const pp = L._malloc(len);
-  for (let i = 0; i < n; i++) { z.getPoint(pp); out.set(L.HEAPU8.subarray(pp, pp + len), i * len); }
-  L._free(pp); z.delete(); L._free(p);
-  return { out, n, len, fmt: z.getPointFormat ? undefined : undefined };
 }
 
 const specs = [

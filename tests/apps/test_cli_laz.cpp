@@ -2,12 +2,14 @@
 // Topography.laz written by LASzip, and the ISPRS samples as LAZ of point formats 0-3 and 6-8)
 // against the same points as LAS, built from laz-perf's decoding of it (an independent decoder):
 // the same labels, and `--output X.las` byte for byte the same decompressed, classified file.
-// Fields (readScanField) and bad LAZ through the command line too.
+// `--output X.laz` (our encoder) reads back to that file, and laz-perf decodes it to the same
+// records. Fields (readScanField) and bad LAZ through the command line too.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
+#include <set>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -78,7 +80,7 @@ TEST(CliLaz, GroundOnLazEqualsGroundOnTheLazPerfDecodedLas) {
   TempDir dir("cli_laz");
   std::ifstream manifest(fx + "/manifest.tsv");
   std::string line;
-  size_t files = 0;
+  size_t files = 0, lazperf_checked = 0;
   while (std::getline(manifest, line)) {
     std::istringstream ls(line);
     std::string name;
@@ -104,13 +106,35 @@ TEST(CliLaz, GroundOnLazEqualsGroundOnTheLazPerfDecodedLas) {
     const std::string a = slurp(dir / (stem + ".from_laz.las")), b = slurp(dir / (stem + ".from_las.las"));
     EXPECT_EQ(a.size(), b.size());
     EXPECT_TRUE(a == b) << "the classified LAS of the LAZ differs from that of the laz-perf LAS";
+    // --output X.laz: the same classified copy compressed by our encoder. laz-perf decodes it to
+    // the records of the classified LAS, and terramap reads it back to the same LAS. (On one
+    // file of each point format family and chunking, to keep the suite's time.)
+    static const std::set<std::string> kOutputChecked = {"topography", "f0_las14_var", "f3_las14_var_eb5",
+                                                         "f6_las14_fixed1000", "f7_las14_var_eb2", "f8_las14_var"};
+    if (kOutputChecked.count(stem)) {
+      r = run(dir, "ground '" + laz + "' --model airborne --output " + stem + ".out.laz");
+      ASSERT_EQ(r.code, 0) << r.err;
+      r = run(dir, "ground " + stem + ".out.laz --model airborne --output " + stem + ".out.las");
+      ASSERT_EQ(r.code, 0) << r.err;
+      EXPECT_TRUE(slurp(dir / (stem + ".out.las")) == a) << "the LAZ output does not read back to the classified LAS";
+      r = terramap::testing::runShell(dir, "command -v node >/dev/null && node '" TERRAMAP_SOURCE_DIR
+                                           "/scripts/laz-fixtures-node/decode.mjs' '" + fx + "' " + stem + ".out.laz " +
+                                           stem + ".out.lp.bin");
+      if (r.code == 0) {
+        const uint32_t offset = at<uint32_t>(a, 96);
+        EXPECT_TRUE(slurp(dir / (stem + ".out.lp.bin")) == a.substr(offset)) << "laz-perf decodes our LAZ output otherwise";
+        ++lazperf_checked;
+      }
+    }
     // Every standard field reads the same from the LAZ as from the LAS.
     for (const char* field : {"classification", "intensity", "return_number", "point_source_id"})
       EXPECT_EQ(io::readScanField(laz, field), io::readScanField(dir / (stem + ".las"), field)) << field;
     ++files;
   }
   EXPECT_GE(files, 10u) << "the manifest lists fewer LAZ files than scripts/laz-fixtures writes";
-  std::printf("laz: %zu LAZ fixtures labelled as their laz-perf-decoded LAS, byte for byte\n", files);
+  EXPECT_GE(lazperf_checked, 6u) << "node / laz-perf did not decode the LAZ outputs";
+  std::printf("laz: %zu LAZ fixtures labelled as their laz-perf-decoded LAS, byte for byte; %zu LAZ outputs decoded by "
+              "laz-perf to the classified LAS's records\n", files, lazperf_checked);
 }
 
 TEST(CliLaz, DamagedLazIsOneLineNamingTheFileWithNoOutput) {

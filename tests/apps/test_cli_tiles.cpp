@@ -120,7 +120,7 @@ TEST(CliTiles, AFileInFeetLabelsAsTheSameFileInMetres) {
               s.size(), same_d, wrong_d);
 }
 
-TEST(CliTiles, BadUnitsAndBufferInputsAreOneLineWithNoOutput) {
+TEST(CliTiles, BadUnitsBufferAndLazOutputAreOneLineWithNoOutput) {
   TempDir dir("cli_tiles_bad");
   const Scan s = io::readScan(kPcd);
   const std::vector<size_t> all = allIndices(s.size());
@@ -141,7 +141,10 @@ TEST(CliTiles, BadUnitsAndBufferInputsAreOneLineWithNoOutput) {
   r = run(dir, "ground m.las --buffer -3 --output d.label");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--buffer must be a length"), std::string::npos) << r.err;
-  for (const char* f : {"a.label", "b.label", "c.label", "d.label", "b.label.params.yaml"})
+  r = run(dir, "ground '" + kPcd + "' --output e.laz");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--output .laz needs a LAS / LAZ input"), std::string::npos) << r.err;
+  for (const char* f : {"a.label", "b.label", "c.label", "d.label", "b.label.params.yaml", "e.laz"})
     EXPECT_FALSE(fs::exists(dir / f)) << f;
 }
 

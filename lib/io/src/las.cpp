@@ -517,11 +517,20 @@ void encodeLasPoint(const LasPoint& p, int f, uint8_t* r) {
   }
 }
 
+/// How many points to reserve for a LAZ file before decoding: the header's count, but at most
+/// 4 a byte of compressed data (real LAZ takes 2 - 10 bytes a point; a header that claims more
+/// is believed only as far as the points decode).
+size_t lazReserve(const LasHeader& h) {
+  const u64 bytes = h.points_end > h.offset_to_points ? h.points_end - h.offset_to_points : 0;
+  return size_t(std::min<u64>(h.point_count, bytes * 4));
+}
+
 LasCloud readLasFile(const std::string& path) {
   LasCloud c;
   c.header = readLasHeader(path);
   // LAZ: the count is the header's word until the points are decoded: the vectors grow with them.
   if (!c.header.compressed) c.points.resize(c.header.point_count);
+  else c.points.reserve(lazReserve(c.header));
   forEachRecordBlock(path, c.header, [&](u64 start, const uint8_t* recs, size_t m) {
     if (c.points.size() < start + m) c.points.resize(size_t(start + m));
     for (size_t i = 0; i < m; ++i)
@@ -541,6 +550,10 @@ LasXyzi readLasXyzi(const std::string& path) {
     c.intensity.resize(n);
   };
   if (!h.compressed) grow(size_t(h.point_count));  // LAZ: grown as decoded (see readLasFile)
+  else {
+    const size_t n = lazReserve(h);
+    c.x.reserve(n), c.y.reserve(n), c.z.reserve(n), c.intensity.reserve(n);
+  }
   forEachRecordBlock(path, h, [&](u64 start, const uint8_t* recs, size_t m) {
     if (c.x.size() < start + m) grow(size_t(start + m));
     for (size_t i = 0; i < m; ++i) {
@@ -829,6 +842,128 @@ void writeLazClassified(const std::string& path, const std::string& laz, const d
 }
 
 }  // namespace
+
+void writeLazClassified(const std::string& path, const std::string& las_input, const std::vector<uint32_t>& labels) {
+  const detail::LasHeader h = detail::readLasHeader(las_input);
+  if (labels.size() != h.point_count)
+    throw FileError(path, std::to_string(labels.size()) + " labels, " + las_input + " has " +
+                              std::to_string(h.point_count) + " points");
+  const int f = h.point_format;
+  if (!((f >= 0 && f <= 3) || (f >= 6 && f <= 8)))
+    throw FileError(path, "LAZ of point format " + std::to_string(f) + " cannot be written (LAZ formats 0-3, 6-8): write .las");
+  const uint64_t size = detail::checkReadable(las_input);
+  // The records with the classification set, compressed by our encoder into a temporary file
+  // whose point data (chunks and chunk table) and LASzip VLR are then put under the input's own
+  // header and VLRs.
+  std::vector<uint8_t> recs(size_t(h.point_count) * h.record_length);
+  const size_t cls_byte = f <= 5 ? 15 : 16;
+  detail::forEachRecordBlock(las_input, h, [&](uint64_t start, const uint8_t* r, size_t m) {
+    uint8_t* out = recs.data() + size_t(start) * h.record_length;
+    std::memcpy(out, r, m * h.record_length);
+    for (size_t i = 0; i < m; ++i) {
+      uint8_t& c = out[i * h.record_length + cls_byte];
+      const uint8_t cls = asprsClass(labels[size_t(start) + i]);
+      c = f <= 5 ? uint8_t((c & 0xE0) | cls) : cls;
+    }
+  });
+  AtomicFile file(path);
+  const std::string packed = file.tmpPath() + ".points";
+  struct Remove {
+    std::string p;
+    ~Remove() { std::remove(p.c_str()); }
+  } remove_packed{packed};
+  detail::LazWriteSpec spec;
+  spec.point_format = f;
+  spec.record_length = h.record_length;
+  spec.las_minor = f >= 6 ? 4 : 2;
+  spec.compressor = f >= 6 ? 3 : 2;
+  spec.chunk_size = 50000;
+  for (int k = 0; k < 3; ++k) spec.scale[k] = h.scale[size_t(k)], spec.offset[k] = h.offset[size_t(k)];
+  detail::writeLazPoints(packed, spec, recs.data(), size_t(h.point_count));
+  recs = {};
+  const detail::LasHeader ph = detail::readLasHeader(packed);
+  {
+    detail::File in(las_input, "rb"), pk(packed, "rb");
+    if (!in.f) throw FileError(las_input, std::string("cannot open: ") + std::strerror(errno));
+    if (!pk.f) throw FileError(packed, std::string("cannot open: ") + std::strerror(errno));
+    detail::File out(file.tmpPath(), "wb");
+    if (!out.f) throw FileError(path, "cannot create temporary file " + file.tmpPath() + ": " + std::strerror(errno));
+    auto write = [&](const uint8_t* data, size_t n) {
+      if (n > 0 && std::fwrite(data, 1, n, out.f) != n)
+        throw FileError(path, std::string("write error: ") + std::strerror(errno));
+    };
+    // Header and VLRs of the input, but its LASzip VLR (when it is LAZ), then ours.
+    std::vector<uint8_t> head(h.header_size);
+    detail::readAt(las_input, in.f, 0, head.data(), head.size());
+    std::vector<uint8_t> vlrs;
+    uint64_t pos = h.header_size;
+    uint32_t nvlr = 0;
+    for (uint32_t k = 0; k < h.vlr_count; ++k) {
+      uint8_t v[54];
+      detail::readAt(las_input, in.f, pos, v, 54);
+      uint16_t len = 0;
+      std::memcpy(&len, v + 20, 2);
+      if (!(h.compressed && k == h.laszip_vlr_index)) {
+        const size_t at = vlrs.size();
+        vlrs.resize(at + 54 + len);
+        detail::readAt(las_input, in.f, pos, &vlrs[at], 54 + size_t(len));
+        ++nvlr;
+      }
+      pos += 54 + uint64_t(len);
+    }
+    uint8_t lz[54] = {};
+    std::memcpy(lz + 2, "laszip encoded", 14);
+    const uint16_t rid = 22204, lz_len = uint16_t(ph.laszip_vlr.size());
+    std::memcpy(lz + 18, &rid, 2);
+    std::memcpy(lz + 20, &lz_len, 2);
+    std::memcpy(lz + 22, "terramap LAZ", 12);
+    vlrs.insert(vlrs.end(), lz, lz + 54);
+    vlrs.insert(vlrs.end(), ph.laszip_vlr.begin(), ph.laszip_vlr.end());
+    ++nvlr;
+    // The gap between the VLRs and the points (kept by some writers) is dropped.
+    const uint64_t offset = h.header_size + vlrs.size();
+    if (offset > 0xFFFFFFFFull) throw FileError(path, "the VLRs do not fit a LAS header's 32-bit offset");
+    const uint32_t off32 = uint32_t(offset);
+    std::memcpy(&head[96], &off32, 4);
+    std::memcpy(&head[100], &nvlr, 4);
+    head[104] = uint8_t(f | 0x80);
+    // The point data of the temporary file, its chunk table offset moved to the new place.
+    const uint64_t data_len = ph.points_end - ph.offset_to_points;
+    std::vector<uint8_t> data(static_cast<size_t>(data_len));
+    detail::readAt(packed, pk.f, ph.offset_to_points, data.data(), data.size());
+    if (data.size() >= 8) {
+      int64_t table = 0;
+      std::memcpy(&table, data.data(), 8);
+      if (table > 0) table = table - int64_t(ph.offset_to_points) + int64_t(offset);
+      std::memcpy(data.data(), &table, 8);
+    }
+    const uint64_t new_end = offset + data_len, tail = size - h.points_end;
+    if (h.version_minor >= 3) {
+      uint64_t wf = 0;
+      std::memcpy(&wf, &head[227], 8);
+      if (wf >= h.points_end) wf = wf - h.points_end + new_end, std::memcpy(&head[227], &wf, 8);
+    }
+    if (h.version_minor >= 4) {
+      uint64_t ev = 0;
+      std::memcpy(&ev, &head[235], 8);
+      if (ev >= h.points_end) ev = ev - h.points_end + new_end, std::memcpy(&head[235], &ev, 8);
+    }
+    write(head.data(), head.size());
+    write(vlrs.data(), vlrs.size());
+    write(data.data(), data.size());
+    std::vector<uint8_t> rest(size_t(std::min<uint64_t>(tail, 1 << 20)));
+    for (uint64_t done = 0; done < tail;) {
+      const size_t m = size_t(std::min<uint64_t>(tail - done, rest.size()));
+      detail::readAt(las_input, in.f, h.points_end + done, rest.data(), m);
+      write(rest.data(), m);
+      done += m;
+    }
+    std::FILE* fp = out.f;
+    out.f = nullptr;
+    if (std::fclose(fp) != 0) throw FileError(path, std::string("write error: ") + std::strerror(errno));
+  }
+  file.commit();
+}
 
 void writeLasClassified(const std::string& path, const std::string& las_input, const std::vector<uint32_t>& labels) {
   const detail::LasHeader h = detail::readLasHeader(las_input);

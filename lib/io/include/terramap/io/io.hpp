@@ -129,6 +129,11 @@ BufferedTile readBufferedTile(const std::string& path, double buffer, const Read
 /// file's point count. Atomic.
 void writeLasClassified(const std::string& path, const std::string& las_input,
                         const std::vector<uint32_t>& labels);
+/// writeLasClassified, compressed: `path` is LAZ (our LASzip encoder, 50 000-point chunks) with
+/// the header, VLRs (a LASzip one replaced) and EVLRs of the LAS or LAZ file `las_input`, and its
+/// records with only the classification set. Point formats 0-3 and 6-8. Atomic.
+void writeLazClassified(const std::string& path, const std::string& las_input,
+                        const std::vector<uint32_t>& labels);
 
 /// Writes a LAS 1.2 point format 1 file (x y z intensity classification; return 1 of 1): scale
 /// 0.001 m, offset = scan.origin (the coordinates are the local ones, rounded to the mm);
