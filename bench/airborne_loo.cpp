@@ -9,7 +9,7 @@
 // TIN densification off, on one grid, or voted over 4 shifted grids) and a labelling rule (ground_above, ground_above_slope,
 // ground_below); the labelling rules are applied to one run's heights without re-running.
 //
-// Usage: airborne_loo [SHARED_DATA_DIR]   (default ../shared/data)
+// Usage: airborne_loo [--voting-only] [SHARED_DATA_DIR]   (default ../shared/data)
 #include <algorithm>
 #include <atomic>
 #include <cstdlib>
@@ -78,7 +78,15 @@ double totalError(const std::vector<uint32_t>& pred, const std::vector<uint32_t>
 }  // namespace
 
 int main(int argc, char** argv) try {
-  const std::string shared = argc > 1 ? argv[1] : "../shared/data";
+  // --voting-only: the seeding fixed as shipped (no SVM cut, SMRF 18 m / 0.15, densify 20 m /
+  // 35 degrees) and only the densification's grid voting and the labelling rule varied (9 of
+  // the 126 seeding methods' time).
+  bool voting_only = false;
+  std::string shared = "../shared/data";
+  for (int k = 1; k < argc; ++k) {
+    if (std::string(argv[k]) == "--voting-only") voting_only = true;
+    else shared = argv[k];
+  }
   std::vector<Sample> samples;
   for (const char* s : {"11", "21", "31", "41", "51", "61", "71"}) {
     Sample x;
@@ -106,9 +114,12 @@ int main(int argc, char** argv) try {
   std::vector<Structural> structs;
   // Densification on one grid (Axelsson) or voted over 4 half-cell-shifted grids (issue 26).
   const std::vector<std::pair<int, int>> votings{{1, 1}, {4, 2}, {4, 3}, {4, 4}};
+  if (voting_only)
+    for (const auto& pv : votings) structs.push_back({false, 18.0, 0.15, 20, 35, pv.first, pv.second});
   for (bool svm : {true, false})
     for (const auto& d : std::vector<std::pair<double, double>>{{0, 25}, {20, 25}, {20, 35}})
       for (const auto& pv : votings) {
+        if (voting_only) break;
         if (d.first == 0 && pv.first != 1) continue;
         structs.push_back({svm, 0, 0.15, d.first, d.second, pv.first, pv.second});
         for (double w : {18.0, 24.0})
