@@ -689,6 +689,42 @@ namespace {
 /// ASPRS class of a terramap label: 2 ground, 1 unclassified (non-ground and not classified).
 uint8_t asprsClass(uint32_t label) { return label == kGround ? 2 : 1; }
 
+/// Sets the ASPRS class of `m` records (the first is point `start`) from terramap labels:
+/// formats 0-5 the low 5 bits of byte 15 (the flag bits kept), 6-10 the whole byte 16.
+void setClasses(uint8_t* recs, size_t m, uint64_t start, const detail::LasHeader& h, const std::vector<uint32_t>& labels) {
+  const bool legacy = h.point_format <= 5;
+  const size_t cls_byte = legacy ? 15 : 16;
+  for (size_t i = 0; i < m; ++i) {
+    uint8_t& c = recs[i * h.record_length + cls_byte];
+    const uint8_t cls = asprsClass(labels[size_t(start) + i]);
+    c = legacy ? uint8_t((c & 0xE0) | cls) : cls;
+  }
+}
+
+/// Moves the header's offsets of what follows the point data (1.3 waveform data, 1.4 EVLRs)
+/// from after `h.points_end` to after `new_end`.
+void moveTailOffsets(std::vector<uint8_t>& head, const detail::LasHeader& h, uint64_t new_end) {
+  for (const auto& [minor, at] : {std::pair<int, size_t>{3, 227}, std::pair<int, size_t>{4, 235}}) {
+    if (h.version_minor < minor) continue;
+    uint64_t v = 0;
+    std::memcpy(&v, &head[at], 8);
+    if (v >= h.points_end) v = v - h.points_end + new_end, std::memcpy(&head[at], &v, 8);
+  }
+}
+
+/// Copies the bytes of `in` after its point data (EVLRs, waveform data) through write.
+template <class Write>
+void copyTail(const std::string& path, std::FILE* in, const detail::LasHeader& h, uint64_t size, Write write) {
+  const uint64_t tail = size - h.points_end;
+  std::vector<uint8_t> rest(size_t(std::min<uint64_t>(tail, 1 << 20)));
+  for (uint64_t done = 0; done < tail;) {
+    const size_t m = size_t(std::min<uint64_t>(tail - done, rest.size()));
+    detail::readAt(path, in, h.points_end + done, rest.data(), m);
+    write(rest.data(), m);
+    done += m;
+  }
+}
+
 }  // namespace
 
 bool isLasPath(const std::string& path) {
@@ -805,35 +841,14 @@ void writeLazClassified(const std::string& path, const std::string& laz, const d
     const uint64_t points_bytes = h.point_count * h.record_length;
     const uint64_t new_end = offset + points_bytes;
     // What follows the points (EVLRs; waveform data) keeps its place after them.
-    const uint64_t tail = size - h.points_end;
-    if (h.version_minor >= 3) {
-      uint64_t wf = 0;
-      std::memcpy(&wf, &head[227], 8);
-      if (wf >= h.points_end) wf = wf - h.points_end + new_end, std::memcpy(&head[227], &wf, 8);
-    }
-    if (h.version_minor >= 4) {
-      uint64_t ev = 0;
-      std::memcpy(&ev, &head[235], 8);
-      if (ev >= h.points_end) ev = ev - h.points_end + new_end, std::memcpy(&head[235], &ev, 8);
-    }
+    moveTailOffsets(head, h, new_end);
     write(head.data(), head.size());
-    const size_t cls_byte = h.point_format <= 5 ? 15 : 16;
     detail::forEachRecordBlock(laz, h, [&](uint64_t start, const uint8_t* recs, size_t m) {
       std::vector<uint8_t> buf(recs, recs + m * h.record_length);
-      for (size_t i = 0; i < m; ++i) {
-        uint8_t& c = buf[i * h.record_length + cls_byte];
-        const uint8_t cls = asprsClass(labels[size_t(start) + i]);
-        c = h.point_format <= 5 ? uint8_t((c & 0xE0) | cls) : cls;
-      }
+      setClasses(buf.data(), m, start, h, labels);
       write(buf.data(), buf.size());
     });
-    std::vector<uint8_t> rest(size_t(std::min<uint64_t>(tail, 1 << 20)));
-    for (uint64_t done = 0; done < tail;) {
-      const size_t m = size_t(std::min<uint64_t>(tail - done, rest.size()));
-      detail::readAt(laz, in.f, h.points_end + done, rest.data(), m);
-      write(rest.data(), m);
-      done += m;
-    }
+    copyTail(laz, in.f, h, size, write);
     std::FILE* f = out.f;
     out.f = nullptr;
     if (std::fclose(f) != 0) throw FileError(path, std::string("write error: ") + std::strerror(errno));
@@ -856,15 +871,10 @@ void writeLazClassified(const std::string& path, const std::string& las_input, c
   // whose point data (chunks and chunk table) and LASzip VLR are then put under the input's own
   // header and VLRs.
   std::vector<uint8_t> recs(size_t(h.point_count) * h.record_length);
-  const size_t cls_byte = f <= 5 ? 15 : 16;
   detail::forEachRecordBlock(las_input, h, [&](uint64_t start, const uint8_t* r, size_t m) {
     uint8_t* out = recs.data() + size_t(start) * h.record_length;
     std::memcpy(out, r, m * h.record_length);
-    for (size_t i = 0; i < m; ++i) {
-      uint8_t& c = out[i * h.record_length + cls_byte];
-      const uint8_t cls = asprsClass(labels[size_t(start) + i]);
-      c = f <= 5 ? uint8_t((c & 0xE0) | cls) : cls;
-    }
+    setClasses(out, m, start, h, labels);
   });
   AtomicFile file(path);
   const std::string packed = file.tmpPath() + ".points";
@@ -937,27 +947,11 @@ void writeLazClassified(const std::string& path, const std::string& las_input, c
       if (table > 0) table = table - int64_t(ph.offset_to_points) + int64_t(offset);
       std::memcpy(data.data(), &table, 8);
     }
-    const uint64_t new_end = offset + data_len, tail = size - h.points_end;
-    if (h.version_minor >= 3) {
-      uint64_t wf = 0;
-      std::memcpy(&wf, &head[227], 8);
-      if (wf >= h.points_end) wf = wf - h.points_end + new_end, std::memcpy(&head[227], &wf, 8);
-    }
-    if (h.version_minor >= 4) {
-      uint64_t ev = 0;
-      std::memcpy(&ev, &head[235], 8);
-      if (ev >= h.points_end) ev = ev - h.points_end + new_end, std::memcpy(&head[235], &ev, 8);
-    }
+    moveTailOffsets(head, h, offset + data_len);
     write(head.data(), head.size());
     write(vlrs.data(), vlrs.size());
     write(data.data(), data.size());
-    std::vector<uint8_t> rest(size_t(std::min<uint64_t>(tail, 1 << 20)));
-    for (uint64_t done = 0; done < tail;) {
-      const size_t m = size_t(std::min<uint64_t>(tail - done, rest.size()));
-      detail::readAt(las_input, in.f, h.points_end + done, rest.data(), m);
-      write(rest.data(), m);
-      done += m;
-    }
+    copyTail(las_input, in.f, h, size, write);
     std::FILE* fp = out.f;
     out.f = nullptr;
     if (std::fclose(fp) != 0) throw FileError(path, std::string("write error: ") + std::strerror(errno));
@@ -998,15 +992,10 @@ void writeLasClassified(const std::string& path, const std::string& las_input, c
     };
     copy(h.offset_to_points);  // header and VLRs as they are
     const size_t block = std::max<size_t>(1, buf.size() / h.record_length);
-    const size_t cls_byte = h.point_format <= 5 ? 15 : 16;
     for (uint64_t start = 0; start < h.point_count; start += block) {
       const size_t m = size_t(std::min<uint64_t>(block, h.point_count - start));
       read(buf.data(), m * h.record_length);
-      for (size_t i = 0; i < m; ++i) {
-        uint8_t& c = buf[i * h.record_length + cls_byte];
-        const uint8_t cls = asprsClass(labels[size_t(start) + i]);
-        c = h.point_format <= 5 ? uint8_t((c & 0xE0) | cls) : cls;
-      }
+      setClasses(buf.data(), m, start, h, labels);
       write(buf.data(), m * h.record_length);
     }
     copy(size - h.offset_to_points - h.point_count * h.record_length);  // EVLRs, waveform data
