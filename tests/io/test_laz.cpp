@@ -171,10 +171,17 @@ TEST(Laz, FixturesMatchLazPerf) {
     const std::string input = dir + "/" + r.name.substr(0, r.name.size() - 4) + ".input.bin";
     if (exists(input)) {
       // laz-perf's scanner-channel bug affects RGB / NIR / extra bytes only: POINT14 must agree
-      EXPECT_EQ(differing(mine, lazperf, r.record_length, 30), 0u) << "POINT14 bytes differ from laz-perf";
-      EXPECT_EQ(differing(mine, slurp(input), r.record_length, r.record_length), 0u) << "differ from the encoded input";
+      const size_t d14 = differing(mine, lazperf, r.record_length, 30);
+      const size_t din = differing(mine, slurp(input), r.record_length, r.record_length);
+      EXPECT_EQ(d14, 0u) << "POINT14 bytes differ from laz-perf";
+      EXPECT_EQ(din, 0u) << "differ from the encoded input";
+      std::printf("laz: %-28s format %d, %7zu points, %zu bytes of records: %zu POINT14 bytes differ from laz-perf, "
+                  "%zu bytes from the encoded input\n", r.name.c_str(), r.format, r.count, mine.size(), d14, din);
     } else {
-      EXPECT_EQ(differing(mine, lazperf, r.record_length, r.record_length), 0u) << "bytes differ from laz-perf";
+      const size_t d = differing(mine, lazperf, r.record_length, r.record_length);
+      EXPECT_EQ(d, 0u) << "bytes differ from laz-perf";
+      std::printf("laz: %-28s format %d, %7zu points, %zu bytes of records: %zu bytes differ from laz-perf\n",
+                  r.name.c_str(), r.format, r.count, mine.size(), d);
     }
   }
 }
