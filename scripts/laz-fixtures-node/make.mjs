@@ -3,7 +3,7 @@
 // (lib/io/src/laz_write.cpp, built as LAZ_WRITE_TOOL) write them as LAZ, decodes every LAZ with
 // laz-perf (npm, the reference decoder) into X.laz-perf.bin and checks that laz-perf gives back
 // exactly the records we encoded. Writes manifest.tsv. No npm package writes LAZ (see
-// lib/io/src/LAZ_PROGRESS.md), hence our own encoder.
+// docs/laz.md), hence our own encoder.
 import fs from 'node:fs';
 import path from 'node:path';
 import { execFileSync } from 'node:child_process';

@@ -87,7 +87,7 @@ TEST(CliLaz, GroundOnLazEqualsGroundOnTheLazPerfDecodedLas) {
     std::getline(ls, name, '\t');
     if (name.size() < 5 || name.substr(name.size() - 4) != ".laz") continue;  // the header row
     const std::string stem = name.substr(0, name.size() - 4);
-    // laz-perf decodes the colour of multi-channel files wrongly (lib/io/src/LAZ_PROGRESS.md):
+    // laz-perf decodes the colour of multi-channel files wrongly (docs/laz.md):
     // those are checked against the encoded input by test_io's Laz tests, not here.
     if (fs::exists(fx + "/" + stem + ".input.bin")) continue;
     SCOPED_TRACE(name);

@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 #include "terramap/core/error.hpp"
 
@@ -29,11 +30,13 @@ namespace {
 
 #if defined(__GNUC__)
 #define LAZ_INLINE inline __attribute__((always_inline))
+#define LAZ_LAMBDA_INLINE __attribute__((always_inline))
 #define LAZ_NOINLINE __attribute__((noinline))
 #define LAZ_LIKELY(x) __builtin_expect(!!(x), 1)
 #define LAZ_UNLIKELY(x) __builtin_expect(!!(x), 0)
 #else
 #define LAZ_INLINE inline
+#define LAZ_LAMBDA_INLINE
 #define LAZ_NOINLINE
 #define LAZ_LIKELY(x) (x)
 #define LAZ_UNLIKELY(x) (x)
@@ -48,72 +51,53 @@ constexpr uint32_t kDmMaxCount = 1u << kDmLengthShift;
 constexpr uint32_t kBmLengthShift = 13;
 constexpr uint32_t kBmMaxCount = 1u << kBmLengthShift;
 
-#ifndef LAZ_TBREL
-#define LAZ_TBREL 2
-#endif
-#ifndef LAZ_TBMAX
-#define LAZ_TBMAX 10
-#endif
-#ifndef LAZ_TB
-#define LAZ_TB 8
-#endif
-constexpr uint32_t kTableBitsMin = LAZ_TB;
-#ifndef LAZ_ALLTABLE
-#define LAZ_ALLTABLE 1
-#endif
-#ifndef LAZ_SMALLREL
-#define LAZ_SMALLREL 3
-#endif
-#ifndef LAZ_ELEM
-#define LAZ_ELEM uint16_t
-#endif
+// Decoder table sizes (speed only: any table gives the same symbols). LASzip's has n/4 to n/2
+// slots (none below 17 symbols), so the binary search after the lookup often runs and
+// mispredicts; ours: log2(n) + 2 bits, 8 to 10 bits, for more than 16 symbols, log2(n) + 3
+// bits for the small models. At most 10 bits: decodeSymbol relies on table_shift >= 5.
+constexpr uint32_t kTableBitsMin = 8, kTableBitsMax = 10, kTableBitsOverLog = 2, kSmallTableBitsOverLog = 3;
+using ModelElem = uint16_t;
 
-/// Adaptive multi-symbol model (decoder flavour: with a lookup table when more than 16 symbols).
+/// Adaptive multi-symbol model (decoder flavour: always with a lookup table).
 struct SymbolModel {
   uint32_t n = 0, last_symbol = 0, table_size = 0, table_shift = 0;
   uint32_t total_count = 0, update_cycle = 0, until_update = 0;
   uint32_t epoch = 0;  ///< chunk epoch of the last reset (lazily created models)
   // 16-bit arrays (half the cache footprint): distribution < 2^15, decoder table < n <= 516,
   // a symbol count <= total count <= 2^15 + (n + 6) * 8 < 2^16
-  LAZ_ELEM* distribution = nullptr;
-  LAZ_ELEM* symbol_count = nullptr;
-  LAZ_ELEM* decoder_table = nullptr;
-  std::vector<LAZ_ELEM> store;
+  ModelElem* distribution = nullptr;
+  ModelElem* symbol_count = nullptr;
+  ModelElem* decoder_table = nullptr;
+  std::vector<ModelElem> store;
 
   void create(uint32_t symbols) {
     n = symbols;
     last_symbol = n - 1;
     if (n > 16) {
-      // LASzip's table has n/4 to n/2 entries; a finer one (same results: it only narrows the
-      // search) means the search loop almost never runs
-      uint32_t table_bits = 3;
+      uint32_t table_bits = 3;  // LASzip's
       while (n > (1u << (table_bits + 2))) ++table_bits;
-      if (table_bits < kTableBitsMin) table_bits = kTableBitsMin;
-      {
-        uint32_t lg = 0;
-        while ((1u << lg) < n) ++lg;
-        lg += LAZ_TBREL;
-        if (lg > LAZ_TBMAX) lg = LAZ_TBMAX;
-        if (table_bits < lg) table_bits = lg;
-      }
+      uint32_t lg = 0;
+      while ((1u << lg) < n) ++lg;
+      table_bits = std::max({table_bits, kTableBitsMin, std::min(lg + kTableBitsOverLog, kTableBitsMax)});
+      table_bits = std::min(table_bits, kTableBitsMax);
       table_size = 1u << table_bits;
       table_shift = kDmLengthShift - table_bits;
-    } else if (LAZ_ALLTABLE) {
+    } else {
       // LASzip searches small models without a table; a table gives the same symbol (both
       // find the k with distribution[k] <= value / (length >> 15) < distribution[k + 1]) and
       // spares decodeSymbol a second code path
       uint32_t lg = 0;
       while ((1u << lg) < n) ++lg;
-      const uint32_t table_bits = lg + LAZ_SMALLREL;
+      const uint32_t table_bits = lg + kSmallTableBitsOverLog;  // <= 7 bits
       table_size = 1u << table_bits;
       table_shift = kDmLengthShift - table_bits;
-    } else {
-      table_size = table_shift = 0;
     }
-    store.assign(2 * n + (table_size ? table_size + 2 : 0), 0);
+    // table slots 0..table_size + 2: see decodeSymbol for why value / (length >> 15) >> shift
+    // can reach table_size + 1 (and t + 1 is read too)
+    store.assign(2 * n + table_size + 3, 0);
     distribution = store.data();
     symbol_count = distribution + n;
-    decoder_table = table_size ? distribution + 2 * n : nullptr;
+    decoder_table = distribution + 2 * n;
   }
   void reset() {
     total_count = 0;
@@ -127,32 +111,26 @@ struct SymbolModel {
       total_count = 0;
       for (uint32_t k = 0; k < n; ++k) total_count += (symbol_count[k] = (symbol_count[k] + 1) >> 1);
     }
-    uint32_t sum = 0, s = 0;
+    uint32_t sum = 0;
     const uint32_t scale = 0x80000000u / total_count;
-    if (table_size == 0) {
-      for (uint32_t k = 0; k < n; ++k) {
-        distribution[k] = (scale * sum) >> (31 - kDmLengthShift);
-        sum += symbol_count[k];
-      }
-    } else {
+    {
       // decoder_table[t] (t >= 1) = (number of symbols k with distribution[k] >> shift < t) - 1,
       // i.e. the symbol whose range holds the start of slot t; LASzip fills it with a
       // while loop per symbol, here a histogram and a prefix sum (no mispredicted loop exits)
-      LAZ_ELEM* const tab = decoder_table;
-      std::memset(tab, 0, (table_size + 2) * sizeof(LAZ_ELEM));
+      ModelElem* const tab = decoder_table;
+      std::memset(tab, 0, (table_size + 3) * sizeof(ModelElem));
       for (uint32_t k = 0; k < n; ++k) {
         const uint32_t dk = (scale * sum) >> (31 - kDmLengthShift);
-        distribution[k] = LAZ_ELEM(dk);
+        distribution[k] = ModelElem(dk);
         sum += symbol_count[k];
         ++tab[(dk >> table_shift) + 1];  // dk < 2^15: index <= table_size
       }
       uint32_t run = 0;
-      for (uint32_t t = 1; t <= table_size + 1; ++t) {
+      for (uint32_t t = 1; t <= table_size + 2; ++t) {
         run += tab[t];
-        tab[t] = LAZ_ELEM(run - 1);
+        tab[t] = ModelElem(run - 1);
       }
       tab[0] = 0;
-      (void)s;
     }
     update_cycle = (5 * update_cycle) >> 2;
     const uint32_t max_cycle = (n + 6) << 3;
@@ -219,6 +197,10 @@ class ArithDecoder {
     value |= uint32_t(byte()) << 16;
     value |= uint32_t(byte()) << 8;
     value |= uint32_t(byte());
+    // The decoder keeps value < length (every step does, given it at the start): a valid
+    // stream never starts with FF FF FF FF, a corrupt one is clamped, so decodeSymbol's table
+    // index needs no bounds check.
+    if (value == kMaxLength) value = kMaxLength - 1;
   }
   LAZ_INLINE uint32_t byte() {
     if (LAZ_UNLIKELY(p >= e)) {
@@ -228,16 +210,9 @@ class ArithDecoder {
     }
     return *p++;
   }
-#ifndef LAZ_BRANCHFREE_RENORM
-#define LAZ_BRANCHFREE_RENORM 1
-#endif
   /// After a symbol: renormalise when length < 2^24, without a data-dependent branch when at
   /// least 4 bytes are buffered (a shift of 0 bytes is a no-op).
   LAZ_INLINE void renormSymbol() {
-    if (!LAZ_BRANCHFREE_RENORM) {
-      if (length < kMinLength) renorm();
-      return;
-    }
     if (LAZ_LIKELY(p + 4 <= e)) {
       const uint32_t shift = uint32_t(__builtin_clz(length | 1)) & ~7u;  // 0, 8, 16 or 24
       uint32_t w;
@@ -284,10 +259,12 @@ class ArithDecoder {
   }
   LAZ_INLINE uint32_t decodeSymbol(SymbolModel& m) {
     uint32_t n, sym, x, y = length;
-    if (LAZ_ALLTABLE || m.decoder_table) {
+    {
       const uint32_t dv = value / (length >>= kDmLengthShift);
       uint32_t t = dv >> m.table_shift;
-      if (t > m.table_size) t = m.table_size;  // only corrupt data (value >= length) gets here
+      // value < length (see init), length >= 2^24: dv < 2^15 + 2^15 / 2^9 = 2^15 + 64, so
+      // t <= (2^15 + 63) >> table_shift <= table_size + 1 (table_shift >= 5); slots up to
+      // table_size + 2 exist and hold n - 1
       sym = m.decoder_table[t];
       n = m.decoder_table[t + 1] + 1;
       while (n > sym + 1) {
@@ -300,18 +277,6 @@ class ArithDecoder {
       // distribution[n] is symbol_count[0]: readable, and unused for the last symbol
       const uint32_t y1 = m.distribution[sym + 1] * length;
       y = sym != m.last_symbol ? y1 : y;
-    } else {
-      x = sym = 0;
-      length >>= kDmLengthShift;
-      uint32_t k = (n = m.n) >> 1;
-      do {
-        const uint32_t z = length * m.distribution[k];
-        const bool gt = z > value;
-        n = gt ? k : n;
-        y = gt ? z : y;
-        sym = gt ? sym : k;
-        x = gt ? x : z;
-      } while ((k = (sym + n) >> 1) != sym);
     }
     value -= x;
     length = y - x;
@@ -381,11 +346,9 @@ struct IntDecoder {
     k = d.decodeSymbol(mb);
     uint32_t c;
     if (k) {
-      if (k <= bits_high) {
-        c = d.decodeSymbol(m_corr[k]);
-      } else {
+      c = d.decodeSymbol(m_corr[k]);  // the high bits_high bits (all of them when k <= bits_high)
+      if (k > bits_high) {
         const uint32_t k1 = k - bits_high;
-        c = d.decodeSymbol(m_corr[k]);
         const uint32_t c1 = d.readBits(k1);
         c = (c << k1) | c1;
       }
@@ -399,10 +362,9 @@ struct IntDecoder {
   }
   LAZ_INLINE int32_t decompress(ArithDecoder& d, int32_t pred, uint32_t context) {
     uint32_t real = uint32_t(pred) + uint32_t(readCorrector(d, m_bits[context]));
-    if (int32_t(real) < 0)
-      real += corr_range;
-    else if (real >= corr_range)
-      real -= corr_range;
+    // below 0: + corr_range, else at or above corr_range: - corr_range (corr_range 0: 32 bits)
+    const uint32_t up = real + corr_range, down = real - corr_range;
+    real = int32_t(real) < 0 ? up : (real >= corr_range ? down : real);
     return int32_t(real);
   }
 };
@@ -970,8 +932,20 @@ struct Point14V3 {
     x.extreme[x.g_last] = 0;
   }
 
-  /// Decodes one point into item (30 bytes); returns the scanner channel context.
-  LAZ_INLINE uint32_t read(uint8_t* item) {
+  /// Decodes one point into item (30 bytes); returns the scanner channel context. mid(context)
+  /// runs once the context is known (after the channel/returns/XY layer): the other items'
+  /// layers are independent streams, and decoding them between the POINT14 layers lets the CPU
+  /// overlap their latency chains.
+  template <class Mid>
+  LAZ_INLINE uint32_t read(uint8_t* item, Mid&& mid) {
+    using S0 = std::integral_constant<int, 0>;
+    using S1 = std::integral_constant<int, 1>;
+    using S2 = std::integral_constant<int, 2>;
+    using S3 = std::integral_constant<int, 3>;
+    using S4 = std::integral_constant<int, 4>;
+    using S5 = std::integral_constant<int, 5>;
+    using S6 = std::integral_constant<int, 6>;
+    using S7 = std::integral_constant<int, 7>;
     P14* last = &ctx[current]->last;
     int32_t lpr = (last->ret == 1 ? 1 : 0) + (last->ret >= last->nret ? 2 : 0) + (last->gps_change ? 4 : 0);
     ArithDecoder d = dec[kChannelReturnsXY];  // a local: kept in registers
@@ -988,6 +962,7 @@ struct Point14V3 {
       last->channel = uint8_t(channel);
     }
     P14Context& x = *ctx[current];
+    mid(S0(), current);
     const uint32_t ep = epoch_of_context[current];
     const bool point_source_change = changed_values & (1 << 5);
     const bool gps_time_change = changed_values & (1 << 4);
@@ -1020,6 +995,7 @@ struct Point14V3 {
         break;
     }
     last->ret = uint8_t(r);
+    mid(S1(), current);
     const uint32_t m = kReturnMap6[n][r];
     const uint32_t l = kReturnLevel8[n][r];
     const uint32_t cpr = (r == 1 ? 1 : 0) + (r >= n ? 2 : 0);
@@ -1027,11 +1003,13 @@ struct Point14V3 {
     int32_t diff = x.ic_dX.decompress(d, x.mx[mi].get(), n == 1);
     last->X = int32_t(uint32_t(last->X) + uint32_t(diff));
     x.mx[mi].add(diff);
+    mid(S2(), current);
     uint32_t k_bits = x.ic_dX.k;
     diff = x.ic_dY.decompress(d, x.my[mi].get(), (n == 1) + (k_bits < 20 ? zeroBit0(k_bits) : 20));
     last->Y = int32_t(uint32_t(last->Y) + uint32_t(diff));
     x.my[mi].add(diff);
     dec[kChannelReturnsXY] = d;
+    mid(S3(), current);
     if (changed[kZ]) {
       k_bits = (x.ic_dX.k + x.ic_dY.k) / 2;
       ArithDecoder dz = dec[kZ];
@@ -1039,6 +1017,7 @@ struct Point14V3 {
       dec[kZ] = dz;
       x.last_Z[l] = last->Z;
     }
+    mid(S4(), current);
     if (changed[kClass]) {
       const uint32_t ccc = ((last->classification & 0x1F) << 1) + (cpr == 3 ? 1 : 0);
       SymbolModel& mc = lazyModel(x.m_class[ccc], 256, ep);
@@ -1056,6 +1035,7 @@ struct Point14V3 {
       last->sdf = (flags >> 4) & 1;
       last->class_flags = flags & 15;
     }
+    mid(S5(), current);
     if (changed[kIntensity]) {
       const uint32_t ii = (cpr << 1) | (gps_time_change ? 1 : 0);
       ArithDecoder di = dec[kIntensity];
@@ -1064,6 +1044,7 @@ struct Point14V3 {
       x.last_intensity[ii] = v;
       last->intensity = v;
     }
+    mid(S6(), current);
     if (changed[kScanAngle] && scan_angle_change) {
       ArithDecoder da = dec[kScanAngle];
       last->scan_angle = int16_t(uint16_t(x.ic_scan_angle.decompress(da, last->scan_angle, gps_time_change)));
@@ -1088,6 +1069,7 @@ struct Point14V3 {
     }
     storeP14(*last, item);
     last->gps_change = gps_time_change;
+    mid(S7(), current);
     return current;
   }
 };
@@ -1128,6 +1110,123 @@ struct Rgb14V3 {
     current = context;
     initContext(current, v);
   }
+  /// One point's RGB decode spread over the POINT14 layers (Point14V3::read calls the steps
+  /// between its layers): the RGB layer is its own stream, so its chain of up to 7 symbols then
+  /// runs alongside the POINT14 chains instead of after them. The symbols are decoded in the
+  /// same order as in RgbModels::read.
+  struct Step {
+    uint16_t* last;
+    RgbContext* x;
+    uint8_t* item;
+    ArithDecoder d;
+    uint32_t sym, c0, c1, c2;
+    int32_t diff;
+  };
+  LAZ_INLINE void begin(Step& st, uint8_t* item, uint32_t context) {
+    uint16_t* last = ctx[current].last;  // see read() for the channel switch
+    if (context != current) {
+      current = context;
+      if (ctx[current].unused) {
+        uint16_t copy[4];
+        std::memcpy(copy, last, 8);
+        initContext(current, copy);
+        last = ctx[current].last;
+      }
+    }
+    st.last = last;
+    st.x = &ctx[current];
+    st.item = item;
+    st.sym = st.c0 = st.c1 = st.c2 = 0;  // each is set before use; this keeps -Wmaybe-uninitialized quiet
+    st.diff = 0;
+    if (changed_rgb) {
+      st.d = dec_rgb;
+      st.sym = st.d.decodeSymbol(st.x->rgb.m_used);
+    }
+  }
+  template <int S>
+  LAZ_INLINE void step(Step& st) {
+    if (!changed_rgb) return;
+    const uint16_t* last = st.last;
+    SymbolModel* md = st.x->rgb.m_diff;
+    const uint32_t sym = st.sym;
+    ArithDecoder& d = st.d;
+    if (S == 1) {
+      st.c0 = (sym & 1) ? u8Fold(int32_t(d.decodeSymbol(md[0])) + (last[0] & 255)) : (last[0] & 0xFF);
+    } else if (S == 2) {
+      if (sym & 2)
+        st.c0 |= uint32_t(u8Fold(int32_t(d.decodeSymbol(md[1])) + (last[0] >> 8))) << 8;
+      else
+        st.c0 |= last[0] & 0xFF00;
+    } else if (S == 3) {
+      if (sym & 64) {
+        st.diff = int32_t(st.c0 & 0xFF) - (last[0] & 0xFF);
+        if (sym & 4)
+          st.c1 = u8Fold(int32_t(d.decodeSymbol(md[2])) + u8Clamp(st.diff + (last[1] & 255)));
+        else
+          st.c1 = last[1] & 0xFF;
+      }
+    } else if (S == 4) {
+      if (sym & 64) {
+        if (sym & 16) {
+          const int32_t df = (st.diff + (int32_t(st.c1 & 0xFF) - (last[1] & 0xFF))) / 2;
+          st.c2 = u8Fold(int32_t(d.decodeSymbol(md[4])) + u8Clamp(df + (last[2] & 255)));
+        } else {
+          st.c2 = last[2] & 0xFF;
+        }
+      }
+    } else if (S == 5) {
+      if (sym & 64) {
+        st.diff = int32_t(st.c0 >> 8) - (last[0] >> 8);
+        if (sym & 8)
+          st.c1 |= uint32_t(u8Fold(int32_t(d.decodeSymbol(md[3])) + u8Clamp(st.diff + (last[1] >> 8)))) << 8;
+        else
+          st.c1 |= last[1] & 0xFF00;
+      }
+    } else if (S == 6) {
+      if (sym & 64) {
+        if (sym & 32) {
+          const int32_t df = (st.diff + (int32_t(st.c1 >> 8) - (last[1] >> 8))) / 2;
+          st.c2 |= uint32_t(u8Fold(int32_t(d.decodeSymbol(md[5])) + u8Clamp(df + (last[2] >> 8)))) << 8;
+        } else {
+          st.c2 |= last[2] & 0xFF00;
+        }
+      }
+    }
+  }
+  LAZ_INLINE void finish(Step& st) {
+    uint16_t* last = st.last;
+    uint8_t* item = st.item;
+    if (changed_rgb) {
+      if (!(st.sym & 64)) st.c1 = st.c2 = st.c0;
+      last[0] = uint16_t(st.c0);
+      last[1] = uint16_t(st.c1);
+      last[2] = uint16_t(st.c2);
+      dec_rgb = st.d;
+    }
+    st16(item, last[0]);
+    st16(item + 2, last[1]);
+    st16(item + 4, last[2]);
+    if (nir) readNir(*st.x, last, item);
+  }
+  void readNir(RgbContext& x, uint16_t* last, uint8_t* item) {
+    if (changed_nir) {
+      ArithDecoder dec_nir = this->dec_nir;
+      const uint32_t sym = dec_nir.decodeSymbol(x.m_nir_used);
+      uint16_t v;
+      if (sym & 1)
+        v = u8Fold(int32_t(dec_nir.decodeSymbol(x.m_nir[0])) + (last[3] & 255));
+      else
+        v = last[3] & 0xFF;
+      if (sym & 2)
+        v |= uint16_t(u8Fold(int32_t(dec_nir.decodeSymbol(x.m_nir[1])) + (last[3] >> 8)) << 8);
+      else
+        v |= last[3] & 0xFF00;
+      last[3] = v;
+      this->dec_nir = dec_nir;
+    }
+    st16(item + 6, last[3]);
+  }
+
   LAZ_INLINE void read(uint8_t* item, uint32_t context) {
     // [LZ §6.2] on a switch to a scanner channel already seen in this chunk, the models are the
     // new channel's but the prediction ("last") stays the previous channel's (as LASzip does)
@@ -1658,9 +1757,16 @@ template <bool RGB, bool NIR, bool EXTRA>
 void LazState::runV3(uint8_t* out, size_t count) {
   const size_t rl = info.record_length;
   for (size_t i = 0; i < count; ++i, out += rl) {
-    const uint32_t c = p14.read(out);
-    if (RGB) rgb14.read(out + 30, c);
-    if (EXTRA) bytes14.read(out + base_len, c);
+    Rgb14V3::Step st;
+    p14.read(out, [&](auto stage, uint32_t c) LAZ_LAMBDA_INLINE {
+      constexpr int S = decltype(stage)::value;
+      if (RGB) {
+        if (S == 0) rgb14.begin(st, out + 30, c);
+        if (S >= 1 && S <= 6) rgb14.template step<S>(st);
+        if (S == 7) rgb14.finish(st);
+      }
+      if (EXTRA && S == 3) bytes14.read(out + base_len, c);
+    });
   }
 }
 
