@@ -1,6 +1,6 @@
 #pragma once
 // The LAS / LAZ harness body (fuzz_las.cpp, fuzz_laz.cpp): the input as a file of extension
-// `ext` through terramap::io::readScan and readScanField, and the classification rewrite
+// `ext` through terramap::io::readScan, readCloudUnits and readScanField, and the classification rewrite
 // (io::writeLasClassified: for a LAZ input, the decompressed LAS) of every accepted input.
 #include "fuzz_util.hpp"
 #include "terramap/io/io.hpp"
@@ -15,6 +15,13 @@ inline int lasLikeInput(const uint8_t* data, size_t size, const char* ext) {
     fuzz::expect(!scan.empty(), "readScan returned zero points");
     points = scan.size();
   });
+  // The CRS records' units (GeoTIFF keys, OGC WKT): a note for what they do not say, never a crash.
+  fuzz::run(
+      [&] {
+        const io::CloudUnits u = io::readCloudUnits(path);
+        fuzz::expect(u.geographic || (u.horizontal.metres > 0 && u.vertical.metres > 0), "units without a size");
+      },
+      false);
   // One field a run, chosen from the input: present in every format, in some, or absent.
   static const char* const kFields[] = {"classification", "intensity", "gps_time", "nir", "scan_angle", "label"};
   const char* field = kFields[fuzz::pick(data, size, 6)];
