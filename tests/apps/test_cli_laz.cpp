@@ -27,6 +27,10 @@ using terramap::testing::CliRun;
 using terramap::testing::slurp;
 using terramap::testing::TempDir;
 
+// The airborne model without its TIN densification (the slowest stage, and nothing LAZ-specific):
+// the comparisons are of files, and this keeps the test at a few seconds, also under ASan.
+const std::string kModel = "--model airborne --densify-cell 0";
+
 CliRun run(const TempDir& dir, const std::string& args) {
   return terramap::testing::runShell(dir, "'" TERRAMAP_EXE "' " + args);
 }
@@ -93,15 +97,15 @@ TEST(CliLaz, GroundOnLazEqualsGroundOnTheLazPerfDecodedLas) {
     SCOPED_TRACE(name);
     const std::string laz = fx + "/" + name;
     writeRaw(dir / (stem + ".las"), lasOf(slurp(laz), slurp(fx + "/" + stem + ".laz-perf.bin")));
-    CliRun r = run(dir, "ground '" + laz + "' --model airborne --output " + stem + ".laz.label");
+    CliRun r = run(dir, "ground '" + laz + "' " + kModel + " --output " + stem + ".laz.label");
     ASSERT_EQ(r.code, 0) << r.err;
-    r = run(dir, "ground " + stem + ".las --model airborne --output " + stem + ".las.label");
+    r = run(dir, "ground " + stem + ".las " + kModel + " --output " + stem + ".las.label");
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_EQ(slurp(dir / (stem + ".laz.label")), slurp(dir / (stem + ".las.label")));
     // The classified copy of the LAZ input is the decompressed file with the classification set.
-    r = run(dir, "ground '" + laz + "' --model airborne --output " + stem + ".from_laz.las");
+    r = run(dir, "ground '" + laz + "' " + kModel + " --output " + stem + ".from_laz.las");
     ASSERT_EQ(r.code, 0) << r.err;
-    r = run(dir, "ground " + stem + ".las --model airborne --output " + stem + ".from_las.las");
+    r = run(dir, "ground " + stem + ".las " + kModel + " --output " + stem + ".from_las.las");
     ASSERT_EQ(r.code, 0) << r.err;
     const std::string a = slurp(dir / (stem + ".from_laz.las")), b = slurp(dir / (stem + ".from_las.las"));
     EXPECT_EQ(a.size(), b.size());
@@ -112,9 +116,9 @@ TEST(CliLaz, GroundOnLazEqualsGroundOnTheLazPerfDecodedLas) {
     static const std::set<std::string> kOutputChecked = {"topography", "f0_las14_var", "f3_las14_var_eb5",
                                                          "f6_las14_fixed1000", "f7_las14_var_eb2", "f8_las14_var"};
     if (kOutputChecked.count(stem)) {
-      r = run(dir, "ground '" + laz + "' --model airborne --output " + stem + ".out.laz");
+      r = run(dir, "ground '" + laz + "' " + kModel + " --output " + stem + ".out.laz");
       ASSERT_EQ(r.code, 0) << r.err;
-      r = run(dir, "ground " + stem + ".out.laz --model airborne --output " + stem + ".out.las");
+      r = run(dir, "ground " + stem + ".out.laz " + kModel + " --output " + stem + ".out.las");
       ASSERT_EQ(r.code, 0) << r.err;
       EXPECT_TRUE(slurp(dir / (stem + ".out.las")) == a) << "the LAZ output does not read back to the classified LAS";
       r = terramap::testing::runShell(dir, "command -v node >/dev/null && node '" TERRAMAP_SOURCE_DIR
@@ -148,7 +152,7 @@ TEST(CliLaz, DamagedLazIsOneLineNamingTheFileWithNoOutput) {
   writeRaw(dir / "bomb.laz", vlr);
   for (const char* f : {"cut.laz", "bomb.laz"}) {
     SCOPED_TRACE(f);
-    const CliRun r = run(dir, std::string("ground ") + f + " --model airborne --output out.las");
+    const CliRun r = run(dir, std::string("ground ") + f + " " + kModel + " --output out.las");
     EXPECT_EQ(r.code, 1);
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_NE(r.err.find(std::string(f) + ": "), std::string::npos) << r.err;

@@ -1,5 +1,5 @@
-// Uncompressed ASPRS LAS 1.0 - 1.4, point data formats 0 - 10 (no LASzip: a compressed file gets
-// a message saying how to decompress it). Layouts from the ASPRS LAS 1.4 R15 specification:
+// ASPRS LAS 1.0 - 1.4, point data formats 0 - 10; LAZ (LASzip) records come through laz.cpp's
+// decoder in forEachRecordBlock. Layouts from the ASPRS LAS 1.4 R15 specification:
 //   header: "LASF", ..., version 24/25, header size 94, offset to point data 96, VLR count 100,
 //   point format 104, record length 105, legacy count 107, legacy counts by return 111,
 //   scale 131, offset 155, max/min x y z 179 (227 bytes, 1.0 - 1.2); 1.3: start of waveform
@@ -222,10 +222,9 @@ uint16_t lasMinRecordLength(int f) {
 
 bool isLazPath(const std::string& path) { return lowerExt(path) == ".laz"; }
 
-
 /// Keeps the CRS records of the VLR or EVLR `user` (16 bytes) / `record_id` with `length` bytes at `pos`.
-static void readCrsRecord(const std::string& path, std::FILE* f, const uint8_t* user, uint16_t record_id, u64 pos, u64 length,
-                   LasHeader& h) {
+static void readCrsRecord(const std::string& path, std::FILE* f, const uint8_t* user, uint16_t record_id, u64 pos,
+                          u64 length, LasHeader& h) {
   if (std::memcmp(user, "LASF_Projection", 15) != 0 || user[15] != 0) return;
   if (record_id != 34735 && record_id != 34736 && record_id != 2112) return;
   std::vector<uint8_t> data(static_cast<size_t>(length));
