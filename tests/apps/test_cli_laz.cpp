@@ -31,6 +31,13 @@ using terramap::testing::TempDir;
 // the comparisons are of files, and this keeps the test at a few seconds, also under ASan.
 const std::string kModel = "--model airborne --densify-cell 0";
 
+// The fixtures whose `--output .laz` is checked: one of each point format family and chunking.
+const std::set<std::string> kOutputChecked = {"topography",         "f0_las14_var",     "f3_las14_var_eb5",
+                                              "f6_las14_fixed1000", "f7_las14_var_eb2", "f8_las14_var"};
+#if defined(__SANITIZE_ADDRESS__)
+const std::set<std::string> kAsanSubset = {"f0_las14_var", "f6_las14_fixed1000", "f7_las14_var_eb2"};
+#endif
+
 CliRun run(const TempDir& dir, const std::string& args) {
   return terramap::testing::runShell(dir, "'" TERRAMAP_EXE "' " + args);
 }
@@ -94,6 +101,11 @@ TEST(CliLaz, GroundOnLazEqualsGroundOnTheLazPerfDecodedLas) {
     // laz-perf decodes the colour of multi-channel files wrongly (docs/laz.md):
     // those are checked against the encoded input by test_io's Laz tests, not here.
     if (fs::exists(fx + "/" + stem + ".input.bin")) continue;
+#if defined(__SANITIZE_ADDRESS__)
+    // Under ASan (scripts/test --sanitize) 3 files, both compressors: 85 s for all 15, and the
+    // decoder itself meets every fixture in test_io's Laz tests.
+    if (!kAsanSubset.count(stem)) continue;
+#endif
     SCOPED_TRACE(name);
     const std::string laz = fx + "/" + name;
     writeRaw(dir / (stem + ".las"), lasOf(slurp(laz), slurp(fx + "/" + stem + ".laz-perf.bin")));
@@ -113,8 +125,6 @@ TEST(CliLaz, GroundOnLazEqualsGroundOnTheLazPerfDecodedLas) {
     // --output X.laz: the same classified copy compressed by our encoder. laz-perf decodes it to
     // the records of the classified LAS, and terramap reads it back to the same LAS. (On one
     // file of each point format family and chunking, to keep the suite's time.)
-    static const std::set<std::string> kOutputChecked = {"topography", "f0_las14_var", "f3_las14_var_eb5",
-                                                         "f6_las14_fixed1000", "f7_las14_var_eb2", "f8_las14_var"};
     if (kOutputChecked.count(stem)) {
       r = run(dir, "ground '" + laz + "' " + kModel + " --output " + stem + ".out.laz");
       ASSERT_EQ(r.code, 0) << r.err;
@@ -135,8 +145,13 @@ TEST(CliLaz, GroundOnLazEqualsGroundOnTheLazPerfDecodedLas) {
       EXPECT_EQ(io::readScanField(laz, field), io::readScanField(dir / (stem + ".las"), field)) << field;
     ++files;
   }
+#if defined(__SANITIZE_ADDRESS__)
+  EXPECT_EQ(files, kAsanSubset.size()) << "the manifest lacks a file of the ASan subset";
+  EXPECT_EQ(lazperf_checked, kAsanSubset.size()) << "node / laz-perf did not decode the LAZ outputs";
+#else
   EXPECT_GE(files, 10u) << "the manifest lists fewer LAZ files than scripts/laz-fixtures writes";
-  EXPECT_GE(lazperf_checked, 6u) << "node / laz-perf did not decode the LAZ outputs";
+  EXPECT_GE(lazperf_checked, kOutputChecked.size()) << "node / laz-perf did not decode the LAZ outputs";
+#endif
   std::printf("laz: %zu LAZ fixtures labelled as their laz-perf-decoded LAS, byte for byte; %zu LAZ outputs decoded by "
               "laz-perf to the classified LAS's records\n", files, lazperf_checked);
 }
