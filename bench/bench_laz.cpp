@@ -59,13 +59,7 @@ int main(int argc, char** argv) try {
     const std::string laz = dir + "/isprs_f" + std::to_string(format) + ".laz";
     writeLazPoints(laz, spec, recs.data(), src.points.size());
     const LasHeader h = readLasHeader(laz);
-    LazInfo info;
-    info.point_format = h.point_format;
-    info.record_length = h.record_length;
-    info.point_count = h.point_count;
-    info.offset_to_points = h.offset_to_points;
-    info.end = h.points_end;
-    info.laszip_vlr = h.laszip_vlr;
+    const LazInfo info = lazInfo(h);
     std::vector<uint8_t> out(size_t(1) << 16 << 4);
     const size_t block = out.size() / h.record_length;
     std::vector<double> secs;

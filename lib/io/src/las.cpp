@@ -111,14 +111,7 @@ Layout layoutOf(int f) {
 template <typename Fn>
 void forEachRecordBlock(const std::string& path, const LasHeader& h, Fn fn) {
   if (h.compressed) {  // LAZ: decoded a block at a time
-    LazInfo info;
-    info.point_format = h.point_format;
-    info.record_length = h.record_length;
-    info.point_count = h.point_count;
-    info.offset_to_points = h.offset_to_points;
-    info.end = h.points_end;
-    info.laszip_vlr = h.laszip_vlr;
-    LazDecoder dec(path, info);
+    LazDecoder dec(path, lazInfo(h));
     const size_t kBlock = std::max<size_t>(1, (size_t(1) << 20) / h.record_length);
     std::vector<uint8_t> buf(size_t(std::min<u64>(h.point_count, kBlock)) * h.record_length);
     for (u64 start = 0; start < h.point_count; start += kBlock) {
@@ -395,6 +388,17 @@ LasHeader readLasHeader(const std::string& path) {
                               (avail % h.record_length ? " and " + num(avail % h.record_length) + " bytes more" : ""));
   if (h.point_count == 0) throw FileError(path, "no points");
   return h;
+}
+
+LazInfo lazInfo(const LasHeader& h) {
+  LazInfo info;
+  info.point_format = h.point_format;
+  info.record_length = h.record_length;
+  info.point_count = h.point_count;
+  info.offset_to_points = h.offset_to_points;
+  info.end = h.points_end;
+  info.laszip_vlr = h.laszip_vlr;
+  return info;
 }
 
 CloudUnits lasUnits(const LasHeader& h) {

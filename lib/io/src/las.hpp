@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "laz.hpp"
 #include "terramap/io/io.hpp"
 
 namespace terramap::io::detail {
@@ -48,6 +49,9 @@ bool isLazPath(const std::string& path);
 
 /// Reads and checks the header of `path` (see above). Throws FileError, also for a `.laz` path.
 LasHeader readLasHeader(const std::string& path);
+
+/// What the LAZ decoder needs of a compressed file's header.
+LazInfo lazInfo(const LasHeader& h);
 
 /// The units of a read header's CRS records (see io::readCloudUnits).
 CloudUnits lasUnits(const LasHeader& h);
