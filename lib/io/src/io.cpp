@@ -334,7 +334,7 @@ Scan scanFromDoubles(const double* xyz, size_t n, size_t cols, const ReadOptions
 }
 
 /// Multiplies x y and z by the ReadOptions' unit scales (nothing when both are 1).
-void scaleUnits(std::vector<double>& x, std::vector<double>& y, std::vector<double>& z, const ReadOptions& opt) {
+static void scaleUnits(std::vector<double>& x, std::vector<double>& y, std::vector<double>& z, const ReadOptions& opt) {
   if (opt.scale_xy != 1.0)
     for (size_t i = 0; i < x.size(); ++i) x[i] *= opt.scale_xy, y[i] *= opt.scale_xy;
   if (opt.scale_z != 1.0)

@@ -523,7 +523,7 @@ void encodeLasPoint(const LasPoint& p, int f, uint8_t* r) {
 /// How many points to reserve for a LAZ file before decoding: the header's count, but at most
 /// 4 a byte of compressed data (real LAZ takes 2 - 10 bytes a point; a header that claims more
 /// is believed only as far as the points decode).
-size_t lazReserve(const LasHeader& h) {
+static size_t lazReserve(const LasHeader& h) {
   const u64 bytes = h.points_end > h.offset_to_points ? h.points_end - h.offset_to_points : 0;
   return size_t(std::min<u64>(h.point_count, bytes * 4));
 }
@@ -814,7 +814,7 @@ namespace {
 /// writeLasClassified of a LAZ input: a LAS file with the input's header (the compression bit
 /// cleared, offsets moved), its VLRs but the LASzip one, the decoded records with the
 /// classification set, and the bytes after the point data (EVLRs) as they are.
-void writeLazClassified(const std::string& path, const std::string& laz, const detail::LasHeader& h,
+void writeDecompressedClassified(const std::string& path, const std::string& laz, const detail::LasHeader& h,
                         const std::vector<uint32_t>& labels, uint64_t size) {
   AtomicFile file(path);
   {
@@ -968,7 +968,7 @@ void writeLasClassified(const std::string& path, const std::string& las_input, c
     throw FileError(path, std::to_string(labels.size()) + " labels, " + las_input + " has " +
                               std::to_string(h.point_count) + " points");
   const uint64_t size = detail::checkReadable(las_input);
-  if (h.compressed) return writeLazClassified(path, las_input, h, labels, size);
+  if (h.compressed) return writeDecompressedClassified(path, las_input, h, labels, size);
   AtomicFile file(path);
   {
     detail::File in(las_input, "rb");
