@@ -815,7 +815,7 @@ namespace {
 /// cleared, offsets moved), its VLRs but the LASzip one, the decoded records with the
 /// classification set, and the bytes after the point data (EVLRs) as they are.
 void writeDecompressedClassified(const std::string& path, const std::string& laz, const detail::LasHeader& h,
-                        const std::vector<uint32_t>& labels, uint64_t size) {
+                                 const std::vector<uint32_t>& labels, uint64_t size) {
   AtomicFile file(path);
   {
     detail::File in(laz, "rb");
